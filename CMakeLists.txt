@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because idlc emits C sources for the wire types.
+project(mader_dds VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MADER_BUILD_TESTS "Build the tests" ON)
+option(MADER_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+
+# --- dependencies (all from Debian packages; nothing is downloaded) ---------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+if(NOT NLopt_DIR AND EXISTS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx)
+  set(NLopt_DIR /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx)
+endif()
+find_package(NLopt CONFIG REQUIRED)
+if(NOT TARGET NLopt::nlopt_cxx)
+  message(FATAL_ERROR "NLopt C++ build not found (install libnlopt-cxx-dev; "
+                      "set NLopt_DIR to its cmake/nlopt_cxx folder)")
+endif()
+find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+find_library(GLPK_LIBRARY glpk REQUIRED)
+add_library(GLPK::glpk UNKNOWN IMPORTED)
+set_target_properties(GLPK::glpk PROPERTIES IMPORTED_LOCATION "${GLPK_LIBRARY}"
+                      INTERFACE_INCLUDE_DIRECTORIES "${GLPK_INCLUDE_DIR}")
+find_package(Qhull CONFIG REQUIRED)
+find_package(octomap CONFIG REQUIRED)
+find_package(CycloneDDS CONFIG REQUIRED)  # used by the runtime (broker-free/)
+
+add_subdirectory(agent)
+add_subdirectory(obstacles)
+
+if(MADER_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MADER_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,9 @@
+# The planner library (pure: no DDS, no clock, no threads, no printing).
+add_library(mader_planner
+  src/basis.cpp
+  src/bspline.cpp
+  src/piecewise.cpp
+)
+add_library(mader::planner ALIAS mader_planner)
+target_include_directories(mader_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mader_planner PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt_cxx GLPK::glpk Qhull::qhull_r)

@@ -1,0 +1,42 @@
+// Basic fixed-size types shared by the planner library.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace mader {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Mat4 = Eigen::Matrix4d;
+using Mat34 = Eigen::Matrix<double, 3, 4>;  // 4 points (columns) in R^3
+using Mat33 = Eigen::Matrix<double, 3, 3>;  // 3 points (columns) in R^3
+using Points3 = Eigen::Matrix<double, 3, Eigen::Dynamic>;  // points as columns
+
+// An axis-aligned box: centre and half-extents (m).
+struct Box {
+  Vec3 center = Vec3::Zero();
+  Vec3 half_extent = Vec3::Zero();
+};
+
+// A plane n.x + d = 0.
+struct Plane {
+  Vec3 n = Vec3::Zero();
+  double d = 0.0;
+};
+
+// Polynomial bases in which the control points of one interval can be expressed.
+enum class Basis { kMinvo, kBernstein, kBSpline };
+
+const char* toString(Basis b);
+// Parses "minvo", "bernstein", "bspline"; returns false on anything else.
+bool parseBasis(const std::string& s, Basis* out);
+
+// True when every component is finite.
+template <typename Derived>
+bool allFinite(const Eigen::MatrixBase<Derived>& m) {
+  return m.allFinite();
+}
+
+}  // namespace mader
