@@ -2,7 +2,14 @@
 add_library(mader_planner
   src/basis.cpp
   src/bspline.cpp
+  src/enclosure.cpp
+  src/hull.cpp
+  src/octopus.cpp
+  src/optimizer.cpp
   src/piecewise.cpp
+  src/planner.cpp
+  src/separator.cpp
+  src/spline_maps.cpp
 )
 add_library(mader::planner ALIAS mader_planner)
 target_include_directories(mader_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,54 @@
+// Octopus Search (MADER paper, Alg. 1): an A*-like search over the free control points
+// q_3 .. q_{n-2} of a clamped uniform cubic spline that gives the optimizer its initial
+// guess (control points and separating planes).
+#pragma once
+
+#include <vector>
+
+#include "mader/separator.hpp"
+#include "mader/spline_maps.hpp"
+#include "mader/types.hpp"
+
+namespace mader {
+
+struct SearchProblem {
+  int num_pol = 0;
+  double dt = 0.0;
+  Vec3 q0, q1, q2;        // fixed by the initial state
+  Vec3 goal;              // g, inside the sphere S
+  Vec3 center;            // d, the centre of S
+  double radius = 0.0;    // r (m)
+  Vec3 v_max, a_max;      // per axis
+  Basis basis = Basis::kMinvo;
+  // hulls[j] lists the obstacle sets C_ij (vertices as columns) of interval j.
+  std::vector<std::vector<const Points3*>> hulls;
+};
+
+struct SearchOptions {
+  int samples[3] = {5, 5, 5};   // velocity samples per axis
+  double bias = 1.0;            // epsilon in f = g + epsilon h
+  double voxel_fraction = 0.5;  // voxel edge (condition 5) as a fraction of the sample spacing
+  double goal_tolerance = 0.5;  // m, epsilon'' of line 10
+  int max_nodes = 200000;       // hard bound on stored nodes
+};
+
+struct SearchResult {
+  bool found_any = false;       // some node beyond q_2 passed every check
+  bool reached_goal = false;    // a complete path ended within goal_tolerance
+  bool complete = false;        // the returned path reaches level n-2 with every check passed
+  bool timed_out = false;
+  std::vector<Vec3> q;          // n + 1 control points (padded with the last when incomplete)
+  // planes[j][i]: separating plane of interval j from hulls[j][i] (valid where separable).
+  std::vector<std::vector<Plane>> planes;
+  std::vector<std::vector<bool>> separable;
+  double distance_to_goal = 0.0;
+  long nodes_expanded = 0;
+  long nodes_stored = 0;
+  long lp_solves = 0;
+};
+
+// Runs the search with a time budget (seconds of steady-clock time).
+SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, double budget_s,
+                           SeparatorLP* lp);
+
+}  // namespace mader

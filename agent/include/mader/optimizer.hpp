@@ -1,0 +1,110 @@
+// The nonconvex trajectory optimization of MADER (paper section V-D): minimize
+//   sum_j ||jerk term_j||^2 + omega ||q_{n-2} - g||^2
+// over the free control points q_3..q_{n-2} (q_{n-1} = q_n = q_{n-2}) and one plane per
+// (obstacle, interval) pair, subject to plane separation of the interval's basis points
+// from C_ij, the sphere S, per-axis velocity limits on the basis velocity points and per-axis
+// acceleration limits on the B-spline acceleration points. Solved with NLopt.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mader/spline_maps.hpp"
+#include "mader/types.hpp"
+
+namespace mader {
+
+enum class OptimizerKind {
+  kAuglagMma,  // NLopt AUGLAG with LD_MMA as the local solver (the paper's choice)
+  kMma,        // NLopt LD_MMA on the inequality constraints directly
+  kSlsqp,      // NLopt LD_SLSQP on the inequality constraints directly
+};
+const char* toString(OptimizerKind k);
+bool parseOptimizer(const std::string& s, OptimizerKind* out);
+
+struct SeparationPair {
+  int interval = 0;
+  const Points3* hull = nullptr;  // C_ij, vertices as columns
+};
+
+struct OptimizerProblem {
+  int num_pol = 0;
+  double dt = 0.0;
+  Vec3 q0, q1, q2;
+  Vec3 goal;            // g
+  Vec3 center;          // d
+  double radius = 0.0;  // r
+  Vec3 v_max, a_max;
+  Basis basis = Basis::kMinvo;
+  double omega = 1000.0;
+  std::vector<SeparationPair> pairs;
+};
+
+struct OptimizerOptions {
+  OptimizerKind kind = OptimizerKind::kMma;
+  // Largest constraint violation accepted as feasible, on the normalized constraints
+  // (separation rows have margin 1; limits are divided by the limit; sphere by r^2).
+  double feasibility_tol = 1e-6;
+  // The velocity and acceleration limits are tightened by this relative margin inside the
+  // optimizer, so that a result within feasibility_tol still meets the nominal limits.
+  double limit_margin = 1e-4;
+  double xtol_rel = 1e-7;
+  double ftol_rel = 1e-9;
+  int max_evaluations = 2000;
+};
+
+struct OptimizerResult {
+  bool feasible = false;   // a feasible iterate was found (the best one is returned)
+  bool timed_out = false;  // stopped by the time budget
+  std::vector<Vec3> q;     // n + 1 control points
+  std::vector<Plane> planes;
+  double cost = 0.0;
+  double max_violation = 0.0;
+  int evaluations = 0;
+  int nlopt_code = 0;
+  std::string message;
+};
+
+// The nonlinear program, exposed so its gradients can be tested. Internally positions are
+// relative to the sphere centre d, which keeps plane offsets and variables well scaled.
+class TrajectoryNlp {
+ public:
+  TrajectoryNlp(const OptimizerProblem& p, const OptimizerOptions& o);
+
+  int numVariables() const { return nv_; }
+  int numConstraints() const { return nc_; }
+  int numFreePoints() const { return nfree_; }
+
+  std::vector<double> pack(const std::vector<Vec3>& q, const std::vector<Plane>& planes) const;
+  void unpack(const double* x, std::vector<Vec3>* q, std::vector<Plane>* planes) const;
+
+  // Objective value; gradient (size numVariables()) if grad != nullptr.
+  double objective(const double* x, double* grad) const;
+  // Constraint values c (size numConstraints(), feasible when <= 0); Jacobian row-major
+  // (numConstraints() x numVariables()) if jac != nullptr.
+  void constraints(const double* x, double* c, double* jac) const;
+  double maxViolation(const double* x) const;
+
+  // Bounds on the variables for the solver.
+  void bounds(const std::vector<double>& x0, std::vector<double>* lb, std::vector<double>* ub) const;
+
+ private:
+  int var(int i) const;  // variable block of control point i, -1 when fixed
+  void controlPoints(const double* x, std::vector<Vec3>* q) const;
+
+  OptimizerProblem p_;
+  OptimizerOptions o_;
+  SplineMaps maps_;
+  std::vector<Points3> hulls_;  // centred copies
+  std::vector<Eigen::Vector4d> jerk_w_;  // u^3 column of A_bs(j)
+  Vec3 goal_c_;
+  int n_ = 0, nfree_ = 0, nv_ = 0, nc_ = 0;
+};
+
+// Runs the chosen NLopt configuration from the initial guess, with a time budget, and
+// returns the best feasible iterate seen (or the last one when none was feasible).
+OptimizerResult optimizeTrajectory(const OptimizerProblem& p, const std::vector<Vec3>& q_init,
+                                   const std::vector<Plane>& planes_init,
+                                   const OptimizerOptions& o, double budget_s);
+
+}  // namespace mader

@@ -1,0 +1,107 @@
+// One replanning iteration of one agent (DESIGN.md section 4, steps 2-6): the single entry
+// point of the planner library. Pure: no DDS, no simulation clock, no threads, no printing.
+// The only clock it reads is the steady clock, to honour the time budgets it is given.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mader/bspline.hpp"
+#include "mader/octopus.hpp"
+#include "mader/optimizer.hpp"
+#include "mader/piecewise.hpp"
+#include "mader/types.hpp"
+
+namespace mader {
+
+struct PlannerOptions {
+  int num_pol = 4;                          // intervals of each plan (>= 3)
+  double radius = 4.0;                      // r: radius of the sphere S around d (m)
+  Vec3 v_max = Vec3(3.5, 3.5, 3.5);         // per-axis velocity limit (m/s)
+  Vec3 a_max = Vec3(20.0, 20.0, 9.6);       // per-axis acceleration limit (m/s^2)
+  Vec3 half_extent = Vec3(0.15, 0.15, 0.15);  // own box half-size (m)
+  Basis basis = Basis::kMinvo;              // basis of the collision and limit constraints
+  double gamma = 0.1;                       // sampling step of obstacle predictions (s)
+  double alloc_factor = 1.0;                // (t_f - t_in) = factor * per-axis minimum time
+  double min_duration = 0.3;                // lower bound on t_f - t_in (s)
+  double omega = 1000.0;                    // weight of the final-position term
+  SearchOptions search;                     // Octopus Search
+  OptimizerOptions optimizer;               // NLopt configuration
+  // Separation margin checked on the result (normalized units, margin 1 nominal).
+  double verify_tol = 1e-5;
+
+  // Empty when valid, else what is wrong.
+  std::string validate() const;
+};
+
+// Another object whose trajectory the plan must avoid.
+struct OtherTrajectory {
+  enum class Kind { kAgent, kDynamicObstacle };
+  int id = 0;
+  Kind kind = Kind::kAgent;
+  PiecewisePolynomial trajectory;  // holds its last point after the last breakpoint
+  Vec3 half_extent = Vec3::Zero();
+};
+
+struct PlanRequest {
+  double t_in = 0.0;          // start time of the plan (simulation time, s)
+  Vec3 p = Vec3::Zero();      // initial state at t_in
+  Vec3 v = Vec3::Zero();
+  Vec3 a = Vec3::Zero();
+  Vec3 terminal_goal = Vec3::Zero();
+  std::vector<OtherTrajectory> others;
+  std::vector<Box> static_boxes;
+  double search_budget_s = 0.0;     // kappa * delta t
+  double optimizer_budget_s = 0.0;  // mu * delta t
+};
+
+enum class PlanStatus {
+  kSuccess,
+  kInvalidRequest,       // bad options or request; see message
+  kSearchFailed,         // the search found no node that passes its checks
+  kOptimizerInfeasible,  // no feasible trajectory was found (search guess included)
+  kDeadline,             // the optimizer ran out of time before any feasible iterate
+};
+const char* toString(PlanStatus s);
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kInvalidRequest;
+  std::string message;
+  ClampedBSpline spline;             // the plan (valid on success)
+  PiecewisePolynomial trajectory;    // its exact piecewise-polynomial form
+  Vec3 local_goal = Vec3::Zero();    // g: the terminal goal projected onto S
+  bool goal_is_terminal = false;     // g is the terminal goal itself (inside S)
+  // planes[k] separates interval pairs[k].first from other object pairs[k].second
+  // (index into others, then static boxes after them).
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<Plane> planes;
+  int dropped_pairs = 0;             // (object, interval) pairs that cannot reach S
+  double setup_ms = 0.0, search_ms = 0.0, opt_ms = 0.0, total_ms = 0.0;
+  SearchResult search;               // statistics of the search (q, planes, counts)
+  long search_nodes = 0;
+  int opt_evaluations = 0;
+  double cost = 0.0;
+  bool used_search_guess = false;    // the optimizer failed and the search path was used
+};
+
+// Per-axis minimum time of a double integrator from (x0, v0) to (xf, 0) with |v| <= v_max,
+// |a| <= a_max (bang-coast-bang).
+double minimumTime1D(double x0, double v0, double xf, double v_max, double a_max);
+
+class Planner {
+ public:
+  explicit Planner(PlannerOptions options) : options_(std::move(options)) {}
+  const PlannerOptions& options() const { return options_; }
+  PlanResult plan(const PlanRequest& request);
+
+ private:
+  PlannerOptions options_;
+  SeparatorLP lp_;
+};
+
+// Checks a candidate (control points and planes) against every constraint of the problem
+// with nominal limits; returns an empty string when it holds, else the first violation.
+std::string verifyCandidate(const OptimizerProblem& p, const std::vector<Vec3>& q,
+                            const std::vector<Plane>& planes, double tol);
+
+}  // namespace mader

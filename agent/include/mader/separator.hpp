@@ -1,0 +1,35 @@
+// The separating-plane linear program (DESIGN.md section 4, step 5):
+//   find (n, d) with  n.c + d >= 1 for every c in C  and  n.q + d <= -1 for every q in Q.
+// The margin of 1 replaces the strict inequalities and rules out n = 0. Solved with GLPK's
+// dual simplex; one problem object is kept and resized between calls.
+#pragma once
+
+#include "mader/types.hpp"
+
+struct glp_prob;
+
+namespace mader {
+
+class SeparatorLP {
+ public:
+  SeparatorLP();
+  ~SeparatorLP();
+  SeparatorLP(const SeparatorLP&) = delete;
+  SeparatorLP& operator=(const SeparatorLP&) = delete;
+
+  // True when C and Q are linearly separable with the margin above; the plane is written
+  // to `plane` (if not null). Points are columns. Non-finite input returns false.
+  bool separate(const Points3& C, const Points3& Q, Plane* plane);
+  bool separate(const Points3& C, const Mat34& Q, Plane* plane) {
+    return separate(C, Points3(Q), plane);
+  }
+
+  long numSolves() const { return num_solves_; }
+
+ private:
+  glp_prob* lp_;
+  int rows_ = 0;
+  long num_solves_ = 0;
+};
+
+}  // namespace mader

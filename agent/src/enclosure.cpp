@@ -1,0 +1,52 @@
+#include "mader/enclosure.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mader/basis.hpp"
+#include "mader/hull.hpp"
+
+namespace mader {
+
+Points3 sampledEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double ta,
+                         double tb, double gamma) {
+  const int steps = std::max(1, static_cast<int>(std::ceil((tb - ta) / gamma - 1e-9)));
+  const double h = (tb - ta) / steps;
+  Points3 samples(3, steps + 1);
+  for (int k = 0; k <= steps; ++k) samples.col(k) = traj.position(k == steps ? tb : ta + k * h);
+  // p'' is linear on every piece, so its per-axis maximum magnitude over [ta, tb] is attained
+  // at ta, tb or a breakpoint in between.
+  Vec3 acc_max = traj.acceleration(ta).cwiseAbs().cwiseMax(traj.acceleration(tb).cwiseAbs());
+  const int i0 = traj.segmentAt(ta), i1 = traj.segmentAt(tb);
+  for (int i = i0; i <= i1; ++i) {
+    const double t0 = traj.times[i], t1 = traj.times[i + 1];
+    const double h_i = t1 - t0;
+    const Mat34& c = traj.coeffs[i];
+    // One-sided accelerations at both ends of the piece, clipped to the window.
+    for (double t : {std::max(ta, t0), std::min(tb, t1)}) {
+      if (t < t0 || t > t1) continue;
+      const double u = (t - t0) / h_i;
+      const Vec3 a = (6.0 * u * c.col(0) + 2.0 * c.col(1)) / (h_i * h_i);
+      acc_max = acc_max.cwiseMax(a.cwiseAbs());
+    }
+  }
+  const Vec3 chord = acc_max * (h * h / 8.0);
+  return convexHullVertices(inflateByBox(samples, inflate + chord));
+}
+
+Points3 minvoEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double ta, double tb) {
+  const PiecewisePolynomial part = traj.restricted(ta, tb);
+  Points3 pts(3, 4 * part.numSegments());
+  for (int i = 0; i < part.numSegments(); ++i) {
+    pts.middleCols<4>(4 * i) = cubicControlPoints(part.coeffs[i], Basis::kMinvo);
+  }
+  return convexHullVertices(inflateByBox(convexHullVertices(pts), inflate));
+}
+
+Points3 boxEnclosure(const Box& box, const Vec3& own_half_extent) {
+  Points3 c(3, 1);
+  c.col(0) = box.center;
+  return inflateByBox(c, box.half_extent + own_half_extent);
+}
+
+}  // namespace mader

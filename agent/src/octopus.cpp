@@ -1,0 +1,209 @@
+#include "mader/octopus.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <queue>
+#include <unordered_set>
+
+namespace mader {
+
+namespace {
+
+struct Node {
+  Vec3 q;
+  Vec3 v_prev;  // B-spline velocity control point v_{l-1} that led here
+  int level;    // l: this node is q_l
+  int parent;
+  double g;
+};
+
+struct VoxelKey {
+  long x, y, z;
+  int level;
+  bool operator==(const VoxelKey& o) const {
+    return x == o.x && y == o.y && z == o.z && level == o.level;
+  }
+};
+struct VoxelHash {
+  size_t operator()(const VoxelKey& k) const {
+    size_t h = static_cast<size_t>(k.x) * 73856093u;
+    h ^= static_cast<size_t>(k.y) * 19349663u;
+    h ^= static_cast<size_t>(k.z) * 83492791u;
+    h ^= static_cast<size_t>(k.level) * 2654435761u;
+    return h;
+  }
+};
+
+// Position points of interval j for the control points qj..qj+3.
+Mat34 intervalPoints(const SplineMaps& maps, int j, const Vec3* q4) {
+  Mat34 Q;
+  for (int m = 0; m < 4; ++m) Q.col(m) = q4[m];
+  return Q * maps.pos[j];
+}
+
+}  // namespace
+
+SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, double budget_s,
+                           SeparatorLP* lp) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  const auto deadline = t_start + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(std::max(0.0, budget_s)));
+  const int M = p.num_pol;
+  const int n = M + 2;
+  const SplineMaps maps(M, p.dt, p.basis);
+  const long solves0 = lp->numSolves();
+
+  SearchResult res;
+  res.q.assign(n + 1, p.q2);
+  res.q[0] = p.q0;
+  res.q[1] = p.q1;
+
+  std::vector<Node> nodes;
+  nodes.reserve(4096);
+  const Vec3 v1 = (p.q2 - p.q1) / maps.velocityStep(1);
+  nodes.push_back({p.q2, v1, 2, -1, 0.0});
+  using Entry = std::pair<double, int>;  // (f, node index)
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  open.push({o.bias * (p.q2 - p.goal).norm(), 0});
+
+  // Voxel edge (condition 5): a fraction of the smallest position step between samples.
+  double spacing = 1e300;
+  for (int k = 0; k < 3; ++k) {
+    const int s = std::max(2, o.samples[k]);
+    spacing = std::min(spacing, maps.velocityStep(3) * 2.0 * p.v_max[k] / (s - 1));
+  }
+  const double voxel = std::max(1e-6, o.voxel_fraction * spacing);
+  std::unordered_set<VoxelKey, VoxelHash> taken;
+
+  // Control points q_{l-3}..q_l of the path ending at node `idx` (levels <= 2 are fixed).
+  auto lastFour = [&](int idx, Vec3* out) {
+    int l = nodes[idx].level;
+    int cur = idx;
+    for (int k = 3; k >= 0; --k, --l) {
+      if (l >= 2 && cur >= 0) {
+        out[k] = nodes[cur].q;
+        cur = nodes[cur].parent;
+      } else {
+        out[k] = l == 1 ? p.q1 : p.q0;
+      }
+    }
+  };
+  auto separableFromAll = [&](int j, const Vec3* q4) {
+    const Points3 V = intervalPoints(maps, j, q4);
+    for (const Points3* C : p.hulls[j]) {
+      if (!lp->separate(*C, V, nullptr)) return false;
+    }
+    return true;
+  };
+
+  int best_complete = -1;
+  double best_complete_dist = 1e300;
+  int best_any = -1;
+  double best_any_dist = 1e300;
+
+  while (!open.empty()) {
+    if (Clock::now() > deadline) {
+      res.timed_out = true;
+      break;
+    }
+    const int idx = open.top().second;
+    open.pop();
+    const Node node = nodes[idx];  // copy: `nodes` may grow below
+    const int l = node.level;
+    ++res.nodes_expanded;
+    if (l >= 3) {
+      if ((node.q - p.center).norm() > p.radius) continue;  // condition 4
+      Vec3 q4[4];
+      lastFour(idx, q4);
+      if (!separableFromAll(l - 3, q4)) continue;  // condition 1
+      if (l == n - 2) {                             // conditions 2 and 3
+        const Vec3 a[4] = {q4[1], q4[2], node.q, node.q};
+        const Vec3 b[4] = {q4[2], node.q, node.q, node.q};
+        if (!separableFromAll(n - 4, a) || !separableFromAll(n - 3, b)) continue;
+      }
+      res.found_any = true;
+      const double dist = (node.q - p.goal).norm();
+      if (dist < best_any_dist) {
+        best_any_dist = dist;
+        best_any = idx;
+      }
+      if (l == n - 2) {
+        if (dist < best_complete_dist) {
+          best_complete_dist = dist;
+          best_complete = idx;
+        }
+        if (dist < o.goal_tolerance) {
+          res.reached_goal = true;
+          break;
+        }
+        continue;
+      }
+    }
+    // Velocity samples for v_l: |v_l| <= v_max, |a_{l-1}| <= a_max, and when q_{l+1} is the
+    // last free point, |a_{n-3}| <= a_max with v_{n-2} = 0.
+    Vec3 lo, hi;
+    bool empty = false;
+    for (int k = 0; k < 3; ++k) {
+      const double dv = p.a_max[k] * maps.accelerationStep(l - 1);
+      lo[k] = std::max(-p.v_max[k], node.v_prev[k] - dv);
+      hi[k] = std::min(p.v_max[k], node.v_prev[k] + dv);
+      if (l + 1 == n - 2) {
+        const double vend = p.a_max[k] * maps.accelerationStep(n - 3);
+        lo[k] = std::max(lo[k], -vend);
+        hi[k] = std::min(hi[k], vend);
+      }
+      if (lo[k] > hi[k]) empty = true;
+    }
+    if (empty) continue;  // condition 6
+    const double step = maps.velocityStep(l);
+    for (int ix = 0; ix < o.samples[0]; ++ix) {
+      for (int iy = 0; iy < o.samples[1]; ++iy) {
+        for (int iz = 0; iz < o.samples[2]; ++iz) {
+          const int is[3] = {ix, iy, iz};
+          Vec3 v;
+          for (int k = 0; k < 3; ++k) {
+            v[k] = o.samples[k] == 1 ? 0.5 * (lo[k] + hi[k])
+                                     : lo[k] + (hi[k] - lo[k]) * is[k] / (o.samples[k] - 1);
+          }
+          const Vec3 q = node.q + step * v;
+          if ((q - p.center).norm() > p.radius) continue;  // condition 4, early
+          const VoxelKey key{static_cast<long>(std::floor(q.x() / voxel)),
+                             static_cast<long>(std::floor(q.y() / voxel)),
+                             static_cast<long>(std::floor(q.z() / voxel)), l + 1};
+          if (!taken.insert(key).second) continue;  // condition 5
+          if (static_cast<int>(nodes.size()) >= o.max_nodes) continue;
+          const double g = node.g + (q - node.q).norm();
+          nodes.push_back({q, v, l + 1, idx, g});
+          open.push({g + o.bias * (q - p.goal).norm(), static_cast<int>(nodes.size()) - 1});
+        }
+      }
+    }
+  }
+  res.nodes_stored = static_cast<long>(nodes.size());
+  res.lp_solves = lp->numSolves() - solves0;
+
+  int chosen = best_complete >= 0 ? best_complete : best_any;
+  res.complete = best_complete >= 0;
+  if (chosen < 0) chosen = 0;
+  // Path from the chosen node back to q_2, padded with its last point.
+  for (int cur = chosen; cur >= 0; cur = nodes[cur].parent) res.q[nodes[cur].level] = nodes[cur].q;
+  for (int k = nodes[chosen].level + 1; k <= n; ++k) res.q[k] = nodes[chosen].q;
+  res.distance_to_goal = (res.q[n] - p.goal).norm();
+
+  // Planes for the returned path (recomputed: a handful of LPs).
+  res.planes.resize(M);
+  res.separable.resize(M);
+  for (int j = 0; j < M; ++j) {
+    const Points3 V = intervalPoints(maps, j, &res.q[j]);
+    res.planes[j].resize(p.hulls[j].size());
+    res.separable[j].resize(p.hulls[j].size());
+    for (size_t i = 0; i < p.hulls[j].size(); ++i) {
+      res.separable[j][i] = lp->separate(*p.hulls[j][i], V, &res.planes[j][i]);
+    }
+  }
+  return res;
+}
+
+}  // namespace mader

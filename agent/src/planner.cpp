@@ -1,0 +1,329 @@
+#include "mader/planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "mader/enclosure.hpp"
+
+namespace mader {
+
+const char* toString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kSuccess: return "success";
+    case PlanStatus::kInvalidRequest: return "invalid_request";
+    case PlanStatus::kSearchFailed: return "search_failed";
+    case PlanStatus::kOptimizerInfeasible: return "optimizer_infeasible";
+    case PlanStatus::kDeadline: return "deadline";
+  }
+  return "unknown";
+}
+
+namespace {
+
+bool positiveFinite(const Vec3& v) { return v.allFinite() && (v.array() > 0.0).all(); }
+
+std::string validateTrajectory(const OtherTrajectory& o, size_t idx) {
+  std::string e = o.trajectory.validate();
+  if (e.empty() && (!o.half_extent.allFinite() || (o.half_extent.array() < 0.0).any())) {
+    e = "half-extent must be finite and non-negative";
+  }
+  if (e.empty() && o.trajectory.numSegments() > 100000) e = "too many segments";
+  if (!e.empty()) {
+    std::ostringstream os;
+    os << "others[" << idx << "] (id " << o.id << "): " << e;
+    return os.str();
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string PlannerOptions::validate() const {
+  if (num_pol < 3 || num_pol > 50) return "num_pol must be in [3, 50]";
+  if (!std::isfinite(radius) || radius <= 0.0) return "radius must be positive";
+  if (!positiveFinite(v_max)) return "v_max must be positive and finite on every axis";
+  if (!positiveFinite(a_max)) return "a_max must be positive and finite on every axis";
+  if (!half_extent.allFinite() || (half_extent.array() < 0.0).any()) {
+    return "half_extent must be finite and non-negative";
+  }
+  if (!std::isfinite(gamma) || gamma <= 0.0) return "gamma must be positive";
+  if (!std::isfinite(alloc_factor) || alloc_factor < 1.0) return "alloc_factor must be >= 1";
+  if (!std::isfinite(min_duration) || min_duration <= 0.0) return "min_duration must be positive";
+  if (!std::isfinite(omega) || omega < 0.0) return "omega must be non-negative";
+  for (int k = 0; k < 3; ++k) {
+    if (search.samples[k] < 1 || search.samples[k] > 50) return "search samples must be in [1, 50]";
+  }
+  if (!std::isfinite(search.bias) || search.bias < 0.0) return "search bias must be >= 0";
+  if (!std::isfinite(search.voxel_fraction) || search.voxel_fraction <= 0.0) {
+    return "search voxel_fraction must be positive";
+  }
+  if (!std::isfinite(search.goal_tolerance) || search.goal_tolerance <= 0.0) {
+    return "search goal_tolerance must be positive";
+  }
+  if (search.max_nodes < 1) return "search max_nodes must be >= 1";
+  if (!std::isfinite(optimizer.feasibility_tol) || optimizer.feasibility_tol <= 0.0 ||
+      optimizer.feasibility_tol >= 0.1) {
+    return "optimizer feasibility_tol must be in (0, 0.1)";
+  }
+  if (!std::isfinite(optimizer.limit_margin) || optimizer.limit_margin < 0.0 ||
+      optimizer.limit_margin >= 0.5) {
+    return "optimizer limit_margin must be in [0, 0.5)";
+  }
+  if (optimizer.max_evaluations < 1) return "optimizer max_evaluations must be >= 1";
+  if (!std::isfinite(verify_tol) || verify_tol <= 0.0 || verify_tol >= 0.5) {
+    return "verify_tol must be in (0, 0.5)";
+  }
+  return {};
+}
+
+double minimumTime1D(double x0, double v0, double xf, double v_max, double a_max) {
+  const double dx = xf - x0;
+  const double stop = v0 * std::abs(v0) / (2.0 * a_max);  // displacement when braking now
+  const double rest = dx - stop;
+  if (std::abs(rest) < 1e-12) return std::abs(v0) / a_max;
+  const double s = rest > 0.0 ? 1.0 : -1.0;
+  const double w = std::min(s * v0, v_max);  // speed along the direction of travel
+  const double D = s * dx;
+  const double vp = std::sqrt(std::max(0.0, (2.0 * a_max * D + w * w) / 2.0));
+  if (vp <= v_max) return (vp - w) / a_max + vp / a_max;
+  const double coast = D - (v_max * v_max - w * w) / (2.0 * a_max) - v_max * v_max / (2.0 * a_max);
+  return (v_max - w) / a_max + std::max(0.0, coast) / v_max + v_max / a_max;
+}
+
+std::string verifyCandidate(const OptimizerProblem& p, const std::vector<Vec3>& q,
+                            const std::vector<Plane>& planes, double tol) {
+  OptimizerOptions o;
+  o.limit_margin = 0.0;
+  const TrajectoryNlp nlp(p, o);
+  for (const Vec3& v : q)
+    if (!v.allFinite()) return "non-finite control point";
+  for (const Plane& pl : planes)
+    if (!pl.n.allFinite() || !std::isfinite(pl.d)) return "non-finite plane";
+  const std::vector<double> x = nlp.pack(q, planes);
+  std::vector<double> c(nlp.numConstraints());
+  nlp.constraints(x.data(), c.data(), nullptr);
+  const double worst = *std::max_element(c.begin(), c.end());
+  if (worst > tol) {
+    std::ostringstream os;
+    os << "constraint violated by " << worst;
+    return os.str();
+  }
+  const int n = p.num_pol + 2;
+  if ((q[0] - p.q0).norm() > 1e-12 || (q[1] - p.q1).norm() > 1e-12 ||
+      (q[2] - p.q2).norm() > 1e-12 || (q[n] - q[n - 2]).norm() > 0.0 ||
+      (q[n - 1] - q[n - 2]).norm() > 0.0) {
+    return "boundary control points altered";
+  }
+  return {};
+}
+
+PlanResult Planner::plan(const PlanRequest& req) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto msSince = [](Clock::time_point a) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+  };
+  PlanResult res;
+  const PlannerOptions& o = options_;
+  // --- validation ---
+  std::string err = o.validate();
+  if (err.empty()) {
+    if (!std::isfinite(req.t_in) || !req.p.allFinite() || !req.v.allFinite() ||
+        !req.a.allFinite() || !req.terminal_goal.allFinite()) {
+      err = "initial state, start time and goal must be finite";
+    } else if (!(req.search_budget_s > 0.0) || !(req.optimizer_budget_s > 0.0) ||
+               !std::isfinite(req.search_budget_s) || !std::isfinite(req.optimizer_budget_s)) {
+      err = "search and optimizer budgets must be positive and finite";
+    } else if (req.others.size() > 10000 || req.static_boxes.size() > 100000) {
+      err = "too many obstacles in the request";
+    }
+  }
+  for (size_t i = 0; err.empty() && i < req.others.size(); ++i) {
+    err = validateTrajectory(req.others[i], i);
+  }
+  for (size_t i = 0; err.empty() && i < req.static_boxes.size(); ++i) {
+    const Box& b = req.static_boxes[i];
+    if (!b.center.allFinite() || !b.half_extent.allFinite() || (b.half_extent.array() < 0).any()) {
+      err = "static_boxes[" + std::to_string(i) + "] is not finite or has a negative size";
+    }
+  }
+  if (err.empty() && ((req.v.cwiseAbs().array() > o.v_max.array() * (1.0 + 1e-9)).any() ||
+                      (req.a.cwiseAbs().array() > o.a_max.array() * (1.0 + 1e-9)).any())) {
+    err = "initial velocity or acceleration exceeds the limits";
+  }
+  if (!err.empty()) {
+    res.status = PlanStatus::kInvalidRequest;
+    res.message = err;
+    return res;
+  }
+
+  // --- local goal and time allocation (steps 2, 3) ---
+  const Vec3 d = req.p;
+  const Vec3 to_goal = req.terminal_goal - d;
+  const double dist = to_goal.norm();
+  res.goal_is_terminal = dist <= o.radius;
+  const Vec3 g = res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (o.radius / dist));
+  res.local_goal = g;
+  double tmin = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    tmin = std::max(tmin, minimumTime1D(d[k], req.v[k], g[k], o.v_max[k], o.a_max[k]));
+  }
+  const double duration = std::max(o.min_duration, o.alloc_factor * tmin);
+  const int M = o.num_pol;
+  const double dt = duration / M;
+
+  OptimizerProblem op;
+  op.num_pol = M;
+  op.dt = dt;
+  initialControlPoints(req.p, req.v, req.a, dt, &op.q0, &op.q1, &op.q2);
+  op.goal = g;
+  op.center = d;
+  op.radius = o.radius;
+  op.v_max = o.v_max;
+  op.a_max = o.a_max;
+  op.basis = o.basis;
+  op.omega = o.omega;
+
+  // --- enclosures of the other objects per interval (step 4) ---
+  std::vector<Points3> hulls;
+  hulls.reserve((req.others.size() + req.static_boxes.size()) * M);
+  const Vec3 lo = d.array() - o.radius, hi = d.array() + o.radius;
+  auto reachesS = [&](const Points3& C) {
+    const Vec3 cmin = C.rowwise().minCoeff(), cmax = C.rowwise().maxCoeff();
+    return (cmax.array() >= lo.array()).all() && (cmin.array() <= hi.array()).all();
+  };
+  std::vector<std::pair<int, int>> pairs;  // (interval, object)
+  for (size_t i = 0; i < req.others.size(); ++i) {
+    const OtherTrajectory& ot = req.others[i];
+    const Vec3 inflate = ot.half_extent + o.half_extent;
+    for (int j = 0; j < M; ++j) {
+      const double ta = req.t_in + j * dt, tb = req.t_in + (j + 1) * dt;
+      Points3 C = ot.kind == OtherTrajectory::Kind::kAgent
+                      ? minvoEnclosure(ot.trajectory, inflate, ta, tb)
+                      : sampledEnclosure(ot.trajectory, inflate, ta, tb, o.gamma);
+      if (!reachesS(C)) {
+        ++res.dropped_pairs;
+        continue;
+      }
+      hulls.push_back(std::move(C));
+      pairs.emplace_back(j, static_cast<int>(i));
+    }
+  }
+  for (size_t b = 0; b < req.static_boxes.size(); ++b) {
+    Points3 C = boxEnclosure(req.static_boxes[b], o.half_extent);
+    if (!reachesS(C)) {
+      res.dropped_pairs += M;
+      continue;
+    }
+    hulls.push_back(std::move(C));
+    for (int j = 0; j < M; ++j) pairs.emplace_back(j, static_cast<int>(req.others.size() + b));
+  }
+  // Static boxes share one hull across intervals: map pairs to hull indices.
+  std::vector<int> hull_of_pair(pairs.size());
+  {
+    int h = 0;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const bool is_static = pairs[k].second >= static_cast<int>(req.others.size());
+      if (!is_static || pairs[k].first == 0) hull_of_pair[k] = h++;
+      else hull_of_pair[k] = hull_of_pair[k - 1];
+    }
+  }
+  SearchProblem sp;
+  sp.num_pol = M;
+  sp.dt = dt;
+  sp.q0 = op.q0;
+  sp.q1 = op.q1;
+  sp.q2 = op.q2;
+  sp.goal = g;
+  sp.center = d;
+  sp.radius = o.radius;
+  sp.v_max = o.v_max;
+  sp.a_max = o.a_max;
+  sp.basis = o.basis;
+  sp.hulls.assign(M, {});
+  std::vector<int> slot_of_pair(pairs.size());  // index within sp.hulls[j]
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const int j = pairs[k].first;
+    slot_of_pair[k] = static_cast<int>(sp.hulls[j].size());
+    sp.hulls[j].push_back(&hulls[hull_of_pair[k]]);
+    op.pairs.push_back({j, &hulls[hull_of_pair[k]]});
+  }
+  res.pairs.reserve(pairs.size());
+  for (const auto& pr : pairs) res.pairs.emplace_back(pr.first, pr.second);
+  res.setup_ms = msSince(t0);
+
+  // --- Octopus Search (step 5) ---
+  const auto ts = Clock::now();
+  res.search = octopusSearch(sp, o.search, req.search_budget_s, &lp_);
+  res.search_ms = msSince(ts);
+  res.search_nodes = res.search.nodes_expanded;
+  if (!res.search.found_any) {
+    res.status = PlanStatus::kSearchFailed;
+    res.message = res.search.timed_out ? "search: time budget reached before any valid node"
+                                       : "search: no control point passes the checks";
+    res.total_ms = msSince(t0);
+    return res;
+  }
+
+  // Initial planes: from the search where separable, else a plane between the centroids.
+  std::vector<Plane> planes0(pairs.size());
+  const SplineMaps maps(M, dt, o.basis);
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const int j = pairs[k].first;
+    if (res.search.separable[j][slot_of_pair[k]]) {
+      planes0[k] = res.search.planes[j][slot_of_pair[k]];
+      continue;
+    }
+    Mat34 Q;
+    for (int m = 0; m < 4; ++m) Q.col(m) = res.search.q[j + m];
+    const Vec3 a = (Q * maps.pos[j]).rowwise().mean();
+    const Vec3 b = hulls[hull_of_pair[k]].rowwise().mean();
+    Vec3 nrm = b - a;
+    const double len = std::max(1e-3, nrm.norm());
+    nrm /= len;
+    const double scale = 4.0 / len;  // margin of 1 at a quarter of the distance
+    planes0[k].n = nrm * scale;
+    planes0[k].d = -nrm.dot(0.5 * (a + b)) * scale;
+  }
+
+  // --- optimization (step 6) ---
+  const auto to = Clock::now();
+  OptimizerResult opt = optimizeTrajectory(op, res.search.q, planes0, o.optimizer,
+                                           req.optimizer_budget_s);
+  res.opt_ms = msSince(to);
+  res.opt_evaluations = opt.evaluations;
+
+  std::vector<Vec3> q_final;
+  std::vector<Plane> planes_final;
+  std::string why = opt.feasible ? verifyCandidate(op, opt.q, opt.planes, o.verify_tol)
+                                 : "optimizer found no feasible iterate";
+  if (why.empty()) {
+    q_final = opt.q;
+    planes_final = opt.planes;
+    res.cost = opt.cost;
+  } else if (res.search.complete &&
+             verifyCandidate(op, res.search.q, planes0, o.verify_tol).empty()) {
+    q_final = res.search.q;
+    planes_final = planes0;
+    res.used_search_guess = true;
+    OptimizerOptions oo;
+    res.cost = TrajectoryNlp(op, oo).objective(TrajectoryNlp(op, oo).pack(q_final, planes0).data(),
+                                               nullptr);
+  } else {
+    res.status = opt.timed_out ? PlanStatus::kDeadline : PlanStatus::kOptimizerInfeasible;
+    res.message = "optimizer: " + why + " (" + opt.message + ")";
+    res.total_ms = msSince(t0);
+    return res;
+  }
+  res.spline = ClampedBSpline(req.t_in, dt, q_final);
+  res.trajectory = res.spline.toPiecewise();
+  res.planes = planes_final;
+  res.status = PlanStatus::kSuccess;
+  res.message = res.used_search_guess ? "search path (optimizer result infeasible)" : "optimized";
+  res.total_ms = msSince(t0);
+  return res;
+}
+
+}  // namespace mader

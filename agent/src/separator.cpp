@@ -1,0 +1,76 @@
+#include "mader/separator.hpp"
+
+#include <glpk.h>
+
+#include <vector>
+
+namespace mader {
+
+SeparatorLP::SeparatorLP() : lp_(glp_create_prob()) {
+  glp_term_out(GLP_OFF);
+  glp_set_obj_dir(lp_, GLP_MIN);
+  glp_add_cols(lp_, 4);  // n_x, n_y, n_z, d (free)
+  for (int c = 1; c <= 4; ++c) {
+    glp_set_col_bnds(lp_, c, GLP_FR, 0.0, 0.0);
+    glp_set_obj_coef(lp_, c, 0.0);
+  }
+}
+
+SeparatorLP::~SeparatorLP() { glp_delete_prob(lp_); }
+
+bool SeparatorLP::separate(const Points3& C, const Points3& Q, Plane* plane) {
+  if (C.cols() == 0) {  // nothing to separate from: any plane beyond Q works
+    if (plane != nullptr && Q.cols() > 0) {
+      plane->n = Vec3(1.0, 0.0, 0.0);
+      plane->d = -1.0 - Q.row(0).maxCoeff();
+    }
+    return Q.allFinite();
+  }
+  if (!C.allFinite() || !Q.allFinite() || Q.cols() == 0) return false;
+  // Centre the problem on Q's mean so that d stays small whatever the absolute position.
+  const Vec3 centre = Q.rowwise().mean();
+  const int need = static_cast<int>(C.cols() + Q.cols());
+  if (need > rows_) {
+    glp_add_rows(lp_, need - rows_);
+  } else if (need < rows_) {
+    std::vector<int> del(rows_ - need + 1);
+    for (int k = 1; k <= rows_ - need; ++k) del[k] = need + k;
+    glp_del_rows(lp_, rows_ - need, del.data());
+  }
+  rows_ = need;
+  int ind[5] = {0, 1, 2, 3, 4};
+  double val[5];
+  int r = 1;
+  auto setRow = [&](const Vec3& p, bool obstacle_side) {
+    const Vec3 x = p - centre;
+    val[1] = x.x();
+    val[2] = x.y();
+    val[3] = x.z();
+    val[4] = 1.0;
+    glp_set_mat_row(lp_, r, 4, ind, val);
+    if (obstacle_side) glp_set_row_bnds(lp_, r, GLP_LO, 1.0, 0.0);
+    else glp_set_row_bnds(lp_, r, GLP_UP, 0.0, -1.0);
+    ++r;
+  };
+  for (Eigen::Index i = 0; i < C.cols(); ++i) setRow(C.col(i), true);
+  for (Eigen::Index i = 0; i < Q.cols(); ++i) setRow(Q.col(i), false);
+
+  glp_std_basis(lp_);
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  parm.meth = GLP_DUAL;
+  parm.presolve = GLP_OFF;
+  ++num_solves_;
+  const int ret = glp_simplex(lp_, &parm);
+  if (ret != 0) return false;
+  const int status = glp_get_status(lp_);
+  if (status != GLP_OPT && status != GLP_FEAS) return false;
+  if (plane != nullptr) {
+    plane->n = Vec3(glp_get_col_prim(lp_, 1), glp_get_col_prim(lp_, 2), glp_get_col_prim(lp_, 3));
+    plane->d = glp_get_col_prim(lp_, 4) - plane->n.dot(centre);
+  }
+  return true;
+}
+
+}  // namespace mader

@@ -1,0 +1,77 @@
+// Independent safety checks by dense sampling: box overlap against moving boxes, and velocity
+// and acceleration limits. Deliberately free of the planner's machinery (no MINVO, no hulls, no
+// LPs), so that it can check the planner.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mader/piecewise.hpp"
+#include "mader/types.hpp"
+
+namespace mader::verify {
+
+inline constexpr double kDefaultStep = 1e-3;         // (s)
+inline constexpr long long kMaxSamples = 100000000;  // per check
+
+// An axis-aligned box whose centre follows `position` (m, at time t in s).
+struct MovingBox {
+  std::function<Vec3(double)> position;
+  Vec3 half_extent = Vec3::Zero();
+};
+
+// A box that does not move.
+MovingBox staticBox(const Box& box);
+// A box that follows a trajectory (copied; it holds still outside its time range).
+MovingBox trajectoryBox(PiecewisePolynomial traj, const Vec3& half_extent);
+
+struct CollisionReport {
+  std::string error;  // empty when the inputs were valid; otherwise nothing else is meaningful
+  bool collision = false;
+  // The first sample time with an overlap and the lowest index among the boxes overlapping
+  // then; NaN and -1 without a collision.
+  double first_collision_time = std::numeric_limits<double>::quiet_NaN();
+  int first_collision_index = -1;
+  // min over samples and boxes of max over axes |delta_k| / (h_a,k + h_b,k): >= 1 means no
+  // overlap, < 1 means overlap. +inf when there is no other box. Where the minimum occurs:
+  double safety_ratio = std::numeric_limits<double>::infinity();
+  double safety_ratio_time = std::numeric_limits<double>::quiet_NaN();
+  int safety_ratio_index = -1;
+  long long num_samples = 0;
+
+  bool ok() const { return error.empty(); }
+};
+
+// Samples [t_begin, t_end] uniformly with spacing <= step, both ends included, and tests the
+// box of half-extents own_half_extent centred on traj against every box in `others`. Boxes
+// overlap when |delta_k| < h_a,k + h_b,k on all three axes. Errors: invalid traj, non-finite
+// or reversed window, step <= 0 or more than kMaxSamples samples, non-finite or negative
+// half-extents, a pair whose half-extent sum is 0 on some axis, a missing position function,
+// and non-finite positions.
+CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own_half_extent,
+                                const std::vector<MovingBox>& others, double t_begin,
+                                double t_end, double step = kDefaultStep);
+
+struct LimitReport {
+  std::string error;  // empty when the inputs were valid
+  bool ok = false;    // both ratios <= 1 + tol
+  Vec3 max_velocity = Vec3::Zero();      // max |v_k| (m/s)
+  Vec3 max_acceleration = Vec3::Zero();  // max |a_k| (m/s^2)
+  double velocity_ratio = 0.0;           // max over axes of max_velocity_k / v_max_k
+  double acceleration_ratio = 0.0;       // max over axes of max_acceleration_k / a_max_k
+  double velocity_ratio_time = std::numeric_limits<double>::quiet_NaN();
+  double acceleration_ratio_time = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Samples as checkCollisions does, and in addition evaluates the one-sided limits at every
+// breakpoint inside the window (so a jump in acceleration at a breakpoint is seen from the
+// side where it is larger; acceleration is linear on a segment, so its maximum is then exact).
+// Outside [t_0, t_m] the trajectory holds still (zero velocity and acceleration). Errors: as above, plus v_max or a_max not finite and > 0 on every
+// axis, tol negative or not finite.
+LimitReport checkLimits(const PiecewisePolynomial& traj, const Vec3& v_max, const Vec3& a_max,
+                        double t_begin, double t_end, double step = kDefaultStep,
+                        double tol = 1e-6);
+
+}  // namespace mader::verify
