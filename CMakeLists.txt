@@ -11,7 +11,6 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(MADER_BUILD_TESTS "Build the tests" ON)
-option(MADER_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra)
 
@@ -37,11 +36,11 @@ find_package(CycloneDDS CONFIG REQUIRED)  # used by the runtime (broker-free/)
 add_subdirectory(agent)
 add_subdirectory(obstacles)
 
+# The benchmark and its problem generator (the planner property tests use the generator).
+add_subdirectory(bench)
+
 if(MADER_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(MADER_BUILD_BENCH)
-  add_subdirectory(bench)
 endif()

@@ -126,9 +126,8 @@ TEST(Models, BoundsHoldAndAreAttainedWhereExact) {
   for (int i = 0; i < testCount(20); ++i) {
     for (const Model& m : {randomTrefoil(rng), randomUpDown(rng)}) {
       const bool trefoil = std::holds_alternative<Trefoil>(m.motion);
-      const double period =
-          trefoil ? 2.0 * kPi * std::abs(std::get<Trefoil>(m.motion).slower)
-                  : std::get<UpDown>(m.motion).period;
+      const double period = trefoil ? 2.0 * kPi * std::abs(std::get<Trefoil>(m.motion).slower)
+                                    : std::get<UpDown>(m.motion).period;
       Vec3 vmax = Vec3::Zero(), amax = Vec3::Zero();
       const int n = 20000;
       for (int j = 0; j <= n; ++j) {

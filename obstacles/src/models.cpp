@@ -43,12 +43,11 @@ Vec3 upDownDerivative(const UpDown& m, double t, int k) {
 }
 
 Vec3 derivative(const Motion& motion, double t, int k) {
-  return std::visit(Overloaded{[&](const Static& m) -> Vec3 {
-                                 return k == 0 ? m.center : Vec3::Zero();
-                               },
-                               [&](const Trefoil& m) { return trefoilDerivative(m, t, k); },
-                               [&](const UpDown& m) { return upDownDerivative(m, t, k); }},
-                    motion);
+  return std::visit(
+      Overloaded{[&](const Static& m) -> Vec3 { return k == 0 ? m.center : Vec3::Zero(); },
+                 [&](const Trefoil& m) { return trefoilDerivative(m, t, k); },
+                 [&](const UpDown& m) { return upDownDerivative(m, t, k); }},
+      motion);
 }
 
 // Bounds on |d^k p_j / dt^k| from the triangle inequality on the formulas above.

@@ -56,8 +56,8 @@ MovingBox trajectoryBox(PiecewisePolynomial traj, const Vec3& half_extent) {
 }
 
 CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own_half_extent,
-                                const std::vector<MovingBox>& others, double t_begin,
-                                double t_end, double step) {
+                                const std::vector<MovingBox>& others, double t_begin, double t_end,
+                                double step) {
   CollisionReport r;
   long long n = 0;
   if (std::string e = sampling(traj, t_begin, t_end, step, &n); !e.empty()) {

@@ -1,7 +1,7 @@
 // Basic fixed-size types shared by the planner library.
 #pragma once
 
-#include <Eigen/Core>
+#include <Eigen/Dense>
 #include <string>
 #include <vector>
 

@@ -55,8 +55,7 @@ Mat34 hermiteCoeffs(const Vec3& p0, const Vec3& v0, const Vec3& p1, const Vec3& 
 // strictly increasing in floating point, missing functions, negative or non-finite bounds or
 // half-extents, and non-finite motion values.
 FitResult fitHermite(const MotionFunctions& motion, const Vec3& half_extent, double t0,
-                     double horizon, int segments,
-                     int samples_per_segment = kMinSamplesPerSegment);
+                     double horizon, int segments, int samples_per_segment = kMinSamplesPerSegment);
 
 // fitHermite over a validated model, with the model's own acceleration bound.
 FitResult fitPrediction(const Model& m, double t0, double horizon, int segments,

@@ -51,12 +51,12 @@ struct CollisionReport {
 // half-extents, a pair whose half-extent sum is 0 on some axis, a missing position function,
 // and non-finite positions.
 CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own_half_extent,
-                                const std::vector<MovingBox>& others, double t_begin,
-                                double t_end, double step = kDefaultStep);
+                                const std::vector<MovingBox>& others, double t_begin, double t_end,
+                                double step = kDefaultStep);
 
 struct LimitReport {
-  std::string error;  // empty when the inputs were valid
-  bool ok = false;    // both ratios <= 1 + tol
+  std::string error;                     // empty when the inputs were valid
+  bool ok = false;                       // both ratios <= 1 + tol
   Vec3 max_velocity = Vec3::Zero();      // max |v_k| (m/s)
   Vec3 max_acceleration = Vec3::Zero();  // max |a_k| (m/s^2)
   double velocity_ratio = 0.0;           // max over axes of max_velocity_k / v_max_k
@@ -68,8 +68,8 @@ struct LimitReport {
 // Samples as checkCollisions does, and in addition evaluates the one-sided limits at every
 // breakpoint inside the window (so a jump in acceleration at a breakpoint is seen from the
 // side where it is larger; acceleration is linear on a segment, so its maximum is then exact).
-// Outside [t_0, t_m] the trajectory holds still (zero velocity and acceleration). Errors: as above, plus v_max or a_max not finite and > 0 on every
-// axis, tol negative or not finite.
+// Outside [t_0, t_m] the trajectory holds still (zero velocity and acceleration). Errors: as above,
+// plus v_max or a_max not finite and > 0 on every axis, tol negative or not finite.
 LimitReport checkLimits(const PiecewisePolynomial& traj, const Vec3& v_max, const Vec3& a_max,
                         double t_begin, double t_end, double step = kDefaultStep,
                         double tol = 1e-6);
