@@ -225,8 +225,8 @@ TEST(Fit, RejectsBadInputs) {
   EXPECT_TRUE(rejected(fitPrediction(good, 0.0, inf, 10)));
   EXPECT_TRUE(rejected(fitPrediction(good, nan, 4.0, 10)));
   EXPECT_TRUE(rejected(fitPrediction(good, -inf, 4.0, 10)));
-  EXPECT_TRUE(rejected(fitPrediction(good, 1e300, 1e300, 10)));  // end time overflows
-  EXPECT_TRUE(rejected(fitPrediction(good, 1e9, 1e-9, 100)));    // breakpoints collapse
+  EXPECT_TRUE(rejected(fitPrediction(good, 1.5e308, 1e308, 10)));  // end time overflows
+  EXPECT_TRUE(rejected(fitPrediction(good, 1e9, 1e-9, 100)));      // breakpoints collapse
   EXPECT_TRUE(rejected(fitPrediction(good, 0.0, 4.0, 10, kMinSamplesPerSegment - 1)));
   EXPECT_TRUE(rejected(fitPrediction(good, 0.0, 4.0, 10, kMaxSamplesPerSegment + 1)));
   Trefoil zero_slower;

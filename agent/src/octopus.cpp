@@ -90,7 +90,25 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
       }
     }
   };
+  // Limits of the optimizer (velocity on the basis velocity points, the sphere on the basis
+  // position points), checked on every completed interval so that a complete path is a
+  // feasible point of the optimization problem, not just a collision-free one.
+  const Vec3 v_lim = p.v_max * (1.0 - o.limit_margin);
+  const Vec3 a_lim = p.a_max * (1.0 - o.limit_margin);
+  const double r_lim = p.radius * (1.0 - o.limit_margin);
+  auto withinLimits = [&](int j, const Vec3* q4) {
+    Mat34 Q;
+    for (int m = 0; m < 4; ++m) Q.col(m) = q4[m];
+    const Mat34 P = Q * maps.pos[j];
+    for (int k = 0; k < 4; ++k)
+      if ((P.col(k) - p.center).norm() > r_lim) return false;
+    const Mat33 V = Q * maps.vel[j];
+    for (int k = 0; k < 3; ++k)
+      if ((V.col(k).cwiseAbs().array() > v_lim.array()).any()) return false;
+    return true;
+  };
   auto separableFromAll = [&](int j, const Vec3* q4) {
+    if (!withinLimits(j, q4)) return false;
     const Points3 V = intervalPoints(maps, j, q4);
     for (const Points3* C : p.hulls[j]) {
       if (!lp->separate(*C, V, nullptr)) return false;
@@ -146,11 +164,11 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
     Vec3 lo, hi;
     bool empty = false;
     for (int k = 0; k < 3; ++k) {
-      const double dv = p.a_max[k] * maps.accelerationStep(l - 1);
-      lo[k] = std::max(-p.v_max[k], node.v_prev[k] - dv);
-      hi[k] = std::min(p.v_max[k], node.v_prev[k] + dv);
+      const double dv = a_lim[k] * maps.accelerationStep(l - 1);
+      lo[k] = std::max(-v_lim[k], node.v_prev[k] - dv);
+      hi[k] = std::min(v_lim[k], node.v_prev[k] + dv);
       if (l + 1 == n - 2) {
-        const double vend = p.a_max[k] * maps.accelerationStep(n - 3);
+        const double vend = a_lim[k] * maps.accelerationStep(n - 3);
         lo[k] = std::max(lo[k], -vend);
         hi[k] = std::min(hi[k], vend);
       }
@@ -158,6 +176,18 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
     }
     if (empty) continue;  // condition 6
     const double step = maps.velocityStep(l);
+    // A goal-directed sample besides the grid: the velocity that reaches g in the remaining
+    // levels at constant velocity (exactly g at the last level), clipped to the feasible box.
+    {
+      const int remaining = (n - 2) - l;
+      const Vec3 v_goal = ((p.goal - node.q) / (step * remaining)).cwiseMax(lo).cwiseMin(hi);
+      const Vec3 q = node.q + step * v_goal;
+      if ((q - p.center).norm() <= p.radius && static_cast<int>(nodes.size()) < o.max_nodes) {
+        const double g = node.g + (q - node.q).norm();
+        nodes.push_back({q, v_goal, l + 1, idx, g});
+        open.push({g + o.bias * (q - p.goal).norm(), static_cast<int>(nodes.size()) - 1});
+      }
+    }
     for (int ix = 0; ix < o.samples[0]; ++ix) {
       for (int iy = 0; iy < o.samples[1]; ++iy) {
         for (int iz = 0; iz < o.samples[2]; ++iz) {

@@ -36,6 +36,7 @@ TrajectoryNlp::TrajectoryNlp(const OptimizerProblem& p, const OptimizerOptions& 
     hulls_.push_back(sp.hull->colwise() - p.center);
     nc_ += static_cast<int>(sp.hull->cols()) + 4;
   }
+  sep_end_ = nc_;
   nc_ += 4 * p.num_pol;       // sphere
   nc_ += 18 * p.num_pol;      // velocity: 3 points x 3 axes x 2 signs
   nc_ += 6 * (n_ - 2);        // acceleration a_1 .. a_{n-2}
@@ -296,7 +297,8 @@ OptimizerResult optimizeTrajectory(const OptimizerProblem& p, const std::vector<
                     std::chrono::duration<double>(std::max(0.0, budget_s)));
   cb.tol = o.feasibility_tol;
   // The initial guess itself counts when it is feasible.
-  if (nlp.maxViolation(x.data()) <= o.feasibility_tol) {
+  res.initial_violation = nlp.maxViolation(x.data());
+  if (res.initial_violation <= o.feasibility_tol) {
     cb.best_x = x;
     cb.best_f = nlp.objective(x.data(), nullptr);
   }
@@ -319,6 +321,13 @@ OptimizerResult optimizeTrajectory(const OptimizerProblem& p, const std::vector<
     opt.set_ftol_rel(o.ftol_rel);
     opt.set_maxeval(o.max_evaluations);
     opt.set_maxtime(std::max(1e-3, budget_s));
+    if (o.kind == OptimizerKind::kMma) {
+      // MMA takes its dual solver's settings from the local optimizer.
+      nlopt::opt dual(nlopt::LD_MMA, nv);
+      dual.set_ftol_rel(o.dual_ftol_rel);
+      dual.set_maxeval(o.dual_max_evaluations);
+      opt.set_local_optimizer(dual);
+    }
     if (o.kind == OptimizerKind::kAuglagMma) {
       nlopt::opt local(nlopt::LD_MMA, nv);
       local.set_xtol_rel(o.xtol_rel);

@@ -93,9 +93,9 @@ double minimumTime1D(double x0, double v0, double xf, double v_max, double a_max
 }
 
 std::string verifyCandidate(const OptimizerProblem& p, const std::vector<Vec3>& q,
-                            const std::vector<Plane>& planes, double tol) {
+                            const std::vector<Plane>& planes, double sep_tol) {
   OptimizerOptions o;
-  o.limit_margin = 0.0;
+  o.limit_margin = 0.0;  // nominal limits
   const TrajectoryNlp nlp(p, o);
   for (const Vec3& v : q)
     if (!v.allFinite()) return "non-finite control point";
@@ -104,11 +104,24 @@ std::string verifyCandidate(const OptimizerProblem& p, const std::vector<Vec3>& 
   const std::vector<double> x = nlp.pack(q, planes);
   std::vector<double> c(nlp.numConstraints());
   nlp.constraints(x.data(), c.data(), nullptr);
-  const double worst = *std::max_element(c.begin(), c.end());
-  if (worst > tol) {
-    std::ostringstream os;
-    os << "constraint violated by " << worst;
-    return os.str();
+  // Separation keeps a positive margin; the sphere may be exceeded by a hair (obstacles are
+  // only dropped beyond 1% of r); velocity and acceleration limits must hold as stated.
+  struct Family {
+    const char* name;
+    int begin, end;
+    double tol;
+  } families[] = {{"plane separation", 0, nlp.sepEnd(), sep_tol},
+                  {"sphere", nlp.sepEnd(), nlp.sphereEnd(), 1e-2},
+                  {"velocity", nlp.sphereEnd(), nlp.velocityEnd(), 1e-12},
+                  {"acceleration", nlp.velocityEnd(), nlp.numConstraints(), 1e-12}};
+  for (const Family& f : families) {
+    for (int i = f.begin; i < f.end; ++i) {
+      if (c[i] > f.tol) {
+        std::ostringstream os;
+        os << f.name << " constraint violated by " << c[i];
+        return os.str();
+      }
+    }
   }
   const int n = p.num_pol + 2;
   if ((q[0] - p.q0).norm() > 1e-12 || (q[1] - p.q1).norm() > 1e-12 ||
@@ -189,7 +202,9 @@ PlanResult Planner::plan(const PlanRequest& req) {
   // --- enclosures of the other objects per interval (step 4) ---
   std::vector<Points3> hulls;
   hulls.reserve((req.others.size() + req.static_boxes.size()) * M);
-  const Vec3 lo = d.array() - o.radius, hi = d.array() + o.radius;
+  // An object is dropped for an interval when its set cannot reach the cube around S (with 1%
+  // slack, as the sphere constraint is accepted to 1e-2 in squared-radius units).
+  const Vec3 lo = d.array() - 1.01 * o.radius, hi = d.array() + 1.01 * o.radius;
   auto reachesS = [&](const Points3& C) {
     const Vec3 cmin = C.rowwise().minCoeff(), cmax = C.rowwise().maxCoeff();
     return (cmax.array() >= lo.array()).all() && (cmin.array() <= hi.array()).all();
@@ -256,7 +271,9 @@ PlanResult Planner::plan(const PlanRequest& req) {
 
   // --- Octopus Search (step 5) ---
   const auto ts = Clock::now();
-  res.search = octopusSearch(sp, o.search, req.search_budget_s, &lp_);
+  SearchOptions so = o.search;
+  so.limit_margin = o.optimizer.limit_margin;  // a complete path is feasible for the optimizer
+  res.search = octopusSearch(sp, so, req.search_budget_s, &lp_);
   res.search_ms = msSince(ts);
   res.search_nodes = res.search.nodes_expanded;
   if (!res.search.found_any) {
@@ -294,6 +311,7 @@ PlanResult Planner::plan(const PlanRequest& req) {
                                            req.optimizer_budget_s);
   res.opt_ms = msSince(to);
   res.opt_evaluations = opt.evaluations;
+  res.optimizer = opt;
 
   std::vector<Vec3> q_final;
   std::vector<Plane> planes_final;

@@ -30,6 +30,9 @@ struct SearchOptions {
   double voxel_fraction = 0.5;  // voxel edge (condition 5) as a fraction of the sample spacing
   double goal_tolerance = 0.5;  // m, epsilon'' of line 10
   int max_nodes = 200000;       // hard bound on stored nodes
+  // Relative tightening of v_max, a_max and r in the search's checks (match the optimizer's
+  // limit_margin so that a complete path is feasible for it; the planner sets it so).
+  double limit_margin = 1e-4;
 };
 
 struct SearchResult {

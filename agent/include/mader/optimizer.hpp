@@ -44,10 +44,15 @@ struct OptimizerOptions {
   OptimizerKind kind = OptimizerKind::kMma;
   // Largest constraint violation accepted as feasible, on the normalized constraints
   // (separation rows have margin 1; limits are divided by the limit; sphere by r^2).
-  double feasibility_tol = 1e-6;
+  // 1e-3 keeps every accepted iterate strictly separated (margin >= 0.999 of the nominal 1).
+  double feasibility_tol = 1e-3;
   // The velocity and acceleration limits are tightened by this relative margin inside the
   // optimizer, so that a result within feasibility_tol still meets the nominal limits.
-  double limit_margin = 1e-4;
+  double limit_margin = 2e-3;
+  // Bounds the dual subproblem of MMA (NLopt's default, 1e-14 and 100000 evaluations, makes a
+  // single MMA step take tens of ms with hundreds of constraints).
+  double dual_ftol_rel = 1e-8;
+  int dual_max_evaluations = 500;
   double xtol_rel = 1e-7;
   double ftol_rel = 1e-9;
   int max_evaluations = 2000;
@@ -59,7 +64,8 @@ struct OptimizerResult {
   std::vector<Vec3> q;     // n + 1 control points
   std::vector<Plane> planes;
   double cost = 0.0;
-  double max_violation = 0.0;
+  double max_violation = 0.0;      // of the returned iterate
+  double initial_violation = 0.0;  // of the initial guess
   int evaluations = 0;
   int nlopt_code = 0;
   std::string message;
@@ -85,6 +91,13 @@ class TrajectoryNlp {
   void constraints(const double* x, double* c, double* jac) const;
   double maxViolation(const double* x) const;
 
+  // Constraint rows come in families, in this order: [0, sepEnd) plane separation,
+  // [sepEnd, sphereEnd) sphere, [sphereEnd, velocityEnd) velocity, [velocityEnd, numConstraints())
+  // acceleration.
+  int sepEnd() const { return sep_end_; }
+  int sphereEnd() const { return sep_end_ + 4 * p_.num_pol; }
+  int velocityEnd() const { return sphereEnd() + 18 * p_.num_pol; }
+
   // Bounds on the variables for the solver.
   void bounds(const std::vector<double>& x0, std::vector<double>* lb, std::vector<double>* ub) const;
 
@@ -98,7 +111,7 @@ class TrajectoryNlp {
   std::vector<Points3> hulls_;  // centred copies
   std::vector<Eigen::Vector4d> jerk_w_;  // u^3 column of A_bs(j)
   Vec3 goal_c_;
-  int n_ = 0, nfree_ = 0, nv_ = 0, nc_ = 0;
+  int n_ = 0, nfree_ = 0, nv_ = 0, nc_ = 0, sep_end_ = 0;
 };
 
 // Runs the chosen NLopt configuration from the initial guess, with a time budget, and

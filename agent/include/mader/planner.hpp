@@ -27,8 +27,9 @@ struct PlannerOptions {
   double omega = 1000.0;                    // weight of the final-position term
   SearchOptions search;                     // Octopus Search
   OptimizerOptions optimizer;               // NLopt configuration
-  // Separation margin checked on the result (normalized units, margin 1 nominal).
-  double verify_tol = 1e-5;
+  // Largest violation of a separation row accepted on the result (the nominal margin is 1,
+  // so anything below 1 keeps the sets strictly apart).
+  double verify_tol = 1e-2;
 
   // Empty when valid, else what is wrong.
   std::string validate() const;
@@ -80,6 +81,7 @@ struct PlanResult {
   SearchResult search;               // statistics of the search (q, planes, counts)
   long search_nodes = 0;
   int opt_evaluations = 0;
+  OptimizerResult optimizer;         // the optimizer's own result (diagnostics)
   double cost = 0.0;
   bool used_search_guess = false;    // the optimizer failed and the search path was used
 };
@@ -100,8 +102,9 @@ class Planner {
 };
 
 // Checks a candidate (control points and planes) against every constraint of the problem
-// with nominal limits; returns an empty string when it holds, else the first violation.
+// with nominal limits (velocity and acceleration exactly, separation to sep_tol of its margin
+// of 1, the sphere to 1e-2); returns an empty string when it holds, else the first violation.
 std::string verifyCandidate(const OptimizerProblem& p, const std::vector<Vec3>& q,
-                            const std::vector<Plane>& planes, double tol);
+                            const std::vector<Plane>& planes, double sep_tol);
 
 }  // namespace mader
