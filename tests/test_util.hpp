@@ -60,7 +60,8 @@ inline Points3 randomPoints(std::mt19937& rng, int count, double lo = -1.0, doub
 // of V: every triple (pair, in a plane; the extremes, on a line) of points whose hyperplane
 // has all points on one side is kept. excess(p) is how far p is outside conv(V): the largest
 // violation of a supporting hyperplane, or the distance from p to the affine hull of V.
-// Points of conv(V) have excess <= ~1e-10 * scale.
+// Points of conv(V) have excess <= ~1e-10 * scale; for a full-dimensional conv(V) it is
+// negative in the interior (minus the depth below the nearest facet plane).
 class HullOracle {
  public:
   explicit HullOracle(const Points3& V) {
@@ -129,7 +130,9 @@ class HullOracle {
     if (m_ == 0) return std::numeric_limits<double>::infinity();
     const Vec3 x = p - c_;
     const Eigen::VectorXd y = U_.transpose() * x;
-    double worst = (x - U_ * y).norm();
+    // Full-dimensional sets give a signed value (negative strictly inside); flat ones add the
+    // distance to their affine hull.
+    double worst = dim_ == 3 ? -std::numeric_limits<double>::infinity() : (x - U_ * y).norm();
     for (size_t f = 0; f < normals_.size(); ++f) {
       worst = std::max(worst, normals_[f].dot(y) - offsets_[f]);
     }

@@ -8,6 +8,15 @@
 
 namespace mader {
 
+namespace {
+// The candidates are exact but may include a few non-vertices; Qhull removes them when the
+// set is large enough for the saved LP rows to pay for the hull.
+Points3 reduce(Points3 candidates) {
+  constexpr Eigen::Index kHullAbove = 64;
+  return candidates.cols() > kHullAbove ? convexHullVertices(candidates) : candidates;
+}
+}  // namespace
+
 Points3 sampledEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double ta,
                          double tb, double gamma) {
   const int steps = std::max(1, static_cast<int>(std::ceil((tb - ta) / gamma - 1e-9)));
@@ -31,7 +40,7 @@ Points3 sampledEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, d
     }
   }
   const Vec3 chord = acc_max * (h * h / 8.0);
-  return convexHullVertices(inflateByBox(samples, inflate + chord));
+  return reduce(inflatedCandidates(samples, inflate + chord));
 }
 
 Points3 minvoEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double ta, double tb) {
@@ -40,7 +49,7 @@ Points3 minvoEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, dou
   for (int i = 0; i < part.numSegments(); ++i) {
     pts.middleCols<4>(4 * i) = cubicControlPoints(part.coeffs[i], Basis::kMinvo);
   }
-  return convexHullVertices(inflateByBox(convexHullVertices(pts), inflate));
+  return reduce(inflatedCandidates(pts, inflate));
 }
 
 Points3 boxEnclosure(const Box& box, const Vec3& own_half_extent) {

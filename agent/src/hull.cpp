@@ -46,6 +46,30 @@ Points3 convexHullVertices(const Points3& points) {
   return out;
 }
 
+Points3 inflatedCandidates(const Points3& points, const Vec3& h) {
+  const Eigen::Index n = points.cols();
+  std::vector<Vec3> keep;
+  keep.reserve(8 * 4);
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 s((c & 1) ? 1.0 : -1.0, (c & 2) ? 1.0 : -1.0, (c & 4) ? 1.0 : -1.0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      bool dominated = false;
+      for (Eigen::Index j = 0; j < n && !dominated; ++j) {
+        if (j == i) continue;
+        const Vec3 dlt = s.cwiseProduct(points.col(j) - points.col(i));
+        if ((dlt.array() >= 0.0).all()) {
+          // Equal points: keep only the first of them.
+          dominated = (dlt.array() > 0.0).any() || j < i;
+        }
+      }
+      if (!dominated) keep.push_back(points.col(i) + s.cwiseProduct(h));
+    }
+  }
+  Points3 out(3, static_cast<Eigen::Index>(keep.size()));
+  for (size_t k = 0; k < keep.size(); ++k) out.col(k) = keep[k];
+  return out;
+}
+
 Points3 inflateByBox(const Points3& points, const Vec3& h) {
   Points3 out(3, 8 * points.cols());
   for (Eigen::Index i = 0; i < points.cols(); ++i) {

@@ -156,6 +156,7 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
           res.reached_goal = true;
           break;
         }
+        if (o.stop_at_first_complete) break;
         continue;
       }
     }

@@ -7,6 +7,7 @@
 #include <nlopt.hpp>
 
 #include "mader/basis.hpp"
+#include "mader/separator.hpp"
 
 namespace mader {
 
@@ -15,6 +16,7 @@ const char* toString(OptimizerKind k) {
     case OptimizerKind::kAuglagMma: return "auglag-mma";
     case OptimizerKind::kMma: return "mma";
     case OptimizerKind::kSlsqp: return "slsqp";
+    case OptimizerKind::kAlternating: return "alt-slsqp";
   }
   return "unknown";
 }
@@ -23,6 +25,7 @@ bool parseOptimizer(const std::string& s, OptimizerKind* out) {
   if (s == "auglag-mma") *out = OptimizerKind::kAuglagMma;
   else if (s == "mma") *out = OptimizerKind::kMma;
   else if (s == "slsqp") *out = OptimizerKind::kSlsqp;
+  else if (s == "alt-slsqp") *out = OptimizerKind::kAlternating;
   else return false;
   return true;
 }
@@ -119,11 +122,27 @@ double TrajectoryNlp::objective(const double* x, double* grad) const {
 }
 
 void TrajectoryNlp::constraints(const double* x, double* c, double* jac) const {
+  evalConstraints(x, c, jac, false);
+}
+
+void TrajectoryNlp::constraintsQ(const double* x, double* c, double* jac_q) const {
+  evalConstraints(x, c, jac_q, true);
+}
+
+void TrajectoryNlp::evalConstraints(const double* x, double* c, double* jac, bool q_only) const {
   std::vector<Vec3> q;
   controlPoints(x, &q);
-  if (jac != nullptr) std::memset(jac, 0, sizeof(double) * nc_ * nv_);
+  // In q-only mode the obstacle-side rows are skipped and the Jacobian has only the
+  // control-point columns; plane columns are then written to a scratch sink.
+  const int ncols = q_only ? 3 * nfree_ : nv_;
+  const int nrows = q_only ? numQRows() : nc_;
+  if (jac != nullptr) std::memset(jac, 0, sizeof(double) * nrows * ncols);
   int row = 0;
-  auto J = [&](int r, int col) -> double& { return jac[static_cast<size_t>(r) * nv_ + col]; };
+  double sink = 0.0;
+  auto J = [&](int r, int col) -> double& {
+    if (col >= ncols) return sink;
+    return jac[static_cast<size_t>(r) * ncols + col];
+  };
   // Position points of every interval (centred).
   std::vector<Mat34> P(p_.num_pol);
   for (int j = 0; j < p_.num_pol; ++j) {
@@ -138,7 +157,7 @@ void TrajectoryNlp::constraints(const double* x, double* c, double* jac) const {
     const Vec3 nn(x[pv], x[pv + 1], x[pv + 2]);
     const double d = x[pv + 3];
     const Points3& H = hulls_[k];
-    for (Eigen::Index i = 0; i < H.cols(); ++i, ++row) {
+    for (Eigen::Index i = 0; !q_only && i < H.cols(); ++i, ++row) {
       c[row] = 1.0 - nn.dot(H.col(i)) - d;
       if (jac) {
         for (int a = 0; a < 3; ++a) J(row, pv + a) = -H(a, i);
@@ -249,6 +268,7 @@ struct Callback {
   double best_f = HUGE_VAL;
   double last_f = HUGE_VAL;
   std::vector<double> last_x;
+  double f_scale = 1.0;  // the objective is divided by its value at the initial guess
 };
 
 double objectiveCb(unsigned n, const double* x, double* grad, void* data) {
@@ -258,7 +278,9 @@ double objectiveCb(unsigned n, const double* x, double* grad, void* data) {
     throw nlopt::forced_stop();
   }
   ++cb->evals;
-  const double f = cb->nlp->objective(x, grad);
+  const double f = cb->nlp->objective(x, grad) * cb->f_scale;
+  if (grad != nullptr)
+    for (unsigned i = 0; i < n; ++i) grad[i] *= cb->f_scale;
   cb->last_f = f;
   cb->last_x.assign(x, x + n);
   return f;
@@ -281,9 +303,185 @@ void constraintCb(unsigned m, double* result, unsigned n, const double* x, doubl
 
 }  // namespace
 
+namespace {
+
+// The control-point step of the alternating scheme: planes fixed, obstacle-side rows dropped
+// (they do not depend on q), own-side rows relaxed to n.v + d <= -keep.
+struct QStep {
+  const TrajectoryNlp* nlp;
+  std::vector<double> full;  // full variable vector (planes fixed)
+  std::vector<double> shift; // subtracted from those rows
+  int nq = 0;
+  double f_scale = 1.0;
+  std::chrono::steady_clock::time_point deadline;
+  bool timed_out = false;
+  int evals = 0;
+  double tol = 0.0;
+  std::vector<double> best_xq;
+  double best_f = HUGE_VAL;
+};
+
+double qObjective(unsigned n, const double* xq, double* grad, void* data) {
+  auto* s = static_cast<QStep*>(data);
+  if (std::chrono::steady_clock::now() > s->deadline) {
+    s->timed_out = true;
+    throw nlopt::forced_stop();
+  }
+  ++s->evals;
+  std::copy(xq, xq + n, s->full.begin());
+  std::vector<double> g(grad ? s->full.size() : 0);
+  const double f = s->nlp->objective(s->full.data(), grad ? g.data() : nullptr);
+  if (grad)
+    for (unsigned i = 0; i < n; ++i) grad[i] = g[i] * s->f_scale;
+  return f * s->f_scale;
+}
+
+void qConstraints(unsigned m, double* result, unsigned n, const double* xq, double* grad,
+                  void* data) {
+  auto* s = static_cast<QStep*>(data);
+  std::copy(xq, xq + n, s->full.begin());
+  s->nlp->constraintsQ(s->full.data(), result, grad);
+  double worst = 0.0;
+  for (unsigned r = 0; r < m; ++r) {
+    result[r] -= s->shift[r];
+    worst = std::max(worst, result[r]);
+  }
+  if (worst <= s->tol) {
+    const double f = s->nlp->objective(s->full.data(), nullptr);
+    if (f < s->best_f) {
+      s->best_f = f;
+      s->best_xq.assign(xq, xq + n);
+    }
+  }
+}
+
+OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector<Vec3>& q_init,
+                                    const std::vector<Plane>& planes_init,
+                                    const OptimizerOptions& o, double budget_s) {
+  using Clock = std::chrono::steady_clock;
+  OptimizerResult res;
+  const TrajectoryNlp nlp(p, o);
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(std::max(0.0, budget_s)));
+  SeparatorLP lp;
+  const SplineMaps maps(p.num_pol, p.dt, p.basis);
+  std::vector<Vec3> q = q_init;
+  std::vector<Plane> planes = planes_init;
+  // Max-margin planes for q; false if some pair is not strictly separable (plane kept).
+  auto refresh = [&](const std::vector<Vec3>& qq, std::vector<Plane>* pl) {
+    bool all = true;
+    for (size_t k = 0; k < p.pairs.size(); ++k) {
+      const int j = p.pairs[k].interval;
+      Mat34 Q;
+      for (int m = 0; m < 4; ++m) Q.col(m) = qq[j + m];
+      Plane plane;
+      if (lp.separateMaxMargin(*p.pairs[k].hull, Points3(Q * maps.pos[j]), &plane, nullptr)) {
+        (*pl)[k] = plane;
+      } else {
+        all = false;
+      }
+    }
+    return all;
+  };
+  refresh(q, &planes);
+  std::vector<double> x = nlp.pack(q, planes);
+  res.initial_violation = nlp.maxViolation(x.data());
+  double best_f = HUGE_VAL;
+  std::vector<Vec3> best_q;
+  if (res.initial_violation <= o.feasibility_tol) {
+    best_f = nlp.objective(x.data(), nullptr);
+    best_q = q;
+  }
+  // Rows that depend on q (constraintsQ): own-side separation rows, relaxed to
+  // n.v + d <= -keep, then sphere, velocity and acceleration rows as they are.
+  std::vector<double> shift(nlp.numQRows(), 0.0);
+  std::fill(shift.begin(), shift.begin() + 4 * p.pairs.size(), 1.0 - o.alternating_keep);
+  const int nq = 3 * nlp.numFreePoints();
+  const double f_scale = 1.0 / std::max(1e-9, nlp.objective(x.data(), nullptr));
+  int evals = 0;
+  res.message = "converged";
+  for (int round = 0; round < o.alternating_rounds; ++round) {
+    if (Clock::now() > deadline) {
+      res.timed_out = true;
+      res.message = "time budget reached";
+      break;
+    }
+    const bool all_planes = round == 0 ? true : refresh(q, &planes);
+    QStep st;
+    st.nlp = &nlp;
+    st.full = nlp.pack(q, planes);
+    st.shift = shift;
+    st.nq = nq;
+    st.f_scale = f_scale;
+    st.deadline = deadline;
+    st.tol = o.feasibility_tol;
+    std::vector<double> xq(st.full.begin(), st.full.begin() + nq);
+    std::vector<double> lb(nq), ub(nq);
+    {
+      std::vector<double> flb, fub;
+      nlp.bounds(st.full, &flb, &fub);
+      for (int i = 0; i < nq; ++i) {
+        lb[i] = flb[i];
+        ub[i] = fub[i];
+        xq[i] = std::clamp(xq[i], lb[i], ub[i]);
+      }
+    }
+    try {
+      nlopt::opt opt(nlopt::LD_SLSQP, nq);
+      opt.set_lower_bounds(lb);
+      opt.set_upper_bounds(ub);
+      opt.set_min_objective(qObjective, &st);
+      opt.add_inequality_mconstraint(qConstraints, &st,
+                                     std::vector<double>(shift.size(), o.feasibility_tol * 0.1));
+      opt.set_xtol_rel(o.xtol_rel);
+      opt.set_ftol_rel(o.ftol_rel);
+      opt.set_maxeval(o.alternating_evaluations);
+      double f = 0.0;
+      res.nlopt_code = static_cast<int>(opt.optimize(xq, f));
+    } catch (const nlopt::forced_stop&) {
+      res.timed_out = true;
+      res.message = "time budget reached";
+    } catch (const std::exception& e) {
+      res.message = std::string("nlopt: ") + e.what();
+    }
+    evals += st.evals;
+    if (st.best_xq.empty() || !all_planes) break;
+    // Accept the best feasible iterate of the round if its planes still separate it.
+    std::vector<double> full = st.full;
+    std::copy(st.best_xq.begin(), st.best_xq.end(), full.begin());
+    std::vector<Vec3> q_new;
+    std::vector<Plane> unused;
+    nlp.unpack(full.data(), &q_new, &unused);
+    const double f_new = st.best_f;
+    const bool improved = f_new < best_f * (1.0 - 1e-4) || best_q.empty();
+    if (f_new < best_f) {
+      best_f = f_new;
+      best_q = q_new;
+    }
+    q = q_new;
+    if (!improved || res.timed_out) break;
+  }
+  res.evaluations = evals;
+  res.feasible = !best_q.empty();
+  res.q = res.feasible ? best_q : q;
+  res.planes = planes;
+  // The planes of the returned control points: maximum margin, in the margin-1 form.
+  if (!refresh(res.q, &res.planes)) res.feasible = false;
+  const std::vector<double> xr = nlp.pack(res.q, res.planes);
+  res.cost = nlp.objective(xr.data(), nullptr);
+  res.max_violation = nlp.maxViolation(xr.data());
+  if (res.max_violation > o.feasibility_tol) res.feasible = false;
+  return res;
+}
+
+}  // namespace
+
 OptimizerResult optimizeTrajectory(const OptimizerProblem& p, const std::vector<Vec3>& q_init,
                                    const std::vector<Plane>& planes_init,
                                    const OptimizerOptions& o, double budget_s) {
+  if (o.kind == OptimizerKind::kAlternating) {
+    return optimizeAlternating(p, q_init, planes_init, o, budget_s);
+  }
   OptimizerResult res;
   const TrajectoryNlp nlp(p, o);
   std::vector<double> x = nlp.pack(q_init, planes_init);
@@ -303,6 +501,7 @@ OptimizerResult optimizeTrajectory(const OptimizerProblem& p, const std::vector<
     cb.best_f = nlp.objective(x.data(), nullptr);
   }
 
+  cb.f_scale = 1.0 / std::max(1e-9, nlp.objective(x.data(), nullptr));
   std::vector<double> lb, ub;
   nlp.bounds(x, &lb, &ub);
   for (unsigned i = 0; i < nv; ++i) x[i] = std::clamp(x[i], lb[i], ub[i]);
@@ -332,7 +531,7 @@ OptimizerResult optimizeTrajectory(const OptimizerProblem& p, const std::vector<
       nlopt::opt local(nlopt::LD_MMA, nv);
       local.set_xtol_rel(o.xtol_rel);
       local.set_ftol_rel(o.ftol_rel);
-      local.set_maxeval(std::max(10, o.max_evaluations / 10));
+      local.set_maxeval(o.local_max_evaluations);
       opt.set_local_optimizer(local);
     }
     double f = 0.0;

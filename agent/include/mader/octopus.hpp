@@ -29,6 +29,10 @@ struct SearchOptions {
   double bias = 1.0;            // epsilon in f = g + epsilon h
   double voxel_fraction = 0.5;  // voxel edge (condition 5) as a fraction of the sample spacing
   double goal_tolerance = 0.5;  // m, epsilon'' of line 10
+  // Return the first complete path (every check passed up to q_{n-2}) instead of searching
+  // on for one within goal_tolerance until the budget runs out: the optimizer pulls q_{n-2}
+  // to g anyway, and the budget is better spent there (see docs/planner.md).
+  bool stop_at_first_complete = true;
   int max_nodes = 200000;       // hard bound on stored nodes
   // Relative tightening of v_max, a_max and r in the search's checks (match the optimizer's
   // limit_margin so that a complete path is feasible for it; the planner sets it so).

@@ -18,6 +18,10 @@ enum class OptimizerKind {
   kAuglagMma,  // NLopt AUGLAG with LD_MMA as the local solver (the paper's choice)
   kMma,        // NLopt LD_MMA on the inequality constraints directly
   kSlsqp,      // NLopt LD_SLSQP on the inequality constraints directly
+  // Alternating: planes from the maximum-margin LP (GLPK) with the control points fixed,
+  // then the control points by NLopt LD_SLSQP with the planes fixed (a small smooth problem:
+  // 3 (n - 4) variables), repeated. Every accepted iterate is feasible and lowers the cost.
+  kAlternating,
 };
 const char* toString(OptimizerKind k);
 bool parseOptimizer(const std::string& s, OptimizerKind* out);
@@ -41,7 +45,7 @@ struct OptimizerProblem {
 };
 
 struct OptimizerOptions {
-  OptimizerKind kind = OptimizerKind::kMma;
+  OptimizerKind kind = OptimizerKind::kAlternating;
   // Largest constraint violation accepted as feasible, on the normalized constraints
   // (separation rows have margin 1; limits are divided by the limit; sphere by r^2).
   // 1e-3 keeps every accepted iterate strictly separated (margin >= 0.999 of the nominal 1).
@@ -56,6 +60,13 @@ struct OptimizerOptions {
   double xtol_rel = 1e-7;
   double ftol_rel = 1e-9;
   int max_evaluations = 2000;
+  // Evaluations per AUGLAG subproblem (MMA on the augmented Lagrangian).
+  int local_max_evaluations = 50;
+  // Alternating scheme: rounds, SLSQP evaluations per round, and the fraction of the
+  // (normalized) half-gap the control points may use up with the planes fixed.
+  int alternating_rounds = 6;
+  int alternating_evaluations = 60;
+  double alternating_keep = 0.05;
 };
 
 struct OptimizerResult {
@@ -90,6 +101,11 @@ class TrajectoryNlp {
   // (numConstraints() x numVariables()) if jac != nullptr.
   void constraints(const double* x, double* c, double* jac) const;
   double maxViolation(const double* x) const;
+  // The rows that depend on the control points (own-side separation rows, 4 per pair, then
+  // sphere, velocity and acceleration rows, as in constraints()), with the Jacobian over the
+  // control-point variables only (numQRows() x 3 numFreePoints(), row-major) if jac_q != nullptr.
+  int numQRows() const { return 4 * static_cast<int>(p_.pairs.size()) + nc_ - sep_end_; }
+  void constraintsQ(const double* x, double* c, double* jac_q) const;
 
   // Constraint rows come in families, in this order: [0, sepEnd) plane separation,
   // [sepEnd, sphereEnd) sphere, [sphereEnd, velocityEnd) velocity, [velocityEnd, numConstraints())
@@ -103,6 +119,7 @@ class TrajectoryNlp {
 
  private:
   int var(int i) const;  // variable block of control point i, -1 when fixed
+  void evalConstraints(const double* x, double* c, double* jac, bool q_only) const;
   void controlPoints(const double* x, std::vector<Vec3>* q) const;
 
   OptimizerProblem p_;

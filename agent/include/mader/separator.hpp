@@ -24,10 +24,19 @@ class SeparatorLP {
     return separate(C, Points3(Q), plane);
   }
 
+  // The maximum-margin plane: maximize t subject to n.c + d >= t, n.q + d <= -t, |n_k| <= 1.
+  // When t > 0 the plane is returned rescaled by 1/t, so that it meets the margin-1 form above
+  // with the gap split evenly; `margin` (if not null) receives t. Returns false when the
+  // sets are not strictly separable.
+  bool separateMaxMargin(const Points3& C, const Points3& Q, Plane* plane, double* margin);
+
   long numSolves() const { return num_solves_; }
 
  private:
+  void resizeRows(glp_prob* lp, int* rows, int need);
   glp_prob* lp_;
+  glp_prob* mm_ = nullptr;
+  int mm_rows_ = 0;
   int rows_ = 0;
   long num_solves_ = 0;
 };

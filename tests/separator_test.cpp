@@ -1,0 +1,267 @@
+// The separating-plane LP against cases whose answer is known by construction and against a
+// brute-force oracle (two finite sets are strictly separable iff the origin is outside the
+// convex hull of their Minkowski difference); reuse of one object, degenerate and bad input.
+#include "mader/separator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "test_util.hpp"
+
+namespace mader {
+namespace {
+
+using test::HullOracle;
+using test::makeRng;
+using test::randomPoints;
+using test::randomVec3;
+using test::testCount;
+using test::uniform;
+
+// Feasibility tolerance on the margin-1 inequalities (GLPK's primal bound tolerance).
+constexpr double kMarginTol = 1e-7;
+
+// Worst violation of n.c + d >= 1 (c in C) and n.q + d <= -1 (q in Q).
+double planeViolation(const Plane& pl, const Points3& C, const Points3& Q) {
+  double worst = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < C.cols(); ++i) worst = std::max(worst, 1.0 - pl.n.dot(C.col(i)) - pl.d);
+  for (Eigen::Index i = 0; i < Q.cols(); ++i) worst = std::max(worst, pl.n.dot(Q.col(i)) + pl.d + 1.0);
+  return worst;
+}
+
+// The plane satisfies both margin inequalities, up to the LP tolerance and the rounding of
+// n.x + d for points far from the origin.
+void expectSeparates(const Plane& pl, const Points3& C, const Points3& Q) {
+  ASSERT_TRUE(pl.n.allFinite() && std::isfinite(pl.d));
+  double size = std::abs(pl.d);
+  for (Eigen::Index i = 0; i < C.cols(); ++i) size = std::max(size, pl.n.norm() * C.col(i).norm());
+  for (Eigen::Index i = 0; i < Q.cols(); ++i) size = std::max(size, pl.n.norm() * Q.col(i).norm());
+  EXPECT_LE(planeViolation(pl, C, Q), kMarginTol + 1e-12 * size)
+      << "n " << pl.n.transpose() << " d " << pl.d;
+}
+
+// Signed depth of the origin in conv({c - q}): > 0 outside (separable), < 0 strictly inside.
+double minkowskiExcess(const Points3& C, const Points3& Q) {
+  Points3 M(3, C.cols() * Q.cols());
+  for (Eigen::Index i = 0; i < C.cols(); ++i) {
+    for (Eigen::Index k = 0; k < Q.cols(); ++k) M.col(i * Q.cols() + k) = C.col(i) - Q.col(k);
+  }
+  return HullOracle(M).excess(Vec3::Zero());
+}
+
+// Two clusters on either side of a random plane, with a gap.
+void separableByConstruction(std::mt19937& rng, int nc, int nq, Points3* C, Points3* Q, Vec3* normal) {
+  const Vec3 n = test::randomUnitVec3(rng);
+  const Vec3 o = randomVec3(rng, -20.0, 20.0);
+  const double gap = uniform(rng, 0.01, 1.0);
+  C->resize(3, nc);
+  Q->resize(3, nq);
+  for (int i = 0; i < nc; ++i) {
+    Vec3 p = o + randomVec3(rng, -3.0, 3.0);
+    p += (gap - n.dot(p - o) + std::abs(n.dot(p - o))) * n;  // n.(p - o) >= gap
+    C->col(i) = p;
+  }
+  for (int i = 0; i < nq; ++i) {
+    Vec3 p = o + randomVec3(rng, -3.0, 3.0);
+    p -= (gap + n.dot(p - o) + std::abs(n.dot(p - o))) * n;  // n.(p - o) <= -gap
+    Q->col(i) = p;
+  }
+  *normal = n;
+}
+
+TEST(SeparatorLP, SeparableByConstructionReturnsAValidPlane) {
+  auto rng = makeRng(1);
+  SeparatorLP lp;
+  const int count = testCount(300);
+  for (int it = 0; it < count; ++it) {
+    const int nc = 1 + static_cast<int>(rng() % 16), nq = 1 + static_cast<int>(rng() % 8);
+    Points3 C, Q;
+    Vec3 n;
+    separableByConstruction(rng, nc, nq, &C, &Q, &n);
+    Plane pl;
+    ASSERT_TRUE(lp.separate(C, Q, &pl)) << "case " << it;
+    expectSeparates(pl, C, Q);
+  }
+}
+
+TEST(SeparatorLP, PointOfQInsideHullOfCIsInseparable) {
+  auto rng = makeRng(2);
+  SeparatorLP lp;
+  const int count = testCount(300);
+  for (int it = 0; it < count; ++it) {
+    const int nc = 1 + static_cast<int>(rng() % 12), nq = 1 + static_cast<int>(rng() % 6);
+    const Points3 C = randomPoints(rng, nc, -5.0, 5.0);
+    Points3 Q = randomPoints(rng, nq, -5.0, 5.0);
+    // One point of Q is a convex combination of points of C (possibly a vertex of C).
+    Eigen::VectorXd w(nc);
+    for (int i = 0; i < nc; ++i) w(i) = uniform(rng, 0.0, 1.0) * (rng() % 3 != 0);
+    if (w.sum() == 0.0) w(0) = 1.0;
+    w /= w.sum();
+    Q.col(static_cast<int>(rng() % nq)) = C * w;
+    Plane pl;
+    EXPECT_FALSE(lp.separate(C, Q, &pl)) << "case " << it;
+    // And the other way round.
+    EXPECT_FALSE(lp.separate(Q, C, &pl)) << "case " << it;
+  }
+}
+
+TEST(SeparatorLP, InterleavedClustersAreInseparable) {
+  auto rng = makeRng(3);
+  SeparatorLP lp;
+  const int count = testCount(100);
+  for (int it = 0; it < count; ++it) {
+    // Q's segment pierces C's triangle.
+    const Vec3 a = randomVec3(rng, -5, 5), b = randomVec3(rng, -5, 5), c = randomVec3(rng, -5, 5);
+    const Vec3 nrm = (b - a).cross(c - a);
+    if (nrm.norm() < 1e-2) continue;
+    const Vec3 inside = (a + b + c) / 3.0 + 0.3 * (a - (a + b + c) / 3.0);
+    const Vec3 dir = nrm.normalized() + 0.5 * randomVec3(rng);
+    Points3 C(3, 3), Q(3, 2);
+    C << a, b, c;
+    Q.col(0) = inside + uniform(rng, 0.1, 3.0) * dir;
+    Q.col(1) = inside - uniform(rng, 0.1, 3.0) * dir;
+    EXPECT_FALSE(lp.separate(C, Q, nullptr)) << "case " << it;
+  }
+}
+
+// Small random sets (2..4 points each), decided by the Minkowski-difference oracle.
+TEST(SeparatorLP, AgreesWithBruteForceOracleOnSmallSets) {
+  auto rng = makeRng(4);
+  SeparatorLP lp;
+  const int count = testCount(1000);
+  int separable = 0, inseparable = 0;
+  for (int it = 0; it < count; ++it) {
+    const int nc = 2 + static_cast<int>(rng() % 3), nq = 2 + static_cast<int>(rng() % 3);
+    const Vec3 shift = randomVec3(rng, -0.2, 0.2);
+    Points3 C = randomPoints(rng, nc, -1.0, 1.0);
+    const Points3 Q = randomPoints(rng, nq, -1.0, 1.0);
+    C.colwise() += shift;
+    const double e = minkowskiExcess(C, Q);
+    if (std::abs(e) < 1e-3) continue;  // touching within noise: no clear answer
+    Plane pl;
+    const bool got = lp.separate(C, Q, &pl);
+    if (e > 0.0) {
+      ++separable;
+      EXPECT_TRUE(got) << "case " << it << " excess " << e;
+      if (got) expectSeparates(pl, C, Q);
+    } else {
+      ++inseparable;
+      EXPECT_FALSE(got) << "case " << it << " excess " << e;
+    }
+  }
+  // Both outcomes must be exercised.
+  EXPECT_GT(separable, count / 5);
+  EXPECT_GT(inseparable, count / 5);
+  RecordProperty("separable", separable);
+  RecordProperty("inseparable", inseparable);
+}
+
+// Coplanar sets (a degenerate Minkowski difference) and coincident points.
+TEST(SeparatorLP, DegenerateConfigurations) {
+  SeparatorLP lp;
+  Points3 C(3, 3), Q(3, 3);
+  C << 0, 0, 1,  //
+      0, 1, 0,   //
+      0, 0, 0;
+  Q = C;
+  Q.row(0).array() += 2.0;  // same plane z = 0, shifted along x
+  Plane pl;
+  ASSERT_TRUE(lp.separate(C, Q, &pl));
+  expectSeparates(pl, C, Q);
+  // Touching at one point: not strictly separable.
+  Q = C;
+  Q.row(0).array() += 1.0;
+  EXPECT_FALSE(lp.separate(C, Q, &pl));
+  // Identical single points.
+  Points3 p(3, 1);
+  p.col(0) = Vec3(1, 2, 3);
+  EXPECT_FALSE(lp.separate(p, p, &pl));
+  // Two distinct single points, very close.
+  Points3 r = p;
+  r(2, 0) += 1e-4;
+  ASSERT_TRUE(lp.separate(p, r, &pl));
+  expectSeparates(pl, p, r);
+  // Far from the origin.
+  Points3 Cf, Qf;
+  auto rng = makeRng(5);
+  Vec3 n;
+  separableByConstruction(rng, 8, 4, &Cf, &Qf, &n);
+  Cf.colwise() += Vec3(1e3, -2e3, 5e2);
+  Qf.colwise() += Vec3(1e3, -2e3, 5e2);
+  ASSERT_TRUE(lp.separate(Cf, Qf, &pl));
+  expectSeparates(pl, Cf, Qf);
+}
+
+TEST(SeparatorLP, NonFiniteInputIsRejected) {
+  auto rng = makeRng(6);
+  SeparatorLP lp;
+  Points3 C, Q;
+  Vec3 n;
+  separableByConstruction(rng, 6, 4, &C, &Q, &n);
+  ASSERT_TRUE(lp.separate(C, Q, nullptr));
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(),
+                     std::numeric_limits<double>::infinity(),
+                     -std::numeric_limits<double>::infinity()}) {
+    Points3 Cb = C, Qb = Q;
+    Cb(1, 2) = bad;
+    Qb(2, 3) = bad;
+    EXPECT_FALSE(lp.separate(Cb, Q, nullptr)) << bad;
+    EXPECT_FALSE(lp.separate(C, Qb, nullptr)) << bad;
+    EXPECT_FALSE(lp.separate(Points3(3, 0), Qb, nullptr)) << bad;
+  }
+  // The object still works afterwards.
+  Plane pl;
+  ASSERT_TRUE(lp.separate(C, Q, &pl));
+  expectSeparates(pl, C, Q);
+}
+
+TEST(SeparatorLP, EmptyObstacleSetIsTriviallySeparable) {
+  auto rng = makeRng(7);
+  SeparatorLP lp;
+  for (int it = 0; it < 10; ++it) {
+    const Points3 Q = randomPoints(rng, 1 + it, -10.0, 10.0);
+    Plane pl;
+    ASSERT_TRUE(lp.separate(Points3(3, 0), Q, &pl));
+    expectSeparates(pl, Points3(3, 0), Q);
+  }
+}
+
+// One object over many calls with growing and shrinking sizes gives the same answers as a
+// fresh object per call, and as the construction.
+TEST(SeparatorLP, ReuseAcrossSizes) {
+  auto rng = makeRng(8);
+  SeparatorLP reused;
+  const int count = testCount(200);
+  long solves_before = reused.numSolves();
+  for (int it = 0; it < count; ++it) {
+    const int nc = 1 + static_cast<int>(rng() % 40), nq = 1 + static_cast<int>(rng() % 10);
+    Points3 C, Q;
+    Vec3 n;
+    separableByConstruction(rng, nc, nq, &C, &Q, &n);
+    const bool make_inseparable = rng() % 2 == 0;
+    if (make_inseparable) Q.col(0) = C.rowwise().mean();
+    Plane pl;
+    const bool got = reused.separate(C, Q, &pl);
+    SeparatorLP fresh;
+    const bool ref = fresh.separate(C, Q, nullptr);
+    EXPECT_EQ(got, !make_inseparable) << "case " << it;
+    EXPECT_EQ(got, ref) << "case " << it;
+    if (got) expectSeparates(pl, C, Q);
+  }
+  EXPECT_GE(reused.numSolves() - solves_before, count);
+  // The Mat34 overload.
+  Points3 C, Q;
+  Vec3 n;
+  separableByConstruction(rng, 5, 4, &C, &Q, &n);
+  const Mat34 Q4 = Q;
+  Plane pl;
+  ASSERT_TRUE(reused.separate(C, Q4, &pl));
+  expectSeparates(pl, C, Q);
+}
+
+}  // namespace
+}  // namespace mader
