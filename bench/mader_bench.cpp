@@ -49,6 +49,7 @@ void usage() {
                "                   [--bases minvo,bernstein,bspline]\n"
                "                   [--optimizers mma,auglag-mma,slsqp] [--problems N] [--seed S]\n"
                "                   [--search-budget-ms X] [--opt-budget-ms Y] [--num-pol K]\n"
+               "                   [--alloc-factor F]\n"
                "                   [--json FILE] [--verbose]\n";
 }
 
@@ -68,6 +69,7 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   double search_ms = 30, opt_ms = 50;
   int num_pol = PlannerOptions().num_pol;
+  double alloc_factor = PlannerOptions().alloc_factor;
   std::string json_path;
   bool verbose = false;
   try {
@@ -107,6 +109,8 @@ int main(int argc, char** argv) {
         search_ms = std::stod(next());
       } else if (a == "--opt-budget-ms") {
         opt_ms = std::stod(next());
+      } else if (a == "--alloc-factor") {
+        alloc_factor = std::stod(next());
       } else if (a == "--num-pol") {
         num_pol = std::stoi(next());
       } else if (a == "--json") {
@@ -142,6 +146,7 @@ int main(int argc, char** argv) {
         o.basis = basis;
         o.optimizer.kind = kind;
         o.num_pol = num_pol;
+        o.alloc_factor = alloc_factor;
         if (std::string e = o.validate(); !e.empty()) {
           std::cerr << "mader-bench: " << e << "\n";
           return 2;

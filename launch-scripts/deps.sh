@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the project builds with, when run as root and something is
+# missing. Sourced or run by test.sh and demo.sh.
+set -euo pipefail
+
+MADER_PACKAGES=(
+  build-essential cmake pkg-config
+  cyclonedds-dev cyclonedds-tools
+  libeigen3-dev libnlopt-cxx-dev libnlopt-dev libglpk-dev liboctomap-dev libqhull-dev
+  libyaml-cpp-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${MADER_PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} > 0)); then
+  if [[ $(id -u) -eq 0 ]]; then
+    echo "deps: installing ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -q
+    apt-get install -y -q --no-install-recommends "${missing[@]}"
+  else
+    echo "deps: missing packages: ${missing[*]}" >&2
+    echo "deps: run as root, or: sudo apt-get install ${missing[*]}" >&2
+    exit 1
+  fi
+fi

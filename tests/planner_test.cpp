@@ -1,0 +1,216 @@
+// The planner end to end, on seeded random problems from the benchmark's generator (static
+// boxes, dynamic trefoil obstacles, other agents): whenever it reports success, an
+// independent dense check (1 ms sampling of the true motion, box overlap, no MINVO machinery)
+// finds no overlap, the limits hold on dense samples, the start state is matched exactly and
+// the plan ends at rest. Budgets are generous so the outcome does not depend on machine load.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "mader/planner.hpp"
+#include "problems.hpp"
+#include "test_util.hpp"
+
+namespace mader {
+namespace {
+
+PlanRequest simpleRequest() {
+  PlanRequest r;
+  r.t_in = 10.0;
+  r.p = Vec3(0, 0, 1);
+  r.terminal_goal = Vec3(6, 1, 1);
+  r.search_budget_s = 0.5;
+  r.optimizer_budget_s = 0.5;
+  return r;
+}
+
+class PlannerSuites : public ::testing::TestWithParam<std::tuple<bench::Suite, Basis>> {};
+
+TEST_P(PlannerSuites, SuccessfulPlansPassTheIndependentCheck) {
+  const auto [suite, basis] = GetParam();
+  PlannerOptions o;
+  o.basis = basis;
+  Planner planner(o);
+  const int count = test::testCount(12);
+  int successes = 0;
+  for (int i = 0; i < count; ++i) {
+    bench::Problem pb = bench::makeProblem(suite, test::testSeed(), i, o);
+    pb.request.search_budget_s = 1.0;
+    pb.request.optimizer_budget_s = 1.0;
+    const PlanResult r = planner.plan(pb.request);
+    ASSERT_NE(r.status, PlanStatus::kInvalidRequest) << r.message;
+    if (r.status != PlanStatus::kSuccess) continue;
+    ++successes;
+    const bench::CheckResult c = bench::checkPlan(pb, r, o);
+    EXPECT_TRUE(c.ok) << bench::toString(suite) << " problem " << i << ": " << c.why;
+    EXPECT_GE(c.safety_ratio, 1.0);
+    // The plan stays inside the sphere S (with the accepted 1% slack on r^2).
+    for (double t = r.trajectory.startTime(); t <= r.trajectory.endTime(); t += 1e-3) {
+      EXPECT_LE((r.trajectory.position(t) - pb.request.p).norm(), o.radius * 1.006);
+    }
+  }
+  // With budgets of a second, the generator's problems are all solvable in practice.
+  EXPECT_GE(successes, count * 8 / 10) << bench::toString(suite) << " " << toString(basis);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllSuites, PlannerSuites,
+    ::testing::Combine(::testing::Values(bench::Suite::kEmpty, bench::Suite::kStatic,
+                                         bench::Suite::kDynamic, bench::Suite::kAgents,
+                                         bench::Suite::kMixed),
+                       ::testing::Values(Basis::kMinvo, Basis::kBernstein)));
+
+TEST(Planner, EveryOptimizerGivesCheckedPlans) {
+  for (OptimizerKind k : {OptimizerKind::kAlternating, OptimizerKind::kAuglagMma}) {
+    PlannerOptions o;
+    o.optimizer.kind = k;
+    Planner planner(o);
+    for (int i = 0; i < 4; ++i) {
+      bench::Problem pb = bench::makeProblem(bench::Suite::kMixed, test::testSeed(), i, o);
+      pb.request.search_budget_s = 1.0;
+      pb.request.optimizer_budget_s = 1.0;
+      const PlanResult r = planner.plan(pb.request);
+      if (r.status != PlanStatus::kSuccess) continue;
+      const bench::CheckResult c = bench::checkPlan(pb, r, o);
+      EXPECT_TRUE(c.ok) << toString(k) << " " << i << ": " << c.why;
+    }
+  }
+}
+
+// With the default (time-optimal) allocation a 4-interval cubic cannot reach g in time; with
+// twice that time it can, and then the final point must land on g.
+PlannerOptions roomyOptions() {
+  PlannerOptions o;
+  o.alloc_factor = 2.0;
+  return o;
+}
+
+TEST(Planner, OpenSpacePlanHeadsToTheGoalAndWireFormMatches) {
+  Planner planner{roomyOptions()};
+  const PlanRequest req = simpleRequest();
+  const PlanResult r = planner.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::kSuccess) << r.message;
+  // The local goal is the terminal goal projected onto S (radius 4).
+  EXPECT_NEAR((r.local_goal - req.p).norm(), 4.0, 1e-9);
+  EXPECT_FALSE(r.goal_is_terminal);
+  // The final point is close to g (omega = 1000) and the plan ends at rest.
+  EXPECT_LT((r.trajectory.position(r.trajectory.endTime()) - r.local_goal).norm(), 0.2);
+  // What goes on the wire reproduces the spline in every interval (first two included).
+  for (double t = r.spline.startTime(); t <= r.spline.endTime(); t += 1e-3) {
+    EXPECT_LT((r.trajectory.position(t) - r.spline.evalDeBoor(t, 0)).norm(), 1e-9);
+    EXPECT_LT((r.trajectory.velocity(t) - r.spline.evalDeBoor(t, 1)).norm(), 1e-8);
+  }
+}
+
+TEST(Planner, GoalInsideTheSphereIsUsedAsIs) {
+  Planner planner{roomyOptions()};
+  PlanRequest req = simpleRequest();
+  req.terminal_goal = req.p + Vec3(1.5, -1.0, 0.2);
+  const PlanResult r = planner.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::kSuccess) << r.message;
+  EXPECT_TRUE(r.goal_is_terminal);
+  EXPECT_LT((r.trajectory.position(r.trajectory.endTime()) - req.terminal_goal).norm(), 0.05);
+}
+
+TEST(Planner, BadRequestsReturnAnErrorWithAMessage) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    const char* name;
+    std::function<void(PlannerOptions*, PlanRequest*)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"nan start", [&](PlannerOptions*, PlanRequest* r) { r->p.x() = nan; }},
+      {"inf goal", [&](PlannerOptions*, PlanRequest* r) { r->terminal_goal.y() = inf; }},
+      {"nan velocity", [&](PlannerOptions*, PlanRequest* r) { r->v.z() = nan; }},
+      {"nan time", [&](PlannerOptions*, PlanRequest* r) { r->t_in = nan; }},
+      {"zero budget", [&](PlannerOptions*, PlanRequest* r) { r->search_budget_s = 0.0; }},
+      {"negative budget", [&](PlannerOptions*, PlanRequest* r) { r->optimizer_budget_s = -1; }},
+      {"nan budget", [&](PlannerOptions*, PlanRequest* r) { r->optimizer_budget_s = nan; }},
+      {"zero intervals", [&](PlannerOptions* o, PlanRequest*) { o->num_pol = 0; }},
+      {"two intervals", [&](PlannerOptions* o, PlanRequest*) { o->num_pol = 2; }},
+      {"absurd intervals", [&](PlannerOptions* o, PlanRequest*) { o->num_pol = 1000000; }},
+      {"inverted v limit", [&](PlannerOptions* o, PlanRequest*) { o->v_max.x() = -1.0; }},
+      {"zero a limit", [&](PlannerOptions* o, PlanRequest*) { o->a_max.z() = 0.0; }},
+      {"nan radius", [&](PlannerOptions* o, PlanRequest*) { o->radius = nan; }},
+      {"negative half extent", [&](PlannerOptions* o, PlanRequest*) { o->half_extent.y() = -0.1; }},
+      {"zero gamma", [&](PlannerOptions* o, PlanRequest*) { o->gamma = 0.0; }},
+      {"start above v_max", [&](PlannerOptions*, PlanRequest* r) { r->v.x() = 100.0; }},
+      {"other with nan coeff",
+       [&](PlannerOptions*, PlanRequest* r) {
+         OtherTrajectory ot;
+         ot.trajectory.times = {0.0, 1.0};
+         ot.trajectory.coeffs = {Mat34::Zero()};
+         ot.trajectory.coeffs[0](1, 2) = nan;
+         r->others.push_back(ot);
+       }},
+      {"other with non-increasing times",
+       [&](PlannerOptions*, PlanRequest* r) {
+         OtherTrajectory ot;
+         ot.trajectory.times = {0.0, 1.0, 1.0};
+         ot.trajectory.coeffs = {Mat34::Zero(), Mat34::Zero()};
+         r->others.push_back(ot);
+       }},
+      {"other with size mismatch",
+       [&](PlannerOptions*, PlanRequest* r) {
+         OtherTrajectory ot;
+         ot.trajectory.times = {0.0, 1.0, 2.0};
+         ot.trajectory.coeffs = {Mat34::Zero()};
+         r->others.push_back(ot);
+       }},
+      {"other with nan half extent",
+       [&](PlannerOptions*, PlanRequest* r) {
+         OtherTrajectory ot;
+         ot.trajectory.times = {0.0, 1.0};
+         ot.trajectory.coeffs = {Mat34::Zero()};
+         ot.half_extent.x() = nan;
+         r->others.push_back(ot);
+       }},
+      {"static box with nan",
+       [&](PlannerOptions*, PlanRequest* r) {
+         Box b;
+         b.center.x() = nan;
+         r->static_boxes.push_back(b);
+       }},
+  };
+  for (const Case& c : cases) {
+    PlannerOptions o;
+    PlanRequest r = simpleRequest();
+    c.edit(&o, &r);
+    Planner planner(o);
+    const PlanResult res = planner.plan(r);
+    EXPECT_EQ(res.status, PlanStatus::kInvalidRequest) << c.name;
+    EXPECT_FALSE(res.message.empty()) << c.name;
+  }
+}
+
+TEST(Planner, BlockedStartReportsAFailureNotACrash) {
+  // The own box starts inside a static box: nothing is separable from the start.
+  PlanRequest r = simpleRequest();
+  Box b;
+  b.center = r.p;
+  b.half_extent = Vec3(1, 1, 1);
+  r.static_boxes.push_back(b);
+  Planner planner{PlannerOptions()};
+  const PlanResult res = planner.plan(r);
+  EXPECT_NE(res.status, PlanStatus::kSuccess);
+  EXPECT_NE(res.status, PlanStatus::kInvalidRequest);
+  EXPECT_FALSE(res.message.empty());
+}
+
+TEST(Planner, MinimumTimeOfTheDoubleIntegrator) {
+  // Rest to rest, long distance: d / v + v / a.
+  EXPECT_NEAR(minimumTime1D(0.0, 0.0, 10.0, 2.0, 1.0), 10.0 / 2.0 + 2.0, 1e-12);
+  // Rest to rest, short: 2 sqrt(d / a).
+  EXPECT_NEAR(minimumTime1D(0.0, 0.0, 1.0, 10.0, 1.0), 2.0, 1e-12);
+  // Moving away from the target: brake, come back.
+  const double t = minimumTime1D(0.0, -1.0, 1.0, 10.0, 1.0);
+  // Braking takes 1 s and 0.5 m; then 1.5 m rest to rest: 2 sqrt(1.5).
+  EXPECT_NEAR(t, 1.0 + 2.0 * std::sqrt(1.5), 1e-9);
+  // Already there at rest.
+  EXPECT_NEAR(minimumTime1D(3.0, 0.0, 3.0, 1.0, 1.0), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace mader
