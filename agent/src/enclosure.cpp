@@ -32,8 +32,9 @@ Points3 sampledEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, d
     const double h_i = t1 - t0;
     const Mat34& c = traj.coeffs[i];
     // One-sided accelerations at both ends of the piece, clipped to the window.
-    for (double t : {std::max(ta, t0), std::min(tb, t1)}) {
-      if (t < t0 || t > t1) continue;
+    const double s0 = std::max(ta, t0), s1 = std::min(tb, t1);
+    if (s0 > s1) continue;  // the window lies in a hold segment beyond this piece
+    for (double t : {s0, s1}) {
       const double u = (t - t0) / h_i;
       const Vec3 a = (6.0 * u * c.col(0) + 2.0 * c.col(1)) / (h_i * h_i);
       acc_max = acc_max.cwiseMax(a.cwiseAbs());

@@ -48,6 +48,9 @@ Points3 convexHullVertices(const Points3& points) {
 
 Points3 inflatedCandidates(const Points3& points, const Vec3& h) {
   const Eigen::Index n = points.cols();
+  // Differences below this are rounding (a held point's MINVO points, say): dropping such a
+  // near-duplicate moves the set by at most eps, far below any tolerance of the planner.
+  const double eps = 1e-12 * (1.0 + (n > 0 ? points.cwiseAbs().maxCoeff() : 0.0));
   std::vector<Vec3> keep;
   keep.reserve(8 * 4);
   for (int c = 0; c < 8; ++c) {
@@ -57,12 +60,18 @@ Points3 inflatedCandidates(const Points3& points, const Vec3& h) {
       for (Eigen::Index j = 0; j < n && !dominated; ++j) {
         if (j == i) continue;
         const Vec3 dlt = s.cwiseProduct(points.col(j) - points.col(i));
-        if ((dlt.array() >= 0.0).all()) {
-          // Equal points: keep only the first of them.
-          dominated = (dlt.array() > 0.0).any() || j < i;
+        if ((dlt.array() >= -eps).all()) {
+          // Points equal up to rounding: keep only the first of them.
+          dominated = (dlt.array() > eps).any() || j < i;
         }
       }
-      if (!dominated) keep.push_back(points.col(i) + s.cwiseProduct(h));
+      if (!dominated) {
+        const Vec3 cand = points.col(i) + s.cwiseProduct(h);
+        // Zero half-extents on some axis make corners coincide: keep one copy.
+        bool dup = false;
+        for (const Vec3& k : keep) dup = dup || ((k - cand).cwiseAbs().array() <= eps).all();
+        if (!dup) keep.push_back(cand);
+      }
     }
   }
   Points3 out(3, static_cast<Eigen::Index>(keep.size()));
