@@ -70,6 +70,11 @@ TEST(ConvexHull, RandomCloudsAreContainedAndOutputIsExtreme) {
     ASSERT_LE(H.cols(), n);
     expectSubset(H, P);
     expectContainsAll(H, P);
+    // A flat set (duplicates can leave too few distinct points) is returned as given.
+    if (HullOracle(P).dimension() < 3) {
+      EXPECT_EQ(H, P);
+      continue;
+    }
     // No duplicates, and each output point is a vertex: outside the hull of all other
     // (distinct) input points.
     EXPECT_EQ(asSet(H).size(), static_cast<size_t>(H.cols()));
