@@ -1,5 +1,5 @@
 // Convex hull vertices (Qhull) against a brute-force supporting-plane oracle, degenerate
-// inputs, and box inflation.
+// inputs, box inflation and the hull-free candidates of an inflated set.
 #include "mader/hull.hpp"
 
 #include <gtest/gtest.h>
@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -71,7 +72,7 @@ TEST(ConvexHull, RandomCloudsAreContainedAndOutputIsExtreme) {
     expectSubset(H, P);
     expectContainsAll(H, P);
     // A flat set (duplicates can leave too few distinct points) is returned as given.
-    if (HullOracle(P).dimension() < 3) {
+    if (test::affineDimension(P) < 3) {
       EXPECT_EQ(H, P);
       continue;
     }
@@ -208,6 +209,76 @@ TEST(InflateByBox, CountAndExtents) {
   const Points3 B = inflateByBox(one, Vec3::Zero());
   ASSERT_EQ(B.cols(), 8);
   for (int c = 0; c < 8; ++c) EXPECT_EQ(B.col(c), one.col(0));
+}
+
+// inflatedCandidates(P, h): a subset of the 8 n corners whose hull is the whole Minkowski sum
+// conv(P) + box(h), and which keeps every vertex of that sum.
+void expectCandidatesDescribeTheSum(const Points3& P, const Vec3& h, const std::string& what) {
+  SCOPED_TRACE(what);
+  const Points3 all = inflateByBox(P, h);
+  const Points3 cand = inflatedCandidates(P, h);
+  ASSERT_GE(cand.cols(), P.cols() > 0 ? 1 : 0);
+  ASSERT_LE(cand.cols(), all.cols());
+  expectSubset(cand, all);
+  if (P.cols() == 0) return;
+  const double scale = 1.0 + all.cwiseAbs().maxCoeff();
+  // Same convex set: every corner is in the hull of the candidates...
+  const HullOracle oracle(cand);
+  double worst = -1e300;
+  for (Eigen::Index k = 0; k < all.cols(); ++k) worst = std::max(worst, oracle.excess(all.col(k)));
+  EXPECT_LE(worst, 1e-9 * scale);
+  // ... and every vertex of the sum (from Qhull, when the sum is full-dimensional) is kept.
+  const Points3 V = convexHullVertices(all);
+  if (test::affineDimension(all) == 3 && V.cols() < all.cols()) {
+    for (Eigen::Index i = 0; i < V.cols(); ++i) {
+      double best = 1e300;
+      for (Eigen::Index k = 0; k < cand.cols(); ++k) {
+        best = std::min(best, (cand.col(k) - V.col(i)).cwiseAbs().maxCoeff());
+      }
+      EXPECT_LE(best, 1e-11 * scale) << "vertex " << V.col(i).transpose() << " dropped";
+    }
+  }
+}
+
+TEST(InflatedCandidates, DescribeTheSameSetAsAllCorners) {
+  auto rng = makeRng(6);
+  const int count = testCount(30);
+  for (int it = 0; it < count; ++it) {
+    const int n = static_cast<int>(rng() % 13);
+    const Vec3 h = rng() % 5 == 0 ? Vec3(0.0, uniform(rng, 0, 1), 0.0) : randomVec3(rng, 0.0, 1.0);
+    // A random cloud, with exact and rounding-level duplicates.
+    Points3 P = test::randomPoints(rng, n, -3.0, 3.0);
+    for (int i = 1; i < n; ++i) {
+      const double r = uniform(rng, 0.0, 1.0);
+      if (r < 0.1) P.col(i) = P.col(static_cast<int>(rng() % i));
+      else if (r < 0.2) P.col(i) = P.col(i - 1) * (1.0 + 1e-15);
+    }
+    expectCandidatesDescribeTheSum(P, h, "cloud " + std::to_string(it));
+    // Samples along a curve (what the enclosures pass in).
+    Points3 S(3, n);
+    const Vec3 a = randomVec3(rng, -2, 2), b = randomVec3(rng, -2, 2), c = randomVec3(rng, -2, 2);
+    for (int i = 0; i < n; ++i) {
+      const double t = n > 1 ? static_cast<double>(i) / (n - 1) : 0.0;
+      S.col(i) = a * t * t * t + b * t * t + c * t;
+    }
+    expectCandidatesDescribeTheSum(S, h, "curve " + std::to_string(it));
+  }
+}
+
+TEST(InflatedCandidates, FewPointsAlongAxisMotion) {
+  // Motion along one axis: in every octant one end dominates all other samples. (Along a
+  // generic straight line only the two octants aligned with the motion filter anything.)
+  Points3 P(3, 50);
+  for (int i = 0; i < 50; ++i) P.col(i) = Vec3(1.0 + 0.1 * i, 2.0, -3.0);
+  const Vec3 h(0.2, 0.3, 0.4);
+  const Points3 cand = inflatedCandidates(P, h);
+  EXPECT_EQ(cand.cols(), 8);
+  expectCandidatesDescribeTheSum(P, h, "axis line");
+  // One point, zero half-extents: one candidate.
+  Points3 one(3, 1);
+  one.col(0) = Vec3(1, 2, 3);
+  EXPECT_EQ(inflatedCandidates(one, Vec3::Zero()).cols(), 1);
+  EXPECT_EQ(inflatedCandidates(Points3(3, 0), h).cols(), 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
-// The separating-plane LP against cases whose answer is known by construction and against a
+// The separating-plane LPs against cases whose answer is known by construction and against a
 // brute-force oracle (two finite sets are strictly separable iff the origin is outside the
-// convex hull of their Minkowski difference); reuse of one object, degenerate and bad input.
+// convex hull of their Minkowski difference); the maximum-margin plane against duality
+// bounds; reuse of one object, degenerate and bad input.
 #include "mader/separator.hpp"
 
 #include <gtest/gtest.h>
@@ -44,14 +45,52 @@ void expectSeparates(const Plane& pl, const Points3& C, const Points3& Q) {
       << "n " << pl.n.transpose() << " d " << pl.d;
 }
 
-// Signed depth of the origin in conv({c - q}): > 0 outside (separable), < 0 strictly inside.
-double minkowskiExcess(const Points3& C, const Points3& Q) {
+// The point of conv(M) closest to the origin, by brute force over every simplex of at most 3
+// points of M (the closest point of a polytope not containing the origin lies on such a
+// face): the projection of the origin onto the simplex's affine hull, kept when its
+// barycentric coordinates are non-negative. Assumes the origin is outside conv(M).
+Vec3 closestToOrigin(const Points3& M) {
+  const int m = static_cast<int>(M.cols());
+  Vec3 best = M.col(0);
+  auto consider = [&](const std::vector<int>& idx) {
+    const Vec3 m0 = M.col(idx[0]);
+    const int k = static_cast<int>(idx.size()) - 1;
+    Vec3 z = m0;
+    if (k > 0) {
+      Eigen::MatrixXd D(3, k);
+      for (int i = 0; i < k; ++i) D.col(i) = M.col(idx[i + 1]) - m0;
+      const Eigen::MatrixXd G = D.transpose() * D;
+      Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
+      if (lu.rank() < k) return;
+      const Eigen::VectorXd mu = lu.solve(-D.transpose() * m0);
+      if (mu.minCoeff() < -1e-12 || mu.sum() > 1.0 + 1e-12) return;
+      z = m0 + D * mu;
+    }
+    if (z.norm() < best.norm()) best = z;
+  };
+  for (int a = 0; a < m; ++a) {
+    consider({a});
+    for (int b = a + 1; b < m; ++b) {
+      consider({a, b});
+      for (int c = b + 1; c < m; ++c) consider({a, b, c});
+    }
+  }
+  return best;
+}
+
+Points3 minkowskiDifference(const Points3& C, const Points3& Q) {
   Points3 M(3, C.cols() * Q.cols());
   for (Eigen::Index i = 0; i < C.cols(); ++i) {
     for (Eigen::Index k = 0; k < Q.cols(); ++k) M.col(i * Q.cols() + k) = C.col(i) - Q.col(k);
   }
-  return HullOracle(M).excess(Vec3::Zero());
+  return M;
 }
+
+// Signed depth of the origin in conv({c - q}): > 0 outside (separable), < 0 strictly inside.
+double minkowskiExcess(const Points3& C, const Points3& Q) {
+  return HullOracle(minkowskiDifference(C, Q)).excess(Vec3::Zero());
+}
+
 
 // Two clusters on either side of a random plane, with a gap.
 void separableByConstruction(std::mt19937& rng, int nc, int nq, Points3* C, Points3* Q, Vec3* normal) {
@@ -261,6 +300,122 @@ TEST(SeparatorLP, ReuseAcrossSizes) {
   Plane pl;
   ASSERT_TRUE(reused.separate(C, Q4, &pl));
   expectSeparates(pl, C, Q);
+}
+
+// The maximum-margin plane: maximize t with n.c + d >= t, n.q + d <= -t, |n_k| <= 1. By
+// duality t* = min over z in conv(C - Q) of ||z||_1 / 2, bracketed here by the Euclidean
+// closest point z2: ||z2||_2 / 2 <= t* <= ||z2||_1 / 2; and no direction found by random
+// search beats the returned margin.
+void expectMaxMargin(SeparatorLP& lp, const Points3& C, const Points3& Q, std::mt19937& rng) {
+  Plane pl;
+  double t = 0.0;
+  ASSERT_TRUE(lp.separateMaxMargin(C, Q, &pl, &t));
+  ASSERT_GT(t, 0.0);
+  expectSeparates(pl, C, Q);
+  // Rescaled back, the normal lies in the unit box and both sides are tight (gap split evenly).
+  EXPECT_LE((pl.n * t).cwiseAbs().maxCoeff(), 1.0 + 1e-9);
+  double lo = 1e300, hi = -1e300;
+  for (Eigen::Index i = 0; i < C.cols(); ++i) lo = std::min(lo, pl.n.dot(C.col(i)) + pl.d);
+  for (Eigen::Index i = 0; i < Q.cols(); ++i) hi = std::max(hi, pl.n.dot(Q.col(i)) + pl.d);
+  EXPECT_NEAR(lo, 1.0, 1e-6);
+  EXPECT_NEAR(hi, -1.0, 1e-6);
+  const Vec3 z = closestToOrigin(minkowskiDifference(C, Q));
+  EXPECT_GE(t, 0.5 * z.norm() * (1.0 - 1e-7) - 1e-9);
+  EXPECT_LE(t, 0.5 * z.lpNorm<1>() * (1.0 + 1e-7) + 1e-9);
+  for (int k = 0; k < 200; ++k) {
+    Vec3 n = randomVec3(rng);
+    n /= n.cwiseAbs().maxCoeff();
+    double cmin = 1e300, qmax = -1e300;
+    for (Eigen::Index i = 0; i < C.cols(); ++i) cmin = std::min(cmin, n.dot(C.col(i)));
+    for (Eigen::Index i = 0; i < Q.cols(); ++i) qmax = std::max(qmax, n.dot(Q.col(i)));
+    EXPECT_LE(0.5 * (cmin - qmax), t * (1.0 + 1e-7) + 1e-9);
+  }
+}
+
+TEST(SeparatorMaxMargin, KnownMargins) {
+  SeparatorLP lp;
+  Points3 c(3, 1), q(3, 1);
+  c.col(0) = Vec3(1, 0, 0);
+  q.col(0) = Vec3(-1, 0, 0);
+  Plane pl;
+  double t = 0.0;
+  ASSERT_TRUE(lp.separateMaxMargin(c, q, &pl, &t));
+  EXPECT_NEAR(t, 1.0, 1e-9);  // |n|_inf <= 1: n = (1, *, *) with the rest not helping
+  EXPECT_NEAR(pl.n.dot(c.col(0)) + pl.d, 1.0, 1e-9);
+  EXPECT_NEAR(pl.n.dot(q.col(0)) + pl.d, -1.0, 1e-9);
+  // Along the diagonal the unit box allows n = (1, 1, 1): t = ||(1,1,1)||_1 / 2.
+  c.col(0) = Vec3(11, 21, 31);
+  q.col(0) = Vec3(10, 20, 30);
+  ASSERT_TRUE(lp.separateMaxMargin(c, q, &pl, &t));
+  EXPECT_NEAR(t, 1.5, 1e-9);
+  EXPECT_LT((pl.n - Vec3::Constant(1.0 / 1.5)).norm(), 1e-9);
+}
+
+TEST(SeparatorMaxMargin, OptimalOnSeparableSets) {
+  auto rng = makeRng(9);
+  SeparatorLP lp;
+  const int count = testCount(200);
+  for (int it = 0; it < count; ++it) {
+    const int nc = 1 + static_cast<int>(rng() % 5), nq = 1 + static_cast<int>(rng() % 4);
+    Points3 C, Q;
+    Vec3 n;
+    separableByConstruction(rng, nc, nq, &C, &Q, &n);
+    SCOPED_TRACE(::testing::Message() << "case " << it);
+    expectMaxMargin(lp, C, Q, rng);
+  }
+}
+
+TEST(SeparatorMaxMargin, AgreesWithTheFeasibilityLp) {
+  auto rng = makeRng(10);
+  SeparatorLP lp, mm;
+  const int count = testCount(500);
+  int both = 0;
+  for (int it = 0; it < count; ++it) {
+    const int nc = 2 + static_cast<int>(rng() % 3), nq = 2 + static_cast<int>(rng() % 3);
+    Points3 C = randomPoints(rng, nc, -1.0, 1.0);
+    const Points3 Q = randomPoints(rng, nq, -1.0, 1.0);
+    C.colwise() += randomVec3(rng, -0.2, 0.2);
+    const double e = minkowskiExcess(C, Q);
+    if (std::abs(e) < 1e-3) continue;
+    Plane pl;
+    double t = -1.0;
+    const bool got = mm.separateMaxMargin(C, Q, &pl, &t);
+    EXPECT_EQ(got, e > 0.0) << "case " << it << " excess " << e;
+    EXPECT_EQ(got, lp.separate(C, Q, nullptr)) << "case " << it;
+    if (got) {
+      ++both;
+      expectSeparates(pl, C, Q);
+    } else {
+      EXPECT_LE(t, 1e-9) << "case " << it;
+    }
+  }
+  EXPECT_GT(both, 0);
+}
+
+TEST(SeparatorMaxMargin, RejectsEmptyAndNonFinite) {
+  auto rng = makeRng(11);
+  SeparatorLP lp;
+  Points3 C, Q;
+  Vec3 n;
+  separableByConstruction(rng, 5, 3, &C, &Q, &n);
+  Plane pl;
+  EXPECT_FALSE(lp.separateMaxMargin(Points3(3, 0), Q, &pl, nullptr));
+  EXPECT_FALSE(lp.separateMaxMargin(C, Points3(3, 0), &pl, nullptr));
+  Points3 Cb = C;
+  Cb(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(lp.separateMaxMargin(Cb, Q, &pl, nullptr));
+  Points3 Qb = Q;
+  Qb(2, 0) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(lp.separateMaxMargin(C, Qb, &pl, nullptr));
+  // Interleaved with the feasibility LP on the same object, with varying sizes.
+  for (int it = 0; it < 50; ++it) {
+    separableByConstruction(rng, 1 + it % 13, 1 + it % 5, &C, &Q, &n);
+    ASSERT_TRUE(lp.separate(C, Q, &pl));
+    expectSeparates(pl, C, Q);
+    double t = 0.0;
+    ASSERT_TRUE(lp.separateMaxMargin(C, Q, &pl, &t));
+    expectSeparates(pl, C, Q);
+  }
 }
 
 }  // namespace

@@ -56,6 +56,21 @@ inline Points3 randomPoints(std::mt19937& rng, int count, double lo = -1.0, doub
   return p;
 }
 
+// Affine dimension (0..3) of a point set: the principal directions along which the points
+// spread by more than 1e-9 of their size.
+inline int affineDimension(const Points3& V) {
+  if (V.cols() == 0) return -1;
+  const Points3 X = V.colwise() - V.rowwise().mean();
+  const double scale = std::max(1e-300, X.cwiseAbs().maxCoeff());
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(X, Eigen::ComputeFullU);
+  int k = 0;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::RowVectorXd proj = svd.matrixU().col(i).transpose() * X;
+    if (proj.maxCoeff() - proj.minCoeff() > 1e-9 * scale) ++k;
+  }
+  return k;
+}
+
 // Brute-force description of conv(V) by its supporting hyperplanes, within the affine hull
 // of V: every triple (pair, in a plane; the extremes, on a line) of points whose hyperplane
 // has all points on one side is kept. excess(p) is how far p is outside conv(V): the largest
