@@ -47,7 +47,7 @@ std::vector<std::string> split(const std::string& s) {
 void usage() {
   std::cerr << "usage: mader-bench [--suites empty,static,dynamic,agents,mixed]\n"
                "                   [--bases minvo,bernstein,bspline]\n"
-               "                   [--optimizers mma,auglag-mma,slsqp] [--problems N] [--seed S]\n"
+               "                   [--optimizers alt-slsqp,auglag-mma,mma,slsqp] [--problems N] [--seed S]\n"
                "                   [--search-budget-ms X] [--opt-budget-ms Y] [--num-pol K]\n"
                "                   [--alloc-factor F]\n"
                "                   [--json FILE] [--verbose]\n";
@@ -64,7 +64,7 @@ std::string json(const Stats& s) {
 int main(int argc, char** argv) {
   std::vector<bench::Suite> suites = bench::allSuites();
   std::vector<Basis> bases = {Basis::kMinvo, Basis::kBernstein, Basis::kBSpline};
-  std::vector<OptimizerKind> optimizers = {OptimizerKind::kMma, OptimizerKind::kAuglagMma};
+  std::vector<OptimizerKind> optimizers = {OptimizerKind::kAlternating, OptimizerKind::kAuglagMma};
   int problems = 100;
   unsigned seed = 1;
   double search_ms = 30, opt_ms = 50;
