@@ -273,9 +273,10 @@ TEST(TrajectoryNlp, PackUnpackRoundTrip) {
     // The fixed points come from the problem and the last three coincide, whatever x holds.
     const std::vector<double> xr = randomX(rng, nlp);
     nlp.unpack(xr.data(), &q2, &planes2);
-    EXPECT_EQ(q2[0], p.q0);
-    EXPECT_EQ(q2[1], p.q1);
-    EXPECT_EQ(q2[2], p.q2);
+    const double tol = 1e-14 * (1.0 + p.center.norm());  // one rounding of the centring
+    EXPECT_LT((q2[0] - p.q0).norm(), tol);
+    EXPECT_LT((q2[1] - p.q1).norm(), tol);
+    EXPECT_LT((q2[2] - p.q2).norm(), tol);
     EXPECT_EQ(q2[n - 1], q2[n - 2]);
     EXPECT_EQ(q2[n], q2[n - 2]);
   }
@@ -340,9 +341,10 @@ TEST(TrajectoryNlp, ControlPointRowsMatchTheFullConstraints) {
 void expectDenselyFeasible(const OptimizerProblem& p, const OptimizerResult& res) {
   const int n = p.num_pol + 2;
   ASSERT_EQ(static_cast<int>(res.q.size()), n + 1);
-  EXPECT_EQ(res.q[0], p.q0);
-  EXPECT_EQ(res.q[1], p.q1);
-  EXPECT_EQ(res.q[2], p.q2);
+  const double tol = 1e-14 * (1.0 + p.center.norm());
+  EXPECT_LT((res.q[0] - p.q0).norm(), tol);
+  EXPECT_LT((res.q[1] - p.q1).norm(), tol);
+  EXPECT_LT((res.q[2] - p.q2).norm(), tol);
   EXPECT_LT((res.q[n - 1] - res.q[n - 2]).norm(), 1e-12);
   EXPECT_LT((res.q[n] - res.q[n - 2]).norm(), 1e-12);
   const ClampedBSpline s(0.0, p.dt, res.q);
