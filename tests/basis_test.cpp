@@ -169,7 +169,8 @@ TEST_P(ClampedMatrices, VelocityMatrixAgreesWithDerivative) {
     const test::ReferenceSpline ref = test::referenceClamped(t_in, dt, q);
     const std::vector<double> K = test::clampedKnots(t_in, dt, num_pol);
     std::vector<Vec3> v(q.size() - 1);
-    for (size_t k = 0; k + 1 < q.size(); ++k) v[k] = 3.0 * (q[k + 1] - q[k]) / (K[k + 4] - K[k + 1]);
+    for (size_t k = 0; k + 1 < q.size(); ++k)
+      v[k] = 3.0 * (q[k + 1] - q[k]) / (K[k + 4] - K[k + 1]);
     for (int j = 0; j < num_pol; ++j) {
       Mat33 V;
       for (int m = 0; m < 3; ++m) V.col(m) = v[j + m];
@@ -314,9 +315,10 @@ TEST(Basis, CubicControlPointsRoundTrip) {
       }
       EXPECT_LT((b[0] - p).cwiseAbs().maxCoeff(), 1e-10);
       // Uniform cubic B-spline segment.
-      const Vec3 s = (w * w * w * Ps.col(0) + (3 * u * u * u - 6 * u * u + 4) * Ps.col(1) +
-                      (-3 * u * u * u + 3 * u * u + 3 * u + 1) * Ps.col(2) + u * u * u * Ps.col(3)) /
-                     6.0;
+      const Vec3 s =
+          (w * w * w * Ps.col(0) + (3 * u * u * u - 6 * u * u + 4) * Ps.col(1) +
+           (-3 * u * u * u + 3 * u * u + 3 * u + 1) * Ps.col(2) + u * u * u * Ps.col(3)) /
+          6.0;
       EXPECT_LT((s - p).cwiseAbs().maxCoeff(), 1e-10);
     }
   }

@@ -74,15 +74,16 @@ void expectEncloses(const PiecewisePolynomial& pp, const Vec3& inflate, double t
   double scale = 1.0;
   const double worst = worstExcess(pp, inflate, ta, tb, E, &scale);
   EXPECT_LE(worst, 1e-9 * scale) << what << ": window [" << ta << ", " << tb << "] of ["
-                                  << pp.startTime() << ", " << pp.endTime() << "], "
-                                  << E.cols() << " points";
+                                 << pp.startTime() << ", " << pp.endTime() << "], " << E.cols()
+                                 << " points";
 }
 
 // Random trajectories: C1 Hermite pieces with uneven breakpoints, the C2 wire form of a
 // clamped B-spline, a straight line and a constant.
 PiecewisePolynomial randomTrajectory(std::mt19937& rng, int kind) {
   switch (kind % 4) {
-    case 0: return test::randomHermite(rng, 1 + static_cast<int>(rng() % 5), uniform(rng, -3, 3));
+    case 0:
+      return test::randomHermite(rng, 1 + static_cast<int>(rng() % 5), uniform(rng, -3, 3));
     case 1: {
       const int num_pol = 1 + static_cast<int>(rng() % 7);
       std::vector<Vec3> q(num_pol + 3);
@@ -111,11 +112,14 @@ PiecewisePolynomial randomTrajectory(std::mt19937& rng, int kind) {
 
 // Windows of at most `max_len` seconds: inside, across breakpoints, partly or wholly before the
 // start and after the end.
-std::vector<std::pair<double, double>> randomWindows(std::mt19937& rng, const PiecewisePolynomial& pp,
+std::vector<std::pair<double, double>> randomWindows(std::mt19937& rng,
+                                                     const PiecewisePolynomial& pp,
                                                      double max_len) {
   const double t0 = pp.startTime(), tm = pp.endTime();
   std::vector<std::pair<double, double>> w;
-  auto add = [&](double a, double len) { w.emplace_back(a, a + std::max(1e-3, std::min(len, max_len))); };
+  auto add = [&](double a, double len) {
+    w.emplace_back(a, a + std::max(1e-3, std::min(len, max_len)));
+  };
   add(uniform(rng, t0, tm), uniform(rng, 0.01, max_len));
   add(uniform(rng, t0, tm), uniform(rng, 0.01, 0.1));
   add(t0 - uniform(rng, 0.0, 0.5 * max_len), uniform(rng, 0.01, max_len));
@@ -129,7 +133,7 @@ std::vector<std::pair<double, double>> randomWindows(std::mt19937& rng, const Pi
 
 TEST(SampledEnclosure, ContainsTheInflatedTrajectory) {
   auto rng = makeRng(1);
-  const int count = testCount(8);
+  const int count = testCount(20);
   for (int it = 0; it < count; ++it) {
     const PiecewisePolynomial pp = randomTrajectory(rng, it);
     ASSERT_EQ(pp.validate(), "");
@@ -151,8 +155,8 @@ TEST(SampledEnclosure, ContainsTheInflatedTrajectory) {
         if (t < ta || t > tb) continue;
         for (double e : {-1e-12, 1e-12}) acc = acc.cwiseMax(truePosition(pp, t + e, 2).cwiseAbs());
       }
-      const Vec3 allowed = inflate + acc * (gamma * gamma / 8.0) * 1.01 + vel * kDenseStep +
-                           Vec3::Constant(1e-9);
+      const Vec3 allowed =
+          inflate + acc * (gamma * gamma / 8.0) * 1.01 + vel * kDenseStep + Vec3::Constant(1e-9);
       for (Eigen::Index k = 0; k < E.cols(); ++k) {
         double best = 1e300;
         for (double t : ts) {
@@ -182,7 +186,7 @@ TEST(SampledEnclosure, ShortAndExactWindows) {
 
 TEST(MinvoEnclosure, ContainsTheInflatedTrajectory) {
   auto rng = makeRng(3);
-  const int count = testCount(8);
+  const int count = testCount(20);
   for (int it = 0; it < count; ++it) {
     const PiecewisePolynomial pp = randomTrajectory(rng, it);
     for (const auto& [ta, tb] : randomWindows(rng, pp, 0.8)) {

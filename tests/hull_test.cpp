@@ -65,8 +65,8 @@ TEST(ConvexHull, RandomCloudsAreContainedAndOutputIsExtreme) {
       }
     }
     const Points3 H = convexHullVertices(P);
-    SCOPED_TRACE(::testing::Message() << "case " << it << ", " << n << " points, " << H.cols()
-                                      << " vertices");
+    SCOPED_TRACE(::testing::Message()
+                 << "case " << it << ", " << n << " points, " << H.cols() << " vertices");
     ASSERT_GE(H.cols(), 4);
     ASSERT_LE(H.cols(), n);
     expectSubset(H, P);
@@ -141,11 +141,21 @@ TEST(ConvexHull, DegenerateInputsStillContainEverything) {
       for (int i = 0; i < n; ++i) {
         const double a = uniform(rng, -2.0, 2.0), b = uniform(rng, -2.0, 2.0);
         switch (kind) {
-          case 0: P.col(i) = o + a * e1 + b * e2; break;                 // a plane
-          case 1: P.col(i) = o + a * e1; break;                          // a line
-          case 2: P.col(i) = o; break;                                   // one point
-          case 3: P.col(i) = o + a * e1 + b * e2 + 1e-11 * e3 * uniform(rng, -1, 1); break;
-          default: P.col(i) = o + a * e1 + b * e2 + 1e-4 * e3 * uniform(rng, -1, 1); break;
+          case 0:
+            P.col(i) = o + a * e1 + b * e2;
+            break;  // a plane
+          case 1:
+            P.col(i) = o + a * e1;
+            break;  // a line
+          case 2:
+            P.col(i) = o;
+            break;  // one point
+          case 3:
+            P.col(i) = o + a * e1 + b * e2 + 1e-11 * e3 * uniform(rng, -1, 1);
+            break;
+          default:
+            P.col(i) = o + a * e1 + b * e2 + 1e-4 * e3 * uniform(rng, -1, 1);
+            break;
         }
       }
       SCOPED_TRACE(::testing::Message() << "case " << it << " kind " << kind);
@@ -250,8 +260,10 @@ TEST(InflatedCandidates, DescribeTheSameSetAsAllCorners) {
     Points3 P = test::randomPoints(rng, n, -3.0, 3.0);
     for (int i = 1; i < n; ++i) {
       const double r = uniform(rng, 0.0, 1.0);
-      if (r < 0.1) P.col(i) = P.col(static_cast<int>(rng() % i));
-      else if (r < 0.2) P.col(i) = P.col(i - 1) * (1.0 + 1e-15);
+      if (r < 0.1)
+        P.col(i) = P.col(static_cast<int>(rng() % i));
+      else if (r < 0.2)
+        P.col(i) = P.col(i - 1) * (1.0 + 1e-15);
     }
     expectCandidatesDescribeTheSum(P, h, "cloud " + std::to_string(it));
     // Samples along a curve (what the enclosures pass in).

@@ -93,7 +93,7 @@ std::string label(const Case& c) {
 // error is relative (1e-5) plus the rounding of the differenced values.
 TEST(TrajectoryNlp, GradientAndJacobianMatchFiniteDifferences) {
   auto rng = makeRng(1);
-  const int count = testCount(2);
+  const int count = testCount(3);
   const double h = 1e-6;
   for (const Case& cs : allCases()) {
     SCOPED_TRACE(label(cs));
@@ -124,7 +124,8 @@ TEST(TrajectoryNlp, GradientAndJacobianMatchFiniteDifferences) {
         for (int r = 0; r < nc; ++r) {
           const double fdr = (cp[r] - cm[r]) / (2.0 * h);
           const double an = jac[static_cast<size_t>(r) * nv + i];
-          EXPECT_NEAR(an, fdr, 1e-5 * std::max(1.0, std::abs(fdr)) + 4.0 * kEps * std::abs(c[r]) / h)
+          EXPECT_NEAR(an, fdr,
+                      1e-5 * std::max(1.0, std::abs(fdr)) + 4.0 * kEps * std::abs(c[r]) / h)
               << "constraint row " << r << ", variable " << i;
         }
       }
@@ -177,7 +178,8 @@ TEST(TrajectoryNlp, ConstraintValuesMatchTheirDefinitions) {
       const Vec3 vmax = p.v_max * (1.0 - o.limit_margin), amax = p.a_max * (1.0 - o.limit_margin);
       for (int j = 0; j < p.num_pol; ++j) {
         const Mat34 P = s.positionControlPoints(j, p.basis);
-        for (int kk = 0; kk < 4; ++kk) sphere.push_back(((P.col(kk) - p.center).squaredNorm() - r2) / r2);
+        for (int kk = 0; kk < 4; ++kk)
+          sphere.push_back(((P.col(kk) - p.center).squaredNorm() - r2) / r2);
         const Mat33 V = s.velocityControlPoints(j, p.basis);
         for (int kk = 0; kk < 3; ++kk) {
           for (int a = 0; a < 3; ++a) {
@@ -295,7 +297,8 @@ TEST(TrajectoryNlp, ControlPointRowsMatchTheFullConstraints) {
     const int nv = nlp.numVariables(), nq = 3 * nlp.numFreePoints(), nr = nlp.numQRows();
     ASSERT_EQ(nr, 4 * cs.num_pairs + nlp.numConstraints() - nlp.sepEnd());
     const std::vector<double> x = randomX(rng, nlp);
-    std::vector<double> c(nlp.numConstraints()), jac(static_cast<size_t>(nlp.numConstraints()) * nv);
+    std::vector<double> c(nlp.numConstraints()),
+        jac(static_cast<size_t>(nlp.numConstraints()) * nv);
     nlp.constraints(x.data(), c.data(), jac.data());
     std::vector<double> cq(nr), jq(static_cast<size_t>(nr) * nq);
     nlp.constraintsQ(x.data(), cq.data(), jq.data());
@@ -308,15 +311,16 @@ TEST(TrajectoryNlp, ControlPointRowsMatchTheFullConstraints) {
       const Mat34 P = s.positionControlPoints(p.pairs[k].interval, p.basis);
       std::vector<double> own;
       for (int kk = 0; kk < 4; ++kk) own.push_back(planes[k].n.dot(P.col(kk)) + planes[k].d + 1.0);
-      expectSameMultiset(std::vector<double>(cq.begin() + 4 * k, cq.begin() + 4 * k + 4), own,
-                         1e-9, "own-side rows of pair " + std::to_string(k));
+      expectSameMultiset(std::vector<double>(cq.begin() + 4 * k, cq.begin() + 4 * k + 4), own, 1e-9,
+                         "own-side rows of pair " + std::to_string(k));
     }
     // The rest is the full vector from sepEnd() on, with the Jacobian's first nq columns.
     for (int r = 4 * cs.num_pairs; r < nr; ++r) {
       const int fr = nlp.sepEnd() + r - 4 * cs.num_pairs;
       EXPECT_DOUBLE_EQ(cq[r], c[fr]) << "row " << r;
       for (int i = 0; i < nq; ++i) {
-        EXPECT_DOUBLE_EQ(jq[static_cast<size_t>(r) * nq + i], jac[static_cast<size_t>(fr) * nv + i]);
+        EXPECT_DOUBLE_EQ(jq[static_cast<size_t>(r) * nq + i],
+                         jac[static_cast<size_t>(fr) * nv + i]);
       }
     }
     // Finite differences over the control-point variables for every row.
@@ -399,7 +403,8 @@ TEST(OptimizeTrajectory, FreeSpaceReachesTheGoal) {
       const OptimizerResult res = optimizeTrajectory(p, straightGuess(p), {}, o, 2.0);
       EXPECT_TRUE(res.feasible) << res.message;
       EXPECT_LE(res.max_violation, o.feasibility_tol);
-      EXPECT_LT((res.q[num_pol] - p.goal).norm(), 0.1) << "q_{n-2} = " << res.q[num_pol].transpose();
+      EXPECT_LT((res.q[num_pol] - p.goal).norm(), 0.1)
+          << "q_{n-2} = " << res.q[num_pol].transpose();
       expectDenselyFeasible(p, res);
     }
   }
@@ -457,6 +462,76 @@ TEST(OptimizeTrajectory, StaysOutOfAnObstacleBox) {
       }
     }
   }
+}
+
+// Random problems (start in motion, boxes near the straight path, every interval paired with
+// every box): whenever a result is reported feasible, it holds on the spline densely.
+TEST(OptimizeTrajectory, FeasibleResultsHoldDensely) {
+  auto rng = makeRng(6);
+  const int count = testCount(3);
+  int feasible = 0, runs = 0;
+  for (int it = 0; it < count; ++it) {
+    for (OptimizerKind kind : kKinds) {
+      SCOPED_TRACE(::testing::Message() << "case " << it << " " << toString(kind));
+      OptimizerProblem p;
+      p.num_pol = 3 + static_cast<int>(rng() % 4);
+      p.basis = it % 3 == 0 ? Basis::kMinvo : it % 3 == 1 ? Basis::kBernstein : Basis::kBSpline;
+      p.v_max = randomVec3(rng, 1.5, 4.0);
+      p.a_max = randomVec3(rng, 3.0, 20.0);
+      const Vec3 start = randomVec3(rng, -5.0, 5.0);
+      p.center = start;
+      p.radius = 4.0;
+      p.goal = start + uniform(rng, 1.5, 3.0) * test::randomUnitVec3(rng);
+      const double T = 2.0 * (p.goal - start).norm() / p.v_max.minCoeff() + 0.5;
+      p.dt = T / p.num_pol;
+      initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt,
+                           &p.q0, &p.q1, &p.q2);
+      std::deque<Points3> hulls;
+      const int boxes = static_cast<int>(rng() % 3);
+      for (int b = 0; b < boxes; ++b) {
+        Box box;
+        box.center = start + uniform(rng, 0.3, 0.7) * (p.goal - start) + randomVec3(rng, -0.8, 0.8);
+        box.half_extent = randomVec3(rng, 0.1, 0.3);
+        hulls.push_back(boxEnclosure(box, Vec3::Constant(0.1)));
+        for (int j = 0; j < p.num_pol; ++j) p.pairs.push_back({j, &hulls.back()});
+      }
+      const std::vector<Vec3> q = straightGuess(p);
+      const ClampedBSpline s0(0.0, p.dt, q);
+      SeparatorLP lp;
+      std::vector<Plane> planes(p.pairs.size());
+      for (size_t k = 0; k < p.pairs.size(); ++k) {
+        lp.separate(*p.pairs[k].hull, s0.positionControlPoints(p.pairs[k].interval, p.basis),
+                    &planes[k]);
+      }
+      OptimizerOptions o;
+      o.kind = kind;
+      const OptimizerResult res = optimizeTrajectory(p, q, planes, o, 0.5);
+      ++runs;
+      ASSERT_EQ(static_cast<int>(res.q.size()), p.num_pol + 3);
+      if (!res.feasible) continue;
+      ++feasible;
+      EXPECT_LE(res.max_violation, o.feasibility_tol);
+      expectDenselyFeasible(p, res);
+      // Separation, on the spline itself: every interval's curve on its side of each plane
+      // (the basis points enclose the curve), every hull point on the other.
+      const ClampedBSpline s(0.0, p.dt, res.q);
+      for (size_t k = 0; k < p.pairs.size(); ++k) {
+        const int j = p.pairs[k].interval;
+        const Plane& pl = res.planes[k];
+        for (int i = 0; i <= 200; ++i) {
+          const Vec3 x = s.evalDeBoor((j + i / 200.0) * p.dt);
+          EXPECT_LE(pl.n.dot(x) + pl.d, -1.0 + o.feasibility_tol) << "pair " << k;
+        }
+        const Points3& H = *p.pairs[k].hull;
+        for (Eigen::Index c = 0; c < H.cols(); ++c) {
+          EXPECT_GE(pl.n.dot(H.col(c)) + pl.d, 1.0 - o.feasibility_tol) << "pair " << k;
+        }
+      }
+    }
+  }
+  RecordProperty("feasible", feasible);
+  RecordProperty("runs", runs);
+  EXPECT_GT(feasible, 0);
 }
 
 }  // namespace

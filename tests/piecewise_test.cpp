@@ -168,8 +168,8 @@ TEST(PiecewiseRestricted, ReproducesTheOriginalOnRandomWindows) {
   auto rng = makeRng(3);
   const int count = testCount(30);
   for (int it = 0; it < count; ++it) {
-    const PiecewisePolynomial pp = test::randomHermite(rng, 1 + static_cast<int>(rng() % 6),
-                                                       uniform(rng, -5.0, 5.0));
+    const PiecewisePolynomial pp =
+        test::randomHermite(rng, 1 + static_cast<int>(rng() % 6), uniform(rng, -5.0, 5.0));
     const double t0 = pp.startTime(), tm = pp.endTime(), len = tm - t0;
     const int s = static_cast<int>(rng() % pp.numSegments());
     const double s0 = pp.times[s], s1 = pp.times[s + 1];

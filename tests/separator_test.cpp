@@ -29,8 +29,10 @@ constexpr double kMarginTol = 1e-7;
 // Worst violation of n.c + d >= 1 (c in C) and n.q + d <= -1 (q in Q).
 double planeViolation(const Plane& pl, const Points3& C, const Points3& Q) {
   double worst = -std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < C.cols(); ++i) worst = std::max(worst, 1.0 - pl.n.dot(C.col(i)) - pl.d);
-  for (Eigen::Index i = 0; i < Q.cols(); ++i) worst = std::max(worst, pl.n.dot(Q.col(i)) + pl.d + 1.0);
+  for (Eigen::Index i = 0; i < C.cols(); ++i)
+    worst = std::max(worst, 1.0 - pl.n.dot(C.col(i)) - pl.d);
+  for (Eigen::Index i = 0; i < Q.cols(); ++i)
+    worst = std::max(worst, pl.n.dot(Q.col(i)) + pl.d + 1.0);
   return worst;
 }
 
@@ -91,9 +93,9 @@ double minkowskiExcess(const Points3& C, const Points3& Q) {
   return HullOracle(minkowskiDifference(C, Q)).excess(Vec3::Zero());
 }
 
-
 // Two clusters on either side of a random plane, with a gap.
-void separableByConstruction(std::mt19937& rng, int nc, int nq, Points3* C, Points3* Q, Vec3* normal) {
+void separableByConstruction(std::mt19937& rng, int nc, int nq, Points3* C, Points3* Q,
+                             Vec3* normal) {
   const Vec3 n = test::randomUnitVec3(rng);
   const Vec3 o = randomVec3(rng, -20.0, 20.0);
   const double gap = uniform(rng, 0.01, 1.0);
@@ -242,9 +244,9 @@ TEST(SeparatorLP, NonFiniteInputIsRejected) {
   Vec3 n;
   separableByConstruction(rng, 6, 4, &C, &Q, &n);
   ASSERT_TRUE(lp.separate(C, Q, nullptr));
-  for (double bad : {std::numeric_limits<double>::quiet_NaN(),
-                     std::numeric_limits<double>::infinity(),
-                     -std::numeric_limits<double>::infinity()}) {
+  for (double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity()}) {
     Points3 Cb = C, Qb = Q;
     Cb(1, 2) = bad;
     Qb(2, 3) = bad;

@@ -280,11 +280,16 @@ inline PiecewisePolynomial randomHermite(std::mt19937& rng, int segments, double
 // Direct evaluation of a cubic in power form at u, derivative `deriv` with respect to u.
 inline Vec3 cubicAt(const Mat34& c, double u, int deriv = 0) {
   switch (deriv) {
-    case 0: return ((c.col(0) * u + c.col(1)) * u + c.col(2)) * u + c.col(3);
-    case 1: return (3.0 * c.col(0) * u + 2.0 * c.col(1)) * u + c.col(2);
-    case 2: return 6.0 * c.col(0) * u + 2.0 * c.col(1);
-    case 3: return 6.0 * c.col(0);
-    default: return Vec3::Zero();
+    case 0:
+      return ((c.col(0) * u + c.col(1)) * u + c.col(2)) * u + c.col(3);
+    case 1:
+      return (3.0 * c.col(0) * u + 2.0 * c.col(1)) * u + c.col(2);
+    case 2:
+      return 6.0 * c.col(0) * u + 2.0 * c.col(1);
+    case 3:
+      return 6.0 * c.col(0);
+    default:
+      return Vec3::Zero();
   }
 }
 

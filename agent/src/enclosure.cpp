@@ -19,7 +19,9 @@ Points3 reduce(Points3 candidates) {
 
 Points3 sampledEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double ta,
                          double tb, double gamma) {
-  const int steps = std::max(1, static_cast<int>(std::ceil((tb - ta) / gamma - 1e-9)));
+  // At most kMaxSteps samples: beyond that the step grows (the chord bound stays exact).
+  constexpr double kMaxSteps = 1000.0;
+  const int steps = static_cast<int>(std::clamp(std::ceil((tb - ta) / gamma - 1e-9), 1.0, kMaxSteps));
   const double h = (tb - ta) / steps;
   Points3 samples(3, steps + 1);
   for (int k = 0; k <= steps; ++k) samples.col(k) = traj.position(k == steps ? tb : ta + k * h);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <nlopt.hpp>
+#include <stdexcept>
 
 #include "mader/basis.hpp"
 #include "mader/separator.hpp"
@@ -32,6 +33,7 @@ bool parseOptimizer(const std::string& s, OptimizerKind* out) {
 
 TrajectoryNlp::TrajectoryNlp(const OptimizerProblem& p, const OptimizerOptions& o)
     : p_(p), o_(o), maps_(p.num_pol, p.dt, p.basis) {
+  if (p.num_pol < 3) throw std::invalid_argument("TrajectoryNlp: num_pol must be >= 3");
   n_ = p.num_pol + 2;
   nfree_ = n_ - 4;  // q_3 .. q_{n-2}
   nv_ = 3 * nfree_ + 4 * static_cast<int>(p.pairs.size());

@@ -48,7 +48,7 @@ std::string PlannerOptions::validate() const {
   if (!half_extent.allFinite() || (half_extent.array() < 0.0).any()) {
     return "half_extent must be finite and non-negative";
   }
-  if (!std::isfinite(gamma) || gamma <= 0.0) return "gamma must be positive";
+  if (!std::isfinite(gamma) || gamma < 1e-3 || gamma > 10.0) return "gamma must be in [1e-3, 10] s";
   if (!std::isfinite(alloc_factor) || alloc_factor < 1.0) return "alloc_factor must be >= 1";
   if (!std::isfinite(min_duration) || min_duration <= 0.0) return "min_duration must be positive";
   if (!std::isfinite(omega) || omega < 0.0) return "omega must be non-negative";

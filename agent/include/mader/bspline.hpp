@@ -57,7 +57,8 @@ class ClampedBSpline {
 };
 
 // q_0, q_1, q_2 of a clamped uniform cubic spline with knot spacing dt that starts with
-// position p, velocity v and acceleration a.
+// position p, velocity v and acceleration a. Valid for num_pol >= 2 (with one interval
+// t_5 = t_f and the acceleration relation differs).
 void initialControlPoints(const Vec3& p, const Vec3& v, const Vec3& a, double dt, Vec3* q0,
                           Vec3* q1, Vec3* q2);
 

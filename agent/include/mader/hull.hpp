@@ -15,7 +15,8 @@ Points3 convexHullVertices(const Points3& points);
 // point p_i + s.h (s a sign vector) can be a vertex of the Minkowski sum only if no other
 // point p_j dominates p_i in the octant s (s.(p_j - p_i) >= 0 on every axis). The result is a
 // superset of the sum's vertices and a subset of the 8 n corner points, so it describes the
-// same convex set; along a trajectory it is typically a few points per octant.
+// same convex set. Motion along an axis leaves a few points per octant; oblique motion can
+// leave most of them, so callers hull the candidates when there are many.
 Points3 inflatedCandidates(const Points3& points, const Vec3& h);
 
 // Every point of `points` expanded to the 8 corners of a box of half-extents `h`

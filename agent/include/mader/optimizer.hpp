@@ -86,6 +86,8 @@ struct OptimizerResult {
 // relative to the sphere centre d, which keeps plane offsets and variables well scaled.
 class TrajectoryNlp {
  public:
+  // Throws std::invalid_argument when p.num_pol < 3 (no free control point); the planner
+  // validates its options first.
   TrajectoryNlp(const OptimizerProblem& p, const OptimizerOptions& o);
 
   int numVariables() const { return nv_; }
