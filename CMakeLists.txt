@@ -33,8 +33,10 @@ find_package(Qhull CONFIG REQUIRED)
 find_package(octomap CONFIG REQUIRED)
 find_package(CycloneDDS CONFIG REQUIRED)  # used by the runtime (broker-free/)
 
+add_subdirectory(broker-free)
 add_subdirectory(agent)
 add_subdirectory(obstacles)
+add_subdirectory(monitor)
 
 # The benchmark and its problem generator (the planner property tests use the generator).
 add_subdirectory(bench)

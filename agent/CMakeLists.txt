@@ -2,6 +2,7 @@
 add_library(mader_planner
   src/basis.cpp
   src/bspline.cpp
+  src/deconfliction.cpp
   src/enclosure.cpp
   src/hull.cpp
   src/octopus.cpp
@@ -14,3 +15,12 @@ add_library(mader_planner
 add_library(mader::planner ALIAS mader_planner)
 target_include_directories(mader_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mader_planner PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt_cxx GLPK::glpk Qhull::qhull_r)
+
+# The agent process (thin layer: DDS, clock, threads).
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+add_library(mader_agent_node node/map_boxes.cpp)
+target_include_directories(mader_agent_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/node ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(mader_agent_node PUBLIC mader_planner ${OCTOMAP_LIBRARIES})
+add_executable(mader-agent node/agent_main.cpp)
+target_link_libraries(mader-agent PRIVATE mader_agent_node mader_dds yaml-cpp Threads::Threads)

@@ -1,0 +1,72 @@
+// Asynchronous deconfliction (MADER paper section VI, DESIGN.md section 4 step 7): the store of
+// other senders' trajectories, the check of a new plan against everything committed since the
+// snapshot, and the recheck counter. Pure: the process layer adds the mutex and the threads.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <tuple>
+#include <vector>
+
+#include "mader/planner.hpp"
+#include "mader/separator.hpp"
+
+namespace mader {
+
+struct StoredTrajectory {
+  int id = 0;
+  OtherTrajectory::Kind kind = OtherTrajectory::Kind::kAgent;
+  bool committed = true;
+  uint64_t seq = 0;
+  double stamp = 0.0;  // publication time (simulation)
+  double recv = 0.0;   // reception time (simulation)
+  Vec3 half_extent = Vec3::Zero();
+  PiecewisePolynomial traj;
+  long arrival = 0;    // value of the arrival counter when it was stored
+};
+
+class TrajectoryStore {
+ public:
+  enum class Insert { kStored, kOwn, kStale, kFull };
+
+  explicit TrajectoryStore(int own_id, size_t capacity = 10000)
+      : own_id_(own_id), capacity_(capacity) {}
+
+  // Keeps the newest (by seq) trajectory per (kind, id, committed). A committed trajectory
+  // also drops the sender's candidate with a lower seq (robust mode: the candidate became
+  // committed or was abandoned). The agent's own messages and stale ones are ignored. A
+  // silent sender's trajectory is never dropped: after its end it holds its last point.
+  Insert insert(StoredTrajectory t);
+
+  // Incremented on every stored trajectory: the receiving side's "something arrived" flag.
+  long arrivals() const { return arrivals_; }
+  // The planner's constraints.
+  std::vector<OtherTrajectory> snapshot() const;
+  // Trajectories stored after the counter had value `count`.
+  std::vector<StoredTrajectory> arrivedSince(long count) const;
+  size_t size() const { return items_.size(); }
+
+ private:
+  using Key = std::tuple<int, int, bool>;  // kind, id, committed
+  int own_id_;
+  size_t capacity_;
+  long arrivals_ = 0;
+  std::map<Key, StoredTrajectory> items_;
+};
+
+// True when every piece of `plan` is linearly separable (the LP of step 5, MINVO points of
+// the piece against the enclosure of `other` over the piece's time span, inflated by both
+// half-extents) from the other trajectory.
+bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent,
+                    const StoredTrajectory& other, double gamma, SeparatorLP* lp);
+
+// The trajectory to commit at time t_pub: `current` restricted exactly to [t_pub, t_A]
+// (t_A = plan.startTime()) followed by the plan. When t_pub >= t_A the plan alone is
+// returned restricted to [t_pub, end].
+PiecewisePolynomial joinAt(const PiecewisePolynomial& current, double t_pub,
+                           const PiecewisePolynomial& plan);
+
+// A trajectory that holds p over [t, t + duration].
+PiecewisePolynomial holdTrajectory(const Vec3& p, double t, double duration = 1.0);
+
+}  // namespace mader

@@ -1,0 +1,395 @@
+// mader-agent: one agent as its own process. Plans with the MADER planner, deconflicts with
+// check/recheck, commits by publishing over DDS, flies its committed trajectory exactly
+// (perfect tracking) and publishes its state at ~100 Hz and its statistics per iteration.
+#include <signal.h>
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "map_boxes.hpp"
+#include "mader/deconfliction.hpp"
+#include "mader/planner.hpp"
+#include "mader_dds/clock.hpp"
+#include "mader_dds/dds.hpp"
+#include "mader_dds/wire.hpp"
+
+using namespace mader;
+
+namespace {
+
+std::atomic<bool> g_running{true};
+void onSignal(int) { g_running = false; }
+
+struct AgentParams {
+  int id = -1;
+  Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
+  bool has_start = false, has_goal = false;
+  uint32_t domain = 0;
+  double epoch = 0.0, rate = 1.0, clock_offset = 0.0;
+  double alpha = 1.5;          // delta t = alpha (t4 - t1) of the last iteration
+  double kappa = 0.4;          // search budget fraction of delta t
+  double mu = 0.4;             // optimizer budget fraction of delta t
+  double delta_t_min = 0.08;   // s (simulation)
+  double delta_t_max = 0.6;    // s
+  double goal_tolerance = 0.05;  // m: the plan has arrived when it ends this close to the goal
+  double state_hz = 100.0;
+  size_t max_map_boxes = 64;
+  PlannerOptions planner;
+};
+
+bool parseVec(const std::string& s, Vec3* v) {
+  double x, y, z;
+  char c1, c2, extra;
+  std::istringstream in(s);
+  if (!(in >> x >> c1 >> y >> c2 >> z) || c1 != ',' || c2 != ',' || (in >> extra)) return false;
+  *v = Vec3(x, y, z);
+  return v->allFinite();
+}
+
+Vec3 yamlVec(const YAML::Node& n, const std::string& key) {
+  if (!n.IsSequence() || n.size() != 3) throw std::runtime_error(key + ": expected [x, y, z]");
+  return Vec3(n[0].as<double>(), n[1].as<double>(), n[2].as<double>());
+}
+
+void loadConfig(const std::string& path, AgentParams* a) {
+  YAML::Node root = YAML::LoadFile(path);
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    PlannerOptions& o = a->planner;
+    if (k == "num_pol") o.num_pol = v.as<int>();
+    else if (k == "radius") o.radius = v.as<double>();
+    else if (k == "v_max") o.v_max = yamlVec(v, k);
+    else if (k == "a_max") o.a_max = yamlVec(v, k);
+    else if (k == "half_extent") o.half_extent = yamlVec(v, k);
+    else if (k == "gamma") o.gamma = v.as<double>();
+    else if (k == "alloc_factor") o.alloc_factor = v.as<double>();
+    else if (k == "omega") o.omega = v.as<double>();
+    else if (k == "basis") {
+      if (!parseBasis(v.as<std::string>(), &o.basis)) throw std::runtime_error("basis: unknown");
+    } else if (k == "optimizer") {
+      if (!parseOptimizer(v.as<std::string>(), &o.optimizer.kind))
+        throw std::runtime_error("optimizer: unknown");
+    } else if (k == "alpha") a->alpha = v.as<double>();
+    else if (k == "kappa") a->kappa = v.as<double>();
+    else if (k == "mu") a->mu = v.as<double>();
+    else if (k == "delta_t_min") a->delta_t_min = v.as<double>();
+    else if (k == "delta_t_max") a->delta_t_max = v.as<double>();
+    else if (k == "goal_tolerance") a->goal_tolerance = v.as<double>();
+    else throw std::runtime_error("unknown key '" + k + "'");
+  }
+}
+
+std::string validateParams(const AgentParams& a) {
+  if (a.id < 0 || a.id >= dds::kMaxId) return "--id must be in [0, 1000000)";
+  if (!a.has_start || !a.has_goal) return "--start and --goal are required";
+  if (a.domain > 230) return "--domain must be in [0, 230]";
+  if (!(a.alpha >= 1.0) || !std::isfinite(a.alpha)) return "alpha must be >= 1";
+  if (!(a.kappa > 0) || !(a.mu > 0) || !(a.kappa + a.mu < 1.0)) return "need kappa, mu > 0, kappa + mu < 1";
+  if (!(a.delta_t_min > 0) || !(a.delta_t_max >= a.delta_t_min)) return "bad delta_t range";
+  if (!(a.goal_tolerance > 0)) return "goal_tolerance must be > 0";
+  std::string e = a.planner.validate();
+  if (!e.empty()) return "planner: " + e;
+  return dds::SimClock(a.epoch, a.rate, a.clock_offset).validate();
+}
+
+void usage() {
+  std::cerr << "usage: mader-agent --id K --start x,y,z --goal x,y,z [--config agent.yaml]\n"
+               "                   [--domain D] [--epoch E] [--rate R] [--clock-offset S]\n"
+               "                   [--half-extent x,y,z] [--v-max x,y,z] [--a-max x,y,z]\n";
+}
+
+uint8_t outcomeOf(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kSuccess: return mader_msgs_OUTCOME_COMMITTED;
+    case PlanStatus::kSearchFailed: return mader_msgs_OUTCOME_SEARCH_FAILED;
+    case PlanStatus::kOptimizerInfeasible: return mader_msgs_OUTCOME_OPTIMIZER_INFEASIBLE;
+    case PlanStatus::kDeadline: return mader_msgs_OUTCOME_DEADLINE;
+    case PlanStatus::kInvalidRequest: return mader_msgs_OUTCOME_INVALID;
+  }
+  return mader_msgs_OUTCOME_INVALID;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  AgentParams a;
+  std::string config;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string k = argv[i];
+      auto next = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
+        return argv[++i];
+      };
+      auto vec = [&](Vec3* v) {
+        const std::string s = next();
+        if (!parseVec(s, v)) throw std::runtime_error(k + ": expected x,y,z, got '" + s + "'");
+      };
+      if (k == "--id") a.id = std::stoi(next());
+      else if (k == "--start") { vec(&a.start); a.has_start = true; }
+      else if (k == "--goal") { vec(&a.goal); a.has_goal = true; }
+      else if (k == "--config") config = next();
+      else if (k == "--domain") a.domain = static_cast<uint32_t>(std::stoul(next()));
+      else if (k == "--epoch") a.epoch = std::stod(next());
+      else if (k == "--rate") a.rate = std::stod(next());
+      else if (k == "--clock-offset") a.clock_offset = std::stod(next());
+      else if (k == "--half-extent") vec(&a.planner.half_extent);
+      else if (k == "--v-max") vec(&a.planner.v_max);
+      else if (k == "--a-max") vec(&a.planner.a_max);
+      else if (k == "--help" || k == "-h") { usage(); return 0; }
+      else throw std::runtime_error("unknown argument " + k);
+    }
+    if (!config.empty()) loadConfig(config, &a);
+    if (a.epoch == 0.0) a.epoch = dds::SimClock::realtimeNow();
+    const std::string e = validateParams(a);
+    if (!e.empty()) throw std::runtime_error(e);
+  } catch (const std::exception& ex) {
+    std::cerr << "mader-agent: " << ex.what() << "\n";
+    usage();
+    return 2;
+  }
+  signal(SIGINT, onSignal);
+  signal(SIGTERM, onSignal);
+
+  try {
+    const dds::SimClock clock(a.epoch, a.rate, a.clock_offset);
+    dds::Participant pp(a.domain);
+    dds::Qos durable, state_q, reliable;
+    dds::setDurableQos(&durable);
+    dds::setStateQos(&state_q);
+    dds::setReliableQos(&reliable, 16);
+    dds::Writer<mader_msgs_Trajectory> traj_w(pp, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, durable);
+    dds::Reader<mader_msgs_Trajectory> traj_r(pp, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, durable);
+    dds::Writer<mader_msgs_AgentState> state_w(pp, &mader_msgs_AgentState_desc, dds::kStateTopic, state_q);
+    dds::Writer<mader_msgs_PlannerStats> stats_w(pp, &mader_msgs_PlannerStats_desc, dds::kStatsTopic, reliable);
+    dds::Reader<mader_msgs_Goal> goal_r(pp, &mader_msgs_Goal_desc, dds::kGoalTopic, reliable);
+    dds::Reader<mader_msgs_StaticMap> map_r(pp, &mader_msgs_StaticMap_desc, dds::kMapTopic, durable);
+
+    std::mutex mu;  // guards everything below that both threads touch
+    TrajectoryStore store(a.id);
+    dds::RejectCounters rejects;
+    PiecewisePolynomial committed = holdTrajectory(a.start, clock.now(), 1.0);
+    Vec3 goal = a.goal;
+    std::unique_ptr<octomap::OcTree> map;
+    uint8_t status = mader_msgs_STATUS_FLYING;
+    uint64_t seq = 0;
+    dds::TrajectoryEncoder enc;
+
+    auto publishCommitted = [&](double stamp) {
+      dds::TrajectoryMsg m;
+      m.id = a.id;
+      m.kind = dds::Kind::kAgent;
+      m.committed = true;
+      m.seq = ++seq;
+      m.stamp = stamp;
+      m.half_extent = a.planner.half_extent;
+      m.traj = committed;
+      traj_w.write(enc.encode(m));
+    };
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      publishCommitted(committed.startTime());
+    }
+
+    // Receiving side: validates every sample, stores it, bumps the arrival counter.
+    std::thread receiver([&] {
+      dds::WaitSet ws(pp);
+      ws.attachReader(traj_r.get());
+      ws.attachReader(goal_r.get());
+      ws.attachReader(map_r.get());
+      while (g_running) {
+        ws.wait(0.05);
+        const double now = clock.now();
+        traj_r.take([&](const mader_msgs_Trajectory& w, const dds_sample_info_t& info) {
+          if (!info.valid_data) return;
+          dds::TrajectoryMsg m;
+          const dds::Reject r = dds::decode(w, &m);
+          std::lock_guard<std::mutex> lock(mu);
+          if (r != dds::Reject::kNone) {
+            rejects.add(r);
+            return;
+          }
+          StoredTrajectory s;
+          s.id = m.id;
+          s.kind = m.kind == dds::Kind::kAgent ? OtherTrajectory::Kind::kAgent
+                                               : OtherTrajectory::Kind::kDynamicObstacle;
+          s.committed = m.committed;
+          s.seq = m.seq;
+          s.stamp = m.stamp;
+          s.recv = now;
+          s.half_extent = m.half_extent;
+          s.traj = std::move(m.traj);
+          store.insert(std::move(s));
+        });
+        goal_r.take([&](const mader_msgs_Goal& w, const dds_sample_info_t& info) {
+          dds::GoalMsg g;
+          if (!info.valid_data || dds::decode(w, &g) != dds::Reject::kNone || g.id != a.id) return;
+          std::lock_guard<std::mutex> lock(mu);
+          goal = g.goal;
+          status = mader_msgs_STATUS_FLYING;
+        });
+        map_r.take([&](const mader_msgs_StaticMap& w, const dds_sample_info_t& info) {
+          if (!info.valid_data) return;
+          std::vector<uint8_t> bytes(w.data._buffer, w.data._buffer + w.data._length);
+          std::unique_ptr<octomap::OcTree> tree;
+          const std::string e = node::readOctree(bytes, &tree);
+          std::lock_guard<std::mutex> lock(mu);
+          if (!e.empty()) {
+            rejects.add(dds::Reject::kBadSizes);
+            return;
+          }
+          map = std::move(tree);
+        });
+      }
+    });
+
+    // State at ~100 Hz from the committed trajectory (perfect tracking).
+    std::thread publisher([&] {
+      const auto period = std::chrono::duration<double>(1.0 / a.state_hz);
+      while (g_running) {
+        dds::StateMsg s;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          s.t = clock.now();
+          s.p = committed.position(s.t);
+          s.v = committed.velocity(s.t);
+          s.a = committed.acceleration(s.t);
+          s.goal = goal;
+          s.status = status;
+        }
+        s.id = a.id;
+        state_w.write(dds::encode(s));
+        std::this_thread::sleep_for(period);
+      }
+    });
+
+    Planner planner(a.planner);
+    SeparatorLP check_lp;
+    // The run starts at simulation time 0 for everyone; until then the agent only holds.
+    while (g_running && clock.now() < 0.0) clock.sleepFor(std::min(0.05, -clock.now()));
+    double last_iteration = a.delta_t_min / a.alpha;
+    uint64_t iteration = 0;
+    using Wall = std::chrono::steady_clock;
+    while (g_running) {
+      const double t1 = clock.now();
+      PlanRequest req;
+      Vec3 g;
+      long c0 = 0;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        g = goal;
+        const Vec3 p_end = committed.position(committed.endTime());
+        // Arrived: the committed plan ends on the goal; stop replanning once it is flown.
+        if ((p_end - g).norm() < a.goal_tolerance) {
+          if (t1 >= committed.endTime()) status = mader_msgs_STATUS_GOAL;
+        }
+      }
+      if (status == mader_msgs_STATUS_GOAL ||
+          (committed.position(committed.endTime()) - g).norm() < a.goal_tolerance) {
+        clock.sleepFor(0.05);
+        continue;
+      }
+      const double delta_t = std::clamp(a.alpha * last_iteration, a.delta_t_min, a.delta_t_max);
+      const double t_a = t1 + delta_t;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        req.t_in = t_a;
+        req.p = committed.position(t_a);
+        req.v = committed.velocity(t_a);
+        req.a = committed.acceleration(t_a);
+        req.others = store.snapshot();
+        c0 = store.arrivals();
+        if (map) {
+          req.static_boxes = node::boxesNear(*map, req.p, a.planner.radius + 1.0, a.max_map_boxes);
+        }
+      }
+      req.terminal_goal = g;
+      req.search_budget_s = a.kappa * delta_t / a.rate;
+      req.optimizer_budget_s = a.mu * delta_t / a.rate;
+      const auto w0 = Wall::now();
+      const PlanResult res = planner.plan(req);
+      dds::StatsMsg st;
+      st.id = a.id;
+      st.iteration = ++iteration;
+      st.search_ms = res.search_ms;
+      st.opt_ms = res.opt_ms;
+      st.delta_t = delta_t;
+      st.outcome = outcomeOf(res.status);
+      if (res.status == PlanStatus::kSuccess) {
+        // Check: everything stored since the snapshot, against the new plan.
+        const auto wc = Wall::now();
+        long c_check = 0;
+        std::vector<StoredTrajectory> newer;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          c_check = store.arrivals();
+          newer = store.arrivedSince(c0);
+        }
+        bool ok = true;
+        for (const StoredTrajectory& s : newer) {
+          if (!checkSeparated(res.trajectory, a.planner.half_extent, s, a.planner.gamma, &check_lp)) {
+            ok = false;
+            break;
+          }
+        }
+        st.check_ms = std::chrono::duration<double, std::milli>(Wall::now() - wc).count();
+        if (!ok) st.outcome = mader_msgs_OUTCOME_CHECK_FAILED;
+        std::lock_guard<std::mutex> lock(mu);
+        if (ok && store.arrivals() != c_check) {  // recheck: anything during the check?
+          ok = false;
+          st.outcome = mader_msgs_OUTCOME_RECHECK_FAILED;
+        }
+        const double t_pub = clock.now();
+        if (ok && t_pub >= t_a) {
+          ok = false;
+          st.outcome = mader_msgs_OUTCOME_OVER_BUDGET;
+        }
+        if (ok) {
+          committed = joinAt(committed, t_pub, res.trajectory);
+          publishCommitted(t_pub);
+        }
+      }
+      st.total_ms = std::chrono::duration<double, std::milli>(Wall::now() - w0).count();
+      st.t = clock.now();
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        st.rejected = static_cast<uint32_t>(rejects.total());
+      }
+      stats_w.write(dds::encode(st));
+      last_iteration = std::max(clock.now() - t1, 1e-3);
+      // Pace: at most one iteration per delta_t_min of simulation time, so that many agents
+      // share the cores.
+      const double next = t1 + a.delta_t_min;
+      if (clock.now() < next) clock.sleepUntil(next);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      status = mader_msgs_STATUS_STOPPED;
+    }
+    receiver.join();
+    publisher.join();
+    dds::StateMsg s;
+    s.id = a.id;
+    s.t = clock.now();
+    s.p = committed.position(s.t);
+    s.status = mader_msgs_STATUS_STOPPED;
+    state_w.write(dds::encode(s));
+    const std::string rej = rejects.summary();
+    if (!rej.empty()) std::cerr << "mader-agent " << a.id << ": rejected samples: " << rej << "\n";
+  } catch (const std::exception& ex) {
+    std::cerr << "mader-agent " << a.id << ": " << ex.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

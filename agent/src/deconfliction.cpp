@@ -1,0 +1,78 @@
+#include "mader/deconfliction.hpp"
+
+#include "mader/basis.hpp"
+#include "mader/enclosure.hpp"
+
+namespace mader {
+
+TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
+  if (t.kind == OtherTrajectory::Kind::kAgent && t.id == own_id_) return Insert::kOwn;
+  const Key key{static_cast<int>(t.kind), t.id, t.committed};
+  auto it = items_.find(key);
+  if (it != items_.end() && t.seq <= it->second.seq) return Insert::kStale;
+  if (it == items_.end() && items_.size() >= capacity_) return Insert::kFull;
+  if (t.committed) {
+    auto cand = items_.find(Key{static_cast<int>(t.kind), t.id, false});
+    if (cand != items_.end() && cand->second.seq <= t.seq) items_.erase(cand);
+  }
+  t.arrival = ++arrivals_;
+  items_[key] = std::move(t);
+  return Insert::kStored;
+}
+
+std::vector<OtherTrajectory> TrajectoryStore::snapshot() const {
+  std::vector<OtherTrajectory> out;
+  out.reserve(items_.size());
+  for (const auto& [key, s] : items_) {
+    OtherTrajectory o;
+    o.id = s.id;
+    o.kind = s.kind;
+    o.trajectory = s.traj;
+    o.half_extent = s.half_extent;
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::vector<StoredTrajectory> TrajectoryStore::arrivedSince(long count) const {
+  std::vector<StoredTrajectory> out;
+  for (const auto& [key, s] : items_)
+    if (s.arrival > count) out.push_back(s);
+  return out;
+}
+
+bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent,
+                    const StoredTrajectory& other, double gamma, SeparatorLP* lp) {
+  const Vec3 inflate = own_half_extent + other.half_extent;
+  for (int i = 0; i < plan.numSegments(); ++i) {
+    const double ta = plan.times[i], tb = plan.times[i + 1];
+    const Points3 C = other.kind == OtherTrajectory::Kind::kAgent
+                          ? minvoEnclosure(other.traj, inflate, ta, tb)
+                          : sampledEnclosure(other.traj, inflate, ta, tb, gamma);
+    const Points3 V = cubicControlPoints(plan.coeffs[i], Basis::kMinvo);
+    if (!lp->separate(C, V, nullptr)) return false;
+  }
+  return true;
+}
+
+PiecewisePolynomial joinAt(const PiecewisePolynomial& current, double t_pub,
+                           const PiecewisePolynomial& plan) {
+  const double t_a = plan.startTime();
+  if (!(t_pub < t_a)) return plan.restricted(t_pub, plan.endTime());
+  PiecewisePolynomial out = current.restricted(t_pub, t_a);
+  out.times.pop_back();  // t_A is the plan's first breakpoint
+  out.times.insert(out.times.end(), plan.times.begin(), plan.times.end());
+  out.coeffs.insert(out.coeffs.end(), plan.coeffs.begin(), plan.coeffs.end());
+  return out;
+}
+
+PiecewisePolynomial holdTrajectory(const Vec3& p, double t, double duration) {
+  PiecewisePolynomial h;
+  h.times = {t, t + duration};
+  Mat34 c = Mat34::Zero();
+  c.col(3) = p;
+  h.coeffs = {c};
+  return h;
+}
+
+}  // namespace mader

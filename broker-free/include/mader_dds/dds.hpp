@@ -1,0 +1,136 @@
+// A small RAII layer over Cyclone DDS's C API: participant, topics, typed writers and readers
+// with explicit QoS (DESIGN.md section 3). Failures throw std::runtime_error with Cyclone's
+// message; processes catch them in main().
+#pragma once
+
+#include <dds/dds.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mader_msgs.h"
+
+namespace mader::dds {
+
+// Topic names.
+inline constexpr const char* kTrajectoryTopic = "mader/trajectory";
+inline constexpr const char* kStateTopic = "mader/state";
+inline constexpr const char* kGoalTopic = "mader/goal";
+inline constexpr const char* kMapTopic = "mader/static_map";
+inline constexpr const char* kStatsTopic = "mader/planner_stats";
+
+inline dds_entity_t check(dds_entity_t e, const char* what) {
+  if (e < 0) throw std::runtime_error(std::string(what) + ": " + dds_strretcode(e));
+  return e;
+}
+
+// An owned DDS entity, deleted (with its children) on destruction.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t e) : e_(e) {}
+  ~Entity() {
+    if (e_ > 0) dds_delete(e_);
+  }
+  Entity(Entity&& o) noexcept : e_(o.e_) { o.e_ = 0; }
+  Entity& operator=(Entity&& o) noexcept {
+    if (this != &o) {
+      if (e_ > 0) dds_delete(e_);
+      e_ = o.e_;
+      o.e_ = 0;
+    }
+    return *this;
+  }
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  dds_entity_t get() const { return e_; }
+
+ private:
+  dds_entity_t e_ = 0;
+};
+
+// QoS (owned).
+class Qos {
+ public:
+  Qos() : q_(dds_create_qos()) {}
+  ~Qos() { dds_delete_qos(q_); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  dds_qos_t* get() const { return q_; }
+
+ private:
+  dds_qos_t* q_;
+};
+
+// Committed trajectories and the static map: reliable, transient-local, keep last 1 per key;
+// instances are not disposed when the writer goes away (a crashed agent's last trajectory
+// stays a constraint for everyone).
+void setDurableQos(Qos* q);
+// Agent state: best effort, volatile, keep last 1.
+void setStateQos(Qos* q);
+// Goals and statistics: reliable, volatile, keep last `depth`.
+void setReliableQos(Qos* q, int depth);
+
+class Participant {
+ public:
+  explicit Participant(uint32_t domain);
+  dds_entity_t get() const { return pp_.get(); }
+  dds_entity_t topic(const dds_topic_descriptor_t* desc, const char* name);
+
+ private:
+  Entity pp_;
+};
+
+template <typename T>
+class Writer {
+ public:
+  Writer(Participant& pp, const dds_topic_descriptor_t* desc, const char* name, const Qos& q)
+      : w_(check(dds_create_writer(pp.get(), pp.topic(desc, name), q.get(), nullptr),
+                 "dds_create_writer")) {}
+  // Returns false (and does not throw) when the write failed.
+  bool write(const T& sample) { return dds_write(w_.get(), &sample) >= 0; }
+  dds_entity_t get() const { return w_.get(); }
+
+ private:
+  Entity w_;
+};
+
+template <typename T>
+class Reader {
+ public:
+  Reader(Participant& pp, const dds_topic_descriptor_t* desc, const char* name, const Qos& q)
+      : r_(check(dds_create_reader(pp.get(), pp.topic(desc, name), q.get(), nullptr),
+                 "dds_create_reader")) {}
+  // Takes up to `max` samples and calls f(sample, info) for each valid one; returns the
+  // number taken (invalid-data samples, e.g. disposals, are passed with info.valid_data false).
+  template <typename F>
+  int take(F&& f, int max = 64) {
+    std::vector<void*> samples(max, nullptr);
+    std::vector<dds_sample_info_t> infos(max);
+    const dds_return_t n = dds_take(r_.get(), samples.data(), infos.data(), max, max);
+    if (n < 0) return 0;
+    for (int i = 0; i < n; ++i) f(*static_cast<const T*>(samples[i]), infos[i]);
+    dds_return_loan(r_.get(), samples.data(), n);
+    return n;
+  }
+  dds_entity_t get() const { return r_.get(); }
+
+ private:
+  Entity r_;
+};
+
+// Blocks until one of the readers has data or the timeout passes.
+class WaitSet {
+ public:
+  explicit WaitSet(Participant& pp);
+  void attachReader(dds_entity_t reader);
+  // Returns the number of triggered conditions (0 on timeout).
+  int wait(double timeout_s);
+
+ private:
+  Entity ws_;
+  std::vector<Entity> conds_;
+};
+
+}  // namespace mader::dds

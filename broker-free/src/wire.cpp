@@ -1,0 +1,200 @@
+#include "mader_dds/wire.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace mader::dds {
+
+const char* toString(Reject r) {
+  switch (r) {
+    case Reject::kNone: return "none";
+    case Reject::kNonFinite: return "non_finite";
+    case Reject::kBadTimes: return "bad_times";
+    case Reject::kBadSizes: return "bad_sizes";
+    case Reject::kTooLarge: return "too_large";
+    case Reject::kBadKind: return "bad_kind";
+    case Reject::kBadId: return "bad_id";
+    case Reject::kBadHalfExtent: return "bad_half_extent";
+    case Reject::kCount: break;
+  }
+  return "unknown";
+}
+
+uint64_t RejectCounters::total() const {
+  uint64_t t = 0;
+  for (uint64_t c : counts) t += c;
+  return t;
+}
+
+std::string RejectCounters::summary() const {
+  std::ostringstream os;
+  for (int i = 1; i < static_cast<int>(Reject::kCount); ++i) {
+    if (counts[i] == 0) continue;
+    if (os.tellp() > 0) os << " ";
+    os << toString(static_cast<Reject>(i)) << "=" << counts[i];
+  }
+  return os.str();
+}
+
+const mader_msgs_Trajectory& TrajectoryEncoder::encode(const TrajectoryMsg& m) {
+  const int n = m.traj.numSegments();
+  times_ = m.traj.times;
+  coeffs_.resize(12 * static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 4; ++c) coeffs_[12 * i + 4 * k + c] = m.traj.coeffs[i](k, c);
+  wire_.id = m.id;
+  wire_.kind = static_cast<uint8_t>(m.kind);
+  wire_.committed = m.committed;
+  wire_.seq = m.seq;
+  wire_.stamp = m.stamp;
+  for (int k = 0; k < 3; ++k) wire_.half_extent[k] = m.half_extent[k];
+  wire_.times._buffer = times_.data();
+  wire_.times._length = wire_.times._maximum = static_cast<uint32_t>(times_.size());
+  wire_.times._release = false;
+  wire_.coeffs._buffer = coeffs_.data();
+  wire_.coeffs._length = wire_.coeffs._maximum = static_cast<uint32_t>(coeffs_.size());
+  wire_.coeffs._release = false;
+  return wire_;
+}
+
+namespace {
+bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+}  // namespace
+
+Reject decode(const mader_msgs_Trajectory& w, TrajectoryMsg* out) {
+  if (w.kind != static_cast<uint8_t>(Kind::kAgent) &&
+      w.kind != static_cast<uint8_t>(Kind::kDynamicObstacle)) {
+    return Reject::kBadKind;
+  }
+  if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
+  if (!std::isfinite(w.stamp) || !finite3(w.half_extent)) return Reject::kNonFinite;
+  if (std::abs(w.stamp) > kMaxAbsTime) return Reject::kTooLarge;
+  for (int k = 0; k < 3; ++k) {
+    if (w.half_extent[k] < 0.0 || w.half_extent[k] > kMaxHalfExtent) return Reject::kBadHalfExtent;
+  }
+  const uint32_t nt = w.times._length;
+  if (nt < 2) return Reject::kBadSizes;
+  if (nt - 1 > static_cast<uint32_t>(kMaxSegments)) return Reject::kTooLarge;
+  const uint32_t segments = nt - 1;
+  if (w.coeffs._length != 12u * segments) return Reject::kBadSizes;
+  if (w.times._buffer == nullptr || w.coeffs._buffer == nullptr) return Reject::kBadSizes;
+  for (uint32_t i = 0; i < nt; ++i) {
+    const double t = w.times._buffer[i];
+    if (!std::isfinite(t)) return Reject::kNonFinite;
+    if (std::abs(t) > kMaxAbsTime) return Reject::kTooLarge;
+    if (i > 0 && !(t > w.times._buffer[i - 1])) return Reject::kBadTimes;
+  }
+  for (uint32_t i = 0; i < w.coeffs._length; ++i) {
+    const double c = w.coeffs._buffer[i];
+    if (!std::isfinite(c)) return Reject::kNonFinite;
+    if (std::abs(c) > kMaxAbsCoeff) return Reject::kTooLarge;
+  }
+  out->id = w.id;
+  out->kind = static_cast<Kind>(w.kind);
+  out->committed = w.committed;
+  out->seq = w.seq;
+  out->stamp = w.stamp;
+  out->half_extent = Vec3(w.half_extent[0], w.half_extent[1], w.half_extent[2]);
+  out->traj.times.assign(w.times._buffer, w.times._buffer + nt);
+  out->traj.coeffs.resize(segments);
+  for (uint32_t i = 0; i < segments; ++i)
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 4; ++c) out->traj.coeffs[i](k, c) = w.coeffs._buffer[12 * i + 4 * k + c];
+  return Reject::kNone;
+}
+
+mader_msgs_AgentState encode(const StateMsg& m) {
+  mader_msgs_AgentState w{};
+  w.id = m.id;
+  w.t = m.t;
+  for (int k = 0; k < 3; ++k) {
+    w.p[k] = m.p[k];
+    w.v[k] = m.v[k];
+    w.a[k] = m.a[k];
+    w.target[k] = m.goal[k];
+  }
+  w.status = m.status;
+  return w;
+}
+
+Reject decode(const mader_msgs_AgentState& w, StateMsg* out) {
+  if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
+  if (!std::isfinite(w.t) || !finite3(w.p) || !finite3(w.v) || !finite3(w.a) || !finite3(w.target)) {
+    return Reject::kNonFinite;
+  }
+  out->id = w.id;
+  out->t = w.t;
+  out->p = Vec3(w.p[0], w.p[1], w.p[2]);
+  out->v = Vec3(w.v[0], w.v[1], w.v[2]);
+  out->a = Vec3(w.a[0], w.a[1], w.a[2]);
+  out->goal = Vec3(w.target[0], w.target[1], w.target[2]);
+  out->status = w.status;
+  return Reject::kNone;
+}
+
+mader_msgs_Goal encode(const GoalMsg& m) {
+  mader_msgs_Goal w{};
+  w.id = m.id;
+  w.seq = m.seq;
+  for (int k = 0; k < 3; ++k) w.target[k] = m.goal[k];
+  return w;
+}
+
+Reject decode(const mader_msgs_Goal& w, GoalMsg* out) {
+  if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
+  if (!finite3(w.target)) return Reject::kNonFinite;
+  out->id = w.id;
+  out->seq = w.seq;
+  out->goal = Vec3(w.target[0], w.target[1], w.target[2]);
+  return Reject::kNone;
+}
+
+mader_msgs_PlannerStats encode(const StatsMsg& m) {
+  mader_msgs_PlannerStats w{};
+  w.id = m.id;
+  w.iteration = m.iteration;
+  w.t = m.t;
+  w.search_ms = m.search_ms;
+  w.opt_ms = m.opt_ms;
+  w.check_ms = m.check_ms;
+  w.total_ms = m.total_ms;
+  w.delta_t = m.delta_t;
+  w.outcome = m.outcome;
+  w.rejected = m.rejected;
+  return w;
+}
+
+Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out) {
+  if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
+  for (double v : {w.t, w.search_ms, w.opt_ms, w.check_ms, w.total_ms, w.delta_t})
+    if (!std::isfinite(v)) return Reject::kNonFinite;
+  if (w.outcome > mader_msgs_OUTCOME_INVALID) return Reject::kBadKind;
+  out->id = w.id;
+  out->iteration = w.iteration;
+  out->t = w.t;
+  out->search_ms = w.search_ms;
+  out->opt_ms = w.opt_ms;
+  out->check_ms = w.check_ms;
+  out->total_ms = w.total_ms;
+  out->delta_t = w.delta_t;
+  out->outcome = w.outcome;
+  out->rejected = w.rejected;
+  return Reject::kNone;
+}
+
+const char* outcomeName(uint8_t o) {
+  switch (o) {
+    case mader_msgs_OUTCOME_COMMITTED: return "committed";
+    case mader_msgs_OUTCOME_SEARCH_FAILED: return "search_failed";
+    case mader_msgs_OUTCOME_OPTIMIZER_INFEASIBLE: return "optimizer_infeasible";
+    case mader_msgs_OUTCOME_DEADLINE: return "deadline";
+    case mader_msgs_OUTCOME_CHECK_FAILED: return "check_failed";
+    case mader_msgs_OUTCOME_RECHECK_FAILED: return "recheck_failed";
+    case mader_msgs_OUTCOME_OVER_BUDGET: return "over_budget";
+    case mader_msgs_OUTCOME_INVALID: return "invalid";
+  }
+  return "unknown";
+}
+
+}  // namespace mader::dds

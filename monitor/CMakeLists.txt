@@ -1,0 +1,17 @@
+# The monitor's core (pure: no DDS, no clock, no threads): metrics of a run computed from what
+# was flown, and the JSON-lines run log.
+if(NOT TARGET nlohmann_json::nlohmann_json)
+  find_package(nlohmann_json 3 REQUIRED)
+  # Visible to the tests and the monitor process in sibling folders.
+  set_target_properties(nlohmann_json::nlohmann_json PROPERTIES IMPORTED_GLOBAL TRUE)
+endif()
+
+add_library(mader_monitor_core
+  src/flown.cpp
+  src/metrics.cpp
+  src/run_log.cpp
+)
+add_library(mader::monitor_core ALIAS mader_monitor_core)
+target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mader_monitor_core PUBLIC mader_planner mader_obstacle_models
+                      nlohmann_json::nlohmann_json)

@@ -1,0 +1,195 @@
+// Safety and performance metrics of a run, computed from what was flown (DESIGN.md section 5),
+// not from what the agents say about themselves. Pure: no DDS, no clock, no threads.
+//
+// Collisions are checked between every pair of agents and between every agent and every
+// obstacle (dynamic ones on their true motion from the scenario models, static ones too), on a
+// uniform grid of step <= MetricsOptions::step over [t_start, t_end] with both ends included:
+// boxes overlap when |delta_k| < h_a,k + h_b,k on all three axes. Pairs are pruned per coarse
+// window with a lower bound on their safety ratio (exact bounding boxes of the agents' cubics,
+// speed bounds of the obstacle models), and only where the bound shows that the window can hold
+// neither an overlap nor the minimum of the ratio; the result equals checking every sample of
+// every pair. Arrival, rest and the speed and acceleration maxima are exact per piece of the
+// flown path (real roots of the piece's polynomials), and flight distance is the arc length by
+// adaptive Gauss-Legendre quadrature per piece.
+#pragma once
+
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mader/types.hpp"
+#include "mader_monitor/flown.hpp"
+#include "mader_obstacles/scenario.hpp"
+
+namespace mader::monitor {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct MetricsOptions {
+  // Sampling step of the collision check (s), > 0. The grid uses the largest spacing <= step
+  // that divides [t_start, t_end] evenly.
+  double step = 1e-3;
+  // Length of the coarse windows over which pairs far apart are skipped (s), > 0.
+  double window = 0.1;
+  // An agent is at rest when ||v|| < rest_speed (m/s), > 0.
+  double rest_speed = 1e-3;
+  // Absolute tolerance of the arc length of one piece (m), > 0.
+  double distance_tol = 1e-10;
+  // At most this many collision events are listed in the report (all are counted), >= 0.
+  int max_events = 10000;
+  // At most this many grid samples (collision check), > 0.
+  long long max_samples = 100000000;
+
+  // Empty when valid, else what is wrong.
+  std::string validate() const;
+};
+
+// One replanning iteration as reported by an agent.
+struct IterationStats {
+  int agent_id = 0;
+  double t = kNaN;          // simulation time of the iteration (s), NaN when unknown
+  double search_ms = kNaN;  // NaN when the stage did not run
+  double opt_ms = kNaN;
+  double check_ms = kNaN;
+  double total_ms = kNaN;
+  // "committed", "search_failed", "optimizer_infeasible", "deadline", "check_failed",
+  // "recheck_failed", "over_budget", or anything else (counted under its own name).
+  std::string outcome;
+};
+
+enum class ObjectKind { kAgent, kDynamicObstacle, kStaticObstacle };
+const char* toString(ObjectKind k);
+
+struct ObjectRef {
+  ObjectKind kind = ObjectKind::kAgent;
+  int id = -1;  // agent id or obstacle id (from the scenario)
+};
+
+// A maximal interval of overlap of one pair: the overlapping grid samples are consecutive, and
+// start/end are refined by bisection between the grid samples to 1e-9 s (start = t_start or
+// end = t_end when the overlap reaches a window end).
+struct CollisionEvent {
+  ObjectRef a;  // always an agent
+  ObjectRef b;
+  double start = kNaN;
+  double end = kNaN;
+  double min_ratio = kNaN;       // deepest point on the grid: min of max_k |delta_k| / sum_k
+  double min_ratio_time = kNaN;
+};
+
+// Where a minimum of the safety ratio occurs. ratio is +inf when there was no pair.
+struct SafetyMin {
+  double ratio = std::numeric_limits<double>::infinity();
+  double time = kNaN;
+  ObjectRef a;
+  ObjectRef b;
+};
+
+struct AgentMetrics {
+  int id = 0;
+  int messages = 0;  // committed trajectories flown (accepted by the FlownPath)
+  // Arrival: the first time after which the agent stays within goal_radius of its goal and at
+  // rest (||v|| < rest_speed) until t_end.
+  bool reached = false;
+  double arrival_time = kNaN;     // absolute (s)
+  double completion_time = kNaN;  // arrival_time - t_start (s)
+  double distance = 0.0;          // arc length over [t_start, t_end] (m)
+  // Entries into rest before the arrival, not counting the rest at the start (a rest that
+  // lasts until the arrival is the arrival itself; without an arrival every rest counts).
+  int stops = 0;
+  std::vector<double> stop_times;  // the start of each stop (s)
+  Vec3 max_velocity = Vec3::Zero();      // max |v_k| over the window (m/s)
+  Vec3 max_acceleration = Vec3::Zero();  // max |a_k| (m/s^2), both sides of every breakpoint
+  double velocity_ratio = 0.0;           // max_k max_velocity_k / v_max_k
+  double acceleration_ratio = 0.0;       // max_k max_acceleration_k / a_max_k
+  // Largest jumps of position and velocity at a piece boundary inside (t_start, t_end]
+  // (trajectory switches included): what was published is not continuous with what was flown.
+  double max_position_jump = 0.0;  // m
+  double max_velocity_jump = 0.0;  // m/s
+  // Free-space lower bound: max over axes of minimumTime1D(start_k, 0, goal_k, v_max_k, a_max_k).
+  double lower_bound_time = 0.0;
+  double time_efficiency = kNaN;  // completion_time / lower_bound_time (NaN if either is 0/NaN)
+  int collision_events = 0;       // events involving this agent
+  SafetyMin safety;               // the agent's own minimum over its pairs
+};
+
+struct SwarmMetrics {
+  bool all_reached = false;
+  double completion_time = kNaN;  // max over agents, from t_start; NaN if one did not arrive
+  double total_distance = 0.0;
+  int total_stops = 0;
+  double lower_bound_time = 0.0;  // max over agents
+  double time_efficiency = kNaN;  // completion_time / lower_bound_time
+  double collision_free_percent = 100.0;  // % of agents without a collision event
+};
+
+// Median and p95 interpolate linearly between the closest ranks of the sorted values
+// (quantile q at index q (n - 1)); non-finite values are left out.
+struct TimeSummary {
+  int count = 0;
+  double median = kNaN;
+  double p95 = kNaN;
+  double max = kNaN;
+  double mean = kNaN;
+};
+
+struct AgentCompute {
+  int iterations = 0;
+  int committed = 0;
+};
+
+struct ComputeStats {
+  int iterations = 0;
+  int committed = 0;
+  double commit_rate = kNaN;  // committed / iterations
+  TimeSummary search_ms, opt_ms, check_ms, total_ms;
+  std::map<std::string, int> outcomes;
+  std::map<int, AgentCompute> per_agent;
+};
+
+ComputeStats computeStats(const std::vector<IterationStats>& iterations);
+// The quantile q in [0, 1] of finite values as TimeSummary defines it (NaN if none).
+double quantile(std::vector<double> values, double q);
+
+struct Report {
+  std::string error;  // empty when the inputs were valid; otherwise nothing else is meaningful
+  double t_start = kNaN;
+  double t_end = kNaN;
+  double step = kNaN;        // grid spacing used (s)
+  long long num_samples = 0;  // grid samples
+  long long pairs = 0;        // pairs checked for collisions
+  long long pair_samples_checked = 0;  // pair-samples evaluated after pruning
+
+  int collision_events = 0;  // all events
+  int agent_agent_events = 0;
+  int agent_obstacle_events = 0;
+  std::vector<CollisionEvent> events;  // sorted by start, at most max_events
+  SafetyMin safety;                    // over all pairs
+  SafetyMin safety_agent_agent;
+  SafetyMin safety_agent_obstacle;
+
+  std::vector<AgentMetrics> agents;  // scenario order
+  SwarmMetrics swarm;
+  ComputeStats compute;
+
+  bool ok() const { return error.empty(); }
+};
+
+// agents[i] is what scenario.agents[i] flew. Errors: options invalid, agents.size() differing
+// from the scenario's, a window that is not finite or reversed, too many samples, non-finite
+// or negative half-extents (or a pair with a zero sum on some axis), invalid obstacle models,
+// non-finite goal radius, starts, goals or limits.
+Report computeMetrics(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
+                      double t_start, double t_end, const MetricsOptions& options = {},
+                      const std::vector<IterationStats>& iterations = {});
+
+// Non-finite numbers become null.
+nlohmann::json toJson(const Report& r);
+nlohmann::json toJson(const ComputeStats& c);
+// A summary for the terminal: swarm line, safety, one row per agent, computation.
+std::string toTable(const Report& r);
+
+}  // namespace mader::monitor

@@ -1,0 +1,276 @@
+// mader-monitor: observes a run over DDS, checks safety independently of the agents (from what
+// they committed to and flew, and the obstacles' true motion from the scenario), decides when
+// the run is over, and writes DIR/run.jsonl and DIR/report.json.
+#include <signal.h>
+#include <sys/stat.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "mader_dds/clock.hpp"
+#include "mader_dds/dds.hpp"
+#include "mader_dds/wire.hpp"
+#include "mader_monitor/flown.hpp"
+#include "mader_monitor/metrics.hpp"
+#include "mader_obstacles/scenario.hpp"
+
+using namespace mader;
+using nlohmann::json;
+
+namespace {
+std::atomic<bool> g_running{true};
+void onSignal(int) { g_running = false; }
+
+json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+void usage() {
+  std::cerr << "usage: mader-monitor --scenario S.yaml --out DIR [--domain D] [--epoch E]\n"
+               "                     [--rate R] [--timeout S] [--progress S]\n";
+}
+
+// Full precision: the log must be enough to rebuild every flown path exactly.
+std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path, out_dir;
+  uint32_t domain = 0;
+  double epoch = 0.0, rate = 1.0, timeout = -1.0, progress = 1.0;
+  scenario::Scenario sc;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string k = argv[i];
+      auto next = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
+        return argv[++i];
+      };
+      if (k == "--scenario") path = next();
+      else if (k == "--out") out_dir = next();
+      else if (k == "--domain") domain = static_cast<uint32_t>(std::stoul(next()));
+      else if (k == "--epoch") epoch = std::stod(next());
+      else if (k == "--rate") rate = std::stod(next());
+      else if (k == "--timeout") timeout = std::stod(next());
+      else if (k == "--progress") progress = std::stod(next());
+      else if (k == "--help" || k == "-h") { usage(); return 0; }
+      else throw std::runtime_error("unknown argument " + k);
+    }
+    if (path.empty() || out_dir.empty()) throw std::runtime_error("--scenario and --out are required");
+    const std::string e = scenario::loadScenario(path, &sc);
+    if (!e.empty()) throw std::runtime_error(path + ": " + e);
+    if (timeout <= 0.0) timeout = sc.timeout;
+    if (!std::isfinite(timeout) || timeout > 1e5) throw std::runtime_error("bad --timeout");
+    if (epoch == 0.0) epoch = dds::SimClock::realtimeNow();
+    const std::string ce = dds::SimClock(epoch, rate).validate();
+    if (!ce.empty()) throw std::runtime_error(ce);
+    mkdir(out_dir.c_str(), 0755);
+  } catch (const std::exception& ex) {
+    std::cerr << "mader-monitor: " << ex.what() << "\n";
+    usage();
+    return 2;
+  }
+  signal(SIGINT, onSignal);
+  signal(SIGTERM, onSignal);
+
+  std::ofstream log(out_dir + "/run.jsonl");
+  if (!log) {
+    std::cerr << "mader-monitor: cannot write " << out_dir << "/run.jsonl\n";
+    return 2;
+  }
+  const dds::SimClock clock(epoch, rate);
+  std::map<int, size_t> index_of;  // agent id -> scenario index
+  {
+    json head = {{"type", "scenario"}, {"name", sc.name}, {"goal_radius", sc.goal_radius},
+                 {"rate", rate}, {"timeout", timeout}};
+    json agents = json::array();
+    for (size_t i = 0; i < sc.agents.size(); ++i) {
+      const auto& a = sc.agents[i];
+      index_of[a.id] = i;
+      agents.push_back({{"id", a.id}, {"start", vec(a.start)}, {"goal", vec(a.goal)},
+                        {"half_extent", vec(a.half_extent)}, {"v_max", vec(a.v_max)},
+                        {"a_max", vec(a.a_max)}});
+    }
+    head["agents"] = agents;
+    head["scenario_yaml"] = scenario::toYaml(sc);
+    log << dump(head) << "\n";
+  }
+  int exit_code = 1;
+  try {
+    dds::Participant pp(domain);
+    dds::Qos durable, state_q, reliable;
+    dds::setDurableQos(&durable);
+    dds::setStateQos(&state_q);
+    dds::setReliableQos(&reliable, 256);
+    dds::Reader<mader_msgs_Trajectory> traj_r(pp, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, durable);
+    dds::Reader<mader_msgs_AgentState> state_r(pp, &mader_msgs_AgentState_desc, dds::kStateTopic, state_q);
+    dds::Reader<mader_msgs_PlannerStats> stats_r(pp, &mader_msgs_PlannerStats_desc, dds::kStatsTopic, reliable);
+    dds::WaitSet ws(pp);
+    ws.attachReader(traj_r.get());
+    ws.attachReader(state_r.get());
+    ws.attachReader(stats_r.get());
+
+    std::vector<std::vector<monitor::CommittedTrajectory>> committed(sc.agents.size());
+    std::vector<monitor::IterationStats> iterations;
+    std::vector<dds::StateMsg> last_state(sc.agents.size());
+    std::vector<bool> seen(sc.agents.size(), false);
+    dds::RejectCounters rejects;
+    long unknown_ids = 0, trajectories = 0, obstacle_msgs = 0;
+    double next_truth = 0.0, next_progress = 0.0, min_sep = INFINITY;
+    std::string end_reason = "interrupted";
+    const double t_start = 0.0;
+    while (g_running) {
+      ws.wait(0.005);
+      const double now = clock.now();
+      traj_r.take([&](const mader_msgs_Trajectory& w, const dds_sample_info_t& info) {
+        if (!info.valid_data) return;
+        dds::TrajectoryMsg m;
+        const dds::Reject r = dds::decode(w, &m);
+        if (r != dds::Reject::kNone) {
+          rejects.add(r);
+          return;
+        }
+        if (m.kind != dds::Kind::kAgent) {
+          ++obstacle_msgs;
+          return;
+        }
+        auto it = index_of.find(m.id);
+        if (it == index_of.end()) {
+          ++unknown_ids;
+          return;
+        }
+        ++trajectories;
+        json coeffs = json::array();
+        for (const Mat34& c : m.traj.coeffs) {
+          json seg = json::array();
+          for (int k = 0; k < 3; ++k) seg.push_back({c(k, 0), c(k, 1), c(k, 2), c(k, 3)});
+          coeffs.push_back(seg);
+        }
+        log << dump({{"type", "trajectory"}, {"id", m.id}, {"kind", "agent"}, {"seq", m.seq},
+                     {"stamp", m.stamp}, {"recv", now}, {"committed", m.committed},
+                     {"half_extent", vec(m.half_extent)}, {"times", m.traj.times},
+                     {"coeffs", coeffs}})
+            << "\n";
+        if (m.committed) {
+          monitor::CommittedTrajectory ct;
+          ct.seq = static_cast<std::int64_t>(m.seq);
+          ct.stamp = m.stamp;
+          ct.traj = std::move(m.traj);
+          committed[it->second].push_back(std::move(ct));
+        }
+      });
+      state_r.take([&](const mader_msgs_AgentState& w, const dds_sample_info_t& info) {
+        if (!info.valid_data) return;
+        dds::StateMsg s;
+        if (dds::decode(w, &s) != dds::Reject::kNone) {
+          rejects.add(dds::Reject::kNonFinite);
+          return;
+        }
+        auto it = index_of.find(s.id);
+        if (it == index_of.end()) return;
+        last_state[it->second] = s;
+        seen[it->second] = true;
+        log << dump({{"type", "state"}, {"id", s.id}, {"t", s.t}, {"p", vec(s.p)}, {"v", vec(s.v)},
+                     {"status", s.status}})
+            << "\n";
+      });
+      stats_r.take([&](const mader_msgs_PlannerStats& w, const dds_sample_info_t& info) {
+        if (!info.valid_data) return;
+        dds::StatsMsg s;
+        if (dds::decode(w, &s) != dds::Reject::kNone) return;
+        monitor::IterationStats it;
+        it.agent_id = s.id;
+        it.t = s.t;
+        it.search_ms = s.search_ms;
+        it.opt_ms = s.opt_ms;
+        it.check_ms = s.check_ms;
+        it.total_ms = s.total_ms;
+        it.outcome = dds::outcomeName(s.outcome);
+        iterations.push_back(it);
+        log << dump({{"type", "stats"}, {"id", s.id}, {"iteration", s.iteration}, {"t", s.t},
+                     {"search_ms", s.search_ms}, {"opt_ms", s.opt_ms}, {"check_ms", s.check_ms},
+                     {"total_ms", s.total_ms}, {"delta_t", s.delta_t}, {"outcome", it.outcome},
+                     {"rejected", s.rejected}})
+            << "\n";
+      });
+      // The obstacles' true motion, from the scenario, at 100 Hz.
+      while (next_truth <= now) {
+        for (const auto& o : sc.dynamic_obstacles) {
+          log << dump({{"type", "obstacle_truth"}, {"id", o.id}, {"t", next_truth},
+                       {"p", vec(o.model.position(next_truth))},
+                       {"half_extent", vec(o.model.half_extent)}})
+              << "\n";
+        }
+        next_truth += 0.01;
+      }
+      // Progress and the end of the run.
+      int at_goal = 0;
+      for (size_t i = 0; i < sc.agents.size(); ++i) {
+        if (seen[i] && last_state[i].status == mader_msgs_STATUS_GOAL &&
+            (last_state[i].p - sc.agents[i].goal).norm() <= sc.goal_radius) {
+          ++at_goal;
+        }
+        for (size_t j = i + 1; j < sc.agents.size(); ++j) {
+          if (!seen[i] || !seen[j]) continue;
+          const Vec3 s = sc.agents[i].half_extent + sc.agents[j].half_extent;
+          min_sep = std::min(min_sep, ((last_state[i].p - last_state[j].p).cwiseAbs().array() / s.array()).maxCoeff());
+        }
+      }
+      if (progress > 0 && now >= next_progress) {
+        std::printf("t=%7.2f  at goal %d/%zu  min safety ratio (states) %.3f  trajectories %ld\n",
+                    now, at_goal, sc.agents.size(), min_sep, trajectories);
+        std::fflush(stdout);
+        next_progress = now + progress;
+      }
+      if (at_goal == static_cast<int>(sc.agents.size())) {
+        end_reason = "all_at_goal";
+        break;
+      }
+      if (now - t_start > timeout) {
+        end_reason = "timeout";
+        break;
+      }
+    }
+    const double t_end = clock.now();
+    std::vector<monitor::FlownPath> paths;
+    int rejected_paths = 0;
+    for (size_t i = 0; i < sc.agents.size(); ++i) {
+      monitor::FlownPath fp(sc.agents[i].start);
+      rejected_paths += fp.addAll(std::move(committed[i]));
+      paths.push_back(std::move(fp));
+    }
+    const monitor::Report rep =
+        monitor::computeMetrics(sc, paths, t_start, t_end, monitor::MetricsOptions(), iterations);
+    json jr = monitor::toJson(rep);
+    jr["end_reason"] = end_reason;
+    jr["rate"] = rate;
+    jr["rejected_samples"] = rejects.total();
+    jr["rejected_by_reason"] = rejects.summary();
+    jr["unknown_agent_ids"] = unknown_ids;
+    jr["obstacle_messages"] = obstacle_msgs;
+    jr["agent_trajectories"] = trajectories;
+    jr["rejected_paths"] = rejected_paths;
+    std::ofstream rf(out_dir + "/report.json");
+    rf << std::setw(2) << jr << "\n";
+    log << dump({{"type", "event"}, {"event", "end"}, {"reason", end_reason}, {"t", t_end}}) << "\n";
+    if (!rep.ok()) {
+      std::cerr << "mader-monitor: metrics: " << rep.error << "\n";
+    } else {
+      std::cout << monitor::toTable(rep);
+      bool all = end_reason == "all_at_goal";
+      for (const auto& a : rep.agents) all = all && a.reached;
+      exit_code = (all && rep.collision_events == 0) ? 0 : 1;
+    }
+    std::cout << "end: " << end_reason << "  report: " << out_dir << "/report.json\n";
+  } catch (const std::exception& ex) {
+    std::cerr << "mader-monitor: " << ex.what() << "\n";
+    return 1;
+  }
+  return exit_code;
+}

@@ -1,0 +1,881 @@
+#include "mader_monitor/metrics.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <utility>
+
+#include "mader/planner.hpp"
+
+namespace mader::monitor {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Events' ends are refined by bisection to this width (s).
+constexpr double kEventTimeTol = 1e-9;
+// Margin added to every bounding box used for pruning, relative to 1 + |coordinate| (m), to
+// absorb the rounding of the evaluations.
+constexpr double kBoxMargin = 1e-9;
+
+// ---------------------------------------------------------------- polynomials in u (degree <= 6)
+
+struct Poly {
+  std::array<double, 7> c{};  // ascending: c[0] + c[1] u + ...
+  int deg = 0;
+
+  double operator()(double u) const {
+    double r = c[deg];
+    for (int i = deg - 1; i >= 0; --i) r = r * u + c[i];
+    return r;
+  }
+};
+
+Poly derivative(const Poly& p) {
+  Poly d;
+  d.deg = std::max(0, p.deg - 1);
+  for (int i = 1; i <= p.deg; ++i) d.c[i - 1] = i * p.c[i];
+  return d;
+}
+
+Poly product(const Poly& a, const Poly& b) {
+  Poly r;
+  r.deg = a.deg + b.deg;
+  for (int i = 0; i <= a.deg; ++i)
+    for (int j = 0; j <= b.deg; ++j) r.c[i + j] += a.c[i] * b.c[j];
+  return r;
+}
+
+Poly sum(const Poly& a, const Poly& b) {
+  Poly r;
+  r.deg = std::max(a.deg, b.deg);
+  for (int i = 0; i <= r.deg; ++i) r.c[i] = a.c[i] + b.c[i];
+  return r;
+}
+
+// A root of the monotone p on [a, b] with p(a), p(b) of opposite signs, by bisection to the last
+// bit.
+double bisectRoot(const Poly& p, double a, double b) {
+  const bool neg_a = p(a) < 0.0;
+  for (int it = 0; it < 200; ++it) {
+    const double m = 0.5 * (a + b);
+    if (!(m > a && m < b)) break;
+    if ((p(m) < 0.0) == neg_a) {
+      a = m;
+    } else {
+      b = m;
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+// The points of (lo, hi) where p changes sign, increasing: between consecutive real critical
+// points (found the same way on p') p is monotone, so each sign change there is one root.
+void signChanges(const Poly& p, double lo, double hi, std::vector<double>* out) {
+  int deg = p.deg;
+  while (deg > 0 && p.c[deg] == 0.0) --deg;
+  if (deg <= 0) return;
+  Poly q = p;
+  q.deg = deg;
+  if (deg == 1) {
+    const double r = -q.c[0] / q.c[1];
+    if (r > lo && r < hi) out->push_back(r);
+    return;
+  }
+  std::vector<double> pts = {lo};
+  signChanges(derivative(q), lo, hi, &pts);
+  pts.push_back(hi);
+  for (size_t i = 0; i + 1 < pts.size(); ++i) {
+    const double f0 = q(pts[i]), f1 = q(pts[i + 1]);
+    if ((f0 < 0.0 && f1 > 0.0) || (f0 > 0.0 && f1 < 0.0)) {
+      out->push_back(bisectRoot(q, pts[i], pts[i + 1]));
+    }
+  }
+}
+
+// Axis k of a piece's position (minus `offset`) and of its derivative d/du, as polynomials in u.
+Poly axisPosition(const Mat34& c, int k, double offset) {
+  Poly p;
+  p.deg = 3;
+  p.c = {c(k, 3) - offset, c(k, 2), c(k, 1), c(k, 0), 0.0, 0.0, 0.0};
+  return p;
+}
+
+Poly axisVelocityU(const Mat34& c, int k) {
+  Poly p;
+  p.deg = 2;
+  p.c = {c(k, 2), 2.0 * c(k, 1), 3.0 * c(k, 0), 0.0, 0.0, 0.0, 0.0};
+  return p;
+}
+
+struct Interval {
+  double a = 0.0;
+  double b = 0.0;
+};
+
+// The maximal intervals of [t0, t1] where build(piece) is negative (or <= 0 when !strict),
+// exact per piece up to the rounding of the roots; contiguous intervals of consecutive pieces
+// are merged.
+template <typename Build>
+std::vector<Interval> negativeSet(const FlownPath& path, double t0, double t1, bool strict,
+                                  Build build) {
+  std::vector<Interval> out;
+  auto inside = [strict](double f) { return strict ? f < 0.0 : f <= 0.0; };
+  auto append = [&out](double a, double b) {
+    if (!out.empty() && out.back().b >= a) {
+      out.back().b = std::max(out.back().b, b);
+    } else {
+      out.push_back({a, b});
+    }
+  };
+  const auto& pieces = path.pieces();
+  for (int i = path.pieceAt(t0); i < static_cast<int>(pieces.size()); ++i) {
+    const FlownPath::Piece& pc = pieces[i];
+    if (pc.begin > t1 || (pc.begin == t1 && t1 > t0)) break;
+    const double sa = std::max(t0, pc.begin), sb = std::min(t1, pc.end);
+    const Poly f = build(pc);
+    const double t_ref = pc.hold ? 0.0 : pc.t_ref, h = pc.hold ? 1.0 : pc.h;
+    const double ua = (sa - t_ref) / h, ub = (sb - t_ref) / h;
+    if (!(sb > sa)) {  // a single instant (t0 == t1)
+      if (inside(f(ua))) append(sa, sa);
+      continue;
+    }
+    std::vector<double> us = {ua};
+    signChanges(f, ua, ub, &us);
+    us.push_back(ub);
+    std::vector<double> ts(us.size());
+    ts.front() = sa;
+    ts.back() = sb;
+    for (size_t j = 1; j + 1 < us.size(); ++j) {
+      ts[j] = std::clamp(t_ref + h * us[j], ts[j - 1], sb);
+    }
+    for (size_t j = 0; j + 1 < us.size(); ++j) {
+      if (!(us[j + 1] > us[j])) continue;
+      if (inside(f(0.5 * (us[j] + us[j + 1])))) append(ts[j], ts[j + 1]);
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- arc length
+
+double gaussLegendre5(const FlownPath::Piece& p, double a, double b) {
+  static const double x[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
+                              0.9061798459386640};
+  static const double w[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+                              0.2369268850561891, 0.2369268850561891};
+  const double m = 0.5 * (a + b), r = 0.5 * (b - a);
+  double s = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    const double u = m + r * x[i];
+    const Vec3 d = 3.0 * p.coeffs.col(0) * u * u + 2.0 * p.coeffs.col(1) * u + p.coeffs.col(2);
+    s += w[i] * d.norm();
+  }
+  return s * r;
+}
+
+double adaptiveLength(const FlownPath::Piece& p, double a, double b, double whole, double tol,
+                      int depth) {
+  const double m = 0.5 * (a + b);
+  const double left = gaussLegendre5(p, a, m), right = gaussLegendre5(p, m, b);
+  if (depth >= 40 || std::abs(left + right - whole) <= tol) return left + right;
+  return adaptiveLength(p, a, m, left, 0.5 * tol, depth + 1) +
+         adaptiveLength(p, m, b, right, 0.5 * tol, depth + 1);
+}
+
+// ---------------------------------------------------------------- helpers
+
+void updateMin(SafetyMin* m, double ratio, double t, const ObjectRef& a, const ObjectRef& b) {
+  if (ratio < m->ratio) {
+    m->ratio = ratio;
+    m->time = t;
+    m->a = a;
+    m->b = b;
+  }
+}
+
+std::string vecError(const char* what, const Vec3& v, bool positive) {
+  if (!v.allFinite()) return std::string(what) + " is not finite";
+  if (positive && !(v.array() > 0.0).all()) return std::string(what) + " must be > 0";
+  if (!positive && (v.array() < 0.0).any()) return std::string(what) + " must be >= 0";
+  return {};
+}
+
+struct Object {
+  ObjectRef ref;
+  Vec3 half = Vec3::Zero();
+  const FlownPath* path = nullptr;          // agents
+  const obstacles::Model* model = nullptr;  // obstacles
+  Vec3 speed_bound = Vec3::Zero();          // obstacles: per-axis bound on |v_k|
+
+  Vec3 position(double t) const { return path != nullptr ? path->position(t) : model->position(t); }
+};
+
+struct Pair {
+  int a = 0, b = 0;  // indices into the objects; a is an agent
+  Vec3 sum = Vec3::Zero();
+  bool agent_agent = false;
+};
+
+// The sample grid: t_j = t_start + (t_end - t_start) j / n, j = 0..n, exactly t_end at j = n.
+struct Grid {
+  double t0 = 0.0, t1 = 0.0;
+  long long n = 0;
+  double time(long long j) const {
+    if (j >= n) return t1;
+    return t0 + (t1 - t0) * (static_cast<double>(j) / static_cast<double>(n));
+  }
+};
+
+bool overlaps(const Vec3& pa, const Vec3& pb, const Vec3& sum) {
+  return ((pa - pb).cwiseAbs().array() < sum.array()).all();
+}
+
+// ---------------------------------------------------------------- collisions
+
+struct CollisionResult {
+  std::vector<CollisionEvent> events;
+  std::vector<SafetyMin> agent_min;
+  std::vector<int> agent_events;  // events involving each agent
+  SafetyMin all, aa, ao;
+  long long pair_samples = 0;
+  long long pairs = 0;
+};
+
+CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agents,
+                                const Grid& grid, long long samples_per_window) {
+  CollisionResult res;
+  res.agent_min.assign(num_agents, SafetyMin{});
+  res.agent_events.assign(num_agents, 0);
+  const int num_objects = static_cast<int>(objects.size());
+  std::vector<Pair> pairs;
+  for (int a = 0; a < num_agents; ++a) {
+    for (int b = a + 1; b < num_objects; ++b) {
+      pairs.push_back({a, b, objects[a].half + objects[b].half, b < num_agents});
+    }
+  }
+  res.pairs = static_cast<long long>(pairs.size());
+  if (pairs.empty()) return res;
+
+  const long long K = samples_per_window;
+  const long long num_windows = grid.n / K + 1;
+  std::vector<Vec3> pos(num_objects);
+
+  // Pass 1: upper bounds of the minima, from the first sample of every window.
+  double thr_aa = kInf, thr_ao = kInf;
+  std::vector<double> thr_agent(num_agents, kInf);
+  for (long long w = 0; w < num_windows; ++w) {
+    const double t = grid.time(w * K);
+    for (int o = 0; o < num_objects; ++o) pos[o] = objects[o].position(t);
+    for (const Pair& p : pairs) {
+      const double r = (pos[p.a] - pos[p.b]).cwiseAbs().cwiseQuotient(p.sum).maxCoeff();
+      double& thr = p.agent_agent ? thr_aa : thr_ao;
+      thr = std::min(thr, r);
+      thr_agent[p.a] = std::min(thr_agent[p.a], r);
+      if (p.agent_agent) thr_agent[p.b] = std::min(thr_agent[p.b], r);
+    }
+  }
+
+  // Pass 2: per window, skip a pair when a lower bound on its ratio over the whole window is
+  // >= 1 (no overlap) and above every minimum it could lower; check every sample otherwise.
+  const size_t P = pairs.size();
+  std::vector<long long> run_start(P, -1), run_last(P, -1);
+  std::vector<double> run_min(P, kInf), run_min_t(P, kNaN);
+  std::vector<Vec3> lo(num_objects), hi(num_objects);
+  std::vector<std::vector<Vec3>> cache(num_objects, std::vector<Vec3>(K));
+  std::vector<long long> cache_window(num_objects, -1);
+
+  auto closeRun = [&](size_t k) {
+    const Pair& p = pairs[k];
+    const Object& A = objects[p.a];
+    const Object& B = objects[p.b];
+    auto overlapAt = [&](double t) { return overlaps(A.position(t), B.position(t), p.sum); };
+    CollisionEvent e;
+    e.a = A.ref;
+    e.b = B.ref;
+    if (run_start[k] == 0) {
+      e.start = grid.time(0);
+    } else {
+      double l = grid.time(run_start[k] - 1), h = grid.time(run_start[k]);
+      while (h - l > kEventTimeTol) {
+        const double m = 0.5 * (l + h);
+        if (!(m > l && m < h)) break;
+        (overlapAt(m) ? h : l) = m;
+      }
+      e.start = h;
+    }
+    if (run_last[k] == grid.n) {
+      e.end = grid.time(grid.n);
+    } else {
+      double l = grid.time(run_last[k]), h = grid.time(run_last[k] + 1);
+      while (h - l > kEventTimeTol) {
+        const double m = 0.5 * (l + h);
+        if (!(m > l && m < h)) break;
+        (overlapAt(m) ? l : h) = m;
+      }
+      e.end = l;
+    }
+    e.min_ratio = run_min[k];
+    e.min_ratio_time = run_min_t[k];
+    res.events.push_back(e);
+    ++res.agent_events[p.a];
+    if (p.agent_agent) ++res.agent_events[p.b];
+    run_start[k] = run_last[k] = -1;
+    run_min[k] = kInf;
+  };
+
+  for (long long w = 0; w < num_windows; ++w) {
+    const long long jA = w * K, jB = std::min(jA + K - 1, grid.n);
+    const double ta = grid.time(jA), tb = grid.time(jB);
+    for (int o = 0; o < num_objects; ++o) {
+      const Object& ob = objects[o];
+      if (ob.path != nullptr) {
+        ob.path->boundingBox(ta, tb, &lo[o], &hi[o]);
+      } else {
+        const Vec3 c = ob.model->position(0.5 * (ta + tb));
+        const Vec3 r = ob.speed_bound * (0.5 * (tb - ta));
+        lo[o] = c - r;
+        hi[o] = c + r;
+      }
+      const double m = kBoxMargin * (1.0 + std::max(lo[o].cwiseAbs().maxCoeff(),
+                                                    hi[o].cwiseAbs().maxCoeff()));
+      lo[o].array() -= m;
+      hi[o].array() += m;
+    }
+    auto fill = [&](int o) {
+      if (cache_window[o] == w) return;
+      cache_window[o] = w;
+      const Object& ob = objects[o];
+      if (ob.path != nullptr) {
+        const auto& pieces = ob.path->pieces();
+        int i = ob.path->pieceAt(ta);
+        for (long long j = jA; j <= jB; ++j) {
+          const double t = grid.time(j);
+          while (i + 1 < static_cast<int>(pieces.size()) && pieces[i + 1].begin <= t) ++i;
+          cache[o][j - jA] = ob.path->evalPiece(i, t, 0);
+        }
+      } else {
+        for (long long j = jA; j <= jB; ++j) cache[o][j - jA] = ob.model->position(grid.time(j));
+      }
+    };
+    for (size_t k = 0; k < P; ++k) {
+      const Pair& p = pairs[k];
+      const Vec3 sep = (lo[p.b] - hi[p.a]).cwiseMax(lo[p.a] - hi[p.b]).cwiseMax(0.0);
+      const double lb = sep.cwiseQuotient(p.sum).maxCoeff();
+      double thr = std::max(p.agent_agent ? thr_aa : thr_ao, thr_agent[p.a]);
+      if (p.agent_agent) thr = std::max(thr, thr_agent[p.b]);
+      if (lb >= 1.0 && lb > thr) continue;
+      fill(p.a);
+      fill(p.b);
+      const ObjectRef& ra = objects[p.a].ref;
+      const ObjectRef& rb = objects[p.b].ref;
+      for (long long j = jA; j <= jB; ++j) {
+        const Vec3 d = (cache[p.a][j - jA] - cache[p.b][j - jA]).cwiseAbs();
+        const double r = d.cwiseQuotient(p.sum).maxCoeff();
+        const double t = grid.time(j);
+        updateMin(&res.all, r, t, ra, rb);
+        updateMin(p.agent_agent ? &res.aa : &res.ao, r, t, ra, rb);
+        updateMin(&res.agent_min[p.a], r, t, ra, rb);
+        if (p.agent_agent) updateMin(&res.agent_min[p.b], r, t, ra, rb);
+        if ((d.array() < p.sum.array()).all()) {
+          if (run_last[k] < 0 || run_last[k] != j - 1) {
+            if (run_last[k] >= 0) closeRun(k);
+            run_start[k] = j;
+          }
+          run_last[k] = j;
+          if (r < run_min[k]) {
+            run_min[k] = r;
+            run_min_t[k] = t;
+          }
+        }
+      }
+      res.pair_samples += jB - jA + 1;
+    }
+  }
+  for (size_t k = 0; k < P; ++k) {
+    if (run_last[k] >= 0) closeRun(k);
+  }
+  std::stable_sort(res.events.begin(), res.events.end(),
+                   [](const CollisionEvent& x, const CollisionEvent& y) { return x.start < y.start; });
+  return res;
+}
+
+// ---------------------------------------------------------------- per agent
+
+void agentMotion(const FlownPath& path, double t0, double t1, const MetricsOptions& o,
+                 AgentMetrics* m) {
+  const auto& pieces = path.pieces();
+  for (int i = path.pieceAt(t0); i < static_cast<int>(pieces.size()); ++i) {
+    const FlownPath::Piece& p = pieces[i];
+    if (p.begin > t1) break;
+    if (i > 0 && p.begin > t0 && p.begin <= t1) {
+      m->max_position_jump = std::max(
+          m->max_position_jump, (path.evalPiece(i, p.begin, 0) - path.evalPiece(i - 1, p.begin, 0)).norm());
+      m->max_velocity_jump = std::max(
+          m->max_velocity_jump, (path.evalPiece(i, p.begin, 1) - path.evalPiece(i - 1, p.begin, 1)).norm());
+    }
+    if (p.hold) continue;
+    const double sa = std::max(t0, p.begin), sb = std::min(t1, p.end);
+    if (!(sb >= sa)) continue;
+    std::vector<double> ts = {sa, sb};
+    for (int k = 0; k < 3; ++k) {  // vertex of the quadratic v_k: u = -b / (3 a)
+      if (p.coeffs(k, 0) != 0.0) {
+        const double t = p.t_ref + p.h * (-p.coeffs(k, 1) / (3.0 * p.coeffs(k, 0)));
+        if (t > sa && t < sb) ts.push_back(t);
+      }
+    }
+    for (double t : ts) m->max_velocity = m->max_velocity.cwiseMax(path.evalPiece(i, t, 1).cwiseAbs());
+    for (int s = 0; s < 2; ++s) {  // acceleration is linear on a piece
+      m->max_acceleration =
+          m->max_acceleration.cwiseMax(path.evalPiece(i, ts[s], 2).cwiseAbs());
+    }
+    if (sb > sa) {
+      const double ua = (sa - p.t_ref) / p.h, ub = (sb - p.t_ref) / p.h;
+      m->distance += adaptiveLength(p, ua, ub, gaussLegendre5(p, ua, ub), o.distance_tol, 0);
+    }
+  }
+}
+
+void agentArrival(const FlownPath& path, const scenario::AgentSpec& spec, double goal_radius,
+                  double t0, double t1, const MetricsOptions& o, AgentMetrics* m) {
+  const double eps = o.rest_speed;
+  const std::vector<Interval> rest = negativeSet(path, t0, t1, true, [&](const FlownPath::Piece& p) {
+    // h^2 (||v||^2 - eps^2) = sum_k (dp_k/du)^2 - eps^2 h^2, in u.
+    Poly f;
+    for (int k = 0; k < 3; ++k) {
+      const Poly v = axisVelocityU(p.coeffs, k);
+      f = sum(f, product(v, v));
+    }
+    const double h = p.hold ? 1.0 : p.h;
+    f.c[0] -= eps * eps * h * h;
+    return f;
+  });
+  const std::vector<Interval> goal = negativeSet(path, t0, t1, false, [&](const FlownPath::Piece& p) {
+    Poly f;
+    for (int k = 0; k < 3; ++k) {
+      const Poly x = axisPosition(p.coeffs, k, spec.goal[k]);
+      f = sum(f, product(x, x));
+    }
+    f.c[0] -= goal_radius * goal_radius;
+    return f;
+  });
+  m->reached = !rest.empty() && rest.back().b == t1 && !goal.empty() && goal.back().b == t1;
+  if (m->reached) {
+    m->arrival_time = std::max(rest.back().a, goal.back().a);
+    m->completion_time = m->arrival_time - t0;
+  }
+  for (size_t i = 0; i < rest.size(); ++i) {
+    if (i == 0 && rest[i].a == t0) continue;           // the rest at the start
+    if (m->reached && i + 1 == rest.size()) continue;  // the rest of the arrival
+    ++m->stops;
+    m->stop_times.push_back(rest[i].a);
+  }
+}
+
+// ---------------------------------------------------------------- json helpers
+
+nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
+
+nlohmann::json vec(const Vec3& v) { return nlohmann::json::array({num(v.x()), num(v.y()), num(v.z())}); }
+
+nlohmann::json ref(const ObjectRef& r) { return {{"kind", toString(r.kind)}, {"id", r.id}}; }
+
+nlohmann::json toJson(const SafetyMin& m) {
+  if (!std::isfinite(m.ratio)) return {{"ratio", nullptr}};
+  return {{"ratio", m.ratio}, {"time", num(m.time)}, {"a", ref(m.a)}, {"b", ref(m.b)}};
+}
+
+nlohmann::json toJson(const TimeSummary& s) {
+  return {{"count", s.count}, {"median", num(s.median)}, {"p95", num(s.p95)}, {"max", num(s.max)},
+          {"mean", num(s.mean)}};
+}
+
+std::string fmt(const char* f, double x) {
+  if (!std::isfinite(x)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, x);
+  return buf;
+}
+
+std::string refText(const ObjectRef& r) {
+  switch (r.kind) {
+    case ObjectKind::kAgent: return "agent " + std::to_string(r.id);
+    case ObjectKind::kDynamicObstacle: return "obstacle " + std::to_string(r.id);
+    case ObjectKind::kStaticObstacle: return "static " + std::to_string(r.id);
+  }
+  return "?";
+}
+
+}  // namespace
+
+const char* toString(ObjectKind k) {
+  switch (k) {
+    case ObjectKind::kAgent: return "agent";
+    case ObjectKind::kDynamicObstacle: return "dynamic_obstacle";
+    case ObjectKind::kStaticObstacle: return "static_obstacle";
+  }
+  return "unknown";
+}
+
+std::string MetricsOptions::validate() const {
+  if (!std::isfinite(step) || !(step > 0.0)) return "step must be finite and > 0";
+  if (!std::isfinite(window) || !(window > 0.0)) return "window must be finite and > 0";
+  if (!std::isfinite(rest_speed) || !(rest_speed > 0.0)) return "rest_speed must be finite and > 0";
+  if (!std::isfinite(distance_tol) || !(distance_tol > 0.0)) {
+    return "distance_tol must be finite and > 0";
+  }
+  if (max_events < 0) return "max_events must be >= 0";
+  if (max_samples <= 0) return "max_samples must be > 0";
+  return {};
+}
+
+double quantile(std::vector<double> values, double q) {
+  values.erase(std::remove_if(values.begin(), values.end(), [](double x) { return !std::isfinite(x); }),
+               values.end());
+  if (values.empty() || !(q >= 0.0 && q <= 1.0)) return kNaN;
+  std::sort(values.begin(), values.end());
+  const double pos = q * static_cast<double>(values.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(pos));
+  if (i + 1 >= values.size()) return values.back();
+  const double f = pos - static_cast<double>(i);
+  return values[i] + f * (values[i + 1] - values[i]);
+}
+
+ComputeStats computeStats(const std::vector<IterationStats>& iterations) {
+  ComputeStats c;
+  std::vector<double> search, opt, check, total;
+  for (const IterationStats& s : iterations) {
+    ++c.iterations;
+    const bool committed = s.outcome == "committed";
+    c.committed += committed ? 1 : 0;
+    ++c.outcomes[s.outcome];
+    AgentCompute& a = c.per_agent[s.agent_id];
+    ++a.iterations;
+    a.committed += committed ? 1 : 0;
+    search.push_back(s.search_ms);
+    opt.push_back(s.opt_ms);
+    check.push_back(s.check_ms);
+    total.push_back(s.total_ms);
+  }
+  if (c.iterations > 0) c.commit_rate = static_cast<double>(c.committed) / c.iterations;
+  auto summarize = [](const std::vector<double>& v) {
+    TimeSummary t;
+    double s = 0.0, mx = -kInf;
+    for (double x : v) {
+      if (!std::isfinite(x)) continue;
+      ++t.count;
+      s += x;
+      mx = std::max(mx, x);
+    }
+    if (t.count == 0) return t;
+    t.median = quantile(v, 0.5);
+    t.p95 = quantile(v, 0.95);
+    t.max = mx;
+    t.mean = s / t.count;
+    return t;
+  };
+  c.search_ms = summarize(search);
+  c.opt_ms = summarize(opt);
+  c.check_ms = summarize(check);
+  c.total_ms = summarize(total);
+  return c;
+}
+
+Report computeMetrics(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
+                      double t_start, double t_end, const MetricsOptions& options,
+                      const std::vector<IterationStats>& iterations) {
+  Report r;
+  auto fail = [&r](std::string e) {
+    Report bad;
+    bad.error = std::move(e);
+    return bad;
+  };
+  if (std::string e = options.validate(); !e.empty()) return fail("options: " + e);
+  const int N = static_cast<int>(scenario.agents.size());
+  if (N == 0) return fail("the scenario has no agent");
+  if (agents.size() != scenario.agents.size()) {
+    std::ostringstream os;
+    os << agents.size() << " flown paths for " << N << " agents in the scenario";
+    return fail(os.str());
+  }
+  if (!std::isfinite(t_start) || !std::isfinite(t_end)) return fail("time window is not finite");
+  if (t_end < t_start) return fail("time window ends before it begins");
+  if (!std::isfinite(scenario.goal_radius) || !(scenario.goal_radius > 0.0)) {
+    return fail("goal_radius must be finite and > 0");
+  }
+  for (const scenario::AgentSpec& a : scenario.agents) {
+    const std::string who = "agent " + std::to_string(a.id) + ": ";
+    if (!a.start.allFinite()) return fail(who + "start is not finite");
+    if (!a.goal.allFinite()) return fail(who + "goal is not finite");
+    if (std::string e = vecError("half_extent", a.half_extent, false); !e.empty()) {
+      return fail(who + e);
+    }
+    if (std::string e = vecError("v_max", a.v_max, true); !e.empty()) return fail(who + e);
+    if (std::string e = vecError("a_max", a.a_max, true); !e.empty()) return fail(who + e);
+  }
+
+  // Objects: agents, then dynamic and static obstacles.
+  std::vector<Object> objects;
+  for (int i = 0; i < N; ++i) {
+    Object o;
+    o.ref = {ObjectKind::kAgent, scenario.agents[i].id};
+    o.half = scenario.agents[i].half_extent;
+    o.path = &agents[i];
+    objects.push_back(o);
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    const auto& list = pass == 0 ? scenario.dynamic_obstacles : scenario.static_obstacles;
+    for (const scenario::ObstacleSpec& s : list) {
+      if (std::string e = s.model.validate(); !e.empty()) {
+        return fail("obstacle " + std::to_string(s.id) + ": " + e);
+      }
+      Object o;
+      o.ref = {pass == 0 ? ObjectKind::kDynamicObstacle : ObjectKind::kStaticObstacle, s.id};
+      o.half = s.model.half_extent;
+      o.model = &s.model;
+      o.speed_bound = s.model.velocityBound();
+      objects.push_back(o);
+    }
+  }
+  for (int a = 0; a < N; ++a) {
+    for (size_t b = a + 1; b < objects.size(); ++b) {
+      if (!((objects[a].half + objects[b].half).array() > 0.0).all()) {
+        return fail(refText(objects[a].ref) + " and " + refText(objects[b].ref) +
+                    ": sum of half-extents is 0 on some axis");
+      }
+    }
+  }
+
+  Grid grid;
+  grid.t0 = t_start;
+  grid.t1 = t_end;
+  const double intervals = std::ceil((t_end - t_start) / options.step);
+  if (!(intervals + 1.0 <= static_cast<double>(options.max_samples))) {
+    std::ostringstream os;
+    os << "the check needs more than " << options.max_samples << " samples; use a larger step";
+    return fail(os.str());
+  }
+  grid.n = static_cast<long long>(intervals);
+  const double spacing = grid.n > 0 ? (t_end - t_start) / static_cast<double>(grid.n) : 0.0;
+  const long long K =
+      spacing > 0.0 ? std::max(1LL, static_cast<long long>(options.window / spacing)) : 1;
+
+  r.t_start = t_start;
+  r.t_end = t_end;
+  r.step = spacing;
+  r.num_samples = grid.n + 1;
+
+  CollisionResult col = checkCollisions(objects, N, grid, K);
+  r.pairs = col.pairs;
+  r.pair_samples_checked = col.pair_samples;
+  r.safety = col.all;
+  r.safety_agent_agent = col.aa;
+  r.safety_agent_obstacle = col.ao;
+  r.collision_events = static_cast<int>(col.events.size());
+  for (const CollisionEvent& e : col.events) {
+    if (e.b.kind == ObjectKind::kAgent) {
+      ++r.agent_agent_events;
+    } else {
+      ++r.agent_obstacle_events;
+    }
+  }
+  col.events.resize(std::min(col.events.size(), static_cast<size_t>(options.max_events)));
+  r.events = std::move(col.events);
+
+  int free_agents = 0;
+  for (int i = 0; i < N; ++i) {
+    const scenario::AgentSpec& spec = scenario.agents[i];
+    AgentMetrics m;
+    m.id = spec.id;
+    m.messages = static_cast<int>(agents[i].messages().size());
+    agentMotion(agents[i], t_start, t_end, options, &m);
+    agentArrival(agents[i], spec, scenario.goal_radius, t_start, t_end, options, &m);
+    m.velocity_ratio = m.max_velocity.cwiseQuotient(spec.v_max).maxCoeff();
+    m.acceleration_ratio = m.max_acceleration.cwiseQuotient(spec.a_max).maxCoeff();
+    for (int k = 0; k < 3; ++k) {
+      m.lower_bound_time = std::max(
+          m.lower_bound_time,
+          minimumTime1D(spec.start[k], 0.0, spec.goal[k], spec.v_max[k], spec.a_max[k]));
+    }
+    if (m.reached && m.lower_bound_time > 0.0) {
+      m.time_efficiency = m.completion_time / m.lower_bound_time;
+    }
+    m.collision_events = col.agent_events[i];
+    m.safety = col.agent_min[i];
+    free_agents += m.collision_events == 0 ? 1 : 0;
+    r.agents.push_back(std::move(m));
+  }
+
+  SwarmMetrics& s = r.swarm;
+  s.all_reached = true;
+  double completion = 0.0;
+  for (const AgentMetrics& m : r.agents) {
+    s.all_reached = s.all_reached && m.reached;
+    if (m.reached) completion = std::max(completion, m.completion_time);
+    s.total_distance += m.distance;
+    s.total_stops += m.stops;
+    s.lower_bound_time = std::max(s.lower_bound_time, m.lower_bound_time);
+  }
+  if (s.all_reached) {
+    s.completion_time = completion;
+    if (s.lower_bound_time > 0.0) s.time_efficiency = completion / s.lower_bound_time;
+  }
+  s.collision_free_percent = 100.0 * free_agents / N;
+  r.compute = computeStats(iterations);
+  return r;
+}
+
+nlohmann::json toJson(const ComputeStats& c) {
+  nlohmann::json outcomes = nlohmann::json::object();
+  for (const auto& [name, count] : c.outcomes) outcomes[name] = count;
+  nlohmann::json per_agent = nlohmann::json::array();
+  for (const auto& [id, a] : c.per_agent) {
+    per_agent.push_back({{"id", id},
+                         {"iterations", a.iterations},
+                         {"committed", a.committed},
+                         {"commit_rate", num(a.iterations > 0 ? double(a.committed) / a.iterations
+                                                              : kNaN)}});
+  }
+  return {{"iterations", c.iterations}, {"committed", c.committed},
+          {"commit_rate", num(c.commit_rate)}, {"search_ms", toJson(c.search_ms)},
+          {"opt_ms", toJson(c.opt_ms)},        {"check_ms", toJson(c.check_ms)},
+          {"total_ms", toJson(c.total_ms)},    {"outcomes", outcomes},
+          {"per_agent", per_agent}};
+}
+
+nlohmann::json toJson(const Report& r) {
+  nlohmann::json j;
+  if (!r.ok()) {
+    j["error"] = r.error;
+    return j;
+  }
+  j["window"] = {{"t_start", num(r.t_start)},
+                 {"t_end", num(r.t_end)},
+                 {"step", num(r.step)},
+                 {"num_samples", r.num_samples}};
+  const SwarmMetrics& s = r.swarm;
+  j["swarm"] = {{"all_reached", s.all_reached},
+                {"completion_time", num(s.completion_time)},
+                {"total_distance", num(s.total_distance)},
+                {"total_stops", s.total_stops},
+                {"lower_bound_time", num(s.lower_bound_time)},
+                {"time_efficiency", num(s.time_efficiency)},
+                {"collision_free_percent", num(s.collision_free_percent)}};
+  nlohmann::json events = nlohmann::json::array();
+  for (const CollisionEvent& e : r.events) {
+    events.push_back({{"a", ref(e.a)},
+                      {"b", ref(e.b)},
+                      {"start", num(e.start)},
+                      {"end", num(e.end)},
+                      {"min_ratio", num(e.min_ratio)},
+                      {"min_ratio_time", num(e.min_ratio_time)}});
+  }
+  j["safety"] = {{"min", toJson(r.safety)},
+                 {"agent_agent", toJson(r.safety_agent_agent)},
+                 {"agent_obstacle", toJson(r.safety_agent_obstacle)},
+                 {"collision_events", r.collision_events},
+                 {"agent_agent_events", r.agent_agent_events},
+                 {"agent_obstacle_events", r.agent_obstacle_events},
+                 {"events", events},
+                 {"pairs", r.pairs},
+                 {"pair_samples_checked", r.pair_samples_checked}};
+  nlohmann::json agents = nlohmann::json::array();
+  for (const AgentMetrics& m : r.agents) {
+    nlohmann::json stops = nlohmann::json::array();
+    for (double t : m.stop_times) stops.push_back(num(t));
+    agents.push_back({{"id", m.id},
+                      {"messages", m.messages},
+                      {"reached", m.reached},
+                      {"arrival_time", num(m.arrival_time)},
+                      {"completion_time", num(m.completion_time)},
+                      {"distance", num(m.distance)},
+                      {"stops", m.stops},
+                      {"stop_times", stops},
+                      {"max_velocity", vec(m.max_velocity)},
+                      {"max_acceleration", vec(m.max_acceleration)},
+                      {"velocity_ratio", num(m.velocity_ratio)},
+                      {"acceleration_ratio", num(m.acceleration_ratio)},
+                      {"max_position_jump", num(m.max_position_jump)},
+                      {"max_velocity_jump", num(m.max_velocity_jump)},
+                      {"lower_bound_time", num(m.lower_bound_time)},
+                      {"time_efficiency", num(m.time_efficiency)},
+                      {"collision_events", m.collision_events},
+                      {"safety", toJson(m.safety)}});
+  }
+  j["agents"] = agents;
+  j["compute"] = toJson(r.compute);
+  return j;
+}
+
+std::string toTable(const Report& r) {
+  if (!r.ok()) return "error: " + r.error + "\n";
+  std::ostringstream os;
+  char line[256];
+  std::snprintf(line, sizeof line, "window   t = [%.3f, %.3f] s, %lld samples every %.3f ms\n",
+                r.t_start, r.t_end, r.num_samples, r.step * 1e3);
+  os << line;
+  const SwarmMetrics& s = r.swarm;
+  int reached = 0;
+  for (const AgentMetrics& m : r.agents) reached += m.reached ? 1 : 0;
+  os << "swarm    reached " << reached << "/" << r.agents.size() << ", completion "
+     << fmt("%.3f", s.completion_time) << " s (lower bound " << fmt("%.3f", s.lower_bound_time)
+     << " s, efficiency " << fmt("%.3f", s.time_efficiency) << "), distance "
+     << fmt("%.2f", s.total_distance) << " m, stops " << s.total_stops << "\n";
+  auto minText = [](const SafetyMin& m) {
+    if (!std::isfinite(m.ratio)) return std::string("-");
+    return fmt("%.3f", m.ratio) + " at t = " + fmt("%.3f", m.time) + " s (" + refText(m.a) +
+           ", " + refText(m.b) + ")";
+  };
+  os << "safety   min ratio " << minText(r.safety) << "\n";
+  os << "         agent-agent " << minText(r.safety_agent_agent) << "\n";
+  os << "         agent-obstacle " << minText(r.safety_agent_obstacle) << "\n";
+  os << "         collisions " << r.collision_events << " (agent-agent " << r.agent_agent_events
+     << ", agent-obstacle " << r.agent_obstacle_events << "), collision-free agents "
+     << fmt("%.1f", s.collision_free_percent) << "%\n";
+  const size_t shown = std::min<size_t>(r.events.size(), 10);
+  for (size_t i = 0; i < shown; ++i) {
+    const CollisionEvent& e = r.events[i];
+    os << "         " << refText(e.a) << " x " << refText(e.b) << ": [" << fmt("%.4f", e.start)
+       << ", " << fmt("%.4f", e.end) << "] s, min ratio " << fmt("%.3f", e.min_ratio) << "\n";
+  }
+  if (r.collision_events > static_cast<int>(shown)) {
+    os << "         ... " << (r.collision_events - static_cast<int>(shown)) << " more\n";
+  }
+  std::snprintf(line, sizeof line, "%6s %7s %10s %9s %7s %9s %5s %6s %6s %9s %6s %5s\n", "agent",
+                "reached", "complete_s", "bound_s", "effic", "dist_m", "stops", "v/vmax",
+                "a/amax", "min_ratio", "events", "msgs");
+  os << line;
+  for (const AgentMetrics& m : r.agents) {
+    std::snprintf(line, sizeof line, "%6d %7s %10s %9s %7s %9s %5d %6s %6s %9s %6d %5d\n", m.id,
+                  m.reached ? "yes" : "no", fmt("%.3f", m.completion_time).c_str(),
+                  fmt("%.3f", m.lower_bound_time).c_str(), fmt("%.3f", m.time_efficiency).c_str(),
+                  fmt("%.2f", m.distance).c_str(), m.stops, fmt("%.3f", m.velocity_ratio).c_str(),
+                  fmt("%.3f", m.acceleration_ratio).c_str(), fmt("%.3f", m.safety.ratio).c_str(),
+                  m.collision_events, m.messages);
+    os << line;
+  }
+  const ComputeStats& c = r.compute;
+  os << "compute  " << c.iterations << " iterations, " << c.committed << " committed (rate "
+     << fmt("%.3f", c.commit_rate) << ")\n";
+  if (c.iterations > 0) {
+    std::snprintf(line, sizeof line, "%9s %7s %10s %10s %10s\n", "ms", "count", "median", "p95",
+                  "max");
+    os << line;
+    for (const auto& [name, t] : {std::pair<const char*, const TimeSummary&>{"search", c.search_ms},
+                                  {"opt", c.opt_ms},
+                                  {"check", c.check_ms},
+                                  {"total", c.total_ms}}) {
+      std::snprintf(line, sizeof line, "%9s %7d %10s %10s %10s\n", name, t.count,
+                    fmt("%.3f", t.median).c_str(), fmt("%.3f", t.p95).c_str(),
+                    fmt("%.3f", t.max).c_str());
+      os << line;
+    }
+    os << "outcomes";
+    for (const auto& [name, count] : c.outcomes) os << " " << (name.empty() ? "?" : name) << "=" << count;
+    os << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace mader::monitor

@@ -1,0 +1,99 @@
+// Scenario files (YAML): everything an experiment needs to be reproduced from its file and
+// seed: the agents (start, goal, box, limits), the dynamic obstacles (motion models) and the
+// static obstacles (pillars, or an OctoMap .bt file), and the run parameters. Read once, at
+// the edge, into these structs; every field is validated with a clear message.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mader/types.hpp"
+#include "mader_obstacles/models.hpp"
+
+namespace mader::scenario {
+
+struct AgentSpec {
+  int id = 0;
+  Vec3 start = Vec3::Zero();
+  Vec3 goal = Vec3::Zero();
+  Vec3 half_extent = Vec3::Constant(0.15);  // m
+  Vec3 v_max = Vec3::Constant(1.7);         // m/s per axis
+  Vec3 a_max = Vec3::Constant(6.2);         // m/s^2 per axis
+};
+
+struct ObstacleSpec {
+  int id = 0;              // unique among obstacles (agents have their own id space)
+  obstacles::Model model;  // motion + half-extent (Static for pillars)
+};
+
+struct Scenario {
+  std::string name;
+  unsigned seed = 1;
+  double goal_radius = 0.15;  // m: an agent is at its goal within this distance (and at rest)
+  double timeout = 60.0;      // s of simulation time before the monitor gives up
+  std::vector<AgentSpec> agents;
+  std::vector<ObstacleSpec> dynamic_obstacles;
+  std::vector<ObstacleSpec> static_obstacles;  // boxes published in the OctoMap
+  std::string octomap_file;                    // optional .bt file with more static obstacles
+  double octomap_resolution = 0.1;             // m, for the map built from static_obstacles
+};
+
+// Limits that keep a scenario file from asking for absurd amounts of work.
+inline constexpr int kMaxAgents = 1000;
+inline constexpr int kMaxObstacles = 10000;  // dynamic + static
+inline constexpr int kFirstStaticId = 1000;  // generated static obstacles get ids from here up
+inline constexpr double kMinOctomapResolution = 0.01;  // m
+inline constexpr double kMaxOctomapResolution = 10.0;  // m
+
+// Formations (DESIGN.md section 5). Every agent flies to the antipodal point.
+//   circle: n agents on a circle of `radius` at height z, agent k at angle 2 pi k / n, each to
+//           the antipode through (0, 0, z);
+//   square: the paper's 8 agents at (+-4, {0, +-4}, 1) and (0, +-4, 1) scaled by radius / 4,
+//           at height z (n must be 8), each to (-x, -y, z);
+//   sphere: n agents on a Fibonacci lattice on the sphere of `radius` centred at
+//           (0, 0, z + radius), each to the antipode through the centre.
+// Returns an error message (empty on success) naming the YAML field (formation.type,
+// formation.agents, formation.radius, formation.z); 1 <= n <= kMaxAgents. On success *out is
+// replaced by agents with ids 0..n-1 and the box/limits of `defaults`; on error it is untouched.
+std::string makeFormation(const std::string& formation, int n, double radius, double z,
+                          const AgentSpec& defaults, std::vector<AgentSpec>* out);
+
+// Random obstacles for a generated scenario, appended to s->dynamic_obstacles and
+// s->static_obstacles; deterministic in `seed` (std::mt19937_64 with explicit uniform formulas,
+// so the same on every standard library).
+//   dynamic: trefoils with 0.8 m boxes (half-extent 0.4), scale in [0.5, 1.2], slower in
+//     +-[1.5, 3], phase in [0, 2 pi), centres uniform in the disc of 0.8 radius around the
+//     z-axis at heights zm +- 0.5 (zm: mean height of the starts and goals; 1 without agents).
+//     The whole orbit keeps 0.3 m (less a sampling tolerance of 0.02 m) between its box and the
+//     box of every agent start and goal, for all t.
+//   pillars: static boxes of half-extent (0.2, 0.2, 2) centred at z = 2, centres uniform in the
+//     same disc, at least 0.6 m (box to box) from every start and goal.
+// Obstacle ids are the first unused ones from 0 (dynamic) and from kFirstStaticId (static). A
+// candidate that is not clear is redrawn, up to a fixed number of draws; when that runs out,
+// fewer obstacles than asked are added (compare the sizes to detect it). Does nothing with
+// negative counts or a radius that is not finite and > 0; counts are capped at kMaxObstacles.
+void addRandomObstacles(int dynamic, int pillars, double radius, unsigned seed, Scenario* s);
+
+// Parses YAML text (the format is in docs/scenarios.md), expands the formation and the random
+// obstacles, and validates the result (validateScenario). Errors name the field and the line:
+// "agents[2].start (line 9): expected a list of exactly 3 numbers, got 2". Unknown and
+// duplicate keys are errors. On error *out is unspecified. Never throws.
+std::string parseScenario(const std::string& yaml_text, Scenario* out);
+// Reads and parses a file. Errors are as parseScenario's, without the path (callers add it). A
+// relative `octomap` is resolved against the file's folder (stored as an absolute path) and
+// must exist. Without `name` the name is the file's stem.
+std::string loadScenario(const std::string& path, Scenario* out);
+// Writes a scenario back as YAML that parseScenario reads to the same values (bit for bit):
+// explicit agents and obstacles (no formation, no random section).
+std::string toYaml(const Scenario& s);
+// Checks a scenario: at least one agent and at most kMaxAgents, at most kMaxObstacles
+// obstacles, ids >= 0 and unique (agents among agents, obstacles among all obstacles), finite
+// values, positive sizes and limits, obstacle models valid (Model::validate), dynamic obstacles
+// moving (trefoil or up-down) and static ones Static, starts not overlapping each other or any
+// obstacle at t = 0, goals not overlapping each other or any static obstacle, goal_radius > 0,
+// timeout > 0, octomap_resolution in [kMinOctomapResolution, kMaxOctomapResolution]. Boxes
+// overlap when |delta_k| < h_a,k + h_b,k on all three axes. The message names what failed,
+// e.g. "agents[1] (id 1): start overlaps the start of agents[0] (id 0)".
+std::string validateScenario(const Scenario& s);
+
+}  // namespace mader::scenario

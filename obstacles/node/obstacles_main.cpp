@@ -1,0 +1,138 @@
+// mader-obstacles: publishes every dynamic obstacle's predicted trajectory over a horizon,
+// refreshed periodically (exact piecewise cubics, fit error folded into the half-extents),
+// and the static map once (OctoMap binary, transient-local).
+#include <octomap/OcTree.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "mader_dds/clock.hpp"
+#include "mader_dds/dds.hpp"
+#include "mader_dds/wire.hpp"
+#include "mader_obstacles/fit.hpp"
+#include "mader_obstacles/scenario.hpp"
+
+using namespace mader;
+
+namespace {
+std::atomic<bool> g_running{true};
+void onSignal(int) { g_running = false; }
+
+// Marks every voxel that meets a box as occupied (points every half voxel, edges included).
+void insertBox(octomap::OcTree* tree, const Box& b) {
+  const double step = tree->getResolution() / 2.0;
+  const Vec3 lo = b.center - b.half_extent, hi = b.center + b.half_extent;
+  for (double x = lo.x(); x <= hi.x() + 1e-9; x += step)
+    for (double y = lo.y(); y <= hi.y() + 1e-9; y += step)
+      for (double z = lo.z(); z <= hi.z() + 1e-9; z += step)
+        tree->updateNode(octomap::point3d(std::min(x, hi.x()), std::min(y, hi.y()), std::min(z, hi.z())), true, true);
+}
+
+void usage() {
+  std::cerr << "usage: mader-obstacles --scenario S.yaml [--domain D] [--epoch E] [--rate R]\n"
+               "                       [--horizon H] [--refresh P]\n";
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path;
+  uint32_t domain = 0;
+  double epoch = 0.0, rate = 1.0, horizon = 6.0, refresh = 0.5;
+  scenario::Scenario sc;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string k = argv[i];
+      auto next = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
+        return argv[++i];
+      };
+      if (k == "--scenario") path = next();
+      else if (k == "--domain") domain = static_cast<uint32_t>(std::stoul(next()));
+      else if (k == "--epoch") epoch = std::stod(next());
+      else if (k == "--rate") rate = std::stod(next());
+      else if (k == "--horizon") horizon = std::stod(next());
+      else if (k == "--refresh") refresh = std::stod(next());
+      else if (k == "--help" || k == "-h") { usage(); return 0; }
+      else throw std::runtime_error("unknown argument " + k);
+    }
+    if (path.empty()) throw std::runtime_error("--scenario is required");
+    if (!(horizon > 0.5) || !(refresh > 0.0) || !(refresh < horizon / 2) || horizon > 600) {
+      throw std::runtime_error("need 0.5 < horizon <= 600 and 0 < refresh < horizon / 2");
+    }
+    if (domain > 230) throw std::runtime_error("--domain must be in [0, 230]");
+    const std::string e = scenario::loadScenario(path, &sc);
+    if (!e.empty()) throw std::runtime_error(path + ": " + e);
+    if (epoch == 0.0) epoch = dds::SimClock::realtimeNow();
+    const std::string ce = dds::SimClock(epoch, rate).validate();
+    if (!ce.empty()) throw std::runtime_error(ce);
+  } catch (const std::exception& ex) {
+    std::cerr << "mader-obstacles: " << ex.what() << "\n";
+    usage();
+    return 2;
+  }
+  signal(SIGINT, onSignal);
+  signal(SIGTERM, onSignal);
+  try {
+    const dds::SimClock clock(epoch, rate);
+    dds::Participant pp(domain);
+    dds::Qos durable;
+    dds::setDurableQos(&durable);
+    dds::Writer<mader_msgs_Trajectory> traj_w(pp, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, durable);
+    dds::Writer<mader_msgs_StaticMap> map_w(pp, &mader_msgs_StaticMap_desc, dds::kMapTopic, durable);
+
+    // Static map: the scenario's boxes (and its .bt file, if any).
+    octomap::OcTree tree(sc.octomap_resolution);
+    if (!sc.octomap_file.empty() && !tree.readBinary(sc.octomap_file)) {
+      throw std::runtime_error("cannot read octomap binary (.bt) file " + sc.octomap_file);
+    }
+    for (const scenario::ObstacleSpec& o : sc.static_obstacles) insertBox(&tree, o.model.boxAt(0.0));
+    tree.updateInnerOccupancy();
+    if (tree.size() > 0) {
+      std::ostringstream os;
+      tree.writeBinary(os);
+      const std::string bytes = os.str();
+      std::vector<uint8_t> buf(bytes.begin(), bytes.end());
+      mader_msgs_StaticMap m{};
+      m.id = 0;
+      m.seq = 1;
+      m.resolution = tree.getResolution();
+      m.data._buffer = buf.data();
+      m.data._length = m.data._maximum = static_cast<uint32_t>(buf.size());
+      m.data._release = false;
+      map_w.write(m);
+    }
+
+    const int segments = std::max(1, static_cast<int>(std::ceil(horizon / 0.1)));
+    dds::TrajectoryEncoder enc;
+    uint64_t seq = 0;
+    while (g_running) {
+      const double now = clock.now();
+      ++seq;
+      for (const scenario::ObstacleSpec& o : sc.dynamic_obstacles) {
+        const obstacles::FitResult fit = obstacles::fitPrediction(o.model, now, horizon, segments);
+        if (!fit.ok()) {
+          std::cerr << "mader-obstacles: obstacle " << o.id << ": " << fit.error << "\n";
+          continue;
+        }
+        dds::TrajectoryMsg m;
+        m.id = o.id;
+        m.kind = dds::Kind::kDynamicObstacle;
+        m.committed = true;
+        m.seq = seq;
+        m.stamp = now;
+        m.half_extent = fit.inflated_half_extent;
+        m.traj = fit.trajectory;
+        traj_w.write(enc.encode(m));
+      }
+      clock.sleepUntil(now + refresh);
+    }
+  } catch (const std::exception& ex) {
+    std::cerr << "mader-obstacles: " << ex.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
