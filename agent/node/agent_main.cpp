@@ -327,26 +327,28 @@ int main(int argc, char** argv) {
       st.delta_t = delta_t;
       st.outcome = outcomeOf(res.status);
       if (res.status == PlanStatus::kSuccess) {
-        // Check: everything stored since the snapshot, against the new plan.
+        // Check everything stored since the snapshot against the new plan, then recheck.
         const auto wc = Wall::now();
-        long c_check = 0;
-        std::vector<StoredTrajectory> newer;
-        {
-          std::lock_guard<std::mutex> lock(mu);
-          c_check = store.arrivals();
-          newer = store.arrivedSince(c0);
-        }
-        bool ok = true;
-        for (const StoredTrajectory& s : newer) {
-          if (!checkSeparated(res.trajectory, a.planner.half_extent, s, a.planner.gamma, &check_lp)) {
-            ok = false;
-            break;
-          }
-        }
+        long c_seen = 0;  // the counter the recheck compared against
+        const CommitDecision d = checkAndRecheck(
+            c0, res.trajectory, a.planner.half_extent, a.planner.gamma, &check_lp,
+            [&] {
+              std::lock_guard<std::mutex> lock(mu);
+              c_seen = store.arrivals();
+              return c_seen;
+            },
+            [&](long c) {
+              std::lock_guard<std::mutex> lock(mu);
+              return store.arrivedSince(c);
+            });
         st.check_ms = std::chrono::duration<double, std::milli>(Wall::now() - wc).count();
-        if (!ok) st.outcome = mader_msgs_OUTCOME_CHECK_FAILED;
+        bool ok = d == CommitDecision::kCommit;
+        if (d == CommitDecision::kCheckFailed) st.outcome = mader_msgs_OUTCOME_CHECK_FAILED;
+        if (d == CommitDecision::kRecheckFailed) st.outcome = mader_msgs_OUTCOME_RECHECK_FAILED;
         std::lock_guard<std::mutex> lock(mu);
-        if (ok && store.arrivals() != c_check) {  // recheck: anything during the check?
+        // Publishing happens under the receiver's lock: a trajectory that arrived between the
+        // recheck and here is caught as well (the window of the paper's recheck is closed).
+        if (ok && store.arrivals() != c_seen) {
           ok = false;
           st.outcome = mader_msgs_OUTCOME_RECHECK_FAILED;
         }

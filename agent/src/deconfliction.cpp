@@ -55,6 +55,28 @@ bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent
   return true;
 }
 
+const char* toString(CommitDecision d) {
+  switch (d) {
+    case CommitDecision::kCommit: return "commit";
+    case CommitDecision::kCheckFailed: return "check_failed";
+    case CommitDecision::kRecheckFailed: return "recheck_failed";
+  }
+  return "unknown";
+}
+
+CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
+                               double gamma, SeparatorLP* lp, const std::function<long()>& arrivals,
+                               const std::function<std::vector<StoredTrajectory>(long)>& storedSince) {
+  const long c_check = arrivals();
+  const std::vector<StoredTrajectory> newer = storedSince(c0);
+  for (const StoredTrajectory& s : newer) {
+    if (s.arrival > c_check) continue;  // arrived during the check: the recheck's business
+    if (!checkSeparated(plan, own_half_extent, s, gamma, lp)) return CommitDecision::kCheckFailed;
+  }
+  if (arrivals() != c_check) return CommitDecision::kRecheckFailed;
+  return CommitDecision::kCommit;
+}
+
 PiecewisePolynomial joinAt(const PiecewisePolynomial& current, double t_pub,
                            const PiecewisePolynomial& plan) {
   const double t_a = plan.startTime();

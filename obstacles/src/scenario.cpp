@@ -41,7 +41,6 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -62,8 +61,8 @@ constexpr double kPi = 3.141592653589793238462643383280;
 // Random obstacles (addRandomObstacles).
 constexpr double kTrefoilHalfExtent = 0.4;  // m: the 0.8 m boxes
 constexpr double kTrefoilClearance = 0.3;   // m between the boxes, over the whole orbit
-constexpr double kOrbitSampleTolerance =
-    0.02;                                  // m: max per-axis distance from the orbit to a sample
+// m: the orbit is sampled so that every point of it is this close (per axis) to a sample.
+constexpr double kOrbitSampleTolerance = 0.02;
 constexpr double kPillarClearance = 0.6;   // m between a pillar and a start or goal box
 constexpr double kPillarHalfXY = 0.2;      // m
 constexpr double kPillarHalfZ = 2.0;       // m (centred at z = kPillarHalfZ: from the floor)
@@ -118,7 +117,7 @@ std::vector<Box> startAndGoalBoxes(const Scenario& s) {
   return boxes;
 }
 
-// True when the box of half-extent h following the trefoil m stays clear of every box by
+// True when the box of obstacle m (a trefoil) stays clear of every box in `boxes` by
 // `clearance` (less kOrbitSampleTolerance) for all t. The orbit is 2 pi |slower|-periodic; it is
 // sampled so finely that every point of it lies within kOrbitSampleTolerance per axis of a
 // sample (|dx/dtau|, |dy/dtau| <= 5 s and |dz/dtau| <= 3 s).
@@ -154,8 +153,9 @@ struct Origins {
 
 std::string itemLabel(const char* list, size_t i, int id, const std::vector<std::string>* origins) {
   std::string s = std::string(list) + "[" + std::to_string(i) + "] (id " + std::to_string(id);
-  if (origins != nullptr && i < origins->size() && !(*origins)[i].empty())
+  if (origins != nullptr && i < origins->size() && !(*origins)[i].empty()) {
     s += ", " + (*origins)[i];
+  }
   return s + ")";
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <tuple>
 #include <vector>
@@ -59,6 +60,18 @@ class TrajectoryStore {
 // half-extents) from the other trajectory.
 bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent,
                     const StoredTrajectory& other, double gamma, SeparatorLP* lp);
+
+enum class CommitDecision { kCommit, kCheckFailed, kRecheckFailed };
+const char* toString(CommitDecision d);
+
+// Check and recheck of a new plan (paper section VI). `c0` is the store's arrival counter at
+// the snapshot the plan was made from. `arrivals()` returns the counter now and
+// `storedSince(c)` the trajectories stored after c; the caller takes its lock inside them.
+// The check tests everything stored since the snapshot against the plan; the recheck then
+// fails if anything arrived while the check ran (the receiving side's flag).
+CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
+                               double gamma, SeparatorLP* lp, const std::function<long()>& arrivals,
+                               const std::function<std::vector<StoredTrajectory>(long)>& storedSince);
 
 // The trajectory to commit at time t_pub: `current` restricted exactly to [t_pub, t_A]
 // (t_A = plan.startTime()) followed by the plan. When t_pub >= t_A the plan alone is

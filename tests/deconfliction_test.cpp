@@ -1,0 +1,175 @@
+// Deconfliction without DDS: a deterministic harness around the store, the check and the
+// recheck (MADER paper section VI), and the joining of the committed and the new trajectory.
+#include <gtest/gtest.h>
+
+#include "mader/deconfliction.hpp"
+#include "mader/planner.hpp"
+#include "test_util.hpp"
+
+namespace mader {
+namespace {
+
+StoredTrajectory agentAt(int id, const Vec3& p, double t0, uint64_t seq = 1, bool committed = true) {
+  StoredTrajectory s;
+  s.id = id;
+  s.kind = OtherTrajectory::Kind::kAgent;
+  s.committed = committed;
+  s.seq = seq;
+  s.stamp = t0;
+  s.half_extent = Vec3::Constant(0.15);
+  s.traj = holdTrajectory(p, t0, 1.0);
+  return s;
+}
+
+// A plan from (0, 0, 1) towards (6, 0, 1) made from an empty snapshot.
+PlanResult makePlan() {
+  PlannerOptions o;
+  Planner planner(o);
+  PlanRequest r;
+  r.t_in = 5.0;
+  r.p = Vec3(0, 0, 1);
+  r.terminal_goal = Vec3(6, 0, 1);
+  r.search_budget_s = 0.5;
+  r.optimizer_budget_s = 0.5;
+  return planner.plan(r);
+}
+
+struct Harness {
+  TrajectoryStore store{0};
+  SeparatorLP lp;
+  std::function<void()> during_check = [] {};
+  CommitDecision run(long c0, const PiecewisePolynomial& plan) {
+    return checkAndRecheck(
+        c0, plan, Vec3::Constant(0.15), 0.1, &lp, [&] { return store.arrivals(); },
+        [&](long c) {
+          auto v = store.arrivedSince(c);
+          during_check();  // trajectories that arrive while the check runs
+          return v;
+        });
+  }
+};
+
+TEST(Deconfliction, ConflictArrivingDuringOptimizationFailsTheCheck) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+  Harness h;
+  const long c0 = h.store.arrivals();
+  // Committed by another agent while we optimized: it sits on our path.
+  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
+  ASSERT_EQ(h.store.insert(agentAt(1, on_path, 5.0)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(h.run(c0, plan.trajectory), CommitDecision::kCheckFailed);
+}
+
+TEST(Deconfliction, ArrivalDuringTheCheckFailsTheRecheck) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  Harness h;
+  const long c0 = h.store.arrivals();
+  // Far away, so the check itself would pass; but it arrives while the check runs.
+  h.during_check = [&] { h.store.insert(agentAt(2, Vec3(50, 50, 1), 5.0)); };
+  EXPECT_EQ(h.run(c0, plan.trajectory), CommitDecision::kRecheckFailed);
+}
+
+TEST(Deconfliction, NonConflictingArrivalCommits) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  Harness h;
+  const long c0 = h.store.arrivals();
+  h.store.insert(agentAt(3, Vec3(0, 5, 1), 5.0));  // beside the path, 5 m away
+  EXPECT_EQ(h.run(c0, plan.trajectory), CommitDecision::kCommit);
+  // Something already in the snapshot is not re-checked (the planner had it as a constraint).
+  const long c1 = h.store.arrivals();
+  EXPECT_EQ(h.run(c1, plan.trajectory), CommitDecision::kCommit);
+}
+
+TEST(Deconfliction, CheckAgreesWithDenseSampling) {
+  // The check may be conservative, but whenever it passes there is no overlap.
+  auto rng = test::makeRng(9);
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  SeparatorLP lp;
+  int passed = 0, failed = 0;
+  for (int i = 0; i < test::testCount(60); ++i) {
+    const Vec3 p = Vec3(test::uniform(rng, -1, 5), test::uniform(rng, -1.5, 1.5), 1.0);
+    const StoredTrajectory s = agentAt(7, p, 5.0);
+    const bool ok = checkSeparated(plan.trajectory, Vec3::Constant(0.15), s, 0.1, &lp);
+    double min_ratio = 1e300;
+    for (double t = plan.trajectory.startTime(); t <= plan.trajectory.endTime(); t += 1e-3) {
+      const Vec3 d = (plan.trajectory.position(t) - p).cwiseAbs() / 0.3;
+      min_ratio = std::min(min_ratio, d.maxCoeff());
+    }
+    if (ok) {
+      EXPECT_GE(min_ratio, 1.0) << "check passed but boxes overlap, p = " << p.transpose();
+      ++passed;
+    } else {
+      ++failed;
+    }
+    if (min_ratio < 0.99) {
+      EXPECT_FALSE(ok);
+    }
+  }
+  EXPECT_GT(passed, 0);
+  EXPECT_GT(failed, 0);
+}
+
+TEST(TrajectoryStore, KeepsNewestPerKeyAndNeverDropsSilentSenders) {
+  TrajectoryStore store(0, 3);
+  EXPECT_EQ(store.insert(agentAt(0, Vec3::Zero(), 0.0)), TrajectoryStore::Insert::kOwn);
+  EXPECT_EQ(store.insert(agentAt(1, Vec3(1, 0, 0), 0.0, 5)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(store.insert(agentAt(1, Vec3(2, 0, 0), 0.0, 4)), TrajectoryStore::Insert::kStale);
+  EXPECT_EQ(store.insert(agentAt(1, Vec3(2, 0, 0), 0.0, 5)), TrajectoryStore::Insert::kStale);
+  // A candidate beside the committed one (robust mode), then a committed that supersedes it.
+  EXPECT_EQ(store.insert(agentAt(1, Vec3(3, 0, 0), 0.0, 6, false)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(store.size(), 2u);
+  EXPECT_EQ(store.insert(agentAt(1, Vec3(3, 0, 0), 0.0, 7, true)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(store.size(), 1u);
+  // A sender that went silent long ago stays: its trajectory holds its last point.
+  const std::vector<OtherTrajectory> snap = store.snapshot();
+  ASSERT_EQ(snap.size(), 1u);
+  EXPECT_LT((snap[0].trajectory.position(1e6) - Vec3(3, 0, 0)).norm(), 1e-12);
+  // Capacity: new senders beyond it are refused, not stored over others.
+  store.insert(agentAt(2, Vec3::Zero(), 0.0));
+  store.insert(agentAt(3, Vec3::Zero(), 0.0));
+  EXPECT_EQ(store.insert(agentAt(4, Vec3::Zero(), 0.0)), TrajectoryStore::Insert::kFull);
+  EXPECT_EQ(store.size(), 3u);
+  // Obstacles and agents have separate id spaces.
+  TrajectoryStore s2(5);
+  StoredTrajectory ob = agentAt(5, Vec3::Zero(), 0.0);
+  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  EXPECT_EQ(s2.insert(ob), TrajectoryStore::Insert::kStored);
+}
+
+TEST(JoinAt, ReproducesTheOldTrajectoryThenThePlanExactly) {
+  const PlanResult first = makePlan();
+  ASSERT_EQ(first.status, PlanStatus::kSuccess);
+  const PiecewisePolynomial& current = first.trajectory;
+  // A new plan starting mid-interval of the current one, from its exact state there.
+  const double t_a = current.times[1] + 0.37 * (current.times[2] - current.times[1]);
+  PlannerOptions o;
+  Planner planner(o);
+  PlanRequest r;
+  r.t_in = t_a;
+  r.p = current.position(t_a);
+  r.v = current.velocity(t_a);
+  r.a = current.acceleration(t_a);
+  r.terminal_goal = Vec3(6, 2, 1);
+  r.search_budget_s = 0.5;
+  r.optimizer_budget_s = 0.5;
+  const PlanResult next = planner.plan(r);
+  ASSERT_EQ(next.status, PlanStatus::kSuccess) << next.message;
+  const double t_pub = current.times[0] + 0.61 * (current.times[1] - current.times[0]);
+  const PiecewisePolynomial joined = joinAt(current, t_pub, next.trajectory);
+  ASSERT_EQ(joined.validate(), "");
+  EXPECT_DOUBLE_EQ(joined.startTime(), t_pub);
+  EXPECT_DOUBLE_EQ(joined.endTime(), next.trajectory.endTime());
+  for (double t = t_pub; t <= joined.endTime(); t += 1e-3) {
+    const PiecewisePolynomial& ref = t < t_a ? current : next.trajectory;
+    EXPECT_LT((joined.position(t) - ref.position(t)).norm(), 1e-9) << t;
+    EXPECT_LT((joined.velocity(t) - ref.velocity(t)).norm(), 1e-8) << t;
+  }
+  // Continuous at the junction.
+  EXPECT_LT((current.position(t_a) - next.trajectory.position(t_a)).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace mader

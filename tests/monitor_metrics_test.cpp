@@ -1,0 +1,749 @@
+// The monitor's flown paths and metrics: switching semantics of committed trajectories (stamp
+// order, ties, out-of-order arrival, duplicates, invalid messages), and metrics with known
+// answers (safety ratio of crossing paths, overlap intervals, stops, arc length, arrival,
+// time efficiency), pruning against a brute-force check, and computation statistics.
+#include "mader_monitor/metrics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "mader/planner.hpp"
+#include "mader_monitor/flown.hpp"
+#include "test_util.hpp"
+
+namespace mader::monitor {
+namespace {
+
+using test::makeRng;
+using test::randomHermite;
+using test::testCount;
+using test::uniform;
+
+constexpr double kNaNd = std::numeric_limits<double>::quiet_NaN();
+
+// One segment on [ta, tb] moving at constant velocity v from p.
+PiecewisePolynomial line(double ta, double tb, const Vec3& p, const Vec3& v) {
+  PiecewisePolynomial pp;
+  pp.times = {ta, tb};
+  Mat34 c = Mat34::Zero();
+  c.col(2) = v * (tb - ta);
+  c.col(3) = p;
+  pp.coeffs = {c};
+  return pp;
+}
+
+// Rest to rest along a straight line: p = p0 + (p1 - p0)(3 u^2 - 2 u^3) on [ta, tb].
+PiecewisePolynomial restToRest(double ta, double tb, const Vec3& p0, const Vec3& p1) {
+  PiecewisePolynomial pp;
+  pp.times = {ta, tb};
+  Mat34 c = Mat34::Zero();
+  c.col(0) = -2.0 * (p1 - p0);
+  c.col(1) = 3.0 * (p1 - p0);
+  c.col(3) = p0;
+  pp.coeffs = {c};
+  return pp;
+}
+
+// A constant-acceleration segment on [ta, tb] from (p, v) with acceleration a (a cubic with
+// zero leading coefficient).
+Mat34 parabola(double h, const Vec3& p, const Vec3& v, const Vec3& a) {
+  Mat34 c = Mat34::Zero();
+  c.col(1) = 0.5 * a * h * h;
+  c.col(2) = v * h;
+  c.col(3) = p;
+  return c;
+}
+
+CommittedTrajectory msg(std::int64_t seq, double stamp, PiecewisePolynomial traj) {
+  return CommittedTrajectory{seq, stamp, std::move(traj)};
+}
+
+FlownPath pathOf(const Vec3& start, std::vector<CommittedTrajectory> ms) {
+  FlownPath p(start);
+  std::vector<std::string> errors;
+  EXPECT_EQ(p.addAll(std::move(ms), &errors), 0);
+  for (const std::string& e : errors) EXPECT_EQ(e, "");
+  return p;
+}
+
+scenario::AgentSpec spec(int id, const Vec3& start, const Vec3& goal,
+                         const Vec3& half = Vec3::Constant(0.25)) {
+  scenario::AgentSpec a;
+  a.id = id;
+  a.start = start;
+  a.goal = goal;
+  a.half_extent = half;
+  return a;
+}
+
+void expectVecEq(const Vec3& a, const Vec3& b) {
+  EXPECT_EQ(a.x(), b.x());
+  EXPECT_EQ(a.y(), b.y());
+  EXPECT_EQ(a.z(), b.z());
+}
+
+// ------------------------------------------------------------------ FlownPath semantics
+
+TEST(FlownPath, SitsAtItsStartBeforeTheFirstMessage) {
+  const Vec3 start(1, 2, 3);
+  FlownPath empty(start);
+  expectVecEq(empty.position(-1e9), start);
+  expectVecEq(empty.position(1e9), start);
+  EXPECT_EQ(empty.velocity(5.0), Vec3::Zero());
+  EXPECT_EQ(empty.activeAt(0.0), nullptr);
+
+  const PiecewisePolynomial tr = line(1.0, 3.0, Vec3(5, 5, 5), Vec3(1, 0, 0));
+  const FlownPath p = pathOf(start, {msg(0, 2.0, tr)});
+  expectVecEq(p.position(1.999), start);  // published at 2.0: nothing flown before
+  EXPECT_EQ(p.velocity(1.999), Vec3::Zero());
+  expectVecEq(p.position(2.0), tr.position(2.0));
+  expectVecEq(p.velocity(2.5), tr.velocity(2.5));
+  expectVecEq(p.position(7.0), tr.position(3.0));  // holds its last point
+  EXPECT_EQ(p.velocity(7.0), Vec3::Zero());
+  ASSERT_NE(p.activeAt(2.0), nullptr);
+  EXPECT_EQ(p.activeAt(2.0)->seq, 0);
+}
+
+TEST(FlownPath, HoldsTheFirstPointWhenPublishedBeforeItsFirstBreakpoint) {
+  const PiecewisePolynomial tr = line(4.0, 5.0, Vec3(1, 0, 0), Vec3(1, 0, 0));
+  const FlownPath p = pathOf(Vec3::Zero(), {msg(0, 3.0, tr)});
+  expectVecEq(p.position(2.9), Vec3::Zero());
+  expectVecEq(p.position(3.5), Vec3(1, 0, 0));
+  EXPECT_EQ(p.velocity(3.5), Vec3::Zero());
+  expectVecEq(p.position(4.5), tr.position(4.5));
+}
+
+TEST(FlownPath, LatestStampWinsEvenWhenItsSequenceNumberIsLower) {
+  // seq 2 was published at 1.0 and seq 1 at 2.0 (a sender whose clock or order is odd): by
+  // stamp, seq 2 is flown on [1, 2) and seq 1 from 2 on.
+  const PiecewisePolynomial a = line(0.0, 10.0, Vec3(0, 0, 0), Vec3(1, 0, 0));
+  const PiecewisePolynomial b = line(0.0, 10.0, Vec3(0, 5, 0), Vec3(0, 1, 0));
+  const FlownPath p = pathOf(Vec3(9, 9, 9), {msg(1, 2.0, a), msg(2, 1.0, b)});
+  expectVecEq(p.position(0.5), Vec3(9, 9, 9));
+  expectVecEq(p.position(1.5), b.position(1.5));
+  expectVecEq(p.position(2.0), a.position(2.0));
+  expectVecEq(p.position(8.0), a.position(8.0));
+  EXPECT_EQ(p.activeAt(1.5)->seq, 2);
+  EXPECT_EQ(p.activeAt(2.5)->seq, 1);
+}
+
+TEST(FlownPath, OrderOfArrivalDoesNotMatter) {
+  auto rng = makeRng(11);
+  const int cases = testCount(20);
+  for (int c = 0; c < cases; ++c) {
+    std::vector<CommittedTrajectory> ms;
+    for (int k = 0; k < 8; ++k) {
+      const double stamp = std::floor(uniform(rng, 0.0, 6.0) * 4.0) / 4.0;  // ties happen
+      ms.push_back(msg(k, stamp, randomHermite(rng, 3, stamp - uniform(rng, 0.0, 0.5))));
+    }
+    const FlownPath ordered = pathOf(Vec3(1, 1, 1), ms);
+    std::vector<CommittedTrajectory> shuffled = ms;
+    std::shuffle(shuffled.begin(), shuffled.end(), rng);
+    FlownPath incremental(Vec3(1, 1, 1));
+    for (const CommittedTrajectory& m : shuffled) ASSERT_EQ(incremental.add(m), "");
+    ASSERT_EQ(ordered.pieces().size(), incremental.pieces().size());
+    for (double t = -1.0; t < 10.0; t += 1e-3) {
+      expectVecEq(ordered.position(t), incremental.position(t));
+      expectVecEq(ordered.velocity(t), incremental.velocity(t));
+      // The definition: the latest stamp <= t, ties to the higher seq.
+      const CommittedTrajectory* best = nullptr;
+      for (const CommittedTrajectory& m : ms) {
+        if (m.stamp <= t &&
+            (best == nullptr || m.stamp > best->stamp ||
+             (m.stamp == best->stamp && m.seq > best->seq))) {
+          best = &m;
+        }
+      }
+      const Vec3 expected = best == nullptr ? Vec3(1, 1, 1) : best->traj.position(t);
+      ASSERT_NEAR((ordered.position(t) - expected).norm(), 0.0, 1e-12) << "t = " << t;
+    }
+  }
+}
+
+TEST(FlownPath, TiesGoToTheHigherSequenceNumber) {
+  const PiecewisePolynomial a = line(0.0, 10.0, Vec3(0, 0, 0), Vec3(1, 0, 0));
+  const PiecewisePolynomial b = line(0.0, 10.0, Vec3(0, 5, 0), Vec3(0, 1, 0));
+  for (bool b_first : {false, true}) {
+    FlownPath p(Vec3::Zero());
+    if (b_first) {
+      ASSERT_EQ(p.add(msg(4, 1.0, b)), "");
+      ASSERT_EQ(p.add(msg(3, 1.0, a)), "");
+    } else {
+      ASSERT_EQ(p.add(msg(3, 1.0, a)), "");
+      ASSERT_EQ(p.add(msg(4, 1.0, b)), "");
+    }
+    expectVecEq(p.position(1.0), b.position(1.0));
+    expectVecEq(p.position(5.0), b.position(5.0));
+    EXPECT_EQ(p.activeAt(5.0)->seq, 4);
+  }
+}
+
+TEST(FlownPath, DuplicatesAreIgnoredAndConflictsRejected) {
+  const PiecewisePolynomial a = line(0.0, 10.0, Vec3(0, 0, 0), Vec3(1, 0, 0));
+  PiecewisePolynomial b = a;
+  b.coeffs[0](1, 3) = 0.5;
+  FlownPath p(Vec3::Zero());
+  ASSERT_EQ(p.add(msg(1, 1.0, a)), "");
+  EXPECT_EQ(p.add(msg(1, 1.0, a)), "");
+  EXPECT_EQ(p.duplicates(), 1);
+  EXPECT_NE(p.add(msg(1, 1.0, b)), "");
+  EXPECT_EQ(p.messages().size(), 1u);
+  expectVecEq(p.position(3.0), a.position(3.0));
+}
+
+TEST(FlownPath, InvalidMessagesAreRejected) {
+  FlownPath p(Vec3::Zero());
+  PiecewisePolynomial bad_times = line(0.0, 1.0, Vec3::Zero(), Vec3::Ones());
+  bad_times.times = {1.0, 1.0};
+  PiecewisePolynomial nan_coeff = line(0.0, 1.0, Vec3::Zero(), Vec3::Ones());
+  nan_coeff.coeffs[0](2, 1) = kNaNd;
+  PiecewisePolynomial wrong_count = line(0.0, 1.0, Vec3::Zero(), Vec3::Ones());
+  wrong_count.times.push_back(2.0);
+  EXPECT_NE(p.add(msg(0, 0.0, bad_times)), "");
+  EXPECT_NE(p.add(msg(1, 0.0, nan_coeff)), "");
+  EXPECT_NE(p.add(msg(2, 0.0, wrong_count)), "");
+  EXPECT_NE(p.add(msg(3, kNaNd, line(0.0, 1.0, Vec3::Zero(), Vec3::Ones()))), "");
+  EXPECT_NE(p.add(msg(4, 0.0, PiecewisePolynomial{})), "");
+  EXPECT_TRUE(p.messages().empty());
+  std::vector<std::string> errors;
+  EXPECT_EQ(p.addAll({msg(5, 0.0, line(0.0, 1.0, Vec3::Zero(), Vec3::Ones())),
+                      msg(6, 0.5, nan_coeff)},
+                     &errors),
+            1);
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_EQ(errors[0], "");
+  EXPECT_NE(errors[1], "");
+  EXPECT_EQ(p.messages().size(), 1u);
+}
+
+TEST(FlownPath, BreakpointsHoldEverySwitchAndPolynomialBreakpoint) {
+  PiecewisePolynomial a;
+  a.times = {0.0, 1.0, 2.0, 3.0};
+  a.coeffs.assign(3, Mat34::Zero());
+  const PiecewisePolynomial b = line(1.5, 2.2, Vec3::Zero(), Vec3::Ones());
+  const FlownPath p = pathOf(Vec3::Zero(), {msg(0, 0.5, a), msg(1, 1.7, b)});
+  // 0.5 switch to a, 1.0 breakpoint of a, 1.7 switch to b, 2.2 end of b (hold).
+  const std::vector<double> bp = p.breakpoints(0.0, 4.0);
+  EXPECT_EQ(bp, (std::vector<double>{0.0, 0.5, 1.0, 1.7, 2.2, 4.0}));
+  EXPECT_EQ(p.breakpoints(0.7, 1.9), (std::vector<double>{0.7, 1.0, 1.7, 1.9}));
+  EXPECT_EQ(p.breakpoints(1.0, 1.0), (std::vector<double>{1.0}));
+  EXPECT_TRUE(p.breakpoints(2.0, 1.0).empty());
+}
+
+TEST(FlownPath, BoundingBoxContainsDenseSamplesAndIsTight) {
+  auto rng = makeRng(12);
+  const int cases = testCount(20);
+  for (int c = 0; c < cases; ++c) {
+    const FlownPath p = pathOf(Vec3::Zero(), {msg(0, 0.0, randomHermite(rng, 4, 0.0)),
+                                              msg(1, 1.3, randomHermite(rng, 4, 1.0))});
+    const double t0 = uniform(rng, -0.5, 2.0), t1 = t0 + uniform(rng, 0.0, 3.0);
+    Vec3 lo, hi;
+    p.boundingBox(t0, t1, &lo, &hi);
+    Vec3 slo = Vec3::Constant(1e300), shi = Vec3::Constant(-1e300);
+    const int n = 200000;
+    for (int j = 0; j <= n; ++j) {
+      const Vec3 x = p.position(t0 + (t1 - t0) * j / n);
+      slo = slo.cwiseMin(x);
+      shi = shi.cwiseMax(x);
+    }
+    EXPECT_LE((lo - slo).maxCoeff(), 1e-12);
+    EXPECT_GE((hi - shi).minCoeff(), -1e-12);
+    // Tight up to the sampling (the left limit at a switch is in the box; it is approached).
+    EXPECT_LE((slo - lo).maxCoeff(), 1e-3);
+    EXPECT_LE((hi - shi).maxCoeff(), 1e-3);
+  }
+}
+
+// ------------------------------------------------------------------ safety
+
+TEST(Metrics, CrossingPathsHaveTheExactSafetyRatio) {
+  // A: (t - 5, 0, 0), B: (0, t - 7, 0.1), both half 0.25 (sums 0.5): the ratio is
+  // max(|t - 5|, |t - 7|, 0.1) / 0.5, smallest at t = 6: 2, with no overlap.
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(-5, 0, 0), Vec3(5, 0, 0)), spec(1, Vec3(0, -7, 0.1), Vec3(0, 3, 0.1))};
+  const std::vector<FlownPath> flown = {
+      pathOf(Vec3(-5, 0, 0), {msg(0, 0.0, line(0.0, 10.0, Vec3(-5, 0, 0), Vec3(1, 0, 0)))}),
+      pathOf(Vec3(0, -7, 0.1), {msg(0, 0.0, line(0.0, 10.0, Vec3(0, -7, 0.1), Vec3(0, 1, 0)))})};
+  const Report r = computeMetrics(s, flown, 0.0, 10.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.num_samples, 10001);
+  EXPECT_EQ(r.collision_events, 0);
+  EXPECT_NEAR(r.safety.ratio, 2.0, 1e-12);
+  EXPECT_NEAR(r.safety.time, 6.0, 1e-12);
+  EXPECT_EQ(r.safety.a.id, 0);
+  EXPECT_EQ(r.safety.b.id, 1);
+  EXPECT_EQ(r.safety.b.kind, ObjectKind::kAgent);
+  EXPECT_NEAR(r.safety_agent_agent.ratio, 2.0, 1e-12);
+  EXPECT_TRUE(std::isinf(r.safety_agent_obstacle.ratio));
+  EXPECT_NEAR(r.agents[0].safety.ratio, 2.0, 1e-12);
+  EXPECT_NEAR(r.agents[1].safety.ratio, 2.0, 1e-12);
+  EXPECT_EQ(r.swarm.collision_free_percent, 100.0);
+  // Far-apart pairs are not sampled everywhere.
+  EXPECT_LT(r.pair_samples_checked, r.num_samples);
+}
+
+TEST(Metrics, OverlapWithAStaticBoxIsOneEventWithItsInterval) {
+  // Agent 0 at x = t - 5 (half 0.2) passes a static box at (1.0003, 0.1, -0.1) (half 0.3):
+  // |dx| < 0.5 for t in (5.5003, 6.5003); deepest ratio max(0, 0.1, 0.1) / 0.5 = 0.2.
+  // Agent 1 stays far away; a trefoil obstacle circles far away too.
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(-5, 0, 0), Vec3(5, 0, 0), Vec3::Constant(0.2)),
+              spec(1, Vec3(0, 20, 0), Vec3(0, 20, 0), Vec3::Constant(0.2))};
+  scenario::ObstacleSpec box;
+  box.id = 7;
+  box.model = obstacles::Model{obstacles::Static{Vec3(1.0003, 0.1, -0.1)}, Vec3::Constant(0.3)};
+  s.static_obstacles = {box};
+  scenario::ObstacleSpec knot;
+  knot.id = 3;
+  obstacles::Trefoil tf;
+  tf.offset = Vec3(0, -30, 0);
+  knot.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+  s.dynamic_obstacles = {knot};
+  const std::vector<FlownPath> flown = {
+      pathOf(Vec3(-5, 0, 0), {msg(0, 0.0, line(0.0, 10.0, Vec3(-5, 0, 0), Vec3(1, 0, 0)))}),
+      FlownPath(Vec3(0, 20, 0))};
+  const Report r = computeMetrics(s, flown, 0.0, 10.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.collision_events, 1);
+  EXPECT_EQ(r.agent_obstacle_events, 1);
+  EXPECT_EQ(r.agent_agent_events, 0);
+  const CollisionEvent& e = r.events.at(0);
+  EXPECT_EQ(e.a.id, 0);
+  EXPECT_EQ(e.b.kind, ObjectKind::kStaticObstacle);
+  EXPECT_EQ(e.b.id, 7);
+  EXPECT_NEAR(e.start, 5.5003, 1e-6);
+  EXPECT_NEAR(e.end, 6.5003, 1e-6);
+  EXPECT_NEAR(e.min_ratio, 0.2, 1e-12);
+  EXPECT_NEAR(r.safety.ratio, 0.2, 1e-12);
+  EXPECT_EQ(r.safety.b.kind, ObjectKind::kStaticObstacle);
+  EXPECT_EQ(r.agents[0].collision_events, 1);
+  EXPECT_EQ(r.agents[1].collision_events, 0);
+  EXPECT_EQ(r.swarm.collision_free_percent, 50.0);
+}
+
+TEST(Metrics, HeadOnAgentsAndEventsAtTheWindowEnds) {
+  // A: x = t - 5, B: x = 5 - t (both half 0.2): overlap while |2t - 10| < 0.4, t in (4.8, 5.2).
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(-5, 0, 0), Vec3(5, 0, 0), Vec3::Constant(0.2)),
+              spec(1, Vec3(5, 0, 0), Vec3(-5, 0, 0), Vec3::Constant(0.2))};
+  const std::vector<FlownPath> flown = {
+      pathOf(s.agents[0].start, {msg(0, 0.0, line(0.0, 10.0, Vec3(-5, 0, 0), Vec3(1, 0, 0)))}),
+      pathOf(s.agents[1].start, {msg(0, 0.0, line(0.0, 10.0, Vec3(5, 0, 0), Vec3(-1, 0, 0)))})};
+  Report r = computeMetrics(s, flown, 0.0, 10.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.collision_events, 1);
+  EXPECT_EQ(r.agent_agent_events, 1);
+  EXPECT_NEAR(r.events[0].start, 4.8, 1e-6);
+  EXPECT_NEAR(r.events[0].end, 5.2, 1e-6);
+  EXPECT_NEAR(r.safety.ratio, 0.0, 1e-12);
+  EXPECT_EQ(r.swarm.collision_free_percent, 0.0);
+  // A window that starts and ends inside the overlap: the event is clipped to it.
+  r = computeMetrics(s, flown, 4.9, 5.1);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.collision_events, 1);
+  EXPECT_EQ(r.events[0].start, 4.9);
+  EXPECT_EQ(r.events[0].end, 5.1);
+}
+
+// Every sample of every pair, as the definition says.
+struct BruteForce {
+  double min_ratio = std::numeric_limits<double>::infinity();
+  int events = 0;
+};
+
+BruteForce bruteForce(const scenario::Scenario& s, const std::vector<FlownPath>& flown,
+                      double t0, double t1, double step) {
+  struct Obj {
+    std::function<Vec3(double)> pos;
+    Vec3 half;
+  };
+  std::vector<Obj> objs;
+  for (size_t i = 0; i < s.agents.size(); ++i) {
+    const FlownPath* p = &flown[i];
+    objs.push_back({[p](double t) { return p->position(t); }, s.agents[i].half_extent});
+  }
+  for (const auto& o : s.dynamic_obstacles) {
+    const obstacles::Model* m = &o.model;
+    objs.push_back({[m](double t) { return m->position(t); }, m->half_extent});
+  }
+  const long long n = static_cast<long long>(std::ceil((t1 - t0) / step));
+  BruteForce b;
+  for (size_t a = 0; a < s.agents.size(); ++a) {
+    for (size_t c = a + 1; c < objs.size(); ++c) {
+      bool prev = false;
+      for (long long j = 0; j <= n; ++j) {
+        const double t = j == n ? t1 : t0 + (t1 - t0) * (static_cast<double>(j) / n);
+        const Vec3 d = (objs[a].pos(t) - objs[c].pos(t)).cwiseAbs();
+        const Vec3 sum = objs[a].half + objs[c].half;
+        b.min_ratio = std::min(b.min_ratio, d.cwiseQuotient(sum).maxCoeff());
+        const bool over = (d.array() < sum.array()).all();
+        if (over && !prev) ++b.events;
+        prev = over;
+      }
+    }
+  }
+  return b;
+}
+
+TEST(Metrics, PruningGivesTheSameResultAsCheckingEverySample) {
+  auto rng = makeRng(13);
+  const int cases = testCount(6);
+  for (int c = 0; c < cases; ++c) {
+    scenario::Scenario s;
+    std::vector<FlownPath> flown;
+    for (int i = 0; i < 5; ++i) {
+      const Vec3 start = test::randomVec3(rng, -3.0, 3.0);
+      s.agents.push_back(spec(i, start, start, Vec3::Constant(uniform(rng, 0.2, 0.6))));
+      flown.push_back(pathOf(start, {msg(0, uniform(rng, 0.0, 1.0), randomHermite(rng, 4, 0.0)),
+                                     msg(1, uniform(rng, 1.5, 3.0), randomHermite(rng, 3, 1.5))}));
+    }
+    for (int k = 0; k < 4; ++k) {
+      scenario::ObstacleSpec o;
+      o.id = k;
+      obstacles::Trefoil tf;
+      tf.scale = uniform(rng, 0.5, 1.5);
+      tf.slower = uniform(rng, 0.5, 2.0);
+      tf.phi = uniform(rng, 0.0, 6.0);
+      tf.offset = test::randomVec3(rng, -2.0, 2.0);
+      o.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+      s.dynamic_obstacles.push_back(o);
+    }
+    MetricsOptions opt;
+    opt.step = 2e-3;
+    opt.window = 0.05;
+    const Report r = computeMetrics(s, flown, 0.0, 5.0, opt);
+    ASSERT_TRUE(r.ok()) << r.error;
+    const BruteForce b = bruteForce(s, flown, 0.0, 5.0, opt.step);
+    EXPECT_EQ(r.safety.ratio, b.min_ratio);
+    EXPECT_EQ(r.collision_events, b.events);
+    EXPECT_EQ(r.pairs, 5 * 4 / 2 + 5 * 4);
+  }
+}
+
+// ------------------------------------------------------------------ per agent
+
+TEST(Metrics, StraightRestToRestDistanceIsItsLength) {
+  scenario::Scenario s;
+  const Vec3 a(0, 0, 1), b(3, 4, 1);
+  s.agents = {spec(0, a, b)};
+  // The same curve in two messages, the second one re-expressed over three segments.
+  const PiecewisePolynomial whole = restToRest(0.0, 2.0, a, b);
+  const PiecewisePolynomial tail = whole.restricted(0.7, 2.0);
+  PiecewisePolynomial split;
+  split.times = {0.7, 1.1, 1.6, 2.0};
+  for (int i = 0; i < 3; ++i) {
+    const double u0 = (split.times[i] - 0.7) / 1.3, u1 = (split.times[i + 1] - 0.7) / 1.3;
+    split.coeffs.push_back(reparametrizeCubic(tail.coeffs[0], u0, u1));
+  }
+  for (const std::vector<FlownPath>& flown :
+       {std::vector<FlownPath>{pathOf(a, {msg(0, 0.0, whole)})},
+        std::vector<FlownPath>{pathOf(a, {msg(0, 0.0, whole), msg(1, 0.9, split)})}}) {
+    const Report r = computeMetrics(s, flown, 0.0, 3.0);
+    ASSERT_TRUE(r.ok()) << r.error;
+    EXPECT_NEAR(r.agents[0].distance, 5.0, 1e-6);
+    EXPECT_NEAR(r.swarm.total_distance, 5.0, 1e-6);
+    EXPECT_EQ(r.agents[0].stops, 0);
+    EXPECT_TRUE(r.agents[0].reached);
+    EXPECT_LT(r.agents[0].max_position_jump, 1e-12);
+    // Max speed of p0 + D (3u^2 - 2u^3) over h = 2: 1.5 |D_k| / 2 at u = 1/2.
+    EXPECT_NEAR(r.agents[0].max_velocity.x(), 0.75 * 3.0, 1e-12);
+    EXPECT_NEAR(r.agents[0].max_velocity.y(), 0.75 * 4.0, 1e-12);
+    EXPECT_NEAR(r.agents[0].max_acceleration.y(), 6.0 * 4.0 / 4.0, 1e-12);
+  }
+}
+
+TEST(Metrics, CurvedDistanceMatchesDenseQuadrature) {
+  auto rng = makeRng(14);
+  const PiecewisePolynomial tr = randomHermite(rng, 5, 0.0);
+  scenario::Scenario s;
+  s.agents = {spec(0, tr.position(0.0), tr.position(0.0))};
+  const std::vector<FlownPath> flown = {pathOf(tr.position(0.0), {msg(0, 0.0, tr)})};
+  const Report r = computeMetrics(s, flown, 0.0, tr.endTime());
+  ASSERT_TRUE(r.ok()) << r.error;
+  // Midpoint rule on the speed, 10^6 steps.
+  const int n = 1000000;
+  const double h = tr.endTime() / n;
+  double d = 0.0;
+  for (int j = 0; j < n; ++j) d += tr.velocity((j + 0.5) * h).norm() * h;
+  EXPECT_NEAR(r.agents[0].distance, d, 1e-6 * (1.0 + d));
+}
+
+TEST(Metrics, ArrivalIsWhenItStaysAtTheGoalAndAtRest) {
+  // Rest to rest over [1, 4] along L = 5: speed 6 L u (1 - u) / h drops below 1e-3 for good at
+  // u = (1 + sqrt(1 - 4 k)) / 2, k = 1e-3 h / (6 L); it is within the goal radius before that.
+  const Vec3 a(0, 0, 1), b(3, 4, 1);
+  scenario::Scenario s;
+  s.agents = {spec(0, a, b), spec(1, a + Vec3(0, 0, 5), b + Vec3(0, 0, 5))};
+  const std::vector<FlownPath> flown = {
+      pathOf(a, {msg(0, 0.5, restToRest(1.0, 4.0, a, b))}),
+      pathOf(s.agents[1].start,
+             {msg(0, 0.5, restToRest(1.0, 4.0, s.agents[1].start, Vec3(1, 1, 6)))})};
+  const Report r = computeMetrics(s, flown, 0.0, 10.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  const double k = 1e-3 * 3.0 / (6.0 * 5.0);
+  const double expected = 1.0 + 3.0 * 0.5 * (1.0 + std::sqrt(1.0 - 4.0 * k));
+  EXPECT_TRUE(r.agents[0].reached);
+  EXPECT_NEAR(r.agents[0].arrival_time, expected, 1e-9);
+  EXPECT_NEAR(r.agents[0].completion_time, expected, 1e-9);
+  EXPECT_EQ(r.agents[0].stops, 0);  // the initial rest and the arrival are not stops
+  // Agent 1 ended somewhere else: not reached, and so the swarm did not complete.
+  EXPECT_FALSE(r.agents[1].reached);
+  EXPECT_TRUE(std::isnan(r.agents[1].completion_time));
+  EXPECT_EQ(r.agents[1].stops, 1);  // it came to rest away from its goal
+  EXPECT_FALSE(r.swarm.all_reached);
+  EXPECT_TRUE(std::isnan(r.swarm.completion_time));
+
+  // From a later t_start the completion time counts from there.
+  const Report late = computeMetrics(s, {flown[0], flown[0]}, 0.25, 10.0);
+  ASSERT_TRUE(late.ok()) << late.error;
+  // Agent 1 now flies agent 0's path but its goal is elsewhere.
+  EXPECT_NEAR(late.agents[0].completion_time, expected - 0.25, 1e-9);
+}
+
+TEST(Metrics, AnAgentThatStopsMidwayHasOneStop) {
+  const Vec3 a(0, 0, 1), m(2, 0, 1), b(4, 0, 1);
+  scenario::Scenario s;
+  s.agents = {spec(0, a, b)};
+  const std::vector<FlownPath> flown = {
+      pathOf(a, {msg(0, 0.0, restToRest(0.0, 2.0, a, m)), msg(1, 3.0, restToRest(3.0, 5.0, m, b))})};
+  const Report r = computeMetrics(s, flown, 0.0, 8.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.agents[0].stops, 1);
+  ASSERT_EQ(r.agents[0].stop_times.size(), 1u);
+  EXPECT_NEAR(r.agents[0].stop_times[0], 2.0, 1e-3);
+  EXPECT_TRUE(r.agents[0].reached);
+  EXPECT_NEAR(r.agents[0].arrival_time, 5.0, 1e-3);
+  EXPECT_NEAR(r.agents[0].distance, 4.0, 1e-6);
+  EXPECT_EQ(r.swarm.total_stops, 1);
+}
+
+TEST(Metrics, ABriefReversalIsAStopEvenBetweenSamples) {
+  // x = u - 50 u^2 on [0, 1]: v = 1 - 100 t is below 1e-3 only for 2e-5 s around t = 0.01,
+  // between two 1 ms samples. Then it holds at x = -49 (a rest away from the goal: a stop).
+  PiecewisePolynomial tr;
+  tr.times = {0.0, 1.0};
+  Mat34 c = Mat34::Zero();
+  c(0, 1) = -50.0;
+  c(0, 2) = 1.0;
+  tr.coeffs = {c};
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3::Zero(), Vec3(-49, 0, 0))};
+  const std::vector<FlownPath> flown = {pathOf(Vec3::Zero(), {msg(0, 0.0, tr)})};
+  const Report r = computeMetrics(s, flown, 0.0, 2.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_TRUE(r.agents[0].reached);
+  EXPECT_EQ(r.agents[0].stops, 1);
+  ASSERT_EQ(r.agents[0].stop_times.size(), 1u);
+  EXPECT_NEAR(r.agents[0].stop_times[0], 0.01 - 1e-5, 1e-9);
+  EXPECT_NEAR(r.agents[0].distance, 0.01 * 0.5 + 49.005, 1e-9);  // 0.005 out, 49.005 back
+}
+
+TEST(Metrics, NeverMovingAtTheGoalHasCompletedAtTheStart) {
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(1, 1, 1), Vec3(1, 1, 1))};
+  const Report r = computeMetrics(s, {FlownPath(Vec3(1, 1, 1))}, 2.0, 5.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_TRUE(r.agents[0].reached);
+  EXPECT_EQ(r.agents[0].completion_time, 0.0);
+  EXPECT_EQ(r.agents[0].stops, 0);
+  EXPECT_EQ(r.agents[0].distance, 0.0);
+  EXPECT_EQ(r.agents[0].lower_bound_time, 0.0);
+  EXPECT_TRUE(std::isnan(r.swarm.time_efficiency));
+}
+
+// Bang-coast-bang along x from rest to rest: +a for v/a, coast, -a for v/a.
+PiecewisePolynomial bangCoastBang(double t0, double x0, double dist, double v, double a) {
+  const double ta = v / a, da = 0.5 * v * ta, tc = (dist - 2.0 * da) / v;
+  PiecewisePolynomial pp;
+  pp.times = {t0, t0 + ta, t0 + ta + tc, t0 + 2.0 * ta + tc};
+  pp.coeffs = {parabola(ta, Vec3(x0, 0, 1), Vec3::Zero(), Vec3(a, 0, 0)),
+               parabola(tc, Vec3(x0 + da, 0, 1), Vec3(v, 0, 0), Vec3::Zero()),
+               parabola(ta, Vec3(x0 + da + v * tc, 0, 1), Vec3(v, 0, 0), Vec3(-a, 0, 0))};
+  return pp;
+}
+
+TEST(Metrics, TimeEfficiencyOfABangCoastBangPath) {
+  // At the limits, the flight takes exactly the free-space lower bound; the arrival is when the
+  // speed drops below rest_speed, rest_speed / a before the end. A second agent with the same
+  // limits flies the same distance with half the speed and half the acceleration.
+  const double v = 1.7, a = 6.2, dist = 8.0;
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(0, 0, 1), Vec3(dist, 0, 1)), spec(1, Vec3(0, 5, 1), Vec3(dist, 5, 1))};
+  PiecewisePolynomial slow = bangCoastBang(0.0, 0.0, dist, 0.5 * v, 0.5 * a);
+  for (Mat34& c : slow.coeffs) c.col(3).y() = 5.0;
+  const std::vector<FlownPath> flown = {
+      pathOf(s.agents[0].start, {msg(0, 0.0, bangCoastBang(0.0, 0.0, dist, v, a))}),
+      pathOf(s.agents[1].start, {msg(0, 0.0, slow)})};
+  const Report r = computeMetrics(s, flown, 0.0, 12.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  const double T = minimumTime1D(0.0, 0.0, dist, v, a);
+  EXPECT_NEAR(T, 2.0 * v / a + (dist - v * v / a) / v, 1e-12);
+  EXPECT_NEAR(r.agents[0].lower_bound_time, T, 1e-12);
+  const double arrival = T - 1e-3 / a;
+  EXPECT_NEAR(r.agents[0].completion_time, arrival, 1e-9);
+  EXPECT_NEAR(r.agents[0].time_efficiency, arrival / T, 1e-9);
+  EXPECT_NEAR(r.agents[0].max_velocity.x(), v, 1e-12);
+  EXPECT_NEAR(r.agents[0].max_acceleration.x(), a, 1e-12);
+  EXPECT_NEAR(r.agents[0].velocity_ratio, 1.0, 1e-12);
+  EXPECT_NEAR(r.agents[0].acceleration_ratio, 1.0, 1e-12);
+  EXPECT_NEAR(r.agents[0].distance, dist, 1e-9);
+  // The slow one: T_slow = 2 (v/2)/(a/2) + (dist - (v/2)^2/(a/2)) / (v/2).
+  const double T_slow = minimumTime1D(0.0, 0.0, dist, 0.5 * v, 0.5 * a);
+  const double arrival_slow = T_slow - 1e-3 / (0.5 * a);
+  EXPECT_NEAR(r.agents[1].completion_time, arrival_slow, 1e-9);
+  EXPECT_NEAR(r.agents[1].time_efficiency, arrival_slow / T, 1e-9);
+  EXPECT_NEAR(r.swarm.completion_time, arrival_slow, 1e-9);
+  EXPECT_NEAR(r.swarm.lower_bound_time, T, 1e-12);
+  EXPECT_NEAR(r.swarm.time_efficiency, arrival_slow / T, 1e-9);
+  EXPECT_TRUE(r.swarm.all_reached);
+}
+
+TEST(Metrics, PositionJumpsAtSwitchesAreReported) {
+  // The second message does not start where the first one is at its stamp: a 0.4 m jump.
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3::Zero(), Vec3(10, 0, 0))};
+  const std::vector<FlownPath> flown = {
+      pathOf(Vec3::Zero(), {msg(0, 0.0, line(0.0, 10.0, Vec3::Zero(), Vec3(1, 0, 0))),
+                            msg(1, 2.0, line(2.0, 10.0, Vec3(2, 0.4, 0), Vec3(1, 0, 0)))})};
+  const Report r = computeMetrics(s, flown, 0.0, 5.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_NEAR(r.agents[0].max_position_jump, 0.4, 1e-12);
+  // At t = 0 the agent jumps from rest to 1 m/s: a velocity jump at the boundary inside
+  // (t_start, t_end] only, so the one at t = 0 is not counted.
+  EXPECT_NEAR(r.agents[0].max_velocity_jump, 0.0, 1e-12);
+}
+
+TEST(Metrics, BadInputsAreErrors) {
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3::Zero(), Vec3::Ones())};
+  const std::vector<FlownPath> one = {FlownPath(Vec3::Zero())};
+  EXPECT_FALSE(computeMetrics(s, {}, 0.0, 1.0).ok());
+  EXPECT_FALSE(computeMetrics(s, one, 1.0, 0.0).ok());
+  EXPECT_FALSE(computeMetrics(s, one, 0.0, kNaNd).ok());
+  MetricsOptions o;
+  o.step = 0.0;
+  EXPECT_FALSE(computeMetrics(s, one, 0.0, 1.0, o).ok());
+  o = MetricsOptions{};
+  o.max_samples = 10;
+  EXPECT_FALSE(computeMetrics(s, one, 0.0, 1.0, o).ok());
+  scenario::Scenario bad = s;
+  bad.agents[0].v_max.x() = 0.0;
+  EXPECT_FALSE(computeMetrics(bad, one, 0.0, 1.0).ok());
+  bad = s;
+  scenario::ObstacleSpec ob;
+  ob.model.half_extent = Vec3(0.1, -1.0, 0.1);
+  bad.static_obstacles = {ob};
+  EXPECT_FALSE(computeMetrics(bad, one, 0.0, 1.0).ok());
+  bad = s;
+  bad.agents.clear();
+  EXPECT_FALSE(computeMetrics(bad, {}, 0.0, 1.0).ok());
+  // A zero-length window is fine: one sample.
+  const Report r = computeMetrics(s, one, 1.0, 1.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.num_samples, 1);
+}
+
+// ------------------------------------------------------------------ computation statistics
+
+// The quantile by its definition: the sorted values, linear between ranks q (n - 1).
+double referenceQuantile(const std::vector<double>& v, double q) {
+  std::vector<double> f;
+  for (double x : v)
+    if (std::isfinite(x)) f.push_back(x);
+  const double pos = q * (f.size() - 1);
+  const size_t lo = static_cast<size_t>(pos);
+  const size_t hi = std::min(lo + 1, f.size() - 1);
+  std::vector<double> a = f, b = f;
+  std::nth_element(a.begin(), a.begin() + lo, a.end());
+  std::nth_element(b.begin(), b.begin() + hi, b.end());
+  return a[lo] + (pos - lo) * (b[hi] - a[lo]);
+}
+
+TEST(ComputeStats, PercentilesMatchABruteForceDefinition) {
+  EXPECT_EQ(quantile({3.0, 1.0, 2.0}, 0.5), 2.0);
+  EXPECT_EQ(quantile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);
+  EXPECT_EQ(quantile({5.0}, 0.95), 5.0);
+  EXPECT_TRUE(std::isnan(quantile({}, 0.5)));
+  EXPECT_EQ(quantile({1.0, kNaNd, 3.0}, 0.5), 2.0);
+
+  auto rng = makeRng(15);
+  const char* outcomes[] = {"committed", "search_failed", "optimizer_infeasible", "deadline",
+                            "check_failed", "recheck_failed", "over_budget"};
+  const int cases = testCount(20);
+  for (int c = 0; c < cases; ++c) {
+    const int n = 1 + static_cast<int>(uniform(rng, 0.0, 300.0));
+    std::vector<IterationStats> its;
+    std::vector<double> search, total;
+    std::map<std::string, int> counts;
+    int committed = 0;
+    for (int i = 0; i < n; ++i) {
+      IterationStats s;
+      s.agent_id = i % 3;
+      s.outcome = outcomes[static_cast<int>(uniform(rng, 0.0, 6.999))];
+      s.search_ms = uniform(rng, 0.0, 1.0) < 0.1 ? kNaNd : std::exp(uniform(rng, -3.0, 3.0));
+      s.total_ms = uniform(rng, 1.0, 400.0);
+      s.opt_ms = s.total_ms * 0.5;
+      s.check_ms = 0.1;
+      its.push_back(s);
+      search.push_back(s.search_ms);
+      total.push_back(s.total_ms);
+      ++counts[s.outcome];
+      committed += s.outcome == std::string("committed") ? 1 : 0;
+    }
+    const ComputeStats st = computeStats(its);
+    EXPECT_EQ(st.iterations, n);
+    EXPECT_EQ(st.committed, committed);
+    EXPECT_DOUBLE_EQ(st.commit_rate, static_cast<double>(committed) / n);
+    EXPECT_EQ(st.outcomes, counts);
+    EXPECT_DOUBLE_EQ(st.total_ms.median, referenceQuantile(total, 0.5));
+    EXPECT_DOUBLE_EQ(st.total_ms.p95, referenceQuantile(total, 0.95));
+    EXPECT_EQ(st.total_ms.max, *std::max_element(total.begin(), total.end()));
+    int finite = 0;
+    for (double x : search) finite += std::isfinite(x) ? 1 : 0;
+    EXPECT_EQ(st.search_ms.count, finite);
+    if (finite > 0) {
+      EXPECT_DOUBLE_EQ(st.search_ms.median, referenceQuantile(search, 0.5));
+      EXPECT_DOUBLE_EQ(st.search_ms.p95, referenceQuantile(search, 0.95));
+    }
+    int per_agent = 0;
+    for (const auto& [id, a] : st.per_agent) per_agent += a.iterations;
+    EXPECT_EQ(per_agent, n);
+  }
+}
+
+TEST(Report, JsonAndTableCarryTheResults) {
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(-5, 0, 0), Vec3(5, 0, 0), Vec3::Constant(0.2)),
+              spec(1, Vec3(5, 0, 0), Vec3(-5, 0, 0), Vec3::Constant(0.2))};
+  const std::vector<FlownPath> flown = {
+      pathOf(s.agents[0].start, {msg(0, 0.0, line(0.0, 10.0, Vec3(-5, 0, 0), Vec3(1, 0, 0)))}),
+      pathOf(s.agents[1].start, {msg(0, 0.0, line(0.0, 10.0, Vec3(5, 0, 0), Vec3(-1, 0, 0)))})};
+  IterationStats it;
+  it.outcome = "committed";
+  it.total_ms = 12.0;
+  const Report r = computeMetrics(s, flown, 0.0, 12.0, MetricsOptions{}, {it});
+  ASSERT_TRUE(r.ok()) << r.error;
+  const nlohmann::json j = toJson(r);
+  EXPECT_EQ(j["safety"]["collision_events"], 1);
+  EXPECT_EQ(j["agents"].size(), 2u);
+  EXPECT_TRUE(j["swarm"]["completion_time"].is_number());
+  EXPECT_TRUE(j["compute"]["search_ms"]["median"].is_null());
+  EXPECT_EQ(j["compute"]["outcomes"]["committed"], 1);
+  const std::string table = toTable(r);
+  EXPECT_NE(table.find("collisions 1"), std::string::npos) << table;
+  EXPECT_NE(table.find("agent 0 x agent 1"), std::string::npos) << table;
+  Report bad;
+  bad.error = "broken";
+  EXPECT_EQ(toJson(bad)["error"], "broken");
+}
+
+}  // namespace
+}  // namespace mader::monitor

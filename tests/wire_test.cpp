@@ -1,0 +1,139 @@
+// Wire round trip and validation of received samples (broker-free/wire.hpp): what is published
+// and decoded equals what the sender flies, and malformed samples are rejected and counted.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "mader/deconfliction.hpp"
+#include "mader/planner.hpp"
+#include "mader_dds/wire.hpp"
+#include "test_util.hpp"
+
+namespace mader {
+namespace {
+
+PiecewisePolynomial flownTrajectory() {
+  // A plan, then a second plan starting mid-interval of the first, joined as the agent does.
+  Planner planner{PlannerOptions()};
+  PlanRequest r;
+  r.t_in = 12.0;
+  r.p = Vec3(1, 2, 1);
+  r.terminal_goal = Vec3(8, 2, 1.5);
+  r.search_budget_s = 0.5;
+  r.optimizer_budget_s = 0.5;
+  const PlanResult a = planner.plan(r);
+  EXPECT_EQ(a.status, PlanStatus::kSuccess);
+  const double t_a = a.trajectory.times[2] + 0.41 * (a.trajectory.times[3] - a.trajectory.times[2]);
+  r.t_in = t_a;
+  r.p = a.trajectory.position(t_a);
+  r.v = a.trajectory.velocity(t_a);
+  r.a = a.trajectory.acceleration(t_a);
+  r.terminal_goal = Vec3(2, 8, 1);
+  const PlanResult b = planner.plan(r);
+  EXPECT_EQ(b.status, PlanStatus::kSuccess);
+  return joinAt(a.trajectory, a.trajectory.times[1] + 0.2, b.trajectory);
+}
+
+TEST(Wire, RoundTripEqualsWhatIsFlown) {
+  const PiecewisePolynomial flown = flownTrajectory();
+  dds::TrajectoryMsg m;
+  m.id = 42;
+  m.kind = dds::Kind::kAgent;
+  m.committed = true;
+  m.seq = 77;
+  m.stamp = flown.startTime();
+  m.half_extent = Vec3(0.15, 0.2, 0.25);
+  m.traj = flown;
+  dds::TrajectoryEncoder enc;
+  const mader_msgs_Trajectory& w = enc.encode(m);
+  dds::TrajectoryMsg back;
+  ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
+  EXPECT_EQ(back.id, 42);
+  EXPECT_EQ(back.seq, 77u);
+  EXPECT_TRUE(back.committed);
+  EXPECT_EQ(back.half_extent, m.half_extent);
+  for (double t = flown.startTime() - 0.5; t <= flown.endTime() + 0.5; t += 1e-3) {
+    EXPECT_LT((back.traj.position(t) - flown.position(t)).norm(), 1e-9) << t;
+  }
+}
+
+TEST(Wire, MalformedSamplesAreRejectedAndCounted) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  dds::TrajectoryMsg good;
+  good.id = 1;
+  good.traj = holdTrajectory(Vec3(1, 2, 3), 0.0, 2.0);
+  good.half_extent = Vec3::Constant(0.1);
+  dds::RejectCounters counters;
+  struct Case {
+    const char* name;
+    std::function<void(mader_msgs_Trajectory*, std::vector<double>*, std::vector<double>*)> edit;
+    dds::Reject expect;
+  };
+  const std::vector<Case> cases = {
+      {"nan time", [&](auto*, auto* t, auto*) { (*t)[1] = nan; }, dds::Reject::kNonFinite},
+      {"inf coeff", [&](auto*, auto*, auto* c) { (*c)[3] = INFINITY; }, dds::Reject::kNonFinite},
+      {"nan stamp", [&](auto* w, auto*, auto*) { w->stamp = nan; }, dds::Reject::kNonFinite},
+      {"non-increasing", [&](auto*, auto* t, auto*) { (*t)[1] = (*t)[0]; }, dds::Reject::kBadTimes},
+      {"decreasing", [&](auto*, auto* t, auto*) { (*t)[1] = (*t)[0] - 1; }, dds::Reject::kBadTimes},
+      {"wrong coeff count", [&](auto*, auto*, auto* c) { c->pop_back(); }, dds::Reject::kBadSizes},
+      {"one breakpoint", [&](auto*, auto* t, auto* c) { t->pop_back(); c->clear(); }, dds::Reject::kBadSizes},
+      {"bad kind", [&](auto* w, auto*, auto*) { w->kind = 9; }, dds::Reject::kBadKind},
+      {"negative id", [&](auto* w, auto*, auto*) { w->id = -3; }, dds::Reject::kBadId},
+      {"negative half extent", [&](auto* w, auto*, auto*) { w->half_extent[1] = -0.1; }, dds::Reject::kBadHalfExtent},
+      {"huge half extent", [&](auto* w, auto*, auto*) { w->half_extent[1] = 1e9; }, dds::Reject::kBadHalfExtent},
+      {"far future", [&](auto*, auto* t, auto*) { (*t)[1] = 1e12; }, dds::Reject::kTooLarge},
+      {"absurd coefficient", [&](auto*, auto*, auto* c) { (*c)[0] = 1e30; }, dds::Reject::kTooLarge},
+  };
+  for (const Case& k : cases) {
+    dds::TrajectoryEncoder enc;
+    mader_msgs_Trajectory w = enc.encode(good);
+    std::vector<double> times(w.times._buffer, w.times._buffer + w.times._length);
+    std::vector<double> coeffs(w.coeffs._buffer, w.coeffs._buffer + w.coeffs._length);
+    k.edit(&w, &times, &coeffs);
+    w.times._buffer = times.data();
+    w.times._length = static_cast<uint32_t>(times.size());
+    w.coeffs._buffer = coeffs.data();
+    w.coeffs._length = static_cast<uint32_t>(coeffs.size());
+    dds::TrajectoryMsg out;
+    const dds::Reject r = dds::decode(w, &out);
+    EXPECT_EQ(r, k.expect) << k.name << " gave " << dds::toString(r);
+    counters.add(r);
+  }
+  // A huge sequence is refused from its length alone (nothing past the buffer is read).
+  {
+    dds::TrajectoryEncoder enc;
+    mader_msgs_Trajectory w = enc.encode(good);
+    w.times._length = 5000000;
+    w.coeffs._length = 12u * (5000000 - 1);
+    dds::TrajectoryMsg out;
+    EXPECT_EQ(dds::decode(w, &out), dds::Reject::kTooLarge);
+    counters.add(dds::Reject::kTooLarge);
+  }
+  EXPECT_EQ(counters.total(), cases.size() + 1);
+  EXPECT_NE(counters.summary().find("non_finite=3"), std::string::npos) << counters.summary();
+  // The good one passes.
+  dds::TrajectoryEncoder enc;
+  dds::TrajectoryMsg out;
+  EXPECT_EQ(dds::decode(enc.encode(good), &out), dds::Reject::kNone);
+}
+
+TEST(Wire, StateAndStatsRejectNonFinite) {
+  dds::StateMsg s;
+  s.id = 3;
+  s.p = Vec3(1, 2, 3);
+  mader_msgs_AgentState w = dds::encode(s);
+  dds::StateMsg back;
+  EXPECT_EQ(dds::decode(w, &back), dds::Reject::kNone);
+  EXPECT_EQ(back.p, s.p);
+  w.v[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(dds::decode(w, &back), dds::Reject::kNonFinite);
+  dds::StatsMsg st;
+  st.id = 1;
+  mader_msgs_PlannerStats ws = dds::encode(st);
+  ws.total_ms = INFINITY;
+  dds::StatsMsg sb;
+  EXPECT_EQ(dds::decode(ws, &sb), dds::Reject::kNonFinite);
+}
+
+}  // namespace
+}  // namespace mader
