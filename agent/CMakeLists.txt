@@ -24,3 +24,5 @@ target_include_directories(mader_agent_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/n
 target_link_libraries(mader_agent_node PUBLIC mader_planner ${OCTOMAP_LIBRARIES})
 add_executable(mader-agent node/agent_main.cpp)
 target_link_libraries(mader-agent PRIVATE mader_agent_node mader_dds yaml-cpp Threads::Threads)
+add_executable(mader-goal node/goal_main.cpp)
+target_link_libraries(mader-goal PRIVATE mader_dds)

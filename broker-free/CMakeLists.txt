@@ -1,7 +1,7 @@
 # The DDS layer: wire types generated from idl/, RAII wrappers, QoS, conversion and validation.
 idlc_generate(TARGET mader_msgs FILES ${PROJECT_SOURCE_DIR}/idl/mader_msgs.idl)
 
-add_library(mader_dds src/dds.cpp src/wire.cpp)
+add_library(mader_dds src/dds.cpp src/fault_shim.cpp src/wire.cpp)
 add_library(mader::dds ALIAS mader_dds)
 target_include_directories(mader_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mader_dds PUBLIC mader_msgs CycloneDDS::ddsc mader_planner)

@@ -15,3 +15,6 @@ add_library(mader::monitor_core ALIAS mader_monitor_core)
 target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mader_monitor_core PUBLIC mader_planner mader_obstacle_models
                       nlohmann_json::nlohmann_json)
+
+add_executable(mader-summary node/summary_main.cpp)
+target_link_libraries(mader-summary PRIVATE nlohmann_json::nlohmann_json)

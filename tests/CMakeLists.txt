@@ -8,3 +8,12 @@ foreach(src ${MADER_TEST_SOURCES})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
+
+# Integration through real DDS processes on loopback: a 4-agent swap with 2 dynamic obstacles
+# must reach every goal with no collision (swap.sh exits 0 only then). Run alone: it is timed
+# by the simulation clock, and the other tests would compete for the two cores.
+add_test(NAME swap_integration
+         COMMAND bash ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh
+                 --scenario ${PROJECT_SOURCE_DIR}/launch-scripts/scenarios/circle4.yaml
+                 --out ${CMAKE_BINARY_DIR}/swap_integration --timeout 60)
+set_tests_properties(swap_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)

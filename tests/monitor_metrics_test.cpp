@@ -2,8 +2,6 @@
 // order, ties, out-of-order arrival, duplicates, invalid messages), and metrics with known
 // answers (safety ratio of crossing paths, overlap intervals, stops, arc length, arrival,
 // time efficiency), pruning against a brute-force check, and computation statistics.
-#include "mader_monitor/metrics.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,6 +15,7 @@
 
 #include "mader/planner.hpp"
 #include "mader_monitor/flown.hpp"
+#include "mader_monitor/metrics.hpp"
 #include "test_util.hpp"
 
 namespace mader::monitor {
@@ -156,9 +155,8 @@ TEST(FlownPath, OrderOfArrivalDoesNotMatter) {
       // The definition: the latest stamp <= t, ties to the higher seq.
       const CommittedTrajectory* best = nullptr;
       for (const CommittedTrajectory& m : ms) {
-        if (m.stamp <= t &&
-            (best == nullptr || m.stamp > best->stamp ||
-             (m.stamp == best->stamp && m.seq > best->seq))) {
+        if (m.stamp <= t && (best == nullptr || m.stamp > best->stamp ||
+                             (m.stamp == best->stamp && m.seq > best->seq))) {
           best = &m;
         }
       }
@@ -214,10 +212,10 @@ TEST(FlownPath, InvalidMessagesAreRejected) {
   EXPECT_NE(p.add(msg(4, 0.0, PiecewisePolynomial{})), "");
   EXPECT_TRUE(p.messages().empty());
   std::vector<std::string> errors;
-  EXPECT_EQ(p.addAll({msg(5, 0.0, line(0.0, 1.0, Vec3::Zero(), Vec3::Ones())),
-                      msg(6, 0.5, nan_coeff)},
-                     &errors),
-            1);
+  EXPECT_EQ(
+      p.addAll({msg(5, 0.0, line(0.0, 1.0, Vec3::Zero(), Vec3::Ones())), msg(6, 0.5, nan_coeff)},
+               &errors),
+      1);
   ASSERT_EQ(errors.size(), 2u);
   EXPECT_EQ(errors[0], "");
   EXPECT_NE(errors[1], "");
@@ -359,8 +357,8 @@ struct BruteForce {
   int events = 0;
 };
 
-BruteForce bruteForce(const scenario::Scenario& s, const std::vector<FlownPath>& flown,
-                      double t0, double t1, double step) {
+BruteForce bruteForce(const scenario::Scenario& s, const std::vector<FlownPath>& flown, double t0,
+                      double t1, double step) {
   struct Obj {
     std::function<Vec3(double)> pos;
     Vec3 half;
@@ -512,8 +510,8 @@ TEST(Metrics, AnAgentThatStopsMidwayHasOneStop) {
   const Vec3 a(0, 0, 1), m(2, 0, 1), b(4, 0, 1);
   scenario::Scenario s;
   s.agents = {spec(0, a, b)};
-  const std::vector<FlownPath> flown = {
-      pathOf(a, {msg(0, 0.0, restToRest(0.0, 2.0, a, m)), msg(1, 3.0, restToRest(3.0, 5.0, m, b))})};
+  const std::vector<FlownPath> flown = {pathOf(
+      a, {msg(0, 0.0, restToRest(0.0, 2.0, a, m)), msg(1, 3.0, restToRest(3.0, 5.0, m, b))})};
   const Report r = computeMetrics(s, flown, 0.0, 8.0);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(r.agents[0].stops, 1);
@@ -675,7 +673,7 @@ TEST(ComputeStats, PercentilesMatchABruteForceDefinition) {
   EXPECT_EQ(quantile({1.0, kNaNd, 3.0}, 0.5), 2.0);
 
   auto rng = makeRng(15);
-  const char* outcomes[] = {"committed", "search_failed", "optimizer_infeasible", "deadline",
+  const char* outcomes[] = {"committed",    "search_failed",  "optimizer_infeasible", "deadline",
                             "check_failed", "recheck_failed", "over_budget"};
   const int cases = testCount(20);
   for (int c = 0; c < cases; ++c) {

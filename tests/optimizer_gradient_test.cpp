@@ -45,7 +45,7 @@ TEST(OptimizerGradients, MatchCentralDifferences) {
     for (int num_pol : {3, 4, 6}) {
       for (int it = 0; it < count; ++it) {
         Fixture f = makeFixture(rng, num_pol, basis);
-        f.p.pairs = {{0, &f.h1}, {num_pol / 2, &f.h2}, {num_pol - 1, &f.h1}};
+        f.p.pairs = {{0, &f.h1}, {num_pol / 2, &f.h2}, {num_pol - 1, &f.h1}, {num_pol, &f.h2}};
         OptimizerOptions o;
         const TrajectoryNlp nlp(f.p, o);
         const int nv = nlp.numVariables(), nc = nlp.numConstraints(), nq = 3 * nlp.numFreePoints();

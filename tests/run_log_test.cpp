@@ -177,7 +177,9 @@ TEST(RunLog, WriteThenReadReproducesEverything) {
       EXPECT_EQ(log.stats[k].t, stats[k].t);
       EXPECT_EQ(log.stats[k].search_ms, stats[k].search_ms);
       EXPECT_EQ(std::isnan(log.stats[k].opt_ms), std::isnan(stats[k].opt_ms));
-      if (!std::isnan(stats[k].opt_ms)) EXPECT_EQ(log.stats[k].opt_ms, stats[k].opt_ms);
+      if (!std::isnan(stats[k].opt_ms)) {
+        EXPECT_EQ(log.stats[k].opt_ms, stats[k].opt_ms);
+      }
       EXPECT_EQ(log.stats[k].total_ms, stats[k].total_ms);
       EXPECT_EQ(log.stats[k].outcome, stats[k].outcome);
     }
@@ -279,36 +281,36 @@ TEST(RunLog, MalformedLinesAreCountedAndSkipped) {
     return j.dump();
   };
   std::vector<std::string> bad = {
-      "{\"type\":\"trajectory\",",                     // 3: truncated (a killed writer)
-      "not json at all",                               // 4
-      "[1, 2, 3]",                                     // 5: not an object
-      "{\"id\": 3}",                                   // 6: no type
-      "{\"type\": \"telemetry\"}",                     // 7: unknown type
-      without("times"),                                // 8
-      without("stamp"),                                // 9
-      without("seq"),                                  // 10
-      with("stamp", "NaN"),                            // 11: NaN as a string
-      with("stamp", nullptr),                          // 12
-      with("coeffs", J("[[[1,2,3,4],[1,2,3,4]],[[1,2,3,4],[1,2,3,4]]]")),  // 13: two axes
+      "{\"type\":\"trajectory\",",  // 3: truncated (a killed writer)
+      "not json at all",            // 4
+      "[1, 2, 3]",                  // 5: not an object
+      "{\"id\": 3}",                // 6: no type
+      "{\"type\": \"telemetry\"}",  // 7: unknown type
+      without("times"),             // 8
+      without("stamp"),             // 9
+      without("seq"),               // 10
+      with("stamp", "NaN"),         // 11: NaN as a string
+      with("stamp", nullptr),       // 12
+      with("coeffs", J("[[[1,2,3,4],[1,2,3,4]],[[1,2,3,4],[1,2,3,4]]]")),          // 13: two axes
       with("coeffs", J("[[[1,2,3],[1,2,3],[1,2,3]],[[1,2,3],[1,2,3],[1,2,3]]]")),  // 14: 3 each
       with("coeffs", J("[[[1,2,3,4],[1,2,3,4],[1,2,3,4]]]")),  // 15: 1 interval for 3 times
       with("coeffs", J("[[[1,2,3,4],[1,2,3,4],[1,2,3,\"4\"]],"
                        "[[1,2,3,4],[1,2,3,4],[1,2,3,4]]]")),  // 16: a string inside
-      with("times", {0.0, 2.0, 1.0}),                                // 17: not increasing
-      with("kind", "ufo"),                                           // 18
-      with("committed", 1),                                          // 19: not a boolean
-      with("id", 99),                                                // 20: not in the scenario
-      with("seq", 1.5),                                              // 21: not an integer
-      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2],\"v\":[0,0,0]}",           // 22
-      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2,\"NaN\"],\"v\":[0,0,0]}",  // 23
-      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2,null],\"v\":[0,0,0]}",     // 24
+      with("times", {0.0, 2.0, 1.0}),                         // 17: not increasing
+      with("kind", "ufo"),                                    // 18
+      with("committed", 1),                                   // 19: not a boolean
+      with("id", 99),                                         // 20: not in the scenario
+      with("seq", 1.5),                                       // 21: not an integer
+      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2],\"v\":[0,0,0]}",             // 22
+      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2,\"NaN\"],\"v\":[0,0,0]}",     // 23
+      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2,null],\"v\":[0,0,0]}",        // 24
       "{\"type\":\"stats\",\"id\":10,\"total_ms\":\"5\",\"outcome\":\"committed\"}",  // 25
-      "{\"type\":\"stats\",\"id\":10,\"total_ms\":5}",                            // 26: outcome
-      "{\"type\":\"obstacle_truth\",\"id\":1,\"t\":0,\"p\":[0,0,0]}",           // 27
-      "{\"type\":\"event\",\"t\":1}",                                           // 28: no name
-      "{\"type\":\"scenario\",\"goal_radius\":0.2,\"agents\":[]}",              // 29: second
-      "{\"type\":\"trajectory\",\"stamp\":1e999}",                              // 30: overflow
-      "{\"type\":\"stats\",\"id\":1e400,\"outcome\":\"x\"}",                      // 31
+      "{\"type\":\"stats\",\"id\":10,\"total_ms\":5}",                                // 26: outcome
+      "{\"type\":\"obstacle_truth\",\"id\":1,\"t\":0,\"p\":[0,0,0]}",                 // 27
+      "{\"type\":\"event\",\"t\":1}",                                                 // 28: no name
+      "{\"type\":\"scenario\",\"goal_radius\":0.2,\"agents\":[]}",                    // 29: second
+      "{\"type\":\"trajectory\",\"stamp\":1e999}",            // 30: overflow
+      "{\"type\":\"stats\",\"id\":1e400,\"outcome\":\"x\"}",  // 31
   };
   std::string text = os.str();
   for (const std::string& b : bad) text += b + "\n";
@@ -350,6 +352,67 @@ TEST(RunLog, MalformedLinesAreCountedAndSkipped) {
   ASSERT_EQ(readRunLog(again, &log, few), "");
   EXPECT_EQ(log.skipped, static_cast<long long>(bad.size()) + 1);
   EXPECT_EQ(log.skipped_lines.size(), 3u);
+}
+
+TEST(RunLog, CorruptedLogsNeverCrashAndEveryLineIsAccountedFor) {
+  auto rng = makeRng(23);
+  std::ostringstream os;
+  RunLogWriter w(os);
+  const scenario::Scenario s = sampleScenario();
+  w.writeScenario(s);
+  for (int k = 0; k < 20; ++k) {
+    TrajectoryRecord r;
+    r.id = s.agents[k % 3].id;
+    r.seq = k;
+    r.stamp = 0.1 * k;
+    r.traj = randomHermite(rng, 3, r.stamp);
+    w.writeTrajectory(r);
+    IterationStats st;
+    st.agent_id = r.id;
+    st.outcome = "committed";
+    st.total_ms = k;
+    w.writeStats(st);
+  }
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(os.str());
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  const char junk[] = "{}[]\":,.-+eE0123456789 nulltruefalseNaN";
+  const int cases = testCount(200);
+  for (int c = 0; c < cases; ++c) {
+    std::string text;
+    for (std::string l : lines) {
+      if (uniform(rng, 0.0, 1.0) < 0.3 && !l.empty()) {
+        const int edits = 1 + static_cast<int>(uniform(rng, 0.0, 4.0));
+        for (int e = 0; e < edits; ++e) {
+          const size_t at = static_cast<size_t>(uniform(rng, 0.0, 1.0) * (l.size() - 1));
+          const double kind = uniform(rng, 0.0, 1.0);
+          if (kind < 0.4) {
+            l[at] = junk[static_cast<size_t>(uniform(rng, 0.0, sizeof junk - 1.001))];
+          } else if (kind < 0.7) {
+            l.erase(at, static_cast<size_t>(uniform(rng, 1.0, 20.0)));
+          } else {
+            l.resize(at);
+          }
+          if (l.empty()) l = "x";
+        }
+      }
+      text += l + "\n";
+    }
+    RunLog log;
+    std::istringstream in(text);
+    readRunLog(in, &log);
+    long long valid = 0;
+    for (const auto& [type, n] : log.counts) valid += n;
+    EXPECT_EQ(log.lines, static_cast<long long>(lines.size()));
+    EXPECT_EQ(valid + log.skipped, log.lines);
+    if (log.has_scenario) {
+      for (const FlownPath& p : log.agents) {
+        for (double t = -1.0; t < 3.0; t += 0.01) EXPECT_TRUE(p.position(t).allFinite());
+      }
+    }
+  }
 }
 
 TEST(RunLog, WithoutAScenarioTheRestIsStillRead) {

@@ -108,7 +108,8 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
     return true;
   };
   auto separableFromAll = [&](int j, const Vec3* q4) {
-    if (!withinLimits(j, q4)) return false;
+    if (j < M && !withinLimits(j, q4)) return false;
+    if (j >= static_cast<int>(p.hulls.size())) return true;
     const Points3 V = intervalPoints(maps, j, q4);
     for (const Points3* C : p.hulls[j]) {
       if (!lp->separate(*C, V, nullptr)) return false;
@@ -139,7 +140,11 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
       if (l == n - 2) {                             // conditions 2 and 3
         const Vec3 a[4] = {q4[1], q4[2], node.q, node.q};
         const Vec3 b[4] = {q4[2], node.q, node.q, node.q};
-        if (!separableFromAll(n - 4, a) || !separableFromAll(n - 3, b)) continue;
+        const Vec3 rest[4] = {node.q, node.q, node.q, node.q};
+        if (!separableFromAll(n - 4, a) || !separableFromAll(n - 3, b) ||
+            !separableFromAll(M, rest)) {
+          continue;
+        }
       }
       res.found_any = true;
       const double dist = (node.q - p.goal).norm();
@@ -224,10 +229,12 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
   res.distance_to_goal = (res.q[n] - p.goal).norm();
 
   // Planes for the returned path (recomputed: a handful of LPs).
-  res.planes.resize(M);
-  res.separable.resize(M);
-  for (int j = 0; j < M; ++j) {
-    const Points3 V = intervalPoints(maps, j, &res.q[j]);
+  const int nh = static_cast<int>(p.hulls.size());
+  res.planes.resize(nh);
+  res.separable.resize(nh);
+  for (int j = 0; j < nh; ++j) {
+    const Vec3 rest[4] = {res.q[n], res.q[n], res.q[n], res.q[n]};
+    const Points3 V = intervalPoints(maps, j, j < M ? &res.q[j] : rest);
     res.planes[j].resize(p.hulls[j].size());
     res.separable[j].resize(p.hulls[j].size());
     for (size_t i = 0; i < p.hulls[j].size(); ++i) {

@@ -146,10 +146,10 @@ void TrajectoryNlp::evalConstraints(const double* x, double* c, double* jac, boo
     return jac[static_cast<size_t>(r) * ncols + col];
   };
   // Position points of every interval (centred).
-  std::vector<Mat34> P(p_.num_pol);
-  for (int j = 0; j < p_.num_pol; ++j) {
-    Mat34 Q;
-    for (int m = 0; m < 4; ++m) Q.col(m) = q[j + m];
+  std::vector<Mat34> P(p_.num_pol + 1);  // intervals, then the terminal rest point
+  for (int j = 0; j <= p_.num_pol; ++j) {
+    Mat34 Q = Mat34::Zero();
+    for (int m = 0; m < 4 && j + m <= n_; ++m) Q.col(m) = q[j + m];
     P[j] = Q * maps_.pos[j];
   }
   // 1. plane separation
@@ -171,7 +171,7 @@ void TrajectoryNlp::evalConstraints(const double* x, double* c, double* jac, boo
       if (jac) {
         for (int a = 0; a < 3; ++a) J(row, pv + a) = P[j](a, kk);
         J(row, pv + 3) = 1.0;
-        for (int m = 0; m < 4; ++m) {
+        for (int m = 0; m < 4 && j + m <= n_; ++m) {
           const int b = var(j + m);
           if (b < 0) continue;
           for (int a = 0; a < 3; ++a) J(row, 3 * b + a) += nn[a] * maps_.pos[j](m, kk);
@@ -374,8 +374,8 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
     bool all = true;
     for (size_t k = 0; k < p.pairs.size(); ++k) {
       const int j = p.pairs[k].interval;
-      Mat34 Q;
-      for (int m = 0; m < 4; ++m) Q.col(m) = qq[j + m];
+      Mat34 Q = Mat34::Zero();
+      for (int m = 0; m < 4 && j + m < static_cast<int>(qq.size()); ++m) Q.col(m) = qq[j + m];
       Plane plane;
       if (lp.separateMaxMargin(*p.pairs[k].hull, Points3(Q * maps.pos[j]), &plane, nullptr)) {
         (*pl)[k] = plane;

@@ -52,6 +52,9 @@ std::string PlannerOptions::validate() const {
   if (!std::isfinite(alloc_factor) || alloc_factor < 1.0) return "alloc_factor must be >= 1";
   if (!std::isfinite(min_duration) || min_duration <= 0.0) return "min_duration must be positive";
   if (!std::isfinite(omega) || omega < 0.0) return "omega must be non-negative";
+  if (!std::isfinite(terminal_hold_s) || terminal_hold_s < 0.0 || terminal_hold_s > 60.0) {
+    return "terminal_hold_s must be in [0, 60]";
+  }
   for (int k = 0; k < 3; ++k) {
     if (search.samples[k] < 1 || search.samples[k] > 50) return "search samples must be in [1, 50]";
   }
@@ -72,6 +75,10 @@ std::string PlannerOptions::validate() const {
     return "optimizer limit_margin must be in [0, 0.5)";
   }
   if (optimizer.max_evaluations < 1) return "optimizer max_evaluations must be >= 1";
+  if (!std::isfinite(fallback_radius_factor) || fallback_radius_factor < 0.0 ||
+      fallback_radius_factor >= 1.0) {
+    return "fallback_radius_factor must be in [0, 1)";
+  }
   if (!std::isfinite(verify_tol) || verify_tol <= 0.0 || verify_tol >= 0.5) {
     return "verify_tol must be in (0, 0.5)";
   }
@@ -135,6 +142,37 @@ std::string verifyCandidate(const OptimizerProblem& p, const std::vector<Vec3>& 
 PlanResult Planner::plan(const PlanRequest& req) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
+  PlanResult res = planAt(req, options_.radius);
+  const double f = options_.fallback_radius_factor;
+  const bool retry = res.status == PlanStatus::kSearchFailed ||
+                     res.status == PlanStatus::kOptimizerInfeasible ||
+                     res.status == PlanStatus::kDeadline;
+  if (!retry || !(f > 0.0)) return res;
+  // A shorter plan in a smaller sphere: shorter intervals, so tighter enclosures of what moves
+  // near the start (an agent at rest with an obstacle coming at it needs this to escape).
+  const double spent = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double total = req.search_budget_s + req.optimizer_budget_s;
+  const double left = total - spent;
+  if (left < 0.1 * total) return res;
+  PlanRequest r2 = req;
+  r2.search_budget_s = left * req.search_budget_s / total;
+  r2.optimizer_budget_s = left * req.optimizer_budget_s / total;
+  PlanResult res2 = planAt(r2, options_.radius * f);
+  res2.fallback_used = true;
+  res2.search_ms += res.search_ms;
+  res2.opt_ms += res.opt_ms;
+  res2.setup_ms += res.setup_ms;
+  res2.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  if (res2.status != PlanStatus::kSuccess) {
+    res2.message = res.message + "; with radius " + std::to_string(options_.radius * f) + ": " +
+                   res2.message;
+  }
+  return res2;
+}
+
+PlanResult Planner::planAt(const PlanRequest& req, double radius) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   auto msSince = [](Clock::time_point a) {
     return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
   };
@@ -176,8 +214,8 @@ PlanResult Planner::plan(const PlanRequest& req) {
   const Vec3 d = req.p;
   const Vec3 to_goal = req.terminal_goal - d;
   const double dist = to_goal.norm();
-  res.goal_is_terminal = dist <= o.radius;
-  const Vec3 g = res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (o.radius / dist));
+  res.goal_is_terminal = dist <= radius;
+  const Vec3 g = res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (radius / dist));
   res.local_goal = g;
   double tmin = 0.0;
   for (int k = 0; k < 3; ++k) {
@@ -193,7 +231,7 @@ PlanResult Planner::plan(const PlanRequest& req) {
   initialControlPoints(req.p, req.v, req.a, dt, &op.q0, &op.q1, &op.q2);
   op.goal = g;
   op.center = d;
-  op.radius = o.radius;
+  op.radius = radius;
   op.v_max = o.v_max;
   op.a_max = o.a_max;
   op.basis = o.basis;
@@ -204,7 +242,7 @@ PlanResult Planner::plan(const PlanRequest& req) {
   hulls.reserve((req.others.size() + req.static_boxes.size()) * M);
   // An object is dropped for an interval when its set cannot reach the cube around S (with 1%
   // slack, as the sphere constraint is accepted to 1e-2 in squared-radius units).
-  const Vec3 lo = d.array() - 1.01 * o.radius, hi = d.array() + 1.01 * o.radius;
+  const Vec3 lo = d.array() - 1.01 * radius, hi = d.array() + 1.01 * radius;
   auto reachesS = [&](const Points3& C) {
     const Vec3 cmin = C.rowwise().minCoeff(), cmax = C.rowwise().maxCoeff();
     return (cmax.array() >= lo.array()).all() && (cmin.array() <= hi.array()).all();
@@ -224,6 +262,18 @@ PlanResult Planner::plan(const PlanRequest& req) {
       }
       hulls.push_back(std::move(C));
       pairs.emplace_back(j, static_cast<int>(i));
+    }
+    // The rest point where the plan ends must stay clear of a dynamic obstacle for a while
+    // after the plan ends: the agent holds there until a later plan is committed.
+    if (ot.kind == OtherTrajectory::Kind::kDynamicObstacle && o.terminal_hold_s > 0.0) {
+      const double tf = req.t_in + M * dt;
+      Points3 C = sampledEnclosure(ot.trajectory, inflate, tf, tf + o.terminal_hold_s, o.gamma);
+      if (reachesS(C)) {
+        hulls.push_back(std::move(C));
+        pairs.emplace_back(M, static_cast<int>(i));
+      } else {
+        ++res.dropped_pairs;
+      }
     }
   }
   for (size_t b = 0; b < req.static_boxes.size(); ++b) {
@@ -253,11 +303,11 @@ PlanResult Planner::plan(const PlanRequest& req) {
   sp.q2 = op.q2;
   sp.goal = g;
   sp.center = d;
-  sp.radius = o.radius;
+  sp.radius = radius;
   sp.v_max = o.v_max;
   sp.a_max = o.a_max;
   sp.basis = o.basis;
-  sp.hulls.assign(M, {});
+  sp.hulls.assign(M + 1, {});
   std::vector<int> slot_of_pair(pairs.size());  // index within sp.hulls[j]
   for (size_t k = 0; k < pairs.size(); ++k) {
     const int j = pairs[k].first;
@@ -293,8 +343,8 @@ PlanResult Planner::plan(const PlanRequest& req) {
       planes0[k] = res.search.planes[j][slot_of_pair[k]];
       continue;
     }
-    Mat34 Q;
-    for (int m = 0; m < 4; ++m) Q.col(m) = res.search.q[j + m];
+    Mat34 Q = Mat34::Zero();
+    for (int m = 0; m < 4 && j + m <= M + 2; ++m) Q.col(m) = res.search.q[j + m];
     const Vec3 a = (Q * maps.pos[j]).rowwise().mean();
     const Vec3 b = hulls[hull_of_pair[k]].rowwise().mean();
     Vec3 nrm = b - a;

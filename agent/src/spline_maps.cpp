@@ -21,6 +21,9 @@ SplineMaps::SplineMaps(int num_pol_in, double dt_in, Basis basis_in)
     }
     vel.push_back(g);
   }
+  Mat4 terminal = Mat4::Zero();
+  terminal.row(0).setOnes();
+  pos.push_back(terminal);
   for (int k = 0; k + 1 < n; ++k) {
     const double ck = 1.0 / velocityStep(k), ck1 = 1.0 / velocityStep(k + 1);
     const double e = 1.0 / accelerationStep(k);

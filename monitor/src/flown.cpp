@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <sstream>
 #include <utility>
 
@@ -156,11 +155,20 @@ Vec3 FlownPath::evalPiece(int i, double t, int deriv) const {
   const double u = (t - p.t_ref) / h;
   Eigen::Vector4d w;
   switch (deriv) {
-    case 0: w << u * u * u, u * u, u, 1.0; break;
-    case 1: w << 3.0 * u * u / h, 2.0 * u / h, 1.0 / h, 0.0; break;
-    case 2: w << 6.0 * u / (h * h), 2.0 / (h * h), 0.0, 0.0; break;
-    case 3: w << 6.0 / (h * h * h), 0.0, 0.0, 0.0; break;
-    default: return Vec3::Zero();
+    case 0:
+      w << u * u * u, u * u, u, 1.0;
+      break;
+    case 1:
+      w << 3.0 * u * u / h, 2.0 * u / h, 1.0 / h, 0.0;
+      break;
+    case 2:
+      w << 6.0 * u / (h * h), 2.0 / (h * h), 0.0, 0.0;
+      break;
+    case 3:
+      w << 6.0 / (h * h * h), 0.0, 0.0, 0.0;
+      break;
+    default:
+      return Vec3::Zero();
   }
   return p.coeffs * w;
 }

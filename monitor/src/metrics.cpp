@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <tuple>
+#include <unordered_map>
 #include <utility>
 
 #include "mader/planner.hpp"
@@ -212,12 +214,6 @@ struct Object {
   Vec3 position(double t) const { return path != nullptr ? path->position(t) : model->position(t); }
 };
 
-struct Pair {
-  int a = 0, b = 0;  // indices into the objects; a is an agent
-  Vec3 sum = Vec3::Zero();
-  bool agent_agent = false;
-};
-
 // The sample grid: t_j = t_start + (t_end - t_start) j / n, j = 0..n, exactly t_end at j = n.
 struct Grid {
   double t0 = 0.0, t1 = 0.0;
@@ -243,20 +239,24 @@ struct CollisionResult {
   long long pairs = 0;
 };
 
+// An overlap run of one pair on the grid: samples first..last, deepest sample.
+struct Run {
+  long long first = 0;
+  long long last = 0;
+  double min_ratio = kInf;
+  double min_ratio_time = kNaN;
+};
+
+// Pairs are (a, b) with a an agent and b > a any object. Cost: O(pairs * windows) for the
+// bounds, plus the samples of the pairs that are not pruned; memory O(objects * window).
 CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agents,
                                 const Grid& grid, long long samples_per_window) {
   CollisionResult res;
   res.agent_min.assign(num_agents, SafetyMin{});
   res.agent_events.assign(num_agents, 0);
   const int num_objects = static_cast<int>(objects.size());
-  std::vector<Pair> pairs;
-  for (int a = 0; a < num_agents; ++a) {
-    for (int b = a + 1; b < num_objects; ++b) {
-      pairs.push_back({a, b, objects[a].half + objects[b].half, b < num_agents});
-    }
-  }
-  res.pairs = static_cast<long long>(pairs.size());
-  if (pairs.empty()) return res;
+  for (int a = 0; a < num_agents; ++a) res.pairs += num_objects - 1 - a;
+  if (res.pairs == 0) return res;
 
   const long long K = samples_per_window;
   const long long num_windows = grid.n / K + 1;
@@ -268,36 +268,41 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
   for (long long w = 0; w < num_windows; ++w) {
     const double t = grid.time(w * K);
     for (int o = 0; o < num_objects; ++o) pos[o] = objects[o].position(t);
-    for (const Pair& p : pairs) {
-      const double r = (pos[p.a] - pos[p.b]).cwiseAbs().cwiseQuotient(p.sum).maxCoeff();
-      double& thr = p.agent_agent ? thr_aa : thr_ao;
-      thr = std::min(thr, r);
-      thr_agent[p.a] = std::min(thr_agent[p.a], r);
-      if (p.agent_agent) thr_agent[p.b] = std::min(thr_agent[p.b], r);
+    for (int a = 0; a < num_agents; ++a) {
+      for (int b = a + 1; b < num_objects; ++b) {
+        const Vec3 sum = objects[a].half + objects[b].half;
+        const double r = (pos[a] - pos[b]).cwiseAbs().cwiseQuotient(sum).maxCoeff();
+        thr_agent[a] = std::min(thr_agent[a], r);
+        if (b < num_agents) {
+          thr_aa = std::min(thr_aa, r);
+          thr_agent[b] = std::min(thr_agent[b], r);
+        } else {
+          thr_ao = std::min(thr_ao, r);
+        }
+      }
     }
   }
 
   // Pass 2: per window, skip a pair when a lower bound on its ratio over the whole window is
   // >= 1 (no overlap) and above every minimum it could lower; check every sample otherwise.
-  const size_t P = pairs.size();
-  std::vector<long long> run_start(P, -1), run_last(P, -1);
-  std::vector<double> run_min(P, kInf), run_min_t(P, kNaN);
+  std::unordered_map<long long, Run> runs;  // by a * num_objects + b
   std::vector<Vec3> lo(num_objects), hi(num_objects);
   std::vector<std::vector<Vec3>> cache(num_objects, std::vector<Vec3>(K));
   std::vector<long long> cache_window(num_objects, -1);
 
-  auto closeRun = [&](size_t k) {
-    const Pair& p = pairs[k];
-    const Object& A = objects[p.a];
-    const Object& B = objects[p.b];
-    auto overlapAt = [&](double t) { return overlaps(A.position(t), B.position(t), p.sum); };
+  auto closeRun = [&](long long key, const Run& run) {
+    const int a = static_cast<int>(key / num_objects), b = static_cast<int>(key % num_objects);
+    const Object& A = objects[a];
+    const Object& B = objects[b];
+    const Vec3 sum = A.half + B.half;
+    auto overlapAt = [&](double t) { return overlaps(A.position(t), B.position(t), sum); };
     CollisionEvent e;
     e.a = A.ref;
     e.b = B.ref;
-    if (run_start[k] == 0) {
+    if (run.first == 0) {
       e.start = grid.time(0);
     } else {
-      double l = grid.time(run_start[k] - 1), h = grid.time(run_start[k]);
+      double l = grid.time(run.first - 1), h = grid.time(run.first);
       while (h - l > kEventTimeTol) {
         const double m = 0.5 * (l + h);
         if (!(m > l && m < h)) break;
@@ -305,10 +310,10 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
       }
       e.start = h;
     }
-    if (run_last[k] == grid.n) {
+    if (run.last == grid.n) {
       e.end = grid.time(grid.n);
     } else {
-      double l = grid.time(run_last[k]), h = grid.time(run_last[k] + 1);
+      double l = grid.time(run.last), h = grid.time(run.last + 1);
       while (h - l > kEventTimeTol) {
         const double m = 0.5 * (l + h);
         if (!(m > l && m < h)) break;
@@ -316,13 +321,11 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
       }
       e.end = l;
     }
-    e.min_ratio = run_min[k];
-    e.min_ratio_time = run_min_t[k];
+    e.min_ratio = run.min_ratio;
+    e.min_ratio_time = run.min_ratio_time;
     res.events.push_back(e);
-    ++res.agent_events[p.a];
-    if (p.agent_agent) ++res.agent_events[p.b];
-    run_start[k] = run_last[k] = -1;
-    run_min[k] = kInf;
+    ++res.agent_events[a];
+    if (b < num_agents) ++res.agent_events[b];
   };
 
   for (long long w = 0; w < num_windows; ++w) {
@@ -338,8 +341,8 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
         lo[o] = c - r;
         hi[o] = c + r;
       }
-      const double m = kBoxMargin * (1.0 + std::max(lo[o].cwiseAbs().maxCoeff(),
-                                                    hi[o].cwiseAbs().maxCoeff()));
+      const double m =
+          kBoxMargin * (1.0 + std::max(lo[o].cwiseAbs().maxCoeff(), hi[o].cwiseAbs().maxCoeff()));
       lo[o].array() -= m;
       hi[o].array() += m;
     }
@@ -359,45 +362,54 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
         for (long long j = jA; j <= jB; ++j) cache[o][j - jA] = ob.model->position(grid.time(j));
       }
     };
-    for (size_t k = 0; k < P; ++k) {
-      const Pair& p = pairs[k];
-      const Vec3 sep = (lo[p.b] - hi[p.a]).cwiseMax(lo[p.a] - hi[p.b]).cwiseMax(0.0);
-      const double lb = sep.cwiseQuotient(p.sum).maxCoeff();
-      double thr = std::max(p.agent_agent ? thr_aa : thr_ao, thr_agent[p.a]);
-      if (p.agent_agent) thr = std::max(thr, thr_agent[p.b]);
-      if (lb >= 1.0 && lb > thr) continue;
-      fill(p.a);
-      fill(p.b);
-      const ObjectRef& ra = objects[p.a].ref;
-      const ObjectRef& rb = objects[p.b].ref;
-      for (long long j = jA; j <= jB; ++j) {
-        const Vec3 d = (cache[p.a][j - jA] - cache[p.b][j - jA]).cwiseAbs();
-        const double r = d.cwiseQuotient(p.sum).maxCoeff();
-        const double t = grid.time(j);
-        updateMin(&res.all, r, t, ra, rb);
-        updateMin(p.agent_agent ? &res.aa : &res.ao, r, t, ra, rb);
-        updateMin(&res.agent_min[p.a], r, t, ra, rb);
-        if (p.agent_agent) updateMin(&res.agent_min[p.b], r, t, ra, rb);
-        if ((d.array() < p.sum.array()).all()) {
-          if (run_last[k] < 0 || run_last[k] != j - 1) {
-            if (run_last[k] >= 0) closeRun(k);
-            run_start[k] = j;
+    for (int a = 0; a < num_agents; ++a) {
+      for (int b = a + 1; b < num_objects; ++b) {
+        const bool agent_agent = b < num_agents;
+        const Vec3 sum = objects[a].half + objects[b].half;
+        const Vec3 sep = (lo[b] - hi[a]).cwiseMax(lo[a] - hi[b]).cwiseMax(0.0);
+        const double lb = sep.cwiseQuotient(sum).maxCoeff();
+        double thr = std::max(agent_agent ? thr_aa : thr_ao, thr_agent[a]);
+        if (agent_agent) thr = std::max(thr, thr_agent[b]);
+        if (lb >= 1.0 && lb > thr) continue;
+        fill(a);
+        fill(b);
+        const ObjectRef& ra = objects[a].ref;
+        const ObjectRef& rb = objects[b].ref;
+        const long long key = static_cast<long long>(a) * num_objects + b;
+        for (long long j = jA; j <= jB; ++j) {
+          const Vec3 d = (cache[a][j - jA] - cache[b][j - jA]).cwiseAbs();
+          const double r = d.cwiseQuotient(sum).maxCoeff();
+          const double t = grid.time(j);
+          updateMin(&res.all, r, t, ra, rb);
+          updateMin(agent_agent ? &res.aa : &res.ao, r, t, ra, rb);
+          updateMin(&res.agent_min[a], r, t, ra, rb);
+          if (agent_agent) updateMin(&res.agent_min[b], r, t, ra, rb);
+          if (!(d.array() < sum.array()).all()) continue;
+          auto [it, fresh] = runs.try_emplace(key, Run{j, j});
+          Run& run = it->second;
+          if (!fresh && run.last != j - 1) {  // a new run of the same pair
+            closeRun(key, run);
+            run = Run{j, j};
           }
-          run_last[k] = j;
-          if (r < run_min[k]) {
-            run_min[k] = r;
-            run_min_t[k] = t;
+          run.last = j;
+          if (r < run.min_ratio) {
+            run.min_ratio = r;
+            run.min_ratio_time = t;
           }
         }
+        res.pair_samples += jB - jA + 1;
       }
-      res.pair_samples += jB - jA + 1;
     }
   }
-  for (size_t k = 0; k < P; ++k) {
-    if (run_last[k] >= 0) closeRun(k);
-  }
-  std::stable_sort(res.events.begin(), res.events.end(),
-                   [](const CollisionEvent& x, const CollisionEvent& y) { return x.start < y.start; });
+  for (const auto& [key, run] : runs) closeRun(key, run);
+  auto order = [](const CollisionEvent& x, const CollisionEvent& y) {
+    auto k = [](const CollisionEvent& e) {
+      return std::make_tuple(e.start, static_cast<int>(e.a.kind), e.a.id,
+                             static_cast<int>(e.b.kind), e.b.id);
+    };
+    return k(x) < k(y);
+  };
+  std::sort(res.events.begin(), res.events.end(), order);
   return res;
 }
 
@@ -410,10 +422,12 @@ void agentMotion(const FlownPath& path, double t0, double t1, const MetricsOptio
     const FlownPath::Piece& p = pieces[i];
     if (p.begin > t1) break;
     if (i > 0 && p.begin > t0 && p.begin <= t1) {
-      m->max_position_jump = std::max(
-          m->max_position_jump, (path.evalPiece(i, p.begin, 0) - path.evalPiece(i - 1, p.begin, 0)).norm());
-      m->max_velocity_jump = std::max(
-          m->max_velocity_jump, (path.evalPiece(i, p.begin, 1) - path.evalPiece(i - 1, p.begin, 1)).norm());
+      m->max_position_jump =
+          std::max(m->max_position_jump,
+                   (path.evalPiece(i, p.begin, 0) - path.evalPiece(i - 1, p.begin, 0)).norm());
+      m->max_velocity_jump =
+          std::max(m->max_velocity_jump,
+                   (path.evalPiece(i, p.begin, 1) - path.evalPiece(i - 1, p.begin, 1)).norm());
     }
     if (p.hold) continue;
     const double sa = std::max(t0, p.begin), sb = std::min(t1, p.end);
@@ -425,14 +439,28 @@ void agentMotion(const FlownPath& path, double t0, double t1, const MetricsOptio
         if (t > sa && t < sb) ts.push_back(t);
       }
     }
-    for (double t : ts) m->max_velocity = m->max_velocity.cwiseMax(path.evalPiece(i, t, 1).cwiseAbs());
+    for (double t : ts)
+      m->max_velocity = m->max_velocity.cwiseMax(path.evalPiece(i, t, 1).cwiseAbs());
     for (int s = 0; s < 2; ++s) {  // acceleration is linear on a piece
-      m->max_acceleration =
-          m->max_acceleration.cwiseMax(path.evalPiece(i, ts[s], 2).cwiseAbs());
+      m->max_acceleration = m->max_acceleration.cwiseMax(path.evalPiece(i, ts[s], 2).cwiseAbs());
     }
     if (sb > sa) {
+      // Split at the extrema of the squared speed: the speed is then monotone on each part,
+      // and a zero of the velocity (a kink of the speed) is at the end of a part.
       const double ua = (sa - p.t_ref) / p.h, ub = (sb - p.t_ref) / p.h;
-      m->distance += adaptiveLength(p, ua, ub, gaussLegendre5(p, ua, ub), o.distance_tol, 0);
+      Poly g;
+      for (int k = 0; k < 3; ++k) {
+        const Poly v = axisVelocityU(p.coeffs, k);
+        g = sum(g, product(v, v));
+      }
+      std::vector<double> us = {ua};
+      signChanges(derivative(g), ua, ub, &us);
+      us.push_back(ub);
+      for (size_t j = 0; j + 1 < us.size(); ++j) {
+        if (!(us[j + 1] > us[j])) continue;
+        m->distance += adaptiveLength(p, us[j], us[j + 1], gaussLegendre5(p, us[j], us[j + 1]),
+                                      o.distance_tol, 0);
+      }
     }
   }
 }
@@ -440,26 +468,28 @@ void agentMotion(const FlownPath& path, double t0, double t1, const MetricsOptio
 void agentArrival(const FlownPath& path, const scenario::AgentSpec& spec, double goal_radius,
                   double t0, double t1, const MetricsOptions& o, AgentMetrics* m) {
   const double eps = o.rest_speed;
-  const std::vector<Interval> rest = negativeSet(path, t0, t1, true, [&](const FlownPath::Piece& p) {
-    // h^2 (||v||^2 - eps^2) = sum_k (dp_k/du)^2 - eps^2 h^2, in u.
-    Poly f;
-    for (int k = 0; k < 3; ++k) {
-      const Poly v = axisVelocityU(p.coeffs, k);
-      f = sum(f, product(v, v));
-    }
-    const double h = p.hold ? 1.0 : p.h;
-    f.c[0] -= eps * eps * h * h;
-    return f;
-  });
-  const std::vector<Interval> goal = negativeSet(path, t0, t1, false, [&](const FlownPath::Piece& p) {
-    Poly f;
-    for (int k = 0; k < 3; ++k) {
-      const Poly x = axisPosition(p.coeffs, k, spec.goal[k]);
-      f = sum(f, product(x, x));
-    }
-    f.c[0] -= goal_radius * goal_radius;
-    return f;
-  });
+  const std::vector<Interval> rest =
+      negativeSet(path, t0, t1, true, [&](const FlownPath::Piece& p) {
+        // h^2 (||v||^2 - eps^2) = sum_k (dp_k/du)^2 - eps^2 h^2, in u.
+        Poly f;
+        for (int k = 0; k < 3; ++k) {
+          const Poly v = axisVelocityU(p.coeffs, k);
+          f = sum(f, product(v, v));
+        }
+        const double h = p.hold ? 1.0 : p.h;
+        f.c[0] -= eps * eps * h * h;
+        return f;
+      });
+  const std::vector<Interval> goal =
+      negativeSet(path, t0, t1, false, [&](const FlownPath::Piece& p) {
+        Poly f;
+        for (int k = 0; k < 3; ++k) {
+          const Poly x = axisPosition(p.coeffs, k, spec.goal[k]);
+          f = sum(f, product(x, x));
+        }
+        f.c[0] -= goal_radius * goal_radius;
+        return f;
+      });
   m->reached = !rest.empty() && rest.back().b == t1 && !goal.empty() && goal.back().b == t1;
   if (m->reached) {
     m->arrival_time = std::max(rest.back().a, goal.back().a);
@@ -477,7 +507,9 @@ void agentArrival(const FlownPath& path, const scenario::AgentSpec& spec, double
 
 nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
 
-nlohmann::json vec(const Vec3& v) { return nlohmann::json::array({num(v.x()), num(v.y()), num(v.z())}); }
+nlohmann::json vec(const Vec3& v) {
+  return nlohmann::json::array({num(v.x()), num(v.y()), num(v.z())});
+}
 
 nlohmann::json ref(const ObjectRef& r) { return {{"kind", toString(r.kind)}, {"id", r.id}}; }
 
@@ -487,7 +519,10 @@ nlohmann::json toJson(const SafetyMin& m) {
 }
 
 nlohmann::json toJson(const TimeSummary& s) {
-  return {{"count", s.count}, {"median", num(s.median)}, {"p95", num(s.p95)}, {"max", num(s.max)},
+  return {{"count", s.count},
+          {"median", num(s.median)},
+          {"p95", num(s.p95)},
+          {"max", num(s.max)},
           {"mean", num(s.mean)}};
 }
 
@@ -500,9 +535,12 @@ std::string fmt(const char* f, double x) {
 
 std::string refText(const ObjectRef& r) {
   switch (r.kind) {
-    case ObjectKind::kAgent: return "agent " + std::to_string(r.id);
-    case ObjectKind::kDynamicObstacle: return "obstacle " + std::to_string(r.id);
-    case ObjectKind::kStaticObstacle: return "static " + std::to_string(r.id);
+    case ObjectKind::kAgent:
+      return "agent " + std::to_string(r.id);
+    case ObjectKind::kDynamicObstacle:
+      return "obstacle " + std::to_string(r.id);
+    case ObjectKind::kStaticObstacle:
+      return "static " + std::to_string(r.id);
   }
   return "?";
 }
@@ -511,9 +549,12 @@ std::string refText(const ObjectRef& r) {
 
 const char* toString(ObjectKind k) {
   switch (k) {
-    case ObjectKind::kAgent: return "agent";
-    case ObjectKind::kDynamicObstacle: return "dynamic_obstacle";
-    case ObjectKind::kStaticObstacle: return "static_obstacle";
+    case ObjectKind::kAgent:
+      return "agent";
+    case ObjectKind::kDynamicObstacle:
+      return "dynamic_obstacle";
+    case ObjectKind::kStaticObstacle:
+      return "static_obstacle";
   }
   return "unknown";
 }
@@ -531,8 +572,9 @@ std::string MetricsOptions::validate() const {
 }
 
 double quantile(std::vector<double> values, double q) {
-  values.erase(std::remove_if(values.begin(), values.end(), [](double x) { return !std::isfinite(x); }),
-               values.end());
+  values.erase(
+      std::remove_if(values.begin(), values.end(), [](double x) { return !std::isfinite(x); }),
+      values.end());
   if (values.empty() || !(q >= 0.0 && q <= 1.0)) return kNaN;
   std::sort(values.begin(), values.end());
   const double pos = q * static_cast<double>(values.size() - 1);
@@ -694,9 +736,9 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
     m.velocity_ratio = m.max_velocity.cwiseQuotient(spec.v_max).maxCoeff();
     m.acceleration_ratio = m.max_acceleration.cwiseQuotient(spec.a_max).maxCoeff();
     for (int k = 0; k < 3; ++k) {
-      m.lower_bound_time = std::max(
-          m.lower_bound_time,
-          minimumTime1D(spec.start[k], 0.0, spec.goal[k], spec.v_max[k], spec.a_max[k]));
+      m.lower_bound_time =
+          std::max(m.lower_bound_time,
+                   minimumTime1D(spec.start[k], 0.0, spec.goal[k], spec.v_max[k], spec.a_max[k]));
     }
     if (m.reached && m.lower_bound_time > 0.0) {
       m.time_efficiency = m.completion_time / m.lower_bound_time;
@@ -731,16 +773,20 @@ nlohmann::json toJson(const ComputeStats& c) {
   for (const auto& [name, count] : c.outcomes) outcomes[name] = count;
   nlohmann::json per_agent = nlohmann::json::array();
   for (const auto& [id, a] : c.per_agent) {
-    per_agent.push_back({{"id", id},
-                         {"iterations", a.iterations},
-                         {"committed", a.committed},
-                         {"commit_rate", num(a.iterations > 0 ? double(a.committed) / a.iterations
-                                                              : kNaN)}});
+    per_agent.push_back(
+        {{"id", id},
+         {"iterations", a.iterations},
+         {"committed", a.committed},
+         {"commit_rate", num(a.iterations > 0 ? double(a.committed) / a.iterations : kNaN)}});
   }
-  return {{"iterations", c.iterations}, {"committed", c.committed},
-          {"commit_rate", num(c.commit_rate)}, {"search_ms", toJson(c.search_ms)},
-          {"opt_ms", toJson(c.opt_ms)},        {"check_ms", toJson(c.check_ms)},
-          {"total_ms", toJson(c.total_ms)},    {"outcomes", outcomes},
+  return {{"iterations", c.iterations},
+          {"committed", c.committed},
+          {"commit_rate", num(c.commit_rate)},
+          {"search_ms", toJson(c.search_ms)},
+          {"opt_ms", toJson(c.opt_ms)},
+          {"check_ms", toJson(c.check_ms)},
+          {"total_ms", toJson(c.total_ms)},
+          {"outcomes", outcomes},
           {"per_agent", per_agent}};
 }
 
@@ -824,8 +870,8 @@ std::string toTable(const Report& r) {
      << fmt("%.2f", s.total_distance) << " m, stops " << s.total_stops << "\n";
   auto minText = [](const SafetyMin& m) {
     if (!std::isfinite(m.ratio)) return std::string("-");
-    return fmt("%.3f", m.ratio) + " at t = " + fmt("%.3f", m.time) + " s (" + refText(m.a) +
-           ", " + refText(m.b) + ")";
+    return fmt("%.3f", m.ratio) + " at t = " + fmt("%.3f", m.time) + " s (" + refText(m.a) + ", " +
+           refText(m.b) + ")";
   };
   os << "safety   min ratio " << minText(r.safety) << "\n";
   os << "         agent-agent " << minText(r.safety_agent_agent) << "\n";
@@ -843,8 +889,8 @@ std::string toTable(const Report& r) {
     os << "         ... " << (r.collision_events - static_cast<int>(shown)) << " more\n";
   }
   std::snprintf(line, sizeof line, "%6s %7s %10s %9s %7s %9s %5s %6s %6s %9s %6s %5s\n", "agent",
-                "reached", "complete_s", "bound_s", "effic", "dist_m", "stops", "v/vmax",
-                "a/amax", "min_ratio", "events", "msgs");
+                "reached", "complete_s", "bound_s", "effic", "dist_m", "stops", "v/vmax", "a/amax",
+                "min_ratio", "events", "msgs");
   os << line;
   for (const AgentMetrics& m : r.agents) {
     std::snprintf(line, sizeof line, "%6d %7s %10s %9s %7s %9s %5d %6s %6s %9s %6d %5d\n", m.id,
@@ -872,7 +918,8 @@ std::string toTable(const Report& r) {
       os << line;
     }
     os << "outcomes";
-    for (const auto& [name, count] : c.outcomes) os << " " << (name.empty() ? "?" : name) << "=" << count;
+    for (const auto& [name, count] : c.outcomes)
+      os << " " << (name.empty() ? "?" : name) << "=" << count;
     os << "\n";
   }
   return os.str();

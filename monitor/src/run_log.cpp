@@ -63,7 +63,8 @@ std::string getInt64(const json& j, const char* key, std::int64_t* out) {
   if (it == j.end()) return "missing field " + quoted(key);
   if (!it->is_number_integer()) return "field " + quoted(key) + " is not an integer";
   if (it->is_number_unsigned() &&
-      it->get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      it->get<std::uint64_t>() >
+          static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
     return "field " + quoted(key) + " is out of range";
   }
   *out = it->get<std::int64_t>();
@@ -279,16 +280,11 @@ json toJson(const TrajectoryRecord& r) {
     }
     coeffs.push_back(std::move(seg));
   }
-  return {{"type", "trajectory"},
-          {"id", r.id},
-          {"kind", toString(r.kind)},
-          {"seq", r.seq},
-          {"stamp", num(r.stamp)},
-          {"recv", num(r.recv)},
-          {"committed", r.committed},
-          {"half_extent", vec(r.half_extent)},
-          {"times", std::move(times)},
-          {"coeffs", std::move(coeffs)}};
+  return {{"type", "trajectory"},      {"id", r.id},
+          {"kind", toString(r.kind)},  {"seq", r.seq},
+          {"stamp", num(r.stamp)},     {"recv", num(r.recv)},
+          {"committed", r.committed},  {"half_extent", vec(r.half_extent)},
+          {"times", std::move(times)}, {"coeffs", std::move(coeffs)}};
 }
 
 json toJson(const StateRecord& r) {
@@ -307,9 +303,14 @@ json toJson(const ObstacleTruthRecord& r) {
 }
 
 json toJson(const IterationStats& r) {
-  return {{"type", "stats"},         {"id", r.agent_id},          {"t", num(r.t)},
-          {"search_ms", num(r.search_ms)}, {"opt_ms", num(r.opt_ms)}, {"check_ms", num(r.check_ms)},
-          {"total_ms", num(r.total_ms)},   {"outcome", r.outcome}};
+  return {{"type", "stats"},
+          {"id", r.agent_id},
+          {"t", num(r.t)},
+          {"search_ms", num(r.search_ms)},
+          {"opt_ms", num(r.opt_ms)},
+          {"check_ms", num(r.check_ms)},
+          {"total_ms", num(r.total_ms)},
+          {"outcome", r.outcome}};
 }
 
 json toJson(const EventRecord& r) {
@@ -494,9 +495,11 @@ std::string readRunLog(std::istream& in, RunLog* out, const ReadOptions& options
     if (text.find_first_not_of(" \t\r\n") == std::string::npos) continue;
     ++log.lines;
     try {
-      const json j = json::parse(text, nullptr, false);
-      if (j.is_discarded()) {
-        skip(lineno, "not valid JSON");
+      json j;
+      try {
+        j = json::parse(text);
+      } catch (const json::exception& ex) {
+        skip(lineno, std::string("not valid JSON: ") + ex.what());
         continue;
       }
       if (!j.is_object()) {
@@ -557,7 +560,8 @@ std::string readRunLog(std::istream& in, RunLog* out, const ReadOptions& options
           log.events.push_back(std::move(r));
         }
       } else {
-        e = "unknown type \"" + type + "\"";
+        skip(lineno, "unknown type \"" + type + "\"");
+        continue;
       }
       if (!e.empty()) {
         skip(lineno, type + ": " + e);
@@ -573,6 +577,7 @@ std::string readRunLog(std::istream& in, RunLog* out, const ReadOptions& options
   if (!log.has_scenario) {
     for (const Pending& p : pending) {
       skip(p.line, "trajectory: no scenario line to place agent " + std::to_string(p.id));
+      --log.counts["trajectory"];
     }
   } else {
     std::map<int, int> index;

@@ -20,7 +20,8 @@ struct SearchProblem {
   double radius = 0.0;    // r (m)
   Vec3 v_max, a_max;      // per axis
   Basis basis = Basis::kMinvo;
-  // hulls[j] lists the obstacle sets C_ij (vertices as columns) of interval j.
+  // hulls[j] lists the obstacle sets C_ij (vertices as columns) of interval j, j < num_pol;
+  // hulls[num_pol] (optional) the sets the terminal rest point q_{n-2} must be separated from.
   std::vector<std::vector<const Points3*>> hulls;
 };
 
@@ -45,7 +46,8 @@ struct SearchResult {
   bool complete = false;        // the returned path reaches level n-2 with every check passed
   bool timed_out = false;
   std::vector<Vec3> q;          // n + 1 control points (padded with the last when incomplete)
-  // planes[j][i]: separating plane of interval j from hulls[j][i] (valid where separable).
+  // planes[j][i]: separating plane of interval j from hulls[j][i] (valid where separable);
+  // same shape as the problem's hulls.
   std::vector<std::vector<Plane>> planes;
   std::vector<std::vector<bool>> separable;
   double distance_to_goal = 0.0;

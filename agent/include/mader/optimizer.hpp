@@ -27,6 +27,8 @@ const char* toString(OptimizerKind k);
 bool parseOptimizer(const std::string& s, OptimizerKind* out);
 
 struct SeparationPair {
+  // 0 .. num_pol - 1: an interval of the plan; num_pol: the terminal rest point q_{n-2}
+  // against where the object will be during a hold window after the plan ends.
   int interval = 0;
   const Points3* hull = nullptr;  // C_ij, vertices as columns
 };

@@ -25,11 +25,17 @@ struct PlannerOptions {
   double alloc_factor = 1.0;                // (t_f - t_in) = factor * per-axis minimum time
   double min_duration = 0.3;                // lower bound on t_f - t_in (s)
   double omega = 1000.0;                    // weight of the final-position term
+  // The rest point where a plan ends is kept clear of every dynamic obstacle's predicted motion
+  // over [t_f, t_f + terminal_hold_s] (s; 0 disables): the agent holds there until its next
+  // plan commits, and an obstacle must not run into it meanwhile.
+  double terminal_hold_s = 1.5;
   SearchOptions search;                     // Octopus Search
   OptimizerOptions optimizer;               // NLopt configuration
   // Largest violation of a separation row accepted on the result (the nominal margin is 1,
   // so anything below 1 keeps the sets strictly apart).
   double verify_tol = 1e-2;
+  // Radius factor of the one retry after a failed plan (0: no retry); see Planner::plan.
+  double fallback_radius_factor = 0.5;
 
   // Empty when valid, else what is wrong.
   std::string validate() const;
@@ -84,6 +90,7 @@ struct PlanResult {
   OptimizerResult optimizer;         // the optimizer's own result (diagnostics)
   double cost = 0.0;
   bool used_search_guess = false;    // the optimizer failed and the search path was used
+  bool fallback_used = false;        // the result comes from the retry with a smaller sphere
 };
 
 // Per-axis minimum time of a double integrator from (x0, v0) to (xf, 0) with |v| <= v_max,
@@ -94,9 +101,13 @@ class Planner {
  public:
   explicit Planner(PlannerOptions options) : options_(std::move(options)) {}
   const PlannerOptions& options() const { return options_; }
+  // One replanning iteration. When it fails (search, optimizer or deadline) and at least 10%
+  // of the budgets is left, it is retried once with the sphere radius scaled by
+  // options.fallback_radius_factor (0 disables the retry).
   PlanResult plan(const PlanRequest& request);
 
  private:
+  PlanResult planAt(const PlanRequest& request, double radius);
   PlannerOptions options_;
   SeparatorLP lp_;
 };

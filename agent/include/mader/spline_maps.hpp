@@ -14,6 +14,8 @@ struct SplineMaps {
   double dt = 0.0;
   Basis basis = Basis::kMinvo;
   // Position points of interval j in `basis`: column k = sum_m pos[j](m, k) q_{j+m}.
+  // pos[num_pol] is the terminal "interval": the final rest point q_{n-2} (all four columns
+  // equal q_{num_pol}), used to keep the point where the plan ends clear for a while after it.
   std::vector<Mat4> pos;
   // Velocity points of interval j in `basis`: column k = sum_m vel[j](m, k) q_{j+m}.
   std::vector<Eigen::Matrix<double, 4, 3>> vel;

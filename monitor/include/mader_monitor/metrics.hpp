@@ -15,10 +15,9 @@
 
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "mader/types.hpp"
 #include "mader_monitor/flown.hpp"
@@ -76,7 +75,7 @@ struct CollisionEvent {
   ObjectRef b;
   double start = kNaN;
   double end = kNaN;
-  double min_ratio = kNaN;       // deepest point on the grid: min of max_k |delta_k| / sum_k
+  double min_ratio = kNaN;  // deepest point on the grid: min of max_k |delta_k| / sum_k
   double min_ratio_time = kNaN;
 };
 
@@ -90,7 +89,7 @@ struct SafetyMin {
 
 struct AgentMetrics {
   int id = 0;
-  int messages = 0;  // committed trajectories flown (accepted by the FlownPath)
+  int messages = 0;  // committed trajectories received (held by its FlownPath)
   // Arrival: the first time after which the agent stays within goal_radius of its goal and at
   // rest (||v|| < rest_speed) until t_end.
   bool reached = false;
@@ -100,7 +99,7 @@ struct AgentMetrics {
   // Entries into rest before the arrival, not counting the rest at the start (a rest that
   // lasts until the arrival is the arrival itself; without an arrival every rest counts).
   int stops = 0;
-  std::vector<double> stop_times;  // the start of each stop (s)
+  std::vector<double> stop_times;        // the start of each stop (s)
   Vec3 max_velocity = Vec3::Zero();      // max |v_k| over the window (m/s)
   Vec3 max_acceleration = Vec3::Zero();  // max |a_k| (m/s^2), both sides of every breakpoint
   double velocity_ratio = 0.0;           // max_k max_velocity_k / v_max_k
@@ -121,8 +120,8 @@ struct SwarmMetrics {
   double completion_time = kNaN;  // max over agents, from t_start; NaN if one did not arrive
   double total_distance = 0.0;
   int total_stops = 0;
-  double lower_bound_time = 0.0;  // max over agents
-  double time_efficiency = kNaN;  // completion_time / lower_bound_time
+  double lower_bound_time = 0.0;          // max over agents
+  double time_efficiency = kNaN;          // completion_time / lower_bound_time
   double collision_free_percent = 100.0;  // % of agents without a collision event
 };
 
@@ -158,9 +157,9 @@ struct Report {
   std::string error;  // empty when the inputs were valid; otherwise nothing else is meaningful
   double t_start = kNaN;
   double t_end = kNaN;
-  double step = kNaN;        // grid spacing used (s)
-  long long num_samples = 0;  // grid samples
-  long long pairs = 0;        // pairs checked for collisions
+  double step = kNaN;                  // grid spacing used (s)
+  long long num_samples = 0;           // grid samples
+  long long pairs = 0;                 // pairs checked for collisions
   long long pair_samples_checked = 0;  // pair-samples evaluated after pruning
 
   int collision_events = 0;  // all events

@@ -19,10 +19,9 @@
 #include <cstdint>
 #include <iosfwd>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "mader/piecewise.hpp"
 #include "mader/types.hpp"
@@ -64,7 +63,7 @@ struct ObstacleTruthRecord {
 
 struct EventRecord {
   double t = kNaN;
-  std::string event;                                       // what happened
+  std::string event;                                 // what happened
   nlohmann::json fields = nlohmann::json::object();  // anything else (an object)
 };
 
@@ -134,7 +133,7 @@ struct RunLog {
   long long skipped = 0;  // malformed or unusable lines (bad JSON, unknown type, bad fields,
                           // a second scenario, a trajectory of an agent not in the scenario,
                           // a trajectory the flown path rejects)
-  std::vector<SkippedLine> skipped_lines;  // the first max_reasons of them
+  std::vector<SkippedLine> skipped_lines;   // up to max_reasons of them, by line number
   std::map<std::string, long long> counts;  // valid lines per type
   // Range of the finite times of the valid lines (stamps, recv, t); NaN when there is none.
   double t_min = kNaN;

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The main job: an 8-agent circle swap among dynamic obstacles and static pillars, each agent
+# its own process over Cyclone DDS; prints the monitor's report. Installs what it needs (as
+# root) and builds first. Extra arguments go to swap.sh (for example --rate 0.5).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$root/launch-scripts/build.sh" >/dev/null
+out="$root/out/demo-$(date +%Y%m%d-%H%M%S)"
+exec bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/demo.yaml" --out "$out" "$@"

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Runs one swap cell several times and prints its aggregate row.
+#   sweep.sh --runs K --out DIR --label L -- <swap.sh arguments without --out>
+# A literal {run} in the swap arguments is replaced by the run number (for example --seed {run}).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+runs=10 out="" label="cell"
+while (($#)); do
+  case "$1" in
+    --runs) runs="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --label) label="$2"; shift 2 ;;
+    --) shift; break ;;
+    *) echo "sweep.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[[ -n "$out" && "$runs" =~ ^[0-9]+$ ]] || { echo "usage: sweep.sh --runs K --out DIR --label L -- swap args" >&2; exit 2; }
+mkdir -p "$out"
+dirs=()
+for ((i = 1; i <= runs; i++)); do
+  d="$out/run$i"
+  rm -rf "$d"
+  args=("${@//\{run\}/$i}")
+  mkdir -p "$d"
+  if bash "$root/launch-scripts/swap.sh" "${args[@]}" --out "$d" > "$d.log" 2>&1; then s=ok; else s=FAILED; fi
+  echo "$label run $i: $s ($(grep -E '^end:' "$d.log" | head -1))" >&2
+  dirs+=("$d")
+done
+"$root/build/monitor/mader-summary" --label "$label" "${dirs[@]}"

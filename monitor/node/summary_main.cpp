@@ -1,0 +1,81 @@
+// mader-summary: aggregates the report.json of several runs into one line of figures
+// (markdown table row, or a header with --header).
+//   mader-summary [--label L] [--header] DIR...
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+using nlohmann::json;
+
+namespace {
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / v.size();
+}
+double num(const json& j, double fallback = NAN) { return j.is_number() ? j.get<double>() : fallback; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string label = "runs";
+  std::vector<std::string> dirs;
+  bool header = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--label" && i + 1 < argc) label = argv[++i];
+    else if (a == "--header") header = true;
+    else dirs.push_back(a);
+  }
+  if (header) {
+    std::printf("| cell | runs | collision-free runs | all reached | collision-free agents %% | "
+                "completion s (mean, median) | total distance m | stops/run | min safety ratio | "
+                "compute ms median / p95 | commit rate |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    if (dirs.empty()) return 0;
+  }
+  int runs = 0, clean = 0, reached = 0, bad = 0;
+  std::vector<double> completion, distance, stops, cf_agents, med_ms, p95_ms, commit;
+  double min_ratio = INFINITY;
+  for (const std::string& d : dirs) {
+    std::ifstream f(d + "/report.json");
+    json r;
+    try {
+      f >> r;
+    } catch (const std::exception&) {
+      ++bad;
+      continue;
+    }
+    ++runs;
+    const json& sw = r["swarm"];
+    const json& sf = r["safety"];
+    if (num(sf["collision_events"], 1) == 0) ++clean;
+    if (sw.value("all_reached", false)) {
+      ++reached;
+      completion.push_back(num(sw["completion_time"]));
+    }
+    distance.push_back(num(sw["total_distance"]));
+    stops.push_back(num(sw["total_stops"]));
+    cf_agents.push_back(num(sw["collision_free_percent"]));
+    min_ratio = std::min(min_ratio, num(sf["min"]["ratio"], INFINITY));
+    med_ms.push_back(num(r["compute"]["total_ms"]["median"]));
+    p95_ms.push_back(num(r["compute"]["total_ms"]["p95"]));
+    commit.push_back(num(r["compute"]["commit_rate"]));
+  }
+  std::printf("| %s | %d%s | %d | %d | %.1f | %.2f, %.2f | %.1f | %.2f | %.3f | %.1f / %.1f | %.3f |\n",
+              label.c_str(), runs, bad ? (" (+" + std::to_string(bad) + " without report)").c_str() : "",
+              clean, reached, mean(cf_agents), mean(completion), median(completion), mean(distance),
+              mean(stops), min_ratio, median(med_ms), median(p95_ms), mean(commit));
+  return bad > 0 ? 1 : 0;
+}
