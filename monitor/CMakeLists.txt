@@ -18,3 +18,9 @@ target_link_libraries(mader_monitor_core PUBLIC mader_planner mader_obstacle_mod
 
 add_executable(mader-summary node/summary_main.cpp)
 target_link_libraries(mader-summary PRIVATE nlohmann_json::nlohmann_json)
+
+# The monitor process: subscribes to everything, writes run.jsonl and report.json.
+find_package(Threads REQUIRED)
+add_executable(mader-monitor node/monitor_main.cpp)
+target_link_libraries(mader-monitor PRIVATE mader_monitor_core mader_dds mader_obstacle_models
+                      Threads::Threads)
