@@ -5,3 +5,7 @@ add_library(mader_dds src/dds.cpp src/fault_shim.cpp src/wire.cpp)
 add_library(mader::dds ALIAS mader_dds)
 target_include_directories(mader_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mader_dds PUBLIC mader_msgs CycloneDDS::ddsc mader_planner)
+
+# Publishes malformed and hostile trajectory messages (fault experiments).
+add_executable(mader-hostile node/hostile_main.cpp)
+target_link_libraries(mader-hostile PRIVATE mader_dds)

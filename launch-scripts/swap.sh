@@ -7,13 +7,21 @@
 #   swap.sh --agents N --formation circle|square|sphere --radius R [--obstacles K] [--static K]
 #           [--seed S] [--rate r] [--timeout S] [--config agent.yaml] --out DIR
 #   swap.sh --scenario FILE [--rate r] [--timeout S] [--config agent.yaml] --out DIR
+# Deconfliction and faults (docs/faults.md), on the messages between agents:
+#   [--mode mader|robust] [--delta-dc-ms D] [--delay-ms D] [--jitter-ms J] [--loss P]
+#   [--dup P] [--reorder P] [--fault SPEC] [--fault-out SPEC] [--fault-obstacles SPEC]
+#   [--fault-seed S] [--partition IDS@T0-T1]... [--clock-offset-ms ID=V]...
+#   [--kill ID@T]... [--restart ID@T]... [--hostile [KINDS]]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build"
 
 agents="" formation="circle" radius="" obstacles=0 static=0 seed=1 rate=1 timeout="" out=""
 scenario="" config="" z=1
-usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+mode="mader" delta_dc_ms="" delay_ms=0 jitter_ms=0 loss=0 dup=0 reorder=0 fault="" fault_out=""
+fault_obst="" fault_seed="" hostile=""
+partitions=() offsets=() kills=() restarts=()
+usage() { sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case "$1" in
     --agents) agents="$2"; shift 2 ;;
@@ -27,6 +35,23 @@ while (($#)); do
     --config) config="$2"; shift 2 ;;
     --scenario) scenario="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
+    --mode) mode="$2"; shift 2 ;;
+    --delta-dc-ms) delta_dc_ms="$2"; shift 2 ;;
+    --delay-ms) delay_ms="$2"; shift 2 ;;
+    --jitter-ms) jitter_ms="$2"; shift 2 ;;
+    --loss) loss="$2"; shift 2 ;;
+    --dup) dup="$2"; shift 2 ;;
+    --reorder) reorder="$2"; shift 2 ;;
+    --fault) fault="$2"; shift 2 ;;
+    --fault-out) fault_out="$2"; shift 2 ;;
+    --fault-obstacles) fault_obst="$2"; shift 2 ;;
+    --fault-seed) fault_seed="$2"; shift 2 ;;
+    --partition) partitions+=("$2"); shift 2 ;;
+    --clock-offset-ms) offsets+=("$2"); shift 2 ;;
+    --kill) kills+=("$2"); shift 2 ;;
+    --restart) restarts+=("$2"); shift 2 ;;
+    --hostile)
+      if [[ $# -ge 2 && "$2" != --* ]]; then hostile="$2"; shift 2; else hostile="all"; shift; fi ;;
     -h|--help) usage ;;
     *) echo "swap.sh: unknown argument $1" >&2; usage ;;
   esac
@@ -34,6 +59,29 @@ done
 [[ -n "$out" ]] || { echo "swap.sh: --out DIR is required" >&2; usage; }
 num='^[0-9]+([.][0-9]+)?$'
 [[ "$rate" =~ $num ]] || { echo "swap.sh: --rate must be a positive number" >&2; exit 2; }
+[[ "$mode" == mader || "$mode" == robust ]] || { echo "swap.sh: --mode must be mader or robust" >&2; exit 2; }
+for v in "$delay_ms" "$jitter_ms" "$loss" "$dup" "$reorder" ${delta_dc_ms:+"$delta_dc_ms"}; do
+  [[ "$v" =~ $num ]] || { echo "swap.sh: '$v' is not a non-negative number" >&2; exit 2; }
+done
+[[ -z "$fault_seed" || "$fault_seed" =~ ^[0-9]+$ ]] || { echo "swap.sh: --fault-seed must be an integer" >&2; exit 2; }
+ev='^[0-9]+@[0-9]+([.][0-9]+)?$'
+for e in ${kills[@]+"${kills[@]}"} ${restarts[@]+"${restarts[@]}"}; do
+  [[ "$e" =~ $ev ]] || { echo "swap.sh: '$e': expected ID@T (T in simulation seconds)" >&2; exit 2; }
+done
+for e in ${offsets[@]+"${offsets[@]}"}; do
+  [[ "$e" =~ ^[0-9]+=-?[0-9]+([.][0-9]+)?$ ]] || { echo "swap.sh: '$e': expected ID=MS for --clock-offset-ms" >&2; exit 2; }
+done
+# The inter-agent fault: the simple options first, then --fault's items (which may not repeat them).
+spec=""
+add_item() { spec="${spec:+$spec,}$1"; }
+awk -v d="$delay_ms" 'BEGIN { exit !(d > 0) }' && add_item "delay=${delay_ms}ms"
+awk -v d="$jitter_ms" 'BEGIN { exit !(d > 0) }' && add_item "jitter=uniform:${jitter_ms}ms"
+awk -v d="$loss" 'BEGIN { exit !(d > 0) }' && add_item "loss=$loss"
+awk -v d="$dup" 'BEGIN { exit !(d > 0) }' && add_item "dup=$dup"
+awk -v d="$reorder" 'BEGIN { exit !(d > 0) }' && add_item "reorder=$reorder"
+[[ -n "$fault" ]] && add_item "$fault"
+# RMADER's choice: delta_DC = delay + 75 ms unless given.
+[[ -n "$delta_dc_ms" ]] || delta_dc_ms=$(awk -v d="$delay_ms" 'BEGIN { printf "%g", d + 75 }')
 
 if [[ ! -x "$bin/agent/mader-agent" || ! -x "$bin/monitor/mader-monitor" || ! -x "$bin/obstacles/mader-obstacles" ]]; then
   bash "$root/launch-scripts/build.sh" >/dev/null
@@ -55,6 +103,8 @@ if [[ -z "$scenario" ]]; then
   } > "$scenario"
 fi
 "$bin/obstacles/mader-scenario" --check "$scenario" >/dev/null
+[[ -n "$fault_seed" ]] || fault_seed=$(awk '/^seed:/ { print $2; exit }' "$scenario")
+[[ "$fault_seed" =~ ^[0-9]+$ ]] || fault_seed=1
 
 export CYCLONEDDS_URI="file://$root/broker-free/config/loopback.xml"
 # A domain of its own per run, so that two runs on one machine never see each other.
@@ -66,6 +116,7 @@ startup=$(awk -v n="$n" 'BEGIN { printf "%.3f", 1.5 + 0.15 * n }')
 epoch=$(awk -v s="$startup" -v t="$(date +%s.%N)" 'BEGIN { printf "%.6f", t + s }')
 
 pids=()
+declare -A agent_pid agent_line
 cleanup() {
   local p
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
@@ -89,14 +140,67 @@ mon_args=(--scenario "$scenario" --out "$out" "${common[@]}")
 "$bin/monitor/mader-monitor" "${mon_args[@]}" 2>"$out/monitor.err" &
 monitor_pid=$!
 pids+=($monitor_pid)
-for line in "${agent_lines[@]}"; do
-  read -r id start goal he vmax amax <<<"$line"
-  args=(--id "$id" --start "$start" --goal "$goal" --half-extent "$he" --v-max "$vmax" --a-max "$amax" "${common[@]}")
+# Starts agent ID (again, with --recover, when $2 is set).
+start_agent() {
+  local id="$1" recover="${2:-}" start goal he vmax amax
+  read -r _ start goal he vmax amax <<<"${agent_line[$id]}"
+  local args=(--id "$id" --start "$start" --goal "$goal" --half-extent "$he" --v-max "$vmax"
+              --a-max "$amax" "${common[@]}" --mode "$mode" --delta-dc-ms "$delta_dc_ms"
+              --fault-seed "$fault_seed")
   [[ -n "$config" ]] && args+=(--config "$config")
-  "$bin/agent/mader-agent" "${args[@]}" 2>"$out/agent$id.err" &
+  [[ -n "$spec" ]] && args+=(--fault "$spec")
+  [[ -n "$fault_out" ]] && args+=(--fault-out "$fault_out")
+  [[ -n "$fault_obst" ]] && args+=(--fault-obstacles "$fault_obst")
+  local p o
+  for p in ${partitions[@]+"${partitions[@]}"}; do args+=(--partition "$p"); done
+  for o in ${offsets[@]+"${offsets[@]}"}; do
+    [[ "${o%%=*}" == "$id" ]] && args+=(--clock-offset "$(awk -v v="${o#*=}" 'BEGIN { printf "%.6f", v / 1000 }')")
+  done
+  if [[ -n "$recover" ]]; then
+    args+=(--recover)
+    "$bin/agent/mader-agent" "${args[@]}" 2>>"$out/agent$id.err" &
+  else
+    "$bin/agent/mader-agent" "${args[@]}" 2>"$out/agent$id.err" &
+  fi
+  agent_pid[$id]=$!
   pids+=($!)
+}
+for line in "${agent_lines[@]}"; do
+  read -r id _ <<<"$line"
+  agent_line[$id]="$line"
+  start_agent "$id"
 done
-echo "swap: $n agents, domain $domain, rate $rate, scenario $scenario, out $out"
+if [[ -n "$hostile" ]]; then
+  "$bin/broker-free/mader-hostile" --domain "$domain" --epoch "$epoch" --rate "$rate" --kinds "$hostile" \
+    --seed "$fault_seed" 2>"$out/hostile.err" >"$out/hostile.out" &
+  pids+=($!)
+fi
+echo "swap: $n agents, domain $domain, rate $rate, mode $mode${spec:+, fault $spec}, scenario $scenario, out $out"
+# Crash and restart events, in time order: "T kill|restart ID".
+events=()
+for e in ${kills[@]+"${kills[@]}"}; do events+=("${e#*@} kill ${e%@*}"); done
+for e in ${restarts[@]+"${restarts[@]}"}; do events+=("${e#*@} restart ${e%@*}"); done
+if ((${#events[@]})); then
+  mapfile -t events < <(printf '%s\n' "${events[@]}" | sort -g)
+  for e in "${events[@]}"; do
+    read -r t what id <<<"$e"
+    [[ -n "${agent_line[$id]:-}" ]] || { echo "swap.sh: --$what $id@$t: no agent $id" >&2; exit 2; }
+    due=$(awk -v t="$t" -v r="$rate" -v ep="$epoch" 'BEGIN { printf "%.6f", ep + t / r }')
+    while kill -0 "$monitor_pid" 2>/dev/null &&
+          awk -v d="$due" -v n="$(date +%s.%N)" 'BEGIN { exit !(n < d) }'; do
+      sleep 0.02
+    done
+    kill -0 "$monitor_pid" 2>/dev/null || break
+    if [[ "$what" == kill ]]; then
+      echo "swap: t=$t kill -9 agent $id (pid ${agent_pid[$id]})"
+      kill -KILL "${agent_pid[$id]}" 2>/dev/null || true
+      wait "${agent_pid[$id]}" 2>/dev/null || true
+    else
+      echo "swap: t=$t restart agent $id"
+      start_agent "$id" recover
+    fi
+  done
+fi
 rc=0
 wait "$monitor_pid" || rc=$?
 exit "$rc"

@@ -123,6 +123,12 @@ TEST(TrajectoryStore, KeepsNewestPerKeyAndNeverDropsSilentSenders) {
   EXPECT_EQ(store.size(), 2u);
   EXPECT_EQ(store.insert(agentAt(1, Vec3(3, 0, 0), 0.0, 7, true)), TrajectoryStore::Insert::kStored);
   EXPECT_EQ(store.size(), 1u);
+  // The candidate delayed in transit and arriving after its committed successor is stale.
+  EXPECT_EQ(store.insert(agentAt(1, Vec3(3, 0, 0), 0.0, 6, false)), TrajectoryStore::Insert::kStale);
+  EXPECT_EQ(store.size(), 1u);
+  ASSERT_NE(store.find(OtherTrajectory::Kind::kAgent, 1, true), nullptr);
+  EXPECT_EQ(store.find(OtherTrajectory::Kind::kAgent, 1, true)->seq, 7u);
+  EXPECT_EQ(store.find(OtherTrajectory::Kind::kAgent, 1, false), nullptr);
   // A sender that went silent long ago stays: its trajectory holds its last point.
   const std::vector<OtherTrajectory> snap = store.snapshot();
   ASSERT_EQ(snap.size(), 1u);
@@ -169,6 +175,82 @@ TEST(JoinAt, ReproducesTheOldTrajectoryThenThePlanExactly) {
   }
   // Continuous at the junction.
   EXPECT_LT((current.position(t_a) - next.trajectory.position(t_a)).norm(), 1e-12);
+}
+
+// Robust mode's delay check on a scripted timeline: the candidate is published at t = 10 with
+// delta_DC = 0.1 s; `script` holds (arrival time, trajectory) pairs delivered as the fake clock
+// passes them.
+struct DelayHarness {
+  TrajectoryStore store{0};
+  SeparatorLP lp;
+  double t = 10.0;
+  std::vector<std::pair<double, StoredTrajectory>> script;
+  int waits = 0;
+  void deliver() {
+    for (auto it = script.begin(); it != script.end();) {
+      if (it->first <= t) {
+        store.insert(it->second);
+        it = script.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  CommitDecision run(const PiecewisePolynomial& plan, long* c_last) {
+    const long c0 = store.arrivals();
+    CommitDecision d = delayCheck(
+        c0, plan, Vec3::Constant(0.15), 0.1, &lp, 10.1, [&] { return t; },
+        [&](double s) {
+          ++waits;
+          t += s;
+          deliver();
+        },
+        [&] { return store.arrivals(); }, [&](long c) { return store.arrivedSince(c); }, c_last);
+    return d;
+  }
+};
+
+TEST(DelayCheck, ConflictArrivingWithinDeltaDcBlocksTheCommit) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
+  DelayHarness h;
+  h.script.push_back({10.05, agentAt(1, on_path, 4.99, 7, false)});  // another's candidate
+  long c_last = -1;
+  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
+  EXPECT_LE(h.t, 10.06);  // failed as soon as it arrived, not at the end of the window
+}
+
+TEST(DelayCheck, ConflictArrivingAfterDeltaDcDoesNotBlock) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
+  DelayHarness h;
+  h.script.push_back({10.15, agentAt(1, on_path, 4.99)});
+  h.script.push_back({10.04, agentAt(2, Vec3(0, 6, 1), 5.0)});  // arrives in time, no conflict
+  long c_last = -1;
+  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
+  EXPECT_GE(h.t, 10.1);  // the whole window was waited out
+  EXPECT_EQ(c_last, h.store.arrivals());
+  EXPECT_GT(h.waits, 1);
+  // Stored between the last round and the commit: the tail check under the lock catches it.
+  h.t = 10.2;
+  h.deliver();
+  EXPECT_FALSE(delayCheckTail(plan.trajectory, Vec3::Constant(0.15), 0.1, &h.lp,
+                              h.store.arrivedSince(c_last)));
+}
+
+TEST(DelayCheck, DynamicObstacleConflictAlsoBlocks) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  const Vec3 on_path = plan.trajectory.position(plan.trajectory.startTime() + 0.3);
+  StoredTrajectory ob = agentAt(4, on_path, 4.0);
+  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  ob.traj = holdTrajectory(on_path, 4.0, 10.0);
+  DelayHarness h;
+  h.script.push_back({10.09, ob});
+  long c_last = -1;
+  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
 }
 
 }  // namespace

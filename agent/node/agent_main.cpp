@@ -21,6 +21,7 @@
 #include "mader/planner.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/dds.hpp"
+#include "mader_dds/fault_shim.hpp"
 #include "mader_dds/wire.hpp"
 
 using namespace mader;
@@ -45,6 +46,18 @@ struct AgentParams {
   double state_hz = 100.0;
   size_t max_map_boxes = 64;
   PlannerOptions planner;
+  // Deconfliction: MADER's check/recheck, or robust mode (candidate, delay check, commit).
+  bool robust = false;
+  double delta_dc = 0.075;  // s: robust mode's delay-check period; also the "late" threshold
+  // Fault injection on this agent's trajectory traffic (DESIGN.md section 5).
+  dds::FaultSpec fault_in;         // received agent trajectories
+  dds::FaultSpec fault_obstacles;  // received obstacle predictions
+  dds::FaultSpec fault_out;        // own trajectories, before they are written
+  uint64_t fault_seed = 1;
+  std::vector<dds::Partition> partitions;
+  bool recover = false;         // restarted: resume from the own last committed trajectory
+  double recover_timeout = 5.0; // s (wall) to wait for it
+  double recover_settle = 2.2;  // s (wall): > the DDS lease duration (2 s, broker-free/config)
 };
 
 bool parseVec(const std::string& s, Vec3* v) {
@@ -98,6 +111,12 @@ std::string validateParams(const AgentParams& a) {
   if (!(a.kappa > 0) || !(a.mu > 0) || !(a.kappa + a.mu < 1.0)) return "need kappa, mu > 0, kappa + mu < 1";
   if (!(a.delta_t_min > 0) || !(a.delta_t_max >= a.delta_t_min)) return "bad delta_t range";
   if (!(a.goal_tolerance > 0)) return "goal_tolerance must be > 0";
+  if (!(a.delta_dc >= 0.0) || a.delta_dc > dds::kMaxFaultDelay) return "--delta-dc-ms must be in [0, 60000]";
+  for (const dds::FaultSpec* f : {&a.fault_in, &a.fault_obstacles, &a.fault_out}) {
+    const std::string fe = f->validate();
+    if (!fe.empty()) return "fault: " + fe;
+  }
+  if (!(a.recover_timeout > 0) || a.recover_timeout > 600) return "--recover-timeout must be in (0, 600]";
   std::string e = a.planner.validate();
   if (!e.empty()) return "planner: " + e;
   return dds::SimClock(a.epoch, a.rate, a.clock_offset).validate();
@@ -106,7 +125,12 @@ std::string validateParams(const AgentParams& a) {
 void usage() {
   std::cerr << "usage: mader-agent --id K --start x,y,z --goal x,y,z [--config agent.yaml]\n"
                "                   [--domain D] [--epoch E] [--rate R] [--clock-offset S]\n"
-               "                   [--half-extent x,y,z] [--v-max x,y,z] [--a-max x,y,z]\n";
+               "                   [--half-extent x,y,z] [--v-max x,y,z] [--a-max x,y,z]\n"
+               "                   [--mode mader|robust] [--delta-dc-ms D]\n"
+               "                   [--fault SPEC] [--fault-obstacles SPEC] [--fault-out SPEC]\n"
+               "                   [--fault-seed S] [--partition IDS@T0-T1]...\n"
+               "                   [--recover] [--recover-timeout S]\n"
+               "  SPEC: delay=100ms,jitter=uniform:20ms,loss=0.1,dup=0.05,reorder=0.1:30ms\n";
 }
 
 uint8_t outcomeOf(PlanStatus s) {
@@ -147,6 +171,26 @@ int main(int argc, char** argv) {
       else if (k == "--half-extent") vec(&a.planner.half_extent);
       else if (k == "--v-max") vec(&a.planner.v_max);
       else if (k == "--a-max") vec(&a.planner.a_max);
+      else if (k == "--mode") {
+        const std::string m = next();
+        if (m != "mader" && m != "robust") throw std::runtime_error("--mode: expected mader or robust, got '" + m + "'");
+        a.robust = m == "robust";
+      }
+      else if (k == "--delta-dc-ms") a.delta_dc = std::stod(next()) / 1000.0;
+      else if (k == "--fault" || k == "--fault-obstacles" || k == "--fault-out") {
+        dds::FaultSpec* f = k == "--fault" ? &a.fault_in : k == "--fault-out" ? &a.fault_out : &a.fault_obstacles;
+        const std::string fe = dds::parseFaultSpec(next(), f);
+        if (!fe.empty()) throw std::runtime_error(k + ": " + fe);
+      }
+      else if (k == "--fault-seed") a.fault_seed = std::stoull(next());
+      else if (k == "--partition") {
+        dds::Partition p;
+        const std::string pe = dds::parsePartition(next(), &p);
+        if (!pe.empty()) throw std::runtime_error("--partition: " + pe);
+        a.partitions.push_back(p);
+      }
+      else if (k == "--recover") a.recover = true;
+      else if (k == "--recover-timeout") a.recover_timeout = std::stod(next());
       else if (k == "--help" || k == "-h") { usage(); return 0; }
       else throw std::runtime_error("unknown argument " + k);
     }
@@ -175,6 +219,8 @@ int main(int argc, char** argv) {
     dds::Writer<mader_msgs_PlannerStats> stats_w(pp, &mader_msgs_PlannerStats_desc, dds::kStatsTopic, reliable);
     dds::Reader<mader_msgs_Goal> goal_r(pp, &mader_msgs_Goal_desc, dds::kGoalTopic, reliable);
     dds::Reader<mader_msgs_StaticMap> map_r(pp, &mader_msgs_StaticMap_desc, dds::kMapTopic, durable);
+    dds::Writer<mader_msgs_Recover> recover_w(pp, &mader_msgs_Recover_desc, dds::kRecoverTopic, reliable);
+    dds::Reader<mader_msgs_Recover> recover_r(pp, &mader_msgs_Recover_desc, dds::kRecoverTopic, reliable);
 
     std::mutex mu;  // guards everything below that both threads touch
     TrajectoryStore store(a.id);
@@ -185,31 +231,54 @@ int main(int argc, char** argv) {
     uint8_t status = mader_msgs_STATUS_FLYING;
     uint64_t seq = 0;
     dds::TrajectoryEncoder enc;
+    // Fault injection: one shim per topic and direction, each with a seed of its own.
+    dds::FaultShim shim_in(a.fault_in, dds::deriveSeed(a.fault_seed, a.id, 0));
+    dds::FaultShim shim_obst(a.fault_obstacles, dds::deriveSeed(a.fault_seed, a.id, 1));
+    dds::FaultShim shim_out(a.fault_out, dds::deriveSeed(a.fault_seed, a.id, 2));
+    dds::DelayQueue<StoredTrajectory> in_queue;
+    dds::DelayQueue<dds::TrajectoryMsg> out_queue;
+    uint32_t late = 0, cut = 0;
+    // Recovery after a restart: the own last committed trajectory, relayed by the others.
+    bool recovering = a.recover, recovered = false;
+    dds::TrajectoryMsg own_last;
+    dds::SenderBinding binding;  // which writer owns which id
+    dds_instance_handle_t own_writer = 0;
+    dds_get_instance_handle(traj_w.get(), &own_writer);
 
-    auto publishCommitted = [&](double stamp) {
+    // Writes (or, with an outgoing fault, schedules) one of the agent's own trajectories.
+    auto publishOwn = [&](const PiecewisePolynomial& traj, bool is_committed, double stamp) {
       dds::TrajectoryMsg m;
       m.id = a.id;
       m.kind = dds::Kind::kAgent;
-      m.committed = true;
+      m.committed = is_committed;
       m.seq = ++seq;
       m.stamp = stamp;
       m.half_extent = a.planner.half_extent;
-      m.traj = committed;
-      traj_w.write(enc.encode(m));
+      m.traj = traj;
+      if (a.fault_out.none()) {
+        traj_w.write(enc.encode(m));
+        return;
+      }
+      for (double t : shim_out.schedule(clock.now())) out_queue.push(t, m);
     };
-    {
-      std::lock_guard<std::mutex> lock(mu);
-      publishCommitted(committed.startTime());
-    }
 
-    // Receiving side: validates every sample, stores it, bumps the arrival counter.
+    // Receiving side: validates every sample, passes it through the fault shim, stores it and
+    // bumps the arrival counter when it is delivered.
     std::thread receiver([&] {
       dds::WaitSet ws(pp);
       ws.attachReader(traj_r.get());
       ws.attachReader(goal_r.get());
       ws.attachReader(map_r.get());
+      ws.attachReader(recover_r.get());
+      dds::TrajectoryEncoder relay_enc;
       while (g_running) {
-        ws.wait(0.05);
+        double next_release;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          next_release = std::min(in_queue.nextRelease(), out_queue.nextRelease());
+        }
+        const double wait_s = std::clamp((next_release - clock.now()) / a.rate, 2e-4, 0.05);
+        ws.wait(wait_s);
         const double now = clock.now();
         traj_r.take([&](const mader_msgs_Trajectory& w, const dds_sample_info_t& info) {
           if (!info.valid_data) return;
@@ -220,17 +289,81 @@ int main(int argc, char** argv) {
             rejects.add(r);
             return;
           }
+          const bool agent = m.kind == dds::Kind::kAgent;
+          if (agent && m.id == a.id) {
+            // Our own, relayed after a restart (or echoed back): the newest committed one is
+            // where the vehicle is.
+            if (recovering && m.committed && (!recovered || m.seq > own_last.seq)) {
+              own_last = std::move(m);
+              recovered = true;
+            } else if (!recovering && info.publication_handle != own_writer && m.seq > seq) {
+              rejects.add(dds::Reject::kForged);  // someone else speaking for this agent
+            }
+            return;
+          }
+          const OtherTrajectory::Kind kind =
+              agent ? OtherTrajectory::Kind::kAgent : OtherTrajectory::Kind::kDynamicObstacle;
+          // Already held (a relay for a restarted agent, or a duplicate): nothing new.
+          const StoredTrajectory* held = store.find(kind, m.id, m.committed);
+          if (held != nullptr && held->seq >= m.seq) return;
+          const dds::Reject rt = dds::checkTiming(m, now);
+          if (rt != dds::Reject::kNone) {
+            rejects.add(rt);
+            return;
+          }
+          if (!binding.accept(m.kind, m.id, info.publication_handle,
+                              [&](uint64_t h) { return traj_r.writerAlive(h); })) {
+            rejects.add(dds::Reject::kForged);
+            return;
+          }
+          if (agent) {
+            for (const dds::Partition& p : a.partitions) {
+              if (p.cuts(m.id, a.id, now)) {
+                ++cut;
+                return;
+              }
+            }
+          }
           StoredTrajectory s;
           s.id = m.id;
-          s.kind = m.kind == dds::Kind::kAgent ? OtherTrajectory::Kind::kAgent
-                                               : OtherTrajectory::Kind::kDynamicObstacle;
+          s.kind = kind;
           s.committed = m.committed;
           s.seq = m.seq;
           s.stamp = m.stamp;
-          s.recv = now;
           s.half_extent = m.half_extent;
           s.traj = std::move(m.traj);
-          store.insert(std::move(s));
+          dds::FaultShim& shim = agent ? shim_in : shim_obst;
+          if (shim.spec().none()) {
+            in_queue.push(now, std::move(s));
+          } else {
+            for (double t : shim.schedule(now)) in_queue.push(t, s);
+          }
+        });
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          in_queue.popReady(now, [&](StoredTrajectory s) {
+            s.recv = now;
+            // Late: delivered more than delta_DC after its stamp (the run's messages only, not
+            // the holds agents publish while they start up).
+            if (s.kind == OtherTrajectory::Kind::kAgent && s.stamp >= 0.0 && now - s.stamp > a.delta_dc) ++late;
+            store.insert(std::move(s));
+          });
+          out_queue.popReady(now, [&](dds::TrajectoryMsg m) { traj_w.write(relay_enc.encode(m)); });
+        }
+        recover_r.take([&](const mader_msgs_Recover& w, const dds_sample_info_t& info) {
+          if (!info.valid_data || w.id < 0 || w.id >= dds::kMaxId || w.id == a.id) return;
+          std::lock_guard<std::mutex> lock(mu);
+          const StoredTrajectory* s = store.find(OtherTrajectory::Kind::kAgent, w.id, true);
+          if (s == nullptr) return;
+          dds::TrajectoryMsg m;
+          m.id = s->id;
+          m.kind = dds::Kind::kAgent;
+          m.committed = true;
+          m.seq = s->seq;
+          m.stamp = s->stamp;
+          m.half_extent = s->half_extent;
+          m.traj = s->traj;
+          traj_w.write(relay_enc.encode(m));
         });
         goal_r.take([&](const mader_msgs_Goal& w, const dds_sample_info_t& info) {
           dds::GoalMsg g;
@@ -253,6 +386,56 @@ int main(int argc, char** argv) {
         });
       }
     });
+
+    if (a.recover) {
+      // The vehicle kept flying the last committed trajectory while this process was down:
+      // take it back from the others (every agent keeps it as a constraint) and go on from it.
+      const auto w_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.recover_timeout);
+      uint64_t nonce = 0;
+      bool got = false;
+      while (g_running && std::chrono::steady_clock::now() < w_end) {
+        mader_msgs_Recover q{};
+        q.id = a.id;
+        q.nonce = ++nonce;
+        recover_w.write(q);
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        std::lock_guard<std::mutex> lock(mu);
+        if (recovered) {
+          got = true;
+          break;
+        }
+      }
+      // Replies may still be on their way: give them a moment, the newest wins.
+      if (got) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      bool ok = false;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        recovering = false;
+        ok = recovered;
+        if (ok) {
+          committed = own_last.traj;
+          seq = own_last.seq;  // what comes next must be newer than what the others hold
+        }
+      }
+      if (!ok) {
+        std::cerr << "mader-agent " << a.id << ": --recover: no committed trajectory of agent "
+                  << a.id << " found on DDS within " << a.recover_timeout << " s\n";
+        g_running = false;
+        receiver.join();
+        return 1;
+      }
+      std::cerr << "mader-agent " << a.id << ": recovered committed trajectory seq " << seq
+                << " (stamp " << own_last.stamp << ")\n";
+      // The others take this process's writer as the owner of the id only once the crashed
+      // one's lease has expired (SenderBinding): until then the vehicle keeps flying what it
+      // had committed, and nothing new is committed.
+      const auto settle = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.recover_settle);
+      while (g_running && std::chrono::steady_clock::now() < settle)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    } else {
+      std::lock_guard<std::mutex> lock(mu);
+      publishOwn(committed, true, committed.startTime());
+    }
 
     // State at ~100 Hz from the committed trajectory (perfect tracking).
     std::thread publisher([&] {
@@ -280,6 +463,8 @@ int main(int argc, char** argv) {
     while (g_running && clock.now() < 0.0) clock.sleepFor(std::min(0.05, -clock.now()));
     double last_iteration = a.delta_t_min / a.alpha;
     uint64_t iteration = 0;
+    // Robust mode: the start point A lies beyond the delay check as well.
+    const double dc = a.robust ? a.delta_dc : 0.0;
     using Wall = std::chrono::steady_clock;
     while (g_running) {
       const double t1 = clock.now();
@@ -301,7 +486,7 @@ int main(int argc, char** argv) {
         continue;
       }
       const double delta_t = std::clamp(a.alpha * last_iteration, a.delta_t_min, a.delta_t_max);
-      const double t_a = t1 + delta_t;
+      const double t_a = t1 + delta_t + dc;
       {
         std::lock_guard<std::mutex> lock(mu);
         req.t_in = t_a;
@@ -326,26 +511,32 @@ int main(int argc, char** argv) {
       st.opt_ms = res.opt_ms;
       st.delta_t = delta_t;
       st.outcome = outcomeOf(res.status);
+      st.mode = a.robust ? 1 : 0;
+      double t4 = clock.now();
       if (res.status == PlanStatus::kSuccess) {
         // Check everything stored since the snapshot against the new plan, then recheck.
         const auto wc = Wall::now();
         long c_seen = 0;  // the counter the recheck compared against
+        auto arrivals = [&] {
+          std::lock_guard<std::mutex> lock(mu);
+          return store.arrivals();
+        };
+        auto storedSince = [&](long c) {
+          std::lock_guard<std::mutex> lock(mu);
+          return store.arrivedSince(c);
+        };
         const CommitDecision d = checkAndRecheck(
             c0, res.trajectory, a.planner.half_extent, a.planner.gamma, &check_lp,
             [&] {
-              std::lock_guard<std::mutex> lock(mu);
-              c_seen = store.arrivals();
+              c_seen = arrivals();
               return c_seen;
             },
-            [&](long c) {
-              std::lock_guard<std::mutex> lock(mu);
-              return store.arrivedSince(c);
-            });
+            storedSince);
         st.check_ms = std::chrono::duration<double, std::milli>(Wall::now() - wc).count();
         bool ok = d == CommitDecision::kCommit;
         if (d == CommitDecision::kCheckFailed) st.outcome = mader_msgs_OUTCOME_CHECK_FAILED;
         if (d == CommitDecision::kRecheckFailed) st.outcome = mader_msgs_OUTCOME_RECHECK_FAILED;
-        std::lock_guard<std::mutex> lock(mu);
+        std::unique_lock<std::mutex> lock(mu);
         // Publishing happens under the receiver's lock: a trajectory that arrived between the
         // recheck and here is caught as well (the window of the paper's recheck is closed).
         if (ok && store.arrivals() != c_seen) {
@@ -353,23 +544,71 @@ int main(int argc, char** argv) {
           st.outcome = mader_msgs_OUTCOME_RECHECK_FAILED;
         }
         const double t_pub = clock.now();
-        if (ok && t_pub >= t_a) {
+        t4 = t_pub;
+        st.total_ms = std::chrono::duration<double, std::milli>(Wall::now() - w0).count();
+        if (ok && t_pub + dc >= t_a) {
           ok = false;
           st.outcome = mader_msgs_OUTCOME_OVER_BUDGET;
         }
-        if (ok) {
+        if (ok && !a.robust) {
           committed = joinAt(committed, t_pub, res.trajectory);
-          publishCommitted(t_pub);
+          publishOwn(committed, true, t_pub);
+        } else if (ok) {
+          // Robust mode: publish the candidate, check it against everything that arrives for
+          // delta_DC, and commit only then.
+          publishOwn(joinAt(committed, t_pub, res.trajectory), false, t_pub);
+          lock.unlock();
+          long c_last = c_seen;
+          const CommitDecision dd = delayCheck(
+              c_seen, res.trajectory, a.planner.half_extent, a.planner.gamma, &check_lp, t_pub + dc,
+              [&] { return clock.now(); }, [&](double s) { clock.sleepFor(s); }, arrivals,
+              storedSince, &c_last);
+          lock.lock();
+          if (dd == CommitDecision::kCommit &&
+              !delayCheckTail(res.trajectory, a.planner.half_extent, a.planner.gamma, &check_lp,
+                              store.arrivedSince(c_last))) {
+            ok = false;
+            st.outcome = mader_msgs_OUTCOME_DELAY_CHECK_FAILED;
+          } else if (dd != CommitDecision::kCommit) {
+            ok = false;
+            st.outcome = mader_msgs_OUTCOME_DELAY_CHECK_FAILED;
+          }
+          const double t_c = clock.now();
+          if (ok && t_c >= t_a) {
+            ok = false;
+            st.outcome = mader_msgs_OUTCOME_OVER_BUDGET;
+          }
+          if (ok && g_running) {
+            committed = joinAt(committed, t_c, res.trajectory);
+            publishOwn(committed, true, t_c);
+          }
         }
       }
-      st.total_ms = std::chrono::duration<double, std::milli>(Wall::now() - w0).count();
+      // Computation of the iteration: search, optimization and check (robust mode's wait
+      // for delta_DC is not computation).
+      if (res.status != PlanStatus::kSuccess)
+        st.total_ms = std::chrono::duration<double, std::milli>(Wall::now() - w0).count();
       st.t = clock.now();
       {
         std::lock_guard<std::mutex> lock(mu);
         st.rejected = static_cast<uint32_t>(rejects.total());
+        st.late = late;
+        const dds::FaultCounters& ci = shim_in.counters();
+        const dds::FaultCounters& co = shim_out.counters();
+        const dds::FaultCounters& cb = shim_obst.counters();
+        st.fault_handed = static_cast<uint32_t>(ci.handed + co.handed + cb.handed);
+        st.fault_dropped = static_cast<uint32_t>(ci.dropped + co.dropped + cb.dropped + cut);
+        auto delayed = [](const dds::FaultShim& f) {
+          const dds::FaultSpec& sp = f.spec();
+          const bool delays = sp.delay_s > 0 || sp.jitter.kind != dds::JitterKind::kNone || sp.reorder > 0;
+          return delays ? f.counters().delivered : 0;
+        };
+        st.fault_delayed = static_cast<uint32_t>(delayed(shim_in) + delayed(shim_out) + delayed(shim_obst));
+        st.fault_duplicated = static_cast<uint32_t>(ci.duplicated + co.duplicated + cb.duplicated);
       }
       stats_w.write(dds::encode(st));
-      last_iteration = std::max(clock.now() - t1, 1e-3);
+      // delta t follows the planning and checking time (t4 - t1), not the delay check's wait.
+      last_iteration = std::max(t4 - t1, 1e-3);
       // Pace: at most one iteration per delta_t_min of simulation time, so that many agents
       // share the cores.
       const double next = t1 + a.delta_t_min;
@@ -389,6 +628,8 @@ int main(int argc, char** argv) {
     state_w.write(dds::encode(s));
     const std::string rej = rejects.summary();
     if (!rej.empty()) std::cerr << "mader-agent " << a.id << ": rejected samples: " << rej << "\n";
+    if (!a.fault_in.none()) std::cerr << "mader-agent " << a.id << ": fault in: " << shim_in.summary() << "\n";
+    if (!a.fault_out.none()) std::cerr << "mader-agent " << a.id << ": fault out: " << shim_out.summary() << "\n";
   } catch (const std::exception& ex) {
     std::cerr << "mader-agent " << a.id << ": " << ex.what() << "\n";
     return 1;

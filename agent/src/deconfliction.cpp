@@ -1,5 +1,7 @@
 #include "mader/deconfliction.hpp"
 
+#include <algorithm>
+
 #include "mader/basis.hpp"
 #include "mader/enclosure.hpp"
 
@@ -10,6 +12,10 @@ TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
   const Key key{static_cast<int>(t.kind), t.id, t.committed};
   auto it = items_.find(key);
   if (it != items_.end() && t.seq <= it->second.seq) return Insert::kStale;
+  if (!t.committed) {
+    auto com = items_.find(Key{static_cast<int>(t.kind), t.id, true});
+    if (com != items_.end() && com->second.seq >= t.seq) return Insert::kStale;
+  }
   if (it == items_.end() && items_.size() >= capacity_) return Insert::kFull;
   if (t.committed) {
     auto cand = items_.find(Key{static_cast<int>(t.kind), t.id, false});
@@ -18,6 +24,12 @@ TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
   t.arrival = ++arrivals_;
   items_[key] = std::move(t);
   return Insert::kStored;
+}
+
+const StoredTrajectory* TrajectoryStore::find(OtherTrajectory::Kind kind, int id,
+                                              bool committed) const {
+  auto it = items_.find(Key{static_cast<int>(kind), id, committed});
+  return it == items_.end() ? nullptr : &it->second;
 }
 
 std::vector<OtherTrajectory> TrajectoryStore::snapshot() const {
@@ -60,6 +72,7 @@ const char* toString(CommitDecision d) {
     case CommitDecision::kCommit: return "commit";
     case CommitDecision::kCheckFailed: return "check_failed";
     case CommitDecision::kRecheckFailed: return "recheck_failed";
+    case CommitDecision::kDelayCheckFailed: return "delay_check_failed";
   }
   return "unknown";
 }
@@ -74,6 +87,43 @@ CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const V
     if (!checkSeparated(plan, own_half_extent, s, gamma, lp)) return CommitDecision::kCheckFailed;
   }
   if (arrivals() != c_check) return CommitDecision::kRecheckFailed;
+  return CommitDecision::kCommit;
+}
+
+bool delayCheckTail(const PiecewisePolynomial& plan, const Vec3& own_half_extent, double gamma,
+                    SeparatorLP* lp, const std::vector<StoredTrajectory>& arrived) {
+  for (const StoredTrajectory& s : arrived)
+    if (!checkSeparated(plan, own_half_extent, s, gamma, lp)) return false;
+  return true;
+}
+
+CommitDecision delayCheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
+                          double gamma, SeparatorLP* lp, double t_end,
+                          const std::function<double()>& now,
+                          const std::function<void(double)>& wait,
+                          const std::function<long()>& arrivals,
+                          const std::function<std::vector<StoredTrajectory>(long)>& storedSince,
+                          long* c_last) {
+  long c = c0;
+  while (true) {
+    const double t = now();
+    const long c_now = arrivals();
+    if (c_now != c) {
+      std::vector<StoredTrajectory> arrived = storedSince(c);
+      // Only what was stored up to c_now: anything later is the next round's.
+      arrived.erase(std::remove_if(arrived.begin(), arrived.end(),
+                                   [&](const StoredTrajectory& s) { return s.arrival > c_now; }),
+                    arrived.end());
+      if (!delayCheckTail(plan, own_half_extent, gamma, lp, arrived)) {
+        *c_last = c_now;
+        return CommitDecision::kDelayCheckFailed;
+      }
+      c = c_now;
+    }
+    if (t >= t_end) break;
+    wait(std::min(t_end - t, 0.005));
+  }
+  *c_last = c;
   return CommitDecision::kCommit;
 }
 

@@ -11,6 +11,9 @@
       <AllowMulticast>true</AllowMulticast>
     </General>
     <Discovery>
+      <!-- A writer killed with -9 is dropped by the others after at most this long (default
+           10 s): an agent restarted after a crash may take over its id only then. -->
+      <LeaseDuration>2 s</LeaseDuration>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>200</MaxAutoParticipantIndex>
     </Discovery>

@@ -313,4 +313,36 @@ std::vector<double> FaultShim::schedule(double now) {
   return release;
 }
 
+std::string parsePartition(const std::string& text, Partition* out) {
+  const std::string t = trim(text);
+  const size_t at = t.find('@');
+  if (at == std::string::npos) return "partition '" + text + "': expected IDS@T0-T1, e.g. 0,1,2@2-4";
+  Partition p;
+  std::string err;
+  const std::string ids = t.substr(0, at), window = t.substr(at + 1);
+  size_t b = 0;
+  while (b <= ids.size()) {
+    const size_t e = std::min(ids.find(',', b), ids.size());
+    const std::string item = trim(ids.substr(b, e - b));
+    double v = 0.0;
+    if (!parseNumber(item, &v, &err) || v != std::floor(v) || v < 0 || v >= 1e6)
+      return "partition '" + text + "': bad agent id '" + item + "'";
+    p.group.push_back(static_cast<int>(v));
+    b = e + 1;
+  }
+  std::sort(p.group.begin(), p.group.end());
+  if (std::adjacent_find(p.group.begin(), p.group.end()) != p.group.end())
+    return "partition '" + text + "': an agent id is given twice";
+  const size_t dash = window.find('-', 1);
+  if (dash == std::string::npos) return "partition '" + text + "': expected the window T0-T1 after '@'";
+  if (!parseNumber(trim(window.substr(0, dash)), &p.t0, &err) ||
+      !parseNumber(trim(window.substr(dash + 1)), &p.t1, &err))
+    return "partition '" + text + "': " + err;
+  if (!std::isfinite(p.t0) || !std::isfinite(p.t1) || !(p.t0 < p.t1) || std::fabs(p.t0) > 1e6 ||
+      std::fabs(p.t1) > 1e6)
+    return "partition '" + text + "': the window needs finite T0 < T1";
+  *out = std::move(p);
+  return {};
+}
+
 }  // namespace mader::dds

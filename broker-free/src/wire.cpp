@@ -15,6 +15,8 @@ const char* toString(Reject r) {
     case Reject::kBadKind: return "bad_kind";
     case Reject::kBadId: return "bad_id";
     case Reject::kBadHalfExtent: return "bad_half_extent";
+    case Reject::kOutOfTime: return "out_of_time";
+    case Reject::kForged: return "forged";
     case Reject::kCount: break;
   }
   return "unknown";
@@ -150,6 +152,14 @@ Reject decode(const mader_msgs_Goal& w, GoalMsg* out) {
   return Reject::kNone;
 }
 
+Reject checkTiming(const TrajectoryMsg& m, double now) {
+  if (!(m.stamp <= now + kMaxStampLead)) return Reject::kOutOfTime;
+  if (m.kind == Kind::kAgent && !m.traj.times.empty() &&
+      std::fabs(m.traj.times.front() - m.stamp) > kMaxStartSkew)
+    return Reject::kOutOfTime;
+  return Reject::kNone;
+}
+
 mader_msgs_PlannerStats encode(const StatsMsg& m) {
   mader_msgs_PlannerStats w{};
   w.id = m.id;
@@ -162,6 +172,12 @@ mader_msgs_PlannerStats encode(const StatsMsg& m) {
   w.delta_t = m.delta_t;
   w.outcome = m.outcome;
   w.rejected = m.rejected;
+  w.late = m.late;
+  w.fault_handed = m.fault_handed;
+  w.fault_dropped = m.fault_dropped;
+  w.fault_delayed = m.fault_delayed;
+  w.fault_duplicated = m.fault_duplicated;
+  w.mode = m.mode;
   return w;
 }
 
@@ -169,7 +185,7 @@ Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out) {
   if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
   for (double v : {w.t, w.search_ms, w.opt_ms, w.check_ms, w.total_ms, w.delta_t})
     if (!std::isfinite(v)) return Reject::kNonFinite;
-  if (w.outcome > mader_msgs_OUTCOME_INVALID) return Reject::kBadKind;
+  if (w.outcome > mader_msgs_OUTCOME_DELAY_CHECK_FAILED || w.mode > 1) return Reject::kBadKind;
   out->id = w.id;
   out->iteration = w.iteration;
   out->t = w.t;
@@ -180,6 +196,12 @@ Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out) {
   out->delta_t = w.delta_t;
   out->outcome = w.outcome;
   out->rejected = w.rejected;
+  out->late = w.late;
+  out->fault_handed = w.fault_handed;
+  out->fault_dropped = w.fault_dropped;
+  out->fault_delayed = w.fault_delayed;
+  out->fault_duplicated = w.fault_duplicated;
+  out->mode = w.mode;
   return Reject::kNone;
 }
 
@@ -193,6 +215,7 @@ const char* outcomeName(uint8_t o) {
     case mader_msgs_OUTCOME_RECHECK_FAILED: return "recheck_failed";
     case mader_msgs_OUTCOME_OVER_BUDGET: return "over_budget";
     case mader_msgs_OUTCOME_INVALID: return "invalid";
+    case mader_msgs_OUTCOME_DELAY_CHECK_FAILED: return "delay_check_failed";
   }
   return "unknown";
 }

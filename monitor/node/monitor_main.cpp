@@ -120,6 +120,13 @@ int main(int argc, char** argv) {
     std::vector<monitor::IterationStats> iterations;
     std::vector<dds::StateMsg> last_state(sc.agents.size());
     std::vector<bool> seen(sc.agents.size(), false);
+    // Each agent's newest committed trajectory (by stamp): where a silent (crashed) agent's
+    // vehicle is.
+    std::vector<double> latest_stamp(sc.agents.size(), -INFINITY);
+    std::vector<PiecewisePolynomial> latest(sc.agents.size());
+    std::map<int, dds::StatsMsg> last_stats;
+    std::map<std::pair<int, bool>, uint64_t> max_seq;  // per (agent, committed)
+    dds::SenderBinding binding;  // per agent: its cumulative counters
     dds::RejectCounters rejects;
     long unknown_ids = 0, trajectories = 0, obstacle_msgs = 0;
     double next_truth = 0.0, next_progress = 0.0, min_sep = INFINITY;
@@ -145,6 +152,22 @@ int main(int argc, char** argv) {
           ++unknown_ids;
           return;
         }
+        // Relays of a restarted agent's trajectory repeat what is held: not a new owner.
+        uint64_t& top = max_seq[{m.id, m.committed}];
+        const bool repeat = m.seq <= top;
+        if (!repeat) {
+          const dds::Reject rt = dds::checkTiming(m, now);
+          if (rt != dds::Reject::kNone) {
+            rejects.add(rt);
+            return;
+          }
+          if (!binding.accept(m.kind, m.id, info.publication_handle,
+                              [&](uint64_t h) { return traj_r.writerAlive(h); })) {
+            rejects.add(dds::Reject::kForged);
+            return;
+          }
+          top = m.seq;
+        }
         ++trajectories;
         json coeffs = json::array();
         for (const Mat34& c : m.traj.coeffs) {
@@ -158,6 +181,10 @@ int main(int argc, char** argv) {
                      {"coeffs", coeffs}})
             << "\n";
         if (m.committed) {
+          if (m.stamp > latest_stamp[it->second]) {
+            latest_stamp[it->second] = m.stamp;
+            latest[it->second] = m.traj;
+          }
           monitor::CommittedTrajectory ct;
           ct.seq = static_cast<std::int64_t>(m.seq);
           ct.stamp = m.stamp;
@@ -193,10 +220,13 @@ int main(int argc, char** argv) {
         it.total_ms = s.total_ms;
         it.outcome = dds::outcomeName(s.outcome);
         iterations.push_back(it);
+        last_stats[s.id] = s;
         log << dump({{"type", "stats"}, {"id", s.id}, {"iteration", s.iteration}, {"t", s.t},
                      {"search_ms", s.search_ms}, {"opt_ms", s.opt_ms}, {"check_ms", s.check_ms},
                      {"total_ms", s.total_ms}, {"delta_t", s.delta_t}, {"outcome", it.outcome},
-                     {"rejected", s.rejected}})
+                     {"rejected", s.rejected}, {"late", s.late}, {"mode", s.mode ? "robust" : "mader"},
+                     {"fault_handed", s.fault_handed}, {"fault_dropped", s.fault_dropped},
+                     {"fault_delayed", s.fault_delayed}, {"fault_duplicated", s.fault_duplicated}})
             << "\n";
       });
       // The obstacles' true motion, from the scenario, at 100 Hz.
@@ -212,9 +242,14 @@ int main(int argc, char** argv) {
       // Progress and the end of the run.
       int at_goal = 0;
       for (size_t i = 0; i < sc.agents.size(); ++i) {
-        if (seen[i] && last_state[i].status == mader_msgs_STATUS_GOAL &&
-            (last_state[i].p - sc.agents[i].goal).norm() <= sc.goal_radius) {
-          ++at_goal;
+        if (seen[i] && now - last_state[i].t < 1.0) {
+          if (last_state[i].status == mader_msgs_STATUS_GOAL &&
+              (last_state[i].p - sc.agents[i].goal).norm() <= sc.goal_radius) {
+            ++at_goal;
+          }
+        } else if (latest_stamp[i] > -INFINITY && now >= latest[i].endTime() &&
+                   (latest[i].position(latest[i].endTime()) - sc.agents[i].goal).norm() <= sc.goal_radius) {
+          ++at_goal;  // silent (crashed) agent whose vehicle finished its last plan on the goal
         }
         for (size_t j = i + 1; j < sc.agents.size(); ++j) {
           if (!seen[i] || !seen[j]) continue;
@@ -256,6 +291,21 @@ int main(int argc, char** argv) {
     jr["obstacle_messages"] = obstacle_msgs;
     jr["agent_trajectories"] = trajectories;
     jr["rejected_paths"] = rejected_paths;
+    {
+      json f = {{"late", 0}, {"handed", 0}, {"dropped", 0}, {"delayed", 0}, {"duplicated", 0}};
+      std::string mode;
+      for (const auto& [id, s] : last_stats) {
+        f["late"] = f["late"].get<long>() + s.late;
+        f["handed"] = f["handed"].get<long>() + s.fault_handed;
+        f["dropped"] = f["dropped"].get<long>() + s.fault_dropped;
+        f["delayed"] = f["delayed"].get<long>() + s.fault_delayed;
+        f["duplicated"] = f["duplicated"].get<long>() + s.fault_duplicated;
+        const std::string m = s.mode ? "robust" : "mader";
+        mode = mode.empty() || mode == m ? m : "mixed";
+      }
+      jr["faults"] = f;
+      jr["mode"] = mode;
+    }
     std::ofstream rf(out_dir + "/report.json");
     rf << std::setw(2) << jr << "\n";
     log << dump({{"type", "event"}, {"event", "end"}, {"reason", end_reason}, {"t", t_end}}) << "\n";

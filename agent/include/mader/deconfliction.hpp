@@ -35,9 +35,13 @@ class TrajectoryStore {
 
   // Keeps the newest (by seq) trajectory per (kind, id, committed). A committed trajectory
   // also drops the sender's candidate with a lower seq (robust mode: the candidate became
-  // committed or was abandoned). The agent's own messages and stale ones are ignored. A
+  // committed or was abandoned), and a candidate older than the sender's stored committed
+  // trajectory (one that arrives late) is stale. The agent's own messages and stale ones are ignored. A
   // silent sender's trajectory is never dropped: after its end it holds its last point.
   Insert insert(StoredTrajectory t);
+
+  // The stored trajectory of (kind, id, committed), or nullptr.
+  const StoredTrajectory* find(OtherTrajectory::Kind kind, int id, bool committed) const;
 
   // Incremented on every stored trajectory: the receiving side's "something arrived" flag.
   long arrivals() const { return arrivals_; }
@@ -61,7 +65,7 @@ class TrajectoryStore {
 bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent,
                     const StoredTrajectory& other, double gamma, SeparatorLP* lp);
 
-enum class CommitDecision { kCommit, kCheckFailed, kRecheckFailed };
+enum class CommitDecision { kCommit, kCheckFailed, kRecheckFailed, kDelayCheckFailed };
 const char* toString(CommitDecision d);
 
 // Check and recheck of a new plan (paper section VI). `c0` is the store's arrival counter at
@@ -72,6 +76,26 @@ const char* toString(CommitDecision d);
 CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
                                double gamma, SeparatorLP* lp, const std::function<long()>& arrivals,
                                const std::function<std::vector<StoredTrajectory>(long)>& storedSince);
+
+// Robust mode's delay check (DESIGN.md section 4 step 8, after RMADER). The candidate `plan`
+// was published at t_pub; until `t_end` = t_pub + delta_DC everything stored after counter
+// `c0` is checked against it as it arrives. `now()` is the clock; `wait(s)` blocks for at most
+// s seconds of that clock (returning early when something arrives is allowed). Returns
+// kDelayCheckFailed at the first conflict, else kCommit once now() >= t_end, with *c_last the
+// counter up to which arrivals were checked: the caller, under its lock, checks whatever was
+// stored after *c_last (delayCheckTail) and commits only if that passes too.
+CommitDecision delayCheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
+                          double gamma, SeparatorLP* lp, double t_end,
+                          const std::function<double()>& now,
+                          const std::function<void(double)>& wait,
+                          const std::function<long()>& arrivals,
+                          const std::function<std::vector<StoredTrajectory>(long)>& storedSince,
+                          long* c_last);
+
+// The last step of the delay check: true when every trajectory in `arrived` is separated from
+// the plan.
+bool delayCheckTail(const PiecewisePolynomial& plan, const Vec3& own_half_extent, double gamma,
+                    SeparatorLP* lp, const std::vector<StoredTrajectory>& arrived);
 
 // The trajectory to commit at time t_pub: `current` restricted exactly to [t_pub, t_A]
 // (t_A = plan.startTime()) followed by the plan. When t_pub >= t_A the plan alone is

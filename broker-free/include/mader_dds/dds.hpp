@@ -19,6 +19,7 @@ inline constexpr const char* kStateTopic = "mader/state";
 inline constexpr const char* kGoalTopic = "mader/goal";
 inline constexpr const char* kMapTopic = "mader/static_map";
 inline constexpr const char* kStatsTopic = "mader/planner_stats";
+inline constexpr const char* kRecoverTopic = "mader/recover";
 
 inline dds_entity_t check(dds_entity_t e, const char* what) {
   if (e < 0) throw std::runtime_error(std::string(what) + ": " + dds_strretcode(e));
@@ -115,6 +116,14 @@ class Reader {
     return n;
   }
   dds_entity_t get() const { return r_.get(); }
+  // Whether the writer with publication handle h (sample_info.publication_handle) is still
+  // matched with this reader (false once it is gone or its lease expired).
+  bool writerAlive(dds_instance_handle_t h) const {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(r_.get(), h);
+    if (e == nullptr) return false;
+    dds_builtintopic_free_endpoint(e);
+    return true;
+  }
 
  private:
   Entity r_;

@@ -129,6 +129,25 @@ class FaultShim {
   FaultCounters counters_;
 };
 
+// A partition (DESIGN.md section 5): during [t0, t1) of simulation time no message passes
+// between an agent of `group` and an agent outside it, in either direction. Applied by every
+// receiver to what it receives, so one spec given to all agents cuts both ways.
+struct Partition {
+  std::vector<int> group;  // agent ids, sorted, no duplicates
+  double t0 = 0.0, t1 = 0.0;
+  bool active(double t) const { return t >= t0 && t < t1; }
+  bool inGroup(int id) const { return std::binary_search(group.begin(), group.end(), id); }
+  // True when a message from `sender` to `receiver` is cut at time t.
+  bool cuts(int sender, int receiver, double t) const {
+    return active(t) && inGroup(sender) != inGroup(receiver);
+  }
+};
+
+// Parses "0,1,2,3@2-4" (ids, '@', the window in simulation seconds T0-T1 with T0 < T1) into
+// *out. Ids are integers in [0, 1000000), at least one, each at most once. Returns empty on
+// success, else what is wrong, and *out is untouched.
+std::string parsePartition(const std::string& text, Partition* out);
+
 // Items held until their release time: a min-heap by release time, first in first out among
 // equal release times.
 template <typename T>

@@ -42,6 +42,8 @@ enum class Reject : int {
   kBadKind,
   kBadId,
   kBadHalfExtent,
+  kOutOfTime,     // stamp far from the receiver's clock, or a trajectory not starting at its stamp
+  kForged,        // an agent id claimed by a second live writer
   kCount
 };
 const char* toString(Reject r);
@@ -66,6 +68,46 @@ class TrajectoryEncoder {
 };
 
 Reject decode(const mader_msgs_Trajectory& w, TrajectoryMsg* out);
+
+// Plausibility in time of a decoded trajectory received at `now` (simulation s): a stamp at
+// most kMaxStampLead ahead of the receiver's clock, and, for an agent, a trajectory that
+// starts within kMaxStartSkew of its stamp (a sender publishes from its publication time on).
+// There is no limit on age: the durable history legitimately holds trajectories published
+// long ago (an agent parked at its goal, a crashed one).
+inline constexpr double kMaxStampLead = 5.0;   // s
+inline constexpr double kMaxStartSkew = 1.0;   // s
+Reject checkTiming(const TrajectoryMsg& m, double now);
+
+// Trust on first use for sender ids: the first writer (DDS publication handle) heard for a
+// (kind, id) owns it; a sample under that id from another writer is forged, unless the owner
+// is no longer alive (a crashed and restarted agent comes back with a new writer).
+class SenderBinding {
+ public:
+  // `alive(h)`: whether writer h is still matched.
+  template <typename Alive>
+  bool accept(Kind kind, int id, uint64_t writer, Alive&& alive) {
+    const uint64_t key = (static_cast<uint64_t>(kind) << 32) | static_cast<uint32_t>(id);
+    for (auto& [k, w] : owners_) {
+      if (k != key) continue;
+      if (w == writer) return true;
+      if (alive(w)) {
+        ++forged_;
+        return false;
+      }
+      w = writer;  // the owner is gone: the id passes to its successor
+      ++rebound_;
+      return true;
+    }
+    owners_.emplace_back(key, writer);
+    return true;
+  }
+  uint64_t forged() const { return forged_; }
+  uint64_t rebound() const { return rebound_; }
+
+ private:
+  std::vector<std::pair<uint64_t, uint64_t>> owners_;
+  uint64_t forged_ = 0, rebound_ = 0;
+};
 
 // Agent state.
 struct StateMsg {
@@ -92,6 +134,8 @@ struct StatsMsg {
   double search_ms = 0.0, opt_ms = 0.0, check_ms = 0.0, total_ms = 0.0, delta_t = 0.0;
   uint8_t outcome = 0;
   uint32_t rejected = 0;
+  uint32_t late = 0, fault_handed = 0, fault_dropped = 0, fault_delayed = 0, fault_duplicated = 0;
+  uint8_t mode = 0;  // 0 mader, 1 robust
 };
 mader_msgs_PlannerStats encode(const StatsMsg& m);
 Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out);
