@@ -10,8 +10,11 @@
 # Deconfliction and faults (docs/faults.md), on the messages between agents:
 #   [--mode mader|robust] [--delta-dc-ms D] [--delay-ms D] [--jitter-ms J] [--loss P]
 #   [--dup P] [--reorder P] [--fault SPEC] [--fault-out SPEC] [--fault-obstacles SPEC]
-#   [--fault-seed S] [--partition IDS@T0-T1]... [--clock-offset-ms ID=V]...
+#   [--fault-seed S] [--partition IDS@T0-T1]... [--clock-offset-ms ID=V]... [--republish-ms P]
 #   [--kill ID@T]... [--restart ID@T]... [--hostile [KINDS]]
+#   [--netns]  every process in a network namespace of its own, joined by a bridge; the delay,
+#              jitter, loss and partitions are then applied by the kernel path (iptables NFQUEUE
+#              and mader-netq) to the packets between agents instead of the shim (needs root)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build"
@@ -19,9 +22,9 @@ bin="$root/build"
 agents="" formation="circle" radius="" obstacles=0 static=0 seed=1 rate=1 timeout="" out=""
 scenario="" config="" z=1
 mode="mader" delta_dc_ms="" delay_ms=0 jitter_ms=0 loss=0 dup=0 reorder=0 fault="" fault_out=""
-fault_obst="" fault_seed="" hostile=""
+fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100
 partitions=() offsets=() kills=() restarts=()
-usage() { sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case "$1" in
     --agents) agents="$2"; shift 2 ;;
@@ -50,6 +53,8 @@ while (($#)); do
     --clock-offset-ms) offsets+=("$2"); shift 2 ;;
     --kill) kills+=("$2"); shift 2 ;;
     --restart) restarts+=("$2"); shift 2 ;;
+    --netns) netns=1; shift ;;
+    --republish-ms) republish_ms="$2"; shift 2 ;;
     --hostile)
       if [[ $# -ge 2 && "$2" != --* ]]; then hostile="$2"; shift 2; else hostile="all"; shift; fi ;;
     -h|--help) usage ;;
@@ -60,7 +65,7 @@ done
 num='^[0-9]+([.][0-9]+)?$'
 [[ "$rate" =~ $num ]] || { echo "swap.sh: --rate must be a positive number" >&2; exit 2; }
 [[ "$mode" == mader || "$mode" == robust ]] || { echo "swap.sh: --mode must be mader or robust" >&2; exit 2; }
-for v in "$delay_ms" "$jitter_ms" "$loss" "$dup" "$reorder" ${delta_dc_ms:+"$delta_dc_ms"}; do
+for v in "$delay_ms" "$jitter_ms" "$loss" "$dup" "$reorder" "$republish_ms" ${delta_dc_ms:+"$delta_dc_ms"}; do
   [[ "$v" =~ $num ]] || { echo "swap.sh: '$v' is not a non-negative number" >&2; exit 2; }
 done
 [[ -z "$fault_seed" || "$fault_seed" =~ ^[0-9]+$ ]] || { echo "swap.sh: --fault-seed must be an integer" >&2; exit 2; }
@@ -107,6 +112,14 @@ fi
 [[ "$fault_seed" =~ ^[0-9]+$ ]] || fault_seed=1
 
 export CYCLONEDDS_URI="file://$root/broker-free/config/loopback.xml"
+if ((netns)); then
+  [[ $(id -u) -eq 0 ]] || { echo "swap.sh: --netns needs root (network namespaces, iptables NFQUEUE)" >&2; exit 77; }
+  for t in ip iptables-legacy; do
+    command -v "$t" >/dev/null || { echo "swap.sh: --netns needs $t (launch-scripts/deps.sh installs it)" >&2; exit 2; }
+  done
+  [[ -x "$bin/broker-free/mader-netq" ]] || { echo "swap.sh: --netns needs build/broker-free/mader-netq" >&2; exit 2; }
+  export CYCLONEDDS_URI="file://$root/broker-free/config/netns.xml"
+fi
 # A domain of its own per run, so that two runs on one machine never see each other.
 domain=$(( ($$ % 200) + 10 ))
 mapfile -t agent_lines < <("$bin/obstacles/mader-scenario" --agents "$scenario")
@@ -117,6 +130,7 @@ epoch=$(awk -v s="$startup" -v t="$(date +%s.%N)" 'BEGIN { printf "%.6f", t + s 
 
 pids=()
 declare -A agent_pid agent_line
+nslist=()
 cleanup() {
   local p
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
@@ -128,16 +142,62 @@ cleanup() {
   done
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
   pids=()
+  local ns
+  for ns in ${nslist[@]+"${nslist[@]}"}; do ip netns del "$ns" 2>/dev/null || true; done
+  nslist=()
 }
 trap 'cleanup' EXIT
 trap 'echo "swap.sh: interrupted" >&2; exit 130' INT TERM
 
 common=(--domain "$domain" --epoch "$epoch" --rate "$rate")
-"$bin/obstacles/mader-obstacles" --scenario "$scenario" "${common[@]}" 2>"$out/obstacles.err" &
+hub=()
+declare -A in_ns=()
+if ((netns)); then
+  # Names unique to this run (PID), so that two runs never clash: a switch namespace with the
+  # bridge, a hub namespace for the obstacle process and the monitor, one per agent.
+  tag="md$$"
+  ip netns add "$tag-sw" && nslist+=("$tag-sw")
+  ip -n "$tag-sw" link set lo up
+  ip -n "$tag-sw" link add br0 type bridge
+  ip -n "$tag-sw" link set br0 up
+  # mkns NAME PORT ADDRESS: a namespace joined to the bridge by a veth pair.
+  mkns() {
+    ip netns add "$1" && nslist+=("$1")
+    ip -n "$tag-sw" link add "$2" type veth peer name eth0 netns "$1"
+    ip -n "$tag-sw" link set "$2" master br0 up
+    ip -n "$1" link set lo up
+    ip -n "$1" addr add "$3/16" dev eth0
+    ip -n "$1" link set eth0 up
+    ip -n "$1" route add 224.0.0.0/4 dev eth0
+  }
+  mkns "$tag-hub" hub 10.201.2.1
+  hub=(ip netns exec "$tag-hub")
+  for line in "${agent_lines[@]}"; do
+    read -r id _ <<<"$line"
+    ((id <= 250)) || { echo "swap.sh: --netns addresses agents 0..250 only" >&2; exit 2; }
+    mkns "$tag-a$id" "a$id" "10.201.1.$((id + 1))"
+    in_ns[$id]="$tag-a$id"
+    # Packets from the other agents go through mader-netq (delay, loss, partition).
+    ip netns exec "$tag-a$id" iptables-legacy -A INPUT -p udp -s 10.201.1.0/24 -j NFQUEUE \
+      --queue-num 0 --queue-bypass
+    nq=(--queue 0 --id "$id" --seed "$fault_seed" --epoch "$epoch" --rate "$rate")
+    [[ -n "$spec" ]] && nq+=(--fault "$spec")
+    for p in ${partitions[@]+"${partitions[@]}"}; do nq+=(--partition "$p"); done
+    ip netns exec "$tag-a$id" "$bin/broker-free/mader-netq" "${nq[@]}" \
+      >"$out/netq$id.out" 2>"$out/netq$id.err" &
+    pids+=($!)
+  done
+  for line in "${agent_lines[@]}"; do
+    read -r id _ <<<"$line"
+    for _ in $(seq 100); do grep -q ready "$out/netq$id.out" 2>/dev/null && break; sleep 0.05; done
+    grep -q ready "$out/netq$id.out" || { echo "swap.sh: mader-netq $id did not start: $(cat "$out/netq$id.err")" >&2; exit 1; }
+  done
+fi
+${hub[@]+"${hub[@]}"} "$bin/obstacles/mader-obstacles" --scenario "$scenario" "${common[@]}" 2>"$out/obstacles.err" &
 pids+=($!)
 mon_args=(--scenario "$scenario" --out "$out" "${common[@]}")
 [[ -n "$timeout" ]] && mon_args+=(--timeout "$timeout")
-"$bin/monitor/mader-monitor" "${mon_args[@]}" 2>"$out/monitor.err" &
+${hub[@]+"${hub[@]}"} "$bin/monitor/mader-monitor" "${mon_args[@]}" 2>"$out/monitor.err" &
 monitor_pid=$!
 pids+=($monitor_pid)
 # Starts agent ID (again, with --recover, when $2 is set).
@@ -146,21 +206,22 @@ start_agent() {
   read -r _ start goal he vmax amax <<<"${agent_line[$id]}"
   local args=(--id "$id" --start "$start" --goal "$goal" --half-extent "$he" --v-max "$vmax"
               --a-max "$amax" "${common[@]}" --mode "$mode" --delta-dc-ms "$delta_dc_ms"
-              --fault-seed "$fault_seed")
+              --fault-seed "$fault_seed" --republish-ms "$republish_ms")
   [[ -n "$config" ]] && args+=(--config "$config")
-  [[ -n "$spec" ]] && args+=(--fault "$spec")
+  # In namespaces the kernel path applies the inter-agent faults; otherwise the shim does.
+  ((netns)) || [[ -z "$spec" ]] || args+=(--fault "$spec")
   [[ -n "$fault_out" ]] && args+=(--fault-out "$fault_out")
   [[ -n "$fault_obst" ]] && args+=(--fault-obstacles "$fault_obst")
   local p o
-  for p in ${partitions[@]+"${partitions[@]}"}; do args+=(--partition "$p"); done
+  ((netns)) || for p in ${partitions[@]+"${partitions[@]}"}; do args+=(--partition "$p"); done
   for o in ${offsets[@]+"${offsets[@]}"}; do
     [[ "${o%%=*}" == "$id" ]] && args+=(--clock-offset "$(awk -v v="${o#*=}" 'BEGIN { printf "%.6f", v / 1000 }')")
   done
   if [[ -n "$recover" ]]; then
     args+=(--recover)
-    "$bin/agent/mader-agent" "${args[@]}" 2>>"$out/agent$id.err" &
+    ${in_ns[$id]:+ip netns exec "${in_ns[$id]}"} "$bin/agent/mader-agent" "${args[@]}" 2>>"$out/agent$id.err" &
   else
-    "$bin/agent/mader-agent" "${args[@]}" 2>"$out/agent$id.err" &
+    ${in_ns[$id]:+ip netns exec "${in_ns[$id]}"} "$bin/agent/mader-agent" "${args[@]}" 2>"$out/agent$id.err" &
   fi
   agent_pid[$id]=$!
   pids+=($!)
@@ -171,7 +232,7 @@ for line in "${agent_lines[@]}"; do
   start_agent "$id"
 done
 if [[ -n "$hostile" ]]; then
-  "$bin/broker-free/mader-hostile" --domain "$domain" --epoch "$epoch" --rate "$rate" --kinds "$hostile" \
+  ${hub[@]+"${hub[@]}"} "$bin/broker-free/mader-hostile" --domain "$domain" --epoch "$epoch" --rate "$rate" --kinds "$hostile" \
     --seed "$fault_seed" 2>"$out/hostile.err" >"$out/hostile.out" &
   pids+=($!)
 fi

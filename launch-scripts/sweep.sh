@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # Runs one swap cell several times and prints its aggregate row.
-#   sweep.sh --runs K --out DIR --label L -- <swap.sh arguments without --out>
+#   sweep.sh --runs K --out DIR --label L [--faults] -- <swap.sh arguments without --out>
+# --faults: the row has the fault experiments' columns (mader-summary --faults).
 # A literal {run} in the swap arguments is replaced by the run number (for example --seed {run}).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-runs=10 out="" label="cell"
+runs=10 out="" label="cell" faults=()
 while (($#)); do
   case "$1" in
     --runs) runs="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --label) label="$2"; shift 2 ;;
+    --faults) faults=(--faults); shift ;;
     --) shift; break ;;
     *) echo "sweep.sh: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -26,4 +28,4 @@ for ((i = 1; i <= runs; i++)); do
   echo "$label run $i: $s ($(grep -E '^end:' "$d.log" | head -1))" >&2
   dirs+=("$d")
 done
-"$root/build/monitor/mader-summary" --label "$label" "${dirs[@]}"
+"$root/build/monitor/mader-summary" ${faults[@]+"${faults[@]}"} --label "$label" "${dirs[@]}"

@@ -17,3 +17,29 @@ add_test(NAME swap_integration
                  --scenario ${PROJECT_SOURCE_DIR}/launch-scripts/scenarios/circle4.yaml
                  --out ${CMAKE_BINARY_DIR}/swap_integration --timeout 60)
 set_tests_properties(swap_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+
+# The fault path end to end (issue: robust mode under a 100 ms delay with zero collisions; a
+# crash and restart with no jump; hostile input rejected while the run stays safe).
+add_test(NAME fault_integration
+         COMMAND bash ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh
+                 --scenario ${PROJECT_SOURCE_DIR}/launch-scripts/scenarios/circle4.yaml
+                 --mode robust --delay-ms 100
+                 --out ${CMAKE_BINARY_DIR}/fault_integration --timeout 60)
+add_test(NAME crash_restart_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_runs.sh crash
+                 ${CMAKE_BINARY_DIR}/crash_restart_integration)
+add_test(NAME hostile_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_runs.sh hostile
+                 ${CMAKE_BINARY_DIR}/hostile_integration)
+set_tests_properties(fault_integration crash_restart_integration hostile_integration
+                     PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+
+# The OS-level path: 4 agents in network namespaces of their own, 100 ms delay and 10% loss on
+# the packets between agents by iptables NFQUEUE + mader-netq, robust mode. Needs root: without
+# it swap.sh exits 77 and ctest reports the test as skipped, not passed.
+add_test(NAME netns_integration
+         COMMAND bash ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh
+                 --scenario ${PROJECT_SOURCE_DIR}/launch-scripts/scenarios/circle4.yaml
+                 --netns --mode robust --delay-ms 100 --loss 0.1
+                 --out ${CMAKE_BINARY_DIR}/netns_integration --timeout 60)
+set_tests_properties(netns_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

@@ -566,6 +566,32 @@ TEST(DelayQueue, HoldsMoveOnlyItems) {
   EXPECT_EQ(got, 7);
 }
 
+TEST(Partition, ParsesAndCutsBothWaysInsideTheWindowOnly) {
+  Partition p;
+  ASSERT_EQ(parsePartition(" 3,0,1 @ 2-4.5", &p), "");
+  EXPECT_EQ(p.group, (std::vector<int>{0, 1, 3}));
+  EXPECT_DOUBLE_EQ(p.t0, 2.0);
+  EXPECT_DOUBLE_EQ(p.t1, 4.5);
+  EXPECT_TRUE(p.cuts(0, 2, 3.0));
+  EXPECT_TRUE(p.cuts(2, 0, 3.0));
+  EXPECT_FALSE(p.cuts(0, 1, 3.0));  // same side
+  EXPECT_FALSE(p.cuts(2, 4, 3.0));  // same side (outside the group)
+  EXPECT_FALSE(p.cuts(0, 2, 1.999));
+  EXPECT_TRUE(p.cuts(0, 2, 2.0));
+  EXPECT_FALSE(p.cuts(0, 2, 4.5));  // half-open window
+}
+
+TEST(Partition, RejectsBadTextAndLeavesTheOutputAlone) {
+  Partition p;
+  p.group = {7};
+  for (const char* bad : {"", "0,1", "0,1@", "0,1@3", "0,1@4-3", "0,1@3-3", "a,1@1-2", "0,0@1-2",
+                          "0,-1@1-2", "0,1.5@1-2", "0,,1@1-2", "0,1@nan-2", "0,1@1-inf",
+                          "1000000@1-2"}) {
+    EXPECT_NE(parsePartition(bad, &p), "") << bad;
+    EXPECT_EQ(p.group, std::vector<int>{7}) << bad;
+  }
+}
+
 TEST(FaultShim, WithDelayQueueDeliversInReleaseOrder) {
   // The way the process layer uses the two: schedule each message, queue its copies, and pop
   // what is due at each step.

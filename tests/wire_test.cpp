@@ -135,5 +135,69 @@ TEST(Wire, StateAndStatsRejectNonFinite) {
   EXPECT_EQ(dds::decode(ws, &sb), dds::Reject::kNonFinite);
 }
 
+TEST(Wire, StatsCarryTheFaultCountersAndRejectUnknownOutcomes) {
+  dds::StatsMsg st;
+  st.id = 4;
+  st.outcome = mader_msgs_OUTCOME_DELAY_CHECK_FAILED;
+  st.late = 3;
+  st.fault_handed = 10;
+  st.fault_dropped = 2;
+  st.fault_delayed = 8;
+  st.fault_duplicated = 1;
+  st.mode = 1;
+  mader_msgs_PlannerStats w = dds::encode(st);
+  dds::StatsMsg back;
+  ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
+  EXPECT_EQ(back.late, 3u);
+  EXPECT_EQ(back.fault_dropped, 2u);
+  EXPECT_EQ(back.fault_delayed, 8u);
+  EXPECT_EQ(back.fault_duplicated, 1u);
+  EXPECT_EQ(back.mode, 1);
+  EXPECT_STREQ(dds::outcomeName(back.outcome), "delay_check_failed");
+  w.outcome = mader_msgs_OUTCOME_DELAY_CHECK_FAILED + 1;
+  EXPECT_EQ(dds::decode(w, &back), dds::Reject::kBadKind);
+  w.outcome = 0;
+  w.mode = 2;
+  EXPECT_EQ(dds::decode(w, &back), dds::Reject::kBadKind);
+}
+
+TEST(Wire, TimingChecksStampLeadAndStartSkewButNotAge) {
+  dds::TrajectoryMsg m;
+  m.kind = dds::Kind::kAgent;
+  m.traj = holdTrajectory(Vec3(1, 2, 3), 10.0, 2.0);
+  m.stamp = 10.0;
+  EXPECT_EQ(dds::checkTiming(m, 10.0), dds::Reject::kNone);
+  // Published long ago (a parked or crashed agent in the durable history): fine.
+  EXPECT_EQ(dds::checkTiming(m, 1e6), dds::Reject::kNone);
+  // From the future beyond what clock offsets explain.
+  EXPECT_EQ(dds::checkTiming(m, 10.0 - dds::kMaxStampLead - 0.01), dds::Reject::kOutOfTime);
+  EXPECT_EQ(dds::checkTiming(m, 10.0 - dds::kMaxStampLead + 0.01), dds::Reject::kNone);
+  // An agent's trajectory starts at its stamp.
+  m.stamp = 10.0 + dds::kMaxStartSkew + 0.01;
+  EXPECT_EQ(dds::checkTiming(m, 12.0), dds::Reject::kOutOfTime);
+  // Obstacle predictions may start elsewhere (the horizon is the obstacle process's choice).
+  m.kind = dds::Kind::kDynamicObstacle;
+  EXPECT_EQ(dds::checkTiming(m, 12.0), dds::Reject::kNone);
+  m.stamp = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(dds::checkTiming(m, 12.0), dds::Reject::kOutOfTime);
+}
+
+TEST(Wire, SenderBindingRejectsASecondLiveWriterAndPassesTheIdOnWhenTheOwnerDies) {
+  dds::SenderBinding b;
+  bool owner_alive = true;
+  auto alive = [&](uint64_t h) { return h == 100 ? owner_alive : true; };
+  EXPECT_TRUE(b.accept(dds::Kind::kAgent, 3, 100, alive));   // first use binds
+  EXPECT_TRUE(b.accept(dds::Kind::kAgent, 3, 100, alive));
+  EXPECT_FALSE(b.accept(dds::Kind::kAgent, 3, 200, alive));  // forged while the owner lives
+  EXPECT_EQ(b.forged(), 1u);
+  // Same id, other kind: a separate id space.
+  EXPECT_TRUE(b.accept(dds::Kind::kDynamicObstacle, 3, 200, alive));
+  owner_alive = false;  // crashed: the restarted agent's new writer takes over
+  EXPECT_TRUE(b.accept(dds::Kind::kAgent, 3, 300, alive));
+  EXPECT_EQ(b.rebound(), 1u);
+  EXPECT_FALSE(b.accept(dds::Kind::kAgent, 3, 100, alive));  // the dead writer again
+  EXPECT_FALSE(b.accept(dds::Kind::kAgent, 3, 200, alive));  // 300 is alive now
+}
+
 }  // namespace
 }  // namespace mader

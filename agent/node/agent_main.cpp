@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -55,6 +56,7 @@ struct AgentParams {
   dds::FaultSpec fault_out;        // own trajectories, before they are written
   uint64_t fault_seed = 1;
   std::vector<dds::Partition> partitions;
+  double republish = 0.1;       // s (simulation): period of republishing the own messages; 0 = off
   bool recover = false;         // restarted: resume from the own last committed trajectory
   double recover_timeout = 5.0; // s (wall) to wait for it
   double recover_settle = 2.2;  // s (wall): > the DDS lease duration (2 s, broker-free/config)
@@ -117,6 +119,7 @@ std::string validateParams(const AgentParams& a) {
     if (!fe.empty()) return "fault: " + fe;
   }
   if (!(a.recover_timeout > 0) || a.recover_timeout > 600) return "--recover-timeout must be in (0, 600]";
+  if (!(a.republish >= 0) || a.republish > 60) return "--republish-ms must be in [0, 60000]";
   std::string e = a.planner.validate();
   if (!e.empty()) return "planner: " + e;
   return dds::SimClock(a.epoch, a.rate, a.clock_offset).validate();
@@ -129,7 +132,7 @@ void usage() {
                "                   [--mode mader|robust] [--delta-dc-ms D]\n"
                "                   [--fault SPEC] [--fault-obstacles SPEC] [--fault-out SPEC]\n"
                "                   [--fault-seed S] [--partition IDS@T0-T1]...\n"
-               "                   [--recover] [--recover-timeout S]\n"
+               "                   [--recover] [--recover-timeout S] [--republish-ms P]\n"
                "  SPEC: delay=100ms,jitter=uniform:20ms,loss=0.1,dup=0.05,reorder=0.1:30ms\n";
 }
 
@@ -190,6 +193,7 @@ int main(int argc, char** argv) {
         a.partitions.push_back(p);
       }
       else if (k == "--recover") a.recover = true;
+      else if (k == "--republish-ms") a.republish = std::stod(next()) / 1000.0;
       else if (k == "--recover-timeout") a.recover_timeout = std::stod(next());
       else if (k == "--help" || k == "-h") { usage(); return 0; }
       else throw std::runtime_error("unknown argument " + k);
@@ -245,7 +249,18 @@ int main(int argc, char** argv) {
     dds_instance_handle_t own_writer = 0;
     dds_get_instance_handle(traj_w.get(), &own_writer);
 
-    // Writes (or, with an outgoing fault, schedules) one of the agent's own trajectories.
+    // The last committed trajectory and the pending candidate, as published: republished
+    // every a.republish seconds, unchanged (same seq), for receivers that lost them.
+    std::optional<dds::TrajectoryMsg> last_committed, pending_candidate;
+    // Writes (or, with an outgoing fault, schedules) one of the agent's own messages. Called
+    // under mu.
+    auto sendOwn = [&](const dds::TrajectoryMsg& m, dds::TrajectoryEncoder& e) {
+      if (a.fault_out.none()) {
+        traj_w.write(e.encode(m));
+        return;
+      }
+      for (double t : shim_out.schedule(clock.now())) out_queue.push(t, m);
+    };
     auto publishOwn = [&](const PiecewisePolynomial& traj, bool is_committed, double stamp) {
       dds::TrajectoryMsg m;
       m.id = a.id;
@@ -255,11 +270,13 @@ int main(int argc, char** argv) {
       m.stamp = stamp;
       m.half_extent = a.planner.half_extent;
       m.traj = traj;
-      if (a.fault_out.none()) {
-        traj_w.write(enc.encode(m));
-        return;
+      sendOwn(m, enc);
+      if (is_committed) {
+        last_committed = std::move(m);
+        pending_candidate.reset();
+      } else {
+        pending_candidate = std::move(m);
       }
-      for (double t : shim_out.schedule(clock.now())) out_queue.push(t, m);
     };
 
     // Receiving side: validates every sample, passes it through the fault shim, stores it and
@@ -271,11 +288,13 @@ int main(int argc, char** argv) {
       ws.attachReader(map_r.get());
       ws.attachReader(recover_r.get());
       dds::TrajectoryEncoder relay_enc;
+      double next_republish = clock.now() + a.republish;
       while (g_running) {
         double next_release;
         {
           std::lock_guard<std::mutex> lock(mu);
           next_release = std::min(in_queue.nextRelease(), out_queue.nextRelease());
+          if (a.republish > 0) next_release = std::min(next_release, next_republish);
         }
         const double wait_s = std::clamp((next_release - clock.now()) / a.rate, 2e-4, 0.05);
         ws.wait(wait_s);
@@ -349,6 +368,11 @@ int main(int argc, char** argv) {
             store.insert(std::move(s));
           });
           out_queue.popReady(now, [&](dds::TrajectoryMsg m) { traj_w.write(relay_enc.encode(m)); });
+          if (a.republish > 0 && now >= next_republish) {
+            next_republish = now + a.republish;
+            if (last_committed) sendOwn(*last_committed, relay_enc);
+            if (pending_candidate) sendOwn(*pending_candidate, relay_enc);
+          }
         }
         recover_r.take([&](const mader_msgs_Recover& w, const dds_sample_info_t& info) {
           if (!info.valid_data || w.id < 0 || w.id >= dds::kMaxId || w.id == a.id) return;
@@ -415,6 +439,7 @@ int main(int argc, char** argv) {
         if (ok) {
           committed = own_last.traj;
           seq = own_last.seq;  // what comes next must be newer than what the others hold
+          last_committed = own_last;
         }
       }
       if (!ok) {
@@ -578,6 +603,9 @@ int main(int argc, char** argv) {
             ok = false;
             st.outcome = mader_msgs_OUTCOME_OVER_BUDGET;
           }
+          // An abandoned candidate is not republished (the others that have it keep it as a
+          // constraint until the next commit, which is only conservative).
+          if (!ok) pending_candidate.reset();
           if (ok && g_running) {
             committed = joinAt(committed, t_c, res.trajectory);
             publishOwn(committed, true, t_c);

@@ -1,6 +1,8 @@
 // mader-summary: aggregates the report.json of several runs into one line of figures
 // (markdown table row, or a header with --header).
-//   mader-summary [--label L] [--header] DIR...
+//   mader-summary [--label L] [--header] [--faults] DIR...
+// --faults: the columns of the fault experiments (travel time, late, dropped and rejected
+// messages, largest jump of a flown path) instead of the compute ones.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -31,14 +33,21 @@ double num(const json& j, double fallback = NAN) { return j.is_number() ? j.get<
 int main(int argc, char** argv) {
   std::string label = "runs";
   std::vector<std::string> dirs;
-  bool header = false;
+  bool header = false, faults = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--label" && i + 1 < argc) label = argv[++i];
     else if (a == "--header") header = true;
+    else if (a == "--faults") faults = true;
     else dirs.push_back(a);
   }
-  if (header) {
+  if (header && faults) {
+    std::printf("| cell | runs | collision-free runs | collision-free agents %% | all reached | "
+                "mean travel time s | stops/run | late msgs/run | dropped msgs/run | "
+                "rejected msgs/run | max jump m | min safety ratio |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    if (dirs.empty()) return 0;
+  } else if (header) {
     std::printf("| cell | runs | collision-free runs | all reached | collision-free agents %% | "
                 "completion s (mean, median) | total distance m | stops/run | min safety ratio | "
                 "compute ms median / p95 | commit rate |\n");
@@ -47,6 +56,8 @@ int main(int argc, char** argv) {
   }
   int runs = 0, clean = 0, reached = 0, bad = 0;
   std::vector<double> completion, distance, stops, cf_agents, med_ms, p95_ms, commit;
+  std::vector<double> travel, late, dropped, rejected;
+  double max_jump = 0.0;
   double min_ratio = INFINITY;
   for (const std::string& d : dirs) {
     std::ifstream f(d + "/report.json");
@@ -72,6 +83,25 @@ int main(int argc, char** argv) {
     med_ms.push_back(num(r["compute"]["total_ms"]["median"]));
     p95_ms.push_back(num(r["compute"]["total_ms"]["p95"]));
     commit.push_back(num(r["compute"]["commit_rate"]));
+    // Travel time: each agent's arrival, averaged over the agents that arrived.
+    std::vector<double> arr;
+    for (const json& a : r["agents"]) {
+      if (a.value("reached", false)) arr.push_back(num(a["arrival_time"]));
+      max_jump = std::max(max_jump, num(a["max_position_jump"], 0.0));
+    }
+    if (!arr.empty()) travel.push_back(mean(arr));
+    const json fj = r.value("faults", json::object());
+    late.push_back(num(fj.value("late", json(0))));
+    dropped.push_back(num(fj.value("dropped", json(0))));
+    rejected.push_back(num(r["rejected_samples"], 0.0));
+  }
+  if (faults) {
+    std::printf("| %s | %d%s | %d | %.1f | %d | %.2f | %.2f | %.1f | %.1f | %.1f | %.2g | %.3f |\n",
+                label.c_str(), runs,
+                bad ? (" (+" + std::to_string(bad) + " without report)").c_str() : "", clean,
+                mean(cf_agents), reached, mean(travel), mean(stops), mean(late), mean(dropped),
+                mean(rejected), max_jump, min_ratio);
+    return bad > 0 ? 1 : 0;
   }
   std::printf("| %s | %d%s | %d | %d | %.1f | %.2f, %.2f | %.1f | %.2f | %.3f | %.1f / %.1f | %.3f |\n",
               label.c_str(), runs, bad ? (" (+" + std::to_string(bad) + " without report)").c_str() : "",

@@ -1,0 +1,185 @@
+// mader-netq: OS-level faults for one network namespace (DESIGN.md section 2: this kernel has
+// no netem). An iptables NFQUEUE rule hands the namespace's incoming packets from other agents
+// to this program, which holds each one for the fault shim's delay (and jitter) before it
+// accepts it, drops it with the shim's loss probability, and drops everything from the other
+// side of a partition during its window. Run inside the namespace (ip netns exec), as root.
+//   mader-netq --queue N [--fault SPEC] [--seed S] [--id K] [--partition IDS@T0-T1]...
+//              [--epoch E] [--rate R] [--subnet A.B.C]
+// The sender's agent id is read from its IPv4 source address A.B.C.(id + 1) (the launcher's
+// addressing); packets from other addresses are accepted at once. Counters go to stderr at exit.
+#include <arpa/inet.h>
+#include <libnetfilter_queue/libnetfilter_queue.h>
+#include <linux/netfilter.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "mader_dds/clock.hpp"
+#include "mader_dds/fault_shim.hpp"
+
+namespace {
+
+std::atomic<bool> g_running{true};
+void onSignal(int) { g_running = false; }
+
+struct Context {
+  mader::dds::FaultShim* shim = nullptr;
+  mader::dds::DelayQueue<uint32_t>* held = nullptr;
+  const mader::dds::SimClock* clock = nullptr;
+  std::vector<mader::dds::Partition> partitions;
+  int own_id = -1;
+  uint32_t subnet = 0;  // A.B.C as the top 24 bits
+  long accepted_now = 0, delayed = 0, dropped = 0, cut = 0, other = 0;
+};
+
+int onPacket(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
+  auto* c = static_cast<Context*>(data);
+  nfqnl_msg_packet_hdr* ph = nfq_get_msg_packet_hdr(nfa);
+  if (ph == nullptr) return 0;
+  const uint32_t id = ntohl(ph->packet_id);
+  unsigned char* payload = nullptr;
+  const int len = nfq_get_payload(nfa, &payload);
+  int sender = -1;
+  if (len >= 20 && (payload[0] >> 4) == 4) {
+    uint32_t src;
+    std::memcpy(&src, payload + 12, 4);
+    src = ntohl(src);
+    if ((src >> 8) == c->subnet && (src & 0xff) >= 1) sender = static_cast<int>(src & 0xff) - 1;
+  }
+  if (sender < 0 || sender == c->own_id) {
+    ++c->other;
+    return nfq_set_verdict(qh, id, NF_ACCEPT, 0, nullptr);
+  }
+  const double now = c->clock->now();
+  for (const auto& p : c->partitions) {
+    if (p.cuts(sender, c->own_id, now)) {
+      ++c->cut;
+      return nfq_set_verdict(qh, id, NF_DROP, 0, nullptr);
+    }
+  }
+  const std::vector<double> times = c->shim->schedule(now);
+  if (times.empty()) {
+    ++c->dropped;
+    return nfq_set_verdict(qh, id, NF_DROP, 0, nullptr);
+  }
+  // A packet has one verdict: a duplicate copy cannot be made here; the first copy counts.
+  if (times.front() <= now) {
+    ++c->accepted_now;
+    return nfq_set_verdict(qh, id, NF_ACCEPT, 0, nullptr);
+  }
+  ++c->delayed;
+  c->held->push(times.front(), id);
+  return 0;
+}
+
+void usage() {
+  std::cerr << "usage: mader-netq --queue N [--fault SPEC] [--seed S] [--id K]\n"
+               "                  [--partition IDS@T0-T1]... [--epoch E] [--rate R] [--subnet A.B.C]\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace dds = mader::dds;
+  int queue = -1;
+  dds::FaultSpec spec;
+  uint64_t seed = 1;
+  double epoch = 0.0, rate = 1.0;
+  Context ctx;
+  std::string subnet = "10.201.1";
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string k = argv[i];
+      auto next = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
+        return argv[++i];
+      };
+      if (k == "--queue") queue = std::stoi(next());
+      else if (k == "--fault") {
+        const std::string e = dds::parseFaultSpec(next(), &spec);
+        if (!e.empty()) throw std::runtime_error("--fault: " + e);
+      } else if (k == "--seed") seed = std::stoull(next());
+      else if (k == "--id") ctx.own_id = std::stoi(next());
+      else if (k == "--partition") {
+        dds::Partition p;
+        const std::string e = dds::parsePartition(next(), &p);
+        if (!e.empty()) throw std::runtime_error("--partition: " + e);
+        ctx.partitions.push_back(p);
+      } else if (k == "--epoch") epoch = std::stod(next());
+      else if (k == "--rate") rate = std::stod(next());
+      else if (k == "--subnet") subnet = next();
+      else if (k == "--help" || k == "-h") { usage(); return 0; }
+      else throw std::runtime_error("unknown argument " + k);
+    }
+    if (queue < 0 || queue > 65535) throw std::runtime_error("--queue must be in [0, 65535]");
+    in_addr a{};
+    if (inet_pton(AF_INET, (subnet + ".0").c_str(), &a) != 1)
+      throw std::runtime_error("--subnet: expected A.B.C, got '" + subnet + "'");
+    ctx.subnet = ntohl(a.s_addr) >> 8;
+    if (epoch == 0.0) epoch = dds::SimClock::realtimeNow();
+    const std::string e = dds::SimClock(epoch, rate).validate();
+    if (!e.empty()) throw std::runtime_error(e);
+  } catch (const std::exception& ex) {
+    std::cerr << "mader-netq: " << ex.what() << "\n";
+    usage();
+    return 2;
+  }
+  signal(SIGINT, onSignal);
+  signal(SIGTERM, onSignal);
+  const dds::SimClock clock(epoch, rate);
+  dds::FaultShim shim(spec, dds::deriveSeed(seed, static_cast<uint64_t>(ctx.own_id + 1), 7));
+  dds::DelayQueue<uint32_t> held;
+  ctx.shim = &shim;
+  ctx.held = &held;
+  ctx.clock = &clock;
+
+  nfq_handle* h = nfq_open();
+  if (h == nullptr) {
+    std::cerr << "mader-netq: nfq_open failed (root and the nfnetlink_queue module are needed)\n";
+    return 1;
+  }
+  nfq_q_handle* qh = nfq_create_queue(h, static_cast<uint16_t>(queue), &onPacket, &ctx);
+  if (qh == nullptr || nfq_set_mode(qh, NFQNL_COPY_PACKET, 64) < 0) {
+    std::cerr << "mader-netq: cannot bind queue " << queue << ": " << std::strerror(errno) << "\n";
+    nfq_close(h);
+    return 1;
+  }
+  nfq_set_queue_maxlen(qh, 20000);
+  const int fd = nfq_fd(h);
+  int rcvbuf = 8 << 20;
+  setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof(rcvbuf));
+  std::cout << "ready" << std::endl;  // the launcher waits for this before it starts agents
+  std::vector<char> buf(1 << 16);
+  long overruns = 0;
+  while (g_running) {
+    const double now = clock.now();
+    held.popReady(now, [&](uint32_t id) { nfq_set_verdict(qh, id, NF_ACCEPT, 0, nullptr); });
+    const double wait_s = std::min(0.05, (held.nextRelease() - clock.now()) / rate);
+    pollfd p{fd, POLLIN, 0};
+    const int n = poll(&p, 1, std::max(0, static_cast<int>(std::ceil(wait_s * 1000.0))));
+    if (n <= 0) continue;
+    const ssize_t rv = recv(fd, buf.data(), buf.size(), MSG_DONTWAIT);
+    if (rv < 0) {
+      if (errno == ENOBUFS) ++overruns;  // the kernel dropped verdict requests: counted
+      continue;
+    }
+    nfq_handle_packet(h, buf.data(), static_cast<int>(rv));
+  }
+  // Whatever is still held goes through now: the namespace is being torn down anyway.
+  held.popReady(INFINITY, [&](uint32_t id) { nfq_set_verdict(qh, id, NF_ACCEPT, 0, nullptr); });
+  nfq_destroy_queue(qh);
+  nfq_close(h);
+  std::cerr << "mader-netq " << ctx.own_id << ": accepted_now=" << ctx.accepted_now
+            << " delayed=" << ctx.delayed << " dropped=" << ctx.dropped << " cut=" << ctx.cut
+            << " other=" << ctx.other << " overruns=" << overruns << " " << shim.summary() << "\n";
+  return 0;
+}

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# End-to-end fault runs through real DDS processes (ctest; docs/faults-design.md):
+#   fault_runs.sh crash OUT     a 4-agent swap, agent 1 killed with -9 at t = 2 s and restarted
+#                               at t = 4 s: every goal reached, no collision, and the restarted
+#                               agent's flown path has no jump (it resumed from its vehicle)
+#   fault_runs.sh hostile OUT   a 4-agent swap with dynamic obstacles while mader-hostile publishes
+#                               malformed and forged trajectories: every goal reached, no
+#                               collision, and bad samples rejected and counted (forged ones too)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+what="${1:-}" out="${2:-}"
+[[ -n "$what" && -n "$out" ]] || { echo "usage: fault_runs.sh crash|hostile OUT" >&2; exit 2; }
+rm -rf "$out"
+# A number from report.json (indented, one key per line): the largest value of KEY.
+max_of() { grep -o "\"$1\": [-0-9.e+]*" "$out/report.json" | awk '{ if ($2 > m || NR == 1) m = $2 } END { print m + 0 }'; }
+fail() { echo "fault_runs.sh $what: FAILED: $*" >&2; exit 1; }
+case "$what" in
+  crash)
+    bash "$root/launch-scripts/swap.sh" --agents 4 --formation circle --radius 4 --seed 3 --timeout 60 \
+      --mode robust --kill 1@2 --restart 1@4 --out "$out"
+    grep -q "recovered committed trajectory" "$out/agent1.err" || fail "agent 1 did not recover: $(cat "$out/agent1.err")"
+    jump=$(max_of max_position_jump)
+    awk -v j="$jump" 'BEGIN { exit !(j <= 1e-6) }' || fail "a flown path jumps by $jump m"
+    echo "crash: recovered, largest jump of a flown path $jump m"
+    ;;
+  hostile)
+    bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 \
+      --hostile --out "$out"
+    rejected=$(max_of rejected_samples)
+    ((rejected > 0)) || fail "the monitor rejected nothing"
+    for i in 0 1 2 3; do
+      grep -q "rejected samples: .*non_finite=" "$out/agent$i.err" || fail "agent $i rejected no NaN sample"
+      grep -q "forged=" "$out/agent$i.err" || fail "agent $i rejected no forged sample"
+    done
+    echo "hostile: monitor rejected $rejected samples; every agent rejected NaN and forged ones"
+    ;;
+  *) echo "fault_runs.sh: unknown run '$what'" >&2; exit 2 ;;
+esac
