@@ -124,8 +124,8 @@ fi
 domain=$(( ($$ % 200) + 10 ))
 mapfile -t agent_lines < <("$bin/obstacles/mader-scenario" --agents "$scenario")
 n=${#agent_lines[@]}
-# Simulation time 0 once every process is up.
-startup=$(awk -v n="$n" 'BEGIN { printf "%.3f", 1.5 + 0.15 * n }')
+# Simulation time 0 once every process is up (namespaces take a moment more to set up).
+startup=$(awk -v n="$n" -v ns="$netns" 'BEGIN { printf "%.3f", 1.5 + 0.15 * n + (ns ? 1.0 + 0.1 * n : 0) }')
 epoch=$(awk -v s="$startup" -v t="$(date +%s.%N)" 'BEGIN { printf "%.6f", t + s }')
 
 pids=()

@@ -364,8 +364,11 @@ int main(int argc, char** argv) {
             s.recv = now;
             // Late: delivered more than delta_DC after its stamp (the run's messages only, not
             // the holds agents publish while they start up).
-            if (s.kind == OtherTrajectory::Kind::kAgent && s.stamp >= 0.0 && now - s.stamp > a.delta_dc) ++late;
-            store.insert(std::move(s));
+            // Counted once per message that is new to the store (not for copies: duplicates,
+            // republished copies of what is already held).
+            const bool is_late = s.kind == OtherTrajectory::Kind::kAgent && s.stamp >= 0.0 &&
+                                 now - s.stamp > a.delta_dc;
+            if (store.insert(std::move(s)) == TrajectoryStore::Insert::kStored && is_late) ++late;
           });
           out_queue.popReady(now, [&](dds::TrajectoryMsg m) { traj_w.write(relay_enc.encode(m)); });
           if (a.republish > 0 && now >= next_republish) {
