@@ -27,7 +27,7 @@ done
 [[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "faults.sh: --runs must be a positive integer" >&2; exit 2; }
 cd "$root"
 
-base="--agents 10 --formation circle --radius 10 --seed {run} --timeout 120"
+base="--agents 10 --formation circle --radius 10 --seed {run} --timeout 60"
 cells=()
 for d in 0 50 100 200 300; do
   cells+=("delay${d}-mader|$base --mode mader --delay-ms $d")

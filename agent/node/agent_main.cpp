@@ -325,14 +325,10 @@ int main(int argc, char** argv) {
           // Already held (a relay for a restarted agent, or a duplicate): nothing new.
           const StoredTrajectory* held = store.find(kind, m.id, m.committed);
           if (held != nullptr && held->seq >= m.seq) return;
-          const dds::Reject rt = dds::checkTiming(m, now);
-          if (rt != dds::Reject::kNone) {
-            rejects.add(rt);
-            return;
-          }
-          if (!binding.accept(m.kind, m.id, info.publication_handle,
-                              [&](uint64_t h) { return traj_r.writerAlive(h); })) {
-            rejects.add(dds::Reject::kForged);
+          const dds::Reject ra = dds::admit(m, now, info.publication_handle, &binding,
+                                            [&](uint64_t h) { return traj_r.writerAlive(h); });
+          if (ra != dds::Reject::kNone) {
+            rejects.add(ra);
             return;
           }
           if (agent) {

@@ -156,14 +156,10 @@ int main(int argc, char** argv) {
         uint64_t& top = max_seq[{m.id, m.committed}];
         const bool repeat = m.seq <= top;
         if (!repeat) {
-          const dds::Reject rt = dds::checkTiming(m, now);
-          if (rt != dds::Reject::kNone) {
-            rejects.add(rt);
-            return;
-          }
-          if (!binding.accept(m.kind, m.id, info.publication_handle,
-                              [&](uint64_t h) { return traj_r.writerAlive(h); })) {
-            rejects.add(dds::Reject::kForged);
+          const dds::Reject ra = dds::admit(m, now, info.publication_handle, &binding,
+                                            [&](uint64_t h) { return traj_r.writerAlive(h); });
+          if (ra != dds::Reject::kNone) {
+            rejects.add(ra);
             return;
           }
           top = m.seq;

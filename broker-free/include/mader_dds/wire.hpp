@@ -109,6 +109,16 @@ class SenderBinding {
   uint64_t forged_ = 0, rebound_ = 0;
 };
 
+// What a receiver checks of a sample that is new to it (not a copy of what it holds): its
+// timing, then that its writer owns its id. kNone when it is admitted.
+template <typename Alive>
+Reject admit(const TrajectoryMsg& m, double now, uint64_t writer, SenderBinding* binding,
+             Alive&& alive) {
+  const Reject r = checkTiming(m, now);
+  if (r != Reject::kNone) return r;
+  return binding->accept(m.kind, m.id, writer, alive) ? Reject::kNone : Reject::kForged;
+}
+
 // Agent state.
 struct StateMsg {
   int id = 0;
