@@ -49,7 +49,7 @@ void usage() {
                "                   [--bases minvo,bernstein,bspline]\n"
                "                   [--optimizers alt-slsqp,auglag-mma,mma,slsqp] [--problems N] [--seed S]\n"
                "                   [--search-budget-ms X] [--opt-budget-ms Y] [--num-pol K]\n"
-               "                   [--alloc-factor F]\n"
+               "                   [--alloc-factor F] [--terminal-hold S (default 0; the agent uses 1.5)]\n"
                "                   [--json FILE] [--verbose]\n";
 }
 
@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   double search_ms = 30, opt_ms = 50;
   int num_pol = PlannerOptions().num_pol;
   double alloc_factor = PlannerOptions().alloc_factor;
+  double terminal_hold = PlannerOptions().terminal_hold_s;
   std::string json_path;
   bool verbose = false;
   try {
@@ -111,6 +112,8 @@ int main(int argc, char** argv) {
         opt_ms = std::stod(next());
       } else if (a == "--alloc-factor") {
         alloc_factor = std::stod(next());
+      } else if (a == "--terminal-hold") {
+        terminal_hold = std::stod(next());
       } else if (a == "--num-pol") {
         num_pol = std::stoi(next());
       } else if (a == "--json") {
@@ -134,6 +137,7 @@ int main(int argc, char** argv) {
   std::ostringstream js;
   js << "{\"problems_per_suite\":" << problems << ",\"seed\":" << seed
      << ",\"search_budget_ms\":" << search_ms << ",\"opt_budget_ms\":" << opt_ms
+     << ",\"terminal_hold_s\":" << terminal_hold
      << ",\"suites\":[";
   bool first = true;
   std::printf("%-8s %-10s %-11s %5s %8s | %8s %8s %8s | %8s %8s | %8s %8s | %9s  %s\n", "suite",
@@ -147,6 +151,7 @@ int main(int argc, char** argv) {
         o.optimizer.kind = kind;
         o.num_pol = num_pol;
         o.alloc_factor = alloc_factor;
+        o.terminal_hold_s = terminal_hold;
         if (std::string e = o.validate(); !e.empty()) {
           std::cerr << "mader-bench: " << e << "\n";
           return 2;

@@ -32,6 +32,15 @@ namespace {
 std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
+// The planner as the runtime uses it: the paper's problem plus a terminal hold of 1.5 s
+// (an agent that sits at the end of its plan is not run into by a dynamic obstacle before it
+// replans; see docs/runtime.md).
+PlannerOptions runtimePlannerOptions() {
+  PlannerOptions o;
+  o.terminal_hold_s = 1.5;
+  return o;
+}
+
 struct AgentParams {
   int id = -1;
   Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
@@ -46,7 +55,7 @@ struct AgentParams {
   double goal_tolerance = 0.05;  // m: the plan has arrived when it ends this close to the goal
   double state_hz = 100.0;
   size_t max_map_boxes = 64;
-  PlannerOptions planner;
+  PlannerOptions planner = runtimePlannerOptions();
   // Deconfliction: MADER's check/recheck, or robust mode (candidate, delay check, commit).
   bool robust = false;
   double delta_dc = 0.075;  // s: robust mode's delay-check period; also the "late" threshold
@@ -90,6 +99,7 @@ void loadConfig(const std::string& path, AgentParams* a) {
     else if (k == "gamma") o.gamma = v.as<double>();
     else if (k == "alloc_factor") o.alloc_factor = v.as<double>();
     else if (k == "omega") o.omega = v.as<double>();
+    else if (k == "terminal_hold_s") o.terminal_hold_s = v.as<double>();
     else if (k == "basis") {
       if (!parseBasis(v.as<std::string>(), &o.basis)) throw std::runtime_error("basis: unknown");
     } else if (k == "optimizer") {

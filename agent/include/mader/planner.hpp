@@ -27,8 +27,9 @@ struct PlannerOptions {
   double omega = 1000.0;                    // weight of the final-position term
   // The rest point where a plan ends is kept clear of every dynamic obstacle's predicted motion
   // over [t_f, t_f + terminal_hold_s] (s; 0 disables): the agent holds there until its next
-  // plan commits, and an obstacle must not run into it meanwhile.
-  double terminal_hold_s = 1.5;
+  // plan commits, and an obstacle must not run into it meanwhile. Off by default (the paper's
+  // problem); mader-agent turns it on (1.5 s), at a cost measured in docs/bench.md.
+  double terminal_hold_s = 0.0;
   SearchOptions search;                     // Octopus Search
   OptimizerOptions optimizer;               // NLopt configuration
   // Largest violation of a separation row accepted on the result (the nominal margin is 1,
