@@ -156,7 +156,11 @@ if ((netns)); then
   # Names unique to this run (PID), so that two runs never clash: a switch namespace with the
   # bridge, a hub namespace for the obstacle process and the monitor, one per agent.
   tag="md$$"
-  ip netns add "$tag-sw" && nslist+=("$tag-sw")
+  if ! ip netns add "$tag-sw" 2>"$out/netns.err"; then
+    echo "swap.sh: --netns: cannot create a network namespace here ($(cat "$out/netns.err")); needs root with CAP_SYS_ADMIN and CAP_NET_ADMIN" >&2
+    exit 77
+  fi
+  nslist+=("$tag-sw")
   ip -n "$tag-sw" link set lo up
   ip -n "$tag-sw" link add br0 type bridge
   ip -n "$tag-sw" link set br0 up
