@@ -1,9 +1,9 @@
 # The demo: 8 agents on a circle of radius 6 swap places among 4 random trefoil obstacles and
 # 4 pillars (generated from `seed`, clear of every start and goal).
 name: demo
-seed: 1
+seed: 4
 goal_radius: 0.15
-timeout: 60
+timeout: 90
 defaults:
   half_extent: [0.15, 0.15, 0.15]
   v_max: [1.7, 1.7, 1.7]
