@@ -131,8 +131,7 @@ int main(int argc, char** argv) {
     if (!(period >= 0.001 && period <= 60)) throw std::runtime_error("--period must be in [0.001, 60] s");
     if (!(flood_hz > 0 && flood_hz <= 5000)) throw std::runtime_error("--flood-hz must be in (0, 5000]");
     if (kinds.empty()) throw std::runtime_error("--kinds: none given");
-    if (epoch == 0.0) epoch = mader::dds::SimClock::realtimeNow();
-    const std::string e = mader::dds::SimClock(epoch, rate).validate();
+    const std::string e = mader::dds::resolveClock(&epoch, rate);
     if (!e.empty()) throw std::runtime_error(e);
   } catch (const std::exception& ex) {
     std::cerr << "mader-hostile: " << ex.what() << "\n";

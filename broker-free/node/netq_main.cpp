@@ -125,8 +125,7 @@ int main(int argc, char** argv) {
     if (inet_pton(AF_INET, (subnet + ".0").c_str(), &a) != 1)
       throw std::runtime_error("--subnet: expected A.B.C, got '" + subnet + "'");
     ctx.subnet = ntohl(a.s_addr) >> 8;
-    if (epoch == 0.0) epoch = dds::SimClock::realtimeNow();
-    const std::string e = dds::SimClock(epoch, rate).validate();
+    const std::string e = dds::resolveClock(&epoch, rate);
     if (!e.empty()) throw std::runtime_error(e);
   } catch (const std::exception& ex) {
     std::cerr << "mader-netq: " << ex.what() << "\n";

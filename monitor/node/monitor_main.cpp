@@ -67,8 +67,7 @@ int main(int argc, char** argv) {
     if (!e.empty()) throw std::runtime_error(path + ": " + e);
     if (timeout <= 0.0) timeout = sc.timeout;
     if (!std::isfinite(timeout) || timeout > 1e5) throw std::runtime_error("bad --timeout");
-    if (epoch == 0.0) epoch = dds::SimClock::realtimeNow();
-    const std::string ce = dds::SimClock(epoch, rate).validate();
+    const std::string ce = dds::resolveClock(&epoch, rate);
     if (!ce.empty()) throw std::runtime_error(ce);
     mkdir(out_dir.c_str(), 0755);
   } catch (const std::exception& ex) {

@@ -66,8 +66,7 @@ int main(int argc, char** argv) {
     if (domain > 230) throw std::runtime_error("--domain must be in [0, 230]");
     const std::string e = scenario::loadScenario(path, &sc);
     if (!e.empty()) throw std::runtime_error(path + ": " + e);
-    if (epoch == 0.0) epoch = dds::SimClock::realtimeNow();
-    const std::string ce = dds::SimClock(epoch, rate).validate();
+    const std::string ce = dds::resolveClock(&epoch, rate);
     if (!ce.empty()) throw std::runtime_error(ce);
   } catch (const std::exception& ex) {
     std::cerr << "mader-obstacles: " << ex.what() << "\n";

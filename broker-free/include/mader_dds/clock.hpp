@@ -55,4 +55,11 @@ class SimClock {
   double offset_ = 0.0;
 };
 
+// The clock of a process from its command line: an epoch of 0 (not given) means now. Returns
+// SimClock::validate()'s message (empty when usable).
+inline std::string resolveClock(double* epoch, double rate, double offset = 0.0) {
+  if (*epoch == 0.0) *epoch = SimClock::realtimeNow();
+  return SimClock(*epoch, rate, offset).validate();
+}
+
 }  // namespace mader::dds
