@@ -8,7 +8,7 @@
 #           [--seed S] [--rate r] [--timeout S] [--config agent.yaml] --out DIR
 #   swap.sh --scenario FILE [--rate r] [--timeout S] [--config agent.yaml] --out DIR
 # Deconfliction and faults (docs/faults.md), on the messages between agents:
-#   [--mode mader|robust] [--delta-dc-ms D] [--delay-ms D] [--jitter-ms J] [--loss P]
+#   [--mode mader|robust] [--delta-dc-ms D] [--no-ack] [--delay-ms D] [--jitter-ms J] [--loss P]
 #   [--dup P] [--reorder P] [--fault SPEC] [--fault-out SPEC] [--fault-obstacles SPEC]
 #   [--fault-seed S] [--partition IDS@T0-T1]... [--clock-offset-ms ID=V]... [--republish-ms P]
 #   [--kill ID@T]... [--restart ID@T]... [--hostile [KINDS]]
@@ -22,7 +22,7 @@ bin="$root/build"
 agents="" formation="circle" radius="" obstacles=0 static=0 seed=1 rate=1 timeout="" out=""
 scenario="" config="" z=1
 mode="mader" delta_dc_ms="" delay_ms=0 jitter_ms=0 loss=0 dup=0 reorder=0 fault="" fault_out=""
-fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100
+fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100 no_ack=0
 partitions=() offsets=() kills=() restarts=()
 usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
@@ -55,6 +55,7 @@ while (($#)); do
     --restart) restarts+=("$2"); shift 2 ;;
     --netns) netns=1; shift ;;
     --republish-ms) republish_ms="$2"; shift 2 ;;
+    --no-ack) no_ack=1; shift ;;
     --hostile)
       if [[ $# -ge 2 && "$2" != --* ]]; then hostile="$2"; shift 2; else hostile="all"; shift; fi ;;
     -h|--help) usage ;;
@@ -212,6 +213,7 @@ start_agent() {
               --a-max "$amax" "${common[@]}" --mode "$mode" --delta-dc-ms "$delta_dc_ms"
               --fault-seed "$fault_seed" --republish-ms "$republish_ms")
   [[ -n "$config" ]] && args+=(--config "$config")
+  ((no_ack)) && args+=(--no-ack)
   # In namespaces the kernel path applies the inter-agent faults; otherwise the shim does.
   ((netns)) || [[ -z "$spec" ]] || args+=(--fault "$spec")
   [[ -n "$fault_out" ]] && args+=(--fault-out "$fault_out")

@@ -2,6 +2,7 @@
 // recheck (MADER paper section VI), and the joining of the committed and the new trajectory.
 #include <gtest/gtest.h>
 
+#include "mader/commit_ack.hpp"
 #include "mader/deconfliction.hpp"
 #include "mader/planner.hpp"
 #include "test_util.hpp"
@@ -186,6 +187,11 @@ struct DelayHarness {
   double t = 10.0;
   std::vector<std::pair<double, StoredTrajectory>> script;
   int waits = 0;
+  // Acknowledgements: (arrival time, peer) pairs, recorded in `acks` as the clock passes them.
+  std::vector<std::pair<double, int>> ack_script;
+  AckTracker acks;
+  uint64_t cand_seq = 0;  // 0: no acknowledgements are waited for
+  double deadline = 10.1;
   void deliver() {
     for (auto it = script.begin(); it != script.end();) {
       if (it->first <= t) {
@@ -195,11 +201,21 @@ struct DelayHarness {
         ++it;
       }
     }
+    for (auto it = ack_script.begin(); it != ack_script.end();) {
+      if (it->first <= t) {
+        acks.ack(it->second, cand_seq);
+        it = ack_script.erase(it);
+      } else {
+        ++it;
+      }
+    }
   }
   CommitDecision run(const PiecewisePolynomial& plan, long* c_last) {
     const long c0 = store.arrivals();
     CommitDecision d = delayCheck(
-        c0, plan, Vec3::Constant(0.15), 0.1, &lp, 10.1, [&] { return t; },
+        c0, plan, Vec3::Constant(0.15), 0.1, &lp, 10.1, deadline,
+        [&] { return cand_seq == 0 || acks.complete(cand_seq, [](int) { return true; }); },
+        [&] { return t; },
         [&](double s) {
           ++waits;
           t += s;
@@ -251,6 +267,87 @@ TEST(DelayCheck, DynamicObstacleConflictAlsoBlocks) {
   h.script.push_back({10.09, ob});
   long c_last = -1;
   EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
+}
+
+
+// The acknowledged commit: peers 1 and 2 are members (they acknowledged an earlier candidate).
+TEST(DelayCheck, CommitWaitsForEveryAcknowledgement) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  DelayHarness h;
+  h.acks.ack(1, 3);
+  h.acks.ack(2, 3);
+  h.cand_seq = 5;
+  h.deadline = 10.5;
+  h.ack_script = {{10.02, 1}, {10.31, 2}};  // the second arrives long after delta_DC
+  long c_last = -1;
+  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
+  EXPECT_GE(h.t, 10.31);
+  EXPECT_LT(h.t, 10.32);  // committed as soon as the last one was in
+}
+
+TEST(DelayCheck, MissingAcknowledgementBlocksTheCommitUntilTheDeadline) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  DelayHarness h;
+  h.acks.ack(1, 3);
+  h.acks.ack(2, 3);
+  h.cand_seq = 5;
+  h.deadline = 10.4;
+  h.ack_script = {{10.02, 1}};  // peer 2 is cut off
+  long c_last = -1;
+  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kAckMissing);
+  EXPECT_GE(h.t, 10.4);
+}
+
+TEST(DelayCheck, ConflictArrivingWhileWaitingForAcknowledgementsBlocks) {
+  // Arrivals are checked for the whole wait, not only for delta_DC.
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
+  DelayHarness h;
+  h.acks.ack(1, 3);
+  h.cand_seq = 5;
+  h.deadline = 10.5;
+  h.ack_script = {{10.3, 1}};
+  h.script.push_back({10.2, agentAt(1, on_path, 4.99, 7, false)});
+  long c_last = -1;
+  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
+  EXPECT_LT(h.t, 10.21);
+}
+
+TEST(AckTracker, MembersAreThePeersThatAcknowledgedAndOnlyLiveOnesAreWaitedFor) {
+  AckTracker a;
+  const auto all = [](int) { return true; };
+  EXPECT_TRUE(a.complete(1, all));  // no members: nothing to wait for
+  a.ack(4, 2);
+  a.ack(7, 3);
+  a.ack(7, 1);  // an older acknowledgement does not undo a newer one
+  EXPECT_EQ(a.members(), 2u);
+  EXPECT_TRUE(a.complete(2, all));
+  EXPECT_FALSE(a.complete(3, all));
+  EXPECT_EQ(a.missing(3, all), std::vector<int>{4});
+  EXPECT_TRUE(a.complete(3, [](int p) { return p != 4; }));  // 4's lease has expired
+  EXPECT_EQ(a.missing(4, all), (std::vector<int>{4, 7}));
+}
+
+TEST(CommitHorizon, FollowsTheLongestRecentWaitAndBacksOffOnMisses) {
+  CommitHorizon h(0.1, 3, 1.25, 2.0);
+  EXPECT_DOUBLE_EQ(h.value(), 0.1);
+  h.committed(0.02);
+  EXPECT_DOUBLE_EQ(h.value(), 0.1);  // never below delta_DC
+  h.committed(0.4);
+  EXPECT_DOUBLE_EQ(h.value(), 0.5);
+  h.missed();
+  EXPECT_DOUBLE_EQ(h.value(), 1.0);
+  h.missed();
+  h.missed();
+  EXPECT_DOUBLE_EQ(h.value(), 2.0);  // capped
+  h.committed(0.01);                 // the backoff ends with a commit
+  EXPECT_DOUBLE_EQ(h.value(), 0.5);
+  h.committed(0.01);
+  h.committed(0.01);  // 0.4 has left the window of 3
+  EXPECT_DOUBLE_EQ(h.value(), 0.1);
 }
 
 }  // namespace

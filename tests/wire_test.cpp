@@ -154,7 +154,10 @@ TEST(Wire, StatsCarryTheFaultCountersAndRejectUnknownOutcomes) {
   EXPECT_EQ(back.fault_duplicated, 1u);
   EXPECT_EQ(back.mode, 1);
   EXPECT_STREQ(dds::outcomeName(back.outcome), "delay_check_failed");
-  w.outcome = mader_msgs_OUTCOME_DELAY_CHECK_FAILED + 1;
+  w.outcome = mader_msgs_OUTCOME_ACK_MISSING;
+  ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
+  EXPECT_STREQ(dds::outcomeName(back.outcome), "ack_missing");
+  w.outcome = mader_msgs_OUTCOME_ACK_MISSING + 1;
   EXPECT_EQ(dds::decode(w, &back), dds::Reject::kBadKind);
   w.outcome = 0;
   w.mode = 2;
@@ -197,6 +200,29 @@ TEST(Wire, SenderBindingRejectsASecondLiveWriterAndPassesTheIdOnWhenTheOwnerDies
   EXPECT_EQ(b.rebound(), 1u);
   EXPECT_FALSE(b.accept(dds::Kind::kAgent, 3, 100, alive));  // the dead writer again
   EXPECT_FALSE(b.accept(dds::Kind::kAgent, 3, 200, alive));  // 300 is alive now
+  EXPECT_EQ(b.owner(dds::Kind::kAgent, 3), 300u);
+  EXPECT_EQ(b.owner(dds::Kind::kDynamicObstacle, 3), 200u);
+  EXPECT_EQ(b.owner(dds::Kind::kAgent, 4), 0u);
+}
+
+TEST(Wire, AcknowledgementsRoundTripAndBadOnesAreRejected) {
+  dds::AckMsg m;
+  m.from = 2;
+  m.to = 7;
+  m.seq = 41;
+  mader_msgs_Ack w = dds::encode(m);
+  dds::AckMsg back;
+  ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
+  EXPECT_EQ(back.from, 2);
+  EXPECT_EQ(back.to, 7);
+  EXPECT_EQ(back.seq, 41u);
+  for (auto bad : {std::array<long long, 3>{-1, 7, 41}, {2, dds::kMaxId, 41}, {7, 7, 41}, {2, 7, 0}}) {
+    mader_msgs_Ack b{};
+    b.from = static_cast<int32_t>(bad[0]);
+    b.to = static_cast<int32_t>(bad[1]);
+    b.seq = static_cast<uint64_t>(bad[2]);
+    EXPECT_EQ(dds::decode(b, &back), dds::Reject::kBadId) << bad[0] << " " << bad[1] << " " << bad[2];
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include <thread>
 
 #include "map_boxes.hpp"
+#include "mader/commit_ack.hpp"
 #include "mader/deconfliction.hpp"
 #include "mader/planner.hpp"
 #include "mader_dds/clock.hpp"
@@ -59,6 +61,7 @@ struct AgentParams {
   // Deconfliction: MADER's check/recheck, or robust mode (candidate, delay check, commit).
   bool robust = false;
   double delta_dc = 0.075;  // s: robust mode's delay-check period; also the "late" threshold
+  bool acks = true;         // robust mode: commit only once every live peer acknowledged
   // Fault injection on this agent's trajectory traffic (DESIGN.md section 5).
   dds::FaultSpec fault_in;         // received agent trajectories
   dds::FaultSpec fault_obstacles;  // received obstacle predictions
@@ -139,7 +142,7 @@ void usage() {
   std::cerr << "usage: mader-agent --id K --start x,y,z --goal x,y,z [--config agent.yaml]\n"
                "                   [--domain D] [--epoch E] [--rate R] [--clock-offset S]\n"
                "                   [--half-extent x,y,z] [--v-max x,y,z] [--a-max x,y,z]\n"
-               "                   [--mode mader|robust] [--delta-dc-ms D]\n"
+               "                   [--mode mader|robust] [--delta-dc-ms D] [--no-ack]\n"
                "                   [--fault SPEC] [--fault-obstacles SPEC] [--fault-out SPEC]\n"
                "                   [--fault-seed S] [--partition IDS@T0-T1]...\n"
                "                   [--recover] [--recover-timeout S] [--republish-ms P]\n"
@@ -190,6 +193,7 @@ int main(int argc, char** argv) {
         a.robust = m == "robust";
       }
       else if (k == "--delta-dc-ms") a.delta_dc = std::stod(next()) / 1000.0;
+      else if (k == "--no-ack") a.acks = false;
       else if (k == "--fault" || k == "--fault-obstacles" || k == "--fault-out") {
         dds::FaultSpec* f = k == "--fault" ? &a.fault_in : k == "--fault-out" ? &a.fault_out : &a.fault_obstacles;
         const std::string fe = dds::parseFaultSpec(next(), f);
@@ -235,6 +239,10 @@ int main(int argc, char** argv) {
     dds::Reader<mader_msgs_StaticMap> map_r(pp, &mader_msgs_StaticMap_desc, dds::kMapTopic, durable);
     dds::Writer<mader_msgs_Recover> recover_w(pp, &mader_msgs_Recover_desc, dds::kRecoverTopic, reliable);
     dds::Reader<mader_msgs_Recover> recover_r(pp, &mader_msgs_Recover_desc, dds::kRecoverTopic, reliable);
+    dds::Qos ack_q;
+    dds::setReliableQos(&ack_q, 1);  // keep last per (from, to)
+    dds::Writer<mader_msgs_Ack> ack_w(pp, &mader_msgs_Ack_desc, dds::kAckTopic, ack_q);
+    dds::Reader<mader_msgs_Ack> ack_r(pp, &mader_msgs_Ack_desc, dds::kAckTopic, ack_q);
 
     std::mutex mu;  // guards everything below that both threads touch
     TrajectoryStore store(a.id);
@@ -251,6 +259,28 @@ int main(int argc, char** argv) {
     dds::FaultShim shim_out(a.fault_out, dds::deriveSeed(a.fault_seed, a.id, 2));
     dds::DelayQueue<StoredTrajectory> in_queue;
     dds::DelayQueue<dds::TrajectoryMsg> out_queue;
+    // The acknowledged commit: acknowledgements of the own candidates pass through a shim of
+    // their own with the incoming spec (they are inter-agent messages too).
+    dds::FaultShim shim_ack(a.fault_in, dds::deriveSeed(a.fault_seed, a.id, 3));
+    dds::DelayQueue<dds::AckMsg> ack_queue;
+    AckTracker acks;
+    dds::SenderBinding ack_binding;  // which writer owns which id on the acknowledgement topic
+    uint64_t acks_sent = 0, acks_rejected = 0;
+    // Whether the link from agent `from` to this one is cut by a partition at `now`.
+    auto partitioned = [&](int from, double now) {
+      for (const dds::Partition& p : a.partitions)
+        if (p.cuts(from, a.id, now)) return true;
+      return false;
+    };
+    // Acknowledges candidate `seq` of agent `to` (held in the store). Called under mu.
+    auto sendAck = [&](int to, uint64_t seq) {
+      dds::AckMsg m;
+      m.from = a.id;
+      m.to = to;
+      m.seq = seq;
+      ack_w.write(dds::encode(m));
+      ++acks_sent;
+    };
     uint32_t late = 0, cut = 0;
     // Recovery after a restart: the own last committed trajectory, relayed by the others.
     bool recovering = a.recover, recovered = false;
@@ -297,13 +327,14 @@ int main(int argc, char** argv) {
       ws.attachReader(goal_r.get());
       ws.attachReader(map_r.get());
       ws.attachReader(recover_r.get());
+      ws.attachReader(ack_r.get());
       dds::TrajectoryEncoder relay_enc;
       double next_republish = clock.now() + a.republish;
       while (g_running) {
         double next_release;
         {
           std::lock_guard<std::mutex> lock(mu);
-          next_release = std::min(in_queue.nextRelease(), out_queue.nextRelease());
+          next_release = std::min({in_queue.nextRelease(), out_queue.nextRelease(), ack_queue.nextRelease()});
           if (a.republish > 0) next_release = std::min(next_release, next_republish);
         }
         const double wait_s = std::clamp((next_release - clock.now()) / a.rate, 2e-4, 0.05);
@@ -332,22 +363,23 @@ int main(int argc, char** argv) {
           }
           const OtherTrajectory::Kind kind =
               agent ? OtherTrajectory::Kind::kAgent : OtherTrajectory::Kind::kDynamicObstacle;
-          // Already held (a relay for a restarted agent, or a duplicate): nothing new.
+          // Already held (a relay for a restarted agent, or a duplicate): nothing new. A copy
+          // of a held candidate is acknowledged again (the first acknowledgement may be lost).
           const StoredTrajectory* held = store.find(kind, m.id, m.committed);
-          if (held != nullptr && held->seq >= m.seq) return;
+          if (held != nullptr && held->seq >= m.seq) {
+            if (agent && !m.committed && held->seq == m.seq && !partitioned(m.id, now))
+              sendAck(m.id, m.seq);
+            return;
+          }
           const dds::Reject ra = dds::admit(m, now, info.publication_handle, &binding,
                                             [&](uint64_t h) { return traj_r.writerAlive(h); });
           if (ra != dds::Reject::kNone) {
             rejects.add(ra);
             return;
           }
-          if (agent) {
-            for (const dds::Partition& p : a.partitions) {
-              if (p.cuts(m.id, a.id, now)) {
-                ++cut;
-                return;
-              }
-            }
+          if (agent && partitioned(m.id, now)) {
+            ++cut;
+            return;
           }
           StoredTrajectory s;
           s.id = m.id;
@@ -372,10 +404,18 @@ int main(int argc, char** argv) {
             // the holds agents publish while they start up).
             // Counted once per message that is new to the store (not for copies: duplicates,
             // republished copies of what is already held).
-            const bool is_late = s.kind == OtherTrajectory::Kind::kAgent && s.stamp >= 0.0 &&
-                                 now - s.stamp > a.delta_dc;
+            const bool agent = s.kind == OtherTrajectory::Kind::kAgent;
+            const bool is_late = agent && s.stamp >= 0.0 && now - s.stamp > a.delta_dc;
+            const int id = s.id;
+            const uint64_t sq = s.seq;
+            const bool candidate = agent && !s.committed;
             if (store.insert(std::move(s)) == TrajectoryStore::Insert::kStored && is_late) ++late;
+            if (candidate) {
+              const StoredTrajectory* held = store.find(OtherTrajectory::Kind::kAgent, id, false);
+              if (held != nullptr && held->seq == sq) sendAck(id, sq);
+            }
           });
+          ack_queue.popReady(now, [&](const dds::AckMsg& m) { acks.ack(m.from, m.seq); });
           out_queue.popReady(now, [&](dds::TrajectoryMsg m) { traj_w.write(relay_enc.encode(m)); });
           if (a.republish > 0 && now >= next_republish) {
             next_republish = now + a.republish;
@@ -383,6 +423,35 @@ int main(int argc, char** argv) {
             if (pending_candidate) sendOwn(*pending_candidate, relay_enc);
           }
         }
+        ack_r.take([&](const mader_msgs_Ack& w, const dds_sample_info_t& info) {
+          if (!info.valid_data) return;
+          dds::AckMsg m;
+          const dds::Reject r = dds::decode(w, &m);
+          std::lock_guard<std::mutex> lock(mu);
+          if (r != dds::Reject::kNone) {
+            rejects.add(r);
+            ++acks_rejected;
+            return;
+          }
+          if (m.to != a.id) return;  // someone else's
+          // Of a seq this agent has not published yet, or from a second live writer for the
+          // id: forged.
+          if (m.seq > seq || !ack_binding.accept(dds::Kind::kAgent, m.from, info.publication_handle,
+                                                 [&](uint64_t h) { return ack_r.writerAlive(h); })) {
+            rejects.add(dds::Reject::kForged);
+            ++acks_rejected;
+            return;
+          }
+          if (partitioned(m.from, now)) {
+            ++cut;
+            return;
+          }
+          if (shim_ack.spec().none()) {
+            ack_queue.push(now, m);
+          } else {
+            for (double t : shim_ack.schedule(now)) ack_queue.push(t, m);
+          }
+        });
         recover_r.take([&](const mader_msgs_Recover& w, const dds_sample_info_t& info) {
           if (!info.valid_data || w.id < 0 || w.id >= dds::kMaxId || w.id == a.id) return;
           std::lock_guard<std::mutex> lock(mu);
@@ -497,8 +566,17 @@ int main(int argc, char** argv) {
     while (g_running && clock.now() < 0.0) clock.sleepFor(std::min(0.05, -clock.now()));
     double last_iteration = a.delta_t_min / a.alpha;
     uint64_t iteration = 0;
-    // Robust mode: the start point A lies beyond the delay check as well.
-    const double dc = a.robust ? a.delta_dc : 0.0;
+    // Robust mode: the start point A lies beyond the delay check and the acknowledgements.
+    CommitHorizon horizon(a.delta_dc);
+    std::vector<double> ack_waits;  // s: publication of a committed candidate to its last acknowledgement
+    // A peer whose acknowledgement a commit waits for: an agent this one plans around whose
+    // acknowledgement writer is alive (a crashed one is waited for until its lease expires).
+    // Called under mu.
+    auto ackAlive = [&](int peer) {
+      if (store.find(OtherTrajectory::Kind::kAgent, peer, true) == nullptr) return false;
+      const uint64_t h = ack_binding.owner(dds::Kind::kAgent, peer);
+      return h != 0 && ack_r.writerAlive(h);
+    };
     using Wall = std::chrono::steady_clock;
     while (g_running) {
       const double t1 = clock.now();
@@ -520,6 +598,7 @@ int main(int argc, char** argv) {
         continue;
       }
       const double delta_t = std::clamp(a.alpha * last_iteration, a.delta_t_min, a.delta_t_max);
+      const double dc = a.robust ? horizon.value() : 0.0;
       const double t_a = t1 + delta_t + dc;
       {
         std::lock_guard<std::mutex> lock(mu);
@@ -589,21 +668,34 @@ int main(int argc, char** argv) {
           publishOwn(committed, true, t_pub);
         } else if (ok) {
           // Robust mode: publish the candidate, check it against everything that arrives for
-          // delta_DC, and commit only then.
+          // delta_DC and until every live peer has acknowledged it, and commit only then.
           publishOwn(joinAt(committed, t_pub, res.trajectory), false, t_pub);
+          const uint64_t cand_seq = seq;
           lock.unlock();
+          double t_acked = -1.0;  // when the last acknowledgement was in
+          auto ready = [&] {
+            if (!a.acks) return true;
+            std::lock_guard<std::mutex> l(mu);
+            const bool all = acks.complete(cand_seq, ackAlive);
+            if (all && t_acked < 0) t_acked = clock.now();
+            return all;
+          };
           long c_last = c_seen;
+          // The commit must come before t_A, where the candidate leaves the committed path
+          // (a commit later than that is over budget, below).
+          const double t_deadline = std::max(t_a - 0.01, t_pub + a.delta_dc);
           const CommitDecision dd = delayCheck(
-              c_seen, res.trajectory, a.planner.half_extent, a.planner.gamma, &check_lp, t_pub + dc,
-              [&] { return clock.now(); }, [&](double s) { clock.sleepFor(s); }, arrivals,
-              storedSince, &c_last);
+              c_seen, res.trajectory, a.planner.half_extent, a.planner.gamma, &check_lp,
+              t_pub + a.delta_dc, t_deadline, ready, [&] { return clock.now(); },
+              [&](double s) { clock.sleepFor(s); }, arrivals, storedSince, &c_last);
           lock.lock();
-          if (dd == CommitDecision::kCommit &&
-              !delayCheckTail(res.trajectory, a.planner.half_extent, a.planner.gamma, &check_lp,
-                              store.arrivedSince(c_last))) {
+          if (dd == CommitDecision::kAckMissing) {
             ok = false;
-            st.outcome = mader_msgs_OUTCOME_DELAY_CHECK_FAILED;
-          } else if (dd != CommitDecision::kCommit) {
+            st.outcome = mader_msgs_OUTCOME_ACK_MISSING;
+            horizon.missed();
+          } else if (dd != CommitDecision::kCommit ||
+                     !delayCheckTail(res.trajectory, a.planner.half_extent, a.planner.gamma,
+                                     &check_lp, store.arrivedSince(c_last))) {
             ok = false;
             st.outcome = mader_msgs_OUTCOME_DELAY_CHECK_FAILED;
           }
@@ -611,6 +703,10 @@ int main(int argc, char** argv) {
           if (ok && t_c >= t_a) {
             ok = false;
             st.outcome = mader_msgs_OUTCOME_OVER_BUDGET;
+          }
+          if (ok && a.acks) {
+            horizon.committed(t_acked - t_pub);
+            ack_waits.push_back(t_acked - t_pub);
           }
           // An abandoned candidate is not republished (the others that have it keep it as a
           // constraint until the next commit, which is only conservative).
@@ -633,15 +729,17 @@ int main(int argc, char** argv) {
         const dds::FaultCounters& ci = shim_in.counters();
         const dds::FaultCounters& co = shim_out.counters();
         const dds::FaultCounters& cb = shim_obst.counters();
-        st.fault_handed = static_cast<uint32_t>(ci.handed + co.handed + cb.handed);
-        st.fault_dropped = static_cast<uint32_t>(ci.dropped + co.dropped + cb.dropped + cut);
+        const dds::FaultCounters& ca = shim_ack.counters();
+        st.fault_handed = static_cast<uint32_t>(ci.handed + co.handed + cb.handed + ca.handed);
+        st.fault_dropped = static_cast<uint32_t>(ci.dropped + co.dropped + cb.dropped + ca.dropped + cut);
         auto delayed = [](const dds::FaultShim& f) {
           const dds::FaultSpec& sp = f.spec();
           const bool delays = sp.delay_s > 0 || sp.jitter.kind != dds::JitterKind::kNone || sp.reorder > 0;
           return delays ? f.counters().delivered : 0;
         };
-        st.fault_delayed = static_cast<uint32_t>(delayed(shim_in) + delayed(shim_out) + delayed(shim_obst));
-        st.fault_duplicated = static_cast<uint32_t>(ci.duplicated + co.duplicated + cb.duplicated);
+        st.fault_delayed = static_cast<uint32_t>(delayed(shim_in) + delayed(shim_out) +
+                                                 delayed(shim_obst) + delayed(shim_ack));
+        st.fault_duplicated = static_cast<uint32_t>(ci.duplicated + co.duplicated + cb.duplicated + ca.duplicated);
       }
       stats_w.write(dds::encode(st));
       // delta t follows the planning and checking time (t4 - t1), not the delay check's wait.
@@ -667,6 +765,15 @@ int main(int argc, char** argv) {
     if (!rej.empty()) std::cerr << "mader-agent " << a.id << ": rejected samples: " << rej << "\n";
     if (!a.fault_in.none()) std::cerr << "mader-agent " << a.id << ": fault in: " << shim_in.summary() << "\n";
     if (!a.fault_out.none()) std::cerr << "mader-agent " << a.id << ": fault out: " << shim_out.summary() << "\n";
+    if (a.robust && a.acks) {
+      std::sort(ack_waits.begin(), ack_waits.end());
+      auto pct = [&](double q) {
+        return ack_waits.empty() ? 0.0 : 1e3 * ack_waits[static_cast<size_t>(q * (ack_waits.size() - 1))];
+      };
+      std::cerr << "mader-agent " << a.id << ": acknowledgements sent " << acks_sent << ", peers "
+                << acks.members() << ", rejected " << acks_rejected << ", wait for the last one median " << pct(0.5) << " ms, p95 "
+                << pct(0.95) << " ms over " << ack_waits.size() << " commits\n";
+    }
   } catch (const std::exception& ex) {
     std::cerr << "mader-agent " << a.id << ": " << ex.what() << "\n";
     return 1;

@@ -73,6 +73,7 @@ const char* toString(CommitDecision d) {
     case CommitDecision::kCheckFailed: return "check_failed";
     case CommitDecision::kRecheckFailed: return "recheck_failed";
     case CommitDecision::kDelayCheckFailed: return "delay_check_failed";
+    case CommitDecision::kAckMissing: return "ack_missing";
   }
   return "unknown";
 }
@@ -98,7 +99,8 @@ bool delayCheckTail(const PiecewisePolynomial& plan, const Vec3& own_half_extent
 }
 
 CommitDecision delayCheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
-                          double gamma, SeparatorLP* lp, double t_end,
+                          double gamma, SeparatorLP* lp, double t_end, double t_deadline,
+                          const std::function<bool()>& ready,
                           const std::function<double()>& now,
                           const std::function<void(double)>& wait,
                           const std::function<long()>& arrivals,
@@ -120,8 +122,14 @@ CommitDecision delayCheck(long c0, const PiecewisePolynomial& plan, const Vec3& 
       }
       c = c_now;
     }
-    if (t >= t_end) break;
-    wait(std::min(t_end - t, 0.005));
+    const bool all_in = ready();  // asked every round: the caller may note when it turns true
+    if (t >= t_end && all_in) break;
+    if (t >= t_deadline) {
+      *c_last = c;
+      return CommitDecision::kAckMissing;
+    }
+    const double next = t < t_end ? t_end : t_deadline;
+    wait(std::max(0.0, std::min(next - t, 0.005)));
   }
   *c_last = c;
   return CommitDecision::kCommit;

@@ -11,6 +11,8 @@
 //   past     a valid trajectory far in the past, under an unused id
 //   flood    valid trajectories under ids 5000.. at --flood-hz, parked far away
 //   forged   a valid trajectory claiming a real agent's id (--forge-ids) with a huge seq
+//   ack      acknowledgements (robust mode's commit) claiming to come from the --forge-ids, of
+//            sequence numbers nobody has published, to agents 0..31; and malformed ones
 // Raw wire structs are written directly (no encoder, no validation), as an attacker would.
 #include <signal.h>
 
@@ -36,13 +38,13 @@ std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
 const std::vector<std::string> kAllKinds = {"nan",    "inf",  "times", "sizes",  "huge",  "kind", "id",
-                                            "extent", "future", "skew", "past", "flood", "forged"};
+                                            "extent", "future", "skew", "past", "flood", "forged", "ack"};
 
 void usage() {
   std::cerr << "usage: mader-hostile --domain D --epoch E [--rate R] [--kinds all|K1,K2,...]\n"
                "                     [--seed S] [--period S] [--flood-hz F] [--forge-ids 0,1]\n"
                "                     [--duration S]\n"
-               "kinds: nan inf times sizes huge kind id extent future skew past flood forged\n";
+               "kinds: nan inf times sizes huge kind id extent future skew past flood forged ack\n";
 }
 
 std::vector<std::string> split(const std::string& s) {
@@ -148,6 +150,9 @@ int main(int argc, char** argv) {
     dds::Qos durable;
     dds::setDurableQos(&durable);
     dds::Writer<mader_msgs_Trajectory> w(pp, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, durable);
+    dds::Qos ack_q;
+    dds::setReliableQos(&ack_q, 1);
+    dds::Writer<mader_msgs_Ack> ack_w(pp, &mader_msgs_Ack_desc, dds::kAckTopic, ack_q);
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> far(200.0, 400.0);
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -220,6 +225,22 @@ int main(int argc, char** argv) {
             Raw r(id, 0, (uint64_t{1} << 62) + seq, now, now, 4, far(rng), far(rng), 30);
             send("forged", r);
           }
+        }
+        if (kinds.count("ack")) {
+          auto sendAck = [&](int from, int to, uint64_t s) {
+            mader_msgs_Ack a{};
+            a.from = from;
+            a.to = to;
+            a.seq = s;
+            if (ack_w.write(a)) ++sent["ack"];
+          };
+          // If accepted, `to` would commit without `from` having its candidate.
+          for (int id : forge_ids)
+            for (int to = 0; to < 32; ++to)
+              if (to != id) sendAck(id, to, (uint64_t{1} << 62) + seq);
+          sendAck(-1, 0, seq);  // bad id
+          sendAck(2, 2, seq);   // an acknowledgement of oneself
+          sendAck(1, 0, 0);     // of a seq never published
         }
       }
       if (kinds.count("flood")) {

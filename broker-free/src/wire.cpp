@@ -152,6 +152,23 @@ Reject decode(const mader_msgs_Goal& w, GoalMsg* out) {
   return Reject::kNone;
 }
 
+mader_msgs_Ack encode(const AckMsg& m) {
+  mader_msgs_Ack w{};
+  w.from = m.from;
+  w.to = m.to;
+  w.seq = m.seq;
+  return w;
+}
+
+Reject decode(const mader_msgs_Ack& w, AckMsg* out) {
+  if (w.from < 0 || w.from >= kMaxId || w.to < 0 || w.to >= kMaxId || w.from == w.to || w.seq == 0)
+    return Reject::kBadId;
+  out->from = w.from;
+  out->to = w.to;
+  out->seq = w.seq;
+  return Reject::kNone;
+}
+
 Reject checkTiming(const TrajectoryMsg& m, double now) {
   if (!(m.stamp <= now + kMaxStampLead)) return Reject::kOutOfTime;
   if (m.kind == Kind::kAgent && !m.traj.times.empty() &&
@@ -185,7 +202,7 @@ Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out) {
   if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
   for (double v : {w.t, w.search_ms, w.opt_ms, w.check_ms, w.total_ms, w.delta_t})
     if (!std::isfinite(v)) return Reject::kNonFinite;
-  if (w.outcome > mader_msgs_OUTCOME_DELAY_CHECK_FAILED || w.mode > 1) return Reject::kBadKind;
+  if (w.outcome > mader_msgs_OUTCOME_ACK_MISSING || w.mode > 1) return Reject::kBadKind;
   out->id = w.id;
   out->iteration = w.iteration;
   out->t = w.t;
@@ -216,6 +233,7 @@ const char* outcomeName(uint8_t o) {
     case mader_msgs_OUTCOME_OVER_BUDGET: return "over_budget";
     case mader_msgs_OUTCOME_INVALID: return "invalid";
     case mader_msgs_OUTCOME_DELAY_CHECK_FAILED: return "delay_check_failed";
+    case mader_msgs_OUTCOME_ACK_MISSING: return "ack_missing";
   }
   return "unknown";
 }

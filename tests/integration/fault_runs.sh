@@ -3,9 +3,10 @@
 #   fault_runs.sh crash OUT     a 4-agent swap, agent 1 killed with -9 at t = 2 s and restarted
 #                               at t = 4 s: every goal reached, no collision, and the restarted
 #                               agent's flown path has no jump (it resumed from its vehicle)
-#   fault_runs.sh hostile OUT   a 4-agent swap with dynamic obstacles while mader-hostile publishes
-#                               malformed and forged trajectories: every goal reached, no
-#                               collision, and bad samples rejected and counted (forged ones too)
+#   fault_runs.sh hostile OUT   a 4-agent swap in robust mode with dynamic obstacles while
+#                               mader-hostile publishes malformed and forged trajectories and
+#                               acknowledgements: every goal reached, no collision, and bad
+#                               samples rejected and counted (forged ones too)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 what="${1:-}" out="${2:-}"
@@ -25,14 +26,17 @@ case "$what" in
     ;;
   hostile)
     bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 \
-      --hostile --out "$out"
+      --mode robust --hostile --out "$out"
     rejected=$(max_of rejected_samples)
     ((rejected > 0)) || fail "the monitor rejected nothing"
     for i in 0 1 2 3; do
       grep -q "rejected samples: .*non_finite=" "$out/agent$i.err" || fail "agent $i rejected no NaN sample"
       grep -q "forged=" "$out/agent$i.err" || fail "agent $i rejected no forged sample"
+      # Every other agent took part in the acknowledged commit; the hostile ones were refused.
+      grep -Eq "acknowledgements sent [1-9][0-9]*, peers 3, rejected [1-9]" "$out/agent$i.err" ||
+        fail "agent $i: acknowledgements: $(grep acknowledgements "$out/agent$i.err")"
     done
-    echo "hostile: monitor rejected $rejected samples; every agent rejected NaN and forged ones"
+    echo "hostile: monitor rejected $rejected samples; every agent rejected NaN and forged samples and acknowledgements"
     ;;
   *) echo "fault_runs.sh: unknown run '$what'" >&2; exit 2 ;;
 esac

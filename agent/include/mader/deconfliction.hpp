@@ -65,7 +65,7 @@ class TrajectoryStore {
 bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent,
                     const StoredTrajectory& other, double gamma, SeparatorLP* lp);
 
-enum class CommitDecision { kCommit, kCheckFailed, kRecheckFailed, kDelayCheckFailed };
+enum class CommitDecision { kCommit, kCheckFailed, kRecheckFailed, kDelayCheckFailed, kAckMissing };
 const char* toString(CommitDecision d);
 
 // Check and recheck of a new plan (paper section VI). `c0` is the store's arrival counter at
@@ -77,15 +77,18 @@ CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const V
                                double gamma, SeparatorLP* lp, const std::function<long()>& arrivals,
                                const std::function<std::vector<StoredTrajectory>(long)>& storedSince);
 
-// Robust mode's delay check (DESIGN.md section 4 step 8, after RMADER). The candidate `plan`
-// was published at t_pub; until `t_end` = t_pub + delta_DC everything stored after counter
-// `c0` is checked against it as it arrives. `now()` is the clock; `wait(s)` blocks for at most
-// s seconds of that clock (returning early when something arrives is allowed). Returns
-// kDelayCheckFailed at the first conflict, else kCommit once now() >= t_end, with *c_last the
-// counter up to which arrivals were checked: the caller, under its lock, checks whatever was
-// stored after *c_last (delayCheckTail) and commits only if that passes too.
+// Robust mode's delay check (DESIGN.md section 4 step 8, after RMADER), with the acknowledged
+// commit. The candidate `plan` was published at t_pub; from then on everything stored after
+// counter `c0` is checked against it as it arrives. `now()` is the clock; `wait(s)` blocks for
+// at most s seconds of that clock (returning early when something arrives is allowed).
+// Returns kDelayCheckFailed at the first conflict; kCommit once now() >= t_end (= t_pub +
+// delta_DC) and `ready()` (every acknowledgement is in; always true without them); and
+// kAckMissing when t_deadline passes before that. *c_last is the counter up to which arrivals
+// were checked: the caller, under its lock, checks whatever was stored after it
+// (delayCheckTail) and commits only if that passes too.
 CommitDecision delayCheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
-                          double gamma, SeparatorLP* lp, double t_end,
+                          double gamma, SeparatorLP* lp, double t_end, double t_deadline,
+                          const std::function<bool()>& ready,
                           const std::function<double()>& now,
                           const std::function<void(double)>& wait,
                           const std::function<long()>& arrivals,

@@ -20,6 +20,7 @@ inline constexpr const char* kGoalTopic = "mader/goal";
 inline constexpr const char* kMapTopic = "mader/static_map";
 inline constexpr const char* kStatsTopic = "mader/planner_stats";
 inline constexpr const char* kRecoverTopic = "mader/recover";
+inline constexpr const char* kAckTopic = "mader/ack";
 
 inline dds_entity_t check(dds_entity_t e, const char* what) {
   if (e < 0) throw std::runtime_error(std::string(what) + ": " + dds_strretcode(e));

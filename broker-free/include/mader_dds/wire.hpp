@@ -101,6 +101,13 @@ class SenderBinding {
     owners_.emplace_back(key, writer);
     return true;
   }
+  // The writer that owns (kind, id), 0 when none has claimed it.
+  uint64_t owner(Kind kind, int id) const {
+    const uint64_t key = (static_cast<uint64_t>(kind) << 32) | static_cast<uint32_t>(id);
+    for (const auto& [k, w] : owners_)
+      if (k == key) return w;
+    return 0;
+  }
   uint64_t forged() const { return forged_; }
   uint64_t rebound() const { return rebound_; }
 
@@ -136,6 +143,15 @@ struct GoalMsg {
 };
 mader_msgs_Goal encode(const GoalMsg& m);
 Reject decode(const mader_msgs_Goal& w, GoalMsg* out);
+
+// Robust mode's acknowledgement: agent `from` holds candidate `seq` of agent `to`.
+struct AckMsg {
+  int from = 0, to = 0;
+  uint64_t seq = 0;
+};
+mader_msgs_Ack encode(const AckMsg& m);
+// Ids out of range, an acknowledgement of oneself and seq 0 (never published) are kBadId.
+Reject decode(const mader_msgs_Ack& w, AckMsg* out);
 
 struct StatsMsg {
   int id = 0;

@@ -1,0 +1,54 @@
+// Robust mode's acknowledged commit (docs/faults-design.md, "Acknowledged commit"): a
+// candidate is committed only once every live peer has acknowledged that it stored it, and the
+// horizon of the start point follows how long those acknowledgements take. Pure: the process
+// layer supplies liveness and the clock.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <vector>
+
+namespace mader {
+
+// Who has acknowledged which of the own messages. A peer becomes a member with its first
+// acknowledgement (an agent that never acknowledges anything, such as one that does not run
+// the protocol, is never waited for).
+class AckTracker {
+ public:
+  // `peer` acknowledged the own message `seq` (it holds that candidate in its store).
+  void ack(int peer, uint64_t seq);
+  // True when every member for which alive(peer) holds has acknowledged `seq` or a later one.
+  bool complete(uint64_t seq, const std::function<bool(int)>& alive) const;
+  // The live members that have not acknowledged `seq` yet.
+  std::vector<int> missing(uint64_t seq, const std::function<bool(int)>& alive) const;
+  size_t members() const { return acked_.size(); }
+
+ private:
+  std::map<int, uint64_t> acked_;  // peer -> newest acknowledged seq
+};
+
+// How far ahead the start point of a new plan lies in robust mode: at least delta_DC, and at
+// least `factor` times the longest of the last `window` acknowledgement waits (publication of
+// the candidate to its last acknowledgement). A missed deadline doubles it (up to `cap`) until
+// the next commit.
+class CommitHorizon {
+ public:
+  explicit CommitHorizon(double delta_dc, size_t window = 5, double factor = 1.1,
+                         double cap = 2.0);
+  double value() const;
+  // The candidate was committed; its acknowledgements were complete `ack_wait` s after it was
+  // published.
+  void committed(double ack_wait);
+  // The deadline passed before every acknowledgement was in.
+  void missed();
+
+ private:
+  double delta_dc_, factor_, cap_;
+  size_t window_;
+  std::deque<double> waits_;
+  double backoff_ = 1.0;
+};
+
+}  // namespace mader

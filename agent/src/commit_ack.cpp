@@ -1,0 +1,44 @@
+#include "mader/commit_ack.hpp"
+
+#include <algorithm>
+
+namespace mader {
+
+void AckTracker::ack(int peer, uint64_t seq) {
+  uint64_t& s = acked_[peer];
+  s = std::max(s, seq);
+}
+
+bool AckTracker::complete(uint64_t seq, const std::function<bool(int)>& alive) const {
+  for (const auto& [peer, s] : acked_)
+    if (s < seq && alive(peer)) return false;
+  return true;
+}
+
+std::vector<int> AckTracker::missing(uint64_t seq, const std::function<bool(int)>& alive) const {
+  std::vector<int> out;
+  for (const auto& [peer, s] : acked_)
+    if (s < seq && alive(peer)) out.push_back(peer);
+  return out;
+}
+
+CommitHorizon::CommitHorizon(double delta_dc, size_t window, double factor, double cap)
+    : delta_dc_(delta_dc), factor_(factor), cap_(std::max(cap, delta_dc)),
+      window_(std::max<size_t>(window, 1)) {}
+
+double CommitHorizon::value() const {
+  double longest = 0.0;
+  for (double w : waits_) longest = std::max(longest, w);
+  const double base = std::max(delta_dc_, factor_ * longest);
+  return std::min(cap_, base * backoff_);
+}
+
+void CommitHorizon::committed(double ack_wait) {
+  waits_.push_back(std::max(0.0, ack_wait));
+  while (waits_.size() > window_) waits_.pop_front();
+  backoff_ = 1.0;
+}
+
+void CommitHorizon::missed() { backoff_ = std::min(backoff_ * 2.0, 64.0); }
+
+}  // namespace mader
