@@ -211,7 +211,7 @@ start_agent() {
   read -r _ start goal he vmax amax <<<"${agent_line[$id]}"
   local args=(--id "$id" --start "$start" --goal "$goal" --half-extent "$he" --v-max "$vmax"
               --a-max "$amax" "${common[@]}" --mode "$mode" --delta-dc-ms "$delta_dc_ms"
-              --fault-seed "$fault_seed" --republish-ms "$republish_ms")
+              --fault-seed "$fault_seed" --republish-ms "$republish_ms" --peers "$peer_ids")
   [[ -n "$config" ]] && args+=(--config "$config")
   ((no_ack)) && args+=(--no-ack)
   # In namespaces the kernel path applies the inter-agent faults; otherwise the shim does.
@@ -232,6 +232,12 @@ start_agent() {
   agent_pid[$id]=$!
   pids+=($!)
 }
+# Every agent knows the swarm (robust mode's acknowledged commit waits for each live one).
+peer_ids=""
+for line in "${agent_lines[@]}"; do
+  read -r id _ <<<"$line"
+  peer_ids+="${peer_ids:+,}$id"
+done
 for line in "${agent_lines[@]}"; do
   read -r id _ <<<"$line"
   agent_line[$id]="$line"

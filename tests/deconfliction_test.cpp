@@ -329,6 +329,9 @@ TEST(AckTracker, MembersAreThePeersThatAcknowledgedAndOnlyLiveOnesAreWaitedFor) 
   EXPECT_EQ(a.missing(3, all), std::vector<int>{4});
   EXPECT_TRUE(a.complete(3, [](int p) { return p != 4; }));  // 4's lease has expired
   EXPECT_EQ(a.missing(4, all), (std::vector<int>{4, 7}));
+  a.ack(9, 0);  // known to run the protocol (it acknowledged to someone else), nothing to us
+  EXPECT_EQ(a.members(), 3u);
+  EXPECT_FALSE(a.complete(1, [](int p) { return p == 9; }));
 }
 
 TEST(CommitHorizon, FollowsTheLongestRecentWaitAndBacksOffOnMisses) {

@@ -592,6 +592,17 @@ TEST(Partition, RejectsBadTextAndLeavesTheOutputAlone) {
   }
 }
 
+TEST(IdList, ParsesSortsAndRejectsBadLists) {
+  std::vector<int> ids = {7};
+  ASSERT_EQ(parseIdList(" 9, 0,3 ", &ids), "");
+  EXPECT_EQ(ids, (std::vector<int>{0, 3, 9}));
+  for (const char* bad : {"", "0,,1", "0,0", "-1", "1.5", "x", "1000000", "0,1,"}) {
+    std::vector<int> keep = {7};
+    EXPECT_NE(parseIdList(bad, &keep), "") << bad;
+    EXPECT_EQ(keep, std::vector<int>{7}) << bad;
+  }
+}
+
 TEST(FaultShim, WithDelayQueueDeliversInReleaseOrder) {
   // The way the process layer uses the two: schedule each message, queue its copies, and pop
   // what is due at each step.

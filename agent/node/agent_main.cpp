@@ -62,6 +62,7 @@ struct AgentParams {
   bool robust = false;
   double delta_dc = 0.075;  // s: robust mode's delay-check period; also the "late" threshold
   bool acks = true;         // robust mode: commit only once every live peer acknowledged
+  std::vector<int> peers;   // the swarm's other agents, waited for from the first commit on
   // Fault injection on this agent's trajectory traffic (DESIGN.md section 5).
   dds::FaultSpec fault_in;         // received agent trajectories
   dds::FaultSpec fault_obstacles;  // received obstacle predictions
@@ -142,7 +143,7 @@ void usage() {
   std::cerr << "usage: mader-agent --id K --start x,y,z --goal x,y,z [--config agent.yaml]\n"
                "                   [--domain D] [--epoch E] [--rate R] [--clock-offset S]\n"
                "                   [--half-extent x,y,z] [--v-max x,y,z] [--a-max x,y,z]\n"
-               "                   [--mode mader|robust] [--delta-dc-ms D] [--no-ack]\n"
+               "                   [--mode mader|robust] [--delta-dc-ms D] [--no-ack] [--peers IDS]\n"
                "                   [--fault SPEC] [--fault-obstacles SPEC] [--fault-out SPEC]\n"
                "                   [--fault-seed S] [--partition IDS@T0-T1]...\n"
                "                   [--recover] [--recover-timeout S] [--republish-ms P]\n"
@@ -194,6 +195,10 @@ int main(int argc, char** argv) {
       }
       else if (k == "--delta-dc-ms") a.delta_dc = std::stod(next()) / 1000.0;
       else if (k == "--no-ack") a.acks = false;
+      else if (k == "--peers") {
+        const std::string pe = dds::parseIdList(next(), &a.peers);
+        if (!pe.empty()) throw std::runtime_error("--peers " + pe);
+      }
       else if (k == "--fault" || k == "--fault-obstacles" || k == "--fault-out") {
         dds::FaultSpec* f = k == "--fault" ? &a.fault_in : k == "--fault-out" ? &a.fault_out : &a.fault_obstacles;
         const std::string fe = dds::parseFaultSpec(next(), f);
@@ -264,6 +269,8 @@ int main(int argc, char** argv) {
     dds::FaultShim shim_ack(a.fault_in, dds::deriveSeed(a.fault_seed, a.id, 3));
     dds::DelayQueue<dds::AckMsg> ack_queue;
     AckTracker acks;
+    for (int p : a.peers)
+      if (p != a.id) acks.ack(p, 0);  // known members: waited for once they are heard from
     dds::SenderBinding ack_binding;  // which writer owns which id on the acknowledgement topic
     uint64_t acks_sent = 0, acks_rejected = 0;
     // Whether the link from agent `from` to this one is cut by a partition at `now`.
@@ -433,7 +440,14 @@ int main(int argc, char** argv) {
             ++acks_rejected;
             return;
           }
-          if (m.to != a.id) return;  // someone else's
+          if (m.to != a.id) {
+            // Between two others: its sender runs the protocol, so it is a peer to wait for
+            // (an agent that restarts learns whom to wait for before its first commit). Not a
+            // binding: a forger's acknowledgement to another agent cannot be told from a real
+            // one here, and would at worst make this agent wait for a real agent.
+            if (m.from != a.id) acks.ack(m.from, 0);
+            return;
+          }
           // Of a seq this agent has not published yet, or from a second live writer for the
           // id: forged.
           if (m.seq > seq || !ack_binding.accept(dds::Kind::kAgent, m.from, info.publication_handle,
@@ -570,12 +584,15 @@ int main(int argc, char** argv) {
     CommitHorizon horizon(a.delta_dc);
     std::vector<double> ack_waits;  // s: publication of a committed candidate to its last acknowledgement
     // A peer whose acknowledgement a commit waits for: an agent this one plans around whose
-    // acknowledgement writer is alive (a crashed one is waited for until its lease expires).
+    // acknowledgement writer (or, before it has acknowledged anything to this agent, its
+    // trajectory writer) is alive; a crashed one is waited for until its lease expires.
     // Called under mu.
     auto ackAlive = [&](int peer) {
       if (store.find(OtherTrajectory::Kind::kAgent, peer, true) == nullptr) return false;
       const uint64_t h = ack_binding.owner(dds::Kind::kAgent, peer);
-      return h != 0 && ack_r.writerAlive(h);
+      if (h != 0) return ack_r.writerAlive(h);
+      const uint64_t t = binding.owner(dds::Kind::kAgent, peer);
+      return t != 0 && traj_r.writerAlive(t);
     };
     using Wall = std::chrono::steady_clock;
     while (g_running) {

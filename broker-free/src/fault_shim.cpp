@@ -313,6 +313,26 @@ std::vector<double> FaultShim::schedule(double now) {
   return release;
 }
 
+std::string parseIdList(const std::string& text, std::vector<int>* out) {
+  std::vector<int> ids;
+  std::string err;
+  size_t b = 0;
+  while (b <= text.size()) {
+    const size_t e = std::min(text.find(',', b), text.size());
+    const std::string item = trim(text.substr(b, e - b));
+    double v = 0.0;
+    if (!parseNumber(item, &v, &err) || v != std::floor(v) || v < 0 || v >= 1e6)
+      return "'" + text + "': bad agent id '" + item + "'";
+    ids.push_back(static_cast<int>(v));
+    b = e + 1;
+  }
+  std::sort(ids.begin(), ids.end());
+  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end())
+    return "'" + text + "': an agent id is given twice";
+  *out = std::move(ids);
+  return {};
+}
+
 std::string parsePartition(const std::string& text, Partition* out) {
   const std::string t = trim(text);
   const size_t at = t.find('@');
@@ -320,19 +340,8 @@ std::string parsePartition(const std::string& text, Partition* out) {
   Partition p;
   std::string err;
   const std::string ids = t.substr(0, at), window = t.substr(at + 1);
-  size_t b = 0;
-  while (b <= ids.size()) {
-    const size_t e = std::min(ids.find(',', b), ids.size());
-    const std::string item = trim(ids.substr(b, e - b));
-    double v = 0.0;
-    if (!parseNumber(item, &v, &err) || v != std::floor(v) || v < 0 || v >= 1e6)
-      return "partition '" + text + "': bad agent id '" + item + "'";
-    p.group.push_back(static_cast<int>(v));
-    b = e + 1;
-  }
-  std::sort(p.group.begin(), p.group.end());
-  if (std::adjacent_find(p.group.begin(), p.group.end()) != p.group.end())
-    return "partition '" + text + "': an agent id is given twice";
+  const std::string ie = parseIdList(ids, &p.group);
+  if (!ie.empty()) return "partition " + ie;
   const size_t dash = window.find('-', 1);
   if (dash == std::string::npos) return "partition '" + text + "': expected the window T0-T1 after '@'";
   if (!parseNumber(trim(window.substr(0, dash)), &p.t0, &err) ||

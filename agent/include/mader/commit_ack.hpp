@@ -13,11 +13,12 @@
 namespace mader {
 
 // Who has acknowledged which of the own messages. A peer becomes a member with its first
-// acknowledgement (an agent that never acknowledges anything, such as one that does not run
-// the protocol, is never waited for).
+// acknowledgement, to anyone (an agent that never acknowledges anything, such as one that does
+// not run the protocol, is never waited for).
 class AckTracker {
  public:
-  // `peer` acknowledged the own message `seq` (it holds that candidate in its store).
+  // `peer` acknowledged the own message `seq` (it holds that candidate in its store); seq 0
+  // only makes it a member (it was seen acknowledging to someone else).
   void ack(int peer, uint64_t seq);
   // True when every member for which alive(peer) holds has acknowledged `seq` or a later one.
   bool complete(uint64_t seq, const std::function<bool(int)>& alive) const;

@@ -148,6 +148,10 @@ struct Partition {
 // success, else what is wrong, and *out is untouched.
 std::string parsePartition(const std::string& text, Partition* out);
 
+// "0,1,2": agent ids, integers in [0, 1000000), at least one, each at most once; sorted into
+// *out. Returns empty on success, else what is wrong (naming `text`), and *out is untouched.
+std::string parseIdList(const std::string& text, std::vector<int>* out);
+
 // Items held until their release time: a min-heap by release time, first in first out among
 // equal release times.
 template <typename T>
