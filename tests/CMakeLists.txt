@@ -31,8 +31,12 @@ add_test(NAME crash_restart_integration
 add_test(NAME hostile_integration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_runs.sh hostile
                  ${CMAKE_BINARY_DIR}/hostile_integration)
+# Robust mode's acknowledged commit across a partition.
+add_test(NAME partition_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_runs.sh partition
+                 ${CMAKE_BINARY_DIR}/partition_integration)
 set_tests_properties(fault_integration crash_restart_integration hostile_integration
-                     PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+                     partition_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 
 # The OS-level path: 4 agents in network namespaces of their own, 100 ms delay and 10% loss on
 # the packets between agents by iptables NFQUEUE + mader-netq, robust mode. Needs root: without

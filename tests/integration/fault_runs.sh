@@ -7,10 +7,13 @@
 #                               mader-hostile publishes malformed and forged trajectories and
 #                               acknowledgements: every goal reached, no collision, and bad
 #                               samples rejected and counted (forged ones too)
+#   fault_runs.sh partition OUT a 4-agent swap in robust mode with agents 0 and 1 cut off from 2
+#                               and 3 for 2 s while they cross: every goal reached, no collision,
+#                               messages cut, and commits held back for missing acknowledgements
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 what="${1:-}" out="${2:-}"
-[[ -n "$what" && -n "$out" ]] || { echo "usage: fault_runs.sh crash|hostile OUT" >&2; exit 2; }
+[[ -n "$what" && -n "$out" ]] || { echo "usage: fault_runs.sh crash|hostile|partition OUT" >&2; exit 2; }
 rm -rf "$out"
 # A number from report.json (indented, one key per line): the largest value of KEY.
 max_of() { grep -o "\"$1\": [-0-9.e+]*" "$out/report.json" | awk '{ if ($2 > m || NR == 1) m = $2 } END { print m + 0 }'; }
@@ -37,6 +40,15 @@ case "$what" in
         fail "agent $i: acknowledgements: $(grep acknowledgements "$out/agent$i.err")"
     done
     echo "hostile: monitor rejected $rejected samples; every agent rejected NaN and forged samples and acknowledgements"
+    ;;
+  partition)
+    bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 \
+      --mode robust --partition 0,1@0.5-2.5 --out "$out"
+    dropped=$(max_of dropped)
+    ((dropped > 0)) || fail "the partition cut no message"
+    missing=$(max_of ack_missing)
+    ((missing > 0)) || fail "no commit waited for a missing acknowledgement"
+    echo "partition: $dropped messages cut, $missing commits held back for acknowledgements, no collision"
     ;;
   *) echo "fault_runs.sh: unknown run '$what'" >&2; exit 2 ;;
 esac
