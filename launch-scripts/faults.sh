@@ -47,6 +47,7 @@ done
 cells+=("loss30-robust-norepublish|$base --mode robust --loss 0.3 --republish-ms 0")
 # Robust mode without the acknowledged commit (the delay check alone, as in RMADER).
 cells+=("partition-robust-noack|$base --mode robust --partition 0,1,2,3,4@3-5 --no-ack")
+cells+=("delay300-robust-noack|$base --mode robust --delay-ms 300 --no-ack")
 # The same faults through the kernel (network namespaces, iptables NFQUEUE, mader-netq; root).
 for m in mader robust; do
   cells+=("netns-delay100-$m|$base --mode $m --netns --delay-ms 100")

@@ -353,5 +353,17 @@ TEST(CommitHorizon, FollowsTheLongestRecentWaitAndBacksOffOnMisses) {
   EXPECT_DOUBLE_EQ(h.value(), 0.1);
 }
 
+TEST(ConflictBackoff, GrowsWithConsecutiveConflictsUpToEightHorizons) {
+  EXPECT_EQ(conflictBackoff(0, 0.5, 0.7), 0.0);  // no conflict: no wait
+  EXPECT_DOUBLE_EQ(conflictBackoff(1, 0.5, 0.5), 0.25);
+  EXPECT_DOUBLE_EQ(conflictBackoff(2, 0.5, 0.5), 0.5);
+  EXPECT_DOUBLE_EQ(conflictBackoff(3, 0.5, 0.5), 1.0);
+  EXPECT_DOUBLE_EQ(conflictBackoff(4, 0.5, 0.5), 2.0);
+  EXPECT_DOUBLE_EQ(conflictBackoff(40, 0.5, 0.5), 2.0);  // capped at 8 horizons
+  EXPECT_DOUBLE_EQ(conflictBackoff(40, 0.5, 0.999), 0.5 * 8 * 0.999);
+  EXPECT_EQ(conflictBackoff(2, std::nan(""), 0.5), 0.0);
+  EXPECT_EQ(conflictBackoff(2, 0.5, -1.0), 0.0);
+}
+
 }  // namespace
 }  // namespace mader

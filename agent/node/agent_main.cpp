@@ -14,6 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -583,6 +584,9 @@ int main(int argc, char** argv) {
     // Robust mode: the start point A lies beyond the delay check and the acknowledgements.
     CommitHorizon horizon(a.delta_dc);
     std::vector<double> ack_waits;  // s: publication of a committed candidate to its last acknowledgement
+    int conflicts_in_a_row = 0;     // candidates abandoned in the delay check since the last commit
+    std::mt19937_64 backoff_rng(dds::deriveSeed(a.fault_seed, a.id, 4));
+    std::uniform_real_distribution<double> backoff_u(0.0, 1.0);
     // A peer whose acknowledgement a commit waits for: an agent this one plans around whose
     // acknowledgement writer (or, before it has acknowledged anything to this agent, its
     // trajectory writer) is alive; a crashed one is waited for until its lease expires.
@@ -763,8 +767,18 @@ int main(int argc, char** argv) {
       last_iteration = std::max(t4 - t1, 1e-3);
       // Pace: at most one iteration per delta_t_min of simulation time, so that many agents
       // share the cores.
-      const double next = t1 + a.delta_t_min;
-      if (clock.now() < next) clock.sleepUntil(next);
+      double next = t1 + a.delta_t_min;
+      // Robust mode: a candidate abandoned for a conflict that arrived during the delay check
+      // backs off for a random while (conflictBackoff), so that two agents stuck face to face
+      // do not abandon their candidates against each other forever.
+      if (st.outcome == mader_msgs_OUTCOME_DELAY_CHECK_FAILED) {
+        ++conflicts_in_a_row;
+        next = std::max(next, clock.now() + conflictBackoff(conflicts_in_a_row, horizon.value(),
+                                                            backoff_u(backoff_rng)));
+      } else if (st.outcome == mader_msgs_OUTCOME_COMMITTED) {
+        conflicts_in_a_row = 0;
+      }
+      while (g_running && clock.now() < next) clock.sleepFor(std::min(0.05, next - clock.now()));
     }
     {
       std::lock_guard<std::mutex> lock(mu);

@@ -1,6 +1,7 @@
 #include "mader/commit_ack.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace mader {
 
@@ -40,5 +41,11 @@ void CommitHorizon::committed(double ack_wait) {
 }
 
 void CommitHorizon::missed() { backoff_ = std::min(backoff_ * 2.0, 64.0); }
+
+double conflictBackoff(int consecutive, double horizon, double u) {
+  if (consecutive <= 0 || !(horizon > 0) || !(u > 0)) return 0.0;
+  const double scale = std::min(std::ldexp(1.0, std::min(consecutive, 4) - 1), 8.0);
+  return std::min(u, 1.0) * scale * horizon;
+}
 
 }  // namespace mader

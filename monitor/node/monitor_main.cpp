@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
     dds::RejectCounters rejects;
     long unknown_ids = 0, trajectories = 0, obstacle_msgs = 0;
     double next_truth = 0.0, next_progress = 0.0, min_sep = INFINITY;
+    double drain_until = -1.0;  // all at goal: the end of the window (see below)
     std::string end_reason = "interrupted";
     const double t_start = 0.0;
     while (g_running) {
@@ -259,8 +260,19 @@ int main(int argc, char** argv) {
         next_progress = now + progress;
       }
       if (at_goal == static_cast<int>(sc.agents.size())) {
-        end_reason = "all_at_goal";
-        break;
+        // Every agent says it is there, by its own clock. With clock offsets a sender's
+        // stamps run ahead of this clock: the window goes on until the last committed
+        // trajectory has ended here too (at most 1 s more), so the flown paths reach the goals.
+        if (drain_until < 0) {
+          drain_until = now;
+          for (size_t i = 0; i < sc.agents.size(); ++i)
+            if (latest_stamp[i] > -INFINITY) drain_until = std::max(drain_until, latest[i].endTime());
+          drain_until = std::min(drain_until, now + 1.0);
+        }
+        if (now >= drain_until) {
+          end_reason = "all_at_goal";
+          break;
+        }
       }
       if (now - t_start > timeout) {
         end_reason = "timeout";

@@ -52,4 +52,11 @@ class CommitHorizon {
   double backoff_ = 1.0;
 };
 
+// Two agents whose candidates conflict both abandon them, and in a symmetric situation (two
+// agents face to face) they would do so again on every iteration. After the k-th such
+// abandonment in a row an agent waits u * min(2^(k-1), 8) * horizon before it replans (u
+// uniform in [0, 1), drawn by the caller): the first to come back gets its candidate out and
+// the other plans around it. Waiting is safe (the committed trajectory is flown meanwhile).
+double conflictBackoff(int consecutive, double horizon, double u);
+
 }  // namespace mader
