@@ -353,6 +353,47 @@ TEST(CommitHorizon, FollowsTheLongestRecentWaitAndBacksOffOnMisses) {
   EXPECT_DOUBLE_EQ(h.value(), 0.1);
 }
 
+// After its plan ends the agent rests at the end point: another agent that passes there later
+// conflicts with it, one that passed there before does not. Judged against dense sampling of
+// the two boxes.
+TEST(Deconfliction, RestAtTheEndOfThePlanIsCheckedAgainstTheRestOfAnotherAgent) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+  const PiecewisePolynomial& tr = plan.trajectory;
+  const double tf = tr.endTime();
+  const Vec3 end = tr.position(tf);
+  SeparatorLP lp;
+  // Crosses the end point from the side at t_cross, at 1 m/s.
+  auto crossing = [&](double t_cross) {
+    StoredTrajectory s = agentAt(1, end, 0.0);
+    PiecewisePolynomial line;
+    line.times = {t_cross - 3.0, t_cross + 3.0};
+    Mat34 c = Mat34::Zero();
+    c.col(2) = Vec3(0, 6.0, 0);                // 1 m/s along y (u = (t - t0) / 6)
+    c.col(3) = end - Vec3(0, 3.0, 0);          // at the end point at t_cross
+    line.coeffs = {c};
+    s.traj = line;
+    s.stamp = line.times[0];
+    return s;
+  };
+  auto overlapsEver = [&](const StoredTrajectory& o) {  // dense sampling, the rest included
+    const double t1 = std::max(tf, o.traj.endTime()) + 1.0;
+    for (double t = tr.startTime(); t <= t1; t += 1e-3) {
+      const Vec3 p = t <= tf ? tr.position(t) : end;
+      const Vec3 q = o.traj.position(std::clamp(t, o.traj.startTime(), o.traj.endTime()));
+      if (((p - q).cwiseAbs().array() < 0.3).all()) return true;
+    }
+    return false;
+  };
+  const StoredTrajectory later = crossing(tf + 1.0);
+  ASSERT_TRUE(overlapsEver(later));
+  EXPECT_FALSE(checkSeparated(tr, Vec3::Constant(0.15), later, 0.1, &lp));
+  // Passing there well before the plan gets near (it is at the start then) and gone after.
+  const StoredTrajectory earlier = crossing(tr.startTime() - 4.0);
+  ASSERT_FALSE(overlapsEver(earlier));
+  EXPECT_TRUE(checkSeparated(tr, Vec3::Constant(0.15), earlier, 0.1, &lp));
+}
+
 TEST(ConflictBackoff, GrowsWithConsecutiveConflictsUpToEightHorizons) {
   EXPECT_EQ(conflictBackoff(0, 0.5, 0.7), 0.0);  // no conflict: no wait
   EXPECT_DOUBLE_EQ(conflictBackoff(1, 0.5, 0.5), 0.25);

@@ -64,6 +64,16 @@ bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent
     const Points3 V = cubicControlPoints(plan.coeffs[i], Basis::kMinvo);
     if (!lp->separate(C, V, nullptr)) return false;
   }
+  // After its plan the agent rests at the end point until a later plan is committed: for
+  // another agent, that rest must be clear of the rest of the other's trajectory too (both
+  // are at rest once both have ended, so that is all time).
+  if (other.kind == OtherTrajectory::Kind::kAgent) {
+    const double tf = plan.endTime();
+    const Points3 C = minvoEnclosure(other.traj, inflate, tf, std::max(tf + 1e-3, other.traj.endTime()));
+    Points3 V(3, 1);
+    V.col(0) = plan.position(tf);
+    if (!lp->separate(C, V, nullptr)) return false;
+  }
   return true;
 }
 

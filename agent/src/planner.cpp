@@ -263,10 +263,20 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
       hulls.push_back(std::move(C));
       pairs.emplace_back(j, static_cast<int>(i));
     }
-    // The rest point where the plan ends must stay clear of a dynamic obstacle for a while
-    // after the plan ends: the agent holds there until a later plan is committed.
-    if (ot.kind == OtherTrajectory::Kind::kDynamicObstacle && o.terminal_hold_s > 0.0) {
-      const double tf = req.t_in + M * dt;
+    // The rest point where the plan ends: the agent holds there until a later plan is
+    // committed. It must stay clear of the rest of every other agent's trajectory (the
+    // deconfliction check tests the same, checkSeparated), and of a dynamic obstacle for
+    // terminal_hold_s.
+    const double tf = req.t_in + M * dt;
+    if (ot.kind == OtherTrajectory::Kind::kAgent) {
+      Points3 C = minvoEnclosure(ot.trajectory, inflate, tf, std::max(tf + 1e-3, ot.trajectory.endTime()));
+      if (reachesS(C)) {
+        hulls.push_back(std::move(C));
+        pairs.emplace_back(M, static_cast<int>(i));
+      } else {
+        ++res.dropped_pairs;
+      }
+    } else if (o.terminal_hold_s > 0.0) {
       Points3 C = sampledEnclosure(ot.trajectory, inflate, tf, tf + o.terminal_hold_s, o.gamma);
       if (reachesS(C)) {
         hulls.push_back(std::move(C));

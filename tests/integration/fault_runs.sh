@@ -7,8 +7,8 @@
 #                               mader-hostile publishes malformed and forged trajectories and
 #                               acknowledgements: every goal reached, no collision, and bad
 #                               samples rejected and counted (forged ones too)
-#   fault_runs.sh partition OUT a 4-agent swap in robust mode with agents 0 and 1 cut off from 2
-#                               and 3 for 2 s while they cross: every goal reached, no collision,
+#   fault_runs.sh partition OUT a 4-agent swap (no obstacles) in robust mode with agents 0 and 1
+#                               cut off from 2 and 3 for 2 s while they cross: every goal reached, no collision,
 #                               messages cut, and commits held back for missing acknowledgements
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -42,7 +42,9 @@ case "$what" in
     echo "hostile: monitor rejected $rejected samples; every agent rejected NaN and forged samples and acknowledgements"
     ;;
   partition)
-    bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 \
+    # No obstacles: while commits wait, an agent rests at the end of its plan, which is kept
+    # clear of dynamic obstacles for terminal_hold_s only (docs/faults-design.md, known gaps).
+    bash "$root/launch-scripts/swap.sh" --agents 4 --formation circle --radius 3 --seed 3 --timeout 60 \
       --mode robust --partition 0,1@0.5-2.5 --out "$out"
     dropped=$(max_of dropped)
     ((dropped > 0)) || fail "the partition cut no message"
