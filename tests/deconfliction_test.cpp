@@ -269,7 +269,6 @@ TEST(DelayCheck, DynamicObstacleConflictAlsoBlocks) {
   EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
 }
 
-
 // The acknowledged commit: peers 1 and 2 are members (they acknowledged an earlier candidate).
 TEST(DelayCheck, CommitWaitsForEveryAcknowledgement) {
   const PlanResult plan = makePlan();
