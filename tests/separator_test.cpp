@@ -237,6 +237,41 @@ TEST(SeparatorLP, DegenerateConfigurations) {
   expectSeparates(pl, Cf, Qf);
 }
 
+// A plan's rest point enters the LPs as one point repeated four times (the octopus search) or
+// once (the check), against the MINVO points of another agent's path, themselves often
+// repeated (holds). Degenerate LPs like these once made GLPK's simplex cycle; both solvers
+// must still answer, and as the oracle does.
+TEST(SeparatorLP, RepeatedPointsAgreeWithTheOracle) {
+  auto rng = makeRng(9);
+  SeparatorLP lp;
+  const int count = testCount(1000);
+  int separable = 0, inseparable = 0;
+  for (int it = 0; it < count; ++it) {
+    const Vec3 q = randomVec3(rng, -1.0, 1.0);
+    Points3 Q(3, 4);
+    for (int k = 0; k < 4; ++k) Q.col(k) = q;
+    const int nc = 1 + static_cast<int>(rng() % 4);
+    Points3 C(3, 4 * nc);
+    for (int k = 0; k < nc; ++k) {
+      const Vec3 c = randomVec3(rng, -1.0, 1.0);
+      for (int m = 0; m < 4; ++m) C.col(4 * k + m) = (rng() % 2) ? c : Vec3(randomVec3(rng, -1.0, 1.0));
+    }
+    const double e = minkowskiExcess(C, Q);
+    if (std::abs(e) < 1e-3) continue;
+    Plane pl;
+    double margin = 0.0;
+    const bool got = lp.separate(C, Q, &pl);
+    const bool got_mm = lp.separateMaxMargin(C, Q, nullptr, &margin);
+    EXPECT_EQ(got, e > 0.0) << "case " << it << " excess " << e;
+    EXPECT_EQ(got_mm, e > 0.0) << "case " << it << " excess " << e << " margin " << margin;
+    if (got) expectSeparates(pl, C, Q);
+    (e > 0.0 ? separable : inseparable)++;
+  }
+  // Both outcomes must be exercised.
+  EXPECT_GT(separable, count / 20);
+  EXPECT_GT(inseparable, count / 20);
+}
+
 TEST(SeparatorLP, NonFiniteInputIsRejected) {
   auto rng = makeRng(6);
   SeparatorLP lp;

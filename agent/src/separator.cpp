@@ -32,6 +32,14 @@ void SeparatorLP::resizeRows(glp_prob* lp, int* rows, int need) {
   *rows = need;
 }
 
+// These LPs have 4 or 5 columns and take a few dozen iterations; degenerate ones (repeated
+// points, as at a plan's rest point) have made GLPK's simplex cycle without end. A run that hits
+// a limit counts as "not separable", which is the conservative answer.
+static void limitSimplex(glp_smcp* parm) {
+  parm->it_lim = 5000;
+  parm->tm_lim = 200;  // ms
+}
+
 bool SeparatorLP::separateMaxMargin(const Points3& C, const Points3& Q, Plane* plane,
                                     double* margin) {
   if (C.cols() == 0 || Q.cols() == 0 || !C.allFinite() || !Q.allFinite()) return false;
@@ -69,6 +77,7 @@ bool SeparatorLP::separateMaxMargin(const Points3& C, const Points3& Q, Plane* p
   parm.msg_lev = GLP_MSG_OFF;
   parm.meth = GLP_PRIMAL;
   parm.presolve = GLP_OFF;
+  limitSimplex(&parm);
   ++num_solves_;
   if (glp_simplex(mm_, &parm) != 0 || glp_get_status(mm_) != GLP_OPT) return false;
   const double t = glp_get_col_prim(mm_, 5);
@@ -116,6 +125,7 @@ bool SeparatorLP::separate(const Points3& C, const Points3& Q, Plane* plane) {
   parm.msg_lev = GLP_MSG_OFF;
   parm.meth = GLP_DUAL;
   parm.presolve = GLP_OFF;
+  limitSimplex(&parm);
   ++num_solves_;
   const int ret = glp_simplex(lp_, &parm);
   if (ret != 0) return false;
