@@ -269,15 +269,20 @@ TEST(DelayCheck, DynamicObstacleConflictAlsoBlocks) {
   EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
 }
 
-// The acknowledged commit: peers 1 and 2 are members (they acknowledged an earlier candidate).
+// The acknowledged commit: peers 1 and 2 are members (they acknowledged an earlier candidate,
+// seq 3); the candidate is seq 5.
+void waitForPeers12(DelayHarness* h, double deadline) {
+  h->acks.ack(1, 3);
+  h->acks.ack(2, 3);
+  h->cand_seq = 5;
+  h->deadline = deadline;
+}
+
 TEST(DelayCheck, CommitWaitsForEveryAcknowledgement) {
   const PlanResult plan = makePlan();
   ASSERT_EQ(plan.status, PlanStatus::kSuccess);
   DelayHarness h;
-  h.acks.ack(1, 3);
-  h.acks.ack(2, 3);
-  h.cand_seq = 5;
-  h.deadline = 10.5;
+  waitForPeers12(&h, 10.5);
   h.ack_script = {{10.02, 1}, {10.31, 2}};  // the second arrives long after delta_DC
   long c_last = -1;
   EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
@@ -289,10 +294,7 @@ TEST(DelayCheck, MissingAcknowledgementBlocksTheCommitUntilTheDeadline) {
   const PlanResult plan = makePlan();
   ASSERT_EQ(plan.status, PlanStatus::kSuccess);
   DelayHarness h;
-  h.acks.ack(1, 3);
-  h.acks.ack(2, 3);
-  h.cand_seq = 5;
-  h.deadline = 10.4;
+  waitForPeers12(&h, 10.4);
   h.ack_script = {{10.02, 1}};  // peer 2 is cut off
   long c_last = -1;
   EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kAckMissing);

@@ -10,17 +10,15 @@ void AckTracker::ack(int peer, uint64_t seq) {
   s = std::max(s, seq);
 }
 
-bool AckTracker::complete(uint64_t seq, const std::function<bool(int)>& alive) const {
-  for (const auto& [peer, s] : acked_)
-    if (s < seq && alive(peer)) return false;
-  return true;
-}
-
 std::vector<int> AckTracker::missing(uint64_t seq, const std::function<bool(int)>& alive) const {
   std::vector<int> out;
   for (const auto& [peer, s] : acked_)
     if (s < seq && alive(peer)) out.push_back(peer);
   return out;
+}
+
+bool AckTracker::complete(uint64_t seq, const std::function<bool(int)>& alive) const {
+  return missing(seq, alive).empty();
 }
 
 CommitHorizon::CommitHorizon(double delta_dc, size_t window, double factor, double cap)
