@@ -12,6 +12,7 @@ add_library(mader_planner
   src/planner.cpp
   src/separator.cpp
   src/spline_maps.cpp
+  src/standoff.cpp
 )
 add_library(mader::planner ALIAS mader_planner)
 target_include_directories(mader_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

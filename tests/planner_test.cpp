@@ -199,6 +199,48 @@ TEST(Planner, BlockedStartReportsAFailureNotACrash) {
   EXPECT_FALSE(res.message.empty());
 }
 
+// An agent at rest 5 cm in front of another one at rest, whose goal lies behind it: staying
+// put is the first complete path of the search (it costs nothing and ends as close to g as any
+// path that has barely started to go around). The search goes on for one that makes progress,
+// and the plan goes past the other agent (checked by dense sampling against its box).
+TEST(Planner, SearchGoesOnPastAPathThatStaysPut) {
+  for (double min_progress : {0.0, 0.25}) {
+    PlannerOptions o;
+    o.v_max = Vec3(1.7, 1.7, 1.7);
+    o.a_max = Vec3(6.2, 6.2, 6.2);
+    o.terminal_hold_s = 1.5;
+    o.search.min_progress = min_progress;
+    Planner planner(o);
+    bench::Problem pb;
+    PlanRequest& r = pb.request;
+    r.t_in = 10.0;
+    r.p = Vec3(0, 0, 1);
+    r.terminal_goal = Vec3(-10, 0, 1);
+    r.search_budget_s = 0.5;
+    r.optimizer_budget_s = 0.5;
+    OtherTrajectory other;
+    other.id = 1;
+    other.half_extent = o.half_extent;
+    other.trajectory.times = {5.0, 9.0};
+    Mat34 c = Mat34::Zero();
+    c.col(3) = Vec3(-0.35, 0.01, 1.0);  // boxes 5 cm apart along x
+    other.trajectory.coeffs = {c};
+    r.others = {other};
+    pb.truth = {verify::trajectoryBox(other.trajectory, other.half_extent)};
+    const PlanResult res = planner.plan(r);
+    ASSERT_EQ(res.status, PlanStatus::kSuccess) << res.message;
+    const bench::CheckResult check = bench::checkPlan(pb, res, o);
+    EXPECT_TRUE(check.ok) << check.why;
+    const double progress = (r.p - r.terminal_goal).norm() -
+                            (res.trajectory.position(res.trajectory.endTime()) - r.terminal_goal).norm();
+    if (min_progress == 0.0) {
+      EXPECT_LT(progress, 0.3) << "the case no longer shows the stay-put path";
+    } else {
+      EXPECT_GT(progress, 1.0);
+    }
+  }
+}
+
 TEST(Planner, MinimumTimeOfTheDoubleIntegrator) {
   // Rest to rest, long distance: d / v + v / a.
   EXPECT_NEAR(minimumTime1D(0.0, 0.0, 10.0, 2.0, 1.0), 10.0 / 2.0 + 2.0, 1e-12);

@@ -23,6 +23,7 @@
 #include "mader/commit_ack.hpp"
 #include "mader/deconfliction.hpp"
 #include "mader/planner.hpp"
+#include "mader/standoff.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/fault_shim.hpp"
@@ -585,6 +586,7 @@ int main(int argc, char** argv) {
     CommitHorizon horizon(a.delta_dc);
     std::vector<double> ack_waits;  // s: publication of a committed candidate to its last acknowledgement
     int conflicts_in_a_row = 0;     // candidates abandoned in the delay check since the last commit
+    StandoffMonitor standoff;       // right-hand detour out of face-to-face standoffs
     std::mt19937_64 backoff_rng(dds::deriveSeed(a.fault_seed, a.id, 4));
     std::uniform_real_distribution<double> backoff_u(0.0, 1.0);
     // A peer whose acknowledgement a commit waits for: an agent this one plans around whose
@@ -633,7 +635,7 @@ int main(int argc, char** argv) {
           req.static_boxes = node::boxesNear(*map, req.p, a.planner.radius + 1.0, a.max_map_boxes);
         }
       }
-      req.terminal_goal = g;
+      req.terminal_goal = standoff.planningGoal(g);
       req.search_budget_s = a.kappa * delta_t / a.rate;
       req.optimizer_budget_s = a.mu * delta_t / a.rate;
       const auto w0 = Wall::now();
@@ -687,6 +689,7 @@ int main(int argc, char** argv) {
         if (ok && !a.robust) {
           committed = joinAt(committed, t_pub, res.trajectory);
           publishOwn(committed, true, t_pub);
+          standoff.committed(t_pub, req.p, res.trajectory.position(res.trajectory.endTime()), g);
         } else if (ok) {
           // Robust mode: publish the candidate, check it against everything that arrives for
           // delta_DC and until every live peer has acknowledged it, and commit only then.
@@ -735,6 +738,7 @@ int main(int argc, char** argv) {
           if (ok && g_running) {
             committed = joinAt(committed, t_c, res.trajectory);
             publishOwn(committed, true, t_c);
+            standoff.committed(t_c, req.p, res.trajectory.position(res.trajectory.endTime()), g);
           }
         }
       }
@@ -796,6 +800,9 @@ int main(int argc, char** argv) {
     if (!rej.empty()) std::cerr << "mader-agent " << a.id << ": rejected samples: " << rej << "\n";
     if (!a.fault_in.none()) std::cerr << "mader-agent " << a.id << ": fault in: " << shim_in.summary() << "\n";
     if (!a.fault_out.none()) std::cerr << "mader-agent " << a.id << ": fault out: " << shim_out.summary() << "\n";
+    if (standoff.detours() > 0) {
+      std::cerr << "mader-agent " << a.id << ": standoff detours " << standoff.detours() << "\n";
+    }
     if (a.robust && a.acks) {
       std::sort(ack_waits.begin(), ack_waits.end());
       auto pct = [&](double q) {

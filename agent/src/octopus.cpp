@@ -117,6 +117,7 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
     return true;
   };
 
+  const double start_dist = (p.q2 - p.goal).norm();
   int best_complete = -1;
   double best_complete_dist = 1e300;
   int best_any = -1;
@@ -161,7 +162,7 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
           res.reached_goal = true;
           break;
         }
-        if (o.stop_at_first_complete) break;
+        if (o.stop_at_first_complete && dist <= (1.0 - o.min_progress) * start_dist) break;
         continue;
       }
     }

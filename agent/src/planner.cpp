@@ -66,6 +66,9 @@ std::string PlannerOptions::validate() const {
     return "search goal_tolerance must be positive";
   }
   if (search.max_nodes < 1) return "search max_nodes must be >= 1";
+  if (!std::isfinite(search.min_progress) || search.min_progress < 0.0 || search.min_progress > 1.0) {
+    return "search min_progress must be in [0, 1]";
+  }
   if (!std::isfinite(optimizer.feasibility_tol) || optimizer.feasibility_tol <= 0.0 ||
       optimizer.feasibility_tol >= 0.1) {
     return "optimizer feasibility_tol must be in (0, 0.1)";

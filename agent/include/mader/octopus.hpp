@@ -34,6 +34,11 @@ struct SearchOptions {
   // on for one within goal_tolerance until the budget runs out: the optimizer pulls q_{n-2}
   // to g anyway, and the budget is better spent there (see docs/planner.md).
   bool stop_at_first_complete = true;
+  // ... but only when that path makes progress: it ends at least this fraction of the distance
+  // from q_2 to g closer to g. A complete path that barely moves (an agent at rest with another
+  // at rest in front of it: staying put costs nothing in g and nothing in h) is kept as the
+  // best so far and the search goes on for one that goes around, to the budget.
+  double min_progress = 0.25;
   int max_nodes = 200000;       // hard bound on stored nodes
   // Relative tightening of v_max, a_max and r in the search's checks (match the optimizer's
   // limit_margin so that a complete path is feasible for it; the planner sets it so).
