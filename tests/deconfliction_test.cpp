@@ -2,6 +2,8 @@
 // recheck (MADER paper section VI), and the joining of the committed and the new trajectory.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "mader/commit_ack.hpp"
 #include "mader/deconfliction.hpp"
 #include "mader/planner.hpp"
@@ -192,6 +194,10 @@ struct DelayHarness {
   AckTracker acks;
   uint64_t cand_seq = 0;  // 0: no acknowledgements are waited for
   double deadline = 10.1;
+  // The committed seq each peer's acknowledgements name (0 by default), and whether an
+  // acknowledgement counts only once that committed trajectory is in the store.
+  std::map<int, uint64_t> ack_committed;
+  bool require_held = true;
   void deliver() {
     for (auto it = script.begin(); it != script.end();) {
       if (it->first <= t) {
@@ -203,7 +209,7 @@ struct DelayHarness {
     }
     for (auto it = ack_script.begin(); it != ack_script.end();) {
       if (it->first <= t) {
-        acks.ack(it->second, cand_seq);
+        acks.ack(it->second, cand_seq, ack_committed[it->second]);
         it = ack_script.erase(it);
       } else {
         ++it;
@@ -214,7 +220,14 @@ struct DelayHarness {
     const long c0 = store.arrivals();
     CommitDecision d = delayCheck(
         c0, plan, Vec3::Constant(0.15), 0.1, &lp, 10.1, deadline,
-        [&] { return cand_seq == 0 || acks.complete(cand_seq, [](int) { return true; }); },
+        [&] {
+          const AckTracker::Holds held = [&](int peer, uint64_t cs) {
+            const StoredTrajectory* s = store.find(OtherTrajectory::Kind::kAgent, peer, true);
+            return cs == 0 || (s != nullptr && s->seq >= cs);
+          };
+          return cand_seq == 0 ||
+                 acks.complete(cand_seq, [](int) { return true; }, require_held ? held : nullptr);
+        },
         [&] { return t; },
         [&](double s) {
           ++waits;
@@ -315,6 +328,109 @@ TEST(DelayCheck, ConflictArrivingWhileWaitingForAcknowledgementsBlocks) {
   long c_last = -1;
   EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
   EXPECT_LT(h.t, 10.21);
+}
+
+// Peer 1 acknowledges the candidate at once, naming its committed trajectory seq 7, which
+// conflicts with the candidate and reaches this agent only after delta_DC (it was committed
+// without this agent's acknowledgement, an emergency commit). The acknowledgement counts only
+// once seq 7 is held, so the conflict is seen and the candidate abandoned; counting it at once
+// would have committed the conflict.
+TEST(DelayCheck, AcknowledgementCountsOnlyOnceTheCommitItNamesIsHeld) {
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
+  for (bool require_held : {true, false}) {
+    DelayHarness h;
+    h.acks.ack(1, 3);
+    h.cand_seq = 5;
+    h.deadline = 10.5;
+    h.require_held = require_held;
+    h.ack_committed[1] = 7;
+    h.ack_script = {{10.02, 1}};
+    h.script.push_back({10.2, agentAt(1, on_path, 4.99, 7, true)});
+    long c_last = -1;
+    if (require_held) {
+      EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
+      EXPECT_GE(h.t, 10.2);
+    } else {
+      EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
+      EXPECT_LT(h.t, 10.2);
+    }
+  }
+  // An acknowledgement naming a commit that is already held counts at once.
+  DelayHarness h;
+  h.acks.ack(1, 3);
+  h.cand_seq = 5;
+  h.deadline = 10.5;
+  h.ack_committed[1] = 7;
+  h.store.insert(agentAt(1, Vec3(-20, 0, 1), 4.0, 7, true));
+  h.ack_script = {{10.02, 1}};
+  long c_last = -1;
+  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
+  EXPECT_LT(h.t, 10.11);
+}
+
+TEST(AckTracker, KeepsTheLowestCommittedSeqOfACandidatesAcknowledgements) {
+  AckTracker a;
+  const auto all = [](int) { return true; };
+  uint64_t held = 6;  // the store holds peer 4's commit seq 6
+  const AckTracker::Holds holds = [&](int, uint64_t cs) { return cs <= held; };
+  a.ack(4, 5, 6);
+  a.ack(4, 5, 9);  // a copy acknowledged again after peer 4 committed seq 9
+  EXPECT_TRUE(a.complete(5, all, holds));
+  a.ack(4, 8, 9);  // a newer candidate: its own evidence
+  EXPECT_FALSE(a.complete(8, all, holds));
+  EXPECT_EQ(a.missing(8, all, holds), std::vector<int>{4});
+  EXPECT_TRUE(a.complete(8, all));  // without the requirement
+  held = 9;
+  EXPECT_TRUE(a.complete(8, all, holds));
+}
+
+// clearOfObstacles may be conservative, but whenever it says clear, dense sampling finds no
+// overlap; and a sampled overlap is never called clear. Obstacles fly straight lines past a
+// plan and the rest at its end.
+TEST(ClearOfObstacles, AgreesWithDenseSampling) {
+  auto rng = test::makeRng(31);
+  const PlanResult plan = makePlan();
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
+  const PiecewisePolynomial& traj = plan.trajectory;
+  const double t0 = traj.startTime(), t1 = traj.endTime() + 1.5;
+  SeparatorLP lp;
+  int clear = 0, not_clear = 0;
+  for (int i = 0; i < test::testCount(60); ++i) {
+    StoredTrajectory ob;
+    ob.id = 3;
+    ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+    ob.half_extent = Vec3::Constant(0.4);
+    const Vec3 p0(test::uniform(rng, -2, 8), test::uniform(rng, -4, 4), 1.0);
+    const Vec3 v(test::uniform(rng, -2, 2), test::uniform(rng, -2, 2), 0.0);
+    ob.traj.times = {t0 - 1.0, t1 + 1.0};
+    Mat34 c = Mat34::Zero();
+    c.col(2) = v * (t1 - t0 + 2.0);  // linear in u over the span
+    c.col(3) = p0 - v;                // at t0 - 1
+    ob.traj.coeffs = {c};
+    std::vector<StoredTrajectory> others = {agentAt(8, Vec3(50, 50, 1), 0.0), ob};
+    const bool ok = clearOfObstacles(traj, Vec3::Constant(0.15), others, t0, t1, 0.1, &lp);
+    double min_ratio = 1e300;
+    for (double t = t0; t <= t1; t += 1e-3) {
+      const Vec3 d = (traj.position(t) - ob.traj.position(t)).cwiseAbs().array() / 0.55;
+      min_ratio = std::min(min_ratio, d.maxCoeff());
+    }
+    if (ok) {
+      EXPECT_GE(min_ratio, 1.0) << "clear, but the boxes overlap; obstacle from " << p0.transpose();
+      ++clear;
+    } else {
+      ++not_clear;
+    }
+    if (min_ratio < 0.99) {
+      EXPECT_FALSE(ok);
+    }
+  }
+  EXPECT_GT(clear, 0);
+  EXPECT_GT(not_clear, 0);
+  // Agents are not obstacles: an agent sitting on the plan leaves it clear of obstacles.
+  EXPECT_TRUE(clearOfObstacles(traj, Vec3::Constant(0.15), {agentAt(8, traj.position(t0 + 0.2), 0.0)},
+                               t0, t1, 0.1, &lp));
 }
 
 TEST(AckTracker, MembersAreThePeersThatAcknowledgedAndOnlyLiveOnesAreWaitedFor) {

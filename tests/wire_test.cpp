@@ -157,7 +157,10 @@ TEST(Wire, StatsCarryTheFaultCountersAndRejectUnknownOutcomes) {
   w.outcome = mader_msgs_OUTCOME_ACK_MISSING;
   ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
   EXPECT_STREQ(dds::outcomeName(back.outcome), "ack_missing");
-  w.outcome = mader_msgs_OUTCOME_ACK_MISSING + 1;
+  w.outcome = mader_msgs_OUTCOME_EMERGENCY_COMMIT;
+  ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
+  EXPECT_STREQ(dds::outcomeName(back.outcome), "emergency_commit");
+  w.outcome = mader_msgs_OUTCOME_EMERGENCY_COMMIT + 1;
   EXPECT_EQ(dds::decode(w, &back), dds::Reject::kBadKind);
   w.outcome = 0;
   w.mode = 2;
@@ -210,12 +213,14 @@ TEST(Wire, AcknowledgementsRoundTripAndBadOnesAreRejected) {
   m.from = 2;
   m.to = 7;
   m.seq = 41;
+  m.committed_seq = 39;
   mader_msgs_Ack w = dds::encode(m);
   dds::AckMsg back;
   ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
   EXPECT_EQ(back.from, 2);
   EXPECT_EQ(back.to, 7);
   EXPECT_EQ(back.seq, 41u);
+  EXPECT_EQ(back.committed_seq, 39u);
   for (auto bad : {std::array<long long, 3>{-1, 7, 41}, {2, dds::kMaxId, 41}, {7, 7, 41}, {2, 7, 0}}) {
     mader_msgs_Ack b{};
     b.from = static_cast<int32_t>(bad[0]);

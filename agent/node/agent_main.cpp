@@ -281,12 +281,17 @@ int main(int argc, char** argv) {
         if (p.cuts(from, a.id, now)) return true;
       return false;
     };
-    // Acknowledges candidate `seq` of agent `to` (held in the store). Called under mu.
+    // The last committed trajectory and the pending candidate, as published: republished
+    // every a.republish seconds, unchanged (same seq), for receivers that lost them.
+    std::optional<dds::TrajectoryMsg> last_committed, pending_candidate;
+    // Acknowledges candidate `seq` of agent `to` (held in the store), with the seq of the own
+    // last committed trajectory. Called under mu.
     auto sendAck = [&](int to, uint64_t seq) {
       dds::AckMsg m;
       m.from = a.id;
       m.to = to;
       m.seq = seq;
+      m.committed_seq = last_committed ? last_committed->seq : 0;
       ack_w.write(dds::encode(m));
       ++acks_sent;
     };
@@ -298,9 +303,6 @@ int main(int argc, char** argv) {
     dds_instance_handle_t own_writer = 0;
     dds_get_instance_handle(traj_w.get(), &own_writer);
 
-    // The last committed trajectory and the pending candidate, as published: republished
-    // every a.republish seconds, unchanged (same seq), for receivers that lost them.
-    std::optional<dds::TrajectoryMsg> last_committed, pending_candidate;
     // Writes (or, with an outgoing fault, schedules) one of the agent's own messages. Called
     // under mu.
     auto sendOwn = [&](const dds::TrajectoryMsg& m, dds::TrajectoryEncoder& e) {
@@ -424,7 +426,7 @@ int main(int argc, char** argv) {
               if (held != nullptr && held->seq == sq) sendAck(id, sq);
             }
           });
-          ack_queue.popReady(now, [&](const dds::AckMsg& m) { acks.ack(m.from, m.seq); });
+          ack_queue.popReady(now, [&](const dds::AckMsg& m) { acks.ack(m.from, m.seq, m.committed_seq); });
           out_queue.popReady(now, [&](dds::TrajectoryMsg m) { traj_w.write(relay_enc.encode(m)); });
           if (a.republish > 0 && now >= next_republish) {
             next_republish = now + a.republish;
@@ -600,6 +602,13 @@ int main(int argc, char** argv) {
       const uint64_t t = binding.owner(dds::Kind::kAgent, peer);
       return t != 0 && traj_r.writerAlive(t);
     };
+    // An acknowledgement counts once the acknowledger's committed trajectory it names is in
+    // the store (AckTracker). Called under mu.
+    auto holdsCommitted = [&](int peer, uint64_t committed_seq) {
+      const StoredTrajectory* s = store.find(OtherTrajectory::Kind::kAgent, peer, true);
+      return committed_seq == 0 || (s != nullptr && s->seq >= committed_seq);
+    };
+    long emergencies = 0;
     using Wall = std::chrono::steady_clock;
     while (g_running) {
       const double t1 = clock.now();
@@ -621,7 +630,22 @@ int main(int argc, char** argv) {
         continue;
       }
       const double delta_t = std::clamp(a.alpha * last_iteration, a.delta_t_min, a.delta_t_max);
-      const double dc = a.robust ? horizon.value() : 0.0;
+      // Robust mode: a dynamic obstacle predicted to hit the committed trajectory soon makes
+      // this iteration an emergency one: its start point lies only delta_DC ahead, and its
+      // candidate is committed at the deadline even if acknowledgements are missing
+      // (docs/faults-design.md, "Emergency commits").
+      bool threat = false;
+      if (a.robust && a.acks) {
+        std::vector<StoredTrajectory> held;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          held = store.arrivedSince(0);
+        }
+        threat = !clearOfObstacles(committed, a.planner.half_extent, held, t1,
+                                   t1 + delta_t + a.delta_dc + a.planner.terminal_hold_s,
+                                   a.planner.gamma, &check_lp);
+      }
+      const double dc = a.robust ? (threat ? a.delta_dc : horizon.value()) : 0.0;
       const double t_a = t1 + delta_t + dc;
       {
         std::lock_guard<std::mutex> lock(mu);
@@ -700,7 +724,7 @@ int main(int argc, char** argv) {
           auto ready = [&] {
             if (!a.acks) return true;
             std::lock_guard<std::mutex> l(mu);
-            const bool all = acks.complete(cand_seq, ackAlive);
+            const bool all = acks.complete(cand_seq, ackAlive, holdsCommitted);
             if (all && t_acked < 0) t_acked = clock.now();
             return all;
           };
@@ -713,10 +737,15 @@ int main(int argc, char** argv) {
               t_pub + a.delta_dc, t_deadline, ready, [&] { return clock.now(); },
               [&](double s) { clock.sleepFor(s); }, arrivals, storedSince, &c_last);
           lock.lock();
+          bool emergency = false;
           if (dd == CommitDecision::kAckMissing) {
-            ok = false;
-            st.outcome = mader_msgs_OUTCOME_ACK_MISSING;
             horizon.missed();
+            // Nothing in conflict arrived: with an obstacle about to hit, commit anyway.
+            emergency = threat && delayCheckTail(res.trajectory, a.planner.half_extent,
+                                                 a.planner.gamma, &check_lp,
+                                                 store.arrivedSince(c_last));
+            ok = emergency;
+            st.outcome = emergency ? mader_msgs_OUTCOME_EMERGENCY_COMMIT : mader_msgs_OUTCOME_ACK_MISSING;
           } else if (dd != CommitDecision::kCommit ||
                      !delayCheckTail(res.trajectory, a.planner.half_extent, a.planner.gamma,
                                      &check_lp, store.arrivedSince(c_last))) {
@@ -728,7 +757,8 @@ int main(int argc, char** argv) {
             ok = false;
             st.outcome = mader_msgs_OUTCOME_OVER_BUDGET;
           }
-          if (ok && a.acks) {
+          if (ok && emergency) ++emergencies;
+          if (ok && a.acks && !emergency) {
             horizon.committed(t_acked - t_pub);
             ack_waits.push_back(t_acked - t_pub);
           }
@@ -779,7 +809,8 @@ int main(int argc, char** argv) {
         ++conflicts_in_a_row;
         next = std::max(next, clock.now() + conflictBackoff(conflicts_in_a_row, horizon.value(),
                                                             backoff_u(backoff_rng)));
-      } else if (st.outcome == mader_msgs_OUTCOME_COMMITTED) {
+      } else if (st.outcome == mader_msgs_OUTCOME_COMMITTED ||
+                 st.outcome == mader_msgs_OUTCOME_EMERGENCY_COMMIT) {
         conflicts_in_a_row = 0;
       }
       while (g_running && clock.now() < next) clock.sleepFor(std::min(0.05, next - clock.now()));
@@ -800,6 +831,9 @@ int main(int argc, char** argv) {
     if (!rej.empty()) std::cerr << "mader-agent " << a.id << ": rejected samples: " << rej << "\n";
     if (!a.fault_in.none()) std::cerr << "mader-agent " << a.id << ": fault in: " << shim_in.summary() << "\n";
     if (!a.fault_out.none()) std::cerr << "mader-agent " << a.id << ": fault out: " << shim_out.summary() << "\n";
+    if (emergencies > 0) {
+      std::cerr << "mader-agent " << a.id << ": emergency commits " << emergencies << "\n";
+    }
     if (standoff.detours() > 0) {
       std::cerr << "mader-agent " << a.id << ": standoff detours " << standoff.detours() << "\n";
     }

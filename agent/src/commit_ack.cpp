@@ -5,20 +5,29 @@
 
 namespace mader {
 
-void AckTracker::ack(int peer, uint64_t seq) {
-  uint64_t& s = acked_[peer];
-  s = std::max(s, seq);
+void AckTracker::ack(int peer, uint64_t seq, uint64_t committed_seq) {
+  Acked& a = acked_[peer];
+  if (seq > a.seq) {
+    a.seq = seq;
+    a.committed_seq = committed_seq;
+  } else if (seq == a.seq && seq > 0) {
+    a.committed_seq = std::min(a.committed_seq, committed_seq);
+  }
 }
 
-std::vector<int> AckTracker::missing(uint64_t seq, const std::function<bool(int)>& alive) const {
+std::vector<int> AckTracker::missing(uint64_t seq, const std::function<bool(int)>& alive,
+                                     const Holds& holds) const {
   std::vector<int> out;
-  for (const auto& [peer, s] : acked_)
-    if (s < seq && alive(peer)) out.push_back(peer);
+  for (const auto& [peer, a] : acked_) {
+    const bool counts = a.seq >= seq && (!holds || holds(peer, a.committed_seq));
+    if (!counts && alive(peer)) out.push_back(peer);
+  }
   return out;
 }
 
-bool AckTracker::complete(uint64_t seq, const std::function<bool(int)>& alive) const {
-  return missing(seq, alive).empty();
+bool AckTracker::complete(uint64_t seq, const std::function<bool(int)>& alive,
+                          const Holds& holds) const {
+  return missing(seq, alive, holds).empty();
 }
 
 CommitHorizon::CommitHorizon(double delta_dc, size_t window, double factor, double cap)

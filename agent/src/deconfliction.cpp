@@ -101,6 +101,21 @@ CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const V
   return CommitDecision::kCommit;
 }
 
+bool clearOfObstacles(const PiecewisePolynomial& traj, const Vec3& own_half_extent,
+                      const std::vector<StoredTrajectory>& others, double t0, double t1,
+                      double gamma, SeparatorLP* lp, double window_s) {
+  window_s = std::max(window_s, 1e-3);
+  for (double ta = t0; ta < t1 - 1e-9; ta += window_s) {
+    const double tb = std::min(t1, ta + window_s);
+    const PiecewisePolynomial w = traj.restricted(ta, tb);
+    for (const StoredTrajectory& o : others) {
+      if (o.kind != OtherTrajectory::Kind::kDynamicObstacle) continue;
+      if (!checkSeparated(w, own_half_extent, o, gamma, lp)) return false;
+    }
+  }
+  return true;
+}
+
 bool delayCheckTail(const PiecewisePolynomial& plan, const Vec3& own_half_extent, double gamma,
                     SeparatorLP* lp, const std::vector<StoredTrajectory>& arrived) {
   for (const StoredTrajectory& s : arrived)

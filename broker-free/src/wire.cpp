@@ -157,6 +157,7 @@ mader_msgs_Ack encode(const AckMsg& m) {
   w.from = m.from;
   w.to = m.to;
   w.seq = m.seq;
+  w.committed_seq = m.committed_seq;
   return w;
 }
 
@@ -166,6 +167,7 @@ Reject decode(const mader_msgs_Ack& w, AckMsg* out) {
   out->from = w.from;
   out->to = w.to;
   out->seq = w.seq;
+  out->committed_seq = w.committed_seq;
   return Reject::kNone;
 }
 
@@ -202,7 +204,7 @@ Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out) {
   if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
   for (double v : {w.t, w.search_ms, w.opt_ms, w.check_ms, w.total_ms, w.delta_t})
     if (!std::isfinite(v)) return Reject::kNonFinite;
-  if (w.outcome > mader_msgs_OUTCOME_ACK_MISSING || w.mode > 1) return Reject::kBadKind;
+  if (w.outcome > mader_msgs_OUTCOME_EMERGENCY_COMMIT || w.mode > 1) return Reject::kBadKind;
   out->id = w.id;
   out->iteration = w.iteration;
   out->t = w.t;
@@ -234,6 +236,7 @@ const char* outcomeName(uint8_t o) {
     case mader_msgs_OUTCOME_INVALID: return "invalid";
     case mader_msgs_OUTCOME_DELAY_CHECK_FAILED: return "delay_check_failed";
     case mader_msgs_OUTCOME_ACK_MISSING: return "ack_missing";
+    case mader_msgs_OUTCOME_EMERGENCY_COMMIT: return "emergency_commit";
   }
   return "unknown";
 }

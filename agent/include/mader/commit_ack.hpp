@@ -15,19 +15,36 @@ namespace mader {
 // Who has acknowledged which of the own messages. A peer becomes a member with its first
 // acknowledgement, to anyone (an agent that never acknowledges anything, such as one that does
 // not run the protocol, is never waited for).
+//
+// An acknowledgement also says which of the peer's own trajectories was its last committed one
+// when it stored the candidate (`committed_seq`); it counts only once that trajectory (or a
+// later one) is in the own store, so that whatever the peer committed before it knew of the
+// candidate has been checked against it (docs/faults-design.md, "Emergency commits").
 class AckTracker {
  public:
-  // `peer` acknowledged the own message `seq` (it holds that candidate in its store); seq 0
-  // only makes it a member (it was seen acknowledging to someone else).
-  void ack(int peer, uint64_t seq);
-  // True when every member for which alive(peer) holds has acknowledged `seq` or a later one.
-  bool complete(uint64_t seq, const std::function<bool(int)>& alive) const;
-  // The live members that have not acknowledged `seq` yet.
-  std::vector<int> missing(uint64_t seq, const std::function<bool(int)>& alive) const;
+  // Does the own store hold the committed trajectory `committed_seq` of `peer`, or a later one?
+  using Holds = std::function<bool(int peer, uint64_t committed_seq)>;
+
+  // `peer` acknowledged the own message `seq` (it holds that candidate in its store) when its
+  // last committed trajectory was `committed_seq`; seq 0 only makes it a member (it was seen
+  // acknowledging to someone else). Of several acknowledgements of one seq the lowest
+  // committed_seq is kept (the first one is the evidence; later copies only repeat it).
+  void ack(int peer, uint64_t seq, uint64_t committed_seq = 0);
+  // True when every member for which alive(peer) holds has acknowledged `seq` or a later one
+  // and, when `holds` is given, holds(peer, committed_seq of that acknowledgement) is true.
+  bool complete(uint64_t seq, const std::function<bool(int)>& alive,
+                const Holds& holds = nullptr) const;
+  // The live members whose acknowledgement of `seq` is not in (or does not count yet).
+  std::vector<int> missing(uint64_t seq, const std::function<bool(int)>& alive,
+                           const Holds& holds = nullptr) const;
   size_t members() const { return acked_.size(); }
 
  private:
-  std::map<int, uint64_t> acked_;  // peer -> newest acknowledged seq
+  struct Acked {
+    uint64_t seq = 0;
+    uint64_t committed_seq = 0;
+  };
+  std::map<int, Acked> acked_;  // peer -> newest acknowledged seq
 };
 
 // How far ahead the start point of a new plan lies in robust mode: at least delta_DC, and at

@@ -95,6 +95,14 @@ CommitDecision delayCheck(long c0, const PiecewisePolynomial& plan, const Vec3& 
                           const std::function<std::vector<StoredTrajectory>(long)>& storedSince,
                           long* c_last);
 
+// Whether `traj` (holding its last point after its end) stays clear of every dynamic obstacle
+// among `others` over [t0, t1]: checked as checkSeparated does, in windows of at most
+// `window_s` (the obstacle's enclosure over a long window would be needlessly large).
+// Conservative: a trajectory that is not clear may still not collide, never the reverse.
+bool clearOfObstacles(const PiecewisePolynomial& traj, const Vec3& own_half_extent,
+                      const std::vector<StoredTrajectory>& others, double t0, double t1,
+                      double gamma, SeparatorLP* lp, double window_s = 0.25);
+
 // The last step of the delay check: true when every trajectory in `arrived` is separated from
 // the plan.
 bool delayCheckTail(const PiecewisePolynomial& plan, const Vec3& own_half_extent, double gamma,

@@ -144,10 +144,12 @@ struct GoalMsg {
 mader_msgs_Goal encode(const GoalMsg& m);
 Reject decode(const mader_msgs_Goal& w, GoalMsg* out);
 
-// Robust mode's acknowledgement: agent `from` holds candidate `seq` of agent `to`.
+// Robust mode's acknowledgement: agent `from` holds candidate `seq` of agent `to`, and its own
+// last committed trajectory is its message `committed_seq` (0: none yet).
 struct AckMsg {
   int from = 0, to = 0;
   uint64_t seq = 0;
+  uint64_t committed_seq = 0;
 };
 mader_msgs_Ack encode(const AckMsg& m);
 // Ids out of range, an acknowledgement of oneself and seq 0 (never published) are kBadId.
