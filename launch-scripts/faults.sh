@@ -48,6 +48,11 @@ cells+=("loss30-robust-norepublish|$base --mode robust --loss 0.3 --republish-ms
 # Robust mode without the acknowledged commit (the delay check alone, as in RMADER).
 cells+=("partition-robust-noack|$base --mode robust --partition 0,1,2,3,4@3-5 --no-ack")
 cells+=("delay300-robust-noack|$base --mode robust --delay-ms 300 --no-ack")
+# A 4 s partition of 2 of 4 agents crossing between two trefoils (circle4.yaml): commits held
+# back while obstacles move (robust mode's emergency commits).
+for m in mader robust; do
+  cells+=("partition-obstacles-$m|--scenario launch-scripts/scenarios/circle4.yaml --fault-seed {run} --timeout 60 --mode $m --partition 0,1@0.5-4.5")
+done
 # The same faults through the kernel (network namespaces, iptables NFQUEUE, mader-netq; root).
 for m in mader robust; do
   cells+=("netns-delay100-$m|$base --mode $m --netns --delay-ms 100")
@@ -79,8 +84,9 @@ done
   echo "Cyclone DDS on loopback, faults injected by the transport shim of broker-free/ on the"
   echo "messages between agents). Set-up as RMADER's: 10 agents on a circle of radius 10 m, each"
   echo "flying to the antipodal point; in run k the seed is k. In robust mode delta_DC is the delay"
-  echo "plus 75 ms unless the cell says otherwise. How the modes and faults work, and what the"
-  echo "figures mean: docs/faults-design.md."
+  echo "plus 75 ms unless the cell says otherwise; the partition-obstacles cells are the 4 agents"
+  echo "and 2 trefoils of launch-scripts/scenarios/circle4.yaml instead. How the modes and faults"
+  echo "work, and what the figures mean: docs/faults-design.md."
   echo
   "$root/build/monitor/mader-summary" --header --faults
   for cell in "${cells[@]}"; do

@@ -31,7 +31,7 @@ add_test(NAME crash_restart_integration
 add_test(NAME hostile_integration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_runs.sh hostile
                  ${CMAKE_BINARY_DIR}/hostile_integration)
-# Robust mode's acknowledged commit across a partition.
+# Robust mode's acknowledged commit across a 4 s partition, with dynamic obstacles.
 add_test(NAME partition_integration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_runs.sh partition
                  ${CMAKE_BINARY_DIR}/partition_integration)

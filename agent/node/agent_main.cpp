@@ -45,6 +45,11 @@ PlannerOptions runtimePlannerOptions() {
   return o;
 }
 
+// Robust mode holds commits back while acknowledgements are missing (a partition), for up to
+// the commit horizon's cap (2 s) and then some: the rest at the end of a plan is kept clear of
+// dynamic obstacles for 3 s there (docs/faults-design.md, "Emergency commits").
+constexpr double kRobustTerminalHold = 3.0;
+
 struct AgentParams {
   int id = -1;
   Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
@@ -60,6 +65,7 @@ struct AgentParams {
   double state_hz = 100.0;
   size_t max_map_boxes = 64;
   PlannerOptions planner = runtimePlannerOptions();
+  bool hold_configured = false;  // terminal_hold_s came from the configuration file
   // Deconfliction: MADER's check/recheck, or robust mode (candidate, delay check, commit).
   bool robust = false;
   double delta_dc = 0.075;  // s: robust mode's delay-check period; also the "late" threshold
@@ -105,7 +111,10 @@ void loadConfig(const std::string& path, AgentParams* a) {
     else if (k == "gamma") o.gamma = v.as<double>();
     else if (k == "alloc_factor") o.alloc_factor = v.as<double>();
     else if (k == "omega") o.omega = v.as<double>();
-    else if (k == "terminal_hold_s") o.terminal_hold_s = v.as<double>();
+    else if (k == "terminal_hold_s") {
+      o.terminal_hold_s = v.as<double>();
+      a->hold_configured = true;
+    }
     else if (k == "basis") {
       if (!parseBasis(v.as<std::string>(), &o.basis)) throw std::runtime_error("basis: unknown");
     } else if (k == "optimizer") {
@@ -220,6 +229,7 @@ int main(int argc, char** argv) {
       else throw std::runtime_error("unknown argument " + k);
     }
     if (!config.empty()) loadConfig(config, &a);
+    if (a.robust && !a.hold_configured) a.planner.terminal_hold_s = kRobustTerminalHold;
     if (a.epoch == 0.0) a.epoch = dds::SimClock::realtimeNow();
     const std::string e = validateParams(a);
     if (!e.empty()) throw std::runtime_error(e);

@@ -7,9 +7,10 @@
 #                               mader-hostile publishes malformed and forged trajectories and
 #                               acknowledgements: every goal reached, no collision, and bad
 #                               samples rejected and counted (forged ones too)
-#   fault_runs.sh partition OUT a 4-agent swap (no obstacles) in robust mode with agents 0 and 1
-#                               cut off from 2 and 3 for 2 s while they cross: every goal reached, no collision,
-#                               messages cut, and commits held back for missing acknowledgements
+#   fault_runs.sh partition OUT a 4-agent swap through two trefoils in robust mode with agents 0
+#                               and 1 cut off from 2 and 3 for 4 s while they cross: every goal
+#                               reached, no collision, messages cut, and commits held back for
+#                               missing acknowledgements (emergency commits are counted)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 what="${1:-}" out="${2:-}"
@@ -42,15 +43,17 @@ case "$what" in
     echo "hostile: monitor rejected $rejected samples; every agent rejected NaN and forged samples and acknowledgements"
     ;;
   partition)
-    # No obstacles: while commits wait, an agent rests at the end of its plan, which is kept
-    # clear of dynamic obstacles for terminal_hold_s only (docs/faults-design.md, known gaps).
-    bash "$root/launch-scripts/swap.sh" --agents 4 --formation circle --radius 3 --seed 3 --timeout 60 \
-      --mode robust --partition 0,1@0.5-2.5 --out "$out"
+    # While commits wait, agents rest at the ends of their plans, next to the trefoils' paths
+    # (docs/faults-design.md, "Emergency commits"). Before the emergency commits and the 3 s
+    # hold of robust mode, an agent was hit by an obstacle in every run of this case.
+    bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 \
+      --mode robust --partition 0,1@0.5-4.5 --out "$out"
     dropped=$(max_of dropped)
     ((dropped > 0)) || fail "the partition cut no message"
     missing=$(max_of ack_missing)
     ((missing > 0)) || fail "no commit waited for a missing acknowledgement"
-    echo "partition: $dropped messages cut, $missing commits held back for acknowledgements, no collision"
+    emergency=$(cat "$out"/agent*.err | grep -o 'emergency commits [0-9]*' | awk '{ s += $3 } END { print s + 0 }')
+    echo "partition: $dropped messages cut, $missing commits held back for acknowledgements, $emergency emergency commits, no collision"
     ;;
   *) echo "fault_runs.sh: unknown run '$what'" >&2; exit 2 ;;
 esac
