@@ -69,7 +69,7 @@ bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent
   // are at rest once both have ended, so that is all time).
   if (other.kind == OtherTrajectory::Kind::kAgent) {
     const double tf = plan.endTime();
-    const Points3 C = minvoEnclosure(other.traj, inflate, tf, std::max(tf + 1e-3, other.traj.endTime()));
+    const Points3 C = restEnclosure(other.traj, inflate, tf);
     Points3 V(3, 1);
     V.col(0) = plan.position(tf);
     if (!lp->separate(C, V, nullptr)) return false;

@@ -61,4 +61,8 @@ Points3 boxEnclosure(const Box& box, const Vec3& own_half_extent) {
   return inflateByBox(c, box.half_extent + own_half_extent);
 }
 
+Points3 restEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double tf) {
+  return minvoEnclosure(traj, inflate, tf, std::max(tf + 1e-3, traj.endTime()));
+}
+
 }  // namespace mader

@@ -272,7 +272,7 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
     // terminal_hold_s.
     const double tf = req.t_in + M * dt;
     if (ot.kind == OtherTrajectory::Kind::kAgent) {
-      Points3 C = minvoEnclosure(ot.trajectory, inflate, tf, std::max(tf + 1e-3, ot.trajectory.endTime()));
+      Points3 C = restEnclosure(ot.trajectory, inflate, tf);
       if (reachesS(C)) {
         hulls.push_back(std::move(C));
         pairs.emplace_back(M, static_cast<int>(i));

@@ -23,6 +23,12 @@ Points3 sampledEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, d
 // enclose it, so this is exact with no sampling.
 Points3 minvoEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double ta, double tb);
 
+// Where an agent rests from t_f on (the end of its plan) must stay clear of the rest of
+// another agent's trajectory: minvoEnclosure over [t_f, max(t_f + 1e-3, its end)] (both rest
+// once both have ended, so that covers all time). The planner and the deconfliction check use
+// this one set.
+Points3 restEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double tf);
+
 // A static box inflated by the own half-extent: its 8 corners.
 Points3 boxEnclosure(const Box& box, const Vec3& own_half_extent);
 
