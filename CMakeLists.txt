@@ -14,6 +14,13 @@ option(MADER_BUILD_TESTS "Build the tests" ON)
 
 add_compile_options(-Wall -Wextra)
 
+# Sanitizer builds (launch-scripts/tsan.sh): MADER_SANITIZE=thread or address.
+set(MADER_SANITIZE "" CACHE STRING "Build with -fsanitize=<value> (thread, address or empty)")
+if(MADER_SANITIZE)
+  add_compile_options(-fsanitize=${MADER_SANITIZE} -g -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${MADER_SANITIZE})
+endif()
+
 # --- dependencies (all from Debian packages; nothing is downloaded) ---------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 if(NOT NLopt_DIR AND EXISTS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx)

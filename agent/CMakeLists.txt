@@ -18,13 +18,29 @@ add_library(mader::planner ALIAS mader_planner)
 target_include_directories(mader_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mader_planner PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt_cxx GLPK::glpk Qhull::qhull_r)
 
-# The agent process (thin layer: DDS, clock, threads).
+# The agent's parts (configuration, inbox, outbox, recovery, commit controller, threads): no
+# DDS in them; the transport and the clock are injected (agent/runtime/include/mader_agent).
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
-add_library(mader_agent_node node/map_boxes.cpp)
-target_include_directories(mader_agent_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/node ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(mader_agent_node PUBLIC mader_planner ${OCTOMAP_LIBRARIES})
-add_executable(mader-agent node/agent_main.cpp)
-target_link_libraries(mader-agent PRIVATE mader_agent_node mader_dds yaml-cpp Threads::Threads)
+find_package(CLI11 CONFIG REQUIRED)
+add_library(mader_agent_runtime
+  runtime/src/agent_config.cpp
+  runtime/src/agent_node.cpp
+  runtime/src/commit_controller.cpp
+  runtime/src/inbox.cpp
+  runtime/src/map_boxes.cpp
+  runtime/src/outbox.cpp
+  runtime/src/recovery.cpp
+)
+add_library(mader::agent_runtime ALIAS mader_agent_runtime)
+target_include_directories(mader_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/include
+                           ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(mader_agent_runtime PUBLIC mader_planner mader_dds Threads::Threads
+                      PRIVATE ${OCTOMAP_LIBRARIES} yaml-cpp CLI11::CLI11)
+
+# The agent process: the DDS transport and main().
+add_executable(mader-agent node/agent_main.cpp node/dds_transport.cpp)
+target_include_directories(mader-agent PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/node)
+target_link_libraries(mader-agent PRIVATE mader_agent_runtime mader_dds)
 add_executable(mader-goal node/goal_main.cpp)
 target_link_libraries(mader-goal PRIVATE mader_dds)

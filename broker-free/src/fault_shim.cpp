@@ -7,7 +7,6 @@ namespace mader::dds {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
-constexpr double kTwoPow53Inv = 1.0 / 9007199254740992.0;  // 2^-53
 
 bool validDelay(double s) { return std::isfinite(s) && s >= 0.0 && s <= kMaxFaultDelay; }
 bool validProbability(double p) { return std::isfinite(p) && p >= 0.0 && p <= 1.0; }
@@ -260,7 +259,7 @@ FaultShim::FaultShim(const FaultSpec& spec, uint64_t seed)
   spec_.reorder_s = clampOr0(spec_.reorder_s, kMaxFaultDelay);
 }
 
-double FaultShim::uniform01() { return static_cast<double>(rng_() >> 11) * kTwoPow53Inv; }
+double FaultShim::uniform01() { return dds::uniform01(rng_); }
 
 double FaultShim::copyDelay(double u1, double u2, double u_reorder, bool* held) const {
   double d = spec_.delay_s;

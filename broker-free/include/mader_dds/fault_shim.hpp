@@ -96,6 +96,12 @@ struct FaultCounters {
 // deriveSeed(run_seed, agent_id, 2 * topic + direction) (splitmix64 over the three values).
 uint64_t deriveSeed(uint64_t base, uint64_t a, uint64_t b = 0);
 
+// A uniform draw in [0, 1) from the top 53 bits of one output of `rng` (the same on every
+// standard library, unlike std::uniform_real_distribution).
+inline double uniform01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);  // 2^-53
+}
+
 class FaultShim {
  public:
   // `spec` should satisfy spec.validate(); an invalid one is replaced by the nearest valid one

@@ -1,4 +1,4 @@
-#include "map_boxes.hpp"
+#include "mader_agent/map_boxes.hpp"
 
 #include <sstream>
 

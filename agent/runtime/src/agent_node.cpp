@@ -1,0 +1,121 @@
+#include "mader_agent/agent_node.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "mader_agent/recovery.hpp"
+#include "mader_dds/clock.hpp"
+
+namespace mader::agent {
+
+SimulationClock::SimulationClock(double epoch, double rate, double offset)
+    : epoch_(epoch), rate_(rate), offset_(offset) {}
+double SimulationClock::now() const { return dds::SimClock(epoch_, rate_, offset_).now(); }
+void SimulationClock::sleepFor(double sim_s) { dds::SimClock(epoch_, rate_, offset_).sleepFor(sim_s); }
+double SimulationClock::wallNow() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+void SimulationClock::sleepForWall(double wall_s) {
+  std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, wall_s)));
+}
+
+AgentNode::AgentNode(const AgentConfig& c, Transport* transport, Clock* clock, PlanFunction plan,
+                     std::atomic<bool>* running)
+    : c_(c),
+      transport_(transport),
+      clock_(clock),
+      inbox_(c, transport, clock->now()),
+      controller_(c, &inbox_, clock, std::move(plan), running),
+      running_(running) {}
+
+void AgentNode::receiveLoop(const std::atomic<bool>& running) {
+  while (running) {
+    const double next_release = inbox_.nextRelease();
+    const double wait_s = std::clamp((next_release - clock_->now()) / clock_->rate(), 2e-4, 0.05);
+    transport_->wait(wait_s);
+    inbox_.pump(clock_->now());
+  }
+}
+
+void AgentNode::publishLoop(const std::atomic<bool>& running) {
+  const double period = 1.0 / c_.state_hz;
+  while (running) {
+    Status status;
+    const dds::StateMsg s = inbox_.stateAt(clock_->now(), &status);
+    transport_->writeState(s, status);
+    clock_->sleepForWall(period);
+  }
+}
+
+int AgentNode::run(std::ostream& log) {
+  std::atomic<bool>* running = running_;
+  std::thread receiver([&] { receiveLoop(*running); });
+  if (c_.recover) {
+    RecoveryTiming timing;
+    timing.timeout = c_.recover_timeout;
+    timing.settle = c_.recover_settle;
+    const auto own_last = recover(c_.id, timing, &inbox_, transport_, clock_, *running);
+    if (!own_last) {
+      if (*running)
+        log << "mader-agent " << c_.id << ": --recover: no committed trajectory of agent " << c_.id
+            << " found on DDS within " << c_.recover_timeout << " s\n";
+      *running = false;
+      receiver.join();
+      return 1;
+    }
+    log << "mader-agent " << c_.id << ": recovered committed trajectory seq " << own_last->seq
+        << " (stamp " << own_last->stamp << ")\n";
+  } else {
+    Inbox::Guard g = inbox_.lock();
+    g.outbox().publish(g.committed(), true, g.committed().startTime(), clock_->now());
+  }
+  std::thread publisher([&] { publishLoop(*running); });
+  // The run starts at simulation time 0 for everyone; until then the agent only holds.
+  while (*running && clock_->now() < 0.0) clock_->sleepFor(std::min(0.05, -clock_->now()));
+  while (*running) {
+    const Iteration it = controller_.step();
+    if (!it.idle) {
+      transport_->writeStats(it.stats);
+      ++iterations_;
+      if (committed(it.stats.outcome)) ++commits_;
+    }
+    while (*running && clock_->now() < it.next)
+      clock_->sleepFor(std::min(0.05, it.next - clock_->now()));
+  }
+  inbox_.setStatus(Status::kStopped);
+  receiver.join();
+  publisher.join();
+  Status status;
+  dds::StateMsg s = inbox_.stateAt(clock_->now(), &status);
+  s.v = s.a = Vec3::Zero();
+  transport_->writeState(s, Status::kStopped);
+  report(log);
+  return 0;
+}
+
+void AgentNode::report(std::ostream& log) {
+  Inbox::Guard g = inbox_.lock();
+  const InboxCounters k = g.counters();
+  const std::string rej = g.rejectSummary();
+  const int id = c_.id;
+  if (!rej.empty()) log << "mader-agent " << id << ": rejected samples: " << rej << "\n";
+  if (!c_.fault_in.none()) log << "mader-agent " << id << ": fault in: " << g.faultInSummary() << "\n";
+  if (!c_.fault_out.none()) {
+    log << "mader-agent " << id << ": fault out: " << g.outbox().shim().summary() << "\n";
+  }
+  if (controller_.emergencies() > 0)
+    log << "mader-agent " << id << ": emergency commits " << controller_.emergencies() << "\n";
+  if (controller_.detours() > 0)
+    log << "mader-agent " << id << ": standoff detours " << controller_.detours() << "\n";
+  if (c_.robust && c_.acks) {
+    std::vector<double> w = controller_.ackWaits();
+    std::sort(w.begin(), w.end());
+    auto ms = [&](double q) { return w.empty() ? 0.0 : 1e3 * w[static_cast<size_t>(q * (w.size() - 1))]; };
+    log << "mader-agent " << id << ": acknowledgements sent " << k.acks_sent << ", peers "
+        << k.ack_members << ", rejected " << k.acks_rejected << ", wait for the last one median "
+        << ms(0.5) << " ms, p95 " << ms(0.95) << " ms over " << w.size() << " commits\n";
+  }
+}
+
+}  // namespace mader::agent

@@ -1,0 +1,251 @@
+#include "mader_agent/commit_controller.hpp"
+
+#include <algorithm>
+
+#include "mader/deconfliction.hpp"
+#include "mader_dds/fault_shim.hpp"
+
+namespace mader::agent {
+
+const char* toString(Outcome o) {
+  switch (o) {
+    case Outcome::kCommitted: return "committed";
+    case Outcome::kSearchFailed: return "search_failed";
+    case Outcome::kOptimizerInfeasible: return "optimizer_infeasible";
+    case Outcome::kDeadline: return "deadline";
+    case Outcome::kCheckFailed: return "check_failed";
+    case Outcome::kRecheckFailed: return "recheck_failed";
+    case Outcome::kOverBudget: return "over_budget";
+    case Outcome::kInvalid: return "invalid";
+    case Outcome::kDelayCheckFailed: return "delay_check_failed";
+    case Outcome::kAckMissing: return "ack_missing";
+    case Outcome::kEmergencyCommit: return "emergency_commit";
+  }
+  return "unknown";
+}
+
+const char* toString(Status s) {
+  switch (s) {
+    case Status::kWaiting: return "waiting";
+    case Status::kFlying: return "flying";
+    case Status::kGoal: return "goal";
+    case Status::kStopped: return "stopped";
+  }
+  return "unknown";
+}
+
+Outcome outcomeOf(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kSuccess: return Outcome::kCommitted;
+    case PlanStatus::kSearchFailed: return Outcome::kSearchFailed;
+    case PlanStatus::kOptimizerInfeasible: return Outcome::kOptimizerInfeasible;
+    case PlanStatus::kDeadline: return Outcome::kDeadline;
+    case PlanStatus::kInvalidRequest: return Outcome::kInvalid;
+  }
+  return Outcome::kInvalid;
+}
+
+CommitController::CommitController(const AgentConfig& c, Inbox* inbox, Clock* clock,
+                                   PlanFunction plan, const std::atomic<bool>* running)
+    : c_(c),
+      inbox_(inbox),
+      clock_(clock),
+      plan_(std::move(plan)),
+      running_(running),
+      last_iteration_(c.delta_t_min / c.alpha),
+      horizon_(c.delta_dc),
+      backoff_rng_(dds::deriveSeed(c.fault_seed, c.id, 4)) {}
+
+Iteration CommitController::step() {
+  Iteration it;
+  const double t1 = clock_->now();
+  PiecewisePolynomial committed;
+  Vec3 g;
+  {
+    Inbox::Guard lock = inbox_->lock();
+    g = lock.goal();
+    committed = lock.committed();
+    // Arrived: the committed plan ends on the goal; stop replanning, and once it is flown the
+    // agent is at its goal.
+    const bool arriving = (committed.position(committed.endTime()) - g).norm() < c_.goal_tolerance;
+    if (arriving && t1 >= committed.endTime()) lock.setStatus(Status::kGoal);
+    if (arriving || lock.status() == Status::kGoal) {
+      it.idle = true;
+      it.next = t1 + 0.05;
+      return it;
+    }
+  }
+  const Vec3& he = c_.planner.half_extent;
+  const double gamma = c_.planner.gamma;
+  const double delta_t = std::clamp(c_.alpha * last_iteration_, c_.delta_t_min, c_.delta_t_max);
+  // Robust mode: a dynamic obstacle predicted to hit the committed trajectory soon makes this
+  // iteration an emergency one: its start point lies only delta_DC ahead, and its candidate is
+  // committed at the deadline even if acknowledgements are missing (docs/faults-design.md,
+  // "Emergency commits").
+  bool threat = false;
+  if (c_.robust && c_.acks) {
+    const std::vector<StoredTrajectory> held = inbox_->lock().store().arrivedSince(0);
+    threat = !clearOfObstacles(committed, he, held, t1,
+                               t1 + delta_t + c_.delta_dc + c_.planner.terminal_hold_s, gamma,
+                               &check_lp_);
+  }
+  const double dc = c_.robust ? (threat ? c_.delta_dc : horizon_.value()) : 0.0;
+  const double t_a = t1 + delta_t + dc;
+  PlanRequest req;
+  long c0 = 0;
+  {
+    Inbox::Guard lock = inbox_->lock();
+    req.t_in = t_a;
+    req.p = committed.position(t_a);
+    req.v = committed.velocity(t_a);
+    req.a = committed.acceleration(t_a);
+    req.others = lock.store().snapshot();
+    c0 = lock.store().arrivals();
+    req.static_boxes = lock.boxesNear(req.p, c_.planner.radius + 1.0, c_.max_map_boxes);
+  }
+  req.terminal_goal = standoff_.planningGoal(g);
+  req.search_budget_s = c_.kappa * delta_t / clock_->rate();
+  req.optimizer_budget_s = c_.mu * delta_t / clock_->rate();
+  const double w0 = clock_->wallNow();
+  const PlanResult res = plan_(req);
+  at(Phase::kPlanned);
+  IterationStats& st = it.stats;
+  st.id = c_.id;
+  st.iteration = ++iteration_;
+  st.search_ms = res.search_ms;
+  st.opt_ms = res.opt_ms;
+  st.delta_t = delta_t;
+  st.outcome = outcomeOf(res.status);
+  st.robust = c_.robust;
+  double t4 = clock_->now();
+  auto arrivals = [&] { return inbox_->lock().store().arrivals(); };
+  auto storedSince = [&](long c) { return inbox_->lock().store().arrivedSince(c); };
+  if (res.status == PlanStatus::kSuccess) {
+    // Check everything stored since the snapshot against the new plan, then recheck.
+    const double wc = clock_->wallNow();
+    long c_seen = 0;  // the counter the recheck compared against
+    const CommitDecision d = checkAndRecheck(
+        c0, res.trajectory, he, gamma, &check_lp_,
+        [&] {
+          c_seen = arrivals();
+          return c_seen;
+        },
+        storedSince);
+    st.check_ms = 1e3 * (clock_->wallNow() - wc);
+    bool ok = d == CommitDecision::kCommit;
+    if (d == CommitDecision::kCheckFailed) st.outcome = Outcome::kCheckFailed;
+    if (d == CommitDecision::kRecheckFailed) st.outcome = Outcome::kRecheckFailed;
+    at(Phase::kChecked);
+    Inbox::Guard lock = inbox_->lock();
+    // Publishing happens under the receiver's lock: a trajectory that arrived between the
+    // recheck and here is caught as well (the window of the paper's recheck is closed).
+    if (ok && lock.store().arrivals() != c_seen) {
+      ok = false;
+      st.outcome = Outcome::kRecheckFailed;
+    }
+    const double t_pub = clock_->now();
+    t4 = t_pub;
+    st.total_ms = 1e3 * (clock_->wallNow() - w0);
+    if (ok && t_pub + dc >= t_a) {
+      ok = false;
+      st.outcome = Outcome::kOverBudget;
+    }
+    const Vec3 plan_end = res.trajectory.position(res.trajectory.endTime());
+    if (ok && !c_.robust) {
+      lock.setCommitted(joinAt(lock.committed(), t_pub, res.trajectory));
+      lock.outbox().publish(lock.committed(), true, t_pub, t_pub);
+      standoff_.committed(t_pub, req.p, plan_end, g);
+    } else if (ok) {
+      // Robust mode: publish the candidate, check it against everything that arrives for
+      // delta_DC and until every live peer has acknowledged it, and commit only then.
+      const uint64_t cand_seq =
+          lock.outbox().publish(joinAt(lock.committed(), t_pub, res.trajectory), false, t_pub, t_pub);
+      {
+        Inbox::Guard released = std::move(lock);  // the delay check runs without the lock
+      }
+      at(Phase::kPublished);
+      double t_acked = -1.0;  // when the last acknowledgement was in
+      auto ready = [&] {
+        if (!c_.acks) return true;
+        const bool all = inbox_->lock().acknowledged(cand_seq);
+        if (all && t_acked < 0) t_acked = clock_->now();
+        return all;
+      };
+      long c_last = c_seen;
+      // The commit must come before t_A, where the candidate leaves the committed path (a
+      // commit later than that is over budget, below).
+      const double t_deadline = std::max(t_a - 0.01, t_pub + c_.delta_dc);
+      const CommitDecision dd = delayCheck(
+          c_seen, res.trajectory, he, gamma, &check_lp_, t_pub + c_.delta_dc, t_deadline, ready,
+          [&] { return clock_->now(); }, [&](double s) { clock_->sleepFor(s); }, arrivals,
+          storedSince, &c_last);
+      Inbox::Guard relock = inbox_->lock();
+      bool emergency = false;
+      if (dd == CommitDecision::kAckMissing) {
+        horizon_.missed();
+        // Nothing in conflict arrived: with an obstacle about to hit, commit anyway.
+        emergency = threat && delayCheckTail(res.trajectory, he, gamma, &check_lp_,
+                                             relock.store().arrivedSince(c_last));
+        ok = emergency;
+        st.outcome = emergency ? Outcome::kEmergencyCommit : Outcome::kAckMissing;
+      } else if (dd != CommitDecision::kCommit ||
+                 !delayCheckTail(res.trajectory, he, gamma, &check_lp_,
+                                 relock.store().arrivedSince(c_last))) {
+        ok = false;
+        st.outcome = Outcome::kDelayCheckFailed;
+      }
+      const double t_c = clock_->now();
+      if (ok && t_c >= t_a) {
+        ok = false;
+        st.outcome = Outcome::kOverBudget;
+      }
+      if (ok && emergency) ++emergencies_;
+      if (ok && c_.acks && !emergency) {
+        horizon_.committed(t_acked - t_pub);
+        ack_waits_.push_back(t_acked - t_pub);
+      }
+      if (!ok) relock.outbox().dropCandidate();
+      if (ok && !running_->load()) {
+        // Shutting down: nothing new is committed.
+        ok = false;
+      }
+      if (ok) {
+        relock.setCommitted(joinAt(relock.committed(), t_c, res.trajectory));
+        relock.outbox().publish(relock.committed(), true, t_c, t_c);
+        standoff_.committed(t_c, req.p, plan_end, g);
+      }
+    }
+  } else {
+    st.total_ms = 1e3 * (clock_->wallNow() - w0);
+  }
+  // Computation of the iteration: search, optimization and check (robust mode's wait for
+  // delta_DC is not computation).
+  st.t = clock_->now();
+  {
+    const InboxCounters k = inbox_->lock().counters();
+    st.rejected = static_cast<uint32_t>(k.rejected);
+    st.late = static_cast<uint32_t>(k.late);
+    st.fault_handed = static_cast<uint32_t>(k.fault_handed);
+    st.fault_dropped = static_cast<uint32_t>(k.fault_dropped);
+    st.fault_delayed = static_cast<uint32_t>(k.fault_delayed);
+    st.fault_duplicated = static_cast<uint32_t>(k.fault_duplicated);
+  }
+  // delta t follows the planning and checking time (t4 - t1), not the delay check's wait.
+  last_iteration_ = std::max(t4 - t1, 1e-3);
+  // Pace: at most one iteration per delta_t_min of simulation time, so that many agents share
+  // the cores.
+  it.next = t1 + c_.delta_t_min;
+  // Robust mode: a candidate abandoned for a conflict that arrived during the delay check backs
+  // off for a random while (conflictBackoff), so that two agents stuck face to face do not
+  // abandon their candidates against each other forever.
+  if (st.outcome == Outcome::kDelayCheckFailed) {
+    ++conflicts_in_a_row_;
+    it.next = std::max(it.next, clock_->now() + conflictBackoff(conflicts_in_a_row_, horizon_.value(),
+                                                                dds::uniform01(backoff_rng_)));
+  } else if (agent::committed(st.outcome)) {
+    conflicts_in_a_row_ = 0;
+  }
+  return it;
+}
+
+}  // namespace mader::agent

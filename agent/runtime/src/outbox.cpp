@@ -1,0 +1,65 @@
+#include "mader_agent/outbox.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace mader::agent {
+
+Outbox::Outbox(const AgentConfig& c, Transport* transport)
+    : id_(c.id),
+      half_extent_(c.planner.half_extent),
+      republish_(c.republish),
+      transport_(transport),
+      shim_(c.fault_out, dds::deriveSeed(c.fault_seed, c.id, 2)) {}
+
+void Outbox::send(const dds::TrajectoryMsg& m, double now) {
+  if (shim_.spec().none()) {
+    transport_->writeTrajectory(m);
+    return;
+  }
+  for (double t : shim_.schedule(now)) queue_.push(t, m);
+}
+
+uint64_t Outbox::publish(const PiecewisePolynomial& traj, bool committed, double stamp,
+                         double now) {
+  dds::TrajectoryMsg m;
+  m.id = id_;
+  m.kind = dds::Kind::kAgent;
+  m.committed = committed;
+  m.seq = ++seq_;
+  m.stamp = stamp;
+  m.half_extent = half_extent_;
+  m.traj = traj;
+  send(m, now);
+  if (committed) {
+    last_committed_ = std::move(m);
+    pending_candidate_.reset();
+  } else {
+    pending_candidate_ = std::move(m);
+  }
+  return seq_;
+}
+
+void Outbox::release(double now) {
+  queue_.popReady(now, [&](dds::TrajectoryMsg m) { transport_->writeTrajectory(m); });
+  if (republish_ <= 0) return;
+  if (next_republish_ < 0) next_republish_ = now + republish_;
+  if (now < next_republish_) return;
+  next_republish_ = now + republish_;
+  if (last_committed_) send(*last_committed_, now);
+  if (pending_candidate_) send(*pending_candidate_, now);
+}
+
+double Outbox::nextRelease() const {
+  double t = queue_.nextRelease();
+  if (republish_ > 0 && next_republish_ >= 0) t = std::min(t, next_republish_);
+  return t;
+}
+
+void Outbox::resume(const dds::TrajectoryMsg& own_last) {
+  seq_ = std::max(seq_, own_last.seq);
+  last_committed_ = own_last;
+  pending_candidate_.reset();
+}
+
+}  // namespace mader::agent

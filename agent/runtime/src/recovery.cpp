@@ -1,0 +1,52 @@
+#include "mader_agent/recovery.hpp"
+
+#include "mader_agent/inbox.hpp"
+
+namespace mader::agent {
+
+bool Recovery::offer(const dds::TrajectoryMsg& m) {
+  if (!active_ || !m.committed) return false;
+  if (found_ && m.seq <= found_->seq) return false;
+  found_ = m;
+  return true;
+}
+
+std::optional<dds::TrajectoryMsg> Recovery::finish() {
+  active_ = false;
+  std::optional<dds::TrajectoryMsg> r = std::move(found_);
+  found_.reset();
+  return r;
+}
+
+std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, Inbox* inbox,
+                                          Transport* transport, Clock* clock,
+                                          const std::atomic<bool>& running) {
+  const double w_end = clock->wallNow() + timing.timeout;
+  uint64_t nonce = 0;
+  bool got = false;
+  while (running && clock->wallNow() < w_end) {
+    transport->writeRecoverRequest(id, ++nonce);
+    clock->sleepForWall(timing.period);
+    if (inbox->lock().recovery().found()) {
+      got = true;
+      break;
+    }
+  }
+  // Replies may still be on their way: give them a moment, the newest wins.
+  if (got) clock->sleepForWall(timing.linger);
+  std::optional<dds::TrajectoryMsg> own_last;
+  {
+    Inbox::Guard g = inbox->lock();
+    own_last = g.recovery().finish();
+    if (own_last) g.resume(*own_last);
+  }
+  if (!own_last || !running) return own_last;
+  // The others take this process's writer as the owner of the id only once the crashed one's
+  // lease has expired (SenderBinding): until then the vehicle keeps flying what it had
+  // committed, and nothing new is committed.
+  const double settle_end = clock->wallNow() + timing.settle;
+  while (running && clock->wallNow() < settle_end) clock->sleepForWall(0.02);
+  return own_last;
+}
+
+}  // namespace mader::agent

@@ -1,0 +1,127 @@
+// Whole agents with their threads live (receiving, state, replanning), on the in-memory bus
+// with the real planner and the real simulation clock: three agents swap places through the
+// same point, in MADER mode and in robust mode. Checked by dense sampling of what each agent
+// committed (perfect tracking: an agent flies its latest committed trajectory). This is also
+// the test that runs under ThreadSanitizer (launch-scripts/tsan.sh).
+#include "mader_agent/agent_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "agent_test_util.hpp"
+#include "mader_dds/clock.hpp"
+
+namespace mader::test {
+namespace {
+
+struct Flown {
+  std::vector<dds::TrajectoryMsg> commits;  // in the order written (stamps increase)
+  Vec3 at(double t) const {
+    const dds::TrajectoryMsg* cur = &commits.front();
+    for (const auto& m : commits)
+      if (m.stamp <= t) cur = &m;
+    return cur->traj.position(t);
+  }
+};
+
+void swapThroughTheMiddle(bool robust) {
+  FakeBus bus;
+  const int n = 3;
+  const double radius = 2.5;
+  std::atomic<bool> running{true};
+  const double epoch = dds::SimClock::realtimeNow() + 0.5;
+  std::vector<agent::AgentConfig> configs;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * M_PI * i / n;
+    const Vec3 p(radius * std::cos(a), radius * std::sin(a), 1.0);
+    agent::AgentConfig c = agentConfig(i, p, Vec3(-p.x(), -p.y(), 1.0), robust);
+    c.epoch = epoch;
+    for (int j = 0; j < n; ++j)
+      if (j != i && robust) c.peers.push_back(j);
+    ASSERT_EQ(c.validate(), "");
+    configs.push_back(c);
+  }
+  std::vector<std::unique_ptr<agent::SimulationClock>> clocks;
+  std::vector<std::unique_ptr<Planner>> planners;
+  std::vector<std::unique_ptr<agent::AgentNode>> nodes;
+  std::vector<FakeTransport*> transports;
+  for (int i = 0; i < n; ++i) {
+    clocks.push_back(std::make_unique<agent::SimulationClock>(epoch, 1.0, 0.0));
+    planners.push_back(std::make_unique<Planner>(configs[i].planner));
+    transports.push_back(bus.join(i));
+    Planner* pl = planners.back().get();
+    nodes.push_back(std::make_unique<agent::AgentNode>(
+        configs[i], transports.back(), clocks.back().get(),
+        [pl](const PlanRequest& r) { return pl->plan(r); }, &running));
+  }
+  std::vector<std::ostringstream> logs(n);
+  std::vector<int> codes(n, -1);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < n; ++i) threads.emplace_back([&, i] { codes[i] = nodes[i]->run(logs[i]); });
+  // Until every agent is at its goal, or 60 s of simulation time.
+  const agent::SimulationClock clock(epoch, 1.0, 0.0);
+  auto allAtGoal = [&] {
+    for (auto& node : nodes)
+      if (node->inbox().lock().status() != agent::Status::kGoal) return false;
+    return true;
+  };
+  while (clock.now() < 60.0 && !allAtGoal()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const bool arrived = allAtGoal();
+  running = false;
+  for (auto& t : threads) t.join();
+  for (int i = 0; i < n; ++i) EXPECT_EQ(codes[i], 0) << logs[i].str();
+  EXPECT_TRUE(arrived);
+
+  std::map<int, Flown> flown;
+  for (const auto& m : bus.committedHistory()) flown[m.id].commits.push_back(m);
+  ASSERT_EQ(flown.size(), static_cast<size_t>(n));
+  double t_end = 0.0;
+  for (const auto& [id, f] : flown) {
+    EXPECT_GE(f.commits.size(), 2u) << "agent " << id << " never committed a plan";
+    for (size_t k = 1; k < f.commits.size(); ++k) EXPECT_GT(f.commits[k].seq, f.commits[k - 1].seq);
+    t_end = std::max(t_end, f.commits.back().traj.endTime());
+    // Ends where it was sent.
+    EXPECT_LT((f.at(1e6) - configs[id].goal).norm(), configs[id].goal_tolerance) << "agent " << id;
+  }
+  // Dense check, 2 ms: no two boxes overlap, and no agent jumps.
+  const double h = 2 * configs[0].planner.half_extent.x();
+  double closest = 1e9;
+  std::map<int, Vec3> prev;
+  for (double t = 0.0; t <= t_end; t += 0.002) {
+    std::map<int, Vec3> p;
+    for (const auto& [id, f] : flown) p[id] = f.at(t);
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) {
+        const Vec3 d = (p[i] - p[j]).cwiseAbs();
+        closest = std::min(closest, d.maxCoeff());
+        ASSERT_FALSE(d.x() < h && d.y() < h && d.z() < h)
+            << "agents " << i << " and " << j << " overlap at t = " << t;
+      }
+    for (int i = 0; i < n; ++i) {
+      if (prev.count(i) != 0) {
+        ASSERT_LT((p[i] - prev[i]).norm(), 0.002 * configs[i].planner.v_max.norm() + 1e-6) << "agent " << i << " jumps at t = " << t;
+      }
+      prev[i] = p[i];
+    }
+  }
+  EXPECT_GT(closest, h);
+  // Statistics went out for every iteration, and the states ended with the stop.
+  for (int i = 0; i < n; ++i) {
+    const auto stats = transports[i]->writtenStats();
+    EXPECT_EQ(stats.size(), nodes[i]->iterations());
+    EXPECT_GE(nodes[i]->commits(), 1u);
+    for (const auto& s : stats) EXPECT_EQ(s.robust, robust);
+    const auto states = transports[i]->writtenStates();
+    ASSERT_FALSE(states.empty());
+    EXPECT_EQ(states.back().second, agent::Status::kStopped);
+  }
+}
+
+TEST(AgentNode, ThreeAgentsSwapThroughTheMiddleInMaderMode) { swapThroughTheMiddle(false); }
+TEST(AgentNode, ThreeAgentsSwapThroughTheMiddleInRobustMode) { swapThroughTheMiddle(true); }
+
+}  // namespace
+}  // namespace mader::test

@@ -1,0 +1,266 @@
+// The decisions of one replanning iteration (CommitController), driven with a fake planner, a
+// fake clock and the in-memory transport: MADER's check / recheck / commit, the budget, and
+// robust mode's candidate, delay check, acknowledged commit and emergency commit.
+#include "mader_agent/commit_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include "agent_test_util.hpp"
+
+namespace mader::test {
+namespace {
+
+using agent::CommitController;
+using agent::Inbox;
+using agent::Outcome;
+using agent::Phase;
+
+struct Agent {
+  agent::AgentConfig c;
+  FakeTransport* t;
+  std::unique_ptr<Inbox> in;
+};
+
+struct ControllerFixture : ::testing::Test {
+  FakeBus bus;
+  FakeClock clock{0.0};
+  std::atomic<bool> running{true};
+  FakePlanner planner;
+  Agent a0, a1;  // a0 is driven; a1 is a peer whose receiving side runs while a0 waits
+
+  void SetUp() override {}
+  void make(bool robust) {
+    a0.c = agentConfig(0, Vec3(0, 0, 1), Vec3(5, 0, 1), robust);
+    a1.c = agentConfig(1, Vec3(0, 5, 1), Vec3(0, -5, 1), robust);
+    if (robust) a0.c.peers = {1};
+    a0.t = bus.join(0);
+    a1.t = bus.join(1);
+    a0.in = std::make_unique<Inbox>(a0.c, a0.t, 0.0);
+    a1.in = std::make_unique<Inbox>(a1.c, a1.t, 0.0);
+    // Both have committed their start holds (as AgentNode does before its first iteration).
+    for (Agent* a : {&a0, &a1}) {
+      Inbox::Guard g = a->in->lock();
+      g.outbox().publish(g.committed(), true, 0.0, 0.0);
+    }
+    pumpAll(0.0);
+    // While a0 sleeps, both receiving sides run.
+    clock.on_sleep = [this](double now) { pumpAll(now); };
+  }
+  void pumpAll(double now) {
+    for (int i = 0; i < 2; ++i) {  // twice: an acknowledgement is released on the next pass
+      a0.in->pump(now);
+      a1.in->pump(now);
+    }
+  }
+  std::unique_ptr<CommitController> controller() {
+    return std::make_unique<CommitController>(
+        a0.c, a0.in.get(), &clock, [this](const PlanRequest& r) { return planner(r); }, &running);
+  }
+  std::vector<dds::TrajectoryMsg> committedBy0() {
+    std::vector<dds::TrajectoryMsg> out;
+    for (const auto& m : a0.t->writtenTrajectories())
+      if (m.committed) out.push_back(m);
+    return out;
+  }
+  std::vector<dds::TrajectoryMsg> candidatesBy0() {
+    std::vector<dds::TrajectoryMsg> out;
+    for (const auto& m : a0.t->writtenTrajectories())
+      if (!m.committed) out.push_back(m);
+    return out;
+  }
+  // A trajectory of agent 2 (or obstacle 2) that rests where a0's plan goes.
+  void deliverBlocker(FakeTransport* to, Inbox* in, bool obstacle = false) {
+    auto r = agentMessage(2, 1, true, lineTrajectory(Vec3(0.5, 0, 1), clock.now(), Vec3(0.5, 0, 1.01),
+                                                     clock.now() + 5.0),
+                          obstacle ? obstacle_writer : agent2_writer);
+    if (obstacle) r.msg.kind = dds::Kind::kDynamicObstacle;
+    to->inject(r);
+    in->pump(clock.now());
+  }
+  uint64_t agent2_writer = bus.foreignWriter(), obstacle_writer = bus.foreignWriter();
+};
+
+TEST_F(ControllerFixture, MaderModeCommitsAPlanThatNothingContradicts) {
+  make(false);
+  auto ctl = controller();
+  const agent::Iteration it = ctl->step();
+  ASSERT_FALSE(it.idle);
+  EXPECT_EQ(it.stats.outcome, Outcome::kCommitted);
+  EXPECT_EQ(it.stats.iteration, 1u);
+  EXPECT_FALSE(it.stats.robust);
+  const auto committed = committedBy0();
+  ASSERT_EQ(committed.size(), 2u);  // the start hold, then the plan
+  EXPECT_EQ(committed[1].seq, 2u);
+  EXPECT_TRUE(candidatesBy0().empty());
+  // The committed trajectory is the hold up to t_A (delta t = 0.08 s ahead) and then the plan.
+  const PiecewisePolynomial& flown = a0.in->lock().committed();
+  EXPECT_TRUE(flown.position(0.05).isApprox(Vec3(0, 0, 1)));
+  EXPECT_NEAR(flown.position(1.08).x(), 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(committed[1].stamp, 0.0);
+  // Paced: the next iteration not before delta_t_min.
+  EXPECT_NEAR(it.next, 0.08, 1e-12);
+  // The peer stores it.
+  EXPECT_EQ(a1.in->lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 2u);
+}
+
+TEST_F(ControllerFixture, MaderModeAbandonsAPlanThatATrajectoryArrivedDuringPlanningContradicts) {
+  make(false);
+  planner.before = [&] { deliverBlocker(a0.t, a0.in.get()); };
+  auto ctl = controller();
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCheckFailed);
+  EXPECT_EQ(committedBy0().size(), 1u);
+  EXPECT_TRUE(a0.in->lock().committed().position(1.0).isApprox(Vec3(0, 0, 1)));
+}
+
+TEST_F(ControllerFixture, MaderModeAbandonsAPlanWhenSomethingArrivesBetweenCheckAndCommit) {
+  make(false);
+  auto ctl = controller();
+  ctl->setHook([&](Phase p) {
+    if (p != Phase::kChecked) return;
+    // Nowhere near the plan, but new: the recheck cannot tell, so the plan is abandoned.
+    a0.t->inject(agentMessage(3, 1, true, lineTrajectory(Vec3(0, 30, 1), 0, Vec3(1, 30, 1), 1),
+                              bus.foreignWriter()));
+    a0.in->pump(clock.now());
+  });
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kRecheckFailed);
+  EXPECT_EQ(committedBy0().size(), 1u);
+  // Without the arrival the next iteration commits.
+  ctl->setHook(nullptr);
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
+}
+
+TEST_F(ControllerFixture, APlanThatComesBackAfterItsStartPointIsOverBudget) {
+  make(false);
+  planner.before = [&] { clock.set(clock.now() + 0.1); };  // t_A was 0.08 s ahead
+  auto ctl = controller();
+  const agent::Iteration it = ctl->step();
+  EXPECT_EQ(it.stats.outcome, Outcome::kOverBudget);
+  EXPECT_EQ(committedBy0().size(), 1u);
+  // delta t follows the iteration's duration: alpha * 0.1 s next time.
+  planner.before = nullptr;
+  EXPECT_NEAR(ctl->step().stats.delta_t, 0.15, 1e-9);
+}
+
+TEST_F(ControllerFixture, PlannerFailuresAreReportedAndNothingIsPublished) {
+  make(false);
+  auto ctl = controller();
+  for (PlanStatus s : {PlanStatus::kSearchFailed, PlanStatus::kOptimizerInfeasible,
+                       PlanStatus::kDeadline, PlanStatus::kInvalidRequest}) {
+    planner.status = s;
+    EXPECT_EQ(ctl->step().stats.outcome, agent::outcomeOf(s));
+  }
+  EXPECT_EQ(committedBy0().size(), 1u);
+}
+
+TEST_F(ControllerFixture, AnAgentWhosePlanEndsOnItsGoalStopsReplanningAndArrives) {
+  make(false);
+  a0.in->lock().setCommitted(lineTrajectory(Vec3(0, 0, 1), 0.0, a0.c.goal, 2.0));
+  auto ctl = controller();
+  agent::Iteration it = ctl->step();
+  EXPECT_TRUE(it.idle);
+  EXPECT_EQ(planner.calls, 0);
+  EXPECT_EQ(a0.in->lock().status(), agent::Status::kFlying);
+  clock.set(2.0);
+  it = ctl->step();
+  EXPECT_TRUE(it.idle);
+  EXPECT_EQ(a0.in->lock().status(), agent::Status::kGoal);
+}
+
+TEST_F(ControllerFixture, RobustModeCommitsOnceThePeerHasAcknowledgedTheCandidate) {
+  make(true);
+  auto ctl = controller();
+  const agent::Iteration it = ctl->step();
+  EXPECT_EQ(it.stats.outcome, Outcome::kCommitted);
+  EXPECT_TRUE(it.stats.robust);
+  const auto cands = candidatesBy0();
+  const auto committed = committedBy0();
+  ASSERT_EQ(cands.size(), 1u);
+  ASSERT_EQ(committed.size(), 2u);
+  EXPECT_EQ(cands[0].seq, 2u);
+  EXPECT_EQ(committed[1].seq, 3u);
+  // Committed no earlier than delta_DC after the candidate went out, and it flies the plan.
+  EXPECT_GE(committed[1].stamp, cands[0].stamp + a0.c.delta_dc - 1e-12);
+  EXPECT_TRUE(committed[1].traj.position(5.0).isApprox(cands[0].traj.position(5.0)));
+  // The peer acknowledged it.
+  const auto acks = a1.t->writtenAcks();
+  ASSERT_FALSE(acks.empty());
+  EXPECT_EQ(acks.back().to, 0);
+  EXPECT_EQ(acks.back().seq, 2u);
+  ASSERT_EQ(ctl->ackWaits().size(), 1u);
+  EXPECT_FALSE(a0.in->lock().outbox().pendingCandidate().has_value());
+}
+
+TEST_F(ControllerFixture, RobustModeDoesNotCommitWithoutTheAcknowledgementAndWidensItsHorizon) {
+  make(true);
+  bus.setFilter([](FakeBus::Topic t, int from, int to) {
+    return !(t == FakeBus::Topic::kAck && from == 1 && to == 0);
+  });
+  auto ctl = controller();
+  const double h0 = ctl->horizon();
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kAckMissing);
+  EXPECT_EQ(committedBy0().size(), 1u);
+  EXPECT_FALSE(a0.in->lock().outbox().pendingCandidate().has_value());  // not republished
+  EXPECT_NEAR(ctl->horizon(), 2 * h0, 1e-12);
+  // The acknowledgements get through again: the next candidate is committed.
+  bus.setFilter(nullptr);
+  clock.set(clock.now() + 0.1);
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
+  EXPECT_EQ(committedBy0().size(), 2u);
+}
+
+TEST_F(ControllerFixture, RobustModeWithoutAcknowledgementsCommitsAfterTheDelayCheck) {
+  make(true);
+  a0.c.acks = false;
+  bus.setFilter([](FakeBus::Topic t, int, int) { return t != FakeBus::Topic::kAck; });
+  auto ctl = controller();
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
+  EXPECT_TRUE(ctl->ackWaits().empty());
+}
+
+TEST_F(ControllerFixture, RobustModeAbandonsACandidateThatATrajectoryArrivingInTheDelayCheckContradicts) {
+  make(true);
+  auto ctl = controller();
+  ctl->setHook([&](Phase p) {
+    if (p == Phase::kPublished) deliverBlocker(a0.t, a0.in.get());
+  });
+  const agent::Iteration it = ctl->step();
+  EXPECT_EQ(it.stats.outcome, Outcome::kDelayCheckFailed);
+  EXPECT_EQ(committedBy0().size(), 1u);
+  EXPECT_FALSE(a0.in->lock().outbox().pendingCandidate().has_value());
+  EXPECT_GE(it.next, clock.now());
+}
+
+TEST_F(ControllerFixture, RobustModeCommitsInAnEmergencyWhenAnObstacleIsAboutToHitTheWaitingAgent) {
+  make(true);
+  bus.setFilter([](FakeBus::Topic t, int from, int to) {
+    return !(t == FakeBus::Topic::kAck && from == 1 && to == 0);
+  });
+  // A dynamic obstacle that comes through the start point in 0.5 s.
+  agent::Received<dds::TrajectoryMsg> o =
+      agentMessage(7, 1, true, lineTrajectory(Vec3(0, 3, 1), 0.0, Vec3(0, -3, 1), 1.0), obstacle_writer, 0.3);
+  o.msg.kind = dds::Kind::kDynamicObstacle;
+  a0.t->inject(o);
+  a0.in->pump(0.0);
+  // The plan heads away along x (the obstacle crosses behind it).
+  planner.speed = 4.0;
+  auto ctl = controller();
+  const agent::Iteration it = ctl->step();
+  EXPECT_EQ(it.stats.outcome, Outcome::kEmergencyCommit);
+  EXPECT_EQ(ctl->emergencies(), 1);
+  EXPECT_EQ(committedBy0().size(), 2u);
+  // Its start point lay only delta_DC beyond the delay check.
+  EXPECT_NEAR(committedBy0()[1].traj.endTime(), 0.08 + a0.c.delta_dc + planner.duration, 1e-9);
+}
+
+TEST_F(ControllerFixture, WithoutAThreatAMissingAcknowledgementIsNoEmergency) {
+  make(true);
+  bus.setFilter([](FakeBus::Topic t, int from, int to) {
+    return !(t == FakeBus::Topic::kAck && from == 1 && to == 0);
+  });
+  auto ctl = controller();
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kAckMissing);
+  EXPECT_EQ(ctl->emergencies(), 0);
+}
+
+}  // namespace
+}  // namespace mader::test
