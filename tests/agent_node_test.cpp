@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <condition_variable>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -44,27 +47,43 @@ void swapThroughTheMiddle(bool robust) {
     ASSERT_EQ(c.validate(), "");
     configs.push_back(c);
   }
-  std::vector<std::unique_ptr<agent::SimulationClock>> clocks;
-  std::vector<std::unique_ptr<Planner>> planners;
-  std::vector<std::unique_ptr<agent::AgentNode>> nodes;
+  // Each agent's planner and node are made, run and destroyed in the agent's own thread, as in
+  // the process (GLPK's memory belongs to the thread that allocated it).
   std::vector<FakeTransport*> transports;
-  for (int i = 0; i < n; ++i) {
-    clocks.push_back(std::make_unique<agent::SimulationClock>(epoch, 1.0, 0.0));
-    planners.push_back(std::make_unique<Planner>(configs[i].planner));
-    transports.push_back(bus.join(i));
-    Planner* pl = planners.back().get();
-    nodes.push_back(std::make_unique<agent::AgentNode>(
-        configs[i], transports.back(), clocks.back().get(),
-        [pl](const PlanRequest& r) { return pl->plan(r); }, &running));
-  }
+  for (int i = 0; i < n; ++i) transports.push_back(bus.join(i));
+  std::vector<agent::AgentNode*> nodes(n, nullptr);
+  std::vector<uint64_t> iterations(n, 0), commits(n, 0);
+  std::mutex mu;
+  std::condition_variable cv;
   std::vector<std::ostringstream> logs(n);
   std::vector<int> codes(n, -1);
   std::vector<std::thread> threads;
-  for (int i = 0; i < n; ++i) threads.emplace_back([&, i] { codes[i] = nodes[i]->run(logs[i]); });
+  for (int i = 0; i < n; ++i)
+    threads.emplace_back([&, i] {
+      agent::SimulationClock own_clock(epoch, 1.0, 0.0);
+      Planner planner(configs[i].planner);
+      agent::AgentNode node(configs[i], transports[i], &own_clock,
+                            [&](const PlanRequest& r) { return planner.plan(r); }, &running);
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        nodes[i] = &node;
+      }
+      cv.notify_all();
+      codes[i] = node.run(logs[i]);
+      std::lock_guard<std::mutex> lock(mu);
+      iterations[i] = node.iterations();
+      commits[i] = node.commits();
+      nodes[i] = nullptr;
+    });
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [&] { return std::all_of(nodes.begin(), nodes.end(), [](auto* p) { return p != nullptr; }); });
+  }
   // Until every agent is at its goal, or 60 s of simulation time.
   const agent::SimulationClock clock(epoch, 1.0, 0.0);
   auto allAtGoal = [&] {
-    for (auto& node : nodes)
+    std::lock_guard<std::mutex> lock(mu);  // the nodes live until running turns false
+    for (agent::AgentNode* node : nodes)
       if (node->inbox().lock().status() != agent::Status::kGoal) return false;
     return true;
   };
@@ -75,8 +94,13 @@ void swapThroughTheMiddle(bool robust) {
   for (int i = 0; i < n; ++i) EXPECT_EQ(codes[i], 0) << logs[i].str();
   EXPECT_TRUE(arrived);
 
+  // What each agent committed, from its own writer, once per seq (republished copies and
+  // relays left out).
   std::map<int, Flown> flown;
-  for (const auto& m : bus.committedHistory()) flown[m.id].commits.push_back(m);
+  for (const auto& m : bus.committedHistory()) {
+    auto& c = flown[m.id].commits;
+    if (c.empty() || m.seq > c.back().seq) c.push_back(m);
+  }
   ASSERT_EQ(flown.size(), static_cast<size_t>(n));
   double t_end = 0.0;
   for (const auto& [id, f] : flown) {
@@ -111,8 +135,8 @@ void swapThroughTheMiddle(bool robust) {
   // Statistics went out for every iteration, and the states ended with the stop.
   for (int i = 0; i < n; ++i) {
     const auto stats = transports[i]->writtenStats();
-    EXPECT_EQ(stats.size(), nodes[i]->iterations());
-    EXPECT_GE(nodes[i]->commits(), 1u);
+    EXPECT_EQ(stats.size(), iterations[i]);
+    EXPECT_GE(commits[i], 1u);
     for (const auto& s : stats) EXPECT_EQ(s.robust, robust);
     const auto states = transports[i]->writtenStates();
     ASSERT_FALSE(states.empty());

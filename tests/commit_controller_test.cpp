@@ -56,18 +56,15 @@ struct ControllerFixture : ::testing::Test {
     return std::make_unique<CommitController>(
         a0.c, a0.in.get(), &clock, [this](const PlanRequest& r) { return planner(r); }, &running);
   }
-  std::vector<dds::TrajectoryMsg> committedBy0() {
+  // What agent 0 wrote, one per seq (republished copies left out).
+  std::vector<dds::TrajectoryMsg> writtenBy0(bool committed) {
     std::vector<dds::TrajectoryMsg> out;
     for (const auto& m : a0.t->writtenTrajectories())
-      if (m.committed) out.push_back(m);
+      if (m.committed == committed && (out.empty() || m.seq > out.back().seq)) out.push_back(m);
     return out;
   }
-  std::vector<dds::TrajectoryMsg> candidatesBy0() {
-    std::vector<dds::TrajectoryMsg> out;
-    for (const auto& m : a0.t->writtenTrajectories())
-      if (!m.committed) out.push_back(m);
-    return out;
-  }
+  std::vector<dds::TrajectoryMsg> committedBy0() { return writtenBy0(true); }
+  std::vector<dds::TrajectoryMsg> candidatesBy0() { return writtenBy0(false); }
   // A trajectory of agent 2 (or obstacle 2) that rests where a0's plan goes.
   void deliverBlocker(FakeTransport* to, Inbox* in, bool obstacle = false) {
     auto r = agentMessage(2, 1, true, lineTrajectory(Vec3(0.5, 0, 1), clock.now(), Vec3(0.5, 0, 1.01),
@@ -100,6 +97,7 @@ TEST_F(ControllerFixture, MaderModeCommitsAPlanThatNothingContradicts) {
   // Paced: the next iteration not before delta_t_min.
   EXPECT_NEAR(it.next, 0.08, 1e-12);
   // The peer stores it.
+  a1.in->pump(clock.now());
   EXPECT_EQ(a1.in->lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 2u);
 }
 

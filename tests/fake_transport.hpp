@@ -117,7 +117,7 @@ class FakeBus {
     alive_.insert(next_handle_);
     return next_handle_++;
   }
-  // Every committed trajectory written on the bus, in order, with the writer's id.
+  // Every committed trajectory an agent wrote of itself, in order (copies included).
   std::vector<dds::TrajectoryMsg> committedHistory() const {
     std::lock_guard<std::mutex> lock(mu_);
     return committed_;
@@ -159,7 +159,7 @@ inline void FakeTransport::writeTrajectory(const dds::TrajectoryMsg& m) {
   r.msg = m;
   r.writer = traj_writer_;
   bus_->durable_[{m.id, static_cast<int>(m.kind), m.committed}] = r;
-  if (m.committed && m.kind == dds::Kind::kAgent) bus_->committed_.push_back(m);
+  if (m.committed && m.kind == dds::Kind::kAgent && m.id == id_) bus_->committed_.push_back(m);
   bus_->broadcast(FakeBus::Topic::kTrajectory, this, [&](FakeTransport& e) { e.traj_in_.push_back(r); });
 }
 

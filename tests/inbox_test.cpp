@@ -168,6 +168,7 @@ TEST_F(InboxFixture, AnAcknowledgementCountsOnceTheAcknowledgersCommittedTraject
   a.writer = t1->ackWriter();
   t0->inject(a);
   in->pump(0.2);
+  in->release(0.2);  // acknowledgements taken in one pass are released in the next
   // Seq 4 of agent 1 is not held yet: whatever it committed before knowing of the candidate
   // has not been checked against it.
   EXPECT_FALSE(in->lock().acknowledged(cand));

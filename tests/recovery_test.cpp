@@ -68,7 +68,11 @@ TEST(Recovery, ARestartedAgentResumesFromWhatItsPeersHold) {
   EXPECT_EQ(in0r.lock().outbox().lastCommittedSeq(), 2u);
   // What comes next is newer than what the others hold, and they take it (the crashed
   // writer is gone, so the new one owns the id).
-  in0r.lock().outbox().publish(in0r.lock().committed(), true, clock.now(), clock.now());
+  {
+    Inbox::Guard g = in0r.lock();
+    const double t = clock.now();
+    g.outbox().publish(holdTrajectory(g.committed().position(t), t), true, t, t);
+  }
   in1.pump(clock.now());
   EXPECT_EQ(in1.lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 3u);
   // It waited for the settle time after recovering.
