@@ -1,4 +1,4 @@
-// mader-netq: OS-level faults for one network namespace (DESIGN.md section 2: this kernel has
+// mader-netq: OS-level faults for one network namespace (docs/faults-design.md: this kernel has
 // no netem). An iptables NFQUEUE rule hands the namespace's incoming packets from other agents
 // to this program, which holds each one for the fault shim's delay (and jitter) before it
 // accepts it, drops it with the shim's loss probability, and drops everything from the other

@@ -11,7 +11,7 @@
 
 namespace mader {
 
-// MINVO basis (degree 3 and 2), from the MINVO paper; see DESIGN.md section 4.
+// MINVO basis (degree 3 and 2), from the MINVO paper; see docs/planner.md.
 const Mat4& minvoMatrix3();
 const Mat3& minvoMatrix2();
 // Bernstein basis (degree 3 and 2).

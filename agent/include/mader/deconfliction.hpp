@@ -1,4 +1,4 @@
-// Asynchronous deconfliction (MADER paper section VI, DESIGN.md section 4 step 7): the store of
+// Asynchronous deconfliction (MADER paper section VI, docs/design.md#deconfliction): the store of
 // other senders' trajectories, the check of a new plan against everything committed since the
 // snapshot, and the recheck counter. Pure: the process layer adds the mutex and the threads.
 #pragma once
@@ -77,7 +77,7 @@ CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const V
                                double gamma, SeparatorLP* lp, const std::function<long()>& arrivals,
                                const std::function<std::vector<StoredTrajectory>(long)>& storedSince);
 
-// Robust mode's delay check (DESIGN.md section 4 step 8, after RMADER), with the acknowledged
+// Robust mode's delay check (docs/faults-design.md, after RMADER), with the acknowledged
 // commit. The candidate `plan` was published at t_pub; from then on everything stored after
 // counter `c0` is checked against it as it arrives. `now()` is the clock; `wait(s)` blocks for
 // at most s seconds of that clock (returning early when something arrives is allowed).

@@ -1,5 +1,5 @@
 // Polyhedral outer representations C_ij of other objects over one interval of the plan
-// (DESIGN.md section 4, step 4). Every returned set is the vertex set of a convex hull
+// (docs/design.md#replanning, step 4). Every returned set is the vertex set of a convex hull
 // that contains every position the other object's centre can take during [ta, tb],
 // inflated by the sum of both half-extents.
 #pragma once

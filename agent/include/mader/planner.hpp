@@ -1,4 +1,4 @@
-// One replanning iteration of one agent (DESIGN.md section 4, steps 2-6): the single entry
+// One replanning iteration of one agent (docs/design.md#replanning, steps 2-6): the single entry
 // point of the planner library. Pure: no DDS, no simulation clock, no threads, no printing.
 // The only clock it reads is the steady clock, to honour the time budgets it is given.
 #pragma once

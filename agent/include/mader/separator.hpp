@@ -1,4 +1,4 @@
-// The separating-plane linear program (DESIGN.md section 4, step 5):
+// The separating-plane linear program (docs/design.md#replanning, step 5):
 //   find (n, d) with  n.c + d >= 1 for every c in C  and  n.q + d <= -1 for every q in Q.
 // The margin of 1 replaces the strict inequalities and rules out n = 0. Solved with GLPK's
 // dual simplex; one problem object is kept and resized between calls.

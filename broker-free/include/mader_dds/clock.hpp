@@ -1,4 +1,4 @@
-// The shared simulation clock (DESIGN.md section 3): t = (CLOCK_REALTIME - epoch) * rate.
+// The shared simulation clock (docs/design.md#time): t = (CLOCK_REALTIME - epoch) * rate.
 // Every process of a run gets the same epoch and rate from the launcher; rate < 1 runs the
 // world in slow motion. A per-process offset (fault experiments) shifts what this process
 // believes the time is.

@@ -1,5 +1,5 @@
 // A small RAII layer over Cyclone DDS's C API: participant, topics, typed writers and readers
-// with explicit QoS (DESIGN.md section 3). Failures throw std::runtime_error with Cyclone's
+// with explicit QoS (docs/runtime.md, Topics). Failures throw std::runtime_error with Cyclone's
 // message; processes catch them in main().
 #pragma once
 

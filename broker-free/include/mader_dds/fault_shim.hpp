@@ -1,4 +1,4 @@
-// The pure core of the fault-injection shim (DESIGN.md section 5, "Faults"): fixed delay,
+// The pure core of the fault-injection shim (docs/faults-design.md): fixed delay,
 // jitter, loss, duplication and reordering of trajectory messages. No DDS, no threads, no
 // clock: the process layer owns one FaultShim per topic and direction, asks it when each
 // message handed over at simulation time `now` is to be released, and holds the message in a
@@ -129,7 +129,7 @@ class FaultShim {
   FaultCounters counters_;
 };
 
-// A partition (DESIGN.md section 5): during [t0, t1) of simulation time no message passes
+// A partition (docs/faults-design.md): during [t0, t1) of simulation time no message passes
 // between an agent of `group` and an agent outside it, in either direction. Applied by every
 // receiver to what it receives, so one spec given to all agents cuts both ways.
 struct Partition {

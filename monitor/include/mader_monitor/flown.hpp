@@ -1,5 +1,5 @@
-// What one agent actually flew, rebuilt from its committed trajectory messages (DESIGN.md
-// section 3): from time t on an agent flies its latest committed trajectory with stamp <= t
+// What one agent actually flew, rebuilt from its committed trajectory messages (see
+// docs/runtime.md): from time t on an agent flies its latest committed trajectory with stamp <= t
 // (latest by stamp, ties broken by the higher sequence number); before its first message it
 // sits at its start position. A trajectory holds its first point before its first breakpoint
 // and its last point after its last one.

@@ -1,4 +1,4 @@
-// Safety and performance metrics of a run, computed from what was flown (DESIGN.md section 5),
+// Safety and performance metrics of a run, computed from what was flown (docs/design.md#monitor),
 // not from what the agents say about themselves. Pure: no DDS, no clock, no threads.
 //
 // Collisions are checked between every pair of agents and between every agent and every

@@ -9,7 +9,7 @@
 
 namespace mader::obstacles {
 
-// Trefoil knot (DESIGN.md section 5): tau = t / slower + phi,
+// Trefoil knot (docs/scenarios.md): tau = t / slower + phi,
 //   x = s (sin tau + 2 sin 2 tau) + x0,
 //   y = s (cos tau - 2 cos 2 tau) + y0,
 //   z = -s sin 3 tau + z0.

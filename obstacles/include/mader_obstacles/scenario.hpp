@@ -45,7 +45,7 @@ inline constexpr int kFirstStaticId = 1000;  // generated static obstacles get i
 inline constexpr double kMinOctomapResolution = 0.01;  // m
 inline constexpr double kMaxOctomapResolution = 10.0;  // m
 
-// Formations (DESIGN.md section 5). Every agent flies to the antipodal point.
+// Formations (docs/scenarios.md). Every agent flies to the antipodal point.
 //   circle: n agents on a circle of `radius` at height z, agent k at angle 2 pi k / n, each to
 //           the antipode through (0, 0, z);
 //   square: the paper's 8 agents at (+-4, {0, +-4}, 1) and (0, +-4, 1) scaled by radius / 4,
