@@ -47,3 +47,12 @@ add_test(NAME netns_integration
                  --netns --mode robust --delay-ms 100 --loss 0.1
                  --out ${CMAKE_BINARY_DIR}/netns_integration --timeout 60)
 set_tests_properties(netns_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# The run log of a real run: a 3-agent swap (tests/integration/run_log_swap.yaml), whose
+# run.jsonl run_log_check reads with readRunLog and checks against report.json
+# (docs/run-log.md).
+add_executable(run_log_check integration/run_log_check.cpp)
+target_link_libraries(run_log_check PRIVATE mader_monitor_core mader_obstacle_models)
+add_test(NAME run_log_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_log_run.sh $<TARGET_FILE:run_log_check>)
+set_tests_properties(run_log_integration PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)

@@ -1,6 +1,7 @@
-// The run log: a written log reads back to the same scenario, flown paths (to the bit), stats
-// and events, so the metrics can be recomputed offline; malformed lines are counted and
-// skipped with their line number and a reason.
+// The run log: a written log reads back to the same scenario, flown paths (to the bit), states,
+// stats and end record, so the metrics can be recomputed offline; malformed lines are counted
+// and skipped with their line number and a reason that names the field; a log without a header,
+// of another schema or of a newer version is refused. Every enum has one spelling.
 #include "mader_monitor/run_log.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "mader_dds/wire.hpp"
 #include "test_util.hpp"
 
 namespace mader::monitor {
@@ -91,6 +93,16 @@ void expectSameScenario(const scenario::Scenario& a, const scenario::Scenario& b
   }
 }
 
+HeaderRecord sampleHeader() {
+  HeaderRecord h;
+  h.writer = "run_log_test";
+  h.rate = 0.5;
+  h.timeout = 30.0;
+  h.epoch = 1717000000.123456;
+  h.domain = 42;
+  return h;
+}
+
 // A random trajectory with awkward doubles (tiny, huge, negative, many digits).
 PiecewisePolynomial awkward(std::mt19937& rng, double t0) {
   PiecewisePolynomial pp = randomHermite(rng, 1 + static_cast<int>(uniform(rng, 0.0, 5.0)), t0);
@@ -102,45 +114,64 @@ PiecewisePolynomial awkward(std::mt19937& rng, double t0) {
   return pp;
 }
 
+StatsRecord sampleStats(int id, double t, const std::string& outcome) {
+  StatsRecord st;
+  st.id = id;
+  st.iteration = 7;
+  st.t = t;
+  st.search_ms = 1.25;
+  st.opt_ms = 61.0 / 7.0;
+  st.check_ms = 0.25;
+  st.total_ms = 12.0;
+  st.delta_t = 0.125;
+  st.outcome = outcome;
+  st.rejected = 3;
+  st.late = 4;
+  st.mode = PlannerMode::kRobust;
+  st.fault_handed = 100;
+  st.fault_dropped = 5;
+  st.fault_delayed = 6;
+  st.fault_duplicated = 4000000000u;
+  return st;
+}
+
 TEST(RunLog, WriteThenReadReproducesEverything) {
   auto rng = makeRng(21);
   const int cases = testCount(5);
   for (int c = 0; c < cases; ++c) {
     const scenario::Scenario s = sampleScenario();
     std::ostringstream os;
-    RunLogWriter w(os);
-    w.writeScenario(s);
+    RunLogWriter w(os, sampleHeader());
+    w.writeScenario({s, "name: x\n"});
     std::vector<std::vector<CommittedTrajectory>> sent(s.agents.size());
-    std::vector<IterationStats> stats;
+    std::vector<StatsRecord> stats;
     for (int k = 0; k < 30; ++k) {
       const int i = static_cast<int>(uniform(rng, 0.0, 2.999));
       TrajectoryRecord r;
       r.id = s.agents[i].id;
-      r.seq = k;
+      r.seq = static_cast<std::uint64_t>(k) + (k == 29 ? (1ull << 62) : 0);
       r.stamp = uniform(rng, 0.0, 10.0);  // out of order on purpose
       r.recv = r.stamp + 1e-4;
       r.committed = uniform(rng, 0.0, 1.0) < 0.8;
       r.half_extent = s.agents[i].half_extent;
       r.traj = awkward(rng, r.stamp - uniform(rng, 0.0, 0.3));
       w.writeTrajectory(r);
-      if (r.committed) sent[i].push_back({r.seq, r.stamp, r.traj});
+      if (r.committed) sent[i].push_back({static_cast<std::int64_t>(r.seq), r.stamp, r.traj});
       if (k % 5 == 0) {  // an obstacle prediction: not flown
         TrajectoryRecord o = r;
         o.kind = TrajectoryKind::kDynamicObstacle;
         o.id = 0;
         w.writeTrajectory(o);
       }
-      IterationStats st;
-      st.agent_id = r.id;
-      st.t = r.stamp;
+      StatsRecord st = sampleStats(r.id, r.stamp, r.committed ? "committed" : "check_failed");
       st.search_ms = uniform(rng, 0.0, 10.0);
       st.opt_ms = k % 3 == 0 ? std::numeric_limits<double>::quiet_NaN() : uniform(rng, 0.0, 50.0);
-      st.check_ms = 0.25;
-      st.total_ms = 61.0 / 7.0;
-      st.outcome = r.committed ? "committed" : "check_failed";
+      st.mode = k % 2 ? PlannerMode::kMader : PlannerMode::kRobust;
       w.writeStats(st);
       stats.push_back(st);
-      w.writeState({r.id, r.stamp, Vec3(1, 2, 3), Vec3(0.1, 0.2, 0.3), Vec3(0, 0, 9.81), "flying"});
+      const AgentStatus status = static_cast<AgentStatus>(k % 4);
+      w.writeState({r.id, r.stamp, Vec3(1, 2, 3), Vec3(0.1, 0.2, 0.3), Vec3(0, 0, 9.81),
+                    s.agents[i].goal, status});
       w.writeObstacleTruth({0, r.stamp, Vec3(0.5, 0.25, 1.0 / 3.0), Vec3::Constant(0.4)});
     }
     EventRecord e;
@@ -148,21 +179,44 @@ TEST(RunLog, WriteThenReadReproducesEverything) {
     e.event = "agent_killed";
     e.fields = {{"id", 11}, {"signal", 9}};
     w.writeEvent(e);
+    EndRecord end;
+    end.t = 12.0;
+    end.reason = EndReason::kAllAtGoal;
+    end.agent_trajectories = 30;
+    end.obstacle_messages = 6;
+    end.unknown_agent_ids = 1;
+    end.rejected = {{"non_finite", 2}, {"forged", 3}};
+    w.writeEnd(end);
     EXPECT_TRUE(w.good());
-    EXPECT_EQ(w.lines(), 1 + 30 + 6 + 30 * 3 + 1);
+    EXPECT_EQ(w.lines(), 2 + 30 + 6 + 30 * 3 + 2);
 
     RunLog log;
     std::istringstream in(os.str());
-    ASSERT_EQ(readRunLog(in, &log), "");
+    ReadOptions strict;
+    strict.strict = true;
+    ASSERT_EQ(readRunLog(in, &log, strict), "");
     EXPECT_EQ(log.skipped, 0);
-    for (const SkippedLine& sk : log.skipped_lines) ADD_FAILURE() << sk.line << ": " << sk.reason;
+    for (const SkippedLine& sk : log.skipped_lines) ADD_FAILURE() << toString(sk);
     EXPECT_EQ(log.lines, w.lines());
+    EXPECT_TRUE(log.unknown_types.empty());
+    EXPECT_EQ(log.header.schema, kRunLogSchema);
+    EXPECT_EQ(log.header.version, kRunLogVersion);
+    EXPECT_EQ(log.header.writer, "run_log_test");
+    EXPECT_EQ(log.header.rate, 0.5);
+    EXPECT_EQ(log.header.timeout, 30.0);
+    EXPECT_EQ(log.header.epoch, 1717000000.123456);
+    EXPECT_EQ(log.header.domain, 42u);
+    EXPECT_EQ(log.counts["header"], 1);
     ASSERT_TRUE(log.has_scenario);
     expectSameScenario(log.scenario, s);
+    EXPECT_EQ(log.scenario_yaml, "name: x\n");
     EXPECT_EQ(log.counts["trajectory"], 36);
-    EXPECT_EQ(log.trajectories.size(), 36u);
-    EXPECT_EQ(log.states.size(), 30u);
-    EXPECT_EQ(log.states[0].status, "flying");
+    ASSERT_EQ(log.trajectories.size(), 36u);
+    EXPECT_EQ(log.trajectories.back().seq, 29u + (1ull << 62));
+    ASSERT_EQ(log.states.size(), 30u);
+    for (size_t k = 0; k < log.states.size(); ++k) {
+      EXPECT_EQ(log.states[k].status, static_cast<AgentStatus>(k % 4));
+    }
     EXPECT_EQ(log.states[0].a, Vec3(0, 0, 9.81));
     EXPECT_EQ(log.obstacle_truth.size(), 30u);
     EXPECT_EQ(log.obstacle_truth[0].p, Vec3(0.5, 0.25, 1.0 / 3.0));
@@ -170,18 +224,38 @@ TEST(RunLog, WriteThenReadReproducesEverything) {
     EXPECT_EQ(log.events[0].event, "agent_killed");
     EXPECT_EQ(log.events[0].t, 3.5);
     EXPECT_EQ(log.events[0].fields["signal"], 9);
+    EXPECT_FALSE(log.events[0].fields.contains("type"));
+    ASSERT_TRUE(log.has_end);
+    EXPECT_EQ(log.end.t, 12.0);
+    EXPECT_EQ(log.end.reason, EndReason::kAllAtGoal);
+    EXPECT_EQ(log.end.agent_trajectories, 30u);
+    EXPECT_EQ(log.end.obstacle_messages, 6u);
+    EXPECT_EQ(log.end.unknown_agent_ids, 1u);
+    EXPECT_EQ(log.end.rejected, end.rejected);
 
     ASSERT_EQ(log.stats.size(), stats.size());
     for (size_t k = 0; k < stats.size(); ++k) {
-      EXPECT_EQ(log.stats[k].agent_id, stats[k].agent_id);
-      EXPECT_EQ(log.stats[k].t, stats[k].t);
-      EXPECT_EQ(log.stats[k].search_ms, stats[k].search_ms);
-      EXPECT_EQ(std::isnan(log.stats[k].opt_ms), std::isnan(stats[k].opt_ms));
-      if (!std::isnan(stats[k].opt_ms)) {
-        EXPECT_EQ(log.stats[k].opt_ms, stats[k].opt_ms);
+      const StatsRecord& a = log.stats[k];
+      const StatsRecord& b = stats[k];
+      EXPECT_EQ(a.id, b.id);
+      EXPECT_EQ(a.iteration, b.iteration);
+      EXPECT_EQ(a.t, b.t);
+      EXPECT_EQ(a.search_ms, b.search_ms);
+      EXPECT_EQ(std::isnan(a.opt_ms), std::isnan(b.opt_ms));
+      if (!std::isnan(b.opt_ms)) {
+        EXPECT_EQ(a.opt_ms, b.opt_ms);
       }
-      EXPECT_EQ(log.stats[k].total_ms, stats[k].total_ms);
-      EXPECT_EQ(log.stats[k].outcome, stats[k].outcome);
+      EXPECT_EQ(a.check_ms, b.check_ms);
+      EXPECT_EQ(a.total_ms, b.total_ms);
+      EXPECT_EQ(a.delta_t, b.delta_t);
+      EXPECT_EQ(a.outcome, b.outcome);
+      EXPECT_EQ(a.rejected, b.rejected);
+      EXPECT_EQ(a.late, b.late);
+      EXPECT_EQ(a.mode, b.mode);
+      EXPECT_EQ(a.fault_handed, b.fault_handed);
+      EXPECT_EQ(a.fault_dropped, b.fault_dropped);
+      EXPECT_EQ(a.fault_delayed, b.fault_delayed);
+      EXPECT_EQ(a.fault_duplicated, b.fault_duplicated);
     }
 
     ASSERT_EQ(log.agents.size(), s.agents.size());
@@ -191,6 +265,7 @@ TEST(RunLog, WriteThenReadReproducesEverything) {
       const FlownPath& read = log.agents[i];
       ASSERT_EQ(read.messages().size(), direct.messages().size());
       for (size_t k = 0; k < direct.messages().size(); ++k) {
+        EXPECT_EQ(read.messages()[k].seq, direct.messages()[k].seq);
         EXPECT_EQ(read.messages()[k].traj.times, direct.messages()[k].traj.times);
         for (size_t j = 0; j < direct.messages()[k].traj.coeffs.size(); ++j) {
           // Exactly the same bits (subnormals included).
@@ -210,14 +285,16 @@ TEST(RunLog, WriteThenReadReproducesEverything) {
 
     // Metrics recomputed from the log equal those from the original data.
     std::vector<FlownPath> originals;
+    std::vector<IterationStats> iterations;
     for (size_t i = 0; i < s.agents.size(); ++i) {
       originals.emplace_back(s.agents[i].start);
       originals.back().addAll(sent[i]);
     }
+    for (const StatsRecord& st : stats) iterations.push_back(toIterationStats(st));
     MetricsOptions opt;
     opt.step = 5e-3;
-    const Report a = computeMetrics(s, originals, 0.0, 12.0, opt, stats);
-    const Report b = computeMetrics(log.scenario, log.agents, 0.0, 12.0, opt, log.stats);
+    const Report a = computeMetrics(s, originals, 0.0, 12.0, opt, iterations);
+    const Report b = computeMetrics(log.scenario, log.agents, 0.0, 12.0, opt, iterationStats(log));
     ASSERT_TRUE(a.ok()) << a.error;
     EXPECT_EQ(toJson(a).dump(), toJson(b).dump());
   }
@@ -241,8 +318,11 @@ TEST(RunLog, DoublesRoundTripExactly) {
     if (std::isfinite(x)) xs.push_back(x);
   }
   std::ostringstream os;
-  RunLogWriter w(os);
-  for (double x : xs) w.writeState({0, x, Vec3(x, -x, x), Vec3::Zero(), Vec3::Constant(NAN), ""});
+  RunLogWriter w(os, sampleHeader());
+  for (double x : xs) {
+    w.writeState(
+        {0, x, Vec3(x, -x, x), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), AgentStatus::kFlying});
+  }
   std::istringstream in(os.str());
   RunLog log;
   readRunLog(in, &log);  // no scenario: an error, but the states are read
@@ -253,11 +333,74 @@ TEST(RunLog, DoublesRoundTripExactly) {
   }
 }
 
-TEST(RunLog, MalformedLinesAreCountedAndSkipped) {
+// Line 1 decides whether the log is read at all.
+TEST(RunLog, LogsWithoutAHeaderOfThisSchemaAndVersionAreRefused) {
+  auto refused = [](const std::string& text) {
+    RunLog log;
+    std::istringstream in(text);
+    const std::string e = readRunLog(in, &log);
+    EXPECT_TRUE(log.states.empty());
+    EXPECT_TRUE(log.agents.empty());
+    EXPECT_EQ(log.lines, 0);
+    return e;
+  };
+  std::ostringstream good_os;
+  RunLogWriter w(good_os, sampleHeader());
+  w.writeScenario({sampleScenario(), ""});
+  const std::string good = good_os.str();
+  const std::string rest = good.substr(good.find('\n') + 1);
+  nlohmann::json header = nlohmann::json::parse(good.substr(0, good.find('\n')));
+  auto with = [&](const char* key, nlohmann::json value) {
+    nlohmann::json h = header;
+    h[key] = std::move(value);
+    return h.dump() + "\n" + rest;
+  };
+  auto without = [&](const char* key) {
+    nlohmann::json h = header;
+    h.erase(key);
+    return h.dump() + "\n" + rest;
+  };
+
+  // What the monitor wrote before the schema had a version: a scenario line first.
+  const std::string old =
+      "{\"type\":\"scenario\",\"name\":\"circle4\",\"goal_radius\":0.15,\"agents\":[]}\n"
+      "{\"type\":\"state\",\"id\":0,\"t\":1,\"p\":[0,0,1],\"v\":[0,0,0],\"status\":1}\n";
+  std::string e = refused(old);
+  EXPECT_NE(e.find("line 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("header"), std::string::npos) << e;
+  e = refused(rest);  // the header cut off
+  EXPECT_NE(e.find("line 1"), std::string::npos) << e;
+  e = refused(with("version", kRunLogVersion + 1));
+  EXPECT_NE(e.find("newer"), std::string::npos) << e;
+  EXPECT_NE(e.find(std::to_string(kRunLogVersion + 1)), std::string::npos) << e;
+  e = refused(with("version", 0));
+  EXPECT_NE(e.find("version 0"), std::string::npos) << e;
+  e = refused(with("version", "1"));
+  EXPECT_NE(e.find("version"), std::string::npos) << e;
+  e = refused(without("version"));
+  EXPECT_NE(e.find("version: missing"), std::string::npos) << e;
+  e = refused(with("schema", "other-log"));
+  EXPECT_NE(e.find("other-log"), std::string::npos) << e;
+  e = refused(with("rate", -1));
+  EXPECT_NE(e.find("rate"), std::string::npos) << e;
+  e = refused(with("domain", -1));
+  EXPECT_NE(e.find("domain: out of range"), std::string::npos) << e;
+  e = refused("");
+  EXPECT_NE(e.find("empty"), std::string::npos) << e;
+  e = refused("{\"type\":\"header\",\n" + rest);
+  EXPECT_NE(e.find("not valid JSON"), std::string::npos) << e;
+
+  RunLog log;
+  std::istringstream in(good);
+  EXPECT_EQ(readRunLog(in, &log), "");
+  EXPECT_EQ(log.lines, 2);
+}
+
+TEST(RunLog, MalformedLinesAreSkippedWithTheirLineAndTheField) {
   const scenario::Scenario s = sampleScenario();
   std::ostringstream os;
-  RunLogWriter w(os);
-  w.writeScenario(s);
+  RunLogWriter w(os, sampleHeader());
+  w.writeScenario({s, ""});  // line 2
   TrajectoryRecord r;
   r.id = 10;
   r.seq = 1;
@@ -267,78 +410,116 @@ TEST(RunLog, MalformedLinesAreCountedAndSkipped) {
   c.col(2) = Vec3(1, 0, 0);
   r.traj.coeffs = {c, c};
   r.traj.coeffs[1].col(3) = Vec3(1, 0, 0);
-  w.writeTrajectory(r);  // line 2: good
-  const nlohmann::json good = toJson(r);
-  auto with = [&](const char* key, nlohmann::json value) {
-    nlohmann::json j = good;
-    j[key] = std::move(value);
+  w.writeTrajectory(r);  // line 3: good
+  const nlohmann::json good = r;
+  const nlohmann::json state = StateRecord{};
+  const nlohmann::json stats = sampleStats(10, 1.0, "committed");
+  const nlohmann::json scen = ScenarioRecord{s, ""};
+  const nlohmann::json end = EndRecord{};
+  auto J = [](const char* text) { return nlohmann::json::parse(text); };
+  auto with = [](nlohmann::json j, const std::string& pointer, nlohmann::json value) {
+    j[nlohmann::json::json_pointer(pointer)] = std::move(value);
     return j.dump();
   };
-  auto J = [](const char* text) { return nlohmann::json::parse(text); };
-  auto without = [&](const char* key) {
-    nlohmann::json j = good;
+  auto without = [](nlohmann::json j, const char* key) {
     j.erase(key);
     return j.dump();
   };
-  std::vector<std::string> bad = {
-      "{\"type\":\"trajectory\",",  // 3: truncated (a killed writer)
-      "not json at all",            // 4
-      "[1, 2, 3]",                  // 5: not an object
-      "{\"id\": 3}",                // 6: no type
-      "{\"type\": \"telemetry\"}",  // 7: unknown type
-      without("times"),             // 8
-      without("stamp"),             // 9
-      without("seq"),               // 10
-      with("stamp", "NaN"),         // 11: NaN as a string
-      with("stamp", nullptr),       // 12
-      with("coeffs", J("[[[1,2,3,4],[1,2,3,4]],[[1,2,3,4],[1,2,3,4]]]")),          // 13: two axes
-      with("coeffs", J("[[[1,2,3],[1,2,3],[1,2,3]],[[1,2,3],[1,2,3],[1,2,3]]]")),  // 14: 3 each
-      with("coeffs", J("[[[1,2,3,4],[1,2,3,4],[1,2,3,4]]]")),  // 15: 1 interval for 3 times
-      with("coeffs", J("[[[1,2,3,4],[1,2,3,4],[1,2,3,\"4\"]],"
-                       "[[1,2,3,4],[1,2,3,4],[1,2,3,4]]]")),  // 16: a string inside
-      with("times", {0.0, 2.0, 1.0}),                         // 17: not increasing
-      with("kind", "ufo"),                                    // 18
-      with("committed", 1),                                   // 19: not a boolean
-      with("id", 99),                                         // 20: not in the scenario
-      with("seq", 1.5),                                       // 21: not an integer
-      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2],\"v\":[0,0,0]}",             // 22
-      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2,\"NaN\"],\"v\":[0,0,0]}",     // 23
-      "{\"type\":\"state\",\"id\":10,\"t\":1,\"p\":[1,2,null],\"v\":[0,0,0]}",        // 24
-      "{\"type\":\"stats\",\"id\":10,\"total_ms\":\"5\",\"outcome\":\"committed\"}",  // 25
-      "{\"type\":\"stats\",\"id\":10,\"total_ms\":5}",                                // 26: outcome
-      "{\"type\":\"obstacle_truth\",\"id\":1,\"t\":0,\"p\":[0,0,0]}",                 // 27
-      "{\"type\":\"event\",\"t\":1}",                                                 // 28: no name
-      "{\"type\":\"scenario\",\"goal_radius\":0.2,\"agents\":[]}",                    // 29: second
-      "{\"type\":\"trajectory\",\"stamp\":1e999}",            // 30: overflow
-      "{\"type\":\"stats\",\"id\":1e400,\"outcome\":\"x\"}",  // 31
+  // A value that nlohmann would not write (an overflowing number), as text.
+  auto withText = [](nlohmann::json j, const std::string& pointer, const std::string& text) {
+    j[nlohmann::json::json_pointer(pointer)] = "@@";
+    std::string line = j.dump();
+    line.replace(line.find("\"@@\""), 4, text);
+    return line;
+  };
+  // Each bad line and a part of the reason it must be given.
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"{\"type\":\"trajectory\",", "not valid JSON"},  // truncated (a killed writer)
+      {"not json at all", "not valid JSON"},
+      {"[1, 2, 3]", "not a JSON object"},
+      {"{\"id\": 3}", "type"},
+      {"{\"type\": 3}", "type"},
+      {without(good, "times"), "trajectory: times: missing"},
+      {without(good, "stamp"), "stamp: missing"},
+      {without(good, "seq"), "seq: missing"},
+      {with(good, "/stamp", "NaN"), "stamp: expected a number, got string"},
+      {with(good, "/stamp", nullptr), "stamp: expected a number, got null"},
+      {withText(good, "/recv", "1e999"), "not valid JSON: number overflow parsing '1e999'"},
+      {with(good, "/coeffs", J("[[[1,2,3,4],[1,2,3,4]],[[1,2,3,4],[1,2,3,4]]]")),
+       "coeffs[0]: expected 3 axes of [a, b, c, d], got an array of 2"},
+      {with(good, "/coeffs", J("[[[1,2,3,4],[1,2,3],[1,2,3,4]],[[1,2,3,4],[1,2,3,4],[1,2,3,4]]]")),
+       "coeffs[0][1]: expected 4 numbers [a, b, c, d], got an array of 3"},
+      {with(good, "/coeffs", J("[[[1,2,3,4],[1,2,3,4],[1,2,3,4]]]")), "1 intervals for 3"},
+      {with(good, "/coeffs/1/2/3", "4"), "coeffs[1][2][3]: expected a number"},
+      {with(good, "/times", {0.0, 2.0, 1.0}), "increasing"},
+      {with(good, "/kind", "ufo"),
+       "kind: expected one of \"agent\", \"dynamic_obstacle\", got \"ufo\""},
+      {with(good, "/kind", "Agent"), "kind: expected one of"},
+      {with(good, "/committed", 1), "committed: expected true or false"},
+      {with(good, "/id", 99), "agent 99 is not in the scenario"},
+      {with(good, "/seq", 1.5), "seq: expected an integer, got a fraction"},
+      {with(good, "/seq", -1), "seq: out of range"},
+      {withText(good, "/id", "1e400"), "not valid JSON: number overflow"},
+      {with(good, "/half_extent", {1, 2}), "half_extent: expected 3 finite numbers"},
+      {with(state, "/p", {1, 2}), "state: p: expected 3 finite numbers"},
+      {with(state, "/p", J("[1,2,null]")), "p[2]: expected a number, got null"},
+      {with(state, "/status", 1),
+       "status: expected one of \"waiting\", \"flying\", \"goal\", \"stopped\", got number"},
+      {with(state, "/status", "at_goal"), "got \"at_goal\""},
+      {without(state, "goal"), "goal: missing"},
+      {with(stats, "/total_ms", "5"), "stats: total_ms: expected a number"},
+      {without(stats, "outcome"), "outcome: missing"},
+      {with(stats, "/outcome", "exploded"), "outcome: expected one of \"committed\""},
+      {with(stats, "/mode", "MADER"), "mode: expected one of \"mader\", \"robust\""},
+      {with(stats, "/fault_dropped", 5000000000ll), "fault_dropped: out of range"},
+      {"{\"type\":\"obstacle_truth\",\"id\":1,\"t\":0,\"p\":[0,0,0]}", "half_extent: missing"},
+      {"{\"type\":\"event\",\"t\":1}", "event: missing"},
+      {scen.dump(), "a second scenario"},
+      {nlohmann::json(sampleHeader()).dump(), "a second header"},
+      {with(end, "/reason", "done"), "reason: expected one of \"all_at_goal\""},
+      {with(end, "/rejected/forged", -2), "rejected.forged: out of range"},
+      {end.dump(), ""},  // good: the end record
+      {end.dump(), "a second end record"},
   };
   std::string text = os.str();
-  for (const std::string& b : bad) text += b + "\n";
+  for (const auto& b : bad) text += b.first + "\n";
   text += "\n   \n";  // blank lines are not counted
-  text += "{\"type\":\"stats\",\"id\":10,\"total_ms\":5,\"outcome\":\"committed\",\"x\":[1]}\n";
-  // A different trajectory under the seq and stamp of line 2: the flown path rejects it.
+  // A record type this reader does not know: counted, not an error.
+  text += "{\"type\":\"telemetry\",\"x\":1}\n";
+  // Unknown fields are ignored.
+  text += with(stats, "/future_field", {1, 2}) + "\n";
+  // A different trajectory under the seq and stamp of line 3: the flown path rejects it.
   r.traj.coeffs[0](0, 3) = 0.25;
-  text += toJson(r).dump() + "\n";
-  const long long conflict_line = 2 + static_cast<long long>(bad.size()) + 3 + 1;
+  text += nlohmann::json(r).dump() + "\n";
+  const long long first_bad = 4;
+  const long long conflict_line = first_bad + static_cast<long long>(bad.size()) + 4;
 
   RunLog log;
   std::istringstream in(text);
   ASSERT_EQ(readRunLog(in, &log), "");
-  EXPECT_EQ(log.lines, 2 + static_cast<long long>(bad.size()) + 2);
-  EXPECT_EQ(log.skipped, static_cast<long long>(bad.size()) + 1);
-  ASSERT_EQ(log.skipped_lines.size(), bad.size() + 1);
-  for (size_t k = 0; k < bad.size(); ++k) {
-    EXPECT_EQ(log.skipped_lines[k].line, static_cast<long long>(k) + 3);
-    EXPECT_FALSE(log.skipped_lines[k].reason.empty());
+  EXPECT_EQ(log.lines, 3 + static_cast<long long>(bad.size()) + 3);
+  const long long good_lines_in_bad = 1;  // the first end record
+  EXPECT_EQ(log.skipped, static_cast<long long>(bad.size()) - good_lines_in_bad + 1);
+  ASSERT_EQ(log.skipped_lines.size(), static_cast<size_t>(log.skipped));
+  size_t k = 0;
+  for (size_t b = 0; b < bad.size(); ++b) {
+    if (bad[b].second.empty()) continue;
+    ASSERT_LT(k, log.skipped_lines.size());
+    const SkippedLine& sk = log.skipped_lines[k++];
+    EXPECT_EQ(sk.line, first_bad + static_cast<long long>(b)) << toString(sk);
+    EXPECT_NE(sk.reason.find(bad[b].second), std::string::npos)
+        << "line " << sk.line << ": wanted \"" << bad[b].second << "\" in \"" << sk.reason << "\"";
+    EXPECT_EQ(toString(sk).rfind("line " + std::to_string(sk.line) + ": ", 0), 0u);
   }
   EXPECT_EQ(log.skipped_lines.back().line, conflict_line);
-  EXPECT_NE(log.skipped_lines[5].reason.find("times"), std::string::npos)
-      << log.skipped_lines[5].reason;
-  EXPECT_NE(log.skipped_lines[8].reason.find("stamp"), std::string::npos)
-      << log.skipped_lines[8].reason;
+  EXPECT_NE(log.skipped_lines.back().reason.find("trajectory: "), std::string::npos);
+  EXPECT_EQ(log.unknown_types["telemetry"], 1);
+  EXPECT_EQ(log.counts.count("telemetry"), 0u);
   EXPECT_EQ(log.counts["trajectory"], 1);
   EXPECT_EQ(log.counts["scenario"], 1);
   EXPECT_EQ(log.counts["stats"], 1);
+  EXPECT_EQ(log.counts["end"], 1);
+  EXPECT_TRUE(log.has_end);
   EXPECT_EQ(log.stats.size(), 1u);
   ASSERT_EQ(log.agents.size(), 3u);
   EXPECT_EQ(log.agents[0].messages().size(), 1u);
@@ -350,16 +531,98 @@ TEST(RunLog, MalformedLinesAreCountedAndSkipped) {
   few.max_reasons = 3;
   std::istringstream again(text);
   ASSERT_EQ(readRunLog(again, &log, few), "");
-  EXPECT_EQ(log.skipped, static_cast<long long>(bad.size()) + 1);
+  EXPECT_EQ(log.skipped, static_cast<long long>(bad.size()));
   EXPECT_EQ(log.skipped_lines.size(), 3u);
+
+  // Strict: the first skipped line is the error; the rest is still read.
+  ReadOptions strict;
+  strict.strict = true;
+  std::istringstream once_more(text);
+  EXPECT_EQ(readRunLog(once_more, &log, strict).rfind("line 4: not valid JSON: column ", 0), 0u);
+  EXPECT_EQ(log.stats.size(), 1u);
+}
+
+TEST(RunLog, ScenarioErrorsNameThePath) {
+  const nlohmann::json scen = ScenarioRecord{sampleScenario(), ""};
+  auto reason = [&](const std::string& pointer, nlohmann::json value) {
+    nlohmann::json j = scen;
+    j[nlohmann::json::json_pointer(pointer)] = std::move(value);
+    try {
+      j.get<ScenarioRecord>();
+    } catch (const RunLogError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(reason("/agents/1/start", {1, 2}),
+            "agents[1].start: expected 3 finite numbers, got an array of 2");
+  EXPECT_EQ(reason("/agents/2/v_max/1", 0), "agents[2].v_max: must be > 0");
+  EXPECT_EQ(reason("/agents/1/id", 10), "agents[1].id: duplicate agent id 10");
+  EXPECT_EQ(reason("/goal_radius", 0), "goal_radius: must be > 0");
+  EXPECT_EQ(reason("/seed", -1), "seed: out of range");
+  // The motion type is spelt as in the scenario files: "updown", never "up_down".
+  EXPECT_EQ(reason("/dynamic_obstacles/1/type", "up_down"),
+            "dynamic_obstacles[1].type: expected one of \"static\", \"trefoil\", \"updown\", got "
+            "\"up_down\"");
+  EXPECT_NE(reason("/dynamic_obstacles/0/scale", -1).find("dynamic_obstacles[0]: "),
+            std::string::npos);
+  EXPECT_EQ(reason("/static_obstacles/0/center/2", "x"),
+            "static_obstacles[0].center[2]: expected a number, got string");
+  EXPECT_EQ(reason("/yaml", 1), "yaml: expected a string, got number");
+  EXPECT_EQ(reason("/name", "other"), "accepted");
+}
+
+// One spelling per enum: the scenario file's, the wire's names, and nothing else.
+TEST(RunLog, EnumsHaveOneSpelling) {
+  // A scenario file with an up-down obstacle: its record says "updown", and reads back.
+  scenario::Scenario s;
+  const std::string yaml =
+      "name: spelling\n"
+      "agents:\n"
+      "  - {id: 0, start: [0, 0, 1], goal: [4, 0, 1]}\n"
+      "obstacles:\n"
+      "  dynamic:\n"
+      "    - {id: 0, type: updown, center: [2, 3, 1], amplitude: 0.5, period: 4, phase: 0,"
+      " half_extent: [0.2, 0.2, 0.5]}\n"
+      "  static:\n"
+      "    - {center: [2, -3, 2], half_extent: [0.2, 0.2, 2]}\n";
+  ASSERT_EQ(scenario::parseScenario(yaml, &s), "");
+  const nlohmann::json j = ScenarioRecord{s, yaml};
+  EXPECT_EQ(j["dynamic_obstacles"][0]["type"], "updown");
+  EXPECT_EQ(j["static_obstacles"][0]["type"], "static");
+  EXPECT_EQ(j["yaml"], yaml);
+  const ScenarioRecord back = j.get<ScenarioRecord>();
+  expectSameScenario(back.scenario, s);
+
+  // Every outcome the wire can carry is a run-log outcome, and the log knows no others.
+  std::vector<std::string> wire;
+  for (int o = 0; o < 256; ++o) {
+    const std::string name = dds::outcomeName(static_cast<uint8_t>(o));
+    if (name != "unknown") wire.push_back(name);
+  }
+  EXPECT_EQ(wire, outcomeNames());
+
+  const StateRecord st{
+      1, 2.0, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), AgentStatus::kGoal};
+  EXPECT_EQ(nlohmann::json(st)["status"], "goal");
+  EXPECT_STREQ(toString(AgentStatus::kWaiting), "waiting");
+  EXPECT_STREQ(toString(AgentStatus::kStopped), "stopped");
+  EXPECT_STREQ(toString(PlannerMode::kRobust), "robust");
+  EXPECT_STREQ(toString(EndReason::kTimeout), "timeout");
+  EXPECT_STREQ(toString(TrajectoryKind::kDynamicObstacle), "dynamic_obstacle");
+  for (const char* name : {"waiting", "flying", "goal", "stopped"}) {
+    nlohmann::json k = st;
+    k["status"] = name;
+    EXPECT_STREQ(toString(k.get<StateRecord>().status), name);
+  }
 }
 
 TEST(RunLog, CorruptedLogsNeverCrashAndEveryLineIsAccountedFor) {
   auto rng = makeRng(23);
   std::ostringstream os;
-  RunLogWriter w(os);
+  RunLogWriter w(os, sampleHeader());
   const scenario::Scenario s = sampleScenario();
-  w.writeScenario(s);
+  w.writeScenario({s, "name: x\n"});
   for (int k = 0; k < 20; ++k) {
     TrajectoryRecord r;
     r.id = s.agents[k % 3].id;
@@ -367,12 +630,11 @@ TEST(RunLog, CorruptedLogsNeverCrashAndEveryLineIsAccountedFor) {
     r.stamp = 0.1 * k;
     r.traj = randomHermite(rng, 3, r.stamp);
     w.writeTrajectory(r);
-    IterationStats st;
-    st.agent_id = r.id;
-    st.outcome = "committed";
-    st.total_ms = k;
-    w.writeStats(st);
+    w.writeStats(sampleStats(r.id, r.stamp, "committed"));
+    w.writeState({r.id, r.stamp, Vec3(1, 2, 3), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(),
+                  AgentStatus::kFlying});
   }
+  w.writeEnd(EndRecord{});
   std::vector<std::string> lines;
   {
     std::istringstream in(os.str());
@@ -380,9 +642,12 @@ TEST(RunLog, CorruptedLogsNeverCrashAndEveryLineIsAccountedFor) {
   }
   const char junk[] = "{}[]\":,.-+eE0123456789 nulltruefalseNaN";
   const int cases = testCount(200);
+  int refused = 0;
   for (int c = 0; c < cases; ++c) {
     std::string text;
-    for (std::string l : lines) {
+    bool header_changed = false;
+    for (size_t n = 0; n < lines.size(); ++n) {
+      std::string l = lines[n];
       if (uniform(rng, 0.0, 1.0) < 0.3 && !l.empty()) {
         const int edits = 1 + static_cast<int>(uniform(rng, 0.0, 4.0));
         for (int e = 0; e < edits; ++e) {
@@ -397,14 +662,22 @@ TEST(RunLog, CorruptedLogsNeverCrashAndEveryLineIsAccountedFor) {
           }
           if (l.empty()) l = "x";
         }
+        header_changed = header_changed || n == 0;
       }
       text += l + "\n";
     }
     RunLog log;
     std::istringstream in(text);
-    readRunLog(in, &log);
+    const std::string e = readRunLog(in, &log);
+    if (e.rfind("line 1:", 0) == 0) {  // the header is broken: nothing is read
+      EXPECT_TRUE(header_changed) << e;
+      EXPECT_EQ(log.lines, 0);
+      ++refused;
+      continue;
+    }
     long long valid = 0;
     for (const auto& [type, n] : log.counts) valid += n;
+    for (const auto& [type, n] : log.unknown_types) valid += n;
     EXPECT_EQ(log.lines, static_cast<long long>(lines.size()));
     EXPECT_EQ(valid + log.skipped, log.lines);
     if (log.has_scenario) {
@@ -413,26 +686,26 @@ TEST(RunLog, CorruptedLogsNeverCrashAndEveryLineIsAccountedFor) {
       }
     }
   }
+  EXPECT_LT(refused, cases);
 }
 
 TEST(RunLog, WithoutAScenarioTheRestIsStillRead) {
   std::ostringstream os;
-  RunLogWriter w(os);
-  IterationStats st;
-  st.outcome = "deadline";
-  w.writeStats(st);
+  RunLogWriter w(os, sampleHeader());
+  w.writeStats(sampleStats(0, 1.0, "deadline"));
   TrajectoryRecord r;
   r.traj.times = {0.0, 1.0};
   r.traj.coeffs = {Mat34::Zero()};
   w.writeTrajectory(r);
   RunLog log;
   std::istringstream in(os.str());
-  EXPECT_NE(readRunLog(in, &log), "");
+  EXPECT_EQ(readRunLog(in, &log), "the log has no valid scenario line");
   EXPECT_FALSE(log.has_scenario);
   EXPECT_EQ(log.stats.size(), 1u);
   EXPECT_TRUE(log.agents.empty());
   EXPECT_EQ(log.skipped, 1);  // the trajectory has no agent to go to
-  EXPECT_NE(readRunLogFile("/nonexistent/run.jsonl", &log), "");
+  const std::string e = readRunLogFile("/nonexistent/run.jsonl", &log);
+  EXPECT_NE(e.find("/nonexistent/run.jsonl"), std::string::npos) << e;
 }
 
 }  // namespace

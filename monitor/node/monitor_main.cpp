@@ -13,12 +13,14 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "mader_dds/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 #include "mader_monitor/flown.hpp"
 #include "mader_monitor/metrics.hpp"
+#include "mader_monitor/run_log.hpp"
 #include "mader_obstacles/scenario.hpp"
 
 using namespace mader;
@@ -28,15 +30,21 @@ namespace {
 std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
-json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
-
 void usage() {
   std::cerr << "usage: mader-monitor --scenario S.yaml --out DIR [--domain D] [--epoch E]\n"
                "                     [--rate R] [--timeout S] [--progress S]\n";
 }
 
-// Full precision: the log must be enough to rebuild every flown path exactly.
-std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+// The run log's spelling of a wire status; false for a value the wire does not define.
+bool statusOf(uint8_t wire, monitor::AgentStatus* out) {
+  switch (wire) {
+    case mader_msgs_STATUS_WAITING: *out = monitor::AgentStatus::kWaiting; return true;
+    case mader_msgs_STATUS_FLYING: *out = monitor::AgentStatus::kFlying; return true;
+    case mader_msgs_STATUS_GOAL: *out = monitor::AgentStatus::kGoal; return true;
+    case mader_msgs_STATUS_STOPPED: *out = monitor::AgentStatus::kStopped; return true;
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -78,28 +86,23 @@ int main(int argc, char** argv) {
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
 
-  std::ofstream log(out_dir + "/run.jsonl");
-  if (!log) {
+  std::ofstream log_file(out_dir + "/run.jsonl");
+  if (!log_file) {
     std::cerr << "mader-monitor: cannot write " << out_dir << "/run.jsonl\n";
     return 2;
   }
   const dds::SimClock clock(epoch, rate);
   std::map<int, size_t> index_of;  // agent id -> scenario index
-  {
-    json head = {{"type", "scenario"}, {"name", sc.name}, {"goal_radius", sc.goal_radius},
-                 {"rate", rate}, {"timeout", timeout}};
-    json agents = json::array();
-    for (size_t i = 0; i < sc.agents.size(); ++i) {
-      const auto& a = sc.agents[i];
-      index_of[a.id] = i;
-      agents.push_back({{"id", a.id}, {"start", vec(a.start)}, {"goal", vec(a.goal)},
-                        {"half_extent", vec(a.half_extent)}, {"v_max", vec(a.v_max)},
-                        {"a_max", vec(a.a_max)}});
-    }
-    head["agents"] = agents;
-    head["scenario_yaml"] = scenario::toYaml(sc);
-    log << dump(head) << "\n";
-  }
+  for (size_t i = 0; i < sc.agents.size(); ++i) index_of[sc.agents[i].id] = i;
+  // The schema is in docs/run-log.md.
+  monitor::HeaderRecord header;
+  header.writer = "mader-monitor";
+  header.rate = rate;
+  header.timeout = timeout;
+  header.epoch = epoch;
+  header.domain = domain;
+  monitor::RunLogWriter log(log_file, header);
+  log.writeScenario({sc, scenario::toYaml(sc)});
   int exit_code = 1;
   try {
     dds::Participant pp(domain);
@@ -130,7 +133,7 @@ int main(int argc, char** argv) {
     long unknown_ids = 0, trajectories = 0, obstacle_msgs = 0;
     double next_truth = 0.0, next_progress = 0.0, min_sep = INFINITY;
     double drain_until = -1.0;  // all at goal: the end of the window (see below)
-    std::string end_reason = "interrupted";
+    monitor::EndReason end_reason = monitor::EndReason::kInterrupted;
     const double t_start = 0.0;
     while (g_running) {
       ws.wait(0.005);
@@ -165,17 +168,16 @@ int main(int argc, char** argv) {
           top = m.seq;
         }
         ++trajectories;
-        json coeffs = json::array();
-        for (const Mat34& c : m.traj.coeffs) {
-          json seg = json::array();
-          for (int k = 0; k < 3; ++k) seg.push_back({c(k, 0), c(k, 1), c(k, 2), c(k, 3)});
-          coeffs.push_back(seg);
-        }
-        log << dump({{"type", "trajectory"}, {"id", m.id}, {"kind", "agent"}, {"seq", m.seq},
-                     {"stamp", m.stamp}, {"recv", now}, {"committed", m.committed},
-                     {"half_extent", vec(m.half_extent)}, {"times", m.traj.times},
-                     {"coeffs", coeffs}})
-            << "\n";
+        monitor::TrajectoryRecord rec;
+        rec.id = m.id;
+        rec.kind = monitor::TrajectoryKind::kAgent;
+        rec.seq = m.seq;
+        rec.stamp = m.stamp;
+        rec.recv = now;
+        rec.committed = m.committed;
+        rec.half_extent = m.half_extent;
+        rec.traj = m.traj;
+        log.writeTrajectory(rec);
         if (m.committed) {
           if (m.stamp > latest_stamp[it->second]) {
             latest_stamp[it->second] = m.stamp;
@@ -195,43 +197,53 @@ int main(int argc, char** argv) {
           rejects.add(dds::Reject::kNonFinite);
           return;
         }
+        monitor::StateRecord rec;
+        if (!statusOf(s.status, &rec.status)) {
+          rejects.add(dds::Reject::kBadKind);
+          return;
+        }
         auto it = index_of.find(s.id);
         if (it == index_of.end()) return;
         last_state[it->second] = s;
         seen[it->second] = true;
-        log << dump({{"type", "state"}, {"id", s.id}, {"t", s.t}, {"p", vec(s.p)}, {"v", vec(s.v)},
-                     {"status", s.status}})
-            << "\n";
+        rec.id = s.id;
+        rec.t = s.t;
+        rec.p = s.p;
+        rec.v = s.v;
+        rec.a = s.a;
+        rec.goal = s.goal;
+        log.writeState(rec);
       });
       stats_r.take([&](const mader_msgs_PlannerStats& w, const dds_sample_info_t& info) {
         if (!info.valid_data) return;
         dds::StatsMsg s;
         if (dds::decode(w, &s) != dds::Reject::kNone) return;
-        monitor::IterationStats it;
-        it.agent_id = s.id;
-        it.t = s.t;
-        it.search_ms = s.search_ms;
-        it.opt_ms = s.opt_ms;
-        it.check_ms = s.check_ms;
-        it.total_ms = s.total_ms;
-        it.outcome = dds::outcomeName(s.outcome);
-        iterations.push_back(it);
+        monitor::StatsRecord rec;
+        rec.id = s.id;
+        rec.iteration = s.iteration;
+        rec.t = s.t;
+        rec.search_ms = s.search_ms;
+        rec.opt_ms = s.opt_ms;
+        rec.check_ms = s.check_ms;
+        rec.total_ms = s.total_ms;
+        rec.delta_t = s.delta_t;
+        rec.outcome = dds::outcomeName(s.outcome);
+        rec.rejected = s.rejected;
+        rec.late = s.late;
+        rec.mode = s.mode ? monitor::PlannerMode::kRobust : monitor::PlannerMode::kMader;
+        rec.fault_handed = s.fault_handed;
+        rec.fault_dropped = s.fault_dropped;
+        rec.fault_delayed = s.fault_delayed;
+        rec.fault_duplicated = s.fault_duplicated;
+        iterations.push_back(monitor::toIterationStats(rec));
         last_stats[s.id] = s;
-        log << dump({{"type", "stats"}, {"id", s.id}, {"iteration", s.iteration}, {"t", s.t},
-                     {"search_ms", s.search_ms}, {"opt_ms", s.opt_ms}, {"check_ms", s.check_ms},
-                     {"total_ms", s.total_ms}, {"delta_t", s.delta_t}, {"outcome", it.outcome},
-                     {"rejected", s.rejected}, {"late", s.late}, {"mode", s.mode ? "robust" : "mader"},
-                     {"fault_handed", s.fault_handed}, {"fault_dropped", s.fault_dropped},
-                     {"fault_delayed", s.fault_delayed}, {"fault_duplicated", s.fault_duplicated}})
-            << "\n";
+        log.writeStats(rec);
       });
       // The obstacles' true motion, from the scenario, at 100 Hz.
       while (next_truth <= now) {
         for (const auto& o : sc.dynamic_obstacles) {
-          log << dump({{"type", "obstacle_truth"}, {"id", o.id}, {"t", next_truth},
-                       {"p", vec(o.model.position(next_truth))},
-                       {"half_extent", vec(o.model.half_extent)}})
-              << "\n";
+          log.writeObstacleTruth(
+              {o.id, next_truth, o.model.position(next_truth), o.model.half_extent});
         }
         next_truth += 0.01;
       }
@@ -270,12 +282,12 @@ int main(int argc, char** argv) {
           drain_until = std::min(drain_until, now + 1.0);
         }
         if (now >= drain_until) {
-          end_reason = "all_at_goal";
+          end_reason = monitor::EndReason::kAllAtGoal;
           break;
         }
       }
       if (now - t_start > timeout) {
-        end_reason = "timeout";
+        end_reason = monitor::EndReason::kTimeout;
         break;
       }
     }
@@ -290,7 +302,7 @@ int main(int argc, char** argv) {
     const monitor::Report rep =
         monitor::computeMetrics(sc, paths, t_start, t_end, monitor::MetricsOptions(), iterations);
     json jr = monitor::toJson(rep);
-    jr["end_reason"] = end_reason;
+    jr["end_reason"] = monitor::toString(end_reason);
     jr["rate"] = rate;
     jr["rejected_samples"] = rejects.total();
     jr["rejected_by_reason"] = rejects.summary();
@@ -315,16 +327,30 @@ int main(int argc, char** argv) {
     }
     std::ofstream rf(out_dir + "/report.json");
     rf << std::setw(2) << jr << "\n";
-    log << dump({{"type", "event"}, {"event", "end"}, {"reason", end_reason}, {"t", t_end}}) << "\n";
+    {
+      monitor::EndRecord end;
+      end.t_start = t_start;
+      end.t = t_end;
+      end.reason = end_reason;
+      end.agent_trajectories = static_cast<std::uint64_t>(trajectories);
+      end.obstacle_messages = static_cast<std::uint64_t>(obstacle_msgs);
+      end.unknown_agent_ids = static_cast<std::uint64_t>(unknown_ids);
+      for (int k = 1; k < static_cast<int>(dds::Reject::kCount); ++k) {
+        const uint64_t count = rejects.counts[k];
+        if (count > 0) end.rejected[dds::toString(static_cast<dds::Reject>(k))] = count;
+      }
+      log.writeEnd(end);
+    }
     if (!rep.ok()) {
       std::cerr << "mader-monitor: metrics: " << rep.error << "\n";
     } else {
       std::cout << monitor::toTable(rep);
-      bool all = end_reason == "all_at_goal";
+      bool all = end_reason == monitor::EndReason::kAllAtGoal;
       for (const auto& a : rep.agents) all = all && a.reached;
       exit_code = (all && rep.collision_events == 0) ? 0 : 1;
     }
-    std::cout << "end: " << end_reason << "  report: " << out_dir << "/report.json\n";
+    std::cout << "end: " << monitor::toString(end_reason) << "  report: " << out_dir
+              << "/report.json\n";
   } catch (const std::exception& ex) {
     std::cerr << "mader-monitor: " << ex.what() << "\n";
     return 1;

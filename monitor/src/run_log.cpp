@@ -7,6 +7,7 @@
 #include <limits>
 #include <ostream>
 #include <set>
+#include <type_traits>
 #include <utility>
 #include <variant>
 
@@ -15,107 +16,250 @@ namespace {
 
 using json = nlohmann::json;
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(); }
-
-json vec(const Vec3& v) { return json::array({num(v.x()), num(v.y()), num(v.z())}); }
-
-std::string quoted(const char* key) { return std::string("\"") + key + "\""; }
-
-// --- field readers: empty string on success, else why the field is unusable ---------------
-
-std::string getNumber(const json& j, const char* key, double* out, bool required = true,
-                      bool allow_null = false) {
-  auto it = j.find(key);
-  if (it == j.end()) return required ? "missing field " + quoted(key) : std::string();
-  if (it->is_null() && allow_null) {
-    *out = kNaN;
-    return {};
+// A RunLogError that knows where in the record it happened: "agents[2].start: expected ...".
+class FieldError : public RunLogError {
+ public:
+  FieldError(std::string path, std::string message)
+      : RunLogError(message), path_(std::move(path)), message_(std::move(message)) {
+    update();
   }
-  if (!it->is_number()) return "field " + quoted(key) + " is not a number";
-  const double x = it->get<double>();
-  if (!std::isfinite(x)) return "field " + quoted(key) + " is not finite";
-  *out = x;
-  return {};
-}
-
-std::string getInt(const json& j, const char* key, int* out) {
-  auto it = j.find(key);
-  if (it == j.end()) return "missing field " + quoted(key);
-  if (!it->is_number_integer()) return "field " + quoted(key) + " is not an integer";
-  if (it->is_number_unsigned()) {
-    const auto u = it->get<std::uint64_t>();
-    if (u > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
-      return "field " + quoted(key) + " is out of range";
-    }
-    *out = static_cast<int>(u);
-    return {};
+  const char* what() const noexcept override { return text_.c_str(); }
+  void prependKey(const std::string& key) {
+    path_ = path_.empty() ? key : (path_[0] == '[' ? key + path_ : key + "." + path_);
+    update();
   }
-  const auto v = it->get<std::int64_t>();
-  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
-    return "field " + quoted(key) + " is out of range";
+  void prependIndex(size_t i) {
+    const std::string index = "[" + std::to_string(i) + "]";
+    path_ = path_.empty() || path_[0] == '[' ? index + path_ : index + "." + path_;
+    update();
   }
-  *out = static_cast<int>(v);
-  return {};
-}
 
-std::string getInt64(const json& j, const char* key, std::int64_t* out) {
-  auto it = j.find(key);
-  if (it == j.end()) return "missing field " + quoted(key);
-  if (!it->is_number_integer()) return "field " + quoted(key) + " is not an integer";
-  if (it->is_number_unsigned() &&
-      it->get<std::uint64_t>() >
-          static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
-    return "field " + quoted(key) + " is out of range";
-  }
-  *out = it->get<std::int64_t>();
-  return {};
-}
-
-std::string getBool(const json& j, const char* key, bool* out) {
-  auto it = j.find(key);
-  if (it == j.end()) return "missing field " + quoted(key);
-  if (!it->is_boolean()) return "field " + quoted(key) + " is not a boolean";
-  *out = it->get<bool>();
-  return {};
-}
-
-std::string getString(const json& j, const char* key, std::string* out, bool required = true) {
-  auto it = j.find(key);
-  if (it == j.end()) return required ? "missing field " + quoted(key) : std::string();
-  if (!it->is_string()) return "field " + quoted(key) + " is not a string";
-  *out = it->get<std::string>();
-  return {};
-}
-
-bool readVec3(const json& a, Vec3* out) {
-  if (!a.is_array() || a.size() != 3) return false;
-  Vec3 v;
-  for (int k = 0; k < 3; ++k) {
-    if (!a[k].is_number()) return false;
-    v[k] = a[k].get<double>();
-  }
-  if (!v.allFinite()) return false;
-  *out = v;
-  return true;
-}
-
-std::string getVec3(const json& j, const char* key, Vec3* out, bool required = true) {
-  auto it = j.find(key);
-  if (it == j.end()) return required ? "missing field " + quoted(key) : std::string();
-  if (!readVec3(*it, out)) return "field " + quoted(key) + " is not 3 finite numbers";
-  return {};
-}
-
-// Runs the readers in order and keeps the first error.
-struct Fields {
-  std::string error;
-  Fields& operator<<(std::string e) {
-    if (error.empty()) error = std::move(e);
-    return *this;
-  }
+ private:
+  void update() { text_ = path_.empty() ? message_ : path_ + ": " + message_; }
+  std::string path_, message_, text_;
 };
 
-// --- obstacle models ---------------------------------------------------------------------
+[[noreturn]] void fail(const std::string& message) { throw FieldError("", message); }
+
+std::string got(const json& v) {
+  if (v.is_array()) return ", got an array of " + std::to_string(v.size());
+  return std::string(", got ") + v.type_name();
+}
+
+std::string quotedList(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "\"" : ", \"") + n + "\"";
+  return s;
+}
+
+// --- enums -------------------------------------------------------------------------------------
+
+template <class E>
+struct Names;
+template <>
+struct Names<TrajectoryKind> {
+  static constexpr std::pair<TrajectoryKind, const char*> list[] = {
+      {TrajectoryKind::kAgent, "agent"}, {TrajectoryKind::kDynamicObstacle, "dynamic_obstacle"}};
+};
+template <>
+struct Names<AgentStatus> {
+  static constexpr std::pair<AgentStatus, const char*> list[] = {
+      {AgentStatus::kWaiting, "waiting"},
+      {AgentStatus::kFlying, "flying"},
+      {AgentStatus::kGoal, "goal"},
+      {AgentStatus::kStopped, "stopped"}};
+};
+template <>
+struct Names<PlannerMode> {
+  static constexpr std::pair<PlannerMode, const char*> list[] = {{PlannerMode::kMader, "mader"},
+                                                                 {PlannerMode::kRobust, "robust"}};
+};
+template <>
+struct Names<EndReason> {
+  static constexpr std::pair<EndReason, const char*> list[] = {
+      {EndReason::kAllAtGoal, "all_at_goal"},
+      {EndReason::kTimeout, "timeout"},
+      {EndReason::kInterrupted, "interrupted"}};
+};
+
+template <class E>
+const char* enumName(E e) {
+  for (const auto& [value, name] : Names<E>::list) {
+    if (value == e) return name;
+  }
+  return "?";
+}
+
+template <class E>
+std::vector<std::string> enumNames() {
+  std::vector<std::string> out;
+  for (const auto& entry : Names<E>::list) out.emplace_back(entry.second);
+  return out;
+}
+
+std::string expectedOneOf(const std::vector<std::string>& names, const json& v) {
+  return "expected one of " + quotedList(names) +
+         (v.is_string() ? ", got \"" + v.get<std::string>() + "\"" : got(v));
+}
+
+// --- values: strict types, finite numbers, and the path of what is wrong -----------------------
+
+template <class T>
+struct IsVector : std::false_type {};
+template <class T>
+struct IsVector<std::vector<T>> : std::true_type {};
+template <class T>
+struct IsStringMap : std::false_type {};
+template <class T>
+struct IsStringMap<std::map<std::string, T>> : std::true_type {};
+
+template <class T>
+void readValue(const json& v, T& out);
+void readValue(const json& v, Vec3& out);
+void readValue(const json& v, Mat34& out);
+void readValue(const json& v, scenario::AgentSpec& out);
+void readValue(const json& v, scenario::ObstacleSpec& out);
+
+// Field `key` of object j (required).
+template <class T>
+void field(const json& j, const char* key, T& out) {
+  auto it = j.find(key);
+  if (it == j.end()) throw FieldError(key, "missing");
+  try {
+    readValue(*it, out);
+  } catch (FieldError& e) {
+    e.prependKey(key);
+    throw;
+  } catch (const RunLogError& e) {
+    throw FieldError(key, e.what());
+  }
+}
+
+// A number, or null for "not measured" (NaN). The field itself is required.
+void numberOrNull(const json& j, const char* key, double& out) {
+  auto it = j.find(key);
+  if (it != j.end() && it->is_null()) {
+    out = kNaN;
+    return;
+  }
+  field(j, key, out);
+}
+
+void requireObject(const json& v) {
+  if (!v.is_object()) fail("expected an object" + got(v));
+}
+
+template <class T>
+void readValue(const json& v, T& out) {
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!v.is_boolean()) fail("expected true or false" + got(v));
+    out = v.get<bool>();
+  } else if constexpr (std::is_enum_v<T>) {
+    if (v.is_string()) {
+      const std::string s = v.get<std::string>();
+      for (const auto& [value, name] : Names<T>::list) {
+        if (s == name) {
+          out = value;
+          return;
+        }
+      }
+    }
+    fail(expectedOneOf(enumNames<T>(), v));
+  } else if constexpr (std::is_integral_v<T>) {
+    if (!v.is_number_integer()) {
+      fail(v.is_number() ? "expected an integer, got a fraction" : "expected an integer" + got(v));
+    }
+    using Limits = std::numeric_limits<T>;
+    if (v.is_number_unsigned()) {
+      const auto u = v.get<std::uint64_t>();
+      if (u > static_cast<std::uint64_t>(Limits::max())) fail("out of range");
+      out = static_cast<T>(u);
+    } else {
+      const auto s = v.get<std::int64_t>();
+      if constexpr (std::is_signed_v<T>) {
+        if (s < static_cast<std::int64_t>(Limits::min()) ||
+            s > static_cast<std::int64_t>(Limits::max())) {
+          fail("out of range");
+        }
+      } else {
+        if (s < 0 || static_cast<std::uint64_t>(s) > static_cast<std::uint64_t>(Limits::max())) {
+          fail("out of range");
+        }
+      }
+      out = static_cast<T>(s);
+    }
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!v.is_number()) fail("expected a number" + got(v));
+    const T x = v.get<T>();
+    if (!std::isfinite(x)) fail("not a finite number");
+    out = x;
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    if (!v.is_string()) fail("expected a string" + got(v));
+    out = v.get<std::string>();
+  } else if constexpr (IsVector<T>::value) {
+    if (!v.is_array()) fail("expected an array" + got(v));
+    out.clear();
+    out.reserve(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      try {
+        readValue(v[i], out.emplace_back());
+      } catch (FieldError& e) {
+        e.prependIndex(i);
+        throw;
+      }
+    }
+  } else if constexpr (IsStringMap<T>::value) {
+    requireObject(v);
+    out.clear();
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      try {
+        readValue(it.value(), out[it.key()]);
+      } catch (FieldError& e) {
+        e.prependKey(it.key());
+        throw;
+      }
+    }
+  } else {
+    v.get_to(out);  // a record: its from_json (ADL)
+  }
+}
+
+void readValue(const json& v, Vec3& out) {
+  if (!v.is_array() || v.size() != 3) fail("expected 3 finite numbers" + got(v));
+  std::vector<double> x;
+  readValue(v, x);
+  out = Vec3(x[0], x[1], x[2]);
+}
+
+void readValue(const json& v, Mat34& out) {
+  if (!v.is_array() || v.size() != 3) fail("expected 3 axes of [a, b, c, d]" + got(v));
+  for (int k = 0; k < 3; ++k) {
+    if (!v[k].is_array() || v[k].size() != 4) {
+      throw FieldError("[" + std::to_string(k) + "]",
+                       "expected 4 numbers [a, b, c, d]" + got(v[k]));
+    }
+  }
+  std::vector<std::vector<double>> rows;
+  readValue(v, rows);
+  for (int k = 0; k < 3; ++k) {
+    for (int l = 0; l < 4; ++l) out(k, l) = rows[k][l];
+  }
+}
+
+json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json mat(const Mat34& c) {
+  json axes = json::array();
+  for (int k = 0; k < 3; ++k) axes.push_back(json::array({c(k, 0), c(k, 1), c(k, 2), c(k, 3)}));
+  return axes;
+}
+
+// --- scenario --------------------------------------------------------------------------------
+
+// Obstacle motions, spelt as in the scenario files (docs/scenarios.md).
+constexpr const char* kStatic = "static";
+constexpr const char* kTrefoil = "trefoil";
+constexpr const char* kUpDown = "updown";
 
 template <class... Fs>
 struct Overloaded : Fs... {
@@ -124,106 +268,84 @@ struct Overloaded : Fs... {
 template <class... Fs>
 Overloaded(Fs...) -> Overloaded<Fs...>;
 
-json modelToJson(const obstacles::Model& m) {
+json obstacleJson(const scenario::ObstacleSpec& o) {
   json j = std::visit(Overloaded{[](const obstacles::Static& s) -> json {
-                                   return {{"motion", "static"}, {"center", vec(s.center)}};
+                                   return {{"type", kStatic}, {"center", vec(s.center)}};
                                  },
                                  [](const obstacles::Trefoil& s) -> json {
-                                   return {{"motion", "trefoil"},
-                                           {"scale", num(s.scale)},
-                                           {"slower", num(s.slower)},
-                                           {"phi", num(s.phi)},
+                                   return {{"type", kTrefoil},
+                                           {"scale", s.scale},
+                                           {"slower", s.slower},
+                                           {"phi", s.phi},
                                            {"offset", vec(s.offset)}};
                                  },
                                  [](const obstacles::UpDown& s) -> json {
-                                   return {{"motion", "up_down"},
+                                   return {{"type", kUpDown},
                                            {"center", vec(s.center)},
-                                           {"amplitude", num(s.amplitude)},
-                                           {"period", num(s.period)},
-                                           {"phase", num(s.phase)}};
+                                           {"amplitude", s.amplitude},
+                                           {"period", s.period},
+                                           {"phase", s.phase}};
                                  }},
-                      m.motion);
-  j["half_extent"] = vec(m.half_extent);
+                      o.model.motion);
+  j["id"] = o.id;
+  j["half_extent"] = vec(o.model.half_extent);
   return j;
 }
 
-std::string modelFromJson(const json& j, obstacles::Model* out) {
-  if (!j.is_object()) return "model is not an object";
-  obstacles::Model m;
-  std::string motion;
-  Fields f;
-  f << getString(j, "motion", &motion) << getVec3(j, "half_extent", &m.half_extent);
-  if (!f.error.empty()) return f.error;
-  if (motion == "static") {
+void readValue(const json& v, scenario::ObstacleSpec& out) {
+  requireObject(v);
+  scenario::ObstacleSpec o;
+  field(v, "id", o.id);
+  std::string type;
+  field(v, "type", type);
+  if (type == kStatic) {
     obstacles::Static s;
-    f << getVec3(j, "center", &s.center);
-    m.motion = s;
-  } else if (motion == "trefoil") {
+    field(v, "center", s.center);
+    o.model.motion = s;
+  } else if (type == kTrefoil) {
     obstacles::Trefoil s;
-    f << getNumber(j, "scale", &s.scale) << getNumber(j, "slower", &s.slower)
-      << getNumber(j, "phi", &s.phi) << getVec3(j, "offset", &s.offset);
-    m.motion = s;
-  } else if (motion == "up_down") {
+    field(v, "scale", s.scale);
+    field(v, "slower", s.slower);
+    field(v, "phi", s.phi);
+    field(v, "offset", s.offset);
+    o.model.motion = s;
+  } else if (type == kUpDown) {
     obstacles::UpDown s;
-    f << getVec3(j, "center", &s.center) << getNumber(j, "amplitude", &s.amplitude)
-      << getNumber(j, "period", &s.period) << getNumber(j, "phase", &s.phase);
-    m.motion = s;
+    field(v, "center", s.center);
+    field(v, "amplitude", s.amplitude);
+    field(v, "period", s.period);
+    field(v, "phase", s.phase);
+    o.model.motion = s;
   } else {
-    return "unknown motion \"" + motion + "\"";
+    throw FieldError("type", expectedOneOf({kStatic, kTrefoil, kUpDown}, v["type"]));
   }
-  if (!f.error.empty()) return f.error;
-  if (std::string e = m.validate(); !e.empty()) return e;
-  *out = m;
-  return {};
+  field(v, "half_extent", o.model.half_extent);
+  if (std::string e = o.model.validate(); !e.empty()) fail(e);
+  out = std::move(o);
 }
 
-std::string obstaclesFromJson(const json& j, const char* key,
-                              std::vector<scenario::ObstacleSpec>* out) {
-  out->clear();
-  auto it = j.find(key);
-  if (it == j.end()) return {};
-  if (!it->is_array()) return "field " + quoted(key) + " is not an array";
-  std::set<int> ids;
-  for (size_t i = 0; i < it->size(); ++i) {
-    const json& o = (*it)[i];
-    const std::string where = std::string(key) + "[" + std::to_string(i) + "]: ";
-    if (!o.is_object()) return where + "not an object";
-    scenario::ObstacleSpec s;
-    if (std::string e = getInt(o, "id", &s.id); !e.empty()) return where + e;
-    auto m = o.find("model");
-    if (m == o.end()) return where + "missing field \"model\"";
-    if (std::string e = modelFromJson(*m, &s.model); !e.empty()) return where + e;
-    out->push_back(s);
-  }
-  return {};
+json agentJson(const scenario::AgentSpec& a) {
+  return {{"id", a.id},
+          {"start", vec(a.start)},
+          {"goal", vec(a.goal)},
+          {"half_extent", vec(a.half_extent)},
+          {"v_max", vec(a.v_max)},
+          {"a_max", vec(a.a_max)}};
 }
 
-// --- trajectories --------------------------------------------------------------------------
-
-std::string coeffsFromJson(const json& c, size_t segments, std::vector<Mat34>* out) {
-  if (!c.is_array()) return "field \"coeffs\" is not an array";
-  if (c.size() != segments) {
-    return "field \"coeffs\" has " + std::to_string(c.size()) + " intervals for " +
-           std::to_string(segments + 1) + " breakpoints";
-  }
-  out->resize(segments);
-  for (size_t i = 0; i < segments; ++i) {
-    const std::string bad =
-        "coeffs[" + std::to_string(i) + "] is not 3 axes of 4 finite numbers [a, b, c, d]";
-    const json& s = c[i];
-    if (!s.is_array() || s.size() != 3) return bad;
-    for (int k = 0; k < 3; ++k) {
-      const json& row = s[k];
-      if (!row.is_array() || row.size() != 4) return bad;
-      for (int l = 0; l < 4; ++l) {
-        if (!row[l].is_number()) return bad;
-        const double x = row[l].get<double>();
-        if (!std::isfinite(x)) return bad;
-        (*out)[i](k, l) = x;
-      }
-    }
-  }
-  return {};
+void readValue(const json& v, scenario::AgentSpec& out) {
+  requireObject(v);
+  scenario::AgentSpec a;
+  field(v, "id", a.id);
+  field(v, "start", a.start);
+  field(v, "goal", a.goal);
+  field(v, "half_extent", a.half_extent);
+  field(v, "v_max", a.v_max);
+  field(v, "a_max", a.a_max);
+  if ((a.half_extent.array() < 0.0).any()) throw FieldError("half_extent", "must be >= 0");
+  if (!(a.v_max.array() > 0.0).all()) throw FieldError("v_max", "must be > 0");
+  if (!(a.a_max.array() > 0.0).all()) throw FieldError("a_max", "must be > 0");
+  out = a;
 }
 
 void updateRange(RunLog* log, double t) {
@@ -234,247 +356,356 @@ void updateRange(RunLog* log, double t) {
 
 }  // namespace
 
-const char* toString(TrajectoryKind k) {
-  return k == TrajectoryKind::kAgent ? "agent" : "dynamic_obstacle";
+const char* toString(TrajectoryKind k) { return enumName(k); }
+const char* toString(AgentStatus s) { return enumName(s); }
+const char* toString(PlannerMode m) { return enumName(m); }
+const char* toString(EndReason r) { return enumName(r); }
+
+const std::vector<std::string>& outcomeNames() {
+  static const std::vector<std::string> names = {
+      "committed",          "search_failed",  "optimizer_infeasible", "deadline",
+      "check_failed",       "recheck_failed", "over_budget",          "invalid",
+      "delay_check_failed", "ack_missing",    "emergency_commit"};
+  return names;
+}
+
+IterationStats toIterationStats(const StatsRecord& r) {
+  IterationStats s;
+  s.agent_id = r.id;
+  s.t = r.t;
+  s.search_ms = r.search_ms;
+  s.opt_ms = r.opt_ms;
+  s.check_ms = r.check_ms;
+  s.total_ms = r.total_ms;
+  s.outcome = r.outcome;
+  return s;
+}
+
+std::vector<IterationStats> iterationStats(const RunLog& log) {
+  std::vector<IterationStats> out;
+  out.reserve(log.stats.size());
+  for (const StatsRecord& r : log.stats) out.push_back(toIterationStats(r));
+  return out;
+}
+
+std::string toString(const SkippedLine& s) {
+  return "line " + std::to_string(s.line) + ": " + s.reason;
 }
 
 // --- to json ---------------------------------------------------------------------------------
 
-json toJson(const scenario::Scenario& s) {
-  json agents = json::array();
-  for (const scenario::AgentSpec& a : s.agents) {
-    agents.push_back({{"id", a.id},
-                      {"start", vec(a.start)},
-                      {"goal", vec(a.goal)},
-                      {"half_extent", vec(a.half_extent)},
-                      {"v_max", vec(a.v_max)},
-                      {"a_max", vec(a.a_max)}});
-  }
-  auto obstacles = [](const std::vector<scenario::ObstacleSpec>& list) {
-    json out = json::array();
-    for (const scenario::ObstacleSpec& o : list) {
-      out.push_back({{"id", o.id}, {"model", modelToJson(o.model)}});
-    }
-    return out;
-  };
-  return {{"type", "scenario"},
-          {"name", s.name},
-          {"seed", s.seed},
-          {"goal_radius", num(s.goal_radius)},
-          {"timeout", num(s.timeout)},
-          {"agents", agents},
-          {"dynamic_obstacles", obstacles(s.dynamic_obstacles)},
-          {"static_obstacles", obstacles(s.static_obstacles)},
-          {"octomap_file", s.octomap_file},
-          {"octomap_resolution", num(s.octomap_resolution)}};
+void to_json(json& j, const HeaderRecord& r) {
+  j = {{"type", "header"}, {"schema", r.schema},   {"version", r.version}, {"writer", r.writer},
+       {"rate", r.rate},   {"timeout", r.timeout}, {"epoch", r.epoch},     {"domain", r.domain}};
 }
 
-json toJson(const TrajectoryRecord& r) {
-  json times = json::array();
-  for (double t : r.traj.times) times.push_back(num(t));
+void to_json(json& j, const ScenarioRecord& r) {
+  const scenario::Scenario& s = r.scenario;
+  json agents = json::array(), dynamic = json::array(), fixed = json::array();
+  for (const scenario::AgentSpec& a : s.agents) agents.push_back(agentJson(a));
+  for (const scenario::ObstacleSpec& o : s.dynamic_obstacles) dynamic.push_back(obstacleJson(o));
+  for (const scenario::ObstacleSpec& o : s.static_obstacles) fixed.push_back(obstacleJson(o));
+  j = {{"type", "scenario"},
+       {"name", s.name},
+       {"seed", s.seed},
+       {"goal_radius", s.goal_radius},
+       {"timeout", s.timeout},
+       {"agents", std::move(agents)},
+       {"dynamic_obstacles", std::move(dynamic)},
+       {"static_obstacles", std::move(fixed)},
+       {"octomap_file", s.octomap_file},
+       {"octomap_resolution", s.octomap_resolution},
+       {"yaml", r.yaml}};
+}
+
+void to_json(json& j, const TrajectoryRecord& r) {
   json coeffs = json::array();
-  for (const Mat34& c : r.traj.coeffs) {
-    json seg = json::array();
-    for (int k = 0; k < 3; ++k) {
-      seg.push_back(json::array({num(c(k, 0)), num(c(k, 1)), num(c(k, 2)), num(c(k, 3))}));
-    }
-    coeffs.push_back(std::move(seg));
-  }
-  return {{"type", "trajectory"},      {"id", r.id},
-          {"kind", toString(r.kind)},  {"seq", r.seq},
-          {"stamp", num(r.stamp)},     {"recv", num(r.recv)},
-          {"committed", r.committed},  {"half_extent", vec(r.half_extent)},
-          {"times", std::move(times)}, {"coeffs", std::move(coeffs)}};
+  for (const Mat34& c : r.traj.coeffs) coeffs.push_back(mat(c));
+  j = {{"type", "trajectory"},     {"id", r.id},
+       {"kind", toString(r.kind)}, {"seq", r.seq},
+       {"stamp", r.stamp},         {"recv", r.recv},
+       {"committed", r.committed}, {"half_extent", vec(r.half_extent)},
+       {"times", r.traj.times},    {"coeffs", std::move(coeffs)}};
 }
 
-json toJson(const StateRecord& r) {
-  json j = {{"type", "state"}, {"id", r.id}, {"t", num(r.t)}, {"p", vec(r.p)}, {"v", vec(r.v)}};
-  if (r.a.allFinite()) j["a"] = vec(r.a);
-  if (!r.status.empty()) j["status"] = r.status;
-  return j;
+void to_json(json& j, const StateRecord& r) {
+  j = {{"type", "state"},
+       {"id", r.id},
+       {"t", r.t},
+       {"p", vec(r.p)},
+       {"v", vec(r.v)},
+       {"a", vec(r.a)},
+       {"goal", vec(r.goal)},
+       {"status", toString(r.status)}};
 }
 
-json toJson(const ObstacleTruthRecord& r) {
-  return {{"type", "obstacle_truth"},
-          {"id", r.id},
-          {"t", num(r.t)},
-          {"p", vec(r.p)},
-          {"half_extent", vec(r.half_extent)}};
+void to_json(json& j, const ObstacleTruthRecord& r) {
+  j = {{"type", "obstacle_truth"},
+       {"id", r.id},
+       {"t", r.t},
+       {"p", vec(r.p)},
+       {"half_extent", vec(r.half_extent)}};
 }
 
-json toJson(const IterationStats& r) {
-  return {{"type", "stats"},
-          {"id", r.agent_id},
-          {"t", num(r.t)},
-          {"search_ms", num(r.search_ms)},
-          {"opt_ms", num(r.opt_ms)},
-          {"check_ms", num(r.check_ms)},
-          {"total_ms", num(r.total_ms)},
-          {"outcome", r.outcome}};
+void to_json(json& j, const StatsRecord& r) {
+  j = {{"type", "stats"},
+       {"id", r.id},
+       {"iteration", r.iteration},
+       {"t", r.t},
+       {"search_ms", r.search_ms},
+       {"opt_ms", r.opt_ms},
+       {"check_ms", r.check_ms},
+       {"total_ms", r.total_ms},
+       {"delta_t", r.delta_t},
+       {"outcome", r.outcome},
+       {"rejected", r.rejected},
+       {"late", r.late},
+       {"mode", toString(r.mode)},
+       {"fault_handed", r.fault_handed},
+       {"fault_dropped", r.fault_dropped},
+       {"fault_delayed", r.fault_delayed},
+       {"fault_duplicated", r.fault_duplicated}};
 }
 
-json toJson(const EventRecord& r) {
-  json j = r.fields.is_object() ? r.fields : json::object();
+void to_json(json& j, const EventRecord& r) {
+  j = r.fields.is_object() ? r.fields : json::object();
   j["type"] = "event";
   j["event"] = r.event;
-  j["t"] = num(r.t);
-  return j;
+  j["t"] = r.t;
+}
+
+void to_json(json& j, const EndRecord& r) {
+  j = {{"type", "end"},
+       {"t_start", r.t_start},
+       {"t", r.t},
+       {"reason", toString(r.reason)},
+       {"agent_trajectories", r.agent_trajectories},
+       {"obstacle_messages", r.obstacle_messages},
+       {"unknown_agent_ids", r.unknown_agent_ids},
+       {"rejected", r.rejected}};
 }
 
 // --- from json -------------------------------------------------------------------------------
 
-std::string fromJson(const json& j, scenario::Scenario* out) {
-  if (!j.is_object()) return "not an object";
-  scenario::Scenario s;
-  Fields f;
-  f << getNumber(j, "goal_radius", &s.goal_radius) << getString(j, "name", &s.name, false)
-    << getNumber(j, "timeout", &s.timeout, false)
-    << getString(j, "octomap_file", &s.octomap_file, false)
-    << getNumber(j, "octomap_resolution", &s.octomap_resolution, false);
-  if (!f.error.empty()) return f.error;
-  if (!(s.goal_radius > 0.0)) return "goal_radius must be > 0";
-  if (auto it = j.find("seed"); it != j.end()) {
-    if (!it->is_number_integer() || (!it->is_number_unsigned() && it->get<std::int64_t>() < 0) ||
-        it->get<std::uint64_t>() > std::numeric_limits<unsigned>::max()) {
-      return "field \"seed\" is not an unsigned integer";
-    }
-    s.seed = static_cast<unsigned>(it->get<std::uint64_t>());
-  }
-  auto agents = j.find("agents");
-  if (agents == j.end()) return "missing field \"agents\"";
-  if (!agents->is_array()) return "field \"agents\" is not an array";
+void from_json(const json& j, HeaderRecord& r) {
+  requireObject(j);
+  HeaderRecord h;
+  field(j, "schema", h.schema);
+  field(j, "version", h.version);
+  field(j, "writer", h.writer);
+  field(j, "rate", h.rate);
+  field(j, "timeout", h.timeout);
+  field(j, "epoch", h.epoch);
+  field(j, "domain", h.domain);
+  if (!(h.rate > 0.0)) throw FieldError("rate", "must be > 0");
+  r = std::move(h);
+}
+
+void from_json(const json& j, ScenarioRecord& r) {
+  requireObject(j);
+  ScenarioRecord out;
+  scenario::Scenario& s = out.scenario;
+  field(j, "name", s.name);
+  field(j, "seed", s.seed);
+  field(j, "goal_radius", s.goal_radius);
+  field(j, "timeout", s.timeout);
+  field(j, "agents", s.agents);
+  field(j, "dynamic_obstacles", s.dynamic_obstacles);
+  field(j, "static_obstacles", s.static_obstacles);
+  field(j, "octomap_file", s.octomap_file);
+  field(j, "octomap_resolution", s.octomap_resolution);
+  field(j, "yaml", out.yaml);
+  if (!(s.goal_radius > 0.0)) throw FieldError("goal_radius", "must be > 0");
   std::set<int> ids;
-  for (size_t i = 0; i < agents->size(); ++i) {
-    const json& a = (*agents)[i];
-    const std::string where = "agents[" + std::to_string(i) + "]: ";
-    if (!a.is_object()) return where + "not an object";
-    scenario::AgentSpec spec;
-    Fields g;
-    g << getInt(a, "id", &spec.id) << getVec3(a, "start", &spec.start)
-      << getVec3(a, "goal", &spec.goal) << getVec3(a, "half_extent", &spec.half_extent)
-      << getVec3(a, "v_max", &spec.v_max) << getVec3(a, "a_max", &spec.a_max);
-    if (!g.error.empty()) return where + g.error;
-    if ((spec.half_extent.array() < 0.0).any()) return where + "half_extent must be >= 0";
-    if (!(spec.v_max.array() > 0.0).all() || !(spec.a_max.array() > 0.0).all()) {
-      return where + "v_max and a_max must be > 0";
+  for (size_t i = 0; i < s.agents.size(); ++i) {
+    if (!ids.insert(s.agents[i].id).second) {
+      throw FieldError("agents[" + std::to_string(i) + "].id",
+                       "duplicate agent id " + std::to_string(s.agents[i].id));
     }
-    if (!ids.insert(spec.id).second) return where + "duplicate agent id " + std::to_string(spec.id);
-    s.agents.push_back(spec);
   }
-  f << obstaclesFromJson(j, "dynamic_obstacles", &s.dynamic_obstacles)
-    << obstaclesFromJson(j, "static_obstacles", &s.static_obstacles);
-  if (!f.error.empty()) return f.error;
-  *out = std::move(s);
-  return {};
+  r = std::move(out);
 }
 
-std::string fromJson(const json& j, TrajectoryRecord* out) {
-  if (!j.is_object()) return "not an object";
-  TrajectoryRecord r;
-  std::string kind;
-  Fields f;
-  f << getInt(j, "id", &r.id) << getString(j, "kind", &kind) << getInt64(j, "seq", &r.seq)
-    << getNumber(j, "stamp", &r.stamp) << getNumber(j, "recv", &r.recv, false, true)
-    << getBool(j, "committed", &r.committed);
-  if (!f.error.empty()) return f.error;
-  if (kind == "agent") {
-    r.kind = TrajectoryKind::kAgent;
-  } else if (kind == "dynamic_obstacle") {
-    r.kind = TrajectoryKind::kDynamicObstacle;
-  } else {
-    return "unknown kind \"" + kind + "\"";
+void from_json(const json& j, TrajectoryRecord& r) {
+  requireObject(j);
+  TrajectoryRecord t;
+  field(j, "id", t.id);
+  field(j, "kind", t.kind);
+  field(j, "seq", t.seq);
+  field(j, "stamp", t.stamp);
+  field(j, "recv", t.recv);
+  field(j, "committed", t.committed);
+  field(j, "half_extent", t.half_extent);
+  field(j, "times", t.traj.times);
+  field(j, "coeffs", t.traj.coeffs);
+  if (t.traj.times.size() != t.traj.coeffs.size() + 1) {
+    throw FieldError("coeffs", std::to_string(t.traj.coeffs.size()) + " intervals for " +
+                                   std::to_string(t.traj.times.size()) + " breakpoints");
   }
-  r.half_extent = Vec3::Constant(kNaN);
-  if (std::string e = getVec3(j, "half_extent", &r.half_extent, false); !e.empty()) return e;
-  auto times = j.find("times");
-  if (times == j.end()) return "missing field \"times\"";
-  if (!times->is_array() || times->size() < 2) return "field \"times\" is not 2 or more numbers";
-  for (const json& t : *times) {
-    if (!t.is_number()) return "field \"times\" holds something that is not a number";
-    r.traj.times.push_back(t.get<double>());
+  if (std::string e = t.traj.validate(); !e.empty()) fail(e);
+  r = std::move(t);
+}
+
+void from_json(const json& j, StateRecord& r) {
+  requireObject(j);
+  StateRecord s;
+  field(j, "id", s.id);
+  field(j, "t", s.t);
+  field(j, "p", s.p);
+  field(j, "v", s.v);
+  field(j, "a", s.a);
+  field(j, "goal", s.goal);
+  field(j, "status", s.status);
+  r = s;
+}
+
+void from_json(const json& j, ObstacleTruthRecord& r) {
+  requireObject(j);
+  ObstacleTruthRecord o;
+  field(j, "id", o.id);
+  field(j, "t", o.t);
+  field(j, "p", o.p);
+  field(j, "half_extent", o.half_extent);
+  r = o;
+}
+
+void from_json(const json& j, StatsRecord& r) {
+  requireObject(j);
+  StatsRecord s;
+  field(j, "id", s.id);
+  field(j, "iteration", s.iteration);
+  field(j, "t", s.t);
+  numberOrNull(j, "search_ms", s.search_ms);
+  numberOrNull(j, "opt_ms", s.opt_ms);
+  numberOrNull(j, "check_ms", s.check_ms);
+  numberOrNull(j, "total_ms", s.total_ms);
+  field(j, "delta_t", s.delta_t);
+  field(j, "outcome", s.outcome);
+  const auto& names = outcomeNames();
+  if (std::find(names.begin(), names.end(), s.outcome) == names.end()) {
+    throw FieldError("outcome", expectedOneOf(names, j["outcome"]));
   }
-  auto coeffs = j.find("coeffs");
-  if (coeffs == j.end()) return "missing field \"coeffs\"";
-  if (std::string e = coeffsFromJson(*coeffs, times->size() - 1, &r.traj.coeffs); !e.empty()) {
-    return e;
-  }
-  if (std::string e = r.traj.validate(); !e.empty()) return e;
-  *out = std::move(r);
-  return {};
+  field(j, "rejected", s.rejected);
+  field(j, "late", s.late);
+  field(j, "mode", s.mode);
+  field(j, "fault_handed", s.fault_handed);
+  field(j, "fault_dropped", s.fault_dropped);
+  field(j, "fault_delayed", s.fault_delayed);
+  field(j, "fault_duplicated", s.fault_duplicated);
+  r = std::move(s);
 }
 
-std::string fromJson(const json& j, StateRecord* out) {
-  if (!j.is_object()) return "not an object";
-  StateRecord r;
-  Fields f;
-  f << getInt(j, "id", &r.id) << getNumber(j, "t", &r.t) << getVec3(j, "p", &r.p)
-    << getVec3(j, "v", &r.v) << getVec3(j, "a", &r.a, false)
-    << getString(j, "status", &r.status, false);
-  if (!f.error.empty()) return f.error;
-  *out = std::move(r);
-  return {};
+void from_json(const json& j, EventRecord& r) {
+  requireObject(j);
+  EventRecord e;
+  field(j, "event", e.event);
+  field(j, "t", e.t);
+  e.fields = j;
+  for (const char* key : {"type", "event", "t"}) e.fields.erase(key);
+  r = std::move(e);
 }
 
-std::string fromJson(const json& j, ObstacleTruthRecord* out) {
-  if (!j.is_object()) return "not an object";
-  ObstacleTruthRecord r;
-  Fields f;
-  f << getInt(j, "id", &r.id) << getNumber(j, "t", &r.t) << getVec3(j, "p", &r.p)
-    << getVec3(j, "half_extent", &r.half_extent);
-  if (!f.error.empty()) return f.error;
-  *out = r;
-  return {};
-}
-
-std::string fromJson(const json& j, IterationStats* out) {
-  if (!j.is_object()) return "not an object";
-  IterationStats r;
-  Fields f;
-  f << getInt(j, "id", &r.agent_id) << getString(j, "outcome", &r.outcome)
-    << getNumber(j, "t", &r.t, false, true) << getNumber(j, "search_ms", &r.search_ms, false, true)
-    << getNumber(j, "opt_ms", &r.opt_ms, false, true)
-    << getNumber(j, "check_ms", &r.check_ms, false, true)
-    << getNumber(j, "total_ms", &r.total_ms, false, true);
-  if (!f.error.empty()) return f.error;
-  *out = std::move(r);
-  return {};
-}
-
-std::string fromJson(const json& j, EventRecord* out) {
-  if (!j.is_object()) return "not an object";
-  EventRecord r;
-  Fields f;
-  f << getString(j, "event", &r.event) << getNumber(j, "t", &r.t, false, true);
-  if (!f.error.empty()) return f.error;
-  r.fields = j;
-  r.fields.erase("type");
-  r.fields.erase("event");
-  r.fields.erase("t");
-  *out = std::move(r);
-  return {};
+void from_json(const json& j, EndRecord& r) {
+  requireObject(j);
+  EndRecord e;
+  field(j, "t_start", e.t_start);
+  field(j, "t", e.t);
+  field(j, "reason", e.reason);
+  field(j, "agent_trajectories", e.agent_trajectories);
+  field(j, "obstacle_messages", e.obstacle_messages);
+  field(j, "unknown_agent_ids", e.unknown_agent_ids);
+  field(j, "rejected", e.rejected);
+  r = std::move(e);
 }
 
 // --- writer ----------------------------------------------------------------------------------
 
+RunLogWriter::RunLogWriter(std::ostream& out, const HeaderRecord& header) : out_(out) {
+  writeLine(header);
+}
+
 void RunLogWriter::writeLine(const json& object) {
+  // NaN and infinities are written as null; invalid UTF-8 in strings is replaced.
   out_ << object.dump(-1, ' ', false, json::error_handler_t::replace) << '\n';
   ++lines_;
 }
 
-void RunLogWriter::writeScenario(const scenario::Scenario& s) { writeLine(toJson(s)); }
-void RunLogWriter::writeTrajectory(const TrajectoryRecord& r) { writeLine(toJson(r)); }
-void RunLogWriter::writeState(const StateRecord& r) { writeLine(toJson(r)); }
-void RunLogWriter::writeObstacleTruth(const ObstacleTruthRecord& r) { writeLine(toJson(r)); }
-void RunLogWriter::writeStats(const IterationStats& r) { writeLine(toJson(r)); }
-void RunLogWriter::writeEvent(const EventRecord& r) { writeLine(toJson(r)); }
+void RunLogWriter::writeScenario(const ScenarioRecord& r) { writeLine(r); }
+void RunLogWriter::writeTrajectory(const TrajectoryRecord& r) { writeLine(r); }
+void RunLogWriter::writeState(const StateRecord& r) { writeLine(r); }
+void RunLogWriter::writeObstacleTruth(const ObstacleTruthRecord& r) { writeLine(r); }
+void RunLogWriter::writeStats(const StatsRecord& r) { writeLine(r); }
+void RunLogWriter::writeEvent(const EventRecord& r) { writeLine(r); }
+void RunLogWriter::writeEnd(const EndRecord& r) { writeLine(r); }
 void RunLogWriter::flush() { out_.flush(); }
 bool RunLogWriter::good() const { return out_.good(); }
 
 // --- reader ----------------------------------------------------------------------------------
 
+namespace {
+
+// One line as JSON; empty on success, else "not valid JSON: column 23: syntax error ...".
+std::string parseLine(const std::string& text, json* out) {
+  try {
+    *out = json::parse(text);
+  } catch (const json::exception& e) {
+    // Without nlohmann's "[json.exception.parse_error.101] parse error at line 1, ": the line
+    // number that matters is the log's.
+    std::string why = e.what();
+    if (auto k = why.find("] "); why.rfind("[json.exception.", 0) == 0 && k != std::string::npos) {
+      why = why.substr(k + 2);
+    }
+    const std::string at = "parse error at line 1, ";
+    if (why.rfind(at, 0) == 0) why = why.substr(at.size());
+    return "not valid JSON: " + why;
+  }
+  return {};
+}
+
+// Line 1: a header of this schema and of a version this reader knows. Empty when it is.
+std::string readHeader(const std::string& text, HeaderRecord* out) {
+  const std::string refuse = "line 1: not a run log header: ";
+  json j;
+  if (std::string e = parseLine(text, &j); !e.empty()) return refuse + e;
+  if (!j.is_object()) return refuse + "not a JSON object";
+  auto type = j.find("type");
+  if (type == j.end() || !type->is_string() || *type != "header") {
+    return refuse + "the first record is not of type \"header\" (logs written before schema " +
+           "version 1 have none and are not read)";
+  }
+  try {
+    std::string schema;
+    field(j, "schema", schema);
+    if (schema != kRunLogSchema) {
+      return refuse + "schema \"" + schema + "\", expected \"" + kRunLogSchema + "\"";
+    }
+    int version = 0;
+    field(j, "version", version);
+    if (version > kRunLogVersion) {
+      return "line 1: run log version " + std::to_string(version) +
+             " is newer than this reader (version " + std::to_string(kRunLogVersion) + ")";
+    }
+    if (version < 1) return refuse + "version " + std::to_string(version) + " (must be >= 1)";
+    from_json(j, *out);
+  } catch (const std::exception& ex) {
+    return refuse + ex.what();
+  }
+  return {};
+}
+
+}  // namespace
+
 std::string readRunLog(std::istream& in, RunLog* out, const ReadOptions& options) {
   *out = RunLog{};
   RunLog& log = *out;
+  std::string text;
+  if (!std::getline(in, text)) {
+    return in.bad() ? "the stream failed while reading line 1" : "line 1: the log is empty";
+  }
+  if (std::string e = readHeader(text, &log.header); !e.empty()) return e;
+  log.lines = 1;
+  log.counts["header"] = 1;
+
   auto skip = [&](long long line, std::string reason) {
     ++log.skipped;
     if (static_cast<long long>(log.skipped_lines.size()) < options.max_reasons) {
@@ -488,85 +719,97 @@ std::string readRunLog(std::istream& in, RunLog* out, const ReadOptions& options
   };
   std::vector<Pending> pending;
 
-  std::string text;
-  long long lineno = 0;
+  long long lineno = 1;
   while (std::getline(in, text)) {
     ++lineno;
     if (text.find_first_not_of(" \t\r\n") == std::string::npos) continue;
     ++log.lines;
     try {
       json j;
-      try {
-        j = json::parse(text);
-      } catch (const json::exception& ex) {
-        skip(lineno, std::string("not valid JSON: ") + ex.what());
+      if (std::string e = parseLine(text, &j); !e.empty()) {
+        skip(lineno, std::move(e));
         continue;
       }
       if (!j.is_object()) {
         skip(lineno, "not a JSON object");
         continue;
       }
-      std::string type;
-      if (std::string e = getString(j, "type", &type); !e.empty()) {
-        skip(lineno, e);
+      auto type_it = j.find("type");
+      if (type_it == j.end() || !type_it->is_string()) {
+        skip(lineno, "no \"type\" string");
         continue;
       }
-      std::string e;
-      if (type == "scenario") {
-        scenario::Scenario s;
-        e = fromJson(j, &s);
-        if (e.empty() && log.has_scenario) e = "a second scenario line";
-        if (e.empty()) {
-          log.scenario = std::move(s);
+      const std::string type = type_it->get<std::string>();
+      // Reads the record; false (and the line skipped) when it is not usable.
+      auto parse = [&](auto& record) {
+        try {
+          from_json(j, record);
+          ++log.counts[type];
+          return true;
+        } catch (const std::exception& ex) {
+          skip(lineno, type + ": " + ex.what());
+          return false;
+        }
+      };
+      if (type == "header") {
+        skip(lineno, "a second header");
+      } else if (type == "scenario") {
+        ScenarioRecord r;
+        if (log.has_scenario) {
+          skip(lineno, "a second scenario");
+        } else if (parse(r)) {
+          log.scenario = std::move(r.scenario);
+          log.scenario_yaml = std::move(r.yaml);
           log.has_scenario = true;
         }
       } else if (type == "trajectory") {
         TrajectoryRecord r;
-        e = fromJson(j, &r);
-        if (e.empty()) {
+        if (parse(r)) {
           updateRange(&log, r.stamp);
           updateRange(&log, r.recv);
           if (r.kind == TrajectoryKind::kAgent && r.committed) {
-            pending.push_back({lineno, r.id, CommittedTrajectory{r.seq, r.stamp, r.traj}});
+            // As the monitor does with the wire's unsigned sequence numbers.
+            pending.push_back(
+                {lineno, r.id,
+                 CommittedTrajectory{static_cast<std::int64_t>(r.seq), r.stamp, r.traj}});
           }
           if (options.keep_trajectories) log.trajectories.push_back(std::move(r));
         }
       } else if (type == "state") {
         StateRecord r;
-        e = fromJson(j, &r);
-        if (e.empty()) {
+        if (parse(r)) {
           updateRange(&log, r.t);
-          if (options.keep_states) log.states.push_back(std::move(r));
+          if (options.keep_states) log.states.push_back(r);
         }
       } else if (type == "obstacle_truth") {
         ObstacleTruthRecord r;
-        e = fromJson(j, &r);
-        if (e.empty()) {
+        if (parse(r)) {
           updateRange(&log, r.t);
           if (options.keep_obstacle_truth) log.obstacle_truth.push_back(r);
         }
       } else if (type == "stats") {
-        IterationStats r;
-        e = fromJson(j, &r);
-        if (e.empty()) {
+        StatsRecord r;
+        if (parse(r)) {
           updateRange(&log, r.t);
           log.stats.push_back(std::move(r));
         }
       } else if (type == "event") {
         EventRecord r;
-        e = fromJson(j, &r);
-        if (e.empty()) {
+        if (parse(r)) {
           updateRange(&log, r.t);
           log.events.push_back(std::move(r));
         }
+      } else if (type == "end") {
+        EndRecord r;
+        if (log.has_end) {
+          skip(lineno, "a second end record");
+        } else if (parse(r)) {
+          updateRange(&log, r.t);
+          log.end = std::move(r);
+          log.has_end = true;
+        }
       } else {
-        skip(lineno, "unknown type \"" + type + "\"");
-        continue;
-      }
-      if (!e.empty()) {
-        skip(lineno, type + ": " + e);
-      } else {
-        ++log.counts[type];
+        ++log.unknown_types[type];  // a record type added after this reader: not an error
       }
     } catch (const std::exception& ex) {
       skip(lineno, std::string("unreadable line: ") + ex.what());
@@ -610,6 +853,10 @@ std::string readRunLog(std::istream& in, RunLog* out, const ReadOptions& options
   std::stable_sort(log.skipped_lines.begin(), log.skipped_lines.end(),
                    [](const SkippedLine& a, const SkippedLine& b) { return a.line < b.line; });
   if (failed) return "the stream failed while reading line " + std::to_string(lineno + 1);
+  if (options.strict && log.skipped > 0) {
+    return log.skipped_lines.empty() ? std::to_string(log.skipped) + " lines skipped"
+                                     : toString(log.skipped_lines.front());
+  }
   if (!log.has_scenario) return "the log has no valid scenario line";
   return {};
 }
@@ -620,7 +867,8 @@ std::string readRunLogFile(const std::string& path, RunLog* out, const ReadOptio
     *out = RunLog{};
     return "cannot open " + path;
   }
-  return readRunLog(in, out, options);
+  std::string e = readRunLog(in, out, options);
+  return e.empty() ? e : path + ": " + e;
 }
 
 }  // namespace mader::monitor
