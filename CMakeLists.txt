@@ -32,10 +32,15 @@ set_target_properties(GLPK::glpk PROPERTIES IMPORTED_LOCATION "${GLPK_LIBRARY}"
 find_package(Qhull CONFIG REQUIRED)
 find_package(octomap CONFIG REQUIRED)
 find_package(CycloneDDS CONFIG REQUIRED)  # used by the runtime (broker-free/)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
 
+add_subdirectory(cli)
 add_subdirectory(broker-free)
 add_subdirectory(agent)
 add_subdirectory(obstacles)
+add_subdirectory(scenario)
 add_subdirectory(monitor)
 
 # The benchmark and its problem generator (the planner property tests use the generator).

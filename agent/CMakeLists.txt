@@ -27,4 +27,4 @@ target_link_libraries(mader_agent_node PUBLIC mader_planner ${OCTOMAP_LIBRARIES}
 add_executable(mader-agent node/agent_main.cpp)
 target_link_libraries(mader-agent PRIVATE mader_agent_node mader_dds yaml-cpp Threads::Threads)
 add_executable(mader-goal node/goal_main.cpp)
-target_link_libraries(mader-goal PRIVATE mader_dds)
+target_link_libraries(mader-goal PRIVATE mader_dds mader_cli)

@@ -6,13 +6,16 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "mader_cli/cli.hpp"
 #include "problems.hpp"
 
 using namespace mader;
+using json = nlohmann::ordered_json;
 
 namespace {
 
@@ -36,28 +39,7 @@ Stats stats(std::vector<double> v) {
   return s;
 }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  return out;
-}
-
-void usage() {
-  std::cerr << "usage: mader-bench [--suites empty,static,dynamic,agents,mixed]\n"
-               "                   [--bases minvo,bernstein,bspline]\n"
-               "                   [--optimizers alt-slsqp,auglag-mma,mma,slsqp] [--problems N] [--seed S]\n"
-               "                   [--search-budget-ms X] [--opt-budget-ms Y] [--num-pol K]\n"
-               "                   [--alloc-factor F] [--terminal-hold S (default 0; the agent uses 1.5)]\n"
-               "                   [--json FILE] [--verbose]\n";
-}
-
-std::string json(const Stats& s) {
-  std::ostringstream os;
-  os << "{\"median\":" << s.median << ",\"p95\":" << s.p95 << ",\"max\":" << s.max << "}";
-  return os.str();
-}
+json toJson(const Stats& s) { return {{"median", s.median}, {"p95", s.p95}, {"max", s.max}}; }
 
 }  // namespace
 
@@ -73,73 +55,62 @@ int main(int argc, char** argv) {
   double terminal_hold = PlannerOptions().terminal_hold_s;
   std::string json_path;
   bool verbose = false;
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      auto next = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument("missing value after " + a);
-        return argv[++i];
-      };
-      if (a == "--suites") {
+  CLI::App app{"Fixed-seed suites of single-iteration planning problems, run for each basis and\n"
+               "optimizer configuration.",
+               "mader-bench"};
+  cli::addNameList(
+      app, "--suites",
+      [&](const std::vector<std::string>& items) -> std::string {
         suites.clear();
-        for (const std::string& s : split(next())) {
+        for (const std::string& s : items) {
           bench::Suite x;
-          if (!bench::parseSuite(s, &x)) throw std::invalid_argument("unknown suite " + s);
+          if (!bench::parseSuite(s, &x)) return "unknown suite '" + s + "'";
           suites.push_back(x);
         }
-      } else if (a == "--bases") {
+        return {};
+      },
+      "empty,static,dynamic,agents,mixed", "the problem suites");
+  cli::addNameList(
+      app, "--bases",
+      [&](const std::vector<std::string>& items) -> std::string {
         bases.clear();
-        for (const std::string& s : split(next())) {
+        for (const std::string& s : items) {
           Basis b;
-          if (!parseBasis(s, &b)) throw std::invalid_argument("unknown basis " + s);
+          if (!parseBasis(s, &b)) return "unknown basis '" + s + "'";
           bases.push_back(b);
         }
-      } else if (a == "--optimizers") {
+        return {};
+      },
+      "minvo,bernstein,bspline", "the bases");
+  cli::addNameList(
+      app, "--optimizers",
+      [&](const std::vector<std::string>& items) -> std::string {
         optimizers.clear();
-        for (const std::string& s : split(next())) {
+        for (const std::string& s : items) {
           OptimizerKind k;
-          if (!parseOptimizer(s, &k)) throw std::invalid_argument("unknown optimizer " + s);
+          if (!parseOptimizer(s, &k)) return "unknown optimizer '" + s + "'";
           optimizers.push_back(k);
         }
-      } else if (a == "--problems") {
-        problems = std::stoi(next());
-        if (problems < 1 || problems > 100000) throw std::invalid_argument("--problems 1..100000");
-      } else if (a == "--seed") {
-        seed = static_cast<unsigned>(std::stoul(next()));
-      } else if (a == "--search-budget-ms") {
-        search_ms = std::stod(next());
-      } else if (a == "--opt-budget-ms") {
-        opt_ms = std::stod(next());
-      } else if (a == "--alloc-factor") {
-        alloc_factor = std::stod(next());
-      } else if (a == "--terminal-hold") {
-        terminal_hold = std::stod(next());
-      } else if (a == "--num-pol") {
-        num_pol = std::stoi(next());
-      } else if (a == "--json") {
-        json_path = next();
-      } else if (a == "--verbose") {
-        verbose = true;
-      } else if (a == "--help" || a == "-h") {
-        usage();
-        return 0;
-      } else {
-        throw std::invalid_argument("unknown argument " + a);
-      }
-    }
-    if (!(search_ms > 0) || !(opt_ms > 0)) throw std::invalid_argument("budgets must be > 0");
-  } catch (const std::exception& e) {
-    std::cerr << "mader-bench: " << e.what() << "\n";
-    usage();
-    return 2;
-  }
+        return {};
+      },
+      "alt-slsqp,auglag-mma", "the optimizers: alt-slsqp, auglag-mma, mma, slsqp");
+  cli::addInteger(app, "--problems", &problems, "problems per suite, in [1, 100000]");
+  cli::addInteger(app, "--seed", &seed, "the problems' seed");
+  cli::addNumber(app, "--search-budget-ms", &search_ms, "the search's budget per problem, > 0");
+  cli::addNumber(app, "--opt-budget-ms", &opt_ms, "the optimizer's budget per problem, > 0");
+  cli::addInteger(app, "--num-pol", &num_pol, "intervals of the trajectory");
+  cli::addNumber(app, "--alloc-factor", &alloc_factor, "time allocation factor");
+  cli::addNumber(app, "--terminal-hold", &terminal_hold, "s of terminal hold (the agent uses 1.5)");
+  app.add_option("--json", json_path, "write the figures to FILE as JSON")->type_name("FILE");
+  app.add_flag("--verbose", verbose, "print every failure to stderr");
+  if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (problems < 1 || problems > 100000) return cli::usageError(app, "--problems must be in [1, 100000]");
+  if (!(search_ms > 0) || !(opt_ms > 0)) return cli::usageError(app, "budgets must be > 0");
 
-  std::ostringstream js;
-  js << "{\"problems_per_suite\":" << problems << ",\"seed\":" << seed
-     << ",\"search_budget_ms\":" << search_ms << ",\"opt_budget_ms\":" << opt_ms
-     << ",\"terminal_hold_s\":" << terminal_hold
-     << ",\"suites\":[";
-  bool first = true;
+  // Keys in the order they were always written.
+  json js = {{"problems_per_suite", problems}, {"seed", seed}, {"search_budget_ms", search_ms},
+             {"opt_budget_ms", opt_ms}, {"terminal_hold_s", terminal_hold},
+             {"suites", json::array()}};
   std::printf("%-8s %-10s %-11s %5s %8s | %8s %8s %8s | %8s %8s | %8s %8s | %9s  %s\n", "suite",
               "basis", "optimizer", "N", "success", "tot_med", "tot_p95", "tot_max", "srch_med",
               "srch_p95", "opt_med", "opt_p95", "cost_med", "failures");
@@ -192,26 +163,25 @@ int main(int argc, char** argv) {
                     100.0 * ok / problems, st.median, st.p95, st.max, ss.median, ss.p95,
                     so.median, so.p95, sc.median, fail.str().c_str());
         std::fflush(stdout);
-        js << (first ? "" : ",") << "{\"name\":\"" << bench::toString(suite) << "\",\"basis\":\""
-           << toString(basis) << "\",\"optimizer\":\"" << toString(kind)
-           << "\",\"problems\":" << problems << ",\"success_rate\":"
-           << static_cast<double>(ok) / problems << ",\"total_ms\":" << json(st)
-           << ",\"search_ms\":" << json(ss) << ",\"opt_ms\":" << json(so)
-           << ",\"cost\":{\"median\":" << sc.median << "},\"failures\":{\"search\":" << reasons[2]
-           << ",\"infeasible\":" << reasons[3] << ",\"deadline\":" << reasons[4]
-           << ",\"check\":" << reasons[5] << "}}";
-        first = false;
+        js["suites"].push_back(
+            {{"name", bench::toString(suite)}, {"basis", toString(basis)},
+             {"optimizer", toString(kind)}, {"problems", problems},
+             {"success_rate", static_cast<double>(ok) / problems}, {"total_ms", toJson(st)},
+             {"search_ms", toJson(ss)}, {"opt_ms", toJson(so)},
+             {"cost", {{"median", sc.median}}},
+             {"failures",
+              {{"search", reasons[2]}, {"infeasible", reasons[3]}, {"deadline", reasons[4]},
+               {"check", reasons[5]}}}});
       }
     }
   }
-  js << "]}\n";
   if (!json_path.empty()) {
     std::ofstream f(json_path);
     if (!f) {
       std::cerr << "mader-bench: cannot write " << json_path << "\n";
       return 1;
     }
-    f << js.str();
+    f << js.dump() << "\n";
   }
   return 0;
 }

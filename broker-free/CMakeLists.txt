@@ -8,10 +8,10 @@ target_link_libraries(mader_dds PUBLIC mader_msgs CycloneDDS::ddsc mader_planner
 
 # Publishes malformed and hostile trajectory messages (fault experiments).
 add_executable(mader-hostile node/hostile_main.cpp)
-target_link_libraries(mader-hostile PRIVATE mader_dds)
+target_link_libraries(mader-hostile PRIVATE mader_dds mader_cli nlohmann_json::nlohmann_json)
 
 # OS-level faults in network namespaces: holds or drops the packets an NFQUEUE rule hands it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NFQ REQUIRED IMPORTED_TARGET libnetfilter_queue)
 add_executable(mader-netq node/netq_main.cpp)
-target_link_libraries(mader-netq PRIVATE mader_dds PkgConfig::NFQ)
+target_link_libraries(mader-netq PRIVATE mader_dds mader_cli PkgConfig::NFQ)

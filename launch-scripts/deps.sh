@@ -7,7 +7,7 @@ MADER_PACKAGES=(
   build-essential cmake pkg-config
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev libnlopt-cxx-dev libnlopt-dev libglpk-dev liboctomap-dev libqhull-dev
-  libyaml-cpp-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   libnetfilter-queue-dev iptables iproute2
 )
 

@@ -89,7 +89,7 @@ awk -v d="$reorder" 'BEGIN { exit !(d > 0) }' && add_item "reorder=$reorder"
 # RMADER's choice: delta_DC = delay + 75 ms unless given.
 [[ -n "$delta_dc_ms" ]] || delta_dc_ms=$(awk -v d="$delay_ms" 'BEGIN { printf "%g", d + 75 }')
 
-if [[ ! -x "$bin/agent/mader-agent" || ! -x "$bin/monitor/mader-monitor" || ! -x "$bin/obstacles/mader-obstacles" ]]; then
+if [[ ! -x "$bin/agent/mader-agent" || ! -x "$bin/monitor/mader-monitor" || ! -x "$bin/obstacles/mader-obstacles" || ! -x "$bin/scenario/mader-scenario" ]]; then
   bash "$root/launch-scripts/build.sh" >/dev/null
 fi
 mkdir -p "$out"
@@ -108,7 +108,7 @@ if [[ -z "$scenario" ]]; then
     fi
   } > "$scenario"
 fi
-"$bin/obstacles/mader-scenario" --check "$scenario" >/dev/null
+"$bin/scenario/mader-scenario" --check "$scenario" >/dev/null
 [[ -n "$fault_seed" ]] || fault_seed=$(awk '/^seed:/ { print $2; exit }' "$scenario")
 [[ "$fault_seed" =~ ^[0-9]+$ ]] || fault_seed=1
 
@@ -123,7 +123,7 @@ if ((netns)); then
 fi
 # A domain of its own per run, so that two runs on one machine never see each other.
 domain=$(( ($$ % 200) + 10 ))
-mapfile -t agent_lines < <("$bin/obstacles/mader-scenario" --agents "$scenario")
+mapfile -t agent_lines < <("$bin/scenario/mader-scenario" --agents "$scenario")
 n=${#agent_lines[@]}
 # Simulation time 0 once every process is up (namespaces take a moment more to set up).
 startup=$(awk -v n="$n" -v ns="$netns" 'BEGIN { printf "%.3f", 1.5 + 0.15 * n + (ns ? 1.0 + 0.1 * n : 0) }')

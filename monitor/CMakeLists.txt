@@ -1,11 +1,5 @@
 # The monitor's core (pure: no DDS, no clock, no threads): metrics of a run computed from what
 # was flown, and the JSON-lines run log.
-if(NOT TARGET nlohmann_json::nlohmann_json)
-  find_package(nlohmann_json 3 REQUIRED)
-  # Visible to the tests and the monitor process in sibling folders.
-  set_target_properties(nlohmann_json::nlohmann_json PROPERTIES IMPORTED_GLOBAL TRUE)
-endif()
-
 add_library(mader_monitor_core
   src/flown.cpp
   src/metrics.cpp
@@ -13,14 +7,14 @@ add_library(mader_monitor_core
 )
 add_library(mader::monitor_core ALIAS mader_monitor_core)
 target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_monitor_core PUBLIC mader_planner mader_obstacle_models
+target_link_libraries(mader_monitor_core PUBLIC mader_planner mader_scenario
                       nlohmann_json::nlohmann_json)
 
 add_executable(mader-summary node/summary_main.cpp)
-target_link_libraries(mader-summary PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(mader-summary PRIVATE nlohmann_json::nlohmann_json mader_cli)
 
 # The monitor process: subscribes to everything, writes run.jsonl and report.json.
 find_package(Threads REQUIRED)
 add_executable(mader-monitor node/monitor_main.cpp)
-target_link_libraries(mader-monitor PRIVATE mader_monitor_core mader_dds mader_obstacle_models
+target_link_libraries(mader-monitor PRIVATE mader_monitor_core mader_dds mader_scenario mader_cli
                       Threads::Threads)

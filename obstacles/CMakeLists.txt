@@ -1,20 +1,15 @@
 # Obstacle motion models, prediction fitting and the independent safety checker (pure: no DDS,
-# no clock, no printing), and the scenario files (YAML, read at the edge).
-find_package(yaml-cpp REQUIRED)
+# no clock, no printing). Scenario files are in scenario/.
 add_library(mader_obstacle_models
   src/models.cpp
   src/fit.cpp
   src/verify.cpp
-  src/scenario.cpp
 )
 add_library(mader::obstacle_models ALIAS mader_obstacle_models)
 target_include_directories(mader_obstacle_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_obstacle_models PUBLIC mader_planner PRIVATE yaml-cpp)
+target_link_libraries(mader_obstacle_models PUBLIC mader_planner)
 
 # The obstacle process.
 add_executable(mader-obstacles node/obstacles_main.cpp)
 target_include_directories(mader-obstacles PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(mader-obstacles PRIVATE mader_obstacle_models mader_dds ${OCTOMAP_LIBRARIES})
-
-add_executable(mader-scenario node/scenario_main.cpp)
-target_link_libraries(mader-scenario PRIVATE mader_obstacle_models)
+target_link_libraries(mader-obstacles PRIVATE mader_scenario mader_obstacle_models mader_dds mader_cli ${OCTOMAP_LIBRARIES})

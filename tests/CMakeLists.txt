@@ -4,7 +4,7 @@ foreach(src ${MADER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_bench_problems mader_monitor_core mader_dds mader_agent_node GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_monitor_core mader_dds mader_agent_node mader_cli GTest::gtest_main)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
@@ -47,3 +47,22 @@ add_test(NAME netns_integration
                  --netns --mode robust --delay-ms 100 --loss 0.1
                  --out ${CMAKE_BINARY_DIR}/netns_integration --timeout 60)
 set_tests_properties(netns_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# Every program's command line: --help exits 0; unknown flags and bad numbers (3abc, 1e999,
+# nan, empty) and x,y,z vectors exit 2 with a message that names the flag. (mader-agent is not
+# on the shared command-line parser yet.)
+foreach(spec
+    "mader-goal|--id|--goal"
+    "mader-hostile|--period"
+    "mader-netq|--queue"
+    "mader-obstacles|--rate"
+    "mader-scenario"
+    "mader-monitor|--timeout"
+    "mader-summary"
+    "mader-bench|--problems")
+  string(REPLACE "|" ";" args "${spec}")
+  list(POP_FRONT args program)
+  add_test(NAME flags_${program}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bad_flags.sh
+                   $<TARGET_FILE:${program}> ${args})
+endforeach()

@@ -2,7 +2,7 @@
 // the offending field), random obstacles (deterministic, clear of every start and goal for all
 // t), and the scenario files shipped in launch-scripts/scenarios. Randomized cases take
 // MADER_TEST_SEED and MADER_TEST_COUNT from the environment.
-#include "mader_obstacles/scenario.hpp"
+#include "mader_scenario/scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +13,7 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -492,12 +493,21 @@ TEST(ScenarioErrors, InvalidModelsAndLimits) {
               {"obstacles.dynamic[0]", "period"});
   expectError(std::string(kFormation) +
                   "obstacles:\n  static:\n    - {center: [0, 0, 1], half_extent: [0, 1, 1]}\n",
-              {"obstacles.static[0]", "half-extent"});
-  expectError(std::string(kFormation) + "defaults: {v_max: [1, -1, 1]}\n", {"v_max"});
+              {"obstacles.static[0].half_extent", "line 4", "> 0", "[0, 1, 1]"});
+  // Ranges are checked as the file is read, so the message has the line.
+  expectError(std::string(kFormation) + "defaults: {v_max: [1, -1, 1]}\n",
+              {"defaults.v_max", "line 2", "> 0", "[1, -1, 1]"});
   expectError(std::string(kFormation) + "defaults: {a_max: [1, 1, 0]}\n", {"a_max"});
   expectError(std::string(kFormation) + "defaults: {half_extent: [1, 1, 0]}\n", {"half_extent"});
-  expectError(std::string(kFormation) + "goal_radius: 0\n", {"goal_radius"});
-  expectError(std::string(kFormation) + "timeout: -3\n", {"timeout"});
+  expectError(std::string(kFormation) + "goal_radius: 0\n", {"goal_radius", "line 2", "> 0"});
+  expectError(std::string(kFormation) + "timeout: -3\n", {"timeout", "line 2", "> 0", "-3"});
+  expectError(std::string(kFormation) +
+                  "obstacles:\n  dynamic:\n    - {type: updown, center: [0, 0, 1], amplitude: -1}\n",
+              {"obstacles.dynamic[0].amplitude", "line 4", ">= 0"});
+  expectError(std::string(kFormation) + "obstacles:\n  random: {radius: 0}\n",
+              {"obstacles.random.radius", "line 3", "> 0"});
+  expectError("formation: {type: circle, agents: 4, radius: -2}\n",
+              {"formation.radius", "line 1", "> 0"});
   expectError(std::string(kFormation) + "obstacles: {octomap_resolution: 0.0001}\n",
               {"octomap_resolution"});
   expectError(std::string(kFormation) + "obstacles: {octomap: \"\"}\n", {"obstacles.octomap"});
@@ -557,6 +567,124 @@ TEST(ScenarioValidate, StructChecks) {
   t = s;
   t.agents[3].start = t.agents[0].start + Vec3(0.1, 0, 0);
   EXPECT_NE(validateScenario(t).find("agents[3] (id 3): start"), std::string::npos);
+}
+
+// The schema's ranges hold for structs too (no lines there: the message names the item).
+TEST(ScenarioValidate, SchemaRangesOfStructs) {
+  Scenario s;
+  ASSERT_EQ(makeFormation("circle", 4, 3.0, 1.0, AgentSpec{}, &s.agents), "");
+  const auto expectMessage = [](const Scenario& t, const std::string& needle) {
+    const std::string e = validateScenario(t);
+    EXPECT_NE(e.find(needle), std::string::npos) << e << "\nexpected: " << needle;
+  };
+  Scenario t = s;
+  t.goal_radius = 0.0;
+  expectMessage(t, "goal_radius must be finite and > 0 (got 0)");
+  t = s;
+  t.timeout = std::nan("");
+  expectMessage(t, "timeout must be finite and > 0 (got nan)");
+  t = s;
+  t.octomap_resolution = 100.0;
+  expectMessage(t, "obstacles.octomap_resolution must be finite and in [0.01, 10] (got 100)");
+  t = s;
+  t.agents[1].v_max = Vec3(1, -1, 1);
+  expectMessage(t, "agents[1] (id 1): v_max must be finite and > 0 on every axis (got [1, -1, 1])");
+  t = s;
+  t.agents[2].id = -4;
+  expectMessage(t, "agents[2] (id -4): id must be >= 0 (got -4)");
+  t = s;
+  t.dynamic_obstacles.push_back(
+      ObstacleSpec{0, Model{Trefoil{0.0, 2.0, 0.0, Vec3(0, 0, 9)}, Vec3::Constant(0.4)}});
+  expectMessage(t, "obstacles.dynamic[0] (id 0): scale must be finite and > 0 (got 0)");
+  t = s;
+  t.dynamic_obstacles.push_back(
+      ObstacleSpec{0, Model{Trefoil{1.0, 0.0, 0.0, Vec3(0, 0, 9)}, Vec3::Constant(0.4)}});
+  expectMessage(t, "obstacles.dynamic[0] (id 0): slower must be finite and != 0 (got 0)");
+  t = s;
+  t.static_obstacles.push_back(
+      ObstacleSpec{1000, Model{Static{Vec3(9, 9, 2)}, Vec3(0.2, 0.0, 1.0)}});
+  expectMessage(t, "obstacles.static[0] (id 1000): half_extent must be finite and > 0");
+}
+
+// The writer's layout (YAML::Emitter through the schema): block maps, one flow map per item,
+// numbers in their shortest exact form, strings double-quoted.
+TEST(ScenarioYaml, WrittenLayout) {
+  Scenario s;
+  s.name = "two";
+  s.timeout = 12.5;
+  AgentSpec a;
+  a.start = Vec3(0, 0, 1);
+  a.goal = Vec3(5, 0.1, 1);
+  s.agents = {a};
+  a.id = 3;
+  a.start = Vec3(0, 2, 1);
+  a.goal = Vec3(-5, 2, 1e-3);
+  s.agents.push_back(a);
+  s.static_obstacles.push_back(ObstacleSpec{1000, Model{Static{Vec3(2, 5, 2)}, Vec3(0.2, 0.2, 2)}});
+  ASSERT_EQ(validateScenario(s), "");
+  EXPECT_EQ(toYaml(s),
+            "name: \"two\"\n"
+            "seed: 1\n"
+            "goal_radius: 0.15\n"
+            "timeout: 12.5\n"
+            "agents:\n"
+            "  - {id: 0, start: [0, 0, 1], goal: [5, 0.1, 1], half_extent: [0.15, 0.15, 0.15], "
+            "v_max: [1.7, 1.7, 1.7], a_max: [6.2, 6.2, 6.2]}\n"
+            "  - {id: 3, start: [0, 2, 1], goal: [-5, 2, 0.001], half_extent: [0.15, 0.15, 0.15], "
+            "v_max: [1.7, 1.7, 1.7], a_max: [6.2, 6.2, 6.2]}\n"
+            "obstacles:\n"
+            "  dynamic: []\n"
+            "  static:\n"
+            "    - {id: 1000, center: [2, 5, 2], half_extent: [0.2, 0.2, 2]}\n"
+            "  octomap_resolution: 0.1\n");
+}
+
+// Names and paths that YAML would otherwise read as something else come back as the same text.
+TEST(ScenarioYaml, StringsRoundTrip) {
+  for (const char* name : {"", "null", "~", "true", "123", "- a", "a: b", "#x", "[1, 2]", "'q'",
+                           "line\nbreak", "tab\there", "quote \" and \\", "\x01ctl", "é ü 日本"}) {
+    SCOPED_TRACE(name);
+    Scenario s;
+    s.name = name;
+    ASSERT_EQ(makeFormation("circle", 2, 3.0, 1.0, AgentSpec{}, &s.agents), "");
+    Scenario back;
+    ASSERT_EQ(parseScenario(toYaml(s), &back), "") << toYaml(s);
+    EXPECT_EQ(back.name, s.name) << toYaml(s);
+  }
+}
+
+fs::path repoRoot() { return fs::path(std::string(__FILE__)).parent_path().parent_path(); }
+
+// docs/scenarios.md carries the generated key table, so the documentation cannot drift from
+// the reader.
+TEST(ScenarioSchema, DocsCarryTheGeneratedTable) {
+  std::ifstream in(repoRoot() / "docs" / "scenarios.md");
+  ASSERT_TRUE(in.good());
+  std::stringstream doc;
+  doc << in.rdbuf();
+  const std::string md = schemaMarkdown();
+  EXPECT_NE(doc.str().find(md), std::string::npos)
+      << "docs/scenarios.md does not contain the schema table; regenerate it with\n"
+         "  build/scenario/mader-scenario --schema\nwhich prints:\n"
+      << md;
+}
+
+TEST(ScenarioSchema, RowsComeFromTheTables) {
+  const std::string md = schemaMarkdown();
+  for (const char* row :
+       {"| `goal_radius` | number, m | > 0 | 0.15 |", "| `seed` | integer | in [0, 4294967295] | 1 |",
+        "| `formation.type` | name | `circle`, `square`, `sphere` | required |",
+        "| `formation.agents` | integer | in [1, 1000] | required |",
+        "| `agents[].id` | integer | >= 0 | its index |",
+        "| `agents[].v_max` | [x, y, z], m/s | > 0 | from `defaults` |",
+        "| `defaults.v_max` | [x, y, z], m/s | > 0 | 1.7 each |",
+        "| `obstacles.dynamic[].slower` | number, s/rad | != 0 | 1 | trefoil: ",
+        "| `obstacles.dynamic[].half_extent` | [x, y, z], m | > 0 | 0.4 each |",
+        "| `obstacles.static[].id` | integer | >= 0 | 1000 + its index |",
+        "| `obstacles.octomap` | string | not empty | none |",
+        "| `obstacles.octomap_resolution` | number, m | in [0.01, 10] | 0.1 |"}) {
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+  }
 }
 
 // ------------------------------------------------------------------------------------------

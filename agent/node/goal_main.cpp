@@ -3,10 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
-#include <sstream>
 #include <string>
 #include <thread>
 
+#include "mader_cli/cli.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 
@@ -14,30 +14,13 @@ int main(int argc, char** argv) {
   int id = -1;
   uint32_t domain = 0;
   mader::Vec3 goal = mader::Vec3::Zero();
-  bool has_goal = false;
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string k = argv[i];
-      if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
-      const std::string v = argv[++i];
-      if (k == "--id") id = std::stoi(v);
-      else if (k == "--domain") domain = static_cast<uint32_t>(std::stoul(v));
-      else if (k == "--goal") {
-        std::istringstream in(v);
-        char c1 = 0, c2 = 0;
-        double x, y, z;
-        if (!(in >> x >> c1 >> y >> c2 >> z) || c1 != ',' || c2 != ',') throw std::runtime_error("--goal: expected x,y,z");
-        goal = mader::Vec3(x, y, z);
-        has_goal = goal.allFinite();
-      } else throw std::runtime_error("unknown argument " + k);
-    }
-    if (id < 0 || id >= mader::dds::kMaxId || !has_goal || domain > 230) {
-      throw std::runtime_error("need --id in [0, 1e6), a finite --goal x,y,z, --domain <= 230");
-    }
-  } catch (const std::exception& e) {
-    std::cerr << "mader-goal: " << e.what() << "\nusage: mader-goal --id K --goal x,y,z [--domain D]\n";
-    return 2;
-  }
+  CLI::App app{"Sends a running agent a new terminal goal.", "mader-goal"};
+  mader::cli::addInteger(app, "--id", &id, "the agent's id, in [0, 1e6)")->required()->default_str("");
+  mader::cli::addVec3(app, "--goal", &goal, "the new goal x,y,z (m)")->required();
+  mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
+  if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (id < 0 || id >= mader::dds::kMaxId) return mader::cli::usageError(app, "--id must be in [0, 1e6)");
+  if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
   try {
     mader::dds::Participant pp(domain);
     mader::dds::Qos q;

@@ -23,12 +23,13 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "mader_cli/cli.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/dds.hpp"
 
@@ -39,21 +40,6 @@ void onSignal(int) { g_running = false; }
 
 const std::vector<std::string> kAllKinds = {"nan",    "inf",  "times", "sizes",  "huge",  "kind", "id",
                                             "extent", "future", "skew", "past", "flood", "forged", "ack"};
-
-void usage() {
-  std::cerr << "usage: mader-hostile --domain D --epoch E [--rate R] [--kinds all|K1,K2,...]\n"
-               "                     [--seed S] [--period S] [--flood-hz F] [--forge-ids 0,1]\n"
-               "                     [--duration S]\n"
-               "kinds: nan inf times sizes huge kind id extent future skew past flood forged ack\n";
-}
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(item);
-  return out;
-}
 
 // A raw trajectory message: a hold at p over [t0, t0 + segs * 0.5].
 struct Raw {
@@ -93,52 +79,44 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   std::set<std::string> kinds(kAllKinds.begin(), kAllKinds.end());
   std::vector<int> forge_ids = {0};
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string k = argv[i];
-      auto next = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
-        return argv[++i];
-      };
-      if (k == "--domain") domain = static_cast<uint32_t>(std::stoul(next()));
-      else if (k == "--epoch") epoch = std::stod(next());
-      else if (k == "--rate") rate = std::stod(next());
-      else if (k == "--seed") seed = std::stoull(next());
-      else if (k == "--period") period = std::stod(next());
-      else if (k == "--flood-hz") flood_hz = std::stod(next());
-      else if (k == "--duration") duration = std::stod(next());
-      else if (k == "--kinds") {
-        const std::string v = next();
+  CLI::App app{"Publishes malformed and hostile trajectory messages while a swap runs.\n"
+               "kinds: nan inf times sizes huge kind id extent future skew past flood forged ack",
+               "mader-hostile"};
+  mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
+  mader::cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
+  mader::cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
+  mader::cli::addInteger(app, "--seed", &seed, "random seed");
+  mader::cli::addNumber(app, "--period", &period, "s of simulation time between rounds, in [0.001, 60]");
+  mader::cli::addNumber(app, "--flood-hz", &flood_hz, "messages per second of the flood kind, in (0, 5000]");
+  mader::cli::addNumber(app, "--duration", &duration, "s of simulation time to run (< 0: until stopped)");
+  mader::cli::addNameList(
+      app, "--kinds",
+      [&](const std::vector<std::string>& items) -> std::string {
         kinds.clear();
-        for (const std::string& s : split(v)) {
-          if (s == "all") {
+        for (const std::string& k : items) {
+          if (k == "all") {
             kinds.insert(kAllKinds.begin(), kAllKinds.end());
-          } else if (std::find(kAllKinds.begin(), kAllKinds.end(), s) != kAllKinds.end()) {
-            kinds.insert(s);
+          } else if (std::find(kAllKinds.begin(), kAllKinds.end(), k) != kAllKinds.end()) {
+            kinds.insert(k);
           } else {
-            throw std::runtime_error("--kinds: unknown kind '" + s + "'");
+            return "unknown kind '" + k + "'";
           }
         }
-      } else if (k == "--forge-ids") {
-        forge_ids.clear();
-        for (const std::string& s : split(next())) forge_ids.push_back(std::stoi(s));
-      } else if (k == "--help" || k == "-h") {
-        usage();
-        return 0;
-      } else {
-        throw std::runtime_error("unknown argument " + k);
-      }
-    }
-    if (domain > 230) throw std::runtime_error("--domain must be in [0, 230]");
-    if (!(period >= 0.001 && period <= 60)) throw std::runtime_error("--period must be in [0.001, 60] s");
-    if (!(flood_hz > 0 && flood_hz <= 5000)) throw std::runtime_error("--flood-hz must be in (0, 5000]");
-    if (kinds.empty()) throw std::runtime_error("--kinds: none given");
-    const std::string e = mader::dds::resolveClock(&epoch, rate);
-    if (!e.empty()) throw std::runtime_error(e);
-  } catch (const std::exception& ex) {
-    std::cerr << "mader-hostile: " << ex.what() << "\n";
-    usage();
-    return 2;
+        return {};
+      },
+      "all", "the kinds to send: all, or a list of them");
+  mader::cli::addIdList(app, "--forge-ids", &forge_ids, "the agent ids the forged kinds claim");
+  if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
+  if (!(period >= 0.001 && period <= 60)) {
+    return mader::cli::usageError(app, "--period must be in [0.001, 60] s");
+  }
+  if (!(flood_hz > 0 && flood_hz <= 5000)) {
+    return mader::cli::usageError(app, "--flood-hz must be in (0, 5000]");
+  }
+  if (kinds.empty()) return mader::cli::usageError(app, "--kinds: none given");
+  if (const std::string e = mader::dds::resolveClock(&epoch, rate); !e.empty()) {
+    return mader::cli::usageError(app, e);
   }
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
@@ -258,12 +236,6 @@ int main(int argc, char** argv) {
     std::cerr << "mader-hostile: " << ex.what() << "\n";
     return 1;
   }
-  std::cout << "{\"sent\":{";
-  bool first = true;
-  for (const auto& [k, n] : sent) {
-    std::cout << (first ? "" : ",") << "\"" << k << "\":" << n;
-    first = false;
-  }
-  std::cout << "}}\n";
+  std::cout << nlohmann::json{{"sent", sent}}.dump() << "\n";
   return 0;
 }

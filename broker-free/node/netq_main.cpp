@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "mader_cli/cli.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/fault_shim.hpp"
 
@@ -81,11 +82,6 @@ int onPacket(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   return 0;
 }
 
-void usage() {
-  std::cerr << "usage: mader-netq --queue N [--fault SPEC] [--seed S] [--id K]\n"
-               "                  [--partition IDS@T0-T1]... [--epoch E] [--rate R] [--subnet A.B.C]\n";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -96,41 +92,44 @@ int main(int argc, char** argv) {
   double epoch = 0.0, rate = 1.0;
   Context ctx;
   std::string subnet = "10.201.1";
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string k = argv[i];
-      auto next = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
-        return argv[++i];
-      };
-      if (k == "--queue") queue = std::stoi(next());
-      else if (k == "--fault") {
-        const std::string e = dds::parseFaultSpec(next(), &spec);
-        if (!e.empty()) throw std::runtime_error("--fault: " + e);
-      } else if (k == "--seed") seed = std::stoull(next());
-      else if (k == "--id") ctx.own_id = std::stoi(next());
-      else if (k == "--partition") {
-        dds::Partition p;
-        const std::string e = dds::parsePartition(next(), &p);
-        if (!e.empty()) throw std::runtime_error("--partition: " + e);
-        ctx.partitions.push_back(p);
-      } else if (k == "--epoch") epoch = std::stod(next());
-      else if (k == "--rate") rate = std::stod(next());
-      else if (k == "--subnet") subnet = next();
-      else if (k == "--help" || k == "-h") { usage(); return 0; }
-      else throw std::runtime_error("unknown argument " + k);
+  std::vector<std::string> partitions;
+  CLI::App app{"Holds, drops or passes the packets an NFQUEUE rule hands it (OS-level faults in a\n"
+               "network namespace; run inside it, as root).",
+               "mader-netq"};
+  mader::cli::addInteger(app, "--queue", &queue, "NFQUEUE number, in [0, 65535]")->required();
+  std::string fault;
+  app.add_option("--fault", fault, "the fault shim's spec (delay, jitter, loss ...)")
+      ->type_name("SPEC")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  mader::cli::addInteger(app, "--seed", &seed, "random seed");
+  mader::cli::addInteger(app, "--id", &ctx.own_id, "this namespace's agent id");
+  app.add_option("--partition", partitions, "IDS@T0-T1: cut IDS off from the others in [T0, T1] s (repeatable)")
+      ->type_name("IDS@T0-T1");
+  mader::cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
+  mader::cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
+  app.add_option("--subnet", subnet, "the agents' addresses are A.B.C.(id + 1)")
+      ->type_name("A.B.C")
+      ->capture_default_str()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (const std::string e = dds::parseFaultSpec(fault, &spec); !e.empty()) {
+    return mader::cli::usageError(app, "--fault: " + e);
+  }
+  for (const std::string& text : partitions) {
+    dds::Partition p;
+    if (const std::string e = dds::parsePartition(text, &p); !e.empty()) {
+      return mader::cli::usageError(app, "--partition: " + e);
     }
-    if (queue < 0 || queue > 65535) throw std::runtime_error("--queue must be in [0, 65535]");
-    in_addr a{};
-    if (inet_pton(AF_INET, (subnet + ".0").c_str(), &a) != 1)
-      throw std::runtime_error("--subnet: expected A.B.C, got '" + subnet + "'");
-    ctx.subnet = ntohl(a.s_addr) >> 8;
-    const std::string e = dds::resolveClock(&epoch, rate);
-    if (!e.empty()) throw std::runtime_error(e);
-  } catch (const std::exception& ex) {
-    std::cerr << "mader-netq: " << ex.what() << "\n";
-    usage();
-    return 2;
+    ctx.partitions.push_back(p);
+  }
+  if (queue < 0 || queue > 65535) return mader::cli::usageError(app, "--queue must be in [0, 65535]");
+  in_addr a{};
+  if (inet_pton(AF_INET, (subnet + ".0").c_str(), &a) != 1) {
+    return mader::cli::usageError(app, "--subnet: expected A.B.C, got '" + subnet + "'");
+  }
+  ctx.subnet = ntohl(a.s_addr) >> 8;
+  if (const std::string e = dds::resolveClock(&epoch, rate); !e.empty()) {
+    return mader::cli::usageError(app, e);
   }
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);

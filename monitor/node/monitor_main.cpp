@@ -14,12 +14,13 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "mader_cli/cli.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 #include "mader_monitor/flown.hpp"
 #include "mader_monitor/metrics.hpp"
-#include "mader_obstacles/scenario.hpp"
+#include "mader_scenario/scenario.hpp"
 
 using namespace mader;
 using nlohmann::json;
@@ -29,11 +30,6 @@ std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-void usage() {
-  std::cerr << "usage: mader-monitor --scenario S.yaml --out DIR [--domain D] [--epoch E]\n"
-               "                     [--rate R] [--timeout S] [--progress S]\n";
-}
 
 // Full precision: the log must be enough to rebuild every flown path exactly.
 std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
@@ -45,36 +41,29 @@ int main(int argc, char** argv) {
   uint32_t domain = 0;
   double epoch = 0.0, rate = 1.0, timeout = -1.0, progress = 1.0;
   scenario::Scenario sc;
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string k = argv[i];
-      auto next = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
-        return argv[++i];
-      };
-      if (k == "--scenario") path = next();
-      else if (k == "--out") out_dir = next();
-      else if (k == "--domain") domain = static_cast<uint32_t>(std::stoul(next()));
-      else if (k == "--epoch") epoch = std::stod(next());
-      else if (k == "--rate") rate = std::stod(next());
-      else if (k == "--timeout") timeout = std::stod(next());
-      else if (k == "--progress") progress = std::stod(next());
-      else if (k == "--help" || k == "-h") { usage(); return 0; }
-      else throw std::runtime_error("unknown argument " + k);
-    }
-    if (path.empty() || out_dir.empty()) throw std::runtime_error("--scenario and --out are required");
-    const std::string e = scenario::loadScenario(path, &sc);
-    if (!e.empty()) throw std::runtime_error(path + ": " + e);
-    if (timeout <= 0.0) timeout = sc.timeout;
-    if (!std::isfinite(timeout) || timeout > 1e5) throw std::runtime_error("bad --timeout");
-    const std::string ce = dds::resolveClock(&epoch, rate);
-    if (!ce.empty()) throw std::runtime_error(ce);
-    mkdir(out_dir.c_str(), 0755);
-  } catch (const std::exception& ex) {
-    std::cerr << "mader-monitor: " << ex.what() << "\n";
-    usage();
+  CLI::App app{"Observes a run over DDS, checks safety independently of the agents, decides when the\n"
+               "run is over, and writes DIR/run.jsonl and DIR/report.json.",
+               "mader-monitor"};
+  app.add_option("--scenario", path, "the scenario file (docs/scenarios.md)")
+      ->type_name("S.yaml")
+      ->required();
+  app.add_option("--out", out_dir, "folder for run.jsonl and report.json")->type_name("DIR")->required();
+  cli::addInteger(app, "--domain", &domain, "DDS domain");
+  cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
+  cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
+  cli::addNumber(app, "--timeout", &timeout, "s of simulation time (<= 0: the scenario's)");
+  cli::addNumber(app, "--progress", &progress, "s between progress lines (<= 0: none)");
+  if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (const std::string e = scenario::loadScenario(path, &sc); !e.empty()) {
+    std::cerr << "mader-monitor: " << path << ": " << e << "\n";
     return 2;
   }
+  if (timeout <= 0.0) timeout = sc.timeout;
+  if (!std::isfinite(timeout) || timeout > 1e5) return cli::usageError(app, "bad --timeout");
+  if (const std::string ce = dds::resolveClock(&epoch, rate); !ce.empty()) {
+    return cli::usageError(app, ce);
+  }
+  mkdir(out_dir.c_str(), 0755);
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
 

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "mader_cli/cli.hpp"
+
 using nlohmann::json;
 
 namespace {
@@ -34,13 +36,17 @@ int main(int argc, char** argv) {
   std::string label = "runs";
   std::vector<std::string> dirs;
   bool header = false, faults = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--label" && i + 1 < argc) label = argv[++i];
-    else if (a == "--header") header = true;
-    else if (a == "--faults") faults = true;
-    else dirs.push_back(a);
-  }
+  CLI::App app{"Aggregates the report.json of several runs into one markdown table row (or a header\n"
+               "with --header).",
+               "mader-summary"};
+  app.add_option("--label", label, "the row's first cell")->capture_default_str()->multi_option_policy(
+      CLI::MultiOptionPolicy::TakeLast);
+  app.add_flag("--header", header, "print the table's header first");
+  app.add_flag("--faults", faults,
+               "the fault experiments' columns (travel time, late, dropped and rejected messages, "
+               "largest jump) instead of the compute ones");
+  app.add_option("dirs", dirs, "run folders, each with a report.json")->type_name("DIR");
+  if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (header && faults) {
     std::printf("| cell | runs | collision-free runs | collision-free agents %% | all reached | "
                 "mean travel time s | stops/run | late msgs/run | dropped msgs/run | "

@@ -10,11 +10,12 @@
 #include <sstream>
 #include <string>
 
+#include "mader_cli/cli.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 #include "mader_obstacles/fit.hpp"
-#include "mader_obstacles/scenario.hpp"
+#include "mader_scenario/scenario.hpp"
 
 using namespace mader;
 
@@ -32,10 +33,6 @@ void insertBox(octomap::OcTree* tree, const Box& b) {
         tree->updateNode(octomap::point3d(std::min(x, hi.x()), std::min(y, hi.y()), std::min(z, hi.z())), true, true);
 }
 
-void usage() {
-  std::cerr << "usage: mader-obstacles --scenario S.yaml [--domain D] [--epoch E] [--rate R]\n"
-               "                       [--horizon H] [--refresh P]\n";
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -43,35 +40,28 @@ int main(int argc, char** argv) {
   uint32_t domain = 0;
   double epoch = 0.0, rate = 1.0, horizon = 6.0, refresh = 0.5;
   scenario::Scenario sc;
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string k = argv[i];
-      auto next = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::runtime_error("missing value after " + k);
-        return argv[++i];
-      };
-      if (k == "--scenario") path = next();
-      else if (k == "--domain") domain = static_cast<uint32_t>(std::stoul(next()));
-      else if (k == "--epoch") epoch = std::stod(next());
-      else if (k == "--rate") rate = std::stod(next());
-      else if (k == "--horizon") horizon = std::stod(next());
-      else if (k == "--refresh") refresh = std::stod(next());
-      else if (k == "--help" || k == "-h") { usage(); return 0; }
-      else throw std::runtime_error("unknown argument " + k);
-    }
-    if (path.empty()) throw std::runtime_error("--scenario is required");
-    if (!(horizon > 0.5) || !(refresh > 0.0) || !(refresh < horizon / 2) || horizon > 600) {
-      throw std::runtime_error("need 0.5 < horizon <= 600 and 0 < refresh < horizon / 2");
-    }
-    if (domain > 230) throw std::runtime_error("--domain must be in [0, 230]");
-    const std::string e = scenario::loadScenario(path, &sc);
-    if (!e.empty()) throw std::runtime_error(path + ": " + e);
-    const std::string ce = dds::resolveClock(&epoch, rate);
-    if (!ce.empty()) throw std::runtime_error(ce);
-  } catch (const std::exception& ex) {
-    std::cerr << "mader-obstacles: " << ex.what() << "\n";
-    usage();
+  CLI::App app{"Publishes every dynamic obstacle's predicted trajectory, refreshed periodically, and\n"
+               "the static map once.",
+               "mader-obstacles"};
+  app.add_option("--scenario", path, "the scenario file (docs/scenarios.md)")
+      ->type_name("S.yaml")
+      ->required();
+  mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
+  mader::cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
+  mader::cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
+  mader::cli::addNumber(app, "--horizon", &horizon, "s of prediction published, in (0.5, 600]");
+  mader::cli::addNumber(app, "--refresh", &refresh, "s between publications, in (0, horizon / 2)");
+  if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (!(horizon > 0.5) || !(refresh > 0.0) || !(refresh < horizon / 2) || horizon > 600) {
+    return mader::cli::usageError(app, "need 0.5 < horizon <= 600 and 0 < refresh < horizon / 2");
+  }
+  if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
+  if (const std::string e = scenario::loadScenario(path, &sc); !e.empty()) {
+    std::cerr << "mader-obstacles: " << path << ": " << e << "\n";
     return 2;
+  }
+  if (const std::string e = dds::resolveClock(&epoch, rate); !e.empty()) {
+    return mader::cli::usageError(app, e);
   }
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);

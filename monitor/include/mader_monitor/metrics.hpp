@@ -21,7 +21,7 @@
 
 #include "mader/types.hpp"
 #include "mader_monitor/flown.hpp"
-#include "mader_obstacles/scenario.hpp"
+#include "mader_scenario/scenario.hpp"
 
 namespace mader::monitor {
 

@@ -1,7 +1,9 @@
 // Scenario files (YAML): everything an experiment needs to be reproduced from its file and
-// seed: the agents (start, goal, box, limits), the dynamic obstacles (motion models) and the
-// static obstacles (pillars, or an OctoMap .bt file), and the run parameters. Read once, at
-// the edge, into these structs; every field is validated with a clear message.
+// seed: the agents (start, goal, box, limits), the dynamic obstacles (motion models from
+// mader_obstacles) and the static obstacles (pillars, or an OctoMap .bt file), and the run
+// parameters. Read once, at the edge, into these structs; one schema (a table of fields with
+// key, type, range, default and doc) reads, validates and writes them, and describes the
+// format (schemaMarkdown; docs/scenarios.md).
 #pragma once
 
 #include <string>
@@ -37,6 +39,11 @@ struct Scenario {
   std::string octomap_file;                    // optional .bt file with more static obstacles
   double octomap_resolution = 0.1;             // m, for the map built from static_obstacles
 };
+
+// Boxes overlap when |delta_k| < h_a,k + h_b,k on all three axes (touching is allowed).
+inline bool boxesOverlap(const Vec3& ca, const Vec3& ha, const Vec3& cb, const Vec3& hb) {
+  return ((ca - cb).cwiseAbs().array() < (ha + hb).array()).all();
+}
 
 // Limits that keep a scenario file from asking for absurd amounts of work.
 inline constexpr int kMaxAgents = 1000;
@@ -83,17 +90,22 @@ std::string parseScenario(const std::string& yaml_text, Scenario* out);
 // relative `octomap` is resolved against the file's folder (stored as an absolute path) and
 // must exist. Without `name` the name is the file's stem.
 std::string loadScenario(const std::string& path, Scenario* out);
-// Writes a scenario back as YAML that parseScenario reads to the same values (bit for bit):
-// explicit agents and obstacles (no formation, no random section).
+// Writes a scenario back as YAML (through YAML::Emitter, from the schema) that parseScenario
+// reads to the same values (bit for bit): explicit agents and obstacles (no formation, no
+// random section), numbers in their shortest exact form.
 std::string toYaml(const Scenario& s);
+// The schema as markdown tables, one row per key (path, type, range, default, meaning): the
+// "Keys" section of docs/scenarios.md is this text (a test keeps them equal;
+// `mader-scenario --schema` prints it).
+std::string schemaMarkdown();
 // Checks a scenario: at least one agent and at most kMaxAgents, at most kMaxObstacles
 // obstacles, ids >= 0 and unique (agents among agents, obstacles among all obstacles), finite
 // values, positive sizes and limits, obstacle models valid (Model::validate), dynamic obstacles
 // moving (trefoil or up-down) and static ones Static, starts not overlapping each other or any
-// obstacle at t = 0, goals not overlapping each other or any static obstacle, goal_radius > 0,
-// timeout > 0, octomap_resolution in [kMinOctomapResolution, kMaxOctomapResolution]. Boxes
-// overlap when |delta_k| < h_a,k + h_b,k on all three axes. The message names what failed,
-// e.g. "agents[1] (id 1): start overlaps the start of agents[0] (id 0)".
+// obstacle at t = 0, goals not overlapping each other or any static obstacle (boxesOverlap),
+// and every value in its schema range (goal_radius > 0, timeout > 0, octomap_resolution in
+// [kMinOctomapResolution, kMaxOctomapResolution], ...). The message names what failed, e.g.
+// "agents[1] (id 1): start [0.2, 0.1, 1] overlaps the start of agents[0] (id 0) [0, 0, 1]".
 std::string validateScenario(const Scenario& s);
 
 }  // namespace mader::scenario
