@@ -55,9 +55,10 @@ int main(int argc, char** argv) {
   double terminal_hold = PlannerOptions().terminal_hold_s;
   std::string json_path;
   bool verbose = false;
-  CLI::App app{"Fixed-seed suites of single-iteration planning problems, run for each basis and\n"
-               "optimizer configuration.",
-               "mader-bench"};
+  CLI::App app{
+      "Fixed-seed suites of single-iteration planning problems, run for each basis and\n"
+      "optimizer configuration.",
+      "mader-bench"};
   cli::addNameList(
       app, "--suites",
       [&](const std::vector<std::string>& items) -> std::string {
@@ -104,13 +105,14 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "write the figures to FILE as JSON")->type_name("FILE");
   app.add_flag("--verbose", verbose, "print every failure to stderr");
   if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (problems < 1 || problems > 100000) return cli::usageError(app, "--problems must be in [1, 100000]");
+  if (problems < 1 || problems > 100000)
+    return cli::usageError(app, "--problems must be in [1, 100000]");
   if (!(search_ms > 0) || !(opt_ms > 0)) return cli::usageError(app, "budgets must be > 0");
 
   // Keys in the order they were always written.
-  json js = {{"problems_per_suite", problems}, {"seed", seed}, {"search_budget_ms", search_ms},
-             {"opt_budget_ms", opt_ms}, {"terminal_hold_s", terminal_hold},
-             {"suites", json::array()}};
+  json js = {{"problems_per_suite", problems},   {"seed", seed},
+             {"search_budget_ms", search_ms},    {"opt_budget_ms", opt_ms},
+             {"terminal_hold_s", terminal_hold}, {"suites", json::array()}};
   std::printf("%-8s %-10s %-11s %5s %8s | %8s %8s %8s | %8s %8s | %8s %8s | %9s  %s\n", "suite",
               "basis", "optimizer", "N", "success", "tot_med", "tot_p95", "tot_max", "srch_med",
               "srch_p95", "opt_med", "opt_p95", "cost_med", "failures");
@@ -163,15 +165,20 @@ int main(int argc, char** argv) {
                     100.0 * ok / problems, st.median, st.p95, st.max, ss.median, ss.p95,
                     so.median, so.p95, sc.median, fail.str().c_str());
         std::fflush(stdout);
-        js["suites"].push_back(
-            {{"name", bench::toString(suite)}, {"basis", toString(basis)},
-             {"optimizer", toString(kind)}, {"problems", problems},
-             {"success_rate", static_cast<double>(ok) / problems}, {"total_ms", toJson(st)},
-             {"search_ms", toJson(ss)}, {"opt_ms", toJson(so)},
-             {"cost", {{"median", sc.median}}},
-             {"failures",
-              {{"search", reasons[2]}, {"infeasible", reasons[3]}, {"deadline", reasons[4]},
-               {"check", reasons[5]}}}});
+        js["suites"].push_back({{"name", bench::toString(suite)},
+                                {"basis", toString(basis)},
+                                {"optimizer", toString(kind)},
+                                {"problems", problems},
+                                {"success_rate", static_cast<double>(ok) / problems},
+                                {"total_ms", toJson(st)},
+                                {"search_ms", toJson(ss)},
+                                {"opt_ms", toJson(so)},
+                                {"cost", {{"median", sc.median}}},
+                                {"failures",
+                                 {{"search", reasons[2]},
+                                  {"infeasible", reasons[3]},
+                                  {"deadline", reasons[4]},
+                                  {"check", reasons[5]}}}});
       }
     }
   }

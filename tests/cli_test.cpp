@@ -42,8 +42,8 @@ TEST(CliParse, IntegersAreDecimalWholeAndInRange) {
   EXPECT_EQ(x, 10);  // decimal, not octal
   EXPECT_EQ(parseInteger("-4", -10, 10, &x), "");
   EXPECT_EQ(x, -4);
-  for (const char* bad : {"3abc", "", "1.5", "1e3", "0x10", "+-1", "11", "-11",
-                          "99999999999999999999999"}) {
+  for (const char* bad :
+       {"3abc", "", "1.5", "1e3", "0x10", "+-1", "11", "-11", "99999999999999999999999"}) {
     SCOPED_TRACE(bad);
     x = 5;
     EXPECT_NE(parseInteger(bad, -10, 10, &x), "");
@@ -66,8 +66,8 @@ TEST(CliParse, Vec3IsThreeFiniteNumbers) {
   Vec3 v(9, 9, 9);
   EXPECT_EQ(parseVec3("1,-2.5,3e2", &v), "");
   EXPECT_EQ(v, Vec3(1, -2.5, 300));
-  for (const char* bad : {"1,2", "1,2,3,4", "1,2,3abc", "1, 2, 3", "1,,3", "", "1;2;3",
-                          "1,nan,3", "1,2,inf", "x,y,z"}) {
+  for (const char* bad : {"1,2", "1,2,3,4", "1,2,3abc", "1, 2, 3", "1,,3", "", "1;2;3", "1,nan,3",
+                          "1,2,inf", "x,y,z"}) {
     SCOPED_TRACE(bad);
     v = Vec3(9, 9, 9);
     const std::string e = parseVec3(bad, &v);
@@ -144,7 +144,7 @@ struct Flags {
 TEST(CliOptions, ValuesAreParsed) {
   Flags f;
   const Outcome r = run(f.app, {"--rate", "2.5", "--id", "-3", "--seed", "4000000000", "--goal",
-                            "1,-2,3", "--peers", "4,5", "--kinds", "b,a"});
+                                "1,-2,3", "--peers", "4,5", "--kinds", "b,a"});
   EXPECT_EQ(r.rc, -1) << r.err;
   EXPECT_EQ(f.rate, 2.5);
   EXPECT_EQ(f.id, -3);  // a negative number is a value, not a flag
@@ -196,7 +196,8 @@ TEST(CliOptions, HelpExitsZeroAndListsFlagsWithDefaults) {
   const Outcome r = run(f.app, {"--help"});
   EXPECT_EQ(r.rc, 0);
   EXPECT_EQ(r.err, "");
-  for (const char* n : {"--rate", "--id", "--seed", "--goal", "--peers", "--kinds", "test program"}) {
+  for (const char* n :
+       {"--rate", "--id", "--seed", "--goal", "--peers", "--kinds", "test program"}) {
     EXPECT_NE(r.out.find(n), std::string::npos) << n << "\n" << r.out;
   }
   EXPECT_NE(r.out.find("=0"), std::string::npos) << r.out;  // --peers' default

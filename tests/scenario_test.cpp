@@ -501,9 +501,10 @@ TEST(ScenarioErrors, InvalidModelsAndLimits) {
   expectError(std::string(kFormation) + "defaults: {half_extent: [1, 1, 0]}\n", {"half_extent"});
   expectError(std::string(kFormation) + "goal_radius: 0\n", {"goal_radius", "line 2", "> 0"});
   expectError(std::string(kFormation) + "timeout: -3\n", {"timeout", "line 2", "> 0", "-3"});
-  expectError(std::string(kFormation) +
-                  "obstacles:\n  dynamic:\n    - {type: updown, center: [0, 0, 1], amplitude: -1}\n",
-              {"obstacles.dynamic[0].amplitude", "line 4", ">= 0"});
+  expectError(
+      std::string(kFormation) +
+          "obstacles:\n  dynamic:\n    - {type: updown, center: [0, 0, 1], amplitude: -1}\n",
+      {"obstacles.dynamic[0].amplitude", "line 4", ">= 0"});
   expectError(std::string(kFormation) + "obstacles:\n  random: {radius: 0}\n",
               {"obstacles.random.radius", "line 3", "> 0"});
   expectError("formation: {type: circle, agents: 4, radius: -2}\n",
@@ -671,18 +672,18 @@ TEST(ScenarioSchema, DocsCarryTheGeneratedTable) {
 
 TEST(ScenarioSchema, RowsComeFromTheTables) {
   const std::string md = schemaMarkdown();
-  for (const char* row :
-       {"| `goal_radius` | number, m | > 0 | 0.15 |", "| `seed` | integer | in [0, 4294967295] | 1 |",
-        "| `formation.type` | name | `circle`, `square`, `sphere` | required |",
-        "| `formation.agents` | integer | in [1, 1000] | required |",
-        "| `agents[].id` | integer | >= 0 | its index |",
-        "| `agents[].v_max` | [x, y, z], m/s | > 0 | from `defaults` |",
-        "| `defaults.v_max` | [x, y, z], m/s | > 0 | 1.7 each |",
-        "| `obstacles.dynamic[].slower` | number, s/rad | != 0 | 1 | trefoil: ",
-        "| `obstacles.dynamic[].half_extent` | [x, y, z], m | > 0 | 0.4 each |",
-        "| `obstacles.static[].id` | integer | >= 0 | 1000 + its index |",
-        "| `obstacles.octomap` | string | not empty | none |",
-        "| `obstacles.octomap_resolution` | number, m | in [0.01, 10] | 0.1 |"}) {
+  for (const char* row : {"| `goal_radius` | number, m | > 0 | 0.15 |",
+                          "| `seed` | integer | in [0, 4294967295] | 1 |",
+                          "| `formation.type` | name | `circle`, `square`, `sphere` | required |",
+                          "| `formation.agents` | integer | in [1, 1000] | required |",
+                          "| `agents[].id` | integer | >= 0 | its index |",
+                          "| `agents[].v_max` | [x, y, z], m/s | > 0 | from `defaults` |",
+                          "| `defaults.v_max` | [x, y, z], m/s | > 0 | 1.7 each |",
+                          "| `obstacles.dynamic[].slower` | number, s/rad | != 0 | 1 | trefoil: ",
+                          "| `obstacles.dynamic[].half_extent` | [x, y, z], m | > 0 | 0.4 each |",
+                          "| `obstacles.static[].id` | integer | >= 0 | 1000 + its index |",
+                          "| `obstacles.octomap` | string | not empty | none |",
+                          "| `obstacles.octomap_resolution` | number, m | in [0.01, 10] | 0.1 |"}) {
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   }
 }

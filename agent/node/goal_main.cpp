@@ -15,11 +15,14 @@ int main(int argc, char** argv) {
   uint32_t domain = 0;
   mader::Vec3 goal = mader::Vec3::Zero();
   CLI::App app{"Sends a running agent a new terminal goal.", "mader-goal"};
-  mader::cli::addInteger(app, "--id", &id, "the agent's id, in [0, 1e6)")->required()->default_str("");
+  mader::cli::addInteger(app, "--id", &id, "the agent's id, in [0, 1e6)")
+      ->required()
+      ->default_str("");
   mader::cli::addVec3(app, "--goal", &goal, "the new goal x,y,z (m)")->required();
   mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (id < 0 || id >= mader::dds::kMaxId) return mader::cli::usageError(app, "--id must be in [0, 1e6)");
+  if (id < 0 || id >= mader::dds::kMaxId)
+    return mader::cli::usageError(app, "--id must be in [0, 1e6)");
   if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
   try {
     mader::dds::Participant pp(domain);

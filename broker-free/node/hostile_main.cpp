@@ -79,16 +79,20 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   std::set<std::string> kinds(kAllKinds.begin(), kAllKinds.end());
   std::vector<int> forge_ids = {0};
-  CLI::App app{"Publishes malformed and hostile trajectory messages while a swap runs.\n"
-               "kinds: nan inf times sizes huge kind id extent future skew past flood forged ack",
-               "mader-hostile"};
+  CLI::App app{
+      "Publishes malformed and hostile trajectory messages while a swap runs.\n"
+      "kinds: nan inf times sizes huge kind id extent future skew past flood forged ack",
+      "mader-hostile"};
   mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
   mader::cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
   mader::cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
   mader::cli::addInteger(app, "--seed", &seed, "random seed");
-  mader::cli::addNumber(app, "--period", &period, "s of simulation time between rounds, in [0.001, 60]");
-  mader::cli::addNumber(app, "--flood-hz", &flood_hz, "messages per second of the flood kind, in (0, 5000]");
-  mader::cli::addNumber(app, "--duration", &duration, "s of simulation time to run (< 0: until stopped)");
+  mader::cli::addNumber(app, "--period", &period,
+                        "s of simulation time between rounds, in [0.001, 60]");
+  mader::cli::addNumber(app, "--flood-hz", &flood_hz,
+                        "messages per second of the flood kind, in (0, 5000]");
+  mader::cli::addNumber(app, "--duration", &duration,
+                        "s of simulation time to run (< 0: until stopped)");
   mader::cli::addNameList(
       app, "--kinds",
       [&](const std::vector<std::string>& items) -> std::string {

@@ -93,18 +93,23 @@ int main(int argc, char** argv) {
   Context ctx;
   std::string subnet = "10.201.1";
   std::vector<std::string> partitions;
-  CLI::App app{"Holds, drops or passes the packets an NFQUEUE rule hands it (OS-level faults in a\n"
-               "network namespace; run inside it, as root).",
-               "mader-netq"};
-  mader::cli::addInteger(app, "--queue", &queue, "NFQUEUE number, in [0, 65535]")->required();
+  CLI::App app{
+      "Holds, drops or passes the packets an NFQUEUE rule hands it (OS-level faults in a\n"
+      "network namespace; run inside it, as root).",
+      "mader-netq"};
+  mader::cli::addInteger(app, "--queue", &queue, "NFQUEUE number, in [0, 65535]")
+      ->required()
+      ->default_str("");
   std::string fault;
   app.add_option("--fault", fault, "the fault shim's spec (delay, jitter, loss ...)")
       ->type_name("SPEC")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   mader::cli::addInteger(app, "--seed", &seed, "random seed");
   mader::cli::addInteger(app, "--id", &ctx.own_id, "this namespace's agent id");
-  app.add_option("--partition", partitions, "IDS@T0-T1: cut IDS off from the others in [T0, T1] s (repeatable)")
-      ->type_name("IDS@T0-T1");
+  app.add_option("--partition", partitions,
+                 "IDS@T0-T1: cut IDS off from the others in [T0, T1] s (repeatable)")
+      ->type_name("IDS@T0-T1")
+      ->allow_extra_args(false);  // one value per --partition
   mader::cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
   mader::cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
   app.add_option("--subnet", subnet, "the agents' addresses are A.B.C.(id + 1)")
@@ -122,7 +127,8 @@ int main(int argc, char** argv) {
     }
     ctx.partitions.push_back(p);
   }
-  if (queue < 0 || queue > 65535) return mader::cli::usageError(app, "--queue must be in [0, 65535]");
+  if (queue < 0 || queue > 65535)
+    return mader::cli::usageError(app, "--queue must be in [0, 65535]");
   in_addr a{};
   if (inet_pton(AF_INET, (subnet + ".0").c_str(), &a) != 1) {
     return mader::cli::usageError(app, "--subnet: expected A.B.C, got '" + subnet + "'");

@@ -41,7 +41,8 @@ std::string parseNumber(const std::string& text, double* out) {
   double x = 0.0;
   const char* end = text.data() + text.size();
   const auto r = std::from_chars(text.data(), end, x);
-  if (text.empty() || r.ptr != end || (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
+  if (text.empty() || r.ptr != end ||
+      (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
     return "expected a number, got " + quoted(text);
   }
   if (r.ec == std::errc::result_out_of_range || !std::isfinite(x)) {
@@ -55,7 +56,8 @@ std::string parseInteger(const std::string& text, long long lo, long long hi, lo
   long long x = 0;
   const char* end = text.data() + text.size();
   const auto r = std::from_chars(text.data(), end, x);
-  if (text.empty() || r.ptr != end || (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
+  if (text.empty() || r.ptr != end ||
+      (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
     return "expected an integer, got " + quoted(text);
   }
   if (r.ec == std::errc::result_out_of_range || x < lo || x > hi) {
@@ -70,7 +72,8 @@ std::string parseUnsigned(const std::string& text, std::uint64_t hi, std::uint64
   std::uint64_t x = 0;
   const char* end = text.data() + text.size();
   const auto r = std::from_chars(text.data(), end, x);
-  if (text.empty() || r.ptr != end || (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
+  if (text.empty() || r.ptr != end ||
+      (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
     return "expected an integer >= 0, got " + quoted(text);
   }
   if (r.ec == std::errc::result_out_of_range || x > hi) {
@@ -86,7 +89,8 @@ std::vector<std::string> splitList(const std::string& text) {
   size_t from = 0;
   while (true) {
     const size_t comma = text.find(',', from);
-    items.push_back(text.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    items.push_back(
+        text.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
     if (comma == std::string::npos) break;
     from = comma + 1;
   }
@@ -197,9 +201,9 @@ int parse(CLI::App& app, int argc, char** argv) {
     if (!unknown.empty()) {
       std::string list;
       for (const std::string& u : unknown) list += (list.empty() ? "" : " ") + u;
-      return usageError(app, std::string(unknown.size() == 1 ? "unknown argument: "
-                                                             : "unknown arguments: ") +
-                                 list);
+      return usageError(
+          app,
+          std::string(unknown.size() == 1 ? "unknown argument: " : "unknown arguments: ") + list);
     }
     return usageError(app, e.what());
   }

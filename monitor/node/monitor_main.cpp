@@ -41,13 +41,16 @@ int main(int argc, char** argv) {
   uint32_t domain = 0;
   double epoch = 0.0, rate = 1.0, timeout = -1.0, progress = 1.0;
   scenario::Scenario sc;
-  CLI::App app{"Observes a run over DDS, checks safety independently of the agents, decides when the\n"
-               "run is over, and writes DIR/run.jsonl and DIR/report.json.",
-               "mader-monitor"};
+  CLI::App app{
+      "Observes a run over DDS, checks safety independently of the agents, decides when the\n"
+      "run is over, and writes DIR/run.jsonl and DIR/report.json.",
+      "mader-monitor"};
   app.add_option("--scenario", path, "the scenario file (docs/scenarios.md)")
       ->type_name("S.yaml")
       ->required();
-  app.add_option("--out", out_dir, "folder for run.jsonl and report.json")->type_name("DIR")->required();
+  app.add_option("--out", out_dir, "folder for run.jsonl and report.json")
+      ->type_name("DIR")
+      ->required();
   cli::addInteger(app, "--domain", &domain, "DDS domain");
   cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
   cli::addNumber(app, "--rate", &rate, "simulation seconds per second");

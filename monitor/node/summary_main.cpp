@@ -36,11 +36,13 @@ int main(int argc, char** argv) {
   std::string label = "runs";
   std::vector<std::string> dirs;
   bool header = false, faults = false;
-  CLI::App app{"Aggregates the report.json of several runs into one markdown table row (or a header\n"
-               "with --header).",
-               "mader-summary"};
-  app.add_option("--label", label, "the row's first cell")->capture_default_str()->multi_option_policy(
-      CLI::MultiOptionPolicy::TakeLast);
+  CLI::App app{
+      "Aggregates the report.json of several runs into one markdown table row (or a header\n"
+      "with --header).",
+      "mader-summary"};
+  app.add_option("--label", label, "the row's first cell")
+      ->capture_default_str()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_flag("--header", header, "print the table's header first");
   app.add_flag("--faults", faults,
                "the fault experiments' columns (travel time, late, dropped and rejected messages, "

@@ -40,9 +40,10 @@ int main(int argc, char** argv) {
   uint32_t domain = 0;
   double epoch = 0.0, rate = 1.0, horizon = 6.0, refresh = 0.5;
   scenario::Scenario sc;
-  CLI::App app{"Publishes every dynamic obstacle's predicted trajectory, refreshed periodically, and\n"
-               "the static map once.",
-               "mader-obstacles"};
+  CLI::App app{
+      "Publishes every dynamic obstacle's predicted trajectory, refreshed periodically, and\n"
+      "the static map once.",
+      "mader-obstacles"};
   app.add_option("--scenario", path, "the scenario file (docs/scenarios.md)")
       ->type_name("S.yaml")
       ->required();

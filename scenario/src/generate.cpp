@@ -35,7 +35,6 @@ std::string fmt(double x) {
   return std::string(buf, r.ptr);
 }
 
-
 // Uniform in [0, 1) from the top 53 bits: the same on every standard library.
 double uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
 double uniform(std::mt19937_64& g, double lo, double hi) { return lo + (hi - lo) * uniform01(g); }

@@ -142,7 +142,9 @@ const Table<ObstacleSpec>& staticIdTable() {
 
 const Table<MotionType>& motionTypeTable() {
   static const Table<MotionType> t = {
-      field("type", &MotionType::type, "", "the motion model").oneOf({"trefoil", "updown"}).required(),
+      field("type", &MotionType::type, "", "the motion model")
+          .oneOf({"trefoil", "updown"})
+          .required(),
   };
   return t;
 }
@@ -444,24 +446,24 @@ bool readObstacles(Reader& r, const Value& v, const std::filesystem::path* base_
   addKeys(mapTable(), &keys);
   if (!m.open(r, v) || !m.allow(r, keys)) return false;
   if (const Value* d = m.get("dynamic");
-      d != nullptr && !readList(r, *d, kMaxObstacles, "obstacles",
-                                [&](const Value& e, int i, ObstacleSpec* o) {
-                                  return readDynamic(r, e, i, o);
-                                },
-                                &s->dynamic_obstacles, &origins->dynamic_obstacles)) {
+      d != nullptr &&
+      !readList(
+          r, *d, kMaxObstacles, "obstacles",
+          [&](const Value& e, int i, ObstacleSpec* o) { return readDynamic(r, e, i, o); },
+          &s->dynamic_obstacles, &origins->dynamic_obstacles)) {
     return false;
   }
   if (const Value* st = m.get("static");
-      st != nullptr && !readList(r, *st, kMaxObstacles, "obstacles",
-                                 [&](const Value& e, int i, ObstacleSpec* o) {
-                                   return readStatic(r, e, i, o);
-                                 },
-                                 &s->static_obstacles, &origins->static_obstacles)) {
+      st != nullptr &&
+      !readList(
+          r, *st, kMaxObstacles, "obstacles",
+          [&](const Value& e, int i, ObstacleSpec* o) { return readStatic(r, e, i, o); },
+          &s->static_obstacles, &origins->static_obstacles)) {
     return false;
   }
   if (!read(r, m, mapTable(), s)) return false;
-  if (const Value* map = m.get("octomap");
-      map != nullptr && base_dir != nullptr && !resolveOctomap(r, *map, *base_dir, &s->octomap_file)) {
+  if (const Value* map = m.get("octomap"); map != nullptr && base_dir != nullptr &&
+                                           !resolveOctomap(r, *map, *base_dir, &s->octomap_file)) {
     return false;
   }
   const Value* random = m.get("random");
@@ -529,11 +531,12 @@ std::string parseImpl(const std::string& text, const std::filesystem::path* base
       return e + at(formation->line);
     }
     origins.agents.assign(s.agents.size(), describeLine("formation", formation->line));
-  } else if (!readList(r, *agents, kMaxAgents, "agents",
-                       [&](const Value& e, int i, AgentSpec* a) {
-                         return readAgent(r, e, defaults, i, a);
-                       },
-                       &s.agents, &origins.agents)) {
+  } else if (!readList(
+                 r, *agents, kMaxAgents, "agents",
+                 [&](const Value& e, int i, AgentSpec* a) {
+                   return readAgent(r, e, defaults, i, a);
+                 },
+                 &s.agents, &origins.agents)) {
     return r.error;
   }
 
@@ -647,15 +650,16 @@ std::string schemaMarkdown() {
   std::string md =
       "| key | type | range | default | meaning |\n"
       "|---|---|---|---|---|\n";
-  const auto section = [&](const char* key, const char* type, const char* range,
-                           const char* def, const char* doc) {
+  const auto section = [&](const char* key, const char* type, const char* range, const char* def,
+                           const char* doc) {
     md += std::string("| `") + key + "` | " + type + " | " + range + " | " + def + " | " + doc +
           " |\n";
   };
   describe(topTable(), "", &md);
   section("defaults", "map", "", "", "applied to every agent unless the agent overrides");
   describe(limitsTable(), "defaults.", &md);
-  section("formation", "map", "", "", "generated agents; give exactly one of `formation` and `agents`");
+  section("formation", "map", "", "",
+          "generated agents; give exactly one of `formation` and `agents`");
   describe(formationTable(), "formation.", &md);
   const std::string agents = "1 to " + std::to_string(kMaxAgents);
   section("agents", "list of maps", agents.c_str(), "", "explicit agents");
@@ -671,8 +675,7 @@ std::string schemaMarkdown() {
   describe(trefoilTable(), "obstacles.dynamic[].", &md, "", "trefoil: ");
   describe(upDownTable(), "obstacles.dynamic[].", &md, "", "updown: ");
   describe(boxTable(), "obstacles.dynamic[].", &md);
-  section("obstacles.static", "list of maps", obstacles.c_str(), "none",
-          "boxes in the static map");
+  section("obstacles.static", "list of maps", obstacles.c_str(), "none", "boxes in the static map");
   describe(staticIdTable(), "obstacles.static[].", &md);
   describe(staticTable(), "obstacles.static[].", &md);
   describe(boxTable(), "obstacles.static[].", &md);

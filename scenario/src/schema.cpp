@@ -281,8 +281,8 @@ std::string checkValue(const FieldSpec& f, int x) {
 
 std::string checkValue(const FieldSpec& f, unsigned x) {
   if (integerRange<unsigned>(f.range).contains(x)) return {};
-  return f.key + " must be " + integerRangeText<unsigned>(f.range) + " (got " +
-         std::to_string(x) + ")";
+  return f.key + " must be " + integerRangeText<unsigned>(f.range) + " (got " + std::to_string(x) +
+         ")";
 }
 
 std::string checkValue(const FieldSpec& f, double x) {

@@ -35,11 +35,11 @@ struct Reader {
   bool fail(const std::string& field, int line, const std::string& what);
 };
 
-int lineOf(const YAML::Node& n);                // 1-based; 0 when unknown
-std::string at(int line);                       // " (line N)", or "" when unknown
-std::string describe(const YAML::Node& n);      // "nothing", "a list", "'abc'", ...
-std::string fmt(double x);                      // shortest text that reads back to x
-std::string fmt(const Vec3& v);                 // "[x, y, z]"
+int lineOf(const YAML::Node& n);            // 1-based; 0 when unknown
+std::string at(int line);                   // " (line N)", or "" when unknown
+std::string describe(const YAML::Node& n);  // "nothing", "a list", "'abc'", ...
+std::string fmt(double x);                  // shortest text that reads back to x
+std::string fmt(const Vec3& v);             // "[x, y, z]"
 
 // A YAML map whose keys have been checked: scalars, unique and (after allow()) known.
 class Map {
@@ -195,8 +195,8 @@ bool read(Reader& r, const Map& m, const Table<T>& table, T* out) {
       }
       continue;
     }
-    const bool ok = std::visit([&](auto member) { return readValue(r, *v, f, &(out->*member)); },
-                               f.slot);
+    const bool ok =
+        std::visit([&](auto member) { return readValue(r, *v, f, &(out->*member)); }, f.slot);
     if (!ok) return false;
   }
   return true;
@@ -260,8 +260,7 @@ void describe(const Table<T>& table, const std::string& prefix, std::string* md,
                                             : valueText(d);
           }
           *md += "| `" + prefix + f.key + "` | " + typeText(f, &d) + " | " + rangeText(f, &d) +
-                 " | " + def +
-                 " | " + doc_prefix + f.doc + " |\n";
+                 " | " + def + " | " + doc_prefix + f.doc + " |\n";
         },
         f.slot);
   }

@@ -27,7 +27,7 @@ namespace mader::cli {
 std::string parseNumber(const std::string& text, double* out);  // finite, decimal
 std::string parseInteger(const std::string& text, long long lo, long long hi, long long* out);
 std::string parseUnsigned(const std::string& text, std::uint64_t hi, std::uint64_t* out);
-std::string parseVec3(const std::string& text, Vec3* out);      // "x,y,z", 3 finite numbers
+std::string parseVec3(const std::string& text, Vec3* out);  // "x,y,z", 3 finite numbers
 std::string parseIdList(const std::string& text, std::vector<int>* out);  // "0,1,5"; ids >= 0
 // "a,b,c" split at commas; an empty text is an empty list, an empty item is kept.
 std::vector<std::string> splitList(const std::string& text);
@@ -64,8 +64,8 @@ CLI::Option* addInteger(CLI::App& app, const std::string& name, I* out, const st
         [out](long long x) { *out = static_cast<I>(x); }, std::to_string(*out), help);
   } else {
     return detail::addUnsigned(
-        app, name, std::numeric_limits<I>::max(), [out](std::uint64_t x) { *out = static_cast<I>(x); },
-        std::to_string(*out), help);
+        app, name, std::numeric_limits<I>::max(),
+        [out](std::uint64_t x) { *out = static_cast<I>(x); }, std::to_string(*out), help);
   }
 }
 
