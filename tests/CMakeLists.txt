@@ -66,3 +66,8 @@ foreach(spec
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bad_flags.sh
                    $<TARGET_FILE:${program}> ${args})
 endforeach()
+
+# mader-bench's --json output (through nlohmann): settings and cells, keys in their old order.
+add_test(NAME bench_json
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_json.sh
+                 $<TARGET_FILE:mader-bench> ${CMAKE_BINARY_DIR}/bench_json.json)
