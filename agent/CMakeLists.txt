@@ -20,9 +20,7 @@ target_link_libraries(mader_planner PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt_cx
 
 # The agent's parts (configuration, inbox, outbox, recovery, commit controller, threads): no
 # DDS in them; the transport and the clock are injected (agent/runtime/include/mader_agent).
-find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
-find_package(CLI11 CONFIG REQUIRED)
 add_library(mader_agent_runtime
   runtime/src/agent_config.cpp
   runtime/src/agent_node.cpp
@@ -36,11 +34,11 @@ add_library(mader::agent_runtime ALIAS mader_agent_runtime)
 target_include_directories(mader_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/include
                            ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(mader_agent_runtime PUBLIC mader_planner mader_dds Threads::Threads
-                      PRIVATE ${OCTOMAP_LIBRARIES} yaml-cpp CLI11::CLI11)
+                      PRIVATE ${OCTOMAP_LIBRARIES} yaml-cpp mader_cli)
 
 # The agent process: the DDS transport and main().
 add_executable(mader-agent node/agent_main.cpp node/dds_transport.cpp)
 target_include_directories(mader-agent PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/node)
 target_link_libraries(mader-agent PRIVATE mader_agent_runtime mader_dds)
 add_executable(mader-goal node/goal_main.cpp)
-target_link_libraries(mader-goal PRIVATE mader_dds)
+target_link_libraries(mader-goal PRIVATE mader_dds mader_cli)

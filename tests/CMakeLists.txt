@@ -4,7 +4,7 @@ foreach(src ${MADER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_bench_problems mader_monitor_core mader_dds mader_agent_runtime GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_monitor_core mader_dds mader_agent_runtime mader_cli GTest::gtest_main)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
@@ -52,7 +52,31 @@ set_tests_properties(netns_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE SK
 # run.jsonl run_log_check reads with readRunLog and checks against report.json
 # (docs/run-log.md).
 add_executable(run_log_check integration/run_log_check.cpp)
-target_link_libraries(run_log_check PRIVATE mader_monitor_core mader_obstacle_models)
+target_link_libraries(run_log_check PRIVATE mader_monitor_core mader_obstacle_models mader_scenario)
 add_test(NAME run_log_integration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_log_run.sh $<TARGET_FILE:run_log_check>)
 set_tests_properties(run_log_integration PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
+# Every program's command line: --help exits 0; unknown flags and bad numbers (3abc, 1e999,
+# nan, empty) and x,y,z vectors exit 2 with a message that names the flag.
+foreach(spec
+    "mader-agent|--id|--start"
+    "mader-goal|--id|--goal"
+    "mader-hostile|--period"
+    "mader-netq|--queue"
+    "mader-obstacles|--rate"
+    "mader-scenario"
+    "mader-monitor|--timeout"
+    "mader-summary"
+    "mader-bench|--problems")
+  string(REPLACE "|" ";" args "${spec}")
+  list(POP_FRONT args program)
+  add_test(NAME flags_${program}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bad_flags.sh
+                   $<TARGET_FILE:${program}> ${args})
+endforeach()
+
+# mader-bench's --json output (through nlohmann): settings and cells, keys in their old order.
+add_test(NAME bench_json
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_json.sh
+                 $<TARGET_FILE:mader-bench> ${CMAKE_BINARY_DIR}/bench_json.json)

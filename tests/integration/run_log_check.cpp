@@ -18,7 +18,7 @@
 #include "mader_monitor/flown.hpp"
 #include "mader_monitor/metrics.hpp"
 #include "mader_monitor/run_log.hpp"
-#include "mader_obstacles/scenario.hpp"
+#include "mader_scenario/scenario.hpp"
 
 using namespace mader;
 using namespace mader::monitor;

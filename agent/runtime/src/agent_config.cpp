@@ -5,10 +5,10 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <functional>
-#include <sstream>
 #include <stdexcept>
 
 #include "mader/optimizer.hpp"
+#include "mader_cli/cli.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/wire.hpp"
 
@@ -46,18 +46,6 @@ std::string AgentConfig::validate() const {
 }
 
 namespace {
-
-// "x,y,z" with three finite numbers and nothing else.
-bool parseVec(const std::string& s, Vec3* v) {
-  double x, y, z;
-  char c1, c2, extra;
-  std::istringstream in(s);
-  if (!(in >> x >> c1 >> y >> c2 >> z) || c1 != ',' || c2 != ',' || (in >> extra)) return false;
-  const Vec3 r(x, y, z);
-  if (!r.allFinite()) return false;
-  *v = r;
-  return true;
-}
 
 Vec3 yamlVec(const YAML::Node& n) {
   if (!n.IsSequence() || n.size() != 3) throw std::runtime_error("expected [x, y, z]");
@@ -165,46 +153,36 @@ ParseOutcome parseAgentCommandLine(int argc, const char* const* argv, AgentConfi
                "with check/recheck (or robust mode's delay check and acknowledged commit), "
                "commits by publishing over DDS and flies its committed trajectory.",
                "mader-agent"};
-  auto vecOption = [&](const char* flag, Vec3* v, bool* given, const char* what) {
-    return app.add_option_function<std::string>(
-        flag,
-        [flag, v, given](const std::string& s) {
-          if (!parseVec(s, v))
-            throw CLI::ValidationError(flag, "expected x,y,z (three finite numbers), got '" + s + "'");
-          if (given != nullptr) *given = true;
-        },
-        what);
-  };
   double delta_dc_ms = a->delta_dc * 1000.0, republish_ms = a->republish * 1000.0;
-  std::string mode = a->robust ? "robust" : "mader", peers, fault_in, fault_out, fault_obst;
+  std::string mode = a->robust ? "robust" : "mader", fault_in, fault_out, fault_obst;
   std::vector<std::string> partitions;
-  app.add_option("--id", a->id, "agent id, in [0, 1000000)")->required();
-  vecOption("--start", &a->start, &a->has_start, "start position x,y,z (m)")->required();
-  vecOption("--goal", &a->goal, &a->has_goal, "goal position x,y,z (m)")->required();
+  cli::addInteger(app, "--id", &a->id, "agent id, in [0, 1000000)")->required();
+  cli::addVec3(app, "--start", &a->start, "start position x,y,z (m)")->required();
+  cli::addVec3(app, "--goal", &a->goal, "goal position x,y,z (m)")->required();
   app.add_option("--config", a->config_file, "YAML file of planner and iteration settings");
-  app.add_option("--domain", a->domain, "DDS domain, in [0, 230]");
-  app.add_option("--epoch", a->epoch, "wall time (s since 1970) of simulation time 0; 0 = now");
-  app.add_option("--rate", a->rate, "simulation seconds per wall second, in (0, 100]");
-  app.add_option("--clock-offset", a->clock_offset, "offset of this process's clock (s)");
-  vecOption("--half-extent", &a->planner.half_extent, nullptr, "own box half-size x,y,z (m)");
-  vecOption("--v-max", &a->planner.v_max, nullptr, "velocity limit per axis x,y,z (m/s)");
-  vecOption("--a-max", &a->planner.a_max, nullptr, "acceleration limit per axis x,y,z (m/s^2)");
+  cli::addInteger(app, "--domain", &a->domain, "DDS domain, in [0, 230]");
+  cli::addNumber(app, "--epoch", &a->epoch, "wall time (s since 1970) of simulation time 0; 0 = now");
+  cli::addNumber(app, "--rate", &a->rate, "simulation seconds per wall second, in (0, 100]");
+  cli::addNumber(app, "--clock-offset", &a->clock_offset, "offset of this process's clock (s)");
+  cli::addVec3(app, "--half-extent", &a->planner.half_extent, "own box half-size x,y,z (m)");
+  cli::addVec3(app, "--v-max", &a->planner.v_max, "velocity limit per axis x,y,z (m/s)");
+  cli::addVec3(app, "--a-max", &a->planner.a_max, "acceleration limit per axis x,y,z (m/s^2)");
   app.add_option("--mode", mode, "deconfliction: mader (check/recheck) or robust")
       ->check(CLI::IsMember({"mader", "robust"}));
-  app.add_option("--delta-dc-ms", delta_dc_ms, "robust mode's delay-check period (ms)");
+  cli::addNumber(app, "--delta-dc-ms", &delta_dc_ms, "robust mode's delay-check period (ms)");
   app.add_flag("--no-ack", "robust mode: the delay check alone, no acknowledged commit");
-  app.add_option("--peers", peers, "the swarm's other agent ids, e.g. 0,1,2");
+  cli::addIdList(app, "--peers", &a->peers, "the swarm's other agent ids, e.g. 0,1,2");
   app.add_option("--fault", fault_in,
                  "faults on received agent messages, e.g. delay=100ms,jitter=uniform:20ms,"
                  "loss=0.1,dup=0.05,reorder=0.1:30ms");
   app.add_option("--fault-obstacles", fault_obst, "faults on received obstacle predictions");
   app.add_option("--fault-out", fault_out, "faults on the own messages, before they are written");
-  app.add_option("--fault-seed", a->fault_seed, "seed of the fault shims");
+  cli::addInteger(app, "--fault-seed", &a->fault_seed, "seed of the fault shims");
   app.add_option("--partition", partitions, "IDS@T0-T1: no messages across this group (repeatable)")
       ->take_all();
   app.add_flag("--recover", a->recover, "restarted: resume from the own last committed trajectory");
-  app.add_option("--recover-timeout", a->recover_timeout, "s (wall) to wait for it");
-  app.add_option("--republish-ms", republish_ms, "period of republishing the own messages (ms; 0 = off)");
+  cli::addNumber(app, "--recover-timeout", &a->recover_timeout, "s (wall) to wait for it");
+  cli::addNumber(app, "--republish-ms", &republish_ms, "period of republishing the own messages (ms; 0 = off)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -212,15 +190,13 @@ ParseOutcome parseAgentCommandLine(int argc, const char* const* argv, AgentConfi
   } catch (const CLI::ParseError& e) {
     return {ParseOutcome::Kind::kError, std::string(e.what()) + "\n" + app.help()};
   }
+  a->has_start = app.count("--start") > 0;
+  a->has_goal = app.count("--goal") > 0;
   a->robust = mode == "robust";
   a->acks = app.count("--no-ack") == 0;
   a->delta_dc = delta_dc_ms / 1000.0;
   a->republish = republish_ms / 1000.0;
   auto fail = [](const std::string& m) { return ParseOutcome{ParseOutcome::Kind::kError, m}; };
-  if (!peers.empty()) {
-    const std::string pe = dds::parseIdList(peers, &a->peers);
-    if (!pe.empty()) return fail("--peers " + pe);
-  }
   const std::pair<const std::string*, dds::FaultSpec*> faults[] = {
       {&fault_in, &a->fault_in}, {&fault_obst, &a->fault_obstacles}, {&fault_out, &a->fault_out}};
   const char* names[] = {"--fault", "--fault-obstacles", "--fault-out"};
