@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (p.kind == agent::ParseOutcome::Kind::kError) {
-    std::cerr << "mader-agent: " << p.text << "\n";
+    std::cerr << "mader-agent: " << p.text << "\nrun 'mader-agent --help' for the flags\n";
     return 2;
   }
   if (c.epoch == 0.0) c.epoch = dds::SimClock::realtimeNow();

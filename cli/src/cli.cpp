@@ -1,5 +1,7 @@
 #include "mader_cli/cli.hpp"
 
+#include "mader_dds/fault_shim.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -113,14 +115,15 @@ std::string parseVec3(const std::string& text, Vec3* out) {
 }
 
 std::string parseIdList(const std::string& text, std::vector<int>* out) {
-  std::vector<int> ids;
-  for (const std::string& item : splitList(text)) {
-    long long id = 0;
-    if (!parseInteger(item, 0, std::numeric_limits<int>::max(), &id).empty()) {
-      return "expected ids >= 0 separated by commas (0,1,5), got " + quoted(text);
-    }
-    ids.push_back(static_cast<int>(id));
+  // The one id-list grammar of the project (dds::parseIdList: ids in [0, 1000000), each once);
+  // here the empty text is the empty list.
+  if (splitList(text).empty()) {
+    out->clear();
+    return {};
   }
+  std::vector<int> ids;
+  const std::string e = dds::parseIdList(text, &ids);
+  if (!e.empty()) return e;
   *out = std::move(ids);
   return {};
 }

@@ -188,7 +188,15 @@ ParseOutcome parseAgentCommandLine(int argc, const char* const* argv, AgentConfi
   } catch (const CLI::CallForHelp&) {
     return {ParseOutcome::Kind::kHelp, app.help()};
   } catch (const CLI::ParseError& e) {
-    return {ParseOutcome::Kind::kError, std::string(e.what()) + "\n" + app.help()};
+    // An unknown flag (often a typo of a required one) is the more useful message; CLI11
+    // reports missing required flags first.
+    std::string message = e.what();
+    const std::vector<std::string> unknown = app.remaining();
+    if (!unknown.empty()) {
+      message = "unknown argument" + std::string(unknown.size() == 1 ? ":" : "s:");
+      for (const std::string& u : unknown) message += " " + u;
+    }
+    return {ParseOutcome::Kind::kError, message};
   }
   a->has_start = app.count("--start") > 0;
   a->has_goal = app.count("--goal") > 0;

@@ -28,7 +28,7 @@ std::string parseNumber(const std::string& text, double* out);  // finite, decim
 std::string parseInteger(const std::string& text, long long lo, long long hi, long long* out);
 std::string parseUnsigned(const std::string& text, std::uint64_t hi, std::uint64_t* out);
 std::string parseVec3(const std::string& text, Vec3* out);  // "x,y,z", 3 finite numbers
-std::string parseIdList(const std::string& text, std::vector<int>* out);  // "0,1,5"; ids >= 0
+std::string parseIdList(const std::string& text, std::vector<int>* out);  // "0,1,5" (dds::parseIdList); "" = none
 // "a,b,c" split at commas; an empty text is an empty list, an empty item is kept.
 std::vector<std::string> splitList(const std::string& text);
 
