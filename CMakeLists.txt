@@ -12,6 +12,8 @@ endif()
 
 option(MADER_BUILD_TESTS "Build the tests" ON)
 
+include(GNUInstallDirs)
+
 add_compile_options(-Wall -Wextra)
 
 # --- dependencies (all from Debian packages; nothing is downloaded) ---------
@@ -33,6 +35,7 @@ find_package(Qhull CONFIG REQUIRED)
 find_package(octomap CONFIG REQUIRED)
 find_package(CycloneDDS CONFIG REQUIRED)  # used by the runtime (broker-free/)
 
+add_subdirectory(core)
 add_subdirectory(broker-free)
 add_subdirectory(agent)
 add_subdirectory(obstacles)
@@ -40,6 +43,22 @@ add_subdirectory(monitor)
 
 # The benchmark and its problem generator (the planner property tests use the generator).
 add_subdirectory(bench)
+
+# --- the installed package -------------------------------------------------------------------
+# `cmake --install build --prefix P`, then find_package(mader_dds) with P on CMAKE_PREFIX_PATH
+# gives mader::core, mader::planner and mader::dds (tests/consumer/ is a project that does so).
+include(CMakePackageConfigHelpers)
+set(MADER_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mader_dds)
+get_filename_component(GLPK_LIBRARY_DIR "${GLPK_LIBRARY}" DIRECTORY)
+install(EXPORT mader_ddsTargets NAMESPACE mader:: DESTINATION ${MADER_CMAKE_DIR})
+configure_package_config_file(cmake/mader_ddsConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/mader_ddsConfig.cmake
+                              INSTALL_DESTINATION ${MADER_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mader_ddsConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mader_ddsConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/mader_ddsConfigVersion.cmake
+        DESTINATION ${MADER_CMAKE_DIR})
 
 if(MADER_BUILD_TESTS)
   find_package(GTest REQUIRED)

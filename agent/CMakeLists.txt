@@ -8,15 +8,18 @@ add_library(mader_planner
   src/hull.cpp
   src/octopus.cpp
   src/optimizer.cpp
-  src/piecewise.cpp
   src/planner.cpp
   src/separator.cpp
   src/spline_maps.cpp
   src/standoff.cpp
 )
 add_library(mader::planner ALIAS mader_planner)
-target_include_directories(mader_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_planner PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt_cxx GLPK::glpk Qhull::qhull_r)
+set_target_properties(mader_planner PROPERTIES EXPORT_NAME planner)
+target_include_directories(mader_planner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mader_planner PUBLIC mader_core PRIVATE NLopt::nlopt_cxx GLPK::glpk Qhull::qhull_r)
+install(TARGETS mader_planner EXPORT mader_ddsTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # The agent process (thin layer: DDS, clock, threads).
 find_package(yaml-cpp REQUIRED)

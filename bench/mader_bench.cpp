@@ -1,15 +1,16 @@
 // mader-bench: fixed-seed suites of single-iteration planning problems, run for each basis
 // and optimizer configuration. A problem counts as a success only when the planner reports
 // success AND the independent dense check of problems.hpp passes.
-#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "mader/statistics.hpp"
 #include "problems.hpp"
 
 using namespace mader;
@@ -20,20 +21,11 @@ struct Stats {
   double median = 0, p95 = 0, max = 0;
 };
 
+// Zeros when there is no value (the JSON has no NaN).
 Stats stats(std::vector<double> v) {
-  Stats s;
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  auto q = [&](double f) {
-    const double idx = f * (v.size() - 1);
-    const size_t lo = static_cast<size_t>(idx);
-    const size_t hi = std::min(lo + 1, v.size() - 1);
-    return v[lo] + (idx - lo) * (v[hi] - v[lo]);
-  };
-  s.median = q(0.5);
-  s.p95 = q(0.95);
-  s.max = v.back();
-  return s;
+  const Summary u = summarize(std::move(v));
+  if (u.count == 0) return {};
+  return {u.median, u.p95, u.max};
 }
 
 std::vector<std::string> split(const std::string& s) {

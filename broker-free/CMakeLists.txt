@@ -1,10 +1,20 @@
 # The DDS layer: wire types generated from idl/, RAII wrappers, QoS, conversion and validation.
+# It needs the core types only, not the planner.
 idlc_generate(TARGET mader_msgs FILES ${PROJECT_SOURCE_DIR}/idl/mader_msgs.idl)
+# idlc_generate makes an interface target that hands its generated C source to every consumer;
+# the source is compiled once, here, instead, and its header installed with the others.
+get_target_property(MADER_MSGS_SOURCES mader_msgs INTERFACE_SOURCES)
 
-add_library(mader_dds src/dds.cpp src/fault_shim.cpp src/wire.cpp)
+add_library(mader_dds src/dds.cpp src/fault_shim.cpp src/wire.cpp ${MADER_MSGS_SOURCES})
 add_library(mader::dds ALIAS mader_dds)
-target_include_directories(mader_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_dds PUBLIC mader_msgs CycloneDDS::ddsc mader_planner)
+set_target_properties(mader_dds PROPERTIES EXPORT_NAME dds)
+target_include_directories(mader_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mader_dds PUBLIC CycloneDDS::ddsc mader_core)
+install(TARGETS mader_dds EXPORT mader_ddsTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mader_msgs.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # Publishes malformed and hostile trajectory messages (fault experiments).
 add_executable(mader-hostile node/hostile_main.cpp)

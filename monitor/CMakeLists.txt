@@ -13,11 +13,11 @@ add_library(mader_monitor_core
 )
 add_library(mader::monitor_core ALIAS mader_monitor_core)
 target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_monitor_core PUBLIC mader_planner mader_obstacle_models
+target_link_libraries(mader_monitor_core PUBLIC mader_core mader_obstacle_models
                       nlohmann_json::nlohmann_json)
 
 add_executable(mader-summary node/summary_main.cpp)
-target_link_libraries(mader-summary PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(mader-summary PRIVATE mader_core nlohmann_json::nlohmann_json)
 
 # The monitor process: subscribes to everything, writes run.jsonl and report.json.
 find_package(Threads REQUIRED)

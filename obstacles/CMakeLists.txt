@@ -9,7 +9,7 @@ add_library(mader_obstacle_models
 )
 add_library(mader::obstacle_models ALIAS mader_obstacle_models)
 target_include_directories(mader_obstacle_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_obstacle_models PUBLIC mader_planner PRIVATE yaml-cpp)
+target_link_libraries(mader_obstacle_models PUBLIC mader_core PRIVATE yaml-cpp)
 
 # The obstacle process.
 add_executable(mader-obstacles node/obstacles_main.cpp)

@@ -9,6 +9,16 @@ foreach(src ${MADER_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The installed package: `cmake --install` into a scratch prefix, then tests/consumer (a project
+# of its own) is configured, built and run against that prefix: find_package(mader_dds),
+# mader::planner and mader::dds.
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                 -DWORK_DIR=${CMAKE_BINARY_DIR}/install_consumer
+                 -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/install_test.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+
 # Integration through real DDS processes on loopback: a 4-agent swap with 2 dynamic obstacles
 # must reach every goal with no collision (swap.sh exits 0 only then). Run alone: it is timed
 # by the simulation clock, and the other tests would compete for the two cores.

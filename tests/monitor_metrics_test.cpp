@@ -1,7 +1,7 @@
 // The monitor's flown paths and metrics: switching semantics of committed trajectories (stamp
 // order, ties, out-of-order arrival, duplicates, invalid messages), and metrics with known
 // answers (safety ratio of crossing paths, overlap intervals, stops, arc length, arrival,
-// time efficiency), pruning against a brute-force check, and computation statistics.
+// time efficiency), pruning against the independent dense checker, and computation statistics.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,9 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "mader/planner.hpp"
+#include "mader/kinematics.hpp"
+#include "mader/statistics.hpp"
 #include "mader_monitor/flown.hpp"
 #include "mader_monitor/metrics.hpp"
+#include "mader_obstacles/verify.hpp"
 #include "test_util.hpp"
 
 namespace mader::monitor {
@@ -351,49 +353,16 @@ TEST(Metrics, HeadOnAgentsAndEventsAtTheWindowEnds) {
   EXPECT_EQ(r.events[0].end, 5.1);
 }
 
-// Every sample of every pair, as the definition says.
-struct BruteForce {
-  double min_ratio = std::numeric_limits<double>::infinity();
-  int events = 0;
-};
-
-BruteForce bruteForce(const scenario::Scenario& s, const std::vector<FlownPath>& flown, double t0,
-                      double t1, double step) {
-  struct Obj {
-    std::function<Vec3(double)> pos;
-    Vec3 half;
-  };
-  std::vector<Obj> objs;
-  for (size_t i = 0; i < s.agents.size(); ++i) {
-    const FlownPath* p = &flown[i];
-    objs.push_back({[p](double t) { return p->position(t); }, s.agents[i].half_extent});
-  }
-  for (const auto& o : s.dynamic_obstacles) {
-    const obstacles::Model* m = &o.model;
-    objs.push_back({[m](double t) { return m->position(t); }, m->half_extent});
-  }
-  const long long n = static_cast<long long>(std::ceil((t1 - t0) / step));
-  BruteForce b;
-  for (size_t a = 0; a < s.agents.size(); ++a) {
-    for (size_t c = a + 1; c < objs.size(); ++c) {
-      bool prev = false;
-      for (long long j = 0; j <= n; ++j) {
-        const double t = j == n ? t1 : t0 + (t1 - t0) * (static_cast<double>(j) / n);
-        const Vec3 d = (objs[a].pos(t) - objs[c].pos(t)).cwiseAbs();
-        const Vec3 sum = objs[a].half + objs[c].half;
-        b.min_ratio = std::min(b.min_ratio, d.cwiseQuotient(sum).maxCoeff());
-        const bool over = (d.array() < sum.array()).all();
-        if (over && !prev) ++b.events;
-        prev = over;
-      }
-    }
-  }
-  return b;
-}
-
-TEST(Metrics, PruningGivesTheSameResultAsCheckingEverySample) {
+// The oracle (mader_obstacles/verify.hpp: every sample, nothing pruned) on every pair, one pair
+// at a time: the monitor's pruned check must give the same minima (overall, per kind of pair
+// and per agent), and one event per overlap run of the oracle, with its start between the run's
+// first sample and the one before it and its end between the run's last sample and the one
+// after it.
+TEST(Metrics, PruningGivesTheSameResultAsTheOracle) {
   auto rng = makeRng(13);
   const int cases = testCount(6);
+  const double kInfd = std::numeric_limits<double>::infinity();
+  size_t total_runs = 0;
   for (int c = 0; c < cases; ++c) {
     scenario::Scenario s;
     std::vector<FlownPath> flown;
@@ -417,13 +386,67 @@ TEST(Metrics, PruningGivesTheSameResultAsCheckingEverySample) {
     MetricsOptions opt;
     opt.step = 2e-3;
     opt.window = 0.05;
-    const Report r = computeMetrics(s, flown, 0.0, 5.0, opt);
+    const double t0 = 0.0, t1 = 5.0;
+    const Report r = computeMetrics(s, flown, t0, t1, opt);
     ASSERT_TRUE(r.ok()) << r.error;
-    const BruteForce b = bruteForce(s, flown, 0.0, 5.0, opt.step);
-    EXPECT_EQ(r.safety.ratio, b.min_ratio);
-    EXPECT_EQ(r.collision_events, b.events);
     EXPECT_EQ(r.pairs, 5 * 4 / 2 + 5 * 4);
+
+    // The objects in the report's order: agents, then the obstacles.
+    const int N = static_cast<int>(s.agents.size());
+    std::vector<verify::MovingBox> objects;
+    std::vector<ObjectRef> refs;
+    for (int i = 0; i < N; ++i) {
+      const FlownPath* p = &flown[i];
+      objects.push_back({[p](double t) { return p->position(t); }, s.agents[i].half_extent});
+      refs.push_back({ObjectKind::kAgent, s.agents[i].id});
+    }
+    for (const scenario::ObstacleSpec& o : s.dynamic_obstacles) {
+      const obstacles::Model* m = &o.model;
+      objects.push_back({[m](double t) { return m->position(t); }, m->half_extent});
+      refs.push_back({ObjectKind::kDynamicObstacle, o.id});
+    }
+    double all = kInfd, aa = kInfd, ao = kInfd;
+    std::vector<double> per_agent(N, kInfd);
+    struct Run {
+      ObjectRef a, b;
+      double first, last;
+    };
+    std::vector<Run> runs;
+    for (int a = 0; a < N; ++a) {
+      for (size_t b = a + 1; b < objects.size(); ++b) {
+        const verify::CollisionReport o =
+            verify::checkCollisions(objects[a], {objects[b]}, t0, t1, opt.step);
+        ASSERT_TRUE(o.ok()) << o.error;
+        ASSERT_EQ(o.num_samples, r.num_samples);
+        const bool agent_agent = static_cast<int>(b) < N;
+        double& kind_min = agent_agent ? aa : ao;
+        all = std::min(all, o.safety_ratio);
+        kind_min = std::min(kind_min, o.safety_ratio);
+        per_agent[a] = std::min(per_agent[a], o.safety_ratio);
+        if (agent_agent) per_agent[b] = std::min(per_agent[b], o.safety_ratio);
+        for (const verify::OverlapRun& run : o.overlaps) {
+          runs.push_back({refs[a], refs[b], run.first_time, run.last_time});
+        }
+      }
+    }
+    EXPECT_EQ(r.safety.ratio, all);
+    EXPECT_EQ(r.safety_agent_agent.ratio, aa);
+    EXPECT_EQ(r.safety_agent_obstacle.ratio, ao);
+    for (int i = 0; i < N; ++i) EXPECT_EQ(r.agents[i].safety.ratio, per_agent[i]) << "agent " << i;
+    ASSERT_EQ(r.collision_events, static_cast<int>(runs.size()));
+    total_runs += runs.size();
+    for (const Run& run : runs) {
+      auto same = [&](const CollisionEvent& e) {
+        return e.a.kind == run.a.kind && e.a.id == run.a.id && e.b.kind == run.b.kind &&
+               e.b.id == run.b.id && e.start <= run.first && e.start > run.first - 1.001 * r.step &&
+               e.end >= run.last && e.end < run.last + 1.001 * r.step;
+      };
+      EXPECT_EQ(std::count_if(r.events.begin(), r.events.end(), same), 1)
+          << toString(run.a.kind) << " " << run.a.id << " x " << toString(run.b.kind) << " "
+          << run.b.id << " [" << run.first << ", " << run.last << "]";
+    }
   }
+  EXPECT_GT(total_runs, 0u) << "the cases no longer hold an overlap";
 }
 
 // ------------------------------------------------------------------ per agent
@@ -651,27 +674,8 @@ TEST(Metrics, BadInputsAreErrors) {
 
 // ------------------------------------------------------------------ computation statistics
 
-// The quantile by its definition: the sorted values, linear between ranks q (n - 1).
-double referenceQuantile(const std::vector<double>& v, double q) {
-  std::vector<double> f;
-  for (double x : v)
-    if (std::isfinite(x)) f.push_back(x);
-  const double pos = q * (f.size() - 1);
-  const size_t lo = static_cast<size_t>(pos);
-  const size_t hi = std::min(lo + 1, f.size() - 1);
-  std::vector<double> a = f, b = f;
-  std::nth_element(a.begin(), a.begin() + lo, a.end());
-  std::nth_element(b.begin(), b.begin() + hi, b.end());
-  return a[lo] + (pos - lo) * (b[hi] - a[lo]);
-}
-
-TEST(ComputeStats, PercentilesMatchABruteForceDefinition) {
-  EXPECT_EQ(quantile({3.0, 1.0, 2.0}, 0.5), 2.0);
-  EXPECT_EQ(quantile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);
-  EXPECT_EQ(quantile({5.0}, 0.95), 5.0);
-  EXPECT_TRUE(std::isnan(quantile({}, 0.5)));
-  EXPECT_EQ(quantile({1.0, kNaNd, 3.0}, 0.5), 2.0);
-
+// The quantile itself is tested in statistics_test.
+TEST(ComputeStats, CountsAndQuantilesOfRandomIterations) {
   auto rng = makeRng(15);
   const char* outcomes[] = {"committed",    "search_failed",  "optimizer_infeasible", "deadline",
                             "check_failed", "recheck_failed", "over_budget"};
@@ -701,15 +705,15 @@ TEST(ComputeStats, PercentilesMatchABruteForceDefinition) {
     EXPECT_EQ(st.committed, committed);
     EXPECT_DOUBLE_EQ(st.commit_rate, static_cast<double>(committed) / n);
     EXPECT_EQ(st.outcomes, counts);
-    EXPECT_DOUBLE_EQ(st.total_ms.median, referenceQuantile(total, 0.5));
-    EXPECT_DOUBLE_EQ(st.total_ms.p95, referenceQuantile(total, 0.95));
+    EXPECT_DOUBLE_EQ(st.total_ms.median, quantile(total, 0.5));
+    EXPECT_DOUBLE_EQ(st.total_ms.p95, quantile(total, 0.95));
     EXPECT_EQ(st.total_ms.max, *std::max_element(total.begin(), total.end()));
     int finite = 0;
     for (double x : search) finite += std::isfinite(x) ? 1 : 0;
     EXPECT_EQ(st.search_ms.count, finite);
     if (finite > 0) {
-      EXPECT_DOUBLE_EQ(st.search_ms.median, referenceQuantile(search, 0.5));
-      EXPECT_DOUBLE_EQ(st.search_ms.p95, referenceQuantile(search, 0.95));
+      EXPECT_DOUBLE_EQ(st.search_ms.median, quantile(search, 0.5));
+      EXPECT_DOUBLE_EQ(st.search_ms.p95, quantile(search, 0.95));
     }
     int per_agent = 0;
     for (const auto& [id, a] : st.per_agent) per_agent += a.iterations;

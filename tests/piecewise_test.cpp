@@ -1,5 +1,6 @@
 // Piecewise cubic polynomials (the wire form): validation, evaluation and holding outside the
-// breakpoints, exact restriction to windows and re-parametrization of cubics.
+// breakpoints, exact restriction to windows and re-parametrization of cubics, and the
+// per-segment helpers (evaluation weights, an axis as a polynomial).
 #include "mader/piecewise.hpp"
 
 #include <gtest/gtest.h>
@@ -207,6 +208,25 @@ TEST(PiecewiseRestricted, HoldSegmentsAreConstant) {
   ASSERT_EQ(after.numSegments(), 1);
   EXPECT_EQ(after.coeffs[0].leftCols<3>(), Eigen::Matrix3d::Zero());
   EXPECT_LT((after.coeffs[0].col(3) - pp.position(pp.endTime())).norm(), 1e-12);
+}
+
+TEST(Piecewise, CubicWeightsAndSegmentAxisMatchDirectEvaluation) {
+  auto rng = makeRng(21);
+  for (int c = 0; c < testCount(200); ++c) {
+    Mat34 C;
+    for (int j = 0; j < 4; ++j) C.col(j) = randomVec3(rng, -3.0, 3.0);
+    const double u = uniform(rng, -0.5, 1.5), h = uniform(rng, 0.05, 3.0);
+    for (int d = 0; d <= 3; ++d) {
+      const Vec3 want = cubicAt(C, u, d) / std::pow(h, d);
+      EXPECT_LE((C * cubicWeights(u, h, d) - want).norm(), 1e-12 * (1.0 + want.norm())) << d;
+    }
+    EXPECT_EQ(cubicWeights(u, h, 4), Eigen::Vector4d::Zero());
+    for (int k = 0; k < 3; ++k) {
+      const Polynomial p = segmentAxis(C, k);
+      EXPECT_NEAR(p(u), cubicAt(C, u)(k), 1e-12 * (1.0 + std::abs(p(u))));
+      EXPECT_NEAR(derivative(p)(u), cubicAt(C, u, 1)(k), 1e-12 * (1.0 + std::abs(p(u))));
+    }
+  }
 }
 
 TEST(Piecewise, ReparametrizeCubicMatchesDirectEvaluation) {

@@ -241,18 +241,5 @@ TEST(Planner, SearchGoesOnPastAPathThatStaysPut) {
   }
 }
 
-TEST(Planner, MinimumTimeOfTheDoubleIntegrator) {
-  // Rest to rest, long distance: d / v + v / a.
-  EXPECT_NEAR(minimumTime1D(0.0, 0.0, 10.0, 2.0, 1.0), 10.0 / 2.0 + 2.0, 1e-12);
-  // Rest to rest, short: 2 sqrt(d / a).
-  EXPECT_NEAR(minimumTime1D(0.0, 0.0, 1.0, 10.0, 1.0), 2.0, 1e-12);
-  // Moving away from the target: brake, come back.
-  const double t = minimumTime1D(0.0, -1.0, 1.0, 10.0, 1.0);
-  // Braking takes 1 s and 0.5 m; then 1.5 m rest to rest: 2 sqrt(1.5).
-  EXPECT_NEAR(t, 1.0 + 2.0 * std::sqrt(1.5), 1e-9);
-  // Already there at rest.
-  EXPECT_NEAR(minimumTime1D(3.0, 0.0, 3.0, 1.0, 1.0), 0.0, 1e-12);
-}
-
 }  // namespace
 }  // namespace mader

@@ -1,11 +1,15 @@
-// The independent safety checker: a known minimum safety ratio, known first-overlap times,
-// window ends included, limits on polynomials with known maxima, and input validation.
+// The independent safety checker: a known minimum safety ratio, known first-overlap times and
+// overlap runs, window ends included, any motion as the own box, limits on polynomials with
+// known maxima, and input validation.
 #include "mader_obstacles/verify.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <vector>
+
+#include "test_util.hpp"
 
 namespace mader::verify {
 namespace {
@@ -141,6 +145,74 @@ TEST(CheckCollisions, RejectsBadInputs) {
   const CollisionReport r = checkCollisions(own, h, {box, nan_box}, 0.0, 1.0);
   EXPECT_FALSE(r.ok());
   EXPECT_FALSE(r.collision);
+}
+
+TEST(CheckCollisions, OverlapRunsHaveTheKnownSamples) {
+  // Own centre x = t - 5 (half 0.2) passes box 0 at x = 1.0003 (half 0.3) while
+  // |t - 6.0003| < 0.5: samples 5.501 .. 6.500. Box 1 is at x = 3.0003 until t = 8.5 and at
+  // x = -1 from then on: the own box overlaps it on samples 7.501 .. 8.499 only.
+  const PiecewisePolynomial own = line(0.0, 10.0, Vec3(-5, 0, 0), Vec3(1, 0, 0));
+  const std::vector<MovingBox> others = {
+      staticBox(Box{Vec3(1.0003, 0.0, 0.0), Vec3::Constant(0.3)}),
+      MovingBox{[](double t) { return Vec3(t < 8.5 ? 3.0003 : -1.0, 0.0, 0.0); },
+                Vec3::Constant(0.3)},
+  };
+  const CollisionReport r = checkCollisions(own, Vec3::Constant(0.2), others, 0.0, 10.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.overlaps.size(), 2u);
+  EXPECT_EQ(r.overlaps[0].index, 0);
+  EXPECT_NEAR(r.overlaps[0].first_time, 5.501, 1e-9);
+  EXPECT_NEAR(r.overlaps[0].last_time, 6.500, 1e-9);
+  EXPECT_EQ(r.overlaps[1].index, 1);
+  EXPECT_NEAR(r.overlaps[1].first_time, 7.501, 1e-9);
+  EXPECT_NEAR(r.overlaps[1].last_time, 8.499, 1e-9);
+  EXPECT_EQ(r.first_collision_time, r.overlaps[0].first_time);
+  // Two runs of the same box, and runs that reach the window's ends.
+  const MovingBox twice = staticBox(Box{Vec3(0.0, 0.0, 0.0), Vec3::Constant(0.3)});
+  const PiecewisePolynomial back = line(0.0, 2.0, Vec3(0, 0, 0), Vec3(1, 0, 0));  // holds at 1
+  PiecewisePolynomial there_and_back = back;
+  Mat34 c = Mat34::Zero();
+  c.col(2) = Vec3(-2, 0, 0);
+  c.col(3) = Vec3(2, 0, 0);
+  there_and_back.times = {0.0, 2.0, 4.0};
+  there_and_back.coeffs = {back.coeffs[0], c};  // x = t, then x = 4 - t
+  const CollisionReport w =
+      checkCollisions(there_and_back, Vec3::Constant(0.2), {twice}, 0.0, 4.0, 1e-3);
+  ASSERT_TRUE(w.ok()) << w.error;
+  ASSERT_EQ(w.overlaps.size(), 2u);  // |x| < 0.5: t < 0.5 and t > 3.5
+  EXPECT_EQ(w.overlaps[0].first_time, 0.0);
+  EXPECT_NEAR(w.overlaps[0].last_time, 0.499, 1e-9);
+  EXPECT_NEAR(w.overlaps[1].first_time, 3.501, 1e-9);
+  EXPECT_EQ(w.overlaps[1].last_time, 4.0);
+}
+
+TEST(CheckCollisions, AnyMotionGivesTheSameReportAsItsTrajectory) {
+  auto rng = test::makeRng(4);
+  for (int c = 0; c < test::testCount(20); ++c) {
+    const PiecewisePolynomial own = test::randomHermite(rng, 4, 0.0);
+    const Vec3 h = Vec3::Constant(test::uniform(rng, 0.2, 0.8));
+    std::vector<MovingBox> others;
+    for (int k = 0; k < 3; ++k) {
+      others.push_back(trajectoryBox(test::randomHermite(rng, 3, 0.5), Vec3::Constant(0.3)));
+    }
+    const CollisionReport a = checkCollisions(own, h, others, -0.5, 4.0, 2e-3);
+    const CollisionReport b = checkCollisions(trajectoryBox(own, h), others, -0.5, 4.0, 2e-3);
+    ASSERT_TRUE(a.ok() && b.ok()) << a.error << b.error;
+    EXPECT_EQ(a.safety_ratio, b.safety_ratio);
+    EXPECT_EQ(a.safety_ratio_time, b.safety_ratio_time);
+    EXPECT_EQ(a.collision, b.collision);
+    ASSERT_EQ(a.overlaps.size(), b.overlaps.size());
+    for (size_t i = 0; i < a.overlaps.size(); ++i) {
+      EXPECT_EQ(a.overlaps[i].index, b.overlaps[i].index);
+      EXPECT_EQ(a.overlaps[i].first_time, b.overlaps[i].first_time);
+      EXPECT_EQ(a.overlaps[i].last_time, b.overlaps[i].last_time);
+    }
+  }
+  EXPECT_FALSE(checkCollisions(MovingBox{}, {}, 0.0, 1.0).ok());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(checkCollisions(MovingBox{[nan](double) { return Vec3(nan, 0, 0); }, Vec3::Ones()},
+                               {}, 0.0, 1.0)
+                   .ok());
 }
 
 // x(t) = L (3 s^2 - 2 s^3), s = t / T: v = 6 L / T s (1 - s), largest 1.5 L / T at s = 1/2;

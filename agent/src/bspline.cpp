@@ -86,16 +86,7 @@ Vec3 ClampedBSpline::eval(double t, int deriv) const {
   t = std::clamp(t, startTime(), endTime());
   const int j = intervalAt(t);
   const double u = (t - (t_in_ + j * dt_)) / dt_;
-  const double h = dt_;
-  Eigen::Vector4d w;
-  switch (deriv) {
-    case 0: w << u * u * u, u * u, u, 1.0; break;
-    case 1: w << 3.0 * u * u / h, 2.0 * u / h, 1.0 / h, 0.0; break;
-    case 2: w << 6.0 * u / (h * h), 2.0 / (h * h), 0.0, 0.0; break;
-    case 3: w << 6.0 / (h * h * h), 0.0, 0.0, 0.0; break;
-    default: return Vec3::Zero();
-  }
-  return intervalCoefficients(j) * w;
+  return intervalCoefficients(j) * cubicWeights(u, dt_, deriv);
 }
 
 std::vector<Vec3> ClampedBSpline::velocityControlPoints() const {

@@ -10,17 +10,16 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "mader/statistics.hpp"
 
 using nlohmann::json;
 
 namespace {
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+// Of the finite values; NaN when there is none.
+double median(std::vector<double> v) { return mader::quantile(std::move(v), 0.5); }
 double mean(const std::vector<double>& v) {
   if (v.empty()) return NAN;
   double s = 0;

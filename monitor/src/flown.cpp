@@ -6,6 +6,8 @@
 #include <sstream>
 #include <utility>
 
+#include "mader/polynomial.hpp"
+
 namespace mader::monitor {
 namespace {
 
@@ -35,24 +37,6 @@ FlownPath::Piece holdPiece(double begin, double end, const Vec3& p, int message)
   piece.hold = true;
   piece.message = message;
   return piece;
-}
-
-// Real roots of c2 u^2 + c1 u + c0 (none, one or two), in any order.
-int quadraticRoots(double c2, double c1, double c0, double* r) {
-  const double scale = std::max({std::abs(c2), std::abs(c1), std::abs(c0)});
-  if (scale == 0.0) return 0;
-  if (std::abs(c2) <= 1e-14 * scale) {
-    if (c1 == 0.0) return 0;
-    r[0] = -c0 / c1;
-    return 1;
-  }
-  const double disc = c1 * c1 - 4.0 * c2 * c0;
-  if (disc < 0.0) return 0;
-  const double q = -0.5 * (c1 + std::copysign(std::sqrt(disc), c1));
-  r[0] = q / c2;
-  if (q == 0.0) return 1;
-  r[1] = c0 / q;
-  return 2;
 }
 
 }  // namespace
@@ -151,26 +135,7 @@ int FlownPath::pieceAt(double t) const {
 Vec3 FlownPath::evalPiece(int i, double t, int deriv) const {
   const Piece& p = pieces_[i];
   if (p.hold) return deriv == 0 ? Vec3(p.coeffs.col(3)) : Vec3::Zero();
-  const double h = p.h;
-  const double u = (t - p.t_ref) / h;
-  Eigen::Vector4d w;
-  switch (deriv) {
-    case 0:
-      w << u * u * u, u * u, u, 1.0;
-      break;
-    case 1:
-      w << 3.0 * u * u / h, 2.0 * u / h, 1.0 / h, 0.0;
-      break;
-    case 2:
-      w << 6.0 * u / (h * h), 2.0 / (h * h), 0.0, 0.0;
-      break;
-    case 3:
-      w << 6.0 / (h * h * h), 0.0, 0.0, 0.0;
-      break;
-    default:
-      return Vec3::Zero();
-  }
-  return p.coeffs * w;
+  return p.coeffs * cubicWeights((t - p.t_ref) / p.h, p.h, deriv);
 }
 
 const CommittedTrajectory* FlownPath::activeAt(double t) const {
@@ -205,12 +170,13 @@ void FlownPath::boundingBox(double t0, double t1, Vec3* lo, Vec3* hi) const {
     include(evalPiece(i, sa, 0));
     if (p.hold) continue;
     include(evalPiece(i, sb, 0));
-    // Stationary points of each axis: 3 a u^2 + 2 b u + c = 0.
+    // The extrema of each axis inside: where its velocity changes sign.
+    const double ua = (sa - p.t_ref) / p.h, ub = (sb - p.t_ref) / p.h;
     for (int k = 0; k < 3; ++k) {
-      double r[2];
-      const int n = quadraticRoots(3.0 * p.coeffs(k, 0), 2.0 * p.coeffs(k, 1), p.coeffs(k, 2), r);
-      for (int j = 0; j < n; ++j) {
-        const double t = p.t_ref + p.h * r[j];
+      std::vector<double> us;
+      if (ub > ua) signChanges(derivative(segmentAxis(p.coeffs, k)), ua, ub, &us);
+      for (double u : us) {
+        const double t = p.t_ref + p.h * u;
         if (t > sa && t < sb) include(evalPiece(i, t, 0));
       }
     }

@@ -1,7 +1,6 @@
 #include "mader_monitor/metrics.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -9,7 +8,10 @@
 #include <unordered_map>
 #include <utility>
 
-#include "mader/planner.hpp"
+#include "mader/kinematics.hpp"
+#include "mader/piecewise.hpp"
+#include "mader/polynomial.hpp"
+#include "mader/statistics.hpp"
 
 namespace mader::monitor {
 namespace {
@@ -20,96 +22,6 @@ constexpr double kEventTimeTol = 1e-9;
 // Margin added to every bounding box used for pruning, relative to 1 + |coordinate| (m), to
 // absorb the rounding of the evaluations.
 constexpr double kBoxMargin = 1e-9;
-
-// ---------------------------------------------------------------- polynomials in u (degree <= 6)
-
-struct Poly {
-  std::array<double, 7> c{};  // ascending: c[0] + c[1] u + ...
-  int deg = 0;
-
-  double operator()(double u) const {
-    double r = c[deg];
-    for (int i = deg - 1; i >= 0; --i) r = r * u + c[i];
-    return r;
-  }
-};
-
-Poly derivative(const Poly& p) {
-  Poly d;
-  d.deg = std::max(0, p.deg - 1);
-  for (int i = 1; i <= p.deg; ++i) d.c[i - 1] = i * p.c[i];
-  return d;
-}
-
-Poly product(const Poly& a, const Poly& b) {
-  Poly r;
-  r.deg = a.deg + b.deg;
-  for (int i = 0; i <= a.deg; ++i)
-    for (int j = 0; j <= b.deg; ++j) r.c[i + j] += a.c[i] * b.c[j];
-  return r;
-}
-
-Poly sum(const Poly& a, const Poly& b) {
-  Poly r;
-  r.deg = std::max(a.deg, b.deg);
-  for (int i = 0; i <= r.deg; ++i) r.c[i] = a.c[i] + b.c[i];
-  return r;
-}
-
-// A root of the monotone p on [a, b] with p(a), p(b) of opposite signs, by bisection to the last
-// bit.
-double bisectRoot(const Poly& p, double a, double b) {
-  const bool neg_a = p(a) < 0.0;
-  for (int it = 0; it < 200; ++it) {
-    const double m = 0.5 * (a + b);
-    if (!(m > a && m < b)) break;
-    if ((p(m) < 0.0) == neg_a) {
-      a = m;
-    } else {
-      b = m;
-    }
-  }
-  return 0.5 * (a + b);
-}
-
-// The points of (lo, hi) where p changes sign, increasing: between consecutive real critical
-// points (found the same way on p') p is monotone, so each sign change there is one root.
-void signChanges(const Poly& p, double lo, double hi, std::vector<double>* out) {
-  int deg = p.deg;
-  while (deg > 0 && p.c[deg] == 0.0) --deg;
-  if (deg <= 0) return;
-  Poly q = p;
-  q.deg = deg;
-  if (deg == 1) {
-    const double r = -q.c[0] / q.c[1];
-    if (r > lo && r < hi) out->push_back(r);
-    return;
-  }
-  std::vector<double> pts = {lo};
-  signChanges(derivative(q), lo, hi, &pts);
-  pts.push_back(hi);
-  for (size_t i = 0; i + 1 < pts.size(); ++i) {
-    const double f0 = q(pts[i]), f1 = q(pts[i + 1]);
-    if ((f0 < 0.0 && f1 > 0.0) || (f0 > 0.0 && f1 < 0.0)) {
-      out->push_back(bisectRoot(q, pts[i], pts[i + 1]));
-    }
-  }
-}
-
-// Axis k of a piece's position (minus `offset`) and of its derivative d/du, as polynomials in u.
-Poly axisPosition(const Mat34& c, int k, double offset) {
-  Poly p;
-  p.deg = 3;
-  p.c = {c(k, 3) - offset, c(k, 2), c(k, 1), c(k, 0), 0.0, 0.0, 0.0};
-  return p;
-}
-
-Poly axisVelocityU(const Mat34& c, int k) {
-  Poly p;
-  p.deg = 2;
-  p.c = {c(k, 2), 2.0 * c(k, 1), 3.0 * c(k, 0), 0.0, 0.0, 0.0, 0.0};
-  return p;
-}
 
 struct Interval {
   double a = 0.0;
@@ -136,7 +48,7 @@ std::vector<Interval> negativeSet(const FlownPath& path, double t0, double t1, b
     const FlownPath::Piece& pc = pieces[i];
     if (pc.begin > t1 || (pc.begin == t1 && t1 > t0)) break;
     const double sa = std::max(t0, pc.begin), sb = std::min(t1, pc.end);
-    const Poly f = build(pc);
+    const Polynomial f = build(pc);
     const double t_ref = pc.hold ? 0.0 : pc.t_ref, h = pc.hold ? 1.0 : pc.h;
     const double ua = (sa - t_ref) / h, ub = (sb - t_ref) / h;
     if (!(sb > sa)) {  // a single instant (t0 == t1)
@@ -433,9 +345,12 @@ void agentMotion(const FlownPath& path, double t0, double t1, const MetricsOptio
     const double sa = std::max(t0, p.begin), sb = std::min(t1, p.end);
     if (!(sb >= sa)) continue;
     std::vector<double> ts = {sa, sb};
-    for (int k = 0; k < 3; ++k) {  // vertex of the quadratic v_k: u = -b / (3 a)
-      if (p.coeffs(k, 0) != 0.0) {
-        const double t = p.t_ref + p.h * (-p.coeffs(k, 1) / (3.0 * p.coeffs(k, 0)));
+    const double ua = (sa - p.t_ref) / p.h, ub = (sb - p.t_ref) / p.h;
+    for (int k = 0; k < 3; ++k) {  // the vertex of the quadratic v_k, where a_k changes sign
+      std::vector<double> us;
+      if (ub > ua) signChanges(derivative(derivative(segmentAxis(p.coeffs, k))), ua, ub, &us);
+      for (double u : us) {
+        const double t = p.t_ref + p.h * u;
         if (t > sa && t < sb) ts.push_back(t);
       }
     }
@@ -447,11 +362,10 @@ void agentMotion(const FlownPath& path, double t0, double t1, const MetricsOptio
     if (sb > sa) {
       // Split at the extrema of the squared speed: the speed is then monotone on each part,
       // and a zero of the velocity (a kink of the speed) is at the end of a part.
-      const double ua = (sa - p.t_ref) / p.h, ub = (sb - p.t_ref) / p.h;
-      Poly g;
+      Polynomial g;
       for (int k = 0; k < 3; ++k) {
-        const Poly v = axisVelocityU(p.coeffs, k);
-        g = sum(g, product(v, v));
+        const Polynomial v = derivative(segmentAxis(p.coeffs, k));
+        g = g + v * v;
       }
       std::vector<double> us = {ua};
       signChanges(derivative(g), ua, ub, &us);
@@ -471,10 +385,10 @@ void agentArrival(const FlownPath& path, const scenario::AgentSpec& spec, double
   const std::vector<Interval> rest =
       negativeSet(path, t0, t1, true, [&](const FlownPath::Piece& p) {
         // h^2 (||v||^2 - eps^2) = sum_k (dp_k/du)^2 - eps^2 h^2, in u.
-        Poly f;
+        Polynomial f;
         for (int k = 0; k < 3; ++k) {
-          const Poly v = axisVelocityU(p.coeffs, k);
-          f = sum(f, product(v, v));
+          const Polynomial v = derivative(segmentAxis(p.coeffs, k));
+          f = f + v * v;
         }
         const double h = p.hold ? 1.0 : p.h;
         f.c[0] -= eps * eps * h * h;
@@ -482,10 +396,11 @@ void agentArrival(const FlownPath& path, const scenario::AgentSpec& spec, double
       });
   const std::vector<Interval> goal =
       negativeSet(path, t0, t1, false, [&](const FlownPath::Piece& p) {
-        Poly f;
+        Polynomial f;
         for (int k = 0; k < 3; ++k) {
-          const Poly x = axisPosition(p.coeffs, k, spec.goal[k]);
-          f = sum(f, product(x, x));
+          Polynomial x = segmentAxis(p.coeffs, k);
+          x.c[0] -= spec.goal[k];
+          f = f + x * x;
         }
         f.c[0] -= goal_radius * goal_radius;
         return f;
@@ -571,19 +486,6 @@ std::string MetricsOptions::validate() const {
   return {};
 }
 
-double quantile(std::vector<double> values, double q) {
-  values.erase(
-      std::remove_if(values.begin(), values.end(), [](double x) { return !std::isfinite(x); }),
-      values.end());
-  if (values.empty() || !(q >= 0.0 && q <= 1.0)) return kNaN;
-  std::sort(values.begin(), values.end());
-  const double pos = q * static_cast<double>(values.size() - 1);
-  const size_t i = static_cast<size_t>(std::floor(pos));
-  if (i + 1 >= values.size()) return values.back();
-  const double f = pos - static_cast<double>(i);
-  return values[i] + f * (values[i + 1] - values[i]);
-}
-
 ComputeStats computeStats(const std::vector<IterationStats>& iterations) {
   ComputeStats c;
   std::vector<double> search, opt, check, total;
@@ -601,22 +503,6 @@ ComputeStats computeStats(const std::vector<IterationStats>& iterations) {
     total.push_back(s.total_ms);
   }
   if (c.iterations > 0) c.commit_rate = static_cast<double>(c.committed) / c.iterations;
-  auto summarize = [](const std::vector<double>& v) {
-    TimeSummary t;
-    double s = 0.0, mx = -kInf;
-    for (double x : v) {
-      if (!std::isfinite(x)) continue;
-      ++t.count;
-      s += x;
-      mx = std::max(mx, x);
-    }
-    if (t.count == 0) return t;
-    t.median = quantile(v, 0.5);
-    t.p95 = quantile(v, 0.95);
-    t.max = mx;
-    t.mean = s / t.count;
-    return t;
-  };
   c.search_ms = summarize(search);
   c.opt_ms = summarize(opt);
   c.check_ms = summarize(check);

@@ -8,11 +8,9 @@
 namespace mader::verify {
 namespace {
 
-// Checks the common inputs and returns the number of sample intervals n: the samples are
+// Checks the window and returns the number of sample intervals n: the samples are
 // t_begin + (t_end - t_begin) j / n, j = 0..n (a single sample when t_end == t_begin).
-std::string sampling(const PiecewisePolynomial& traj, double t_begin, double t_end, double step,
-                     long long* n) {
-  if (std::string e = traj.validate(); !e.empty()) return "trajectory: " + e;
+std::string window(double t_begin, double t_end, double step, long long* n) {
   if (!std::isfinite(t_begin) || !std::isfinite(t_end)) return "check window is not finite";
   if (t_end < t_begin) return "check window ends before it begins";
   if (!std::isfinite(step) || !(step > 0.0)) return "check step must be > 0";
@@ -26,6 +24,13 @@ std::string sampling(const PiecewisePolynomial& traj, double t_begin, double t_e
   return {};
 }
 
+// The window, after the trajectory.
+std::string sampling(const PiecewisePolynomial& traj, double t_begin, double t_end, double step,
+                     long long* n) {
+  if (std::string e = traj.validate(); !e.empty()) return "trajectory: " + e;
+  return window(t_begin, t_end, step, n);
+}
+
 double sampleTime(double t_begin, double t_end, long long j, long long n) {
   if (j == n) return t_end;
   return t_begin + (t_end - t_begin) * (static_cast<double>(j) / static_cast<double>(n));
@@ -33,15 +38,7 @@ double sampleTime(double t_begin, double t_end, long long j, long long n) {
 
 // Derivative `deriv` of segment i of traj at u in [0, 1] (a one-sided value at a breakpoint).
 Vec3 evalSegment(const PiecewisePolynomial& traj, int i, double u, int deriv) {
-  const double h = traj.times[i + 1] - traj.times[i];
-  const Mat34& c = traj.coeffs[i];
-  Eigen::Vector4d w;
-  if (deriv == 1) {
-    w << 3.0 * u * u / h, 2.0 * u / h, 1.0 / h, 0.0;
-  } else {
-    w << 6.0 * u / (h * h), 2.0 / (h * h), 0.0, 0.0;
-  }
-  return c * w;
+  return traj.coeffs[i] * cubicWeights(u, traj.times[i + 1] - traj.times[i], deriv);
 }
 
 }  // namespace
@@ -58,12 +55,28 @@ MovingBox trajectoryBox(PiecewisePolynomial traj, const Vec3& half_extent) {
 CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own_half_extent,
                                 const std::vector<MovingBox>& others, double t_begin, double t_end,
                                 double step) {
+  if (std::string e = traj.validate(); !e.empty()) {
+    CollisionReport r;
+    r.error = "trajectory: " + e;
+    return r;
+  }
+  return checkCollisions(MovingBox{[&traj](double t) { return traj.position(t); }, own_half_extent},
+                         others, t_begin, t_end, step);
+}
+
+CollisionReport checkCollisions(const MovingBox& own, const std::vector<MovingBox>& others,
+                                double t_begin, double t_end, double step) {
   CollisionReport r;
   long long n = 0;
-  if (std::string e = sampling(traj, t_begin, t_end, step, &n); !e.empty()) {
+  if (std::string e = window(t_begin, t_end, step, &n); !e.empty()) {
     r.error = e;
     return r;
   }
+  if (!own.position) {
+    r.error = "own position function is missing";
+    return r;
+  }
+  const Vec3& own_half_extent = own.half_extent;
   if (!own_half_extent.allFinite() || (own_half_extent.array() < 0.0).any()) {
     r.error = "own half-extent must be finite and >= 0";
     return r;
@@ -89,9 +102,17 @@ CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own
   }
 
   r.num_samples = n + 1;
+  std::vector<int> open_run(others.size(), -1);  // index into r.overlaps of each box's run
   for (long long j = 0; j <= n; ++j) {
     const double t = sampleTime(t_begin, t_end, j, n);
-    const Vec3 pa = traj.position(t);
+    const Vec3 pa = own.position(t);
+    if (!pa.allFinite()) {
+      std::ostringstream os;
+      os << "own position is not finite at t = " << t;
+      r = CollisionReport{};
+      r.error = os.str();
+      return r;
+    }
     for (size_t b = 0; b < others.size(); ++b) {
       const Vec3 pb = others[b].position(t);
       if (!pb.allFinite()) {
@@ -113,6 +134,14 @@ CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own
         r.collision = true;
         r.first_collision_time = t;
         r.first_collision_index = static_cast<int>(b);
+      }
+      if (!overlap) {
+        open_run[b] = -1;
+      } else if (open_run[b] >= 0) {
+        r.overlaps[open_run[b]].last_time = t;
+      } else {
+        open_run[b] = static_cast<int>(r.overlaps.size());
+        r.overlaps.push_back(OverlapRun{static_cast<int>(b), t, t});
       }
     }
   }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mader/bspline.hpp"
+#include "mader/kinematics.hpp"  // minimumTime1D, the time allocation
 #include "mader/octopus.hpp"
 #include "mader/optimizer.hpp"
 #include "mader/piecewise.hpp"
@@ -93,10 +94,6 @@ struct PlanResult {
   bool used_search_guess = false;    // the optimizer failed and the search path was used
   bool fallback_used = false;        // the result comes from the retry with a smaller sphere
 };
-
-// Per-axis minimum time of a double integrator from (x0, v0) to (xf, 0) with |v| <= v_max,
-// |a| <= a_max (bang-coast-bang).
-double minimumTime1D(double x0, double v0, double xf, double v_max, double a_max);
 
 class Planner {
  public:

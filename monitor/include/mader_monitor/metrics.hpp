@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "mader/statistics.hpp"
 #include "mader/types.hpp"
 #include "mader_monitor/flown.hpp"
 #include "mader_obstacles/scenario.hpp"
@@ -125,15 +126,9 @@ struct SwarmMetrics {
   double collision_free_percent = 100.0;  // % of agents without a collision event
 };
 
-// Median and p95 interpolate linearly between the closest ranks of the sorted values
-// (quantile q at index q (n - 1)); non-finite values are left out.
-struct TimeSummary {
-  int count = 0;
-  double median = kNaN;
-  double p95 = kNaN;
-  double max = kNaN;
-  double mean = kNaN;
-};
+// count, mean, median, p95 and max of the finite values (mader/statistics.hpp: median and p95
+// interpolate linearly between the closest ranks, quantile q at index q (n - 1)).
+using TimeSummary = Summary;
 
 struct AgentCompute {
   int iterations = 0;
@@ -150,8 +145,6 @@ struct ComputeStats {
 };
 
 ComputeStats computeStats(const std::vector<IterationStats>& iterations);
-// The quantile q in [0, 1] of finite values as TimeSummary defines it (NaN if none).
-double quantile(std::vector<double> values, double q);
 
 struct Report {
   std::string error;  // empty when the inputs were valid; otherwise nothing else is meaningful

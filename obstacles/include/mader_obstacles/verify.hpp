@@ -1,6 +1,14 @@
 // Independent safety checks by dense sampling: box overlap against moving boxes, and velocity
 // and acceleration limits. Deliberately free of the planner's machinery (no MINVO, no hulls, no
 // LPs), so that it can check the planner.
+//
+// This is the project's reference ("oracle") for the dense collision check: every sample, every
+// box, nothing pruned. The benchmark and the tests use it. The monitor's metrics
+// (monitor/src/metrics.cpp) are the one other dense checker, kept separate on purpose: they
+// check all pairs of a whole run with pruning by bounds, caches and event refinement for speed,
+// and their contract, "the same result as checking every sample", is tested against this one
+// (monitor_metrics_test). Sharing code with them would make that test compare the pruning with
+// itself. Anything else that needs a dense check uses this one; see docs/runtime.md.
 #pragma once
 
 #include <functional>
@@ -27,6 +35,13 @@ MovingBox staticBox(const Box& box);
 // A box that follows a trajectory (copied; it holds still outside its time range).
 MovingBox trajectoryBox(PiecewisePolynomial traj, const Vec3& half_extent);
 
+// A maximal run of consecutive samples at which the own box overlaps others[index].
+struct OverlapRun {
+  int index = -1;
+  double first_time = std::numeric_limits<double>::quiet_NaN();
+  double last_time = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct CollisionReport {
   std::string error;  // empty when the inputs were valid; otherwise nothing else is meaningful
   bool collision = false;
@@ -40,6 +55,8 @@ struct CollisionReport {
   double safety_ratio_time = std::numeric_limits<double>::quiet_NaN();
   int safety_ratio_index = -1;
   long long num_samples = 0;
+  // Every overlap run, ordered by its first sample, then by index.
+  std::vector<OverlapRun> overlaps;
 
   bool ok() const { return error.empty(); }
 };
@@ -53,6 +70,10 @@ struct CollisionReport {
 CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own_half_extent,
                                 const std::vector<MovingBox>& others, double t_begin, double t_end,
                                 double step = kDefaultStep);
+// The same for an own box that follows any motion (for example a path flown by an agent). Errors
+// as above, with a missing or non-finite own position in place of an invalid traj.
+CollisionReport checkCollisions(const MovingBox& own, const std::vector<MovingBox>& others,
+                                double t_begin, double t_end, double step = kDefaultStep);
 
 struct LimitReport {
   std::string error;                     // empty when the inputs were valid

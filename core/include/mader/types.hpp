@@ -1,4 +1,4 @@
-// Basic fixed-size types shared by the planner library.
+// Basic fixed-size types shared by every library of the project (the core).
 #pragma once
 
 #include <Eigen/Dense>

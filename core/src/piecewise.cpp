@@ -38,16 +38,7 @@ Vec3 PiecewisePolynomial::eval(double t, int deriv) const {
   const int i = segmentAt(t);
   const double h = times[i + 1] - times[i];
   const double u = (t - times[i]) / h;
-  const Mat34& c = coeffs[i];
-  Eigen::Vector4d w;
-  switch (deriv) {
-    case 0: w << u * u * u, u * u, u, 1.0; break;
-    case 1: w << 3.0 * u * u / h, 2.0 * u / h, 1.0 / h, 0.0; break;
-    case 2: w << 6.0 * u / (h * h), 2.0 / (h * h), 0.0, 0.0; break;
-    case 3: w << 6.0 / (h * h * h), 0.0, 0.0, 0.0; break;
-    default: return Vec3::Zero();
-  }
-  return c * w;
+  return coeffs[i] * cubicWeights(u, h, deriv);
 }
 
 Mat34 reparametrizeCubic(const Mat34& C, double u0, double u1) {

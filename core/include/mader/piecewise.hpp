@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "mader/polynomial.hpp"
 #include "mader/types.hpp"
 
 namespace mader {
@@ -40,6 +41,30 @@ struct PiecewisePolynomial {
   // outside [t_0, t_m].
   PiecewisePolynomial restricted(double ta, double tb) const;
 };
+
+// The row w with coeffs * w = d^deriv/dt^deriv of coeffs [u^3 u^2 u 1]^T at u, for a segment of
+// duration h (u = (t - t_i) / h); deriv 0..3, zero for any other. Every evaluator of the wire
+// form (PiecewisePolynomial::eval, the B-spline, the monitor's flown path) uses it, so they
+// agree to the bit.
+inline Eigen::Vector4d cubicWeights(double u, double h, int deriv) {
+  Eigen::Vector4d w;
+  switch (deriv) {
+    case 0: w << u * u * u, u * u, u, 1.0; break;
+    case 1: w << 3.0 * u * u / h, 2.0 * u / h, 1.0 / h, 0.0; break;
+    case 2: w << 6.0 * u / (h * h), 2.0 / (h * h), 0.0, 0.0; break;
+    case 3: w << 6.0 / (h * h * h), 0.0, 0.0, 0.0; break;
+    default: w.setZero();
+  }
+  return w;
+}
+
+// Axis k (0..2) of a segment's cubic, coeffs [u^3 u^2 u 1]^T, as a polynomial in u.
+inline Polynomial segmentAxis(const Mat34& coeffs, int k) {
+  Polynomial p;
+  p.deg = 3;
+  p.c = {coeffs(k, 3), coeffs(k, 2), coeffs(k, 1), coeffs(k, 0), 0.0, 0.0, 0.0};
+  return p;
+}
 
 // Coefficients of the cubic p restricted to u in [u0, u1] and re-parametrized on [0, 1]:
 // returns C' with C' [s^3 s^2 s 1]^T = C [u^3 u^2 u 1]^T, u = u0 + (u1 - u0) s.

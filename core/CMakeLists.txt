@@ -1,0 +1,17 @@
+# The core (pure, and no solver behind it): fixed-size types, exact piecewise cubics (the wire
+# form), polynomial sign changes, quantiles, double-integrator time bounds. The planner, the DDS
+# layer, the obstacles and the monitor build on it; only the planner pulls in NLopt and GLPK.
+add_library(mader_core
+  src/kinematics.cpp
+  src/piecewise.cpp
+  src/polynomial.cpp
+  src/statistics.cpp
+  src/types.cpp
+)
+add_library(mader::core ALIAS mader_core)
+set_target_properties(mader_core PROPERTIES EXPORT_NAME core)
+target_include_directories(mader_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mader_core PUBLIC Eigen3::Eigen)
+install(TARGETS mader_core EXPORT mader_ddsTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
