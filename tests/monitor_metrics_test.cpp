@@ -23,23 +23,13 @@
 namespace mader::monitor {
 namespace {
 
+using test::line;
 using test::makeRng;
 using test::randomHermite;
 using test::testCount;
 using test::uniform;
 
 constexpr double kNaNd = std::numeric_limits<double>::quiet_NaN();
-
-// One segment on [ta, tb] moving at constant velocity v from p.
-PiecewisePolynomial line(double ta, double tb, const Vec3& p, const Vec3& v) {
-  PiecewisePolynomial pp;
-  pp.times = {ta, tb};
-  Mat34 c = Mat34::Zero();
-  c.col(2) = v * (tb - ta);
-  c.col(3) = p;
-  pp.coeffs = {c};
-  return pp;
-}
 
 // Rest to rest along a straight line: p = p0 + (p1 - p0)(3 u^2 - 2 u^3) on [ta, tb].
 PiecewisePolynomial restToRest(double ta, double tb, const Vec3& p0, const Vec3& p1) {

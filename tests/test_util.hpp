@@ -257,6 +257,17 @@ inline Mat34 hermiteCoeffs(const Vec3& p0, const Vec3& v0, const Vec3& p1, const
   return c;
 }
 
+// One segment on [ta, tb] moving at constant velocity v from p.
+inline PiecewisePolynomial line(double ta, double tb, const Vec3& p, const Vec3& v) {
+  PiecewisePolynomial pp;
+  pp.times = {ta, tb};
+  Mat34 c = Mat34::Zero();
+  c.col(2) = v * (tb - ta);
+  c.col(3) = p;
+  pp.coeffs = {c};
+  return pp;
+}
+
 // A random C1 piecewise cubic with non-uniform breakpoints starting at t0.
 inline PiecewisePolynomial randomHermite(std::mt19937& rng, int segments, double t0,
                                          double min_len = 0.1, double max_len = 1.0,

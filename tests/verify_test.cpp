@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <vector>
 
 #include "test_util.hpp"
@@ -14,16 +15,7 @@
 namespace mader::verify {
 namespace {
 
-// One segment on [ta, tb] moving at constant velocity v from p.
-PiecewisePolynomial line(double ta, double tb, const Vec3& p, const Vec3& v) {
-  PiecewisePolynomial pp;
-  pp.times = {ta, tb};
-  Mat34 c = Mat34::Zero();
-  c.col(2) = v * (tb - ta);
-  c.col(3) = p;
-  pp.coeffs = {c};
-  return pp;
-}
+using test::line;
 
 TEST(CheckCollisions, PassingBoxesHaveTheKnownSafetyRatio) {
   // Own box: centre (t - 5, 0, 0), half-extents 0.2. Other: centre (0, t - 7, 0), half-extents
@@ -198,15 +190,15 @@ TEST(CheckCollisions, AnyMotionGivesTheSameReportAsItsTrajectory) {
     const CollisionReport a = checkCollisions(own, h, others, -0.5, 4.0, 2e-3);
     const CollisionReport b = checkCollisions(trajectoryBox(own, h), others, -0.5, 4.0, 2e-3);
     ASSERT_TRUE(a.ok() && b.ok()) << a.error << b.error;
-    EXPECT_EQ(a.safety_ratio, b.safety_ratio);
+    // Everything the report says, to the bit.
+    auto all = [](const CollisionReport& r) {
+      std::vector<std::tuple<int, double, double>> runs;
+      for (const OverlapRun& o : r.overlaps) runs.emplace_back(o.index, o.first_time, o.last_time);
+      return std::make_tuple(r.collision, r.first_collision_index, r.safety_ratio,
+                             r.safety_ratio_index, r.num_samples, runs);
+    };
+    EXPECT_EQ(all(a), all(b));
     EXPECT_EQ(a.safety_ratio_time, b.safety_ratio_time);
-    EXPECT_EQ(a.collision, b.collision);
-    ASSERT_EQ(a.overlaps.size(), b.overlaps.size());
-    for (size_t i = 0; i < a.overlaps.size(); ++i) {
-      EXPECT_EQ(a.overlaps[i].index, b.overlaps[i].index);
-      EXPECT_EQ(a.overlaps[i].first_time, b.overlaps[i].first_time);
-      EXPECT_EQ(a.overlaps[i].last_time, b.overlaps[i].last_time);
-    }
   }
   EXPECT_FALSE(checkCollisions(MovingBox{}, {}, 0.0, 1.0).ok());
   const double nan = std::numeric_limits<double>::quiet_NaN();
