@@ -52,7 +52,8 @@ case "$what" in
     ((dropped > 0)) || fail "the partition cut no message"
     missing=$(max_of ack_missing)
     ((missing > 0)) || fail "no commit waited for a missing acknowledgement"
-    emergency=$(cat "$out"/agent*.err | grep -o 'emergency commits [0-9]*' | awk '{ s += $3 } END { print s + 0 }')
+    # A run may have no emergency commit (then no agent prints the line): count, do not require.
+    emergency=$(cat "$out"/agent*.err | { grep -o 'emergency commits [0-9]*' || true; } | awk '{ s += $3 } END { print s + 0 }')
     echo "partition: $dropped messages cut, $missing commits held back for acknowledgements, $emergency emergency commits, no collision"
     ;;
   *) echo "fault_runs.sh: unknown run '$what'" >&2; exit 2 ;;
