@@ -4,6 +4,7 @@
 #include <chrono>
 #include <thread>
 
+#include "mader/statistics.hpp"
 #include "mader_agent/recovery.hpp"
 #include "mader_dds/clock.hpp"
 
@@ -109,9 +110,8 @@ void AgentNode::report(std::ostream& log) {
   if (controller_.detours() > 0)
     log << "mader-agent " << id << ": standoff detours " << controller_.detours() << "\n";
   if (c_.robust && c_.acks) {
-    std::vector<double> w = controller_.ackWaits();
-    std::sort(w.begin(), w.end());
-    auto ms = [&](double q) { return w.empty() ? 0.0 : 1e3 * w[static_cast<size_t>(q * (w.size() - 1))]; };
+    const std::vector<double>& w = controller_.ackWaits();
+    auto ms = [&](double q) { return w.empty() ? 0.0 : 1e3 * quantile(w, q); };
     log << "mader-agent " << id << ": acknowledgements sent " << k.acks_sent << ", peers "
         << k.ack_members << ", rejected " << k.acks_rejected << ", wait for the last one median "
         << ms(0.5) << " ms, p95 " << ms(0.95) << " ms over " << w.size() << " commits\n";
