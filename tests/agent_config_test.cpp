@@ -102,12 +102,17 @@ TEST(AgentConfig, ReadsTheYamlKeys) {
 TEST(AgentConfig, YamlErrorsNameTheFileLineAndKey) {
   const std::vector<std::pair<std::string, std::string>> bad = {
       {"radius: 3\nwho: 1\n", "a.yaml:2: unknown key 'who'"},
-      {"radius: 3\nv_max: [1, 2]\n", "a.yaml:2: v_max: expected [x, y, z]"},
+      {"radius: 3\nv_max: [1, 2]\n", "a.yaml:2: v_max: expected x,y,z"},
+      {"v_max: {x: 1}\n", "a.yaml:1: v_max: expected a value or a list"},
+      {"mode: fast\n", "a.yaml:1: mode: expected mader or robust"},
+      {"no_ack: maybe\n", "a.yaml:1: no_ack: expected true or false"},
+      {"partition: [\"1@5-2\"]\n", "a.yaml:1: partition:"},
       {"alpha: fast\n", "a.yaml:1: alpha"},
       {"basis: round\n", "a.yaml:1: basis: unknown basis 'round'"},
       {"radius: [1\n", "a.yaml:"},
       {"- 1\n- 2\n", "expected a mapping"},
-      {"radius: .nan\n", "a.yaml:1: radius: expected a finite number"},
+      {"radius: .nan\n", "a.yaml:1: radius:"},
+      {"radius: 3abc\n", "a.yaml:1: radius:"},
   };
   for (const auto& [text, needle] : bad) {
     AgentConfig c;
@@ -120,7 +125,41 @@ TEST(AgentConfig, YamlErrorsNameTheFileLineAndKey) {
   }
 }
 
-TEST(AgentConfig, TheConfigFileIsReadAfterTheFlagsAndValidated) {
+TEST(AgentConfig, EverySettingIsAFlagAndAKeyAndFlagsOverrideTheFile) {
+  const std::string path = ::testing::TempDir() + "agent_config_override.yaml";
+  {
+    std::ofstream f(path);
+    f << "id: 4\nstart: [0, 0, 1]\ngoal: [2, 0, 1]\nmode: robust\nv_max: [1, 1, 1]\n"
+         "radius: 3\npartition: [\"0,1@1-2\", \"2@3-4\"]\nno_ack: true\ndelta_dc_ms: 120\n";
+  }
+  AgentConfig c;
+  const ParseOutcome p = parse({"--config", path, "--v-max", "2,2,2", "--radius", "2.5"}, &c);
+  ASSERT_EQ(p.kind, ParseOutcome::Kind::kRun) << p.text;
+  EXPECT_EQ(c.id, 4);
+  EXPECT_EQ(c.goal, Vec3(2, 0, 1));
+  EXPECT_TRUE(c.robust);
+  EXPECT_FALSE(c.acks);
+  EXPECT_DOUBLE_EQ(c.delta_dc, 0.12);
+  EXPECT_EQ(c.partitions.size(), 2u);
+  EXPECT_EQ(c.planner.v_max, Vec3(2, 2, 2));  // the flag wins over the file
+  EXPECT_DOUBLE_EQ(c.planner.radius, 2.5);
+  // A flag given twice keeps its last value.
+  AgentConfig d;
+  ASSERT_EQ(parse({"--id", "1", "--id", "2", "--start", "0,0,1", "--goal", "1,0,1"}, &d).kind,
+            ParseOutcome::Kind::kRun);
+  EXPECT_EQ(d.id, 2);
+  // Planner keys are flags too.
+  AgentConfig e;
+  ASSERT_EQ(parse({"--id", "1", "--start", "0,0,1", "--goal", "1,0,1", "--basis", "bspline",
+                   "--terminal-hold-s", "0.7", "--mode", "robust"},
+                  &e)
+                .kind,
+            ParseOutcome::Kind::kRun);
+  EXPECT_EQ(e.planner.basis, Basis::kBSpline);
+  EXPECT_DOUBLE_EQ(e.planner.terminal_hold_s, 0.7);  // set explicitly: robust mode keeps it
+}
+
+TEST(AgentConfig, TheConfigFileMustBeReadableAndIsValidated) {
   const std::string path = ::testing::TempDir() + "agent_config_test.yaml";
   {
     std::ofstream f(path);

@@ -4,7 +4,10 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <algorithm>
 #include <functional>
+#include <limits>
+#include <type_traits>
 #include <stdexcept>
 
 #include "mader/optimizer.hpp"
@@ -47,59 +50,177 @@ std::string AgentConfig::validate() const {
 
 namespace {
 
-Vec3 yamlVec(const YAML::Node& n) {
-  if (!n.IsSequence() || n.size() != 3) throw std::runtime_error("expected [x, y, z]");
-  const Vec3 v(n[0].as<double>(), n[1].as<double>(), n[2].as<double>());
-  if (!v.allFinite()) throw std::runtime_error("expected finite numbers");
-  return v;
-}
-
-// One entry per key of the configuration file: what it sets.
-using Setter = std::function<void(const YAML::Node&, AgentConfig*)>;
-struct YamlKey {
-  const char* key;
-  Setter set;
+// One setting of the agent: its key in the configuration file, its flag (--key with '-' for
+// '_'), its help, and how it is read from text (the same strict parsers for both: a YAML
+// scalar is its text, a sequence its items joined by commas). Returns an error or empty.
+struct Setting {
+  std::string key;
+  std::string help;
+  std::function<std::string(const std::string&, AgentConfig*)> set;
+  enum class Form { kValue, kSwitch, kRepeated } form = Form::kValue;
+  std::string type = "TEXT";  // for --help
+  std::string flag() const {
+    std::string f = "--" + key;
+    std::replace(f.begin(), f.end(), '_', '-');
+    return f;
+  }
 };
 
-double finite(const YAML::Node& v) {
-  const double d = v.as<double>();
-  if (!std::isfinite(d)) throw std::runtime_error("expected a finite number");
-  return d;
+using Ref = std::function<double&(AgentConfig*)>;
+Setting number(std::string key, Ref ref, std::string help, double scale = 1.0) {
+  Setting s{std::move(key), std::move(help), [ref, scale](const std::string& t, AgentConfig* a) {
+              double x = 0;
+              const std::string e = cli::parseNumber(t, &x);
+              if (e.empty()) ref(a) = x * scale;
+              return e;
+            }};
+  s.type = "NUMBER";
+  return s;
+}
+Setting vec3(std::string key, std::function<Vec3&(AgentConfig*)> ref, std::string help) {
+  Setting s{std::move(key), std::move(help), [ref](const std::string& t, AgentConfig* a) {
+              return cli::parseVec3(t, &ref(a));
+            }};
+  s.type = "X,Y,Z";
+  return s;
+}
+template <typename I>
+Setting integer(std::string key, std::function<I&(AgentConfig*)> ref, std::string help) {
+  Setting s{std::move(key), std::move(help), [ref](const std::string& t, AgentConfig* a) {
+            if constexpr (std::is_signed_v<I>) {
+              long long x = 0;
+              const std::string e = cli::parseInteger(t, std::numeric_limits<I>::min(),
+                                                      std::numeric_limits<I>::max(), &x);
+              if (e.empty()) ref(a) = static_cast<I>(x);
+              return e;
+            } else {
+              std::uint64_t x = 0;
+              const std::string e = cli::parseUnsigned(t, std::numeric_limits<I>::max(), &x);
+              if (e.empty()) ref(a) = static_cast<I>(x);
+              return e;
+            }
+          }};
+  s.type = "INT";
+  return s;
+}
+Setting fault(std::string key, std::function<dds::FaultSpec&(AgentConfig*)> ref, std::string help) {
+  return {std::move(key), std::move(help), [ref](const std::string& t, AgentConfig* a) {
+            return dds::parseFaultSpec(t, &ref(a));
+          }};
+}
+Setting boolean(std::string key, std::function<bool&(AgentConfig*)> ref, std::string help,
+                bool when_given = true) {
+  Setting s{std::move(key), std::move(help),
+            [ref, when_given](const std::string& t, AgentConfig* a) -> std::string {
+              if (t == "true" || t.empty()) ref(a) = when_given;
+              else if (t == "false") ref(a) = !when_given;
+              else return "expected true or false, got '" + t + "'";
+              return {};
+            }};
+  s.form = Setting::Form::kSwitch;
+  return s;
 }
 
-const std::vector<YamlKey>& yamlKeys() {
-  static const std::vector<YamlKey> keys = {
-      {"num_pol", [](const YAML::Node& v, AgentConfig* a) { a->planner.num_pol = v.as<int>(); }},
-      {"radius", [](const YAML::Node& v, AgentConfig* a) { a->planner.radius = finite(v); }},
-      {"v_max", [](const YAML::Node& v, AgentConfig* a) { a->planner.v_max = yamlVec(v); }},
-      {"a_max", [](const YAML::Node& v, AgentConfig* a) { a->planner.a_max = yamlVec(v); }},
-      {"half_extent", [](const YAML::Node& v, AgentConfig* a) { a->planner.half_extent = yamlVec(v); }},
-      {"gamma", [](const YAML::Node& v, AgentConfig* a) { a->planner.gamma = finite(v); }},
-      {"alloc_factor", [](const YAML::Node& v, AgentConfig* a) { a->planner.alloc_factor = finite(v); }},
-      {"omega", [](const YAML::Node& v, AgentConfig* a) { a->planner.omega = finite(v); }},
-      {"terminal_hold_s",
-       [](const YAML::Node& v, AgentConfig* a) {
-         a->planner.terminal_hold_s = finite(v);
-         a->hold_configured = true;
-       }},
-      {"basis",
-       [](const YAML::Node& v, AgentConfig* a) {
-         if (!parseBasis(v.as<std::string>(), &a->planner.basis))
-           throw std::runtime_error("unknown basis '" + v.as<std::string>() + "'");
-       }},
-      {"optimizer",
-       [](const YAML::Node& v, AgentConfig* a) {
-         if (!parseOptimizer(v.as<std::string>(), &a->planner.optimizer.kind))
-           throw std::runtime_error("unknown optimizer '" + v.as<std::string>() + "'");
-       }},
-      {"alpha", [](const YAML::Node& v, AgentConfig* a) { a->alpha = finite(v); }},
-      {"kappa", [](const YAML::Node& v, AgentConfig* a) { a->kappa = finite(v); }},
-      {"mu", [](const YAML::Node& v, AgentConfig* a) { a->mu = finite(v); }},
-      {"delta_t_min", [](const YAML::Node& v, AgentConfig* a) { a->delta_t_min = finite(v); }},
-      {"delta_t_max", [](const YAML::Node& v, AgentConfig* a) { a->delta_t_max = finite(v); }},
-      {"goal_tolerance", [](const YAML::Node& v, AgentConfig* a) { a->goal_tolerance = finite(v); }},
-  };
-  return keys;
+const std::vector<Setting>& settings() {
+  using A = AgentConfig;
+  static const std::vector<Setting> table = [] {
+    std::vector<Setting> t = {
+        integer<int>("id", [](A* a) -> int& { return a->id; }, "agent id, in [0, 1000000)"),
+        vec3("start", [](A* a) -> Vec3& { a->has_start = true; return a->start; }, "start position x,y,z (m)"),
+        vec3("goal", [](A* a) -> Vec3& { a->has_goal = true; return a->goal; }, "goal position x,y,z (m)"),
+        integer<uint32_t>("domain", [](A* a) -> uint32_t& { return a->domain; }, "DDS domain, in [0, 230]"),
+        number("epoch", [](A* a) -> double& { return a->epoch; },
+               "wall time (s since 1970) of simulation time 0; 0 = now"),
+        number("rate", [](A* a) -> double& { return a->rate; }, "simulation seconds per wall second, in (0, 100]"),
+        number("clock_offset", [](A* a) -> double& { return a->clock_offset; }, "offset of this process's clock (s)"),
+        // The planner.
+        integer<int>("num_pol", [](A* a) -> int& { return a->planner.num_pol; }, "intervals of the B-spline"),
+        number("radius", [](A* a) -> double& { return a->planner.radius; }, "radius of the planning sphere (m)"),
+        vec3("half_extent", [](A* a) -> Vec3& { return a->planner.half_extent; }, "own box half-size x,y,z (m)"),
+        vec3("v_max", [](A* a) -> Vec3& { return a->planner.v_max; }, "velocity limit per axis x,y,z (m/s)"),
+        vec3("a_max", [](A* a) -> Vec3& { return a->planner.a_max; }, "acceleration limit per axis x,y,z (m/s^2)"),
+        number("gamma", [](A* a) -> double& { return a->planner.gamma; }, "sampling step of obstacle predictions (s)"),
+        number("alloc_factor", [](A* a) -> double& { return a->planner.alloc_factor; },
+               "plan duration over the per-axis minimum time"),
+        number("omega", [](A* a) -> double& { return a->planner.omega; }, "weight of the final-position term"),
+        {"terminal_hold_s", "the plan's rest point is kept clear of dynamic obstacles this long (s)",
+         [](const std::string& x, A* a) {
+           a->hold_configured = true;
+           return cli::parseNumber(x, &a->planner.terminal_hold_s);
+         }},
+        {"basis", "enclosure basis: minvo, bernstein or bspline",
+         [](const std::string& x, A* a) -> std::string {
+           if (!parseBasis(x, &a->planner.basis)) return "unknown basis '" + x + "'";
+           return {};
+         }},
+        {"optimizer", "optimizer: alt-slsqp, auglag-mma, mma or slsqp",
+         [](const std::string& x, A* a) -> std::string {
+           if (!parseOptimizer(x, &a->planner.optimizer.kind)) return "unknown optimizer '" + x + "'";
+           return {};
+         }},
+        // The iteration.
+        number("alpha", [](A* a) -> double& { return a->alpha; }, "delta t = alpha (t4 - t1) of the last iteration"),
+        number("kappa", [](A* a) -> double& { return a->kappa; }, "search budget, fraction of delta t"),
+        number("mu", [](A* a) -> double& { return a->mu; }, "optimizer budget, fraction of delta t"),
+        number("delta_t_min", [](A* a) -> double& { return a->delta_t_min; }, "shortest delta t (s)"),
+        number("delta_t_max", [](A* a) -> double& { return a->delta_t_max; }, "longest delta t (s)"),
+        number("goal_tolerance", [](A* a) -> double& { return a->goal_tolerance; },
+               "a plan ending this close to the goal has arrived (m)"),
+        // Deconfliction and faults.
+        {"mode", "deconfliction: mader (check/recheck) or robust",
+         [](const std::string& x, A* a) -> std::string {
+           if (x != "mader" && x != "robust") return "expected mader or robust, got '" + x + "'";
+           a->robust = x == "robust";
+           return {};
+         }},
+        number("delta_dc_ms", [](A* a) -> double& { return a->delta_dc; }, "robust mode's delay-check period (ms)", 1e-3),
+        boolean("no_ack", [](A* a) -> bool& { return a->acks; },
+                "robust mode: the delay check alone, no acknowledged commit", false),
+        {"peers", "the swarm's other agent ids, e.g. 0,1,2",
+         [](const std::string& x, A* a) { return cli::parseIdList(x, &a->peers); }},
+        fault("fault", [](A* a) -> dds::FaultSpec& { return a->fault_in; },
+              "faults on received agent messages, e.g. delay=100ms,jitter=uniform:20ms,loss=0.1,"
+              "dup=0.05,reorder=0.1:30ms"),
+        fault("fault_obstacles", [](A* a) -> dds::FaultSpec& { return a->fault_obstacles; },
+              "faults on received obstacle predictions"),
+        fault("fault_out", [](A* a) -> dds::FaultSpec& { return a->fault_out; },
+              "faults on the own messages, before they are written"),
+        integer<uint64_t>("fault_seed", [](A* a) -> uint64_t& { return a->fault_seed; }, "seed of the fault shims"),
+        {"partition", "IDS@T0-T1: no messages across this group (repeatable)",
+         [](const std::string& x, A* a) {
+           dds::Partition p;
+           const std::string e = dds::parsePartition(x, &p);
+           if (e.empty()) a->partitions.push_back(p);
+           return e;
+         },
+         Setting::Form::kRepeated},
+        number("republish_ms", [](A* a) -> double& { return a->republish; },
+               "period of republishing the own messages (ms; 0 = off)", 1e-3),
+        boolean("recover", [](A* a) -> bool& { return a->recover; },
+                "restarted: resume from the own last committed trajectory"),
+        number("recover_timeout", [](A* a) -> double& { return a->recover_timeout; }, "s (wall) to wait for it"),
+    };
+    return t;
+  }();
+  return table;
+}
+
+// The text of a YAML value for Setting::set: a scalar's text, a sequence's items joined by
+// commas (x, y, z; ids), or for a repeated setting each item on its own.
+std::vector<std::string> yamlTexts(const YAML::Node& v, const Setting& s) {
+  if (v.IsScalar()) return {v.Scalar()};
+  if (v.IsSequence()) {
+    std::vector<std::string> items;
+    for (const YAML::Node& i : v) {
+      if (!i.IsScalar()) throw std::runtime_error("expected a list of plain values");
+      items.push_back(i.Scalar());
+    }
+    if (s.form == Setting::Form::kRepeated) return items;
+    std::string joined;
+    for (const std::string& i : items) joined += (joined.empty() ? "" : ",") + i;
+    return {joined};
+  }
+  throw std::runtime_error("expected a value or a list of values");
 }
 
 void applyYaml(const YAML::Node& root, const std::string& name, AgentConfig* a) {
@@ -110,14 +231,15 @@ void applyYaml(const YAML::Node& root, const std::string& name, AgentConfig* a) 
   if (!root.IsMap()) throw std::runtime_error(where(root) + "expected a mapping of keys to values");
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
-    const YamlKey* entry = nullptr;
-    for (const YamlKey& y : yamlKeys())
-      if (k == y.key) entry = &y;
+    const Setting* entry = nullptr;
+    for (const Setting& s : settings())
+      if (k == s.key) entry = &s;
     if (entry == nullptr) throw std::runtime_error(where(kv.first) + "unknown key '" + k + "'");
     try {
-      entry->set(kv.second, a);
-    } catch (const YAML::Exception& e) {
-      throw std::runtime_error(where(kv.second) + k + ": " + e.msg);
+      for (const std::string& text : yamlTexts(kv.second, *entry)) {
+        const std::string e = entry->set(text, a);
+        if (!e.empty()) throw std::runtime_error(e);
+      }
     } catch (const std::runtime_error& e) {
       throw std::runtime_error(where(kv.second) + k + ": " + e.what());
     }
@@ -125,7 +247,6 @@ void applyYaml(const YAML::Node& root, const std::string& name, AgentConfig* a) 
 }
 
 }  // namespace
-
 void parseAgentYaml(const std::string& text, const std::string& name, AgentConfig* a) {
   YAML::Node root;
   try {
@@ -151,38 +272,26 @@ void loadAgentYaml(const std::string& path, AgentConfig* a) {
 ParseOutcome parseAgentCommandLine(int argc, const char* const* argv, AgentConfig* a) {
   CLI::App app{"mader-agent: one agent of the swarm. Plans with the MADER planner, deconflicts "
                "with check/recheck (or robust mode's delay check and acknowledged commit), "
-               "commits by publishing over DDS and flies its committed trajectory.",
+               "commits by publishing over DDS and flies its committed trajectory. Every "
+               "setting is a flag and a key of the --config file (key = flag without the "
+               "dashes, '_' for '-'); flags override the file.",
                "mader-agent"};
-  double delta_dc_ms = a->delta_dc * 1000.0, republish_ms = a->republish * 1000.0;
-  std::string mode = a->robust ? "robust" : "mader", fault_in, fault_out, fault_obst;
-  std::vector<std::string> partitions;
-  cli::addInteger(app, "--id", &a->id, "agent id, in [0, 1000000)")->required();
-  cli::addVec3(app, "--start", &a->start, "start position x,y,z (m)")->required();
-  cli::addVec3(app, "--goal", &a->goal, "goal position x,y,z (m)")->required();
-  app.add_option("--config", a->config_file, "YAML file of planner and iteration settings");
-  cli::addInteger(app, "--domain", &a->domain, "DDS domain, in [0, 230]");
-  cli::addNumber(app, "--epoch", &a->epoch, "wall time (s since 1970) of simulation time 0; 0 = now");
-  cli::addNumber(app, "--rate", &a->rate, "simulation seconds per wall second, in (0, 100]");
-  cli::addNumber(app, "--clock-offset", &a->clock_offset, "offset of this process's clock (s)");
-  cli::addVec3(app, "--half-extent", &a->planner.half_extent, "own box half-size x,y,z (m)");
-  cli::addVec3(app, "--v-max", &a->planner.v_max, "velocity limit per axis x,y,z (m/s)");
-  cli::addVec3(app, "--a-max", &a->planner.a_max, "acceleration limit per axis x,y,z (m/s^2)");
-  app.add_option("--mode", mode, "deconfliction: mader (check/recheck) or robust")
-      ->check(CLI::IsMember({"mader", "robust"}));
-  cli::addNumber(app, "--delta-dc-ms", &delta_dc_ms, "robust mode's delay-check period (ms)");
-  app.add_flag("--no-ack", "robust mode: the delay check alone, no acknowledged commit");
-  cli::addIdList(app, "--peers", &a->peers, "the swarm's other agent ids, e.g. 0,1,2");
-  app.add_option("--fault", fault_in,
-                 "faults on received agent messages, e.g. delay=100ms,jitter=uniform:20ms,"
-                 "loss=0.1,dup=0.05,reorder=0.1:30ms");
-  app.add_option("--fault-obstacles", fault_obst, "faults on received obstacle predictions");
-  app.add_option("--fault-out", fault_out, "faults on the own messages, before they are written");
-  cli::addInteger(app, "--fault-seed", &a->fault_seed, "seed of the fault shims");
-  app.add_option("--partition", partitions, "IDS@T0-T1: no messages across this group (repeatable)")
-      ->take_all();
-  app.add_flag("--recover", a->recover, "restarted: resume from the own last committed trajectory");
-  cli::addNumber(app, "--recover-timeout", &a->recover_timeout, "s (wall) to wait for it");
-  cli::addNumber(app, "--republish-ms", &republish_ms, "period of republishing the own messages (ms; 0 = off)");
+  app.add_option("--config", a->config_file, "YAML file of settings (keys as the flags)");
+  // The texts given on the command line, per setting, applied after the file.
+  std::vector<std::vector<std::string>> given(settings().size());
+  for (size_t i = 0; i < settings().size(); ++i) {
+    const Setting& s = settings()[i];
+    if (s.form == Setting::Form::kSwitch) {
+      app.add_flag_callback(s.flag(), [&given, i] { given[i].push_back(""); }, s.help);
+    } else {
+      // One value per occurrence; a setting given twice keeps the last, a repeated one all.
+      app.add_option(s.flag(), given[i], s.help)
+          ->type_name(s.type)
+          ->expected(1)
+          ->multi_option_policy(s.form == Setting::Form::kRepeated ? CLI::MultiOptionPolicy::TakeAll
+                                                                  : CLI::MultiOptionPolicy::TakeLast);
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -198,30 +307,18 @@ ParseOutcome parseAgentCommandLine(int argc, const char* const* argv, AgentConfi
     }
     return {ParseOutcome::Kind::kError, message};
   }
-  a->has_start = app.count("--start") > 0;
-  a->has_goal = app.count("--goal") > 0;
-  a->robust = mode == "robust";
-  a->acks = app.count("--no-ack") == 0;
-  a->delta_dc = delta_dc_ms / 1000.0;
-  a->republish = republish_ms / 1000.0;
   auto fail = [](const std::string& m) { return ParseOutcome{ParseOutcome::Kind::kError, m}; };
-  const std::pair<const std::string*, dds::FaultSpec*> faults[] = {
-      {&fault_in, &a->fault_in}, {&fault_obst, &a->fault_obstacles}, {&fault_out, &a->fault_out}};
-  const char* names[] = {"--fault", "--fault-obstacles", "--fault-out"};
-  for (int i = 0; i < 3; ++i) {
-    const std::string fe = dds::parseFaultSpec(*faults[i].first, faults[i].second);
-    if (!fe.empty()) return fail(std::string(names[i]) + ": " + fe);
-  }
-  for (const std::string& p : partitions) {
-    dds::Partition part;
-    const std::string pe = dds::parsePartition(p, &part);
-    if (!pe.empty()) return fail("--partition: " + pe);
-    a->partitions.push_back(part);
-  }
   try {
     if (!a->config_file.empty()) loadAgentYaml(a->config_file, a);
   } catch (const std::exception& e) {
     return fail(e.what());
+  }
+  for (size_t i = 0; i < settings().size(); ++i) {
+    const Setting& s = settings()[i];
+    for (const std::string& text : given[i]) {
+      const std::string e = s.set(text, a);
+      if (!e.empty()) return fail(s.flag() + ": " + e);
+    }
   }
   if (a->robust && !a->hold_configured) a->planner.terminal_hold_s = kRobustTerminalHold;
   const std::string e = a->validate();

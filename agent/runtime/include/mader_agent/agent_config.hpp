@@ -58,7 +58,11 @@ struct AgentConfig {
   std::string validate() const;
 };
 
-// Reads the keys of an agent configuration file (planner and iteration settings) into *a.
+// Every setting is both a flag and a key of the configuration file (the key is the flag without
+// its dashes, '_' for '-': --v-max and v_max); one table in agent_config.cpp says how each is
+// read, with the same strict parsers either way.
+//
+// Reads the keys of an agent configuration file into *a.
 // Throws std::runtime_error naming the file, line and key of the first error (unknown key,
 // value of the wrong type or shape).
 void loadAgentYaml(const std::string& path, AgentConfig* a);
@@ -70,8 +74,8 @@ struct ParseOutcome {
   std::string text;  // the help text, or the error message
 };
 
-// The command line of mader-agent (CLI11; numbers parsed strictly), then the configuration
-// file it names, then the mode's defaults and validation. On kRun, *a is ready to use; the
+// The command line of mader-agent (CLI11; numbers parsed strictly): the configuration file it
+// names is read first, the flags override it, then the mode's defaults and validation. On kRun, *a is ready to use; the
 // epoch is left 0 when not given (the caller sets it to now).
 ParseOutcome parseAgentCommandLine(int argc, const char* const* argv, AgentConfig* a);
 
