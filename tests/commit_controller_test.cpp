@@ -206,6 +206,39 @@ TEST_F(ControllerFixture, RobustModeDoesNotCommitWithoutTheAcknowledgementAndWid
   EXPECT_EQ(committedBy0().size(), 2u);
 }
 
+TEST_F(ControllerFixture, RobustModeCountsNoAcknowledgementThatComesAfterTheDeadline) {
+  // The acknowledgements reach agent 0 300 ms late (its incoming shim delays them), past the
+  // deadline of the candidate they acknowledge (t_A - 10 ms, about 150 ms after publication).
+  dds::FaultSpec late;
+  ASSERT_EQ(dds::parseFaultSpec("delay=300ms", &late), "");
+  make(true);
+  a0.c.fault_in = late;
+  a0.in = std::make_unique<Inbox>(a0.c, a0.t, 0.0);
+  {
+    Inbox::Guard g = a0.in->lock();
+    g.outbox().publish(g.committed(), true, 0.0, 0.0);
+  }
+  for (double t = 0.1; t < 0.95; t += 0.1) {  // agent 1's republished hold gets through the delay
+    clock.set(t);
+    pumpAll(t);
+  }
+  ASSERT_NE(a0.in->lock().store().find(OtherTrajectory::Kind::kAgent, 1, true), nullptr);
+  auto ctl = controller();
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kAckMissing);
+  // The late acknowledgement of that candidate arrives now; it does not count for the next
+  // candidate, which again misses its own.
+  clock.set(clock.now() + 0.4);
+  pumpAll(clock.now());
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kAckMissing);
+  EXPECT_EQ(committedBy0().size(), 1u);
+  // Each miss doubles the horizon; once the deadline lies beyond the 300 ms the
+  // acknowledgements take, the candidate is committed.
+  clock.set(clock.now() + 0.4);
+  pumpAll(clock.now());
+  EXPECT_NEAR(ctl->horizon(), 4 * a0.c.delta_dc, 1e-12);
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
+}
+
 TEST_F(ControllerFixture, RobustModeWithoutAcknowledgementsCommitsAfterTheDelayCheck) {
   make(true);
   a0.c.acks = false;
