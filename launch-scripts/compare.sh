@@ -1,25 +1,27 @@
 #!/usr/bin/env bash
 # Two checkouts side by side: the same cells, run after run alternating between them (so both
 # see the same machine), one aggregate row per cell and checkout (mader-summary).
-#   compare.sh --other DIR [--runs K] [--out DIR] [--cells a,b,...]
+#   compare.sh --other DIR [--runs K] [--first N] [--out DIR] [--cells a,b,...]
 # DIR is another checkout of the project, built (DIR/build). Cells: square8, circle10,
 # circle10dyn (10 random trefoils, seed = run), crash-robust, loss30-robust, partition-robust
-# (the robust-mode fault cells of faults.sh, seed = run).
+# (the robust-mode fault cells of faults.sh, seed = run). --first N runs N..K only, keeping the
+# earlier runs in OUT (to add runs to a comparison).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-other="" runs=3 out="$root/out/compare" only=""
+other="" runs=3 first=1 out="$root/out/compare" only=""
 while (($#)); do
   case "$1" in
     --other) other="$2"; shift 2 ;;
     --runs) runs="$2"; shift 2 ;;
+    --first) first="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --cells) only="$2"; shift 2 ;;
-    -h|--help) sed -n '2,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+    -h|--help) sed -n '2,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
     *) echo "compare.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
 [[ -n "$other" && -x "$other/build/agent/mader-agent" ]] || { echo "compare.sh: --other must be a built checkout" >&2; exit 2; }
-[[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "compare.sh: --runs must be a positive integer" >&2; exit 2; }
+[[ "$runs" =~ ^[1-9][0-9]*$ && "$first" =~ ^[1-9][0-9]*$ ]] || { echo "compare.sh: --runs and --first must be positive integers" >&2; exit 2; }
 other="$(cd "$other" && pwd)"
 bash "$root/launch-scripts/build.sh" >/dev/null
 sc="launch-scripts/scenarios"
@@ -35,11 +37,11 @@ declare -A cells=(
 order=(square8 circle10 circle10dyn crash-robust loss30-robust partition-robust)
 [[ -n "$only" ]] && IFS=, read -r -a order <<< "$only"
 summary="$root/build/monitor/mader-summary"
-rows=() first=""
+rows=() head_dir=""
 for label in "${order[@]}"; do
   [[ -n "${cells[$label]:-}" ]] || { echo "compare.sh: unknown cell $label" >&2; exit 2; }
   for tree in this other; do mkdir -p "$out/$tree/$label"; done
-  for ((i = 1; i <= runs; i++)); do
+  for ((i = first; i <= runs; i++)); do
     for tree in other this; do
       dir="$root"; [[ $tree == other ]] && dir="$other"
       d="$out/$tree/$label/run$i"
@@ -50,7 +52,7 @@ for label in "${order[@]}"; do
       echo "$label $tree run $i: $s ($(grep -E '^end:' "$d.log" | head -1))" >&2
     done
   done
-  [[ -n "$first" ]] || first="$out/this/$label/run1"
+  [[ -n "$head_dir" ]] || head_dir="$out/this/$label/run$first"
   for tree in other this; do
     for cols in "" --faults; do
       # shellcheck disable=SC2086
@@ -61,6 +63,6 @@ done
 for cols in "" --faults; do
   echo
   # shellcheck disable=SC2086
-  "$summary" $cols --header --label x "$first" | head -2
+  "$summary" $cols --header --label x "$head_dir" | head -2
   for r in "${rows[@]}"; do [[ "${r%%|*}" == "$cols" ]] && echo "${r#*|}"; done
 done
