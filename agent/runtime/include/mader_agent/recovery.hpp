@@ -1,6 +1,6 @@
 // Recovery after a restart: the vehicle kept flying its last committed trajectory while the
 // process was down; the new process asks the others for it (every agent keeps it as a
-// constraint) and goes on from it (docs/faults-design.md, "Crash and restart").
+// constraint) and goes on from it (docs/faults-design.md, "Crashes and restarts").
 #pragma once
 
 #include <atomic>
