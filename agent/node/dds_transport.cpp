@@ -70,21 +70,8 @@ void DdsTransport::writeState(const dds::StateMsg& m, Status status) {
 
 void DdsTransport::writeStats(const IterationStats& s) {
   dds::StatsMsg m;
-  m.id = s.id;
-  m.iteration = s.iteration;
-  m.t = s.t;
-  m.search_ms = s.search_ms;
-  m.opt_ms = s.opt_ms;
-  m.check_ms = s.check_ms;
-  m.total_ms = s.total_ms;
-  m.delta_t = s.delta_t;
+  static_cast<dds::IterationFigures&>(m) = s;
   m.outcome = toWire(s.outcome);
-  m.rejected = s.rejected;
-  m.late = s.late;
-  m.fault_handed = s.fault_handed;
-  m.fault_dropped = s.fault_dropped;
-  m.fault_delayed = s.fault_delayed;
-  m.fault_duplicated = s.fault_duplicated;
   m.mode = s.robust ? 1 : 0;
   stats_w_.write(dds::encode(m));
 }

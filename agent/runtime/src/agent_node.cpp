@@ -11,9 +11,9 @@
 namespace mader::agent {
 
 SimulationClock::SimulationClock(double epoch, double rate, double offset)
-    : epoch_(epoch), rate_(rate), offset_(offset) {}
-double SimulationClock::now() const { return dds::SimClock(epoch_, rate_, offset_).now(); }
-void SimulationClock::sleepFor(double sim_s) { dds::SimClock(epoch_, rate_, offset_).sleepFor(sim_s); }
+    : clock_(epoch, rate, offset) {}
+double SimulationClock::now() const { return clock_.now(); }
+void SimulationClock::sleepFor(double sim_s) { clock_.sleepFor(sim_s); }
 double SimulationClock::wallNow() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }

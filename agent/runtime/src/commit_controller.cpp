@@ -7,33 +7,6 @@
 
 namespace mader::agent {
 
-const char* toString(Outcome o) {
-  switch (o) {
-    case Outcome::kCommitted: return "committed";
-    case Outcome::kSearchFailed: return "search_failed";
-    case Outcome::kOptimizerInfeasible: return "optimizer_infeasible";
-    case Outcome::kDeadline: return "deadline";
-    case Outcome::kCheckFailed: return "check_failed";
-    case Outcome::kRecheckFailed: return "recheck_failed";
-    case Outcome::kOverBudget: return "over_budget";
-    case Outcome::kInvalid: return "invalid";
-    case Outcome::kDelayCheckFailed: return "delay_check_failed";
-    case Outcome::kAckMissing: return "ack_missing";
-    case Outcome::kEmergencyCommit: return "emergency_commit";
-  }
-  return "unknown";
-}
-
-const char* toString(Status s) {
-  switch (s) {
-    case Status::kWaiting: return "waiting";
-    case Status::kFlying: return "flying";
-    case Status::kGoal: return "goal";
-    case Status::kStopped: return "stopped";
-  }
-  return "unknown";
-}
-
 Outcome outcomeOf(PlanStatus s) {
   switch (s) {
     case PlanStatus::kSuccess: return Outcome::kCommitted;

@@ -155,14 +155,19 @@ mader_msgs_Ack encode(const AckMsg& m);
 // Ids out of range, an acknowledgement of oneself and seq 0 (never published) are kBadId.
 Reject decode(const mader_msgs_Ack& w, AckMsg* out);
 
-struct StatsMsg {
+// What one replanning iteration measured: the runtime's statistics (agent::IterationStats) and
+// the wire's StatsMsg share these and differ only in how they say the outcome and the mode.
+struct IterationFigures {
   int id = 0;
   uint64_t iteration = 0;
   double t = 0.0;
   double search_ms = 0.0, opt_ms = 0.0, check_ms = 0.0, total_ms = 0.0, delta_t = 0.0;
-  uint8_t outcome = 0;
   uint32_t rejected = 0;
   uint32_t late = 0, fault_handed = 0, fault_dropped = 0, fault_delayed = 0, fault_duplicated = 0;
+};
+
+struct StatsMsg : IterationFigures {
+  uint8_t outcome = 0;
   uint8_t mode = 0;  // 0 mader, 1 robust
 };
 mader_msgs_PlannerStats encode(const StatsMsg& m);

@@ -11,6 +11,7 @@
 #include "mader_agent/commit_controller.hpp"
 #include "mader_agent/inbox.hpp"
 #include "mader_agent/transport.hpp"
+#include "mader_dds/clock.hpp"
 
 namespace mader::agent {
 
@@ -22,10 +23,10 @@ class SimulationClock : public Clock {
   void sleepFor(double sim_s) override;
   double wallNow() const override;
   void sleepForWall(double wall_s) override;
-  double rate() const override { return rate_; }
+  double rate() const override { return clock_.rate(); }
 
  private:
-  double epoch_, rate_, offset_;
+  dds::SimClock clock_;
 };
 
 class AgentNode {

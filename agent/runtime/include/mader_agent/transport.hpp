@@ -28,7 +28,6 @@ enum class Outcome {
   kAckMissing,        // robust mode: a live peer did not acknowledge before the deadline
   kEmergencyCommit,   // robust mode: committed with acknowledgements missing (obstacle threat)
 };
-const char* toString(Outcome o);
 // Whether the iteration's plan was committed (normally or in an emergency).
 inline bool committed(Outcome o) {
   return o == Outcome::kCommitted || o == Outcome::kEmergencyCommit;
@@ -36,19 +35,12 @@ inline bool committed(Outcome o) {
 
 // What the agent reports of itself on the state topic.
 enum class Status { kWaiting, kFlying, kGoal, kStopped };
-const char* toString(Status s);
 
-// The statistics of one replanning iteration.
-struct IterationStats {
-  int id = 0;
-  uint64_t iteration = 0;
-  double t = 0.0;  // simulation time at the end of the iteration
-  double search_ms = 0.0, opt_ms = 0.0, check_ms = 0.0, total_ms = 0.0;  // wall time
-  double delta_t = 0.0;  // s (simulation)
+// The statistics of one replanning iteration: the figures (wall times in ms, delta t in s of
+// simulation, counters) with the outcome and the mode.
+struct IterationStats : dds::IterationFigures {
   Outcome outcome = Outcome::kInvalid;
   bool robust = false;
-  uint32_t rejected = 0, late = 0;
-  uint32_t fault_handed = 0, fault_dropped = 0, fault_delayed = 0, fault_duplicated = 0;
 };
 
 // One received sample: decoded at the edge (reject says why it could not be, and then msg is
