@@ -5,6 +5,7 @@ add_library(mader_planner
   src/commit_ack.cpp
   src/deconfliction.cpp
   src/enclosure.cpp
+  src/escape.cpp
   src/hull.cpp
   src/octopus.cpp
   src/optimizer.cpp

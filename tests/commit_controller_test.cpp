@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <tuple>
+
 #include "agent_test_util.hpp"
 
 namespace mader::test {
@@ -272,8 +275,10 @@ TEST_F(ControllerFixture, RobustModeCommitsInAnEmergencyWhenAnObstacleIsAboutToH
   o.msg.kind = dds::Kind::kDynamicObstacle;
   a0.t->inject(o);
   a0.in->pump(0.0);
-  // The plan heads away along x (the obstacle crosses behind it).
+  // The plan heads away along x (the obstacle crosses behind it). The escape, which would
+  // otherwise take this iteration (the obstacle is nearer than a plan), is off.
   planner.speed = 4.0;
+  a0.c.escape = false;
   auto ctl = controller();
   const agent::Iteration it = ctl->step();
   EXPECT_EQ(it.stats.outcome, Outcome::kEmergencyCommit);
@@ -291,6 +296,91 @@ TEST_F(ControllerFixture, WithoutAThreatAMissingAcknowledgementIsNoEmergency) {
   auto ctl = controller();
   EXPECT_EQ(ctl->step().stats.outcome, Outcome::kAckMissing);
   EXPECT_EQ(ctl->emergencies(), 0);
+}
+
+// The planner fails (or overruns) iteration after iteration while an obstacle's prediction
+// passes through the point where the agent rests. What the agent flies, rebuilt from what it
+// committed, is checked by dense sampling against the obstacle; without the escape it is hit.
+struct Flown {
+  double first_overlap = std::numeric_limits<double>::infinity();
+  int escapes = 0;
+  int iterations = 0;
+};
+
+enum class Failure { kSearch, kOverrun };
+
+struct EscapeFixture : ControllerFixture, ::testing::WithParamInterface<std::tuple<bool, Failure>> {
+  Flown run(bool escape, double t_end) {
+    const bool robust = std::get<0>(GetParam());
+    make(robust);
+    a0.c.escape = escape;
+    // The obstacle comes along the agent's line at 3 m/s and passes its rest point at t = 1.
+    obstacle = lineTrajectory(Vec3(3, 0, 1), 0.0, Vec3(-6, 0, 1), 3.0);
+    agent::Received<dds::TrajectoryMsg> o = agentMessage(7, 1, true, obstacle, obstacle_writer, 0.3);
+    o.msg.kind = dds::Kind::kDynamicObstacle;
+    a0.t->inject(o);
+    a0.in->pump(0.0);
+    // Each plan takes 0.4 s of simulation time; it fails, or comes back too late to commit.
+    if (std::get<1>(GetParam()) == Failure::kSearch) {
+      planner.status = PlanStatus::kSearchFailed;
+      planner.before = [this] { clock.sleepFor(0.4); };
+    } else {
+      planner.before = [this] { clock.sleepFor(0.7); };
+    }
+    auto ctl = controller();
+    Flown f;
+    while (clock.now() < t_end) {
+      const agent::Iteration it = ctl->step();
+      ++f.iterations;
+      if (it.has_escape && it.escape.outcome == Outcome::kEscapeCommitted) ++f.escapes;
+      if (!it.has_escape && it.stats.outcome == Outcome::kEscapeCommitted) ++f.escapes;
+      if (it.next > clock.now()) clock.sleepFor(it.next - clock.now());
+    }
+    // The flown path: from each commit's publication on, the trajectory it committed.
+    const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+    for (double t = 0.0; t < t_end; t += 1e-3) {
+      const dds::TrajectoryMsg* m = &commits.front();
+      for (const auto& c : commits)
+        if (c.stamp <= t) m = &c;
+      const Vec3 p = m->traj.position(t);
+      EXPECT_GE(p.z() - 0.15, 0.0 - 1e-9);  // the fixture's workspace is unbounded; z stays sane
+      if (((p - obstacle.position(t)).cwiseAbs().array() < 0.45).all()) {
+        f.first_overlap = std::min(f.first_overlap, t);
+      }
+    }
+    return f;
+  }
+  PiecewisePolynomial obstacle;
+};
+
+TEST_P(EscapeFixture, NoAgentIsHitWhileItsPlannerFails) {
+  const Flown f = run(true, 3.0);
+  EXPECT_EQ(f.first_overlap, std::numeric_limits<double>::infinity());
+  EXPECT_GE(f.escapes, 1);
+}
+
+TEST_P(EscapeFixture, WithoutTheEscapeTheRestingAgentIsHit) {
+  const Flown f = run(false, 3.0);
+  EXPECT_LT(f.first_overlap, 1.0);
+  EXPECT_EQ(f.escapes, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, EscapeFixture,
+                         ::testing::Combine(::testing::Bool(),
+                                            ::testing::Values(Failure::kSearch, Failure::kOverrun)));
+
+TEST_F(ControllerFixture, NoEscapeWithoutAThreat) {
+  make(false);
+  planner.status = PlanStatus::kSearchFailed;
+  auto ctl = controller();
+  for (int i = 0; i < 5; ++i) {
+    const agent::Iteration it = ctl->step();
+    EXPECT_FALSE(it.has_escape);
+    EXPECT_EQ(it.stats.outcome, Outcome::kSearchFailed);
+    clock.sleepFor(0.1);
+  }
+  EXPECT_EQ(ctl->escapes(), 0);
+  EXPECT_EQ(committedBy0().size(), 1u);
 }
 
 }  // namespace

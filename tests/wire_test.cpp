@@ -160,7 +160,10 @@ TEST(Wire, StatsCarryTheFaultCountersAndRejectUnknownOutcomes) {
   w.outcome = mader_msgs_OUTCOME_EMERGENCY_COMMIT;
   ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
   EXPECT_STREQ(dds::outcomeName(back.outcome), "emergency_commit");
-  w.outcome = mader_msgs_OUTCOME_EMERGENCY_COMMIT + 1;
+  w.outcome = mader_msgs_OUTCOME_ESCAPE_REJECTED;
+  ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
+  EXPECT_STREQ(dds::outcomeName(back.outcome), "escape_rejected");
+  w.outcome = mader_msgs_OUTCOME_ESCAPE_REJECTED + 1;
   EXPECT_EQ(dds::decode(w, &back), dds::Reject::kBadKind);
   w.outcome = 0;
   w.mode = 2;

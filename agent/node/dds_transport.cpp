@@ -15,6 +15,9 @@ uint8_t toWire(Outcome o) {
     case Outcome::kDelayCheckFailed: return mader_msgs_OUTCOME_DELAY_CHECK_FAILED;
     case Outcome::kAckMissing: return mader_msgs_OUTCOME_ACK_MISSING;
     case Outcome::kEmergencyCommit: return mader_msgs_OUTCOME_EMERGENCY_COMMIT;
+    case Outcome::kEscapeCommitted: return mader_msgs_OUTCOME_ESCAPE_COMMITTED;
+    case Outcome::kEscapeNone: return mader_msgs_OUTCOME_ESCAPE_NONE;
+    case Outcome::kEscapeRejected: return mader_msgs_OUTCOME_ESCAPE_REJECTED;
   }
   return mader_msgs_OUTCOME_INVALID;
 }

@@ -204,7 +204,7 @@ Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out) {
   if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
   for (double v : {w.t, w.search_ms, w.opt_ms, w.check_ms, w.total_ms, w.delta_t})
     if (!std::isfinite(v)) return Reject::kNonFinite;
-  if (w.outcome > mader_msgs_OUTCOME_EMERGENCY_COMMIT || w.mode > 1) return Reject::kBadKind;
+  if (w.outcome > mader_msgs_OUTCOME_ESCAPE_REJECTED || w.mode > 1) return Reject::kBadKind;
   out->id = w.id;
   out->iteration = w.iteration;
   out->t = w.t;
@@ -237,6 +237,9 @@ const char* outcomeName(uint8_t o) {
     case mader_msgs_OUTCOME_DELAY_CHECK_FAILED: return "delay_check_failed";
     case mader_msgs_OUTCOME_ACK_MISSING: return "ack_missing";
     case mader_msgs_OUTCOME_EMERGENCY_COMMIT: return "emergency_commit";
+    case mader_msgs_OUTCOME_ESCAPE_COMMITTED: return "escape_committed";
+    case mader_msgs_OUTCOME_ESCAPE_NONE: return "escape_none";
+    case mader_msgs_OUTCOME_ESCAPE_REJECTED: return "escape_rejected";
   }
   return "unknown";
 }

@@ -365,7 +365,8 @@ const std::vector<std::string>& outcomeNames() {
   static const std::vector<std::string> names = {
       "committed",          "search_failed",  "optimizer_infeasible", "deadline",
       "check_failed",       "recheck_failed", "over_budget",          "invalid",
-      "delay_check_failed", "ack_missing",    "emergency_commit"};
+      "delay_check_failed", "ack_missing",    "emergency_commit",     "escape_committed",
+      "escape_none",        "escape_rejected"};
   return names;
 }
 

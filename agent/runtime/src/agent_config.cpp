@@ -158,6 +158,8 @@ const std::vector<Setting>& settings() {
            if (!parseOptimizer(x, &a->planner.optimizer.kind)) return "unknown optimizer '" + x + "'";
            return {};
          }},
+        boolean("no_escape", [](A* a) -> bool& { return a->escape; },
+                "never fall back on the escape plan when planning fails or runs late", false),
         // The iteration.
         number("alpha", [](A* a) -> double& { return a->alpha; }, "delta t = alpha (t4 - t1) of the last iteration"),
         number("kappa", [](A* a) -> double& { return a->kappa; }, "search budget, fraction of delta t"),

@@ -81,6 +81,11 @@ int AgentNode::run(std::ostream& log) {
       ++iterations_;
       if (committed(it.stats.outcome)) ++commits_;
     }
+    if (it.has_escape) {
+      transport_->writeStats(it.escape);
+      ++iterations_;
+      if (committed(it.escape.outcome)) ++commits_;
+    }
     while (*running && clock_->now() < it.next)
       clock_->sleepFor(std::min(0.05, it.next - clock_->now()));
   }

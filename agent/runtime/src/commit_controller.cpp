@@ -1,8 +1,11 @@
 #include "mader_agent/commit_controller.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "mader/deconfliction.hpp"
+#include "mader/escape.hpp"
+#include "mader/statistics.hpp"
 #include "mader_dds/fault_shim.hpp"
 
 namespace mader::agent {
@@ -29,6 +32,215 @@ CommitController::CommitController(const AgentConfig& c, Inbox* inbox, Clock* cl
       horizon_(c.delta_dc),
       backoff_rng_(dds::deriveSeed(c.fault_seed, c.id, 4)) {}
 
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// The escape looks this far ahead for clearance, as far as the obstacles' predictions go (the
+// obstacle process predicts 6 s ahead).
+constexpr double kEscapeLookahead = 6.0;
+// s added to the safe window: iteration times vary more than the last ones show.
+constexpr double kWindowMargin = 0.5;
+// Iterations remembered for the expected iteration time.
+constexpr size_t kDurationWindow = 20;
+
+std::vector<OtherTrajectory> obstaclesOf(const std::vector<OtherTrajectory>& others) {
+  std::vector<OtherTrajectory> out;
+  for (const OtherTrajectory& o : others)
+    if (o.kind == OtherTrajectory::Kind::kDynamicObstacle) out.push_back(o);
+  return out;
+}
+
+}  // namespace
+
+double CommitController::expectedIteration() const {
+  if (durations_.empty()) return c_.delta_t_max;
+  return std::max(c_.delta_t_min, quantile(durations_, 0.9));
+}
+
+double CommitController::safeWindow() const {
+  // The next plan commits, at the earliest, once the next iteration has run; robust mode adds
+  // its delay check and the wait for acknowledgements (the commit horizon).
+  return 2.0 * expectedIteration() + c_.delta_t_min + kWindowMargin +
+         (c_.robust ? horizon_.value() : 0.0);
+}
+
+double CommitController::obstacleHit(const PiecewisePolynomial& traj, double t0) {
+  const std::vector<OtherTrajectory> obstacles = obstaclesOf(inbox_->lock().store().snapshot());
+  if (obstacles.empty()) return kInf;
+  const SampledWorld world(obstacles, {}, t0, t0 + kEscapeLookahead, 0.02);
+  const double hit = world.firstHit(traj, c_.planner.half_extent, Workspace::unbounded()).obstacle;
+  return hit < world.predictionEnd() ? hit : kInf;
+}
+
+void CommitController::fillCounters(IterationStats* st) {
+  st->t = clock_->now();
+  const InboxCounters k = inbox_->lock().counters();
+  st->rejected = static_cast<uint32_t>(k.rejected);
+  st->late = static_cast<uint32_t>(k.late);
+  st->fault_handed = static_cast<uint32_t>(k.fault_handed);
+  st->fault_dropped = static_cast<uint32_t>(k.fault_dropped);
+  st->fault_delayed = static_cast<uint32_t>(k.fault_delayed);
+  st->fault_duplicated = static_cast<uint32_t>(k.fault_duplicated);
+}
+
+double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc,
+                                double w0, const Vec3& g, IterationStats* st) {
+  const Vec3& he = c_.planner.half_extent;
+  const double gamma = c_.planner.gamma;
+  const double t_a = plan.startTime();
+  const Vec3 plan_start = plan.position(t_a);
+  const Vec3 plan_end = plan.position(plan.endTime());
+  st->outcome = Outcome::kCommitted;
+  auto arrivals = [&] { return inbox_->lock().store().arrivals(); };
+  auto storedSince = [&](long c) { return inbox_->lock().store().arrivedSince(c); };
+  // Check everything stored since the snapshot against the new plan, then recheck.
+  const double wc = clock_->wallNow();
+  long c_seen = 0;  // the counter the recheck compared against
+  const CommitDecision d = checkAndRecheck(
+      c0, plan, he, gamma, &check_lp_,
+      [&] {
+        c_seen = arrivals();
+        return c_seen;
+      },
+      storedSince);
+  st->check_ms = 1e3 * (clock_->wallNow() - wc);
+  bool ok = d == CommitDecision::kCommit;
+  if (d == CommitDecision::kCheckFailed) st->outcome = Outcome::kCheckFailed;
+  if (d == CommitDecision::kRecheckFailed) st->outcome = Outcome::kRecheckFailed;
+  at(Phase::kChecked);
+  Inbox::Guard lock = inbox_->lock();
+  // Publishing happens under the receiver's lock: a trajectory that arrived between the
+  // recheck and here is caught as well (the window of the paper's recheck is closed).
+  if (ok && lock.store().arrivals() != c_seen) {
+    ok = false;
+    st->outcome = Outcome::kRecheckFailed;
+  }
+  const double t_pub = clock_->now();
+  st->total_ms = 1e3 * (clock_->wallNow() - w0);
+  if (ok && t_pub + dc >= t_a) {
+    ok = false;
+    st->outcome = Outcome::kOverBudget;
+  }
+  if (ok && !c_.robust) {
+    lock.setCommitted(joinAt(lock.committed(), t_pub, plan));
+    lock.outbox().publish(lock.committed(), true, t_pub, t_pub);
+    standoff_.committed(t_pub, plan_start, plan_end, g);
+  } else if (ok) {
+    // Robust mode: publish the candidate, check it against everything that arrives for
+    // delta_DC and until every live peer has acknowledged it, and commit only then.
+    const uint64_t cand_seq =
+        lock.outbox().publish(joinAt(lock.committed(), t_pub, plan), false, t_pub, t_pub);
+    {
+      Inbox::Guard released = std::move(lock);  // the delay check runs without the lock
+    }
+    at(Phase::kPublished);
+    double t_acked = -1.0;  // when the last acknowledgement was in
+    auto ready = [&] {
+      if (!c_.acks) return true;
+      const bool all = inbox_->lock().acknowledged(cand_seq);
+      if (all && t_acked < 0) t_acked = clock_->now();
+      return all;
+    };
+    long c_last = c_seen;
+    // The commit must come before t_A, where the candidate leaves the committed path (a
+    // commit later than that is over budget, below).
+    const double t_deadline = std::max(t_a - 0.01, t_pub + c_.delta_dc);
+    const CommitDecision dd = delayCheck(
+        c_seen, plan, he, gamma, &check_lp_, t_pub + c_.delta_dc, t_deadline, ready,
+        [&] { return clock_->now(); }, [&](double s) { clock_->sleepFor(s); }, arrivals,
+        storedSince, &c_last);
+    Inbox::Guard relock = inbox_->lock();
+    bool emergency = false;
+    if (dd == CommitDecision::kAckMissing) {
+      horizon_.missed();
+      // Nothing in conflict arrived: with an obstacle about to hit, commit anyway.
+      emergency = threat && delayCheckTail(plan, he, gamma, &check_lp_,
+                                           relock.store().arrivedSince(c_last));
+      ok = emergency;
+      st->outcome = emergency ? Outcome::kEmergencyCommit : Outcome::kAckMissing;
+    } else if (dd != CommitDecision::kCommit ||
+               !delayCheckTail(plan, he, gamma, &check_lp_, relock.store().arrivedSince(c_last))) {
+      ok = false;
+      st->outcome = Outcome::kDelayCheckFailed;
+    }
+    const double t_c = clock_->now();
+    if (ok && t_c >= t_a) {
+      ok = false;
+      st->outcome = Outcome::kOverBudget;
+    }
+    if (ok && emergency) ++emergencies_;
+    if (ok && c_.acks && !emergency) {
+      horizon_.committed(t_acked - t_pub);
+      ack_waits_.push_back(t_acked - t_pub);
+    }
+    if (!ok) relock.outbox().dropCandidate();
+    if (ok && !running_->load()) {
+      // Shutting down: nothing new is committed.
+      ok = false;
+    }
+    if (ok) {
+      relock.setCommitted(joinAt(relock.committed(), t_c, plan));
+      relock.outbox().publish(relock.committed(), true, t_c, t_c);
+      standoff_.committed(t_c, plan_start, plan_end, g);
+    }
+  }
+  return t_pub;
+}
+
+IterationStats CommitController::escape(double t1, const PiecewisePolynomial& committed,
+                                        const Vec3& g, double threat_at) {
+  IterationStats st;
+  st.id = c_.id;
+  st.iteration = ++iteration_;
+  st.robust = c_.robust;
+  const double w0 = clock_->wallNow();
+  // The start point leaves time for the escape's own computation (a few times the last one's)
+  // and, in robust mode, for the delay check.
+  const double allowance = std::max(0.05, 4.0 * escape_s_);
+  const double t_a = t1 + allowance + (c_.robust ? c_.delta_dc : 0.0);
+  st.delta_t = allowance;
+  EscapeRequest er;
+  long c0 = 0;
+  {
+    Inbox::Guard lock = inbox_->lock();
+    er.t_in = t_a;
+    er.p = committed.position(t_a);
+    er.v = committed.velocity(t_a);
+    er.a = committed.acceleration(t_a);
+    er.others = lock.store().snapshot();
+    c0 = lock.store().arrivals();
+    er.static_boxes = lock.boxesNear(er.p, c_.planner.radius + 1.0, c_.max_map_boxes);
+  }
+  er.goal = standoff_.planningGoal(g);
+  er.workspace = c_.workspace;
+  EscapeOptions eo;
+  eo.num_pol = c_.planner.num_pol;
+  eo.v_max = c_.planner.v_max;
+  eo.a_max = c_.planner.a_max;
+  eo.half_extent = c_.planner.half_extent;
+  eo.lookahead = kEscapeLookahead;
+  const EscapeResult res = planEscape(er, eo);
+  st.search_ms = res.ms;
+  escape_s_ = std::max(1e-3, clock_->rate() * 1e-3 * (1e3 * (clock_->wallNow() - w0)));
+  at(Phase::kPlanned);
+  // Only a plan that stays clear longer than the committed one is worth committing.
+  const double committed_clear = std::min(threat_at, res.horizon);
+  if (!res.found || res.clear_until <= committed_clear) {
+    st.outcome = Outcome::kEscapeNone;
+    st.total_ms = 1e3 * (clock_->wallNow() - w0);
+  } else {
+    commit(res.trajectory, c0, /*threat=*/true, c_.robust ? c_.delta_dc : 0.0, w0, g, &st);
+    if (agent::committed(st.outcome)) {
+      st.outcome = Outcome::kEscapeCommitted;
+      ++escapes_;
+    } else {
+      st.outcome = Outcome::kEscapeRejected;
+    }
+  }
+  fillCounters(&st);
+  return st;
+}
+
 Iteration CommitController::step() {
   Iteration it;
   const double t1 = clock_->now();
@@ -47,6 +259,14 @@ Iteration CommitController::step() {
       it.next = t1 + 0.05;
       return it;
     }
+  }
+  // Safety does not wait for the planner (docs/safety.md): when an obstacle's prediction meets
+  // the committed trajectory sooner than a plan can be expected, escape first.
+  const double threat_at = c_.escape ? obstacleHit(committed, t1) : kInf;
+  if (threat_at < t1 + 1.5 * expectedIteration() + c_.delta_t_min) {
+    it.stats = escape(t1, committed, g, threat_at);
+    it.next = clock_->now();
+    return it;
   }
   const Vec3& he = c_.planner.half_extent;
   const double gamma = c_.planner.gamma;
@@ -91,120 +311,18 @@ Iteration CommitController::step() {
   st.outcome = outcomeOf(res.status);
   st.robust = c_.robust;
   double t4 = clock_->now();
-  auto arrivals = [&] { return inbox_->lock().store().arrivals(); };
-  auto storedSince = [&](long c) { return inbox_->lock().store().arrivedSince(c); };
   if (res.status == PlanStatus::kSuccess) {
-    // Check everything stored since the snapshot against the new plan, then recheck.
-    const double wc = clock_->wallNow();
-    long c_seen = 0;  // the counter the recheck compared against
-    const CommitDecision d = checkAndRecheck(
-        c0, res.trajectory, he, gamma, &check_lp_,
-        [&] {
-          c_seen = arrivals();
-          return c_seen;
-        },
-        storedSince);
-    st.check_ms = 1e3 * (clock_->wallNow() - wc);
-    bool ok = d == CommitDecision::kCommit;
-    if (d == CommitDecision::kCheckFailed) st.outcome = Outcome::kCheckFailed;
-    if (d == CommitDecision::kRecheckFailed) st.outcome = Outcome::kRecheckFailed;
-    at(Phase::kChecked);
-    Inbox::Guard lock = inbox_->lock();
-    // Publishing happens under the receiver's lock: a trajectory that arrived between the
-    // recheck and here is caught as well (the window of the paper's recheck is closed).
-    if (ok && lock.store().arrivals() != c_seen) {
-      ok = false;
-      st.outcome = Outcome::kRecheckFailed;
-    }
-    const double t_pub = clock_->now();
-    t4 = t_pub;
-    st.total_ms = 1e3 * (clock_->wallNow() - w0);
-    if (ok && t_pub + dc >= t_a) {
-      ok = false;
-      st.outcome = Outcome::kOverBudget;
-    }
-    const Vec3 plan_end = res.trajectory.position(res.trajectory.endTime());
-    if (ok && !c_.robust) {
-      lock.setCommitted(joinAt(lock.committed(), t_pub, res.trajectory));
-      lock.outbox().publish(lock.committed(), true, t_pub, t_pub);
-      standoff_.committed(t_pub, req.p, plan_end, g);
-    } else if (ok) {
-      // Robust mode: publish the candidate, check it against everything that arrives for
-      // delta_DC and until every live peer has acknowledged it, and commit only then.
-      const uint64_t cand_seq =
-          lock.outbox().publish(joinAt(lock.committed(), t_pub, res.trajectory), false, t_pub, t_pub);
-      {
-        Inbox::Guard released = std::move(lock);  // the delay check runs without the lock
-      }
-      at(Phase::kPublished);
-      double t_acked = -1.0;  // when the last acknowledgement was in
-      auto ready = [&] {
-        if (!c_.acks) return true;
-        const bool all = inbox_->lock().acknowledged(cand_seq);
-        if (all && t_acked < 0) t_acked = clock_->now();
-        return all;
-      };
-      long c_last = c_seen;
-      // The commit must come before t_A, where the candidate leaves the committed path (a
-      // commit later than that is over budget, below).
-      const double t_deadline = std::max(t_a - 0.01, t_pub + c_.delta_dc);
-      const CommitDecision dd = delayCheck(
-          c_seen, res.trajectory, he, gamma, &check_lp_, t_pub + c_.delta_dc, t_deadline, ready,
-          [&] { return clock_->now(); }, [&](double s) { clock_->sleepFor(s); }, arrivals,
-          storedSince, &c_last);
-      Inbox::Guard relock = inbox_->lock();
-      bool emergency = false;
-      if (dd == CommitDecision::kAckMissing) {
-        horizon_.missed();
-        // Nothing in conflict arrived: with an obstacle about to hit, commit anyway.
-        emergency = threat && delayCheckTail(res.trajectory, he, gamma, &check_lp_,
-                                             relock.store().arrivedSince(c_last));
-        ok = emergency;
-        st.outcome = emergency ? Outcome::kEmergencyCommit : Outcome::kAckMissing;
-      } else if (dd != CommitDecision::kCommit ||
-                 !delayCheckTail(res.trajectory, he, gamma, &check_lp_,
-                                 relock.store().arrivedSince(c_last))) {
-        ok = false;
-        st.outcome = Outcome::kDelayCheckFailed;
-      }
-      const double t_c = clock_->now();
-      if (ok && t_c >= t_a) {
-        ok = false;
-        st.outcome = Outcome::kOverBudget;
-      }
-      if (ok && emergency) ++emergencies_;
-      if (ok && c_.acks && !emergency) {
-        horizon_.committed(t_acked - t_pub);
-        ack_waits_.push_back(t_acked - t_pub);
-      }
-      if (!ok) relock.outbox().dropCandidate();
-      if (ok && !running_->load()) {
-        // Shutting down: nothing new is committed.
-        ok = false;
-      }
-      if (ok) {
-        relock.setCommitted(joinAt(relock.committed(), t_c, res.trajectory));
-        relock.outbox().publish(relock.committed(), true, t_c, t_c);
-        standoff_.committed(t_c, req.p, plan_end, g);
-      }
-    }
+    t4 = commit(res.trajectory, c0, threat, dc, w0, g, &st);
   } else {
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
   }
   // Computation of the iteration: search, optimization and check (robust mode's wait for
   // delta_DC is not computation).
-  st.t = clock_->now();
-  {
-    const InboxCounters k = inbox_->lock().counters();
-    st.rejected = static_cast<uint32_t>(k.rejected);
-    st.late = static_cast<uint32_t>(k.late);
-    st.fault_handed = static_cast<uint32_t>(k.fault_handed);
-    st.fault_dropped = static_cast<uint32_t>(k.fault_dropped);
-    st.fault_delayed = static_cast<uint32_t>(k.fault_delayed);
-    st.fault_duplicated = static_cast<uint32_t>(k.fault_duplicated);
-  }
+  fillCounters(&st);
   // delta t follows the planning and checking time (t4 - t1), not the delay check's wait.
   last_iteration_ = std::max(t4 - t1, 1e-3);
+  durations_.push_back(clock_->now() - t1);
+  if (durations_.size() > kDurationWindow) durations_.erase(durations_.begin());
   // Pace: at most one iteration per delta_t_min of simulation time, so that many agents share
   // the cores.
   it.next = t1 + c_.delta_t_min;
@@ -217,6 +335,18 @@ Iteration CommitController::step() {
                                                                 dds::uniform01(backoff_rng_)));
   } else if (agent::committed(st.outcome)) {
     conflicts_in_a_row_ = 0;
+  }
+  // The plan did not commit: if the committed trajectory meets an obstacle before the next one
+  // can be expected, escape now rather than after another iteration.
+  if (c_.escape && !agent::committed(st.outcome) && running_->load()) {
+    const double now = clock_->now();
+    const PiecewisePolynomial flying = inbox_->lock().committed();
+    const double hit = obstacleHit(flying, now);
+    if (hit < now + safeWindow()) {
+      it.has_escape = true;
+      it.escape = escape(now, flying, g, hit);
+      it.next = std::max(it.next, clock_->now());
+    }
   }
   return it;
 }

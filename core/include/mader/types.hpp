@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,25 @@ using Points3 = Eigen::Matrix<double, 3, Eigen::Dynamic>;  // points as columns
 struct Box {
   Vec3 center = Vec3::Zero();
   Vec3 half_extent = Vec3::Zero();
+};
+
+// The box every agent must stay in (a floor, a ceiling, walls); infinite bounds where the world
+// has none.
+struct Workspace {
+  Vec3 min = Vec3::Constant(-std::numeric_limits<double>::infinity());
+  Vec3 max = Vec3::Constant(std::numeric_limits<double>::infinity());
+  static Workspace unbounded() { return Workspace{}; }
+  // The box (center, half_extent) lies inside, boundaries included.
+  bool containsBox(const Vec3& center, const Vec3& half_extent) const {
+    return ((center - half_extent).array() >= min.array()).all() &&
+           ((center + half_extent).array() <= max.array()).all();
+  }
+  // Empty when valid: no NaN, min < max on every axis.
+  std::string validate() const {
+    if (min.hasNaN() || max.hasNaN()) return "workspace bounds must not be NaN";
+    if (!(min.array() < max.array()).all()) return "workspace min must be below max on every axis";
+    return {};
+  }
 };
 
 // A plane n.x + d = 0.

@@ -36,6 +36,11 @@ struct AgentConfig {
   double state_hz = 100.0;       // state messages per second of wall time
   size_t max_map_boxes = 64;     // static boxes per plan, read from the map at coarser depths
   PlannerOptions planner = runtimePlannerOptions();
+  // The escape (docs/safety.md): a cheap plan clear of the obstacles' predictions, committed when
+  // the planner has not delivered one and the committed trajectory would be hit before the next
+  // plan can be expected.
+  bool escape = true;
+  Workspace workspace = Workspace::unbounded();
   bool hold_configured = false;  // terminal_hold_s came from the configuration file
   // Deconfliction: MADER's check/recheck, or robust mode (candidate, delay check, commit).
   bool robust = false;

@@ -33,6 +33,10 @@ enum class Phase {
 struct Iteration {
   bool idle = false;     // nothing was planned (the agent is at its goal or arriving there)
   IterationStats stats;  // when not idle
+  // The escape that followed a plan that was not committed (docs/safety.md), reported as an
+  // iteration of its own.
+  bool has_escape = false;
+  IterationStats escape;
   double next = 0.0;     // simulation time at which the next iteration may start
 };
 
@@ -46,6 +50,12 @@ class CommitController {
 
   void setHook(std::function<void(Phase)> hook) { hook_ = std::move(hook); }
   long emergencies() const { return emergencies_; }
+  long escapes() const { return escapes_; }
+  // s of simulation time: how long an iteration is expected to take (from the last ones), and
+  // how far ahead the committed trajectory must be clear of the obstacles when a plan did not
+  // commit (docs/safety.md).
+  double expectedIteration() const;
+  double safeWindow() const;
   long detours() const { return standoff_.detours(); }
   double horizon() const { return horizon_.value(); }
   // s: publication of each acknowledged commit's candidate to its last acknowledgement.
@@ -55,6 +65,22 @@ class CommitController {
   void at(Phase p) {
     if (hook_) hook_(p);
   }
+  // Check (and in robust mode publish, delay-check and acknowledge) `plan`, which starts at its
+  // startTime() on the committed trajectory, and commit it. `c0`: the arrival counter of the
+  // snapshot the plan was made against; `threat`: an obstacle is about to hit (robust mode
+  // commits at the deadline without every acknowledgement); `dc`: robust mode's time between
+  // the publication and the start point. Sets st->outcome (kCommitted, kEmergencyCommit or
+  // why not), check_ms and total_ms (from the wall time w0); returns the time the publication
+  // happened (the end of the iteration's computation).
+  double commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc, double w0,
+                const Vec3& g, IterationStats* st);
+  // The escape from the committed trajectory at t1 (first predicted obstacle hit at threat_at).
+  IterationStats escape(double t1, const PiecewisePolynomial& committed, const Vec3& g,
+                        double threat_at);
+  // First time the trajectory may meet a dynamic obstacle's prediction in [t0, t0 + lookahead]
+  // (+inf when clear).
+  double obstacleHit(const PiecewisePolynomial& traj, double t0);
+  void fillCounters(IterationStats* st);
 
   const AgentConfig& c_;
   Inbox* inbox_;
@@ -71,6 +97,9 @@ class CommitController {
   StandoffMonitor standoff_;    // right-hand detour out of face-to-face standoffs
   std::mt19937_64 backoff_rng_;
   long emergencies_ = 0;
+  long escapes_ = 0;
+  std::vector<double> durations_;  // s (simulation) of the last iterations, newest last
+  double escape_s_ = 0.02;         // s (simulation): the last escape's computation
 };
 
 // The outcome of a plan that did not succeed, or kCommitted for one that did (the check decides

@@ -27,10 +27,16 @@ enum class Outcome {
   kDelayCheckFailed,  // robust mode: a conflict arrived within delta_DC
   kAckMissing,        // robust mode: a live peer did not acknowledge before the deadline
   kEmergencyCommit,   // robust mode: committed with acknowledgements missing (obstacle threat)
+  // The escape (docs/safety.md), an iteration of its own after a plan that did not commit, or
+  // instead of one when there is no time for it:
+  kEscapeCommitted,   // an escape plan was committed
+  kEscapeNone,        // no escape plan is clearer of the obstacles than the committed one
+  kEscapeRejected,    // the escape plan found was not committed (check, recheck, delay check, time)
 };
-// Whether the iteration's plan was committed (normally or in an emergency).
+// Whether the iteration's plan was committed (normally, in an emergency, or an escape).
 inline bool committed(Outcome o) {
-  return o == Outcome::kCommitted || o == Outcome::kEmergencyCommit;
+  return o == Outcome::kCommitted || o == Outcome::kEmergencyCommit ||
+         o == Outcome::kEscapeCommitted;
 }
 
 // What the agent reports of itself on the state topic.
