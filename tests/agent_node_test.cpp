@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -137,11 +138,44 @@ void swapThroughTheMiddle(bool robust) {
     const auto stats = transports[i]->writtenStats();
     EXPECT_EQ(stats.size(), iterations[i]);
     EXPECT_GE(commits[i], 1u);
-    for (const auto& s : stats) EXPECT_EQ(s.robust, robust);
+    for (const auto& s : stats) {
+      EXPECT_EQ(s.robust, robust);
+      // The planning thread's CPU time, over a span that starts and ends a clock read after the
+      // wall time's: never more than the wall time plus those reads.
+      EXPECT_GE(s.cpu_ms, 0.0);
+      EXPECT_LE(s.cpu_ms, s.total_ms + 0.01);
+    }
     const auto states = transports[i]->writtenStates();
     ASSERT_FALSE(states.empty());
     EXPECT_EQ(states.back().second, agent::Status::kStopped);
   }
+}
+
+// The CPU clock is the calling thread's: work advances it, and it never runs ahead of the wall
+// clock over the same span (one thread uses at most one core), sleeping included.
+TEST(SimulationClock, CpuTimeIsTheCallingThreadsAndNeverExceedsTheWallTime) {
+  agent::SimulationClock clock(dds::SimClock::realtimeNow(), 1.0, 0.0);
+  const double w0 = clock.wallNow(), c0 = clock.cpuNow();
+  volatile double x = 0.0;
+  for (int i = 0; i < 2000000; ++i) x = x + std::sqrt(static_cast<double>(i));
+  const double c1 = clock.cpuNow();
+  EXPECT_GT(c1, c0);
+  clock.sleepForWall(0.02);
+  const double w2 = clock.wallNow(), c2 = clock.cpuNow();
+  EXPECT_GE(c2, c1);
+  EXPECT_LE(c2 - c0, w2 - w0);
+  // Another thread's work is not this thread's CPU time.
+  double other = 0.0;
+  std::thread t([&] {
+    const double s = clock.cpuNow();
+    volatile double y = 0.0;
+    for (int i = 0; i < 2000000; ++i) y = y + std::sqrt(static_cast<double>(i));
+    other = clock.cpuNow() - s;
+  });
+  const double c3 = clock.cpuNow();
+  t.join();
+  EXPECT_GT(other, 0.0);
+  EXPECT_LE(clock.cpuNow() - c3, other);
 }
 
 TEST(AgentNode, ThreeAgentsSwapThroughTheMiddleInMaderMode) { swapThroughTheMiddle(false); }

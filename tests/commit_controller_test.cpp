@@ -139,6 +139,33 @@ TEST_F(ControllerFixture, APlanThatComesBackAfterItsStartPointIsOverBudget) {
   EXPECT_NEAR(ctl->step().stats.delta_t, 0.15, 1e-9);
 }
 
+TEST_F(ControllerFixture, CpuTimeIsMeasuredOverTheSameSpanAsTheWallTime) {
+  make(false);
+  // The planner takes 50 ms of wall time of which it gets 20 ms of CPU; the check adds 3 ms of
+  // CPU in 10 ms.
+  planner.before = [&] {
+    clock.set(clock.now() + 0.05);
+    clock.addCpu(0.02);
+  };
+  auto ctl = controller();
+  ctl->setHook([&](Phase p) {
+    if (p != Phase::kPlanned) return;
+    clock.set(clock.now() + 0.01);
+    clock.addCpu(0.003);
+  });
+  agent::Iteration it = ctl->step();
+  EXPECT_EQ(it.stats.outcome, Outcome::kCommitted);
+  EXPECT_NEAR(it.stats.total_ms, 60.0, 1e-9);
+  EXPECT_NEAR(it.stats.cpu_ms, 23.0, 1e-9);
+  // A failed plan: the span ends when the planner returns.
+  ctl->setHook(nullptr);
+  planner.status = PlanStatus::kSearchFailed;
+  it = ctl->step();
+  EXPECT_EQ(it.stats.outcome, Outcome::kSearchFailed);
+  EXPECT_NEAR(it.stats.total_ms, 50.0, 1e-9);
+  EXPECT_NEAR(it.stats.cpu_ms, 20.0, 1e-9);
+}
+
 TEST_F(ControllerFixture, PlannerFailuresAreReportedAndNothingIsPublished) {
   make(false);
   auto ctl = controller();

@@ -253,7 +253,7 @@ inline void FakeTransport::inject(const agent::Received<dds::GoalMsg>& r) {
 }
 
 // A clock whose time moves only when someone sleeps (single-threaded tests): simulation and
-// wall time advance together at `rate`. `on_sleep`, when set, runs after every sleep with the
+// wall time advance together at `rate`; CPU time moves only by addCpu (sleeping is not CPU). `on_sleep`, when set, runs after every sleep with the
 // new time (the test's stand-in for the other threads: pump the inboxes, deliver messages).
 class FakeClock : public agent::Clock {
  public:
@@ -263,7 +263,9 @@ class FakeClock : public agent::Clock {
   double wallNow() const override { return t_ / rate_; }
   void sleepForWall(double wall_s) override { advance(std::max(wall_s, 1e-4) * rate_); }
   double rate() const override { return rate_; }
+  double cpuNow() const override { return cpu_; }
   void set(double t) { t_ = t; }
+  void addCpu(double s) { cpu_ += s; }
   std::function<void(double now)> on_sleep;
 
  private:
@@ -272,6 +274,7 @@ class FakeClock : public agent::Clock {
     if (on_sleep) on_sleep(t_);
   }
   double t_, rate_;
+  double cpu_ = 0.0;
 };
 
 }  // namespace mader::test

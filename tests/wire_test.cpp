@@ -135,6 +135,20 @@ TEST(Wire, StateAndStatsRejectNonFinite) {
   EXPECT_EQ(dds::decode(ws, &sb), dds::Reject::kNonFinite);
 }
 
+TEST(Wire, StatsCarryTheCpuTimeOfTheIteration) {
+  dds::StatsMsg st;
+  st.id = 2;
+  st.total_ms = 40.0;
+  st.cpu_ms = 12.5;
+  mader_msgs_PlannerStats w = dds::encode(st);
+  dds::StatsMsg back;
+  ASSERT_EQ(dds::decode(w, &back), dds::Reject::kNone);
+  EXPECT_EQ(back.cpu_ms, 12.5);
+  EXPECT_EQ(back.total_ms, 40.0);
+  w.cpu_ms = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(dds::decode(w, &back), dds::Reject::kNonFinite);
+}
+
 TEST(Wire, StatsCarryTheFaultCountersAndRejectUnknownOutcomes) {
   dds::StatsMsg st;
   st.id = 4;

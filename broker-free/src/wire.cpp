@@ -188,6 +188,7 @@ mader_msgs_PlannerStats encode(const StatsMsg& m) {
   w.opt_ms = m.opt_ms;
   w.check_ms = m.check_ms;
   w.total_ms = m.total_ms;
+  w.cpu_ms = m.cpu_ms;
   w.delta_t = m.delta_t;
   w.outcome = m.outcome;
   w.rejected = m.rejected;
@@ -202,7 +203,7 @@ mader_msgs_PlannerStats encode(const StatsMsg& m) {
 
 Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out) {
   if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
-  for (double v : {w.t, w.search_ms, w.opt_ms, w.check_ms, w.total_ms, w.delta_t})
+  for (double v : {w.t, w.search_ms, w.opt_ms, w.check_ms, w.total_ms, w.cpu_ms, w.delta_t})
     if (!std::isfinite(v)) return Reject::kNonFinite;
   if (w.outcome > mader_msgs_OUTCOME_EMERGENCY_COMMIT || w.mode > 1) return Reject::kBadKind;
   out->id = w.id;
@@ -212,6 +213,7 @@ Reject decode(const mader_msgs_PlannerStats& w, StatsMsg* out) {
   out->opt_ms = w.opt_ms;
   out->check_ms = w.check_ms;
   out->total_ms = w.total_ms;
+  out->cpu_ms = w.cpu_ms;
   out->delta_t = w.delta_t;
   out->outcome = w.outcome;
   out->rejected = w.rejected;

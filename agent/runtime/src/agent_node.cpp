@@ -1,5 +1,7 @@
 #include "mader_agent/agent_node.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <thread>
@@ -16,6 +18,11 @@ double SimulationClock::now() const { return clock_.now(); }
 void SimulationClock::sleepFor(double sim_s) { clock_.sleepFor(sim_s); }
 double SimulationClock::wallNow() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+double SimulationClock::cpuNow() const {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 void SimulationClock::sleepForWall(double wall_s) {
   std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, wall_s)));

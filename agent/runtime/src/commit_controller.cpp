@@ -79,7 +79,7 @@ Iteration CommitController::step() {
   req.terminal_goal = standoff_.planningGoal(g);
   req.search_budget_s = c_.kappa * delta_t / clock_->rate();
   req.optimizer_budget_s = c_.mu * delta_t / clock_->rate();
-  const double w0 = clock_->wallNow();
+  const double w0 = clock_->wallNow(), cpu0 = clock_->cpuNow();
   const PlanResult res = plan_(req);
   at(Phase::kPlanned);
   IterationStats& st = it.stats;
@@ -119,6 +119,7 @@ Iteration CommitController::step() {
     const double t_pub = clock_->now();
     t4 = t_pub;
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
+    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);
     if (ok && t_pub + dc >= t_a) {
       ok = false;
       st.outcome = Outcome::kOverBudget;
@@ -190,6 +191,7 @@ Iteration CommitController::step() {
     }
   } else {
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
+    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);
   }
   // Computation of the iteration: search, optimization and check (robust mode's wait for
   // delta_DC is not computation).

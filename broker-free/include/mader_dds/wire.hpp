@@ -162,6 +162,8 @@ struct IterationFigures {
   uint64_t iteration = 0;
   double t = 0.0;
   double search_ms = 0.0, opt_ms = 0.0, check_ms = 0.0, total_ms = 0.0, delta_t = 0.0;
+  // CPU time of the planning thread over the same span as total_ms (ms).
+  double cpu_ms = 0.0;
   uint32_t rejected = 0;
   uint32_t late = 0, fault_handed = 0, fault_dropped = 0, fault_delayed = 0, fault_duplicated = 0;
 };

@@ -15,7 +15,8 @@
 
 namespace mader::agent {
 
-// The simulation clock of the run (dds::SimClock) and the process's steady clock.
+// The simulation clock of the run (dds::SimClock), the process's steady clock and the calling
+// thread's CPU clock (CLOCK_THREAD_CPUTIME_ID).
 class SimulationClock : public Clock {
  public:
   SimulationClock(double epoch, double rate, double offset);
@@ -24,6 +25,7 @@ class SimulationClock : public Clock {
   double wallNow() const override;
   void sleepForWall(double wall_s) override;
   double rate() const override { return clock_.rate(); }
+  double cpuNow() const override;
 
  private:
   dds::SimClock clock_;

@@ -87,8 +87,9 @@ class Transport {
   virtual uint64_t ownTrajectoryWriter() = 0;
 };
 
-// Time: simulation time (shared by every process of a run) and wall time (for budgets and
-// computation figures).
+// Time: simulation time (shared by every process of a run), wall time (for budgets and
+// computation figures) and the calling thread's CPU time (how much of a core the computation
+// got).
 class Clock {
  public:
   virtual ~Clock() = default;
@@ -97,6 +98,7 @@ class Clock {
   virtual double wallNow() const = 0;            // monotonic wall time (s)
   virtual void sleepForWall(double wall_s) = 0;  // a wall duration
   virtual double rate() const = 0;               // simulation seconds per wall second
+  virtual double cpuNow() const = 0;             // CPU time of the calling thread (s)
 };
 
 }  // namespace mader::agent
