@@ -711,6 +711,158 @@ TEST(ComputeStats, CountsAndQuantilesOfRandomIterations) {
   }
 }
 
+// The compute share of a few iterations, worked out by hand.
+TEST(ComputeShare, ByHand) {
+  auto it = [](int id, double wall, double cpu, double budget, const char* outcome) {
+    IterationStats s;
+    s.agent_id = id;
+    s.total_ms = wall;
+    s.cpu_ms = cpu;
+    s.budget_ms = budget;
+    s.outcome = outcome;
+    return s;
+  };
+  const std::vector<IterationStats> its = {
+      it(0, 10.0, 5.0, 80.0, "committed"),   // share 0.5
+      it(0, 20.0, 20.0, 80.0, "committed"),  // share 1
+      it(1, 40.0, 10.0, 160.0, "over_budget"),  // share 0.25
+      it(1, 100.0, kNaNd, 240.0, "deadline")};  // no CPU figure: no share
+  const ComputeStats c = computeStats(its);
+  const ComputeShare& a = c.share;
+  EXPECT_EQ(a.iterations, 4);
+  EXPECT_EQ(a.share_count, 3);
+  EXPECT_DOUBLE_EQ(a.share_median, 0.5);
+  EXPECT_DOUBLE_EQ(a.share_p5, 0.25 + 0.1 * (0.5 - 0.25));  // rank 0.05 * 2 = 0.1
+  EXPECT_DOUBLE_EQ(a.share_total, 35.0 / 70.0);
+  EXPECT_DOUBLE_EQ(a.wall_ms.median, 30.0);
+  EXPECT_DOUBLE_EQ(a.cpu_ms.median, 10.0);
+  EXPECT_EQ(a.cpu_ms.count, 3);
+  EXPECT_DOUBLE_EQ(a.budget_ms.median, 120.0);
+  EXPECT_EQ(a.over_budget, 1);
+  EXPECT_EQ(a.deadline, 1);
+  EXPECT_DOUBLE_EQ(a.over_budget_fraction, 0.25);
+  EXPECT_DOUBLE_EQ(a.deadline_fraction, 0.25);
+  ASSERT_EQ(c.per_agent.size(), 2u);
+  const ComputeShare& a0 = c.per_agent.at(0).share;
+  EXPECT_DOUBLE_EQ(a0.share_median, 0.75);
+  EXPECT_DOUBLE_EQ(a0.share_total, 25.0 / 30.0);
+  EXPECT_EQ(a0.over_budget_fraction, 0.0);
+  const ComputeShare& a1 = c.per_agent.at(1).share;
+  EXPECT_EQ(a1.share_count, 1);
+  EXPECT_DOUBLE_EQ(a1.share_median, 0.25);
+  EXPECT_DOUBLE_EQ(a1.deadline_fraction, 0.5);
+  // 50% of the iterations over budget or at the deadline: starved, whatever the share.
+  EXPECT_TRUE(c.starvation.starved);
+  EXPECT_NE(c.starvation.reason.find("50.0% of iterations"), std::string::npos) << c.starvation.reason;
+  // Nothing at all.
+  const ComputeShare none = computeShare({});
+  EXPECT_EQ(none.iterations, 0);
+  EXPECT_TRUE(std::isnan(none.share_median));
+  EXPECT_TRUE(std::isnan(none.over_budget_fraction));
+  EXPECT_FALSE(judgeStarvation(none).starved);
+  EXPECT_EQ(judgeStarvation(none).reason, "no iterations");
+}
+
+// Random iterations against a direct evaluation in the test: shares, fractions, per agent.
+TEST(ComputeShare, RandomIterationsAgainstADirectEvaluation) {
+  auto rng = makeRng(16);
+  // Order statistics written out here (sorted, rank q (n - 1), linear between ranks).
+  auto rankQuantile = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    const double pos = q * (v.size() - 1);
+    const size_t lo = static_cast<size_t>(std::floor(pos));
+    const size_t hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+  };
+  const char* outcomes[] = {"committed", "deadline", "over_budget", "check_failed"};
+  for (int c = 0; c < testCount(20); ++c) {
+    const int n = 1 + static_cast<int>(uniform(rng, 0.0, 200.0));
+    std::vector<IterationStats> its;
+    for (int i = 0; i < n; ++i) {
+      IterationStats s;
+      s.agent_id = static_cast<int>(uniform(rng, 0.0, 3.999));
+      s.outcome = outcomes[static_cast<int>(uniform(rng, 0.0, 3.999))];
+      s.total_ms = uniform(rng, 0.0, 1.0) < 0.05 ? 0.0 : uniform(rng, 0.5, 300.0);
+      s.cpu_ms = uniform(rng, 0.0, 1.0) < 0.1 ? kNaNd : s.total_ms * uniform(rng, 0.05, 1.0);
+      s.budget_ms = uniform(rng, 80.0, 600.0);
+      its.push_back(s);
+    }
+    const ComputeStats st = computeStats(its);
+    for (int id = -1; id < 4; ++id) {  // -1: all agents
+      std::vector<double> shares;
+      double cpu = 0.0, wall = 0.0;
+      int count = 0, over = 0, dead = 0;
+      for (const IterationStats& s : its) {
+        if (id >= 0 && s.agent_id != id) continue;
+        ++count;
+        over += s.outcome == std::string("over_budget");
+        dead += s.outcome == std::string("deadline");
+        if (std::isfinite(s.cpu_ms) && s.total_ms > 0.0) {
+          shares.push_back(s.cpu_ms / s.total_ms);
+          cpu += s.cpu_ms;
+          wall += s.total_ms;
+        }
+      }
+      if (count == 0) {
+        EXPECT_EQ(st.per_agent.count(id), 0u);
+        continue;
+      }
+      const ComputeShare& a = id < 0 ? st.share : st.per_agent.at(id).share;
+      EXPECT_EQ(a.iterations, count);
+      EXPECT_EQ(a.share_count, static_cast<int>(shares.size()));
+      EXPECT_DOUBLE_EQ(a.over_budget_fraction, static_cast<double>(over) / count);
+      EXPECT_DOUBLE_EQ(a.deadline_fraction, static_cast<double>(dead) / count);
+      if (!shares.empty()) {
+        EXPECT_NEAR(a.share_median, rankQuantile(shares, 0.5), 1e-12);
+        EXPECT_NEAR(a.share_p5, rankQuantile(shares, 0.05), 1e-12);
+        EXPECT_NEAR(a.share_total, cpu / wall, 1e-12);
+      }
+    }
+    // The rule, on the swarm's figures.
+    std::vector<double> shares;
+    for (const IterationStats& s : its)
+      if (std::isfinite(s.cpu_ms) && s.total_ms > 0.0) shares.push_back(s.cpu_ms / s.total_ms);
+    const bool starved = (!shares.empty() && rankQuantile(shares, 0.5) < kStarvedShare) ||
+                         st.share.over_budget_fraction + st.share.deadline_fraction >
+                             kStarvedLateFraction;
+    EXPECT_EQ(st.starvation.starved, starved);
+  }
+}
+
+// The rule at its thresholds: median share below 0.5, or more than 10% over budget or at the
+// deadline.
+TEST(Starvation, TheRuleAtItsThresholds) {
+  ComputeShare c;
+  c.iterations = 100;
+  c.share_count = 100;
+  c.over_budget_fraction = 0.05;
+  c.deadline_fraction = 0.05;
+  c.share_median = 0.5;
+  Starvation s = judgeStarvation(c);
+  EXPECT_FALSE(s.starved) << s.reason;
+  EXPECT_EQ(s.reason,
+            "median CPU share 0.50 >= 0.50; 10.0% of iterations over budget or at the deadline "
+            "<= 10%");
+  c.share_median = 0.49;
+  s = judgeStarvation(c);
+  EXPECT_TRUE(s.starved);
+  EXPECT_NE(s.reason.find("median CPU share 0.49 < 0.50"), std::string::npos) << s.reason;
+  c.share_median = 0.9;
+  c.deadline_fraction = 0.06;
+  s = judgeStarvation(c);
+  EXPECT_TRUE(s.starved);
+  EXPECT_NE(s.reason.find("11.0% of iterations over budget or at the deadline > 10%"),
+            std::string::npos)
+      << s.reason;
+  // Without CPU figures (an older log) only the fractions decide.
+  c.share_count = 0;
+  c.share_median = kNaNd;
+  c.deadline_fraction = 0.0;
+  s = judgeStarvation(c);
+  EXPECT_FALSE(s.starved);
+  EXPECT_EQ(s.reason.rfind("no CPU figures; ", 0), 0u) << s.reason;
+}
+
 TEST(Report, JsonAndTableCarryTheResults) {
   scenario::Scenario s;
   s.agents = {spec(0, Vec3(-5, 0, 0), Vec3(5, 0, 0), Vec3::Constant(0.2)),
@@ -729,7 +881,24 @@ TEST(Report, JsonAndTableCarryTheResults) {
   EXPECT_TRUE(j["swarm"]["completion_time"].is_number());
   EXPECT_TRUE(j["compute"]["search_ms"]["median"].is_null());
   EXPECT_EQ(j["compute"]["outcomes"]["committed"], 1);
+  // No CPU figure, nothing late: not starved, and the report says why.
+  EXPECT_EQ(j["starved"], false);
+  EXPECT_EQ(j["starved_reason"], r.compute.starvation.reason);
+  EXPECT_EQ(j["compute"]["share"]["iterations"], 1);
+  EXPECT_TRUE(j["compute"]["share"]["share_median"].is_null());
+  EXPECT_EQ(j["compute"]["per_agent"][0]["share"]["wall_ms"]["median"], 12.0);
   const std::string table = toTable(r);
+  EXPECT_NE(table.find("not starved: no CPU figures"), std::string::npos) << table;
+  {
+    IterationStats late = it;
+    late.cpu_ms = 3.0;
+    late.outcome = "deadline";
+    const Report rs = computeMetrics(s, flown, 0.0, 12.0, MetricsOptions{}, {late});
+    ASSERT_TRUE(rs.ok()) << rs.error;
+    EXPECT_EQ(toJson(rs)["starved"], true);
+    EXPECT_DOUBLE_EQ(toJson(rs)["compute"]["share"]["share_median"].get<double>(), 0.25);
+    EXPECT_NE(toTable(rs).find("STARVED: "), std::string::npos) << toTable(rs);
+  }
   EXPECT_NE(table.find("collisions 1"), std::string::npos) << table;
   EXPECT_NE(table.find("agent 0 x agent 1"), std::string::npos) << table;
   Report bad;

@@ -123,6 +123,7 @@ StatsRecord sampleStats(int id, double t, const std::string& outcome) {
   st.opt_ms = 61.0 / 7.0;
   st.check_ms = 0.25;
   st.total_ms = 12.0;
+  st.cpu_ms = 7.0 / 3.0;
   st.delta_t = 0.125;
   st.outcome = outcome;
   st.rejected = 3;
@@ -166,6 +167,7 @@ TEST(RunLog, WriteThenReadReproducesEverything) {
       StatsRecord st = sampleStats(r.id, r.stamp, r.committed ? "committed" : "check_failed");
       st.search_ms = uniform(rng, 0.0, 10.0);
       st.opt_ms = k % 3 == 0 ? std::numeric_limits<double>::quiet_NaN() : uniform(rng, 0.0, 50.0);
+      st.cpu_ms = k % 4 == 0 ? std::numeric_limits<double>::quiet_NaN() : uniform(rng, 0.0, 12.0);
       st.mode = k % 2 ? PlannerMode::kMader : PlannerMode::kRobust;
       w.writeStats(st);
       stats.push_back(st);
@@ -247,6 +249,10 @@ TEST(RunLog, WriteThenReadReproducesEverything) {
       }
       EXPECT_EQ(a.check_ms, b.check_ms);
       EXPECT_EQ(a.total_ms, b.total_ms);
+      EXPECT_EQ(std::isnan(a.cpu_ms), std::isnan(b.cpu_ms));
+      if (!std::isnan(b.cpu_ms)) {
+        EXPECT_EQ(a.cpu_ms, b.cpu_ms);
+      }
       EXPECT_EQ(a.delta_t, b.delta_t);
       EXPECT_EQ(a.outcome, b.outcome);
       EXPECT_EQ(a.rejected, b.rejected);
@@ -290,7 +296,7 @@ TEST(RunLog, WriteThenReadReproducesEverything) {
       originals.emplace_back(s.agents[i].start);
       originals.back().addAll(sent[i]);
     }
-    for (const StatsRecord& st : stats) iterations.push_back(toIterationStats(st));
+    for (const StatsRecord& st : stats) iterations.push_back(toIterationStats(st, 0.5));
     MetricsOptions opt;
     opt.step = 5e-3;
     const Report a = computeMetrics(s, originals, 0.0, 12.0, opt, iterations);
@@ -331,6 +337,37 @@ TEST(RunLog, DoublesRoundTripExactly) {
     EXPECT_EQ(std::memcmp(&log.states[k].t, &xs[k], sizeof(double)), 0) << xs[k];
     EXPECT_EQ(log.states[k].p.y(), -xs[k]);
   }
+}
+
+// cpu_ms came after version 1 began: a stats line without it (an older log) reads as not
+// measured, as does null; the iteration's wall budget is delta t over the header's rate.
+TEST(RunLog, StatsWithoutCpuTimeStillReadAndTheBudgetFollowsTheRate) {
+  std::ostringstream os;
+  RunLogWriter w(os, sampleHeader());  // rate 0.5
+  w.writeScenario({sampleScenario(), ""});
+  std::string text = os.str();
+  nlohmann::json now = sampleStats(10, 1.0, "committed");
+  nlohmann::json old = now;
+  old.erase("cpu_ms");
+  nlohmann::json unmeasured = now;
+  unmeasured["cpu_ms"] = nullptr;
+  text += now.dump() + "\n" + old.dump() + "\n" + unmeasured.dump() + "\n";
+  std::istringstream in(text);
+  RunLog log;
+  ReadOptions strict;
+  strict.strict = true;
+  ASSERT_EQ(readRunLog(in, &log, strict), "");
+  ASSERT_EQ(log.stats.size(), 3u);
+  EXPECT_EQ(log.stats[0].cpu_ms, 7.0 / 3.0);
+  EXPECT_TRUE(std::isnan(log.stats[1].cpu_ms));
+  EXPECT_TRUE(std::isnan(log.stats[2].cpu_ms));
+  EXPECT_EQ(log.stats[1].total_ms, 12.0);
+  const std::vector<IterationStats> its = iterationStats(log);
+  ASSERT_EQ(its.size(), 3u);
+  EXPECT_EQ(its[0].cpu_ms, 7.0 / 3.0);
+  EXPECT_DOUBLE_EQ(its[0].budget_ms, 1e3 * 0.125 / 0.5);
+  EXPECT_TRUE(std::isnan(toIterationStats(log.stats[0], 0.0).budget_ms));
+  EXPECT_TRUE(std::isnan(toIterationStats(log.stats[0], std::nan("")).budget_ms));
 }
 
 // Line 1 decides whether the log is read at all.
@@ -468,6 +505,7 @@ TEST(RunLog, MalformedLinesAreSkippedWithTheirLineAndTheField) {
       {with(state, "/status", "at_goal"), "got \"at_goal\""},
       {without(state, "goal"), "goal: missing"},
       {with(stats, "/total_ms", "5"), "stats: total_ms: expected a number"},
+      {with(stats, "/cpu_ms", "5"), "stats: cpu_ms: expected a number"},
       {without(stats, "outcome"), "outcome: missing"},
       {with(stats, "/outcome", "exploded"), "outcome: expected one of \"committed\""},
       {with(stats, "/mode", "MADER"), "mode: expected one of \"mader\", \"robust\""},

@@ -218,6 +218,7 @@ int main(int argc, char** argv) {
         rec.opt_ms = s.opt_ms;
         rec.check_ms = s.check_ms;
         rec.total_ms = s.total_ms;
+        rec.cpu_ms = s.cpu_ms;
         rec.delta_t = s.delta_t;
         rec.outcome = dds::outcomeName(s.outcome);
         rec.rejected = s.rejected;
@@ -227,7 +228,7 @@ int main(int argc, char** argv) {
         rec.fault_dropped = s.fault_dropped;
         rec.fault_delayed = s.fault_delayed;
         rec.fault_duplicated = s.fault_duplicated;
-        iterations.push_back(monitor::toIterationStats(rec));
+        iterations.push_back(monitor::toIterationStats(rec, rate));
         last_stats[s.id] = s;
         log.writeStats(rec);
       });

@@ -486,10 +486,66 @@ std::string MetricsOptions::validate() const {
   return {};
 }
 
+ComputeShare computeShare(const std::vector<IterationStats>& iterations) {
+  ComputeShare c;
+  std::vector<double> wall, cpu, share, budget;
+  double cpu_sum = 0.0, wall_sum = 0.0;
+  for (const IterationStats& s : iterations) {
+    ++c.iterations;
+    wall.push_back(s.total_ms);
+    cpu.push_back(s.cpu_ms);
+    budget.push_back(s.budget_ms);
+    if (std::isfinite(s.cpu_ms) && std::isfinite(s.total_ms) && s.total_ms > 0.0) {
+      share.push_back(s.cpu_ms / s.total_ms);
+      cpu_sum += s.cpu_ms;
+      wall_sum += s.total_ms;
+    }
+    c.over_budget += s.outcome == "over_budget" ? 1 : 0;
+    c.deadline += s.outcome == "deadline" ? 1 : 0;
+  }
+  c.wall_ms = summarize(wall);
+  c.cpu_ms = summarize(cpu);
+  c.budget_ms = summarize(budget);
+  c.share_count = static_cast<int>(share.size());
+  c.share_median = quantile(share, 0.5);
+  c.share_p5 = quantile(share, 0.05);
+  if (wall_sum > 0.0) c.share_total = cpu_sum / wall_sum;
+  if (c.iterations > 0) {
+    c.over_budget_fraction = static_cast<double>(c.over_budget) / c.iterations;
+    c.deadline_fraction = static_cast<double>(c.deadline) / c.iterations;
+  }
+  return c;
+}
+
+Starvation judgeStarvation(const ComputeShare& c) {
+  Starvation s;
+  if (c.iterations == 0) {
+    s.reason = "no iterations";
+    return s;
+  }
+  std::ostringstream os;
+  const double late = c.over_budget_fraction + c.deadline_fraction;
+  const bool low_share = c.share_count > 0 && c.share_median < kStarvedShare;
+  const bool many_late = late > kStarvedLateFraction;
+  s.starved = low_share || many_late;
+  if (c.share_count == 0) {
+    os << "no CPU figures";
+  } else {
+    os << "median CPU share " << fmt("%.2f", c.share_median) << (low_share ? " < " : " >= ")
+       << fmt("%.2f", kStarvedShare);
+  }
+  os << "; " << fmt("%.1f", 100.0 * late) << "% of iterations over budget or at the deadline "
+     << (many_late ? "> " : "<= ") << fmt("%.0f", 100.0 * kStarvedLateFraction) << "%";
+  s.reason = os.str();
+  return s;
+}
+
 ComputeStats computeStats(const std::vector<IterationStats>& iterations) {
   ComputeStats c;
   std::vector<double> search, opt, check, total;
+  std::map<int, std::vector<IterationStats>> by_agent;
   for (const IterationStats& s : iterations) {
+    by_agent[s.agent_id].push_back(s);
     ++c.iterations;
     const bool committed = s.outcome == "committed";
     c.committed += committed ? 1 : 0;
@@ -507,6 +563,9 @@ ComputeStats computeStats(const std::vector<IterationStats>& iterations) {
   c.opt_ms = summarize(opt);
   c.check_ms = summarize(check);
   c.total_ms = summarize(total);
+  for (const auto& [id, its] : by_agent) c.per_agent[id].share = computeShare(its);
+  c.share = computeShare(iterations);
+  c.starvation = judgeStarvation(c.share);
   return c;
 }
 
@@ -654,6 +713,21 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
   return r;
 }
 
+nlohmann::json toJson(const ComputeShare& c) {
+  return {{"iterations", c.iterations},
+          {"wall_ms", toJson(c.wall_ms)},
+          {"cpu_ms", toJson(c.cpu_ms)},
+          {"share_count", c.share_count},
+          {"share_median", num(c.share_median)},
+          {"share_p5", num(c.share_p5)},
+          {"share_total", num(c.share_total)},
+          {"budget_ms", toJson(c.budget_ms)},
+          {"over_budget", c.over_budget},
+          {"deadline", c.deadline},
+          {"over_budget_fraction", num(c.over_budget_fraction)},
+          {"deadline_fraction", num(c.deadline_fraction)}};
+}
+
 nlohmann::json toJson(const ComputeStats& c) {
   nlohmann::json outcomes = nlohmann::json::object();
   for (const auto& [name, count] : c.outcomes) outcomes[name] = count;
@@ -663,7 +737,8 @@ nlohmann::json toJson(const ComputeStats& c) {
         {{"id", id},
          {"iterations", a.iterations},
          {"committed", a.committed},
-         {"commit_rate", num(a.iterations > 0 ? double(a.committed) / a.iterations : kNaN)}});
+         {"commit_rate", num(a.iterations > 0 ? double(a.committed) / a.iterations : kNaN)},
+         {"share", toJson(a.share)}});
   }
   return {{"iterations", c.iterations},
           {"committed", c.committed},
@@ -673,7 +748,8 @@ nlohmann::json toJson(const ComputeStats& c) {
           {"check_ms", toJson(c.check_ms)},
           {"total_ms", toJson(c.total_ms)},
           {"outcomes", outcomes},
-          {"per_agent", per_agent}};
+          {"per_agent", per_agent},
+          {"share", toJson(c.share)}};
 }
 
 nlohmann::json toJson(const Report& r) {
@@ -737,6 +813,10 @@ nlohmann::json toJson(const Report& r) {
   }
   j["agents"] = agents;
   j["compute"] = toJson(r.compute);
+  // Top level, for people and scripts: whether the figures of the run are those of starved
+  // agents (judgeStarvation).
+  j["starved"] = r.compute.starvation.starved;
+  j["starved_reason"] = r.compute.starvation.reason;
   return j;
 }
 
@@ -807,7 +887,29 @@ std::string toTable(const Report& r) {
     for (const auto& [name, count] : c.outcomes)
       os << " " << (name.empty() ? "?" : name) << "=" << count;
     os << "\n";
+    // The compute share: wall and CPU time of the iterations, how much of a core they got,
+    // their wall budget and how many ran out of it.
+    std::snprintf(line, sizeof line, "%6s %6s %8s %8s %8s %8s %6s %6s %6s %9s %7s %7s\n", "share",
+                  "iters", "wall_med", "wall_p95", "cpu_med", "cpu_p95", "share", "sh_p5",
+                  "sh_tot", "budget_ms", "overb%", "dline%");
+    os << line;
+    auto row = [&](const std::string& who, const ComputeShare& a) {
+      std::snprintf(line, sizeof line, "%6s %6d %8s %8s %8s %8s %6s %6s %6s %9s %7s %7s\n",
+                    who.c_str(), a.iterations, fmt("%.1f", a.wall_ms.median).c_str(),
+                    fmt("%.1f", a.wall_ms.p95).c_str(), fmt("%.1f", a.cpu_ms.median).c_str(),
+                    fmt("%.1f", a.cpu_ms.p95).c_str(), fmt("%.2f", a.share_median).c_str(),
+                    fmt("%.2f", a.share_p5).c_str(), fmt("%.2f", a.share_total).c_str(),
+                    fmt("%.0f", a.budget_ms.median).c_str(),
+                    fmt("%.1f", 100.0 * a.over_budget_fraction).c_str(),
+                    fmt("%.1f", 100.0 * a.deadline_fraction).c_str());
+      os << line;
+    };
+    for (const auto& [id, a] : c.per_agent) row(std::to_string(id), a.share);
+    row("all", c.share);
   }
+  os << (c.starvation.starved ? "STARVED: the agents were starved of CPU: "
+                              : "not starved: ")
+     << c.starvation.reason << "\n";
   return os.str();
 }
 

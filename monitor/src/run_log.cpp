@@ -369,7 +369,7 @@ const std::vector<std::string>& outcomeNames() {
   return names;
 }
 
-IterationStats toIterationStats(const StatsRecord& r) {
+IterationStats toIterationStats(const StatsRecord& r, double rate) {
   IterationStats s;
   s.agent_id = r.id;
   s.t = r.t;
@@ -377,6 +377,8 @@ IterationStats toIterationStats(const StatsRecord& r) {
   s.opt_ms = r.opt_ms;
   s.check_ms = r.check_ms;
   s.total_ms = r.total_ms;
+  s.cpu_ms = r.cpu_ms;
+  s.budget_ms = std::isfinite(rate) && rate > 0.0 ? 1e3 * r.delta_t / rate : kNaN;
   s.outcome = r.outcome;
   return s;
 }
@@ -384,7 +386,7 @@ IterationStats toIterationStats(const StatsRecord& r) {
 std::vector<IterationStats> iterationStats(const RunLog& log) {
   std::vector<IterationStats> out;
   out.reserve(log.stats.size());
-  for (const StatsRecord& r : log.stats) out.push_back(toIterationStats(r));
+  for (const StatsRecord& r : log.stats) out.push_back(toIterationStats(r, log.header.rate));
   return out;
 }
 
@@ -456,6 +458,7 @@ void to_json(json& j, const StatsRecord& r) {
        {"opt_ms", r.opt_ms},
        {"check_ms", r.check_ms},
        {"total_ms", r.total_ms},
+       {"cpu_ms", r.cpu_ms},
        {"delta_t", r.delta_t},
        {"outcome", r.outcome},
        {"rejected", r.rejected},
@@ -579,6 +582,8 @@ void from_json(const json& j, StatsRecord& r) {
   numberOrNull(j, "opt_ms", s.opt_ms);
   numberOrNull(j, "check_ms", s.check_ms);
   numberOrNull(j, "total_ms", s.total_ms);
+  // Added after version 1 began: logs without it read as not measured.
+  if (j.contains("cpu_ms")) numberOrNull(j, "cpu_ms", s.cpu_ms);
   field(j, "delta_t", s.delta_t);
   field(j, "outcome", s.outcome);
   const auto& names = outcomeNames();

@@ -117,6 +117,12 @@ int main(int argc, char** argv) {
     if (!index.count(s.id)) continue;
     ++stats[index[s.id]];
     if (s.outcome == "committed") ++commits[index[s.id]];
+    // The planning thread's CPU time over the span of total_ms: measured, and at most the wall
+    // time (plus the clock reads at the ends of the span).
+    check(std::isfinite(s.cpu_ms) && s.cpu_ms >= 0.0 && s.cpu_ms <= s.total_ms + 0.01,
+          "agent " + std::to_string(s.id) + ": iteration " + std::to_string(s.iteration) +
+              ": cpu_ms " + std::to_string(s.cpu_ms) + " for total_ms " +
+              std::to_string(s.total_ms));
   }
   for (size_t i = 0; i < n; ++i) {
     const scenario::AgentSpec& a = log.scenario.agents[i];

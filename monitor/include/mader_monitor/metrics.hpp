@@ -55,6 +55,8 @@ struct IterationStats {
   double opt_ms = kNaN;
   double check_ms = kNaN;
   double total_ms = kNaN;
+  double cpu_ms = kNaN;     // CPU time of the planning thread over total_ms's span; NaN: unknown
+  double budget_ms = kNaN;  // the iteration's wall budget, 1e3 delta_t / rate; NaN: unknown
   // "committed", "search_failed", "optimizer_infeasible", "deadline", "check_failed",
   // "recheck_failed", "over_budget", or anything else (counted under its own name).
   std::string outcome;
@@ -130,9 +132,41 @@ struct SwarmMetrics {
 // interpolate linearly between the closest ranks, quantile q at index q (n - 1)).
 using TimeSummary = Summary;
 
+// How much of a core the iterations got while they computed (docs/swaps.md, "Compute share"),
+// over one agent's iterations or all of them. Wall and CPU times are over the same span of each
+// iteration; the share of an iteration is cpu_ms / total_ms, over the iterations where both are
+// finite and total_ms > 0 (1: a core to itself; 0.25: a quarter of one).
+struct ComputeShare {
+  int iterations = 0;
+  TimeSummary wall_ms;          // total_ms
+  TimeSummary cpu_ms;           // cpu_ms
+  int share_count = 0;          // iterations with a share
+  double share_median = kNaN;   // median share
+  double share_p5 = kNaN;       // 5% of the iterations got less than this
+  double share_total = kNaN;    // sum of cpu_ms / sum of total_ms over those iterations
+  TimeSummary budget_ms;        // the wall budget delta_t / rate (ms)
+  int over_budget = 0;          // outcome "over_budget"
+  int deadline = 0;             // outcome "deadline"
+  double over_budget_fraction = kNaN;  // over_budget / iterations
+  double deadline_fraction = kNaN;     // deadline / iterations
+};
+ComputeShare computeShare(const std::vector<IterationStats>& iterations);
+
+// Whether the agents were starved of CPU: the median share below kStarvedShare, or more than
+// kStarvedLateFraction of the iterations ended over_budget or at the deadline. reason says which
+// figures decided, with their values, also when not starved.
+inline constexpr double kStarvedShare = 0.5;
+inline constexpr double kStarvedLateFraction = 0.1;
+struct Starvation {
+  bool starved = false;
+  std::string reason;
+};
+Starvation judgeStarvation(const ComputeShare& share);
+
 struct AgentCompute {
   int iterations = 0;
   int committed = 0;
+  ComputeShare share;
 };
 
 struct ComputeStats {
@@ -142,6 +176,8 @@ struct ComputeStats {
   TimeSummary search_ms, opt_ms, check_ms, total_ms;
   std::map<std::string, int> outcomes;
   std::map<int, AgentCompute> per_agent;
+  ComputeShare share;  // over all agents' iterations
+  Starvation starvation;
 };
 
 ComputeStats computeStats(const std::vector<IterationStats>& iterations);

@@ -116,6 +116,9 @@ struct StatsRecord {
   double opt_ms = kNaN;
   double check_ms = kNaN;
   double total_ms = kNaN;
+  // CPU time of the agent's planning thread over the span of total_ms (ms); NaN (null, or
+  // absent in logs written before it was recorded) when not measured.
+  double cpu_ms = kNaN;
   double delta_t = 0.0;        // the iteration's budget (simulation s)
   std::string outcome;         // one of outcomeNames()
   std::uint32_t rejected = 0;  // cumulative counters of the agent
@@ -126,7 +129,9 @@ struct StatsRecord {
   std::uint32_t fault_delayed = 0;
   std::uint32_t fault_duplicated = 0;
 };
-IterationStats toIterationStats(const StatsRecord& r);
+// rate: the run's simulation seconds per wall second (the header's), which turns the
+// iteration's delta t into its wall budget.
+IterationStats toIterationStats(const StatsRecord& r, double rate);
 
 // Anything that happened, by name, with free-form fields (an object).
 struct EventRecord {
