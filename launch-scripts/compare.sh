@@ -25,11 +25,12 @@ done
 other="$(cd "$other" && pwd)"
 bash "$root/launch-scripts/build.sh" >/dev/null
 sc="launch-scripts/scenarios"
-base="--agents 10 --formation circle --radius 10 --seed {run} --timeout 60"
+# Every cell at rate 1 (pinned, as the published comparison was made; both checkouts accept it).
+base="--agents 10 --formation circle --radius 10 --seed {run} --timeout 60 --rate 1"
 declare -A cells=(
-  [square8]="--scenario $sc/square8.yaml"
-  [circle10]="--scenario $sc/circle10.yaml"
-  [circle10dyn]="--agents 10 --formation circle --radius 10 --obstacles 10 --seed {run} --timeout 120"
+  [square8]="--scenario $sc/square8.yaml --rate 1"
+  [circle10]="--scenario $sc/circle10.yaml --rate 1"
+  [circle10dyn]="--agents 10 --formation circle --radius 10 --obstacles 10 --seed {run} --timeout 120 --rate 1"
   [crash-robust]="$base --mode robust --kill 3@4 --restart 3@7"
   [loss30-robust]="$base --mode robust --loss 0.3"
   [partition-robust]="$base --mode robust --partition 0,1,2,3,4@3-5"

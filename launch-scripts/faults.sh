@@ -27,7 +27,8 @@ done
 [[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "faults.sh: --runs must be a positive integer" >&2; exit 2; }
 cd "$root"
 
-base="--agents 10 --formation circle --radius 10 --seed {run} --timeout 60"
+# Every cell at rate 1 (pinned: the figures of docs/faults.md were made so).
+base="--agents 10 --formation circle --radius 10 --seed {run} --timeout 60 --rate 1"
 cells=()
 for d in 0 50 100 200 300; do
   cells+=("delay${d}-mader|$base --mode mader --delay-ms $d")
@@ -51,7 +52,7 @@ cells+=("delay300-robust-noack|$base --mode robust --delay-ms 300 --no-ack")
 # A 4 s partition of 2 of 4 agents crossing between two trefoils (circle4.yaml): commits held
 # back while obstacles move (robust mode's emergency commits).
 for m in mader robust; do
-  cells+=("partition-obstacles-$m|--scenario launch-scripts/scenarios/circle4.yaml --fault-seed {run} --timeout 60 --mode $m --partition 0,1@0.5-4.5")
+  cells+=("partition-obstacles-$m|--scenario launch-scripts/scenarios/circle4.yaml --fault-seed {run} --timeout 60 --rate 1 --mode $m --partition 0,1@0.5-4.5")
 done
 # The same faults through the kernel (network namespaces, iptables NFQUEUE, mader-netq; root).
 for m in mader robust; do

@@ -15,16 +15,22 @@
 #   [--netns]  every process in a network namespace of its own, joined by a bridge; the delay,
 #              jitter, loss and partitions are then applied by the kernel path (iptables NFQUEUE
 #              and mader-netq) to the packets between agents instead of the shim (needs root)
+# The rate (simulation seconds per wall second): without --rate, the default rule picks it from
+# the cores and the agents (docs/swaps.md, "The default rate") and says why:
+#   [--cores C]    the cores the rule counts (default: nproc)
+#   --print-rate   print the rate the rule picks for this run, and why, and exit (no --out needed)
+# At the end, a run whose agents were starved of CPU (report.json "starved") is flagged.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build"
 
-agents="" formation="circle" radius="" obstacles=0 static=0 seed=1 rate=1 timeout="" out=""
+agents="" formation="circle" radius="" obstacles=0 static=0 seed=1 rate="" timeout="" out=""
+cores="" print_rate=0
 scenario="" config="" z=1
 mode="mader" delta_dc_ms="" delay_ms=0 jitter_ms=0 loss=0 dup=0 reorder=0 fault="" fault_out=""
 fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100 no_ack=0
 partitions=() offsets=() kills=() restarts=()
-usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,24p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case "$1" in
     --agents) agents="$2"; shift 2 ;;
@@ -54,6 +60,8 @@ while (($#)); do
     --kill) kills+=("$2"); shift 2 ;;
     --restart) restarts+=("$2"); shift 2 ;;
     --netns) netns=1; shift ;;
+    --cores) cores="$2"; shift 2 ;;
+    --print-rate) print_rate=1; shift ;;
     --republish-ms) republish_ms="$2"; shift 2 ;;
     --no-ack) no_ack=1; shift ;;
     --hostile)
@@ -62,9 +70,12 @@ while (($#)); do
     *) echo "swap.sh: unknown argument $1" >&2; usage ;;
   esac
 done
-[[ -n "$out" ]] || { echo "swap.sh: --out DIR is required" >&2; usage; }
+((print_rate)) || [[ -n "$out" ]] || { echo "swap.sh: --out DIR is required" >&2; usage; }
 num='^[0-9]+([.][0-9]+)?$'
-[[ "$rate" =~ $num ]] || { echo "swap.sh: --rate must be a positive number" >&2; exit 2; }
+[[ -z "$rate" ]] || awk -v r="$rate" -v ok="$([[ "$rate" =~ $num ]] && echo 1)" 'BEGIN { exit !(ok && r > 0 && r <= 100) }' ||
+  { echo "swap.sh: --rate must be a number in (0, 100]" >&2; exit 2; }
+[[ -n "$cores" ]] || cores=$(nproc)
+[[ "$cores" =~ ^[1-9][0-9]*$ ]] || { echo "swap.sh: --cores must be a positive integer" >&2; exit 2; }
 [[ "$mode" == mader || "$mode" == robust ]] || { echo "swap.sh: --mode must be mader or robust" >&2; exit 2; }
 for v in "$delay_ms" "$jitter_ms" "$loss" "$dup" "$reorder" "$republish_ms" ${delta_dc_ms:+"$delta_dc_ms"}; do
   [[ "$v" =~ $num ]] || { echo "swap.sh: '$v' is not a non-negative number" >&2; exit 2; }
@@ -89,14 +100,39 @@ awk -v d="$reorder" 'BEGIN { exit !(d > 0) }' && add_item "reorder=$reorder"
 # RMADER's choice: delta_DC = delay + 75 ms unless given.
 [[ -n "$delta_dc_ms" ]] || delta_dc_ms=$(awk -v d="$delay_ms" 'BEGIN { printf "%g", d + 75 }')
 
+# The default rate (docs/swaps.md, "The default rate"): at rate r an agent asks for about
+# r / 0.08 iterations per wall second, so the CPU the swarm wants grows as agents x rate. The
+# rule halves the rate from 1 until agents x rate <= 4 per core (2 per core with dynamic
+# obstacles, whose iterations cost several times more), and stops at 1/64.
+#   rate_rule CORES AGENTS DYNAMIC_OBSTACLES -> "RATE|WHY"
+rate_rule() {
+  awk -v c="$1" -v n="$2" -v d="$3" 'BEGIN {
+    per = (d > 0) ? 2 : 4; r = 1
+    while (n * r > per * c && r > 1 / 64) r /= 2
+    among = (d > 0) ? (" among " d " dynamic obstacles") : ""
+    printf "%g|%d agents%s on %d cores: agents x rate <= %d per core", r, n, among, c, per
+    if (n * r > per * c) printf " not reached at the lowest rate, 1/64"
+    printf "\n"
+  }'
+}
+if ((print_rate)) && [[ -z "$scenario" ]]; then
+  # No scenario to read: the counts from the flags (no build needed).
+  [[ "$agents" =~ ^[0-9]+$ && "$obstacles" =~ ^[0-9]+$ ]] || { echo "swap.sh: --print-rate needs --agents N (and --obstacles K) or --scenario" >&2; exit 2; }
+  if [[ -n "$rate" ]]; then echo "rate $rate (given by --rate)"; exit 0; fi
+  r="$(rate_rule "$cores" "$agents" "$obstacles")"
+  echo "rate ${r%%|*} (default rule: ${r#*|})"
+  exit 0
+fi
+
 if [[ ! -x "$bin/agent/mader-agent" || ! -x "$bin/monitor/mader-monitor" || ! -x "$bin/obstacles/mader-obstacles" || ! -x "$bin/scenario/mader-scenario" ]]; then
   bash "$root/launch-scripts/build.sh" >/dev/null
 fi
-mkdir -p "$out"
+((print_rate)) || mkdir -p "$out"
 if [[ -z "$scenario" ]]; then
   [[ "$agents" =~ ^[0-9]+$ && "$radius" =~ $num ]] || { echo "swap.sh: --agents N and --radius R are required without --scenario" >&2; exit 2; }
   [[ "$obstacles" =~ ^[0-9]+$ && "$static" =~ ^[0-9]+$ && "$seed" =~ ^[0-9]+$ ]] || { echo "swap.sh: --obstacles, --static, --seed must be integers" >&2; exit 2; }
   scenario="$out/scenario.yaml"
+  ((print_rate)) && scenario="$(mktemp "${TMPDIR:-/tmp}/swap-rate.XXXXXX.yaml")"
   {
     echo "name: ${formation}${agents}"
     echo "seed: $seed"
@@ -108,7 +144,21 @@ if [[ -z "$scenario" ]]; then
     fi
   } > "$scenario"
 fi
-"$bin/scenario/mader-scenario" --check "$scenario" >/dev/null
+summary="$("$bin/scenario/mader-scenario" --check "$scenario")"
+# "NAME: N agents, K dynamic obstacles, ..."
+n_agents=$(sed -n 's/.*: \([0-9]*\) agents, .*/\1/p' <<<"$summary")
+n_dynamic=$(sed -n 's/.* \([0-9]*\) dynamic obstacles.*/\1/p' <<<"$summary")
+[[ "$n_agents" =~ ^[0-9]+$ && "$n_dynamic" =~ ^[0-9]+$ ]] || { echo "swap.sh: cannot read the counts from '$summary'" >&2; exit 2; }
+if [[ -n "$rate" ]]; then
+  rate_why="given by --rate"
+else
+  r="$(rate_rule "$cores" "$n_agents" "$n_dynamic")"
+  rate="${r%%|*}" rate_why="default rule: ${r#*|}"
+fi
+if ((print_rate)); then
+  echo "rate $rate ($rate_why)"
+  exit 0
+fi
 [[ -n "$fault_seed" ]] || fault_seed=$(awk '/^seed:/ { print $2; exit }' "$scenario")
 [[ "$fault_seed" =~ ^[0-9]+$ ]] || fault_seed=1
 
@@ -248,7 +298,7 @@ if [[ -n "$hostile" ]]; then
     --seed "$fault_seed" 2>"$out/hostile.err" >"$out/hostile.out" &
   pids+=($!)
 fi
-echo "swap: $n agents, domain $domain, rate $rate, mode $mode${spec:+, fault $spec}, scenario $scenario, out $out"
+echo "swap: $n agents, domain $domain, rate $rate ($rate_why), mode $mode${spec:+, fault $spec}, scenario $scenario, out $out"
 # Crash and restart events, in time order: "T kill|restart ID".
 events=()
 for e in ${kills[@]+"${kills[@]}"}; do events+=("${e#*@} kill ${e%@*}"); done
@@ -276,4 +326,11 @@ if ((${#events[@]})); then
 fi
 rc=0
 wait "$monitor_pid" || rc=$?
+# Starved agents (the monitor's rule, docs/swaps.md "Compute share"): their figures are those of
+# a machine that could not keep up, whatever the outcome.
+if grep -q '"starved": true' "$out/report.json" 2>/dev/null; then
+  why=$(sed -n 's/^ *"starved_reason": "\(.*\)",\{0,1\}$/\1/p' "$out/report.json")
+  echo "swap: WARNING: the agents were starved of CPU at rate $rate on $(nproc) cores ($why)."
+  echo "swap: WARNING: their compute figures, over-budget plans and deadlines are the machine's, not the planner's; a lower --rate gives each agent more CPU per simulated second."
+fi
 exit "$rc"

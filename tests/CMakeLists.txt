@@ -19,13 +19,15 @@ add_test(NAME install_consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/install_test.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
 
+# The integration tests and the sweep scripts pin their rate (--rate 1, what they ran at before
+# swap.sh had a default rule), so their time and figures do not move with the machine.
 # Integration through real DDS processes on loopback: a 4-agent swap with 2 dynamic obstacles
 # must reach every goal with no collision (swap.sh exits 0 only then). Run alone: it is timed
 # by the simulation clock, and the other tests would compete for the two cores.
 add_test(NAME swap_integration
          COMMAND bash ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh
                  --scenario ${PROJECT_SOURCE_DIR}/launch-scripts/scenarios/circle4.yaml
-                 --out ${CMAKE_BINARY_DIR}/swap_integration --timeout 60)
+                 --out ${CMAKE_BINARY_DIR}/swap_integration --timeout 60 --rate 1)
 set_tests_properties(swap_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 
 # The fault path end to end (issue: robust mode under a 100 ms delay with zero collisions; a
@@ -34,7 +36,7 @@ add_test(NAME fault_integration
          COMMAND bash ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh
                  --scenario ${PROJECT_SOURCE_DIR}/launch-scripts/scenarios/circle4.yaml
                  --mode robust --delay-ms 100
-                 --out ${CMAKE_BINARY_DIR}/fault_integration --timeout 60)
+                 --out ${CMAKE_BINARY_DIR}/fault_integration --timeout 60 --rate 1)
 add_test(NAME crash_restart_integration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_runs.sh crash
                  ${CMAKE_BINARY_DIR}/crash_restart_integration)
@@ -55,7 +57,7 @@ add_test(NAME netns_integration
          COMMAND bash ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh
                  --scenario ${PROJECT_SOURCE_DIR}/launch-scripts/scenarios/circle4.yaml
                  --netns --mode robust --delay-ms 100 --loss 0.1
-                 --out ${CMAKE_BINARY_DIR}/netns_integration --timeout 60)
+                 --out ${CMAKE_BINARY_DIR}/netns_integration --timeout 60 --rate 1)
 set_tests_properties(netns_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
 # The run log of a real run: a 3-agent swap (tests/integration/run_log_swap.yaml), whose

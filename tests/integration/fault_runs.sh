@@ -21,7 +21,7 @@ max_of() { grep -o "\"$1\": [-0-9.e+]*" "$out/report.json" | awk '{ if ($2 > m |
 fail() { echo "fault_runs.sh $what: FAILED: $*" >&2; exit 1; }
 case "$what" in
   crash)
-    bash "$root/launch-scripts/swap.sh" --agents 4 --formation circle --radius 4 --seed 3 --timeout 60 \
+    bash "$root/launch-scripts/swap.sh" --agents 4 --formation circle --radius 4 --seed 3 --timeout 60 --rate 1 \
       --mode robust --kill 1@2 --restart 1@4 --out "$out"
     grep -q "recovered committed trajectory" "$out/agent1.err" || fail "agent 1 did not recover: $(cat "$out/agent1.err")"
     jump=$(max_of max_position_jump)
@@ -29,7 +29,7 @@ case "$what" in
     echo "crash: recovered, largest jump of a flown path $jump m"
     ;;
   hostile)
-    bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 \
+    bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 --rate 1 \
       --mode robust --hostile --out "$out"
     rejected=$(max_of rejected_samples)
     ((rejected > 0)) || fail "the monitor rejected nothing"
@@ -46,7 +46,7 @@ case "$what" in
     # While commits wait, agents rest at the ends of their plans, next to the trefoils' paths
     # (docs/faults-design.md, "Emergency commits"). Before the emergency commits and the 3 s
     # hold of robust mode, an agent was hit by an obstacle in every run of this case.
-    bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 \
+    bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/circle4.yaml" --timeout 60 --rate 1 \
       --mode robust --partition 0,1@0.5-4.5 --out "$out"
     dropped=$(max_of dropped)
     ((dropped > 0)) || fail "the partition cut no message"

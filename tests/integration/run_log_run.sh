@@ -14,7 +14,7 @@ keep=1
 trap 'if ((keep)); then echo "run_log_run.sh: the run is in $out" >&2; else rm -rf "$out"; fi' EXIT
 rc=0
 bash "$root/launch-scripts/swap.sh" --scenario "$root/tests/integration/run_log_swap.yaml" \
-  --timeout 40 --out "$out" || rc=$?
+  --timeout 40 --rate 1 --out "$out" || rc=$?
 ((rc == 0)) || echo "run_log_run.sh: swap.sh exited $rc" >&2
 # Checked also after a failed run: what the log says is the diagnosis.
 "$checker" "$out" --agents 3 || rc=1
