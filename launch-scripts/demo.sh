@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job: an 8-agent circle swap among dynamic obstacles and static pillars, each agent
 # its own process over Cyclone DDS; prints the monitor's report. Installs what it needs (as
-# root) and builds first. Extra arguments go to swap.sh (for example --rate 0.5).
+# root) and builds first. Extra arguments go to swap.sh (for example --rate 1). The rate is
+# swap.sh's default rule (docs/runtime.md, "The default rate"), not pinned: the demo is the first
+# thing run on a new machine, and its run should mean something there.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/launch-scripts/build.sh" >/dev/null

@@ -16,7 +16,7 @@
 #              jitter, loss and partitions are then applied by the kernel path (iptables NFQUEUE
 #              and mader-netq) to the packets between agents instead of the shim (needs root)
 # The rate (simulation seconds per wall second): without --rate, the default rule picks it from
-# the cores and the agents (docs/swaps.md, "The default rate") and says why:
+# the cores and the agents (docs/runtime.md, "The default rate") and says why:
 #   [--cores C]    the cores the rule counts (default: nproc)
 #   --print-rate   print the rate the rule picks for this run, and why, and exit (no --out needed)
 # At the end, a run whose agents were starved of CPU (report.json "starved") is flagged.
@@ -100,7 +100,7 @@ awk -v d="$reorder" 'BEGIN { exit !(d > 0) }' && add_item "reorder=$reorder"
 # RMADER's choice: delta_DC = delay + 75 ms unless given.
 [[ -n "$delta_dc_ms" ]] || delta_dc_ms=$(awk -v d="$delay_ms" 'BEGIN { printf "%g", d + 75 }')
 
-# The default rate (docs/swaps.md, "The default rate"): at rate r an agent asks for about
+# The default rate (docs/runtime.md, "The default rate"): at rate r an agent asks for about
 # r / 0.08 iterations per wall second, so the CPU the swarm wants grows as agents x rate. The
 # rule halves the rate from 1 until agents x rate <= 4 per core (2 per core with dynamic
 # obstacles, whose iterations cost several times more), and stops at 1/64.
@@ -124,7 +124,9 @@ if ((print_rate)) && [[ -z "$scenario" ]]; then
   exit 0
 fi
 
-if [[ ! -x "$bin/agent/mader-agent" || ! -x "$bin/monitor/mader-monitor" || ! -x "$bin/obstacles/mader-obstacles" || ! -x "$bin/scenario/mader-scenario" ]]; then
+if ((print_rate)) && [[ -x "$bin/scenario/mader-scenario" ]]; then
+  :  # only the scenario is read
+elif [[ ! -x "$bin/agent/mader-agent" || ! -x "$bin/monitor/mader-monitor" || ! -x "$bin/obstacles/mader-obstacles" || ! -x "$bin/scenario/mader-scenario" ]]; then
   bash "$root/launch-scripts/build.sh" >/dev/null
 fi
 ((print_rate)) || mkdir -p "$out"
@@ -326,7 +328,7 @@ if ((${#events[@]})); then
 fi
 rc=0
 wait "$monitor_pid" || rc=$?
-# Starved agents (the monitor's rule, docs/swaps.md "Compute share"): their figures are those of
+# Starved agents (the monitor's rule, docs/runtime.md, "Compute share"): their figures are those of
 # a machine that could not keep up, whatever the outcome.
 if grep -q '"starved": true' "$out/report.json" 2>/dev/null; then
   why=$(sed -n 's/^ *"starved_reason": "\(.*\)",\{0,1\}$/\1/p' "$out/report.json")

@@ -69,6 +69,10 @@ add_test(NAME run_log_integration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_log_run.sh $<TARGET_FILE:run_log_check>)
 set_tests_properties(run_log_integration PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 
+# swap.sh's default rate for a few cores, agents and obstacles (--print-rate: nothing starts).
+add_test(NAME rate_rule COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/rate_rule.sh)
+set_tests_properties(rate_rule PROPERTIES TIMEOUT 60)
+
 # Every program's command line: --help exits 0; unknown flags and bad numbers (3abc, 1e999,
 # nan, empty) and x,y,z vectors exit 2 with a message that names the flag.
 foreach(spec

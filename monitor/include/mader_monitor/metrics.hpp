@@ -132,7 +132,7 @@ struct SwarmMetrics {
 // interpolate linearly between the closest ranks, quantile q at index q (n - 1)).
 using TimeSummary = Summary;
 
-// How much of a core the iterations got while they computed (docs/swaps.md, "Compute share"),
+// How much of a core the iterations got while they computed (docs/runtime.md, "Compute share"),
 // over one agent's iterations or all of them. Wall and CPU times are over the same span of each
 // iteration; the share of an iteration is cpu_ms / total_ms, over the iterations where both are
 // finite and total_ms > 0 (1: a core to itself; 0.25: a quarter of one).
