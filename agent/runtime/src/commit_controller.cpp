@@ -84,7 +84,7 @@ void CommitController::fillCounters(IterationStats* st) {
 }
 
 double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc,
-                                double w0, const Vec3& g, IterationStats* st) {
+                                double w0, double cpu0, const Vec3& g, IterationStats* st) {
   const Vec3& he = c_.planner.half_extent;
   const double gamma = c_.planner.gamma;
   const double t_a = plan.startTime();
@@ -117,6 +117,7 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
   }
   const double t_pub = clock_->now();
   st->total_ms = 1e3 * (clock_->wallNow() - w0);
+  st->cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);
   if (ok && t_pub + dc >= t_a) {
     ok = false;
     st->outcome = Outcome::kOverBudget;
@@ -193,7 +194,7 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   st.id = c_.id;
   st.iteration = ++iteration_;
   st.robust = c_.robust;
-  const double w0 = clock_->wallNow();
+  const double w0 = clock_->wallNow(), cpu0 = clock_->cpuNow();
   // The start point leaves time for the escape's own computation (a few times the last one's)
   // and, in robust mode, for the delay check.
   const double allowance = std::max(0.05, 4.0 * escape_s_);
@@ -228,8 +229,9 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   if (!res.found || res.clear_until <= committed_clear) {
     st.outcome = Outcome::kEscapeNone;
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
+    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);
   } else {
-    commit(res.trajectory, c0, /*threat=*/true, c_.robust ? c_.delta_dc : 0.0, w0, g, &st);
+    commit(res.trajectory, c0, /*threat=*/true, c_.robust ? c_.delta_dc : 0.0, w0, cpu0, g, &st);
     if (agent::committed(st.outcome)) {
       st.outcome = Outcome::kEscapeCommitted;
       ++escapes_;
@@ -299,7 +301,7 @@ Iteration CommitController::step() {
   req.terminal_goal = standoff_.planningGoal(g);
   req.search_budget_s = c_.kappa * delta_t / clock_->rate();
   req.optimizer_budget_s = c_.mu * delta_t / clock_->rate();
-  const double w0 = clock_->wallNow();
+  const double w0 = clock_->wallNow(), cpu0 = clock_->cpuNow();
   const PlanResult res = plan_(req);
   at(Phase::kPlanned);
   IterationStats& st = it.stats;
@@ -312,9 +314,10 @@ Iteration CommitController::step() {
   st.robust = c_.robust;
   double t4 = clock_->now();
   if (res.status == PlanStatus::kSuccess) {
-    t4 = commit(res.trajectory, c0, threat, dc, w0, g, &st);
+    t4 = commit(res.trajectory, c0, threat, dc, w0, cpu0, g, &st);
   } else {
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
+    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);
   }
   // Computation of the iteration: search, optimization and check (robust mode's wait for
   // delta_DC is not computation).

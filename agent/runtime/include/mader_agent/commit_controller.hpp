@@ -70,10 +70,11 @@ class CommitController {
   // snapshot the plan was made against; `threat`: an obstacle is about to hit (robust mode
   // commits at the deadline without every acknowledgement); `dc`: robust mode's time between
   // the publication and the start point. Sets st->outcome (kCommitted, kEmergencyCommit or
-  // why not), check_ms and total_ms (from the wall time w0); returns the time the publication
+  // why not), check_ms, total_ms and cpu_ms (from the wall time w0 and the thread's CPU time
+  // cpu0); returns the time the publication
   // happened (the end of the iteration's computation).
   double commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc, double w0,
-                const Vec3& g, IterationStats* st);
+                double cpu0, const Vec3& g, IterationStats* st);
   // The escape from the committed trajectory at t1 (first predicted obstacle hit at threat_at).
   IterationStats escape(double t1, const PiecewisePolynomial& committed, const Vec3& g,
                         double threat_at);
