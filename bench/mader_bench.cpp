@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
         }
         return {};
       },
-      "empty,static,dynamic,agents,mixed", "the problem suites");
+      "empty,static,dynamic,agents,mixed,crowd", "the problem suites");
   cli::addNameList(
       app, "--bases",
       [&](const std::vector<std::string>& items) -> std::string {

@@ -14,6 +14,7 @@ const char* toString(Suite s) {
     case Suite::kDynamic: return "dynamic";
     case Suite::kAgents: return "agents";
     case Suite::kMixed: return "mixed";
+    case Suite::kCrowd: return "crowd";
   }
   return "unknown";
 }
@@ -30,7 +31,7 @@ bool parseSuite(const std::string& s, Suite* out) {
 
 const std::vector<Suite>& allSuites() {
   static const std::vector<Suite> v = {Suite::kEmpty, Suite::kStatic, Suite::kDynamic,
-                                       Suite::kAgents, Suite::kMixed};
+                                       Suite::kAgents, Suite::kMixed, Suite::kCrowd};
   return v;
 }
 
@@ -105,6 +106,74 @@ struct Builder {
       mb.position = [m](double t) { return m.position(t); };
       mb.half_extent = m.half_extent;
       pb.truth.push_back(mb);
+      ++added;
+    }
+  }
+
+  // Pillars: tall thin boxes standing on the ground near the way to the goal.
+  void addPillars(int count) {
+    int added = 0;
+    const Vec3 dir = (goal - start).normalized();
+    for (int attempt = 0; added < count && attempt < 200 * count; ++attempt) {
+      Box b;
+      b.center = start + uniform(rng, 0.5, opt.radius + 1.0) * dir + uniformVec(rng, -2.5, 2.5);
+      b.half_extent = Vec3(uniform(rng, 0.15, 0.35), uniform(rng, 0.15, 0.35), 2.5);
+      b.center.z() = b.half_extent.z();
+      if (ratio(start, opt.half_extent, b.center, b.half_extent) < 1.5) continue;
+      if (ratio(goal, opt.half_extent, b.center, b.half_extent) < 1.2) continue;
+      pb.request.static_boxes.push_back(b);
+      pb.truth.push_back(verify::staticBox(b));
+      ++added;
+    }
+  }
+
+  // Other agents' committed plans as agents publish them (clamped cubic splines in their
+  // piecewise form, 4-8 intervals, rest to rest): some cross the way ahead of the own agent,
+  // some fly between random points around it, some have finished their plan and are at rest.
+  // Each keeps the start clear for the first two seconds, so that a plan can exist.
+  void addCrowd(int count) {
+    const Vec3 dir = (goal - start).normalized();
+    const Vec3 side = Vec3(-dir.y(), dir.x(), 0.0).normalized();
+    int added = 0;
+    for (int attempt = 0; added < count && attempt < 200 * count; ++attempt) {
+      const int kind = added % 4;  // 0, 1: crossing; 2: around; 3: at rest
+      Vec3 from, to;
+      double t0, duration;
+      const int num_pol = 4 + static_cast<int>(uniform(rng, 0.0, 5.0));
+      if (kind <= 1) {
+        const Vec3 mid = start + uniform(rng, 1.0, opt.radius + 1.0) * dir +
+                         Vec3(0.0, 0.0, uniform(rng, -0.5, 0.5));
+        const double w = uniform(rng, 2.0, 5.0) * (uniform(rng, 0, 1) < 0.5 ? -1.0 : 1.0);
+        from = mid - w * side + uniformVec(rng, -0.5, 0.5);
+        to = mid + w * side + uniformVec(rng, -0.5, 0.5);
+      } else {
+        from = start + Vec3(uniform(rng, -7, 7), uniform(rng, -7, 7), uniform(rng, -1, 1));
+        to = kind == 2 ? Vec3(from + Vec3(uniform(rng, -5, 5), uniform(rng, -5, 5), uniform(rng, -0.5, 0.5)))
+                       : from;
+      }
+      from.z() = std::max(from.z(), 0.5);
+      to.z() = std::max(to.z(), 0.5);
+      if (kind == 3) {  // finished: its last plan ended before t_in, it holds its last point
+        duration = uniform(rng, 1.0, 3.0);
+        t0 = t_in - duration - uniform(rng, 0.1, 2.0);
+      } else {
+        const double v = uniform(rng, 0.8, 2.0);
+        duration = (to - from).norm() / v + 1.0;
+        t0 = t_in - uniform(rng, 0.0, 0.6) * duration;
+      }
+      PiecewisePolynomial traj = restToRest(from, to, t0, duration, num_pol);
+      bool clear = true;
+      for (double t = t_in; t <= t_in + 2.0 && clear; t += 0.01) {
+        if (ratio(start, opt.half_extent, traj.position(t), opt.half_extent) < 1.6) clear = false;
+      }
+      if (!clear) continue;
+      OtherTrajectory ot;
+      ot.id = 1 + added;
+      ot.kind = OtherTrajectory::Kind::kAgent;
+      ot.trajectory = traj;
+      ot.half_extent = opt.half_extent;
+      pb.request.others.push_back(ot);
+      pb.truth.push_back(verify::trajectoryBox(traj, opt.half_extent));
       ++added;
     }
   }
@@ -186,6 +255,11 @@ Problem makeProblem(Suite suite, unsigned seed, int index, const PlannerOptions&
       b.addAgents(4);
       b.addStatic(3);
       b.addTrefoils(4, 1.5);
+      break;
+    case Suite::kCrowd:
+      b.addCrowd(16);
+      b.addPillars(8);
+      b.addTrefoils(12, 2.5);
       break;
   }
   r.terminal_goal = b.goal;

@@ -13,7 +13,10 @@
 
 namespace mader::bench {
 
-enum class Suite { kEmpty, kStatic, kDynamic, kAgents, kMixed };
+// kCrowd: a busy neighbourhood close to a real swap: 16 other agents' committed plans
+// (crossing the way ahead, milling around, some at rest), 12 trefoil obstacles and 8 pillars,
+// all within reach of the sphere S.
+enum class Suite { kEmpty, kStatic, kDynamic, kAgents, kMixed, kCrowd };
 const char* toString(Suite s);
 bool parseSuite(const std::string& s, Suite* out);
 const std::vector<Suite>& allSuites();
