@@ -2,6 +2,7 @@
 add_library(mader_planner
   src/basis.cpp
   src/bspline.cpp
+  src/cheap_separation.cpp
   src/commit_ack.cpp
   src/deconfliction.cpp
   src/enclosure.cpp

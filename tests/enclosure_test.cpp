@@ -252,6 +252,55 @@ TEST(MinvoEnclosure, SinglePieceIsTighterThanBernstein) {
   EXPECT_GT(tighter, 0);
 }
 
+TEST(TrajectoryBounds, ContainDenseSamplesAndTheSampledSets) {
+  auto rng = makeRng(41);
+  const int count = testCount(60);
+  for (int t = 0; t < count; ++t) {
+    const PiecewisePolynomial pp = test::randomHermite(rng, 1 + t % 12, 3.0);
+    // Windows inside, across either end and wholly outside the breakpoints (holds).
+    const double ta = uniform(rng, 2.0, pp.endTime()), tb = ta + uniform(rng, 0.0, 3.0);
+    Vec3 lo, hi, acc;
+    trajectoryBounds(pp, ta, tb, &lo, &hi, &acc);
+    double worst_p = 0.0, worst_a = 0.0;
+    for (double s : denseTimes(ta, std::max(tb, ta + kDenseStep))) {
+      if (s > tb) break;
+      const Vec3 x = truePosition(pp, s);
+      worst_p = std::max({worst_p, (lo - x).maxCoeff(), (x - hi).maxCoeff()});
+      // One-sided at the breakpoints: both pieces' values.
+      for (double e : {-1e-9, 0.0, 1e-9}) {
+        if (s + e < ta || s + e > tb) continue;
+        worst_a = std::max(worst_a, (truePosition(pp, s + e, 2).cwiseAbs() - acc).maxCoeff());
+      }
+    }
+    EXPECT_LE(worst_p, 1e-9) << "trial " << t;
+    EXPECT_LE(worst_a, 1e-6 * (1.0 + acc.maxCoeff())) << "trial " << t;
+    // Every sampled set of the window lies in the box grown by the inflation and the chord
+    // bound of its step (the planner drops obstacles on this).
+    if (tb > ta) {
+      const Vec3 inflate(0.3, 0.2, 0.5);
+      const double gamma = 0.1;
+      const Points3 E = sampledEnclosure(pp, inflate, ta, tb, gamma);
+      const Vec3 grow = inflate + acc * (gamma * gamma / 8.0);
+      for (Eigen::Index k = 0; k < E.cols(); ++k) {
+        EXPECT_TRUE((E.col(k).array() >= (lo - grow).array() - 1e-9).all() &&
+                    (E.col(k).array() <= (hi + grow).array() + 1e-9).all())
+            << "trial " << t;
+      }
+    }
+  }
+}
+
+TEST(TrajectoryBounds, AHeldPointGivesThePoint) {
+  auto rng = makeRng(42);
+  const PiecewisePolynomial pp = test::randomHermite(rng, 3, 0.0);
+  Vec3 lo, hi, acc;
+  trajectoryBounds(pp, pp.endTime() + 1.0, pp.endTime() + 2.0, &lo, &hi, &acc);
+  const Vec3 end = truePosition(pp, pp.endTime());
+  EXPECT_LT((lo - end).norm(), 1e-12);
+  EXPECT_LT((hi - end).norm(), 1e-12);
+  EXPECT_EQ(acc, Vec3::Zero());
+}
+
 TEST(BoxEnclosure, CornersOfTheInflatedBox) {
   auto rng = makeRng(6);
   for (int it = 0; it < 20; ++it) {

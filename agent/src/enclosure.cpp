@@ -55,6 +55,34 @@ Points3 minvoEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, dou
   return reduce(inflatedCandidates(pts, inflate));
 }
 
+void trajectoryBounds(const PiecewisePolynomial& traj, double ta, double tb, Vec3* lo, Vec3* hi,
+                      Vec3* acc) {
+  // The positions held before the first and after the last breakpoint are pieces' ends.
+  Vec3 a = traj.position(ta), b = a;
+  Vec3 am = Vec3::Zero();
+  const Vec3 pb = traj.position(tb);
+  a = a.cwiseMin(pb);
+  b = b.cwiseMax(pb);
+  const int i0 = traj.segmentAt(ta), i1 = traj.segmentAt(tb);
+  for (int i = i0; i <= i1; ++i) {
+    if (traj.times[i + 1] < ta || traj.times[i] > tb) continue;  // holds, seen above
+    const Mat34& c = traj.coeffs[i];  // a u^3 + b u^2 + c u + d
+    const Vec3 b0 = c.col(3), b1 = b0 + c.col(2) / 3.0,
+               b2 = b0 + 2.0 * c.col(2) / 3.0 + c.col(1) / 3.0,
+               b3 = c.col(0) + c.col(1) + c.col(2) + c.col(3);
+    for (const Vec3& q : {b0, b1, b2, b3}) {
+      a = a.cwiseMin(q);
+      b = b.cwiseMax(q);
+    }
+    const double h = traj.times[i + 1] - traj.times[i];
+    const Vec3 a0 = (2.0 * c.col(1)).cwiseAbs(), a1 = (6.0 * c.col(0) + 2.0 * c.col(1)).cwiseAbs();
+    am = am.cwiseMax(a0.cwiseMax(a1) / (h * h));
+  }
+  *lo = a;
+  *hi = b;
+  if (acc != nullptr) *acc = am;
+}
+
 Points3 boxEnclosure(const Box& box, const Vec3& own_half_extent) {
   Points3 c(3, 1);
   c.col(0) = box.center;

@@ -6,6 +6,8 @@
 #include <queue>
 #include <unordered_set>
 
+#include "mader/cheap_separation.hpp"
+
 namespace mader {
 
 namespace {
@@ -107,12 +109,35 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
       if ((V.col(k).cwiseAbs().array() > v_lim.array()).any()) return false;
     return true;
   };
+  // Before an LP, two tests that prove separability on their own (see cheapSeparation.hpp):
+  // the plane the last LP found for the same set, and separating axes (x, y, z, centroids).
+  // The set that failed last in an interval is tried first: most rejected nodes fail there.
+  const int nh_all = static_cast<int>(p.hulls.size());
+  std::vector<std::vector<HullBounds>> bounds(nh_all);
+  std::vector<std::vector<Plane>> last_plane(nh_all);
+  std::vector<std::vector<char>> has_plane(nh_all);
+  std::vector<int> last_failed(nh_all, 0);
+  for (int j = 0; j < nh_all; ++j) {
+    for (const Points3* C : p.hulls[j]) bounds[j].push_back(hullBounds(*C));
+    last_plane[j].resize(p.hulls[j].size());
+    has_plane[j].assign(p.hulls[j].size(), 0);
+  }
   auto separableFromAll = [&](int j, const Vec3* q4) {
     if (j < M && !withinLimits(j, q4)) return false;
-    if (j >= static_cast<int>(p.hulls.size())) return true;
-    const Points3 V = intervalPoints(maps, j, q4);
-    for (const Points3* C : p.hulls[j]) {
-      if (!lp->separate(*C, V, nullptr)) return false;
+    if (j >= nh_all) return true;
+    const Mat34 V = intervalPoints(maps, j, q4);
+    const int count = static_cast<int>(p.hulls[j].size());
+    for (int t = 0; t < count; ++t) {
+      const int i = t == 0 ? last_failed[j] : (t <= last_failed[j] ? t - 1 : t);
+      if (has_plane[j][i] && planeKeepsBelow(last_plane[j][i], V)) continue;
+      if (axisSeparates(bounds[j][i], *p.hulls[j][i], V)) continue;
+      Plane pl;
+      if (!lp->separate(*p.hulls[j][i], V, &pl)) {
+        last_failed[j] = i;
+        return false;
+      }
+      last_plane[j][i] = pl;
+      has_plane[j][i] = 1;
     }
     return true;
   };

@@ -240,6 +240,20 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   for (size_t i = 0; i < req.others.size(); ++i) {
     const OtherTrajectory& ot = req.others[i];
     const Vec3 inflate = ot.half_extent + o.half_extent;
+    // A dynamic obstacle whose motion over the whole window, inflated as its sampled sets are
+    // (half-extents and the largest chord bound), misses the cube has no set that reaches it:
+    // drop it before sampling anything. (Agents' MINVO points can lie outside that box.)
+    if (ot.kind == OtherTrajectory::Kind::kDynamicObstacle) {
+      const double ta = req.t_in, tb = req.t_in + M * dt + o.terminal_hold_s;
+      Vec3 blo, bhi, acc;
+      trajectoryBounds(ot.trajectory, ta, tb, &blo, &bhi, &acc);
+      const double h = std::max(o.gamma, (tb - ta) / 1000.0);
+      const Vec3 grow = inflate + acc * (h * h / 8.0) + Vec3::Constant(1e-9);
+      if (((bhi + grow).array() < lo.array()).any() || ((blo - grow).array() > hi.array()).any()) {
+        res.dropped_pairs += M + (o.terminal_hold_s > 0.0 ? 1 : 0);
+        continue;
+      }
+    }
     for (int j = 0; j < M; ++j) {
       const double ta = req.t_in + j * dt, tb = req.t_in + (j + 1) * dt;
       Points3 C = ot.kind == OtherTrajectory::Kind::kAgent

@@ -29,6 +29,14 @@ Points3 minvoEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, dou
 // this one set.
 Points3 restEnclosure(const PiecewisePolynomial& traj, const Vec3& inflate, double tf);
 
+// An axis-aligned box [*lo, *hi] that contains every position of `traj` over [ta, tb] (ta <=
+// tb), from the Bernstein points of each overlapping piece (convex hull property), and, in
+// *acc (if not null), a per-axis bound on |p''| there. O(pieces in the window), no sampling:
+// an object whose box, inflated by what its enclosures add, misses a region has every
+// enclosure of that window outside it.
+void trajectoryBounds(const PiecewisePolynomial& traj, double ta, double tb, Vec3* lo, Vec3* hi,
+                      Vec3* acc);
+
 // A static box inflated by the own half-extent: its 8 corners.
 Points3 boxEnclosure(const Box& box, const Vec3& own_half_extent);
 
