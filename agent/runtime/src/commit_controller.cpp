@@ -245,7 +245,7 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
 
 Iteration CommitController::step() {
   Iteration it;
-  const double t1 = clock_->now();
+  double t1 = clock_->now();
   PiecewisePolynomial committed;
   Vec3 g;
   {
@@ -264,11 +264,18 @@ Iteration CommitController::step() {
   }
   // Safety does not wait for the planner (docs/safety.md): when an obstacle's prediction meets
   // the committed trajectory sooner than a plan can be expected, escape first.
+  // When it finds nothing better, the plan is tried all the same.
   const double threat_at = c_.escape ? obstacleHit(committed, t1) : kInf;
   if (threat_at < t1 + 1.5 * expectedIteration() + c_.delta_t_min) {
-    it.stats = escape(t1, committed, g, threat_at);
-    it.next = clock_->now();
-    return it;
+    IterationStats e = escape(t1, committed, g, threat_at);
+    if (agent::committed(e.outcome)) {
+      it.stats = e;
+      it.next = clock_->now();
+      return it;
+    }
+    it.has_escape = true;
+    it.escape = e;
+    t1 = clock_->now();  // the plan starts from here
   }
   const Vec3& he = c_.planner.half_extent;
   const double gamma = c_.planner.gamma;
@@ -341,7 +348,7 @@ Iteration CommitController::step() {
   }
   // The plan did not commit: if the committed trajectory meets an obstacle before the next one
   // can be expected, escape now rather than after another iteration.
-  if (c_.escape && !agent::committed(st.outcome) && running_->load()) {
+  if (c_.escape && !it.has_escape && !agent::committed(st.outcome) && running_->load()) {
     const double now = clock_->now();
     const PiecewisePolynomial flying = inbox_->lock().committed();
     const double hit = obstacleHit(flying, now);

@@ -33,8 +33,8 @@ enum class Phase {
 struct Iteration {
   bool idle = false;     // nothing was planned (the agent is at its goal or arriving there)
   IterationStats stats;  // when not idle
-  // The escape that followed a plan that was not committed (docs/safety.md), reported as an
-  // iteration of its own.
+  // An escape that did not replace the plan (docs/safety.md), reported as an iteration of its
+  // own: one tried before the plan and not committed, or one after a plan that was not.
   bool has_escape = false;
   IterationStats escape;
   double next = 0.0;     // simulation time at which the next iteration may start
