@@ -21,6 +21,11 @@ target_link_libraries(mader_planner PUBLIC mader_core PRIVATE NLopt::nlopt_cxx G
 install(TARGETS mader_planner EXPORT mader_ddsTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
+# Planning problems and failed iterations as JSON (the agent's dumps, the benchmark's replays).
+add_library(mader_plan_json io/src/plan_json.cpp)
+target_include_directories(mader_plan_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include)
+target_link_libraries(mader_plan_json PUBLIC mader_planner nlohmann_json::nlohmann_json)
+
 # The agent's parts (configuration, inbox, outbox, recovery, commit controller, threads): no
 # DDS in them; the transport and the clock are injected (agent/runtime/include/mader_agent).
 find_package(Threads REQUIRED)
@@ -28,6 +33,7 @@ add_library(mader_agent_runtime
   runtime/src/agent_config.cpp
   runtime/src/agent_node.cpp
   runtime/src/commit_controller.cpp
+  runtime/src/failure_dumps.cpp
   runtime/src/inbox.cpp
   runtime/src/map_boxes.cpp
   runtime/src/outbox.cpp
@@ -37,7 +43,7 @@ add_library(mader::agent_runtime ALIAS mader_agent_runtime)
 target_include_directories(mader_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/include
                            ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(mader_agent_runtime PUBLIC mader_planner mader_dds Threads::Threads
-                      PRIVATE ${OCTOMAP_LIBRARIES} yaml-cpp mader_cli)
+                      PRIVATE ${OCTOMAP_LIBRARIES} yaml-cpp mader_cli mader_plan_json)
 
 # The agent process: the DDS transport and main().
 add_executable(mader-agent node/agent_main.cpp node/dds_transport.cpp)

@@ -4,4 +4,4 @@ target_include_directories(mader_bench_problems PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(mader_bench_problems PUBLIC mader_planner mader_obstacle_models)
 
 add_executable(mader-bench mader_bench.cpp)
-target_link_libraries(mader-bench PRIVATE mader_bench_problems mader_cli nlohmann_json::nlohmann_json)
+target_link_libraries(mader-bench PRIVATE mader_bench_problems mader_plan_json mader_cli nlohmann_json::nlohmann_json)

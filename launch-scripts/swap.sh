@@ -15,6 +15,8 @@
 #   [--netns]  every process in a network namespace of its own, joined by a bridge; the delay,
 #              jitter, loss and partitions are then applied by the kernel path (iptables NFQUEUE
 #              and mader-netq) to the packets between agents instead of the shim (needs root)
+#   [--dump-failures DIR [--dump-cap N]]  agents write the requests of iterations that do not
+#              commit to DIR (mader-bench --problems-from DIR replays them; docs/planner.md)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build"
@@ -22,9 +24,9 @@ bin="$root/build"
 agents="" formation="circle" radius="" obstacles=0 static=0 seed=1 rate=1 timeout="" out=""
 scenario="" config="" z=1
 mode="mader" delta_dc_ms="" delay_ms=0 jitter_ms=0 loss=0 dup=0 reorder=0 fault="" fault_out=""
-fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100 no_ack=0
+fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100 no_ack=0 dump_dir="" dump_cap=""
 partitions=() offsets=() kills=() restarts=()
-usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,21p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case "$1" in
     --agents) agents="$2"; shift 2 ;;
@@ -56,6 +58,8 @@ while (($#)); do
     --netns) netns=1; shift ;;
     --republish-ms) republish_ms="$2"; shift 2 ;;
     --no-ack) no_ack=1; shift ;;
+    --dump-failures) dump_dir="$2"; shift 2 ;;
+    --dump-cap) dump_cap="$2"; shift 2 ;;
     --hostile)
       if [[ $# -ge 2 && "$2" != --* ]]; then hostile="$2"; shift 2; else hostile="all"; shift; fi ;;
     -h|--help) usage ;;
@@ -214,6 +218,8 @@ start_agent() {
               --fault-seed "$fault_seed" --republish-ms "$republish_ms" --peers "$peer_ids")
   [[ -n "$config" ]] && args+=(--config "$config")
   ((no_ack)) && args+=(--no-ack)
+  [[ -n "$dump_dir" ]] && args+=(--dump-failures "$dump_dir")
+  [[ -n "$dump_cap" ]] && args+=(--dump-cap "$dump_cap")
   # In namespaces the kernel path applies the inter-agent faults; otherwise the shim does.
   ((netns)) || [[ -z "$spec" ]] || args+=(--fault "$spec")
   [[ -n "$fault_out" ]] && args+=(--fault-out "$fault_out")

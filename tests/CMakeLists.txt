@@ -4,7 +4,7 @@ foreach(src ${MADER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_monitor_core mader_dds mader_agent_runtime mader_cli GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_monitor_core mader_dds mader_agent_runtime mader_plan_json mader_cli GTest::gtest_main)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
@@ -90,3 +90,7 @@ endforeach()
 add_test(NAME bench_json
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_json.sh
                  $<TARGET_FILE:mader-bench> ${CMAKE_BINARY_DIR}/bench_json.json)
+
+# mader-bench --problems-from runs the binary itself.
+target_compile_definitions(bench_replay_test PRIVATE MADER_BENCH="$<TARGET_FILE:mader-bench>")
+add_dependencies(bench_replay_test mader-bench)

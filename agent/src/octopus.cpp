@@ -44,6 +44,31 @@ Mat34 intervalPoints(const SplineMaps& maps, int j, const Vec3* q4) {
 
 }  // namespace
 
+const char* toString(Rejection r) {
+  switch (r) {
+    case Rejection::kSampleSphere: return "sample_sphere";
+    case Rejection::kNodeSphere: return "node_sphere";
+    case Rejection::kSphereBasis: return "sphere_basis";
+    case Rejection::kVelocity: return "velocity";
+    case Rejection::kAccelEmpty: return "accel_empty";
+    case Rejection::kSepAgent: return "sep_agent";
+    case Rejection::kSepObstacle: return "sep_obstacle";
+    case Rejection::kSepStatic: return "sep_static";
+    case Rejection::kSepUnknown: return "sep_unknown";
+    case Rejection::kRestAgent: return "rest_agent";
+    case Rejection::kRestObstacle: return "rest_obstacle";
+    case Rejection::kRestStatic: return "rest_static";
+    case Rejection::kRestUnknown: return "rest_unknown";
+    case Rejection::kVoxel: return "voxel";
+    case Rejection::kNodeCap: return "node_cap";
+    case Rejection::kLittleProgress: return "little_progress";
+    case Rejection::kTimedOut: return "timed_out";
+    case Rejection::kExhausted: return "exhausted";
+    case Rejection::kCount: break;
+  }
+  return "unknown";
+}
+
 SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, double budget_s,
                            SeparatorLP* lp) {
   using Clock = std::chrono::steady_clock;
@@ -56,6 +81,7 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
   const long solves0 = lp->numSolves();
 
   SearchResult res;
+  SearchRejections& rej = res.rejections;
   res.q.assign(n + 1, p.q2);
   res.q[0] = p.q0;
   res.q[1] = p.q1;
@@ -101,18 +127,33 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
     for (int m = 0; m < 4; ++m) Q.col(m) = q4[m];
     const Mat34 P = Q * maps.pos[j];
     for (int k = 0; k < 4; ++k)
-      if ((P.col(k) - p.center).norm() > r_lim) return false;
+      if ((P.col(k) - p.center).norm() > r_lim) return ++rej[Rejection::kSphereBasis], false;
     const Mat33 V = Q * maps.vel[j];
     for (int k = 0; k < 3; ++k)
-      if ((V.col(k).cwiseAbs().array() > v_lim.array()).any()) return false;
+      if ((V.col(k).cwiseAbs().array() > v_lim.array()).any())
+        return ++rej[Rejection::kVelocity], false;
     return true;
   };
-  auto separableFromAll = [&](int j, const Vec3* q4) {
+  // The counter of a separation failure against set i of interval j (`rest`: the checks of
+  // conditions 2 and 3 at the last level).
+  auto sepRejection = [&](int j, size_t i, bool rest) {
+    using K = SearchProblem::HullKind;
+    const K k = j < static_cast<int>(p.kinds.size()) && i < p.kinds[j].size() ? p.kinds[j][i]
+                                                                               : K::kUnknown;
+    switch (k) {
+      case K::kAgent: return rest ? Rejection::kRestAgent : Rejection::kSepAgent;
+      case K::kDynamicObstacle: return rest ? Rejection::kRestObstacle : Rejection::kSepObstacle;
+      case K::kStatic: return rest ? Rejection::kRestStatic : Rejection::kSepStatic;
+      case K::kUnknown: break;
+    }
+    return rest ? Rejection::kRestUnknown : Rejection::kSepUnknown;
+  };
+  auto separableFromAll = [&](int j, const Vec3* q4, bool rest = false) {
     if (j < M && !withinLimits(j, q4)) return false;
     if (j >= static_cast<int>(p.hulls.size())) return true;
     const Points3 V = intervalPoints(maps, j, q4);
-    for (const Points3* C : p.hulls[j]) {
-      if (!lp->separate(*C, V, nullptr)) return false;
+    for (size_t i = 0; i < p.hulls[j].size(); ++i) {
+      if (!lp->separate(*p.hulls[j][i], V, nullptr)) return ++rej[sepRejection(j, i, rest)], false;
     }
     return true;
   };
@@ -134,7 +175,10 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
     const int l = node.level;
     ++res.nodes_expanded;
     if (l >= 3) {
-      if ((node.q - p.center).norm() > p.radius) continue;  // condition 4
+      if ((node.q - p.center).norm() > p.radius) {  // condition 4
+        ++rej[Rejection::kNodeSphere];
+        continue;
+      }
       Vec3 q4[4];
       lastFour(idx, q4);
       if (!separableFromAll(l - 3, q4)) continue;  // condition 1
@@ -142,8 +186,8 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
         const Vec3 a[4] = {q4[1], q4[2], node.q, node.q};
         const Vec3 b[4] = {q4[2], node.q, node.q, node.q};
         const Vec3 rest[4] = {node.q, node.q, node.q, node.q};
-        if (!separableFromAll(n - 4, a) || !separableFromAll(n - 3, b) ||
-            !separableFromAll(M, rest)) {
+        if (!separableFromAll(n - 4, a, true) || !separableFromAll(n - 3, b, true) ||
+            !separableFromAll(M, rest, true)) {
           continue;
         }
       }
@@ -163,6 +207,7 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
           break;
         }
         if (o.stop_at_first_complete && dist <= (1.0 - o.min_progress) * start_dist) break;
+        ++rej[Rejection::kLittleProgress];
         continue;
       }
     }
@@ -181,7 +226,10 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
       }
       if (lo[k] > hi[k]) empty = true;
     }
-    if (empty) continue;  // condition 6
+    if (empty) {  // condition 6
+      ++rej[Rejection::kAccelEmpty];
+      continue;
+    }
     const double step = maps.velocityStep(l);
     // A goal-directed sample besides the grid: the velocity that reaches g in the remaining
     // levels at constant velocity (exactly g at the last level), clipped to the feasible box.
@@ -189,7 +237,11 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
       const int remaining = (n - 2) - l;
       const Vec3 v_goal = ((p.goal - node.q) / (step * remaining)).cwiseMax(lo).cwiseMin(hi);
       const Vec3 q = node.q + step * v_goal;
-      if ((q - p.center).norm() <= p.radius && static_cast<int>(nodes.size()) < o.max_nodes) {
+      if ((q - p.center).norm() > p.radius) {
+        ++rej[Rejection::kSampleSphere];
+      } else if (static_cast<int>(nodes.size()) >= o.max_nodes) {
+        ++rej[Rejection::kNodeCap];
+      } else {
         const double g = node.g + (q - node.q).norm();
         nodes.push_back({q, v_goal, l + 1, idx, g});
         open.push({g + o.bias * (q - p.goal).norm(), static_cast<int>(nodes.size()) - 1});
@@ -205,12 +257,21 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
                                      : lo[k] + (hi[k] - lo[k]) * is[k] / (o.samples[k] - 1);
           }
           const Vec3 q = node.q + step * v;
-          if ((q - p.center).norm() > p.radius) continue;  // condition 4, early
+          if ((q - p.center).norm() > p.radius) {  // condition 4, early
+            ++rej[Rejection::kSampleSphere];
+            continue;
+          }
           const VoxelKey key{static_cast<long>(std::floor(q.x() / voxel)),
                              static_cast<long>(std::floor(q.y() / voxel)),
                              static_cast<long>(std::floor(q.z() / voxel)), l + 1};
-          if (!taken.insert(key).second) continue;  // condition 5
-          if (static_cast<int>(nodes.size()) >= o.max_nodes) continue;
+          if (!taken.insert(key).second) {  // condition 5
+            ++rej[Rejection::kVoxel];
+            continue;
+          }
+          if (static_cast<int>(nodes.size()) >= o.max_nodes) {
+            ++rej[Rejection::kNodeCap];
+            continue;
+          }
           const double g = node.g + (q - node.q).norm();
           nodes.push_back({q, v, l + 1, idx, g});
           open.push({g + o.bias * (q - p.goal).norm(), static_cast<int>(nodes.size()) - 1});
@@ -218,6 +279,8 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
       }
     }
   }
+  if (res.timed_out) ++rej[Rejection::kTimedOut];
+  else if (open.empty()) ++rej[Rejection::kExhausted];
   res.nodes_stored = static_cast<long>(nodes.size());
   res.lp_solves = lp->numSolves() - solves0;
 

@@ -151,6 +151,7 @@ PlanResult Planner::plan(const PlanRequest& req) {
   res2.search_ms += res.search_ms;
   res2.opt_ms += res.opt_ms;
   res2.setup_ms += res.setup_ms;
+  res2.search.rejections += res.search.rejections;  // both searches' counts
   res2.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   if (res2.status != PlanStatus::kSuccess) {
     res2.message = res.message + "; with radius " + std::to_string(options_.radius * f) + ": " +
@@ -307,11 +308,17 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   sp.a_max = o.a_max;
   sp.basis = o.basis;
   sp.hulls.assign(M + 1, {});
+  sp.kinds.assign(M + 1, {});
   std::vector<int> slot_of_pair(pairs.size());  // index within sp.hulls[j]
   for (size_t k = 0; k < pairs.size(); ++k) {
     const int j = pairs[k].first;
     slot_of_pair[k] = static_cast<int>(sp.hulls[j].size());
     sp.hulls[j].push_back(&hulls[hull_of_pair[k]]);
+    const size_t obj = static_cast<size_t>(pairs[k].second);
+    sp.kinds[j].push_back(obj >= req.others.size() ? SearchProblem::HullKind::kStatic
+                          : req.others[obj].kind == OtherTrajectory::Kind::kAgent
+                              ? SearchProblem::HullKind::kAgent
+                              : SearchProblem::HullKind::kDynamicObstacle);
     op.pairs.push_back({j, &hulls[hull_of_pair[k]]});
   }
   res.pairs.reserve(pairs.size());

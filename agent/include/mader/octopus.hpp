@@ -3,6 +3,7 @@
 // guess (control points and separating planes).
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "mader/separator.hpp"
@@ -23,6 +24,47 @@ struct SearchProblem {
   // hulls[j] lists the obstacle sets C_ij (vertices as columns) of interval j, j < num_pol;
   // hulls[num_pol] (optional) the sets the terminal rest point q_{n-2} must be separated from.
   std::vector<std::vector<const Points3*>> hulls;
+  // Optional, same shape as hulls: what each set encloses, for the rejection counts (a set
+  // without a kind counts as kUnknown).
+  enum class HullKind { kAgent, kDynamicObstacle, kStatic, kUnknown };
+  std::vector<std::vector<HullKind>> kinds;
+};
+
+// Why candidates were turned away: one count per rejection, for the first condition that
+// failed (docs/planner.md, "Why the search fails in clutter"). Counts add up over searches.
+enum class Rejection {
+  kSampleSphere,    // condition 4: a sample (grid or goal-directed) outside S
+  kNodeSphere,      // condition 4 at expansion: the node itself outside S
+  kSphereBasis,     // the interval's basis position points outside S
+  kVelocity,        // the interval's basis velocity points beyond v_max
+  kAccelEmpty,      // condition 6: no velocity meets v_max and a_max (stopping included)
+  kSepAgent,        // condition 1: an interval not separable from another agent's set
+  kSepObstacle,     // ... from a dynamic obstacle's set
+  kSepStatic,       // ... from a static box
+  kSepUnknown,      // ... from a set the problem gave no kind
+  kRestAgent,       // conditions 2, 3: the last intervals or the rest point vs an agent
+  kRestObstacle,    // ... vs a dynamic obstacle (the rest point: the terminal hold)
+  kRestStatic,      // ... vs a static box
+  kRestUnknown,     // ... vs a set without a kind
+  kVoxel,           // condition 5: the sample's voxel at that level was taken
+  kNodeCap,         // a sample dropped at max_nodes
+  kLittleProgress,  // a complete path that ended without min_progress
+  kTimedOut,        // a search stopped by its time budget
+  kExhausted,       // a search that ran out of open nodes
+  kCount
+};
+// snake_case names ("sample_sphere", ...), as in dumps and bench tables.
+const char* toString(Rejection r);
+
+struct SearchRejections {
+  std::array<long, static_cast<size_t>(Rejection::kCount)> n{};
+  long& operator[](Rejection r) { return n[static_cast<size_t>(r)]; }
+  long operator[](Rejection r) const { return n[static_cast<size_t>(r)]; }
+  SearchRejections& operator+=(const SearchRejections& o) {
+    for (size_t i = 0; i < n.size(); ++i) n[i] += o.n[i];
+    return *this;
+  }
+  bool operator==(const SearchRejections& o) const { return n == o.n; }
 };
 
 struct SearchOptions {
@@ -59,6 +101,7 @@ struct SearchResult {
   long nodes_expanded = 0;
   long nodes_stored = 0;
   long lp_solves = 0;
+  SearchRejections rejections;
 };
 
 // Runs the search with a time budget (seconds of steady-clock time).

@@ -86,7 +86,8 @@ struct PlanResult {
   std::vector<Plane> planes;
   int dropped_pairs = 0;             // (object, interval) pairs that cannot reach S
   double setup_ms = 0.0, search_ms = 0.0, opt_ms = 0.0, total_ms = 0.0;
-  SearchResult search;               // statistics of the search (q, planes, counts)
+  SearchResult search;               // statistics of the search (q, planes, counts; the
+                                     // rejection counts add up over the retry)
   long search_nodes = 0;
   int opt_evaluations = 0;
   OptimizerResult optimizer;         // the optimizer's own result (diagnostics)

@@ -43,6 +43,7 @@ std::string AgentConfig::validate() const {
   if (!(recover_timeout > 0) || recover_timeout > 600) return "--recover-timeout must be in (0, 600]";
   if (!(recover_settle >= 0) || recover_settle > 600) return "recover settle must be in [0, 600] s";
   if (!(republish >= 0) || republish > 60) return "--republish-ms must be in [0, 60000]";
+  if (dump_cap < 1 || dump_cap > 1000000) return "--dump-cap must be in [1, 1000000]";
   const std::string e = planner.validate();
   if (!e.empty()) return "planner: " + e;
   return dds::SimClock(epoch, rate, clock_offset).validate();
@@ -199,6 +200,15 @@ const std::vector<Setting>& settings() {
         boolean("recover", [](A* a) -> bool& { return a->recover; },
                 "restarted: resume from the own last committed trajectory"),
         number("recover_timeout", [](A* a) -> double& { return a->recover_timeout; }, "s (wall) to wait for it"),
+        // Diagnostics.
+        {"dump_failures", "write the planning request of iterations that do not commit to DIR (JSON)",
+         [](const std::string& x, A* a) -> std::string {
+           if (x.empty()) return "expected a directory";
+           a->dump_failures = x;
+           return {};
+         }},
+        integer<int>("dump_cap", [](A* a) -> int& { return a->dump_cap; },
+                     "dumps per outcome at most (default 10)"),
     };
     return t;
   }();

@@ -27,8 +27,37 @@ AgentNode::AgentNode(const AgentConfig& c, Transport* transport, Clock* clock, P
       transport_(transport),
       clock_(clock),
       inbox_(c, transport, clock->now()),
-      controller_(c, &inbox_, clock, std::move(plan), running),
+      controller_(c, &inbox_, clock, capturing(std::move(plan)), running),
       running_(running) {}
+
+PlanFunction AgentNode::capturing(PlanFunction plan) {
+  if (c_.dump_failures.empty()) return plan;
+  dumps_.emplace(c_.dump_failures, c_.dump_cap, c_.id);
+  capture_ = std::make_unique<Capture>();
+  Capture* cap = capture_.get();
+  return [cap, plan = std::move(plan)](const PlanRequest& r) {
+    PlanResult res = plan(r);
+    if (!cap->have) {
+      cap->have = true;
+      cap->request = r;
+      cap->result = res;
+    }
+    return res;
+  };
+}
+
+void AgentNode::dumpIfFailed(const Iteration& it, std::ostream& log) {
+  if (!dumps_) return;
+  const bool have = capture_->have;
+  capture_->have = false;
+  if (it.idle || !have || !dumps_->wants(it.stats.outcome)) return;
+  try {
+    dumps_->write(it.stats, c_.planner, capture_->request, capture_->result);
+  } catch (const std::exception& e) {
+    log << "mader-agent " << c_.id << ": " << e.what() << "; no more dumps\n";
+    dumps_.reset();
+  }
+}
 
 void AgentNode::receiveLoop(const std::atomic<bool>& running) {
   while (running) {
@@ -76,6 +105,7 @@ int AgentNode::run(std::ostream& log) {
   while (*running && clock_->now() < 0.0) clock_->sleepFor(std::min(0.05, -clock_->now()));
   while (*running) {
     const Iteration it = controller_.step();
+    dumpIfFailed(it, log);
     if (!it.idle) {
       transport_->writeStats(it.stats);
       ++iterations_;
@@ -105,6 +135,9 @@ void AgentNode::report(std::ostream& log) {
   if (!c_.fault_out.none()) {
     log << "mader-agent " << id << ": fault out: " << g.outbox().shim().summary() << "\n";
   }
+  if (dumps_ && dumps_->writtenTotal() > 0)
+    log << "mader-agent " << id << ": dumped " << dumps_->writtenTotal() << " iterations to "
+        << dumps_->dir() << " (" << dumps_->summary() << ")\n";
   if (controller_.emergencies() > 0)
     log << "mader-agent " << id << ": emergency commits " << controller_.emergencies() << "\n";
   if (controller_.detours() > 0)

@@ -53,6 +53,8 @@ struct AgentConfig {
   double recover_timeout = 5.0;   // s (wall) to wait for it
   double recover_settle = 2.2;    // s (wall): > the DDS lease duration (2 s, broker-free/config)
   std::string config_file;        // the YAML file the planner settings came from, if any
+  std::string dump_failures;      // directory for the requests of failed iterations; "" = off
+  int dump_cap = 10;              // dumps per outcome (and agent) at most
 
   // Empty when usable; otherwise what is wrong, naming the flag or key.
   std::string validate() const;

@@ -5,10 +5,13 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
+#include <optional>
 #include <ostream>
 
 #include "mader_agent/agent_config.hpp"
 #include "mader_agent/commit_controller.hpp"
+#include "mader_agent/failure_dumps.hpp"
 #include "mader_agent/inbox.hpp"
 #include "mader_agent/transport.hpp"
 #include "mader_dds/clock.hpp"
@@ -35,6 +38,9 @@ class AgentNode {
   AgentNode(const AgentConfig& config, Transport* transport, Clock* clock, PlanFunction plan,
             std::atomic<bool>* running);
 
+  // With config.dump_failures set, the first plan of every iteration that does not commit is
+  // written there (FailureDumps); the directory is created here (std::runtime_error when it
+  // cannot be).
   // Runs until *running turns false: recovery (with config.recover), then the replanning loop.
   // Returns 0, or 1 when recovery found no committed trajectory (then *running is set false).
   // What the agent has to say at the end (rejected samples, fault counters, acknowledgement
@@ -51,10 +57,21 @@ class AgentNode {
   void receiveLoop(const std::atomic<bool>& running);
   void publishLoop(const std::atomic<bool>& running);
   void report(std::ostream& log);
+  // The planner wrapped so that it keeps the iteration's first request and result (dumps).
+  PlanFunction capturing(PlanFunction plan);
+  void dumpIfFailed(const Iteration& it, std::ostream& log);
+
+  struct Capture {
+    bool have = false;
+    PlanRequest request;
+    PlanResult result;
+  };
 
   const AgentConfig& c_;
   Transport* transport_;
   Clock* clock_;
+  std::optional<FailureDumps> dumps_;
+  std::unique_ptr<Capture> capture_;
   Inbox inbox_;
   CommitController controller_;
   std::atomic<bool>* running_;
