@@ -17,7 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct BenchRun {
   int code = -1;
   std::string out, err;
 };
@@ -29,11 +29,11 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-Run bench(const std::string& args, const fs::path& dir) {
+BenchRun bench(const std::string& args, const fs::path& dir) {
   const fs::path out = dir.parent_path() / "bench.out", err = dir.parent_path() / "bench.err";
   const std::string cmd = std::string(MADER_BENCH) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
-  Run r;
+  BenchRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
@@ -60,7 +60,7 @@ TEST(BenchReplay, AFolderIsReplayedAndABadFileIsNamed) {
   writeDump(dir / "a-2.json", 1, "search_failed");
   writeDump(dir / "a-3.json", 2, "deadline");
   {
-    const Run r = bench("--problems-from " + dir.string() + " --search-budget-ms 500 --opt-budget-ms 500", dir);
+    const BenchRun r = bench("--problems-from " + dir.string() + " --search-budget-ms 500 --opt-budget-ms 500", dir);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("3 problems from"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("search_failed            2"), std::string::npos) << r.out;
@@ -69,7 +69,7 @@ TEST(BenchReplay, AFolderIsReplayedAndABadFileIsNamed) {
     EXPECT_NE(r.out.find("search rejections"), std::string::npos) << r.out;
   }
   {
-    const Run r = bench("--problems-from " + dir.string() + " --dumped-budgets --budget-scale 2", dir);
+    const BenchRun r = bench("--problems-from " + dir.string() + " --dumped-budgets --budget-scale 2", dir);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("budgets: as dumped x 2"), std::string::npos) << r.out;
   }
@@ -77,7 +77,7 @@ TEST(BenchReplay, AFolderIsReplayedAndABadFileIsNamed) {
   const std::string text = slurp(dir / "a-2.json");
   std::ofstream(dir / "a-2b.json") << text.substr(0, text.size() / 2);
   {
-    const Run r = bench("--problems-from " + dir.string(), dir);
+    const BenchRun r = bench("--problems-from " + dir.string(), dir);
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find((dir / "a-2b.json").string() + ": not valid JSON"), std::string::npos) << r.err;
     EXPECT_EQ(r.out.find("problems from"), std::string::npos) << r.out;
@@ -88,7 +88,7 @@ TEST(BenchReplay, AFolderIsReplayedAndABadFileIsNamed) {
   extra.insert(1, "\"surprise\":1,");
   std::ofstream(dir / "a-2c.json") << extra;
   {
-    const Run r = bench("--problems-from " + dir.string(), dir);
+    const BenchRun r = bench("--problems-from " + dir.string(), dir);
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("a-2c.json: surprise: unknown field"), std::string::npos) << r.err;
   }
