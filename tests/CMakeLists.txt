@@ -50,6 +50,12 @@ add_test(NAME partition_integration
 set_tests_properties(fault_integration crash_restart_integration hostile_integration
                      partition_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 
+# Safety under starvation (docs/safety.md): pillars and moving obstacles at rate 1 with a busy
+# loop on every core beside the agents: no collision, no agent outside the workspace.
+add_test(NAME hog_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hog_run.sh ${CMAKE_BINARY_DIR}/hog_integration)
+set_tests_properties(hog_integration PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
 # The OS-level path: 4 agents in network namespaces of their own, 100 ms delay and 10% loss on
 # the packets between agents by iptables NFQUEUE + mader-netq, robust mode. Needs root: without
 # it swap.sh exits 77 and ctest reports the test as skipped, not passed.

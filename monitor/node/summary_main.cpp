@@ -33,7 +33,7 @@ double num(const json& j, double fallback = NAN) { return j.is_number() ? j.get<
 int main(int argc, char** argv) {
   std::string label = "runs";
   std::vector<std::string> dirs;
-  bool header = false, faults = false;
+  bool header = false, faults = false, safety = false;
   CLI::App app{
       "Aggregates the report.json of several runs into one markdown table row (or a header\n"
       "with --header).",
@@ -45,9 +45,22 @@ int main(int argc, char** argv) {
   app.add_flag("--faults", faults,
                "the fault experiments' columns (travel time, late, dropped and rejected messages, "
                "largest jump) instead of the compute ones");
+  app.add_flag("--safety", safety,
+               "the safety cells' columns (workspace violations, agents at goal, compute share, "
+               "starved runs, escapes) instead of the compute ones");
   app.add_option("dirs", dirs, "run folders, each with a report.json")->type_name("DIR");
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (header && faults) {
+  if (faults && safety) {
+    std::fprintf(stderr, "mader-summary: --faults and --safety are exclusive\n");
+    return 2;
+  }
+  if (header && safety) {
+    std::printf("| cell | runs | collision-free runs | collision events | workspace violations | "
+                "agents at goal | completion s (median) | min safety ratio | CPU share (median) | "
+                "over budget + deadline %% | starved runs | escapes/run |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    if (dirs.empty()) return 0;
+  } else if (header && faults) {
     std::printf("| cell | runs | collision-free runs | collision-free agents %% | all reached | "
                 "mean travel time s | stops/run | late msgs/run | dropped msgs/run | "
                 "rejected msgs/run | max jump m | min safety ratio |\n");
@@ -63,6 +76,8 @@ int main(int argc, char** argv) {
   int runs = 0, clean = 0, reached = 0, bad = 0;
   std::vector<double> completion, distance, stops, cf_agents, med_ms, p95_ms, commit;
   std::vector<double> travel, late, dropped, rejected;
+  std::vector<double> share, late_frac, escapes;
+  long events = 0, ws_violations = 0, at_goal = 0, agents = 0, starved = 0;
   double max_jump = 0.0;
   double min_ratio = INFINITY;
   for (const std::string& d : dirs) {
@@ -96,10 +111,28 @@ int main(int argc, char** argv) {
       max_jump = std::max(max_jump, num(a["max_position_jump"], 0.0));
     }
     if (!arr.empty()) travel.push_back(mean(arr));
+    events += static_cast<long>(num(sf["collision_events"], 0));
+    ws_violations += static_cast<long>(num(r.value("workspace", json::object()).value("violations", json(0)), 0));
+    agents += static_cast<long>(r["agents"].size());
+    at_goal += static_cast<long>(arr.size());
+    if (r.value("starved", false)) ++starved;
+    const json sh = r["compute"].value("share", json::object());
+    share.push_back(num(sh.value("share_median", json())));
+    late_frac.push_back(100.0 * (num(sh.value("over_budget_fraction", json(0)), 0) +
+                                 num(sh.value("deadline_fraction", json(0)), 0)));
+    escapes.push_back(num(r["compute"]["outcomes"].value("escape_committed", json(0)), 0));
     const json fj = r.value("faults", json::object());
     late.push_back(num(fj.value("late", json(0))));
     dropped.push_back(num(fj.value("dropped", json(0))));
     rejected.push_back(num(r["rejected_samples"], 0.0));
+  }
+  if (safety) {
+    std::printf("| %s | %d%s | %d | %ld | %ld | %ld/%ld | %.2f | %.3f | %.2f | %.1f | %ld | %.1f |\n",
+                label.c_str(), runs,
+                bad ? (" (+" + std::to_string(bad) + " without report)").c_str() : "", clean, events,
+                ws_violations, at_goal, agents, median(completion), min_ratio, median(share),
+                median(late_frac), starved, mean(escapes));
+    return bad > 0 ? 1 : 0;
   }
   if (faults) {
     std::printf("| %s | %d%s | %d | %.1f | %d | %.2f | %.2f | %.1f | %.1f | %.1f | %.2g | %.3f |\n",
