@@ -177,6 +177,8 @@ Problem makeProblem(Suite suite, unsigned seed, int index, const PlannerOptions&
   r.a = uniformVec(b.rng, -0.2, 0.2).cwiseProduct(opt.a_max);
   r.search_budget_s = 0.03;
   r.optimizer_budget_s = 0.05;
+  // Every problem has a floor at z = 0 (starts are at 1 to 3 m): no walls, no ceiling.
+  r.workspace.min.z() = 0.0;
   switch (suite) {
     case Suite::kEmpty: break;
     case Suite::kStatic: b.addStatic(8); break;
@@ -234,6 +236,15 @@ CheckResult checkPlan(const Problem& pb, const PlanResult& res, const PlannerOpt
     std::ostringstream os;
     os << "collision: " << col.error << " with " << col.first_collision_index << " at t-t0 "
        << col.first_collision_time - t0 << " ratio " << col.safety_ratio;
+    c.why = os.str();
+    return c;
+  }
+  const verify::WorkspaceReport ws = verify::checkWorkspace(
+      verify::trajectoryBox(tr, opt.half_extent), r.workspace, t0, tf);
+  if (!ws.error.empty() || !ws.inside) {
+    std::ostringstream os;
+    os << "workspace: " << ws.error << " box passes face " << workspaceFaceName(ws.face) << " by "
+       << ws.max_depth << " m at t-t0 " << ws.max_depth_time - t0;
     c.why = os.str();
     return c;
   }

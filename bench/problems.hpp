@@ -37,7 +37,8 @@ struct CheckResult {
 
 // Independent check of a successful plan: dense (1 ms) box-overlap test against the true
 // motion over [t_in, t_f], velocity and acceleration limits on dense samples, the start state
-// matched exactly (1e-9) and the plan ending at rest.
+// matched exactly (1e-9), the plan ending at rest, and the box inside the request's workspace
+// on dense samples (verify::checkWorkspace).
 CheckResult checkPlan(const Problem& problem, const PlanResult& result,
                       const PlannerOptions& options);
 

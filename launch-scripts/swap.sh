@@ -207,10 +207,10 @@ monitor_pid=$!
 pids+=($monitor_pid)
 # Starts agent ID (again, with --recover, when $2 is set).
 start_agent() {
-  local id="$1" recover="${2:-}" start goal he vmax amax
-  read -r _ start goal he vmax amax <<<"${agent_line[$id]}"
+  local id="$1" recover="${2:-}" start goal he vmax amax ws
+  read -r _ start goal he vmax amax ws <<<"${agent_line[$id]}"
   local args=(--id "$id" --start "$start" --goal "$goal" --half-extent "$he" --v-max "$vmax"
-              --a-max "$amax" "${common[@]}" --mode "$mode" --delta-dc-ms "$delta_dc_ms"
+              --a-max "$amax" --workspace "$ws" "${common[@]}" --mode "$mode" --delta-dc-ms "$delta_dc_ms"
               --fault-seed "$fault_seed" --republish-ms "$republish_ms" --peers "$peer_ids")
   [[ -n "$config" ]] && args+=(--config "$config")
   ((no_ack)) && args+=(--no-ack)

@@ -319,6 +319,59 @@ TEST(Metrics, OverlapWithAStaticBoxIsOneEventWithItsInterval) {
   EXPECT_EQ(r.swarm.collision_free_percent, 50.0);
 }
 
+// A path that dips below the floor: agent 0 (half 0.25) goes from z = 1 down to z = 0 and back
+// up, rest to rest, so its box is below z = 0 while z < 0.25. One violation, of the floor, with
+// the depth of the lowest point; agent 1 stays inside. The reference checker
+// (verify::checkWorkspace) sees the same samples outside and the same depth.
+TEST(Metrics, APathBelowTheFloorIsAWorkspaceViolation) {
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(0, 0, 1), Vec3(0, 0, 1)), spec(1, Vec3(5, 0, 1), Vec3(5, 0, 1))};
+  s.workspace.min.z() = 0.0;
+  s.workspace.max.z() = 4.0;
+  PiecewisePolynomial down = restToRest(1.0, 3.0, Vec3(0, 0, 1), Vec3(0, 0, 0));
+  PiecewisePolynomial up = restToRest(3.0, 5.0, Vec3(0, 0, 0), Vec3(0, 0, 1));
+  PiecewisePolynomial both;
+  both.times = {1.0, 3.0, 5.0};
+  both.coeffs = {down.coeffs[0], up.coeffs[0]};
+  const std::vector<FlownPath> flown = {pathOf(Vec3(0, 0, 1), {msg(0, 0.0, both)}),
+                                        FlownPath(Vec3(5, 0, 1))};
+  const Report r = computeMetrics(s, flown, 0.0, 8.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.collision_events, 0);
+  ASSERT_EQ(r.workspace_violations, 1);
+  ASSERT_EQ(r.workspace_events.size(), 1u);
+  const WorkspaceViolation& e = r.workspace_events[0];
+  EXPECT_EQ(e.agent_id, 0);
+  EXPECT_STREQ(workspaceFaceName(e.face), "-z");
+  EXPECT_NEAR(e.depth, 0.25, 1e-9);
+  EXPECT_NEAR(e.depth_time, 3.0, 1e-9);
+  // z(t) = 0.25 going down and coming up: 1 - (3u^2 - 2u^3) = 0.25 at u = 0.6736 (and its mirror).
+  EXPECT_GT(e.start, 1.0 + 2.0 * 0.67);
+  EXPECT_LT(e.start, 1.0 + 2.0 * 0.68);
+  EXPECT_NEAR(e.end - 3.0, 3.0 - e.start, 2e-3);
+  EXPECT_EQ(r.agents[0].workspace_violations, 1);
+  EXPECT_EQ(r.agents[1].workspace_violations, 0);
+  EXPECT_NEAR(r.agents[0].min_z, 0.0, 1e-9);
+  EXPECT_NEAR(r.agents[1].min_z, 1.0, 1e-12);
+  const verify::WorkspaceReport ref = verify::checkWorkspace(
+      verify::MovingBox{[&](double t) { return flown[0].position(t); }, s.agents[0].half_extent},
+      s.workspace, 0.0, 8.0, r.step);
+  ASSERT_TRUE(ref.error.empty()) << ref.error;
+  EXPECT_FALSE(ref.inside);
+  EXPECT_EQ(ref.face, 4);
+  EXPECT_NEAR(ref.max_depth, e.depth, 1e-12);
+  EXPECT_NEAR(static_cast<double>(ref.samples_outside), (e.end - e.start) / r.step + 1.0, 1.0);
+  // In the JSON report and the table.
+  const nlohmann::json j = toJson(r);
+  EXPECT_EQ(j["workspace"]["violations"], 1);
+  EXPECT_EQ(j["workspace"]["events"][0]["face"], "-z");
+  EXPECT_EQ(j["agents"][0]["workspace_violations"], 1);
+  EXPECT_NE(toTable(r).find("workspace violations 1"), std::string::npos);
+  // An unbounded workspace has no violations.
+  s.workspace = Workspace::unbounded();
+  EXPECT_EQ(computeMetrics(s, flown, 0.0, 8.0).workspace_violations, 0);
+}
+
 TEST(Metrics, HeadOnAgentsAndEventsAtTheWindowEnds) {
   // A: x = t - 5, B: x = 5 - t (both half 0.2): overlap while |2t - 10| < 0.4, t in (4.8, 5.2).
   scenario::Scenario s;

@@ -1,10 +1,12 @@
 // Finite-difference checks of every analytic gradient of the trajectory NLP: the objective,
-// every constraint row of every family (separation, sphere, velocity, acceleration) and the
+// every constraint row of every family (separation, sphere, velocity, acceleration, workspace)
+// and the
 // control-point-only rows used by the alternating optimizer, for every basis.
 #include <gtest/gtest.h>
 
 #include <random>
 
+#include "mader/bspline.hpp"
 #include "mader/optimizer.hpp"
 #include "test_util.hpp"
 
@@ -35,6 +37,11 @@ Fixture makeFixture(std::mt19937& rng, int num_pol, Basis basis) {
   p.a_max = Vec3(5, 6, 4);
   p.basis = basis;
   p.pairs = {{0, &f.h1}, {num_pol / 2, &f.h2}, {num_pol - 1, &f.h1}};
+  // A floor, a ceiling and one wall for the intervals; the rest point's box adds another wall.
+  p.workspace.min = Vec3(-HUGE_VAL, -1.5, 0.2);
+  p.workspace.max = Vec3(4.0, HUGE_VAL, 2.5);
+  p.rest_workspace = p.workspace;
+  p.rest_workspace.min.x() = -3.0;
   return f;
 }
 
@@ -91,6 +98,56 @@ TEST(OptimizerGradients, MatchCentralDifferences) {
       }
     }
   }
+}
+
+// The workspace rows, evaluated independently: the basis points of each interval from the
+// spline itself (ClampedBSpline::positionControlPoints), against each bounded face, in metres.
+TEST(OptimizerGradients, WorkspaceRowsAreBasisPointsAgainstBoundedFaces) {
+  auto rng = test::makeRng(79);
+  for (Basis basis : {Basis::kMinvo, Basis::kBernstein, Basis::kBSpline}) {
+    for (int num_pol : {3, 5}) {
+      Fixture f = makeFixture(rng, num_pol, basis);
+      const TrajectoryNlp nlp(f.p, OptimizerOptions());
+      // 4 bounded faces for the intervals (4 points each), 5 for the rest point.
+      ASSERT_EQ(nlp.numConstraints() - nlp.accelerationEnd(), 4 * 4 * num_pol + 5);
+      std::vector<double> x(nlp.numVariables());
+      for (double& v : x) v = test::uniform(rng, -3.0, 3.0);
+      std::vector<double> c(nlp.numConstraints());
+      nlp.constraints(x.data(), c.data(), nullptr);
+      std::vector<Vec3> q;
+      std::vector<Plane> planes;
+      nlp.unpack(x.data(), &q, &planes);
+      const ClampedBSpline s(0.0, f.p.dt, q);
+      std::vector<double> expect;
+      for (int face = 0; face < 6; ++face) {
+        if (!f.p.workspace.bounded(face)) continue;
+        const int a = face / 2;
+        for (int j = 0; j < num_pol; ++j) {
+          const Mat34 P = s.positionControlPoints(j, basis);
+          for (int kk = 0; kk < 4; ++kk) {
+            expect.push_back(face % 2 == 0 ? f.p.workspace.min[a] - P(a, kk)
+                                           : P(a, kk) - f.p.workspace.max[a]);
+          }
+        }
+      }
+      const Vec3 rest = q[num_pol];  // q_{n-2}
+      for (int face = 0; face < 6; ++face) {
+        if (!f.p.rest_workspace.bounded(face)) continue;
+        const int a = face / 2;
+        expect.push_back(face % 2 == 0 ? f.p.rest_workspace.min[a] - rest[a]
+                                       : rest[a] - f.p.rest_workspace.max[a]);
+      }
+      ASSERT_EQ(static_cast<int>(expect.size()), nlp.numConstraints() - nlp.accelerationEnd());
+      for (size_t i = 0; i < expect.size(); ++i) {
+        EXPECT_NEAR(c[nlp.accelerationEnd() + i], expect[i], 1e-9) << toString(basis) << " row " << i;
+      }
+    }
+  }
+  // Unbounded: no workspace rows at all.
+  Fixture f = makeFixture(rng, 4, Basis::kMinvo);
+  f.p.workspace = f.p.rest_workspace = Workspace::unbounded();
+  const TrajectoryNlp nlp(f.p, OptimizerOptions());
+  EXPECT_EQ(nlp.accelerationEnd(), nlp.numConstraints());
 }
 
 TEST(OptimizerGradients, PackUnpackRoundTrip) {

@@ -167,6 +167,19 @@ TEST(Planner, BadRequestsReturnAnErrorWithAMessage) {
          ot.half_extent.x() = nan;
          r->others.push_back(ot);
        }},
+      {"nan workspace", [&](PlannerOptions*, PlanRequest* r) { r->workspace.min.z() = nan; }},
+      {"inverted workspace",
+       [&](PlannerOptions*, PlanRequest* r) {
+         r->workspace.min.z() = 2.0;
+         r->workspace.max.z() = 1.0;
+       }},
+      {"workspace narrower than the box",
+       [&](PlannerOptions*, PlanRequest* r) {
+         r->workspace.min.z() = 0.9;
+         r->workspace.max.z() = 1.1;  // the box is 0.3 m high
+       }},
+      {"start far below the floor", [&](PlannerOptions*, PlanRequest* r) { r->workspace.min.z() = 1.5; }},
+      {"bad workspace margin", [&](PlannerOptions* o, PlanRequest*) { o->workspace_margin = -1; }},
       {"static box with nan",
        [&](PlannerOptions*, PlanRequest* r) {
          Box b;
@@ -183,6 +196,92 @@ TEST(Planner, BadRequestsReturnAnErrorWithAMessage) {
     EXPECT_EQ(res.status, PlanStatus::kInvalidRequest) << c.name;
     EXPECT_FALSE(res.message.empty()) << c.name;
   }
+}
+
+// The box of half-extent h around every densely sampled point of the plan lies inside the
+// workspace (verify::checkWorkspace, no MINVO machinery), and the rest of the independent check
+// (start state, limits, rest) passes.
+void expectInside(const PlanRequest& r, const PlanResult& res, const PlannerOptions& o,
+                  const std::string& what) {
+  bench::Problem pb;
+  pb.request = r;
+  const bench::CheckResult c = bench::checkPlan(pb, res, o);
+  EXPECT_TRUE(c.ok) << what << ": " << c.why;
+  const verify::WorkspaceReport ws =
+      verify::checkWorkspace(verify::trajectoryBox(res.trajectory, o.half_extent), r.workspace,
+                             res.trajectory.startTime(), res.trajectory.endTime());
+  ASSERT_TRUE(ws.error.empty()) << ws.error;
+  EXPECT_TRUE(ws.inside) << what << ": " << ws.max_depth << " m past face " << ws.face;
+}
+
+// A goal below the floor: the plan goes down to the floor and no further, for every basis;
+// the rest point is on the floor (within the margin).
+TEST(Planner, GoalBelowTheFloorStopsAtTheFloor) {
+  for (Basis basis : {Basis::kMinvo, Basis::kBernstein, Basis::kBSpline}) {
+    PlannerOptions o = roomyOptions();
+    o.basis = basis;
+    Planner planner(o);
+    PlanRequest r = simpleRequest();
+    r.workspace.min.z() = 0.0;
+    r.terminal_goal = Vec3(1.0, 0.5, -2.0);
+    const PlanResult res = planner.plan(r);
+    ASSERT_EQ(res.status, PlanStatus::kSuccess) << toString(basis) << ": " << res.message;
+    expectInside(r, res, o, toString(basis));
+    const double z_end = res.trajectory.position(res.trajectory.endTime()).z();
+    EXPECT_GE(z_end, o.half_extent.z() + o.workspace_margin - 1e-9);
+    EXPECT_LT(z_end, o.half_extent.z() + 0.1) << "the plan should go down to the floor";
+    // Without the workspace the same plan goes below the floor: the case tests something.
+    PlanRequest free = r;
+    free.workspace = Workspace::unbounded();
+    const PlanResult res_free = planner.plan(free);
+    ASSERT_EQ(res_free.status, PlanStatus::kSuccess) << res_free.message;
+    EXPECT_LT(res_free.trajectory.position(res_free.trajectory.endTime()).z(), 0.0);
+  }
+}
+
+// The straight line from start to goal passes through the floor (both ends above it, a pit of
+// ceiling in the way): with a ceiling, walls and the floor, every plan along the way stays in.
+TEST(Planner, LineThroughTheFloorIsPlannedAround) {
+  PlannerOptions o;
+  Planner planner(o);
+  PlanRequest r = simpleRequest();
+  r.p = Vec3(0, 0, 0.4);
+  r.v = Vec3(1.0, 0.0, -1.5);  // heading for the floor
+  r.terminal_goal = Vec3(3, 0, 0.3);
+  r.workspace.min = Vec3(-10, -1, 0);
+  r.workspace.max = Vec3(10, 1, 1.5);
+  const PlanResult res = planner.plan(r);
+  ASSERT_EQ(res.status, PlanStatus::kSuccess) << res.message;
+  expectInside(r, res, o, "heading for the floor");
+  // The search rejected nodes on the workspace.
+  EXPECT_GT(res.search.workspace_rejected, 0);
+}
+
+// A start slightly outside (within workspace_start_tolerance) is planned from, and the plan
+// ends back inside; the last control points, the rest point, are inside the box.
+TEST(Planner, StartSlightlyOutsidePlansBackIn) {
+  PlannerOptions o = roomyOptions();
+  Planner planner(o);
+  PlanRequest r = simpleRequest();
+  r.p = Vec3(0, 0, 0.1);  // the box reaches 5 cm below the floor
+  r.workspace.min.z() = 0.0;
+  r.terminal_goal = Vec3(2, 0, 0.1);
+  const PlanResult res = planner.plan(r);
+  ASSERT_EQ(res.status, PlanStatus::kSuccess) << res.message;
+  const std::vector<Vec3>& q = res.spline.controlPoints();
+  const Workspace inner = r.workspace.shrunk(o.half_extent);
+  for (size_t i = q.size() - 3; i < q.size(); ++i) {
+    EXPECT_TRUE(inner.containsBox(q[i], Vec3::Zero())) << "control point " << i << " " << q[i].z();
+  }
+  // Never deeper than where it started.
+  for (double t = res.trajectory.startTime(); t <= res.trajectory.endTime(); t += 1e-3) {
+    EXPECT_GE(res.trajectory.position(t).z(), r.p.z() - 1e-6);
+  }
+  // Beyond the tolerance the request is invalid, with a message that says so.
+  r.p.z() = -0.1;
+  const PlanResult bad = planner.plan(r);
+  EXPECT_EQ(bad.status, PlanStatus::kInvalidRequest);
+  EXPECT_NE(bad.message.find("outside the workspace"), std::string::npos) << bad.message;
 }
 
 TEST(Planner, BlockedStartReportsAFailureNotACrash) {

@@ -351,6 +351,73 @@ TEST(ScenarioErrors, UnknownKeysWithLine) {
               {"obstacles.statics", "line 3"});
 }
 
+TEST(ScenarioWorkspace, DefaultIsTheFloorAndACeilingAboveTheHighestBox) {
+  Scenario s;
+  ASSERT_EQ(parseScenario("formation: {type: circle, agents: 4, radius: 3, z: 1.5}\n", &s), "");
+  EXPECT_EQ(s.workspace.min.z(), 0.0);
+  EXPECT_EQ(s.workspace.max.z(), 1.5 + 0.15 + kDefaultCeilingClearance);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(s.workspace.min[k], -HUGE_VAL);
+    EXPECT_EQ(s.workspace.max[k], HUGE_VAL);
+  }
+  // The sphere formation's z is its bottom: on the floor it still validates.
+  ASSERT_EQ(parseScenario("formation: {type: sphere, agents: 8, radius: 4, z: 0.15}\n", &s), "");
+  EXPECT_LE(s.workspace.max.z(), 8.15 + 0.15 + kDefaultCeilingClearance + 1e-9);
+  for (const AgentSpec& a : s.agents) EXPECT_GE(a.start.z(), 0.15 - 1e-9);
+}
+
+TEST(ScenarioWorkspace, ExplicitBoxWithUnboundedFacesRoundTrips) {
+  Scenario s;
+  const std::string text = std::string(kFormation) +
+                           "workspace: {min: [-5, -.inf, 0], max: [5, inf, 3.5]}\n";
+  ASSERT_EQ(parseScenario(text, &s), "");
+  EXPECT_EQ(s.workspace.min, Vec3(-5, -HUGE_VAL, 0));
+  EXPECT_EQ(s.workspace.max, Vec3(5, HUGE_VAL, 3.5));
+  Scenario back;
+  ASSERT_EQ(parseScenario(toYaml(s), &back), "") << toYaml(s);
+  EXPECT_EQ(back.workspace.min, s.workspace.min);
+  EXPECT_EQ(back.workspace.max, s.workspace.max);
+  // Only max given: min keeps the default floor.
+  ASSERT_EQ(parseScenario(std::string(kFormation) + "workspace: {max: [inf, inf, 2]}\n", &s), "");
+  EXPECT_EQ(s.workspace.min.z(), 0.0);
+  EXPECT_EQ(s.workspace.max.z(), 2.0);
+}
+
+TEST(ScenarioWorkspace, StartsAndGoalsOutsideAreErrors) {
+  // The circle at z = 1 with the floor at 0.9: the boxes (half 0.15) reach below it.
+  expectError("formation: {type: circle, agents: 4, radius: 3, z: 1}\n"
+              "workspace: {min: [-inf, -inf, 0.9]}\n",
+              {"agents[0]", "start", "outside the workspace", "-z", "0.05"});
+  // A wall through the circle: agent 0 starts at x = 3.
+  expectError(std::string(kFormation) + "workspace: {max: [2, inf, 10]}\n",
+              {"agents[0]", "start", "+x"});
+  // A goal below the floor.
+  expectError("agents:\n  - {id: 0, start: [0, 0, 1], goal: [0, 0, 0.1]}\n",
+              {"agents[0]", "goal", "-z"});
+  expectError(std::string(kFormation) + "workspace: {min: [0, 0, 5], max: [1, 1, 4]}\n",
+              {"workspace", "min < max"});
+  expectError(std::string(kFormation) + "workspace: {min: [0, 0, inf]}\n", {"workspace.min[2]"});
+  expectError(std::string(kFormation) + "workspace: {min: [0, 0]}\n", {"workspace.min", "3 numbers"});
+  expectError(std::string(kFormation) + "workspace: {floor: 0}\n", {"floor"});
+}
+
+// Every shipped scenario still validates with its default workspace (starts on the floor or
+// above it, below the ceiling).
+TEST(ScenarioWorkspace, ShippedScenariosValidate) {
+  const std::filesystem::path dir =
+      std::filesystem::path(std::string(__FILE__)).parent_path().parent_path() / "launch-scripts" /
+      "scenarios";
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    Scenario s;
+    EXPECT_EQ(loadScenario(entry.path().string(), &s), "") << entry.path();
+    EXPECT_EQ(s.workspace.min.z(), 0.0) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 7);
+}
+
 TEST(ScenarioErrors, DuplicateKeys) {
   expectError(std::string(kFormation) + "timeout: 5\ntimeout: 6\n",
               {"timeout", "duplicate", "line 3"});

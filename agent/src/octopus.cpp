@@ -107,7 +107,20 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
       if ((V.col(k).cwiseAbs().array() > v_lim.array()).any()) return false;
     return true;
   };
+  // The workspace on the basis position points of interval j (boundaries inclusive).
+  auto insideWorkspace = [&](int j, const Vec3* q4) {
+    Mat34 Q;
+    for (int m = 0; m < 4; ++m) Q.col(m) = q4[m];
+    const Mat34 P = Q * maps.pos[j];
+    for (int k = 0; k < 4; ++k)
+      if (!p.workspace.containsBox(P.col(k), Vec3::Zero())) return false;
+    return true;
+  };
   auto separableFromAll = [&](int j, const Vec3* q4) {
+    if (j < M && !insideWorkspace(j, q4)) {
+      ++res.workspace_rejected;
+      return false;
+    }
     if (j < M && !withinLimits(j, q4)) return false;
     if (j >= static_cast<int>(p.hulls.size())) return true;
     const Points3 V = intervalPoints(maps, j, q4);
@@ -142,6 +155,10 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
         const Vec3 a[4] = {q4[1], q4[2], node.q, node.q};
         const Vec3 b[4] = {q4[2], node.q, node.q, node.q};
         const Vec3 rest[4] = {node.q, node.q, node.q, node.q};
+        if (!p.rest_workspace.containsBox(node.q, Vec3::Zero())) {  // the rest point
+          ++res.workspace_rejected;
+          continue;
+        }
         if (!separableFromAll(n - 4, a) || !separableFromAll(n - 3, b) ||
             !separableFromAll(M, rest)) {
           continue;

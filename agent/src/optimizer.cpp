@@ -45,6 +45,10 @@ TrajectoryNlp::TrajectoryNlp(const OptimizerProblem& p, const OptimizerOptions& 
   nc_ += 4 * p.num_pol;       // sphere
   nc_ += 18 * p.num_pol;      // velocity: 3 points x 3 axes x 2 signs
   nc_ += 6 * (n_ - 2);        // acceleration a_1 .. a_{n-2}
+  for (int f = 0; f < 6; ++f) {  // workspace: 4 points per interval, then the rest point
+    if (p.workspace.bounded(f)) nc_ += 4 * p.num_pol;
+    if (p.rest_workspace.bounded(f)) nc_ += 1;
+  }
   for (int j = 0; j < p.num_pol; ++j) {
     jerk_w_.push_back(clampedPositionMatrix(p.num_pol, j).col(0));
   }
@@ -231,6 +235,34 @@ void TrajectoryNlp::evalConstraints(const double* x, double* c, double* jac, boo
         }
       }
     }
+  }
+  // 5. workspace, in metres: lo_a - x_a <= 0 and x_a - hi_a <= 0 (centred coordinates) on the
+  // basis position points of every interval, then on the rest point q_{n-2}.
+  auto faceRows = [&](const Workspace& w, const Vec3& x_c, int f, auto&& dx) {
+    const int a = f / 2;
+    const double s = f % 2 == 0 ? -1.0 : 1.0;
+    const double bound = (f % 2 == 0 ? w.min[a] : w.max[a]) - p_.center[a];
+    c[row] = s * (x_c[a] - bound);
+    if (jac) dx(row, a, s);
+    ++row;
+  };
+  for (int f = 0; f < 6; ++f) {
+    if (!p_.workspace.bounded(f)) continue;
+    for (int j = 0; j < p_.num_pol; ++j) {
+      for (int kk = 0; kk < 4; ++kk) {
+        faceRows(p_.workspace, P[j].col(kk), f, [&](int r, int a, double s) {
+          for (int m = 0; m < 4; ++m) {
+            const int b = var(j + m);
+            if (b >= 0) J(r, 3 * b + a) += s * maps_.pos[j](m, kk);
+          }
+        });
+      }
+    }
+  }
+  for (int f = 0; f < 6; ++f) {
+    if (!p_.rest_workspace.bounded(f)) continue;
+    faceRows(p_.rest_workspace, q[n_ - 2], f,
+             [&](int r, int a, double s) { J(r, 3 * var(n_ - 2) + a) += s; });
   }
 }
 

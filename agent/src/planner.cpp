@@ -85,6 +85,13 @@ std::string PlannerOptions::validate() const {
   if (!std::isfinite(verify_tol) || verify_tol <= 0.0 || verify_tol >= 0.5) {
     return "verify_tol must be in (0, 0.5)";
   }
+  if (!std::isfinite(workspace_margin) || workspace_margin < 0.0 || workspace_margin > 1.0) {
+    return "workspace_margin must be in [0, 1] m";
+  }
+  if (!std::isfinite(workspace_start_tolerance) || workspace_start_tolerance < 0.0 ||
+      workspace_start_tolerance > 10.0) {
+    return "workspace_start_tolerance must be in [0, 10] m";
+  }
   return {};
 }
 
@@ -109,7 +116,10 @@ std::string verifyCandidate(const OptimizerProblem& p, const std::vector<Vec3>& 
   } families[] = {{"plane separation", 0, nlp.sepEnd(), sep_tol},
                   {"sphere", nlp.sepEnd(), nlp.sphereEnd(), 1e-2},
                   {"velocity", nlp.sphereEnd(), nlp.velocityEnd(), 1e-12},
-                  {"acceleration", nlp.velocityEnd(), nlp.numConstraints(), 1e-12}};
+                  {"acceleration", nlp.velocityEnd(), nlp.accelerationEnd(), 1e-12},
+                  // metres beyond a box that the planner puts workspace_margin inside the
+                  // nominal one; within the optimizer's feasibility tolerance (1e-3)
+                  {"workspace", nlp.accelerationEnd(), nlp.numConstraints(), 2e-3}};
   for (const Family& f : families) {
     for (int i = f.begin; i < f.end; ++i) {
       if (c[i] > f.tol) {
@@ -193,6 +203,24 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
                       (req.a.cwiseAbs().array() > o.a_max.array() * (1.0 + 1e-9)).any())) {
     err = "initial velocity or acceleration exceeds the limits";
   }
+  // The workspace: the nominal box of the agent's centre, and the box the plan is held to.
+  const Workspace nominal_ws = req.workspace.shrunk(o.half_extent);
+  const Workspace plan_ws = nominal_ws.shrunk(Vec3::Constant(o.workspace_margin));
+  if (err.empty()) {
+    if (std::string e = req.workspace.validate(); !e.empty()) {
+      err = e;
+    } else if (std::string e2 = nominal_ws.validate(); !e2.empty()) {
+      err = "workspace shrunk by the half-extent: " + e2;
+    } else if (!plan_ws.validate().empty()) {
+      err = "workspace is narrower than the agent's box plus twice workspace_margin";
+    } else if (const double depth = nominal_ws.depthOutside(req.p, Vec3::Zero());
+               depth > o.workspace_start_tolerance) {
+      std::ostringstream os;
+      os << "start lies " << depth << " m outside the workspace (tolerance "
+         << o.workspace_start_tolerance << " m)";
+      err = os.str();
+    }
+  }
   if (!err.empty()) {
     res.status = PlanStatus::kInvalidRequest;
     res.message = err;
@@ -204,7 +232,16 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   const Vec3 to_goal = req.terminal_goal - d;
   const double dist = to_goal.norm();
   res.goal_is_terminal = dist <= radius;
-  const Vec3 g = res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (radius / dist));
+  // The intervals are held to plan_ws widened to contain the start (a start in the margin, or
+  // slightly outside, can then be planned from), the rest point to plan_ws itself, so a plan
+  // that starts outside comes back in. A local goal outside is moved onto the rest point's box.
+  Workspace interval_ws = plan_ws;
+  interval_ws.min = interval_ws.min.cwiseMin(d);
+  interval_ws.max = interval_ws.max.cwiseMax(d);
+  const Vec3 g =
+      (res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (radius / dist)))
+          .cwiseMax(plan_ws.min)
+          .cwiseMin(plan_ws.max);
   res.local_goal = g;
   double tmin = 0.0;
   for (int k = 0; k < 3; ++k) {
@@ -225,6 +262,8 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   op.a_max = o.a_max;
   op.basis = o.basis;
   op.omega = o.omega;
+  op.workspace = interval_ws;
+  op.rest_workspace = plan_ws;
 
   // --- enclosures of the other objects per interval (step 4) ---
   std::vector<Points3> hulls;
@@ -306,6 +345,8 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   sp.v_max = o.v_max;
   sp.a_max = o.a_max;
   sp.basis = o.basis;
+  sp.workspace = interval_ws;
+  sp.rest_workspace = plan_ws;
   sp.hulls.assign(M + 1, {});
   std::vector<int> slot_of_pair(pairs.size());  // index within sp.hulls[j]
   for (size_t k = 0; k < pairs.size(); ++k) {

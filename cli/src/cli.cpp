@@ -4,6 +4,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <system_error>
 
@@ -112,6 +114,47 @@ std::string parseVec3(const std::string& text, Vec3* out) {
   }
   *out = v;
   return {};
+}
+
+std::string parseWorkspace(const std::string& text, Workspace* out) {
+  const std::vector<std::string> items = splitList(text);
+  const std::string expected =
+      "expected xmin,ymin,zmin,xmax,ymax,zmax (6 numbers, -inf / inf for an unbounded face), got " +
+      quoted(text);
+  if (items.size() != 6) return expected;
+  Workspace w;
+  for (int i = 0; i < 6; ++i) {
+    const std::string& item = items[static_cast<size_t>(i)];
+    double& x = i < 3 ? w.min[i] : w.max[i - 3];
+    if (item == "-inf" && i < 3) {
+      x = -std::numeric_limits<double>::infinity();
+    } else if (item == "inf" && i >= 3) {
+      x = std::numeric_limits<double>::infinity();
+    } else if (!parseNumber(item, &x).empty()) {
+      return expected;
+    }
+  }
+  if (std::string e = w.validate(); !e.empty()) return e;
+  *out = w;
+  return {};
+}
+
+std::string formatWorkspace(const Workspace& w) {
+  std::string s;
+  for (int i = 0; i < 6; ++i) {
+    const double x = i < 3 ? w.min[i] : w.max[i - 3];
+    char buf[40];
+    if (std::isinf(x)) {
+      std::snprintf(buf, sizeof buf, "%s", x < 0 ? "-inf" : "inf");
+    } else {
+      for (int prec = 1; prec <= 17; ++prec) {  // shortest text that reads back exactly
+        std::snprintf(buf, sizeof buf, "%.*g", prec, x);
+        if (std::strtod(buf, nullptr) == x) break;
+      }
+    }
+    s += (i == 0 ? "" : ",") + std::string(buf);
+  }
+  return s;
 }
 
 std::string parseIdList(const std::string& text, std::vector<int>* out) {

@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
       std::cout << monitor::toTable(rep);
       bool all = end_reason == monitor::EndReason::kAllAtGoal;
       for (const auto& a : rep.agents) all = all && a.reached;
-      exit_code = (all && rep.collision_events == 0) ? 0 : 1;
+      exit_code = (all && rep.collision_events == 0 && rep.workspace_violations == 0) ? 0 : 1;
     }
     std::cout << "end: " << monitor::toString(end_reason) << "  report: " << out_dir
               << "/report.json\n";

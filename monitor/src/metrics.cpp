@@ -611,6 +611,50 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
   col.events.resize(std::min(col.events.size(), static_cast<size_t>(options.max_events)));
   r.events = std::move(col.events);
 
+  // The workspace, on the same grid as the collision check: every sample of every agent.
+  std::vector<int> ws_count(N, 0);
+  std::vector<double> min_z(N, kNaN), max_z(N, kNaN);
+  for (int i = 0; i < N; ++i) {
+    const Vec3 half = scenario.agents[i].half_extent;
+    WorkspaceViolation cur;
+    bool in_run = false;
+    for (long long k = 0; k <= grid.n; ++k) {
+      const double t = k == grid.n ? t_end : t_start + spacing * static_cast<double>(k);
+      const Vec3 p = agents[i].position(t);
+      if (k == 0 || p.z() < min_z[i]) min_z[i] = p.z();
+      if (k == 0 || p.z() > max_z[i]) max_z[i] = p.z();
+      int face = -1;
+      const double depth = scenario.workspace.depthOutside(p, half, &face);
+      if (depth > 0.0) {
+        if (!in_run) {
+          cur = WorkspaceViolation{};
+          cur.agent_id = scenario.agents[i].id;
+          cur.start = t;
+          cur.depth = -1.0;
+          in_run = true;
+        }
+        cur.end = t;
+        if (depth > cur.depth) {
+          cur.depth = depth;
+          cur.depth_time = t;
+          cur.face = face;
+        }
+      }
+      if (in_run && (depth <= 0.0 || k == grid.n)) {
+        ++ws_count[i];
+        ++r.workspace_violations;
+        r.workspace_events.push_back(cur);
+        in_run = false;
+      }
+    }
+  }
+  std::stable_sort(r.workspace_events.begin(), r.workspace_events.end(),
+                   [](const WorkspaceViolation& a, const WorkspaceViolation& b) {
+                     return a.start < b.start;
+                   });
+  r.workspace_events.resize(
+      std::min(r.workspace_events.size(), static_cast<size_t>(options.max_events)));
+
   int free_agents = 0;
   for (int i = 0; i < N; ++i) {
     const scenario::AgentSpec& spec = scenario.agents[i];
@@ -631,6 +675,9 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
     }
     m.collision_events = col.agent_events[i];
     m.safety = col.agent_min[i];
+    m.workspace_violations = ws_count[i];
+    m.min_z = min_z[i];
+    m.max_z = max_z[i];
     free_agents += m.collision_events == 0 ? 1 : 0;
     r.agents.push_back(std::move(m));
   }
@@ -712,6 +759,16 @@ nlohmann::json toJson(const Report& r) {
                  {"events", events},
                  {"pairs", r.pairs},
                  {"pair_samples_checked", r.pair_samples_checked}};
+  nlohmann::json ws_events = nlohmann::json::array();
+  for (const WorkspaceViolation& e : r.workspace_events) {
+    ws_events.push_back({{"agent", e.agent_id},
+                         {"start", num(e.start)},
+                         {"end", num(e.end)},
+                         {"depth", num(e.depth)},
+                         {"depth_time", num(e.depth_time)},
+                         {"face", workspaceFaceName(e.face)}});
+  }
+  j["workspace"] = {{"violations", r.workspace_violations}, {"events", ws_events}};
   nlohmann::json agents = nlohmann::json::array();
   for (const AgentMetrics& m : r.agents) {
     nlohmann::json stops = nlohmann::json::array();
@@ -733,6 +790,9 @@ nlohmann::json toJson(const Report& r) {
                       {"lower_bound_time", num(m.lower_bound_time)},
                       {"time_efficiency", num(m.time_efficiency)},
                       {"collision_events", m.collision_events},
+                      {"workspace_violations", m.workspace_violations},
+                      {"min_z", num(m.min_z)},
+                      {"max_z", num(m.max_z)},
                       {"safety", toJson(m.safety)}});
   }
   j["agents"] = agents;
@@ -765,6 +825,13 @@ std::string toTable(const Report& r) {
   os << "         collisions " << r.collision_events << " (agent-agent " << r.agent_agent_events
      << ", agent-obstacle " << r.agent_obstacle_events << "), collision-free agents "
      << fmt("%.1f", s.collision_free_percent) << "%\n";
+  os << "         workspace violations " << r.workspace_violations << "\n";
+  for (size_t i = 0; i < std::min<size_t>(r.workspace_events.size(), 10); ++i) {
+    const WorkspaceViolation& e = r.workspace_events[i];
+    os << "           agent " << e.agent_id << " " << fmt("%.3f", e.start) << "-"
+       << fmt("%.3f", e.end) << " s, " << fmt("%.3f", e.depth) << " m past "
+       << workspaceFaceName(e.face) << " at t = " << fmt("%.3f", e.depth_time) << " s\n";
+  }
   const size_t shown = std::min<size_t>(r.events.size(), 10);
   for (size_t i = 0; i < shown; ++i) {
     const CollisionEvent& e = r.events[i];

@@ -392,6 +392,44 @@ std::string toString(const SkippedLine& s) {
   return "line " + std::to_string(s.line) + ": " + s.reason;
 }
 
+// The workspace: {min, max}, each [x, y, z] with null for an unbounded face.
+json workspaceJson(const Workspace& w) {
+  auto side = [](const Vec3& v) {
+    json a = json::array();
+    for (int k = 0; k < 3; ++k) a.push_back(std::isfinite(v[k]) ? json(v[k]) : json(nullptr));
+    return a;
+  };
+  return {{"min", side(w.min)}, {"max", side(w.max)}};
+}
+
+// Optional (logs written before the workspace existed have none: unbounded).
+void readWorkspace(const json& j, Workspace& out) {
+  out = Workspace::unbounded();
+  auto it = j.find("workspace");
+  if (it == j.end()) return;
+  if (!it->is_object()) throw FieldError("workspace", "expected an object" + got(*it));
+  for (const bool is_min : {true, false}) {
+    const char* key = is_min ? "min" : "max";
+    auto b = it->find(key);
+    if (b == it->end()) throw FieldError(std::string("workspace.") + key, "missing");
+    if (!b->is_array() || b->size() != 3) {
+      throw FieldError(std::string("workspace.") + key, "expected [x, y, z]" + got(*b));
+    }
+    for (int k = 0; k < 3; ++k) {
+      const json& x = (*b)[k];
+      double& dst = is_min ? out.min[k] : out.max[k];
+      if (x.is_null()) {
+        dst = (is_min ? -1.0 : 1.0) * std::numeric_limits<double>::infinity();
+      } else if (x.is_number() && std::isfinite(x.get<double>())) {
+        dst = x.get<double>();
+      } else {
+        throw FieldError(std::string("workspace.") + key, "expected numbers or null" + got(x));
+      }
+    }
+  }
+  if (const std::string e = out.validate(); !e.empty()) throw FieldError("workspace", e);
+}
+
 // --- to json ---------------------------------------------------------------------------------
 
 void to_json(json& j, const HeaderRecord& r) {
@@ -415,6 +453,7 @@ void to_json(json& j, const ScenarioRecord& r) {
        {"static_obstacles", std::move(fixed)},
        {"octomap_file", s.octomap_file},
        {"octomap_resolution", s.octomap_resolution},
+       {"workspace", workspaceJson(s.workspace)},
        {"yaml", r.yaml}};
 }
 
@@ -515,6 +554,7 @@ void from_json(const json& j, ScenarioRecord& r) {
   field(j, "octomap_file", s.octomap_file);
   field(j, "octomap_resolution", s.octomap_resolution);
   field(j, "yaml", out.yaml);
+  readWorkspace(j, s.workspace);
   if (!(s.goal_radius > 0.0)) throw FieldError("goal_radius", "must be > 0");
   std::set<int> ids;
   for (size_t i = 0; i < s.agents.size(); ++i) {

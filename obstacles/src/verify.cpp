@@ -64,6 +64,58 @@ CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own
                          others, t_begin, t_end, step);
 }
 
+WorkspaceReport checkWorkspace(const MovingBox& own, const Workspace& workspace, double t_begin,
+                               double t_end, double step) {
+  WorkspaceReport r;
+  long long n = 0;
+  if (std::string e = window(t_begin, t_end, step, &n); !e.empty()) {
+    r.error = e;
+    return r;
+  }
+  if (!own.position) {
+    r.error = "own position function is missing";
+    return r;
+  }
+  const Vec3& h = own.half_extent;
+  if (!h.allFinite() || (h.array() < 0.0).any()) {
+    r.error = "own half-extent must be finite and non-negative";
+    return r;
+  }
+  if (std::string e = workspace.validate(); !e.empty()) {
+    r.error = e;
+    return r;
+  }
+  for (long long j = 0; j <= n; ++j) {
+    const double t = sampleTime(t_begin, t_end, j, n);
+    const Vec3 c = own.position(t);
+    if (!c.allFinite()) {
+      r.error = "own position is not finite";
+      return r;
+    }
+    ++r.num_samples;
+    r.min_z = std::min(r.min_z, c.z());
+    bool out = false;
+    for (int k = 0; k < 3; ++k) {
+      const double below = workspace.min[k] - (c[k] - h[k]);  // -inf when unbounded
+      const double above = (c[k] + h[k]) - workspace.max[k];
+      out = out || below > 0.0 || above > 0.0;
+      if (std::isfinite(workspace.min[k]) && below > r.max_depth) {
+        r.max_depth = below;
+        r.max_depth_time = t;
+        r.face = 2 * k;
+      }
+      if (std::isfinite(workspace.max[k]) && above > r.max_depth) {
+        r.max_depth = above;
+        r.max_depth_time = t;
+        r.face = 2 * k + 1;
+      }
+    }
+    if (out) ++r.samples_outside;
+  }
+  r.inside = r.samples_outside == 0;
+  return r;
+}
+
 CollisionReport checkCollisions(const MovingBox& own, const std::vector<MovingBox>& others,
                                 double t_begin, double t_end, double step) {
   CollisionReport r;

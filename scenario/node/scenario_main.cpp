@@ -1,6 +1,6 @@
 // mader-scenario: reads and validates a scenario file and prints what the launcher needs.
 //   mader-scenario --check S.yaml     validate; print a one-line summary
-//   mader-scenario --agents S.yaml    one line per agent: id start goal half_extent v_max a_max
+//   mader-scenario --agents S.yaml    one line per agent: id start goal half_extent v_max a_max workspace
 //                                     (vectors as x,y,z)
 //   mader-scenario --schema           the format's keys as a markdown table
 // Exit codes: 0 valid, 1 invalid scenario, 2 bad command line.
@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
                 ->type_name("S.yaml");
   auto* a = app.add_option("--agents", agents,
                            "validate S.yaml and print one line per agent: id start goal "
-                           "half_extent v_max a_max (vectors as x,y,z)")
+                           "half_extent v_max a_max workspace (vectors as x,y,z; workspace as "
+                           "xmin,ymin,zmin,xmax,ymax,zmax)")
                 ->type_name("S.yaml");
   auto* s = app.add_flag("--schema", schema, "print the format's keys as a markdown table");
   c->excludes(a)->excludes(s);
@@ -54,7 +55,8 @@ int main(int argc, char** argv) {
   }
   for (const auto& ag : sc.agents) {
     std::cout << ag.id << " " << v3(ag.start) << " " << v3(ag.goal) << " " << v3(ag.half_extent)
-              << " " << v3(ag.v_max) << " " << v3(ag.a_max) << "\n";
+              << " " << v3(ag.v_max) << " " << v3(ag.a_max) << " "
+              << cli::formatWorkspace(sc.workspace) << "\n";
   }
   return 0;
 }

@@ -5,7 +5,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -185,7 +188,8 @@ const Table<Model>& boxTable() {
   return t;
 }
 
-const std::vector<std::string> kSections = {"defaults", "formation", "agents", "obstacles"};
+const std::vector<std::string> kSections = {"defaults", "formation", "agents", "obstacles",
+                                            "workspace"};
 const std::vector<std::string> kObstacleSections = {"random", "dynamic", "static"};
 
 // ---------------------------------------------------------------------------------------------
@@ -243,11 +247,21 @@ std::string validateImpl(const Scenario& s, const Origins* o) {
            " obstacles, dynamic and static together (got " + std::to_string(num_obstacles) + ")";
   }
 
+  if (std::string e = s.workspace.validate(); !e.empty()) return e;
   std::map<int, size_t> agent_ids;
   for (size_t i = 0; i < s.agents.size(); ++i) {
     const AgentSpec& a = s.agents[i];
     if (std::string e = check(agentTable(), a); !e.empty()) return agentLabel(i) + ": " + e;
     if (std::string e = check(limitsTable(), a); !e.empty()) return agentLabel(i) + ": " + e;
+    for (const auto& [what, p] : {std::pair<const char*, Vec3>{"start", a.start}, {"goal", a.goal}}) {
+      int face = -1;
+      const double depth = s.workspace.depthOutside(p, a.half_extent, &face);
+      if (depth > 0.0) {
+        return agentLabel(i) + ": " + what + " " + fmt(p) + " is outside the workspace (its box " +
+               "passes the " + workspaceFaceName(face) + " face by " + fmt(depth) + " m; workspace " +
+               fmt(s.workspace.min) + " to " + fmt(s.workspace.max) + ")";
+      }
+    }
     if (auto [it, fresh] = agent_ids.emplace(a.id, i); !fresh) {
       return agentLabel(i) + ": duplicate id (also " + agentLabel(it->second) + ")";
     }
@@ -316,6 +330,40 @@ std::string validateImpl(const Scenario& s, const Origins* o) {
 
 // ---------------------------------------------------------------------------------------------
 // Reading. Every reader returns false after recording the first error in Reader::error.
+
+// workspace: {min: [x, y, z], max: [x, y, z]}; a component may be -inf (min) or inf (max),
+// also as YAML's -.inf / .inf; a missing min or max keeps *w's.
+bool readWorkspace(Reader& r, const Value& v, Workspace* w) {
+  Map m;
+  if (!m.open(r, v) || !m.allow(r, {"min", "max"})) return false;
+  for (const bool is_min : {true, false}) {
+    const Value* b = m.get(is_min ? "min" : "max");
+    if (b == nullptr) continue;
+    const YAML::Node& n = b->node;
+    if (!n.IsSequence() || n.size() != 3) {
+      return r.fail(b->path, b->line,
+                    std::string("expected a list of exactly 3 numbers [x, y, z] (") +
+                        (is_min ? "-inf" : "inf") + ": unbounded), got " + describe(n));
+    }
+    Vec3 x;
+    for (int k = 0; k < 3; ++k) {
+      const Value e{n[k], lineOf(n[k]) > 0 ? lineOf(n[k]) : b->line,
+                    b->path + "[" + std::to_string(k) + "]"};
+      const std::string t = n[k].IsScalar() ? n[k].Scalar() : std::string();
+      if (is_min && (t == "-inf" || t == "-.inf" || t == "-.Inf" || t == "-.INF")) {
+        x[k] = -std::numeric_limits<double>::infinity();
+      } else if (!is_min && (t == "inf" || t == ".inf" || t == "+inf" || t == "+.inf" ||
+                             t == ".Inf" || t == ".INF")) {
+        x[k] = std::numeric_limits<double>::infinity();
+      } else if (!readValue(r, e, FieldSpec{}, &x[k])) {
+        return false;
+      }
+    }
+    (is_min ? w->min : w->max) = x;
+  }
+  if (std::string e = w->validate(); !e.empty()) return r.fail(m.name(), m.line(), e);
+  return true;
+}
 
 bool readAgent(Reader& r, const Value& v, const AgentSpec& defaults, int index, AgentSpec* a) {
   Map m;
@@ -545,6 +593,11 @@ std::string parseImpl(const std::string& text, const std::filesystem::path* base
     return r.error;
   }
 
+  s.workspace = defaultWorkspace(s.agents);
+  if (const Value* ws = top.get("workspace"); ws != nullptr && !readWorkspace(r, *ws, &s.workspace)) {
+    return r.error;
+  }
+
   if (std::string e = validateImpl(s, &origins); !e.empty()) return e;
   *out = std::move(s);
   return {};
@@ -640,11 +693,33 @@ std::string toYaml(const Scenario& s) {
   writeList(out, "dynamic", s.dynamic_obstacles, true);
   writeList(out, "static", s.static_obstacles, false);
   write(out, mapTable(), s);
+  out << YAML::EndMap;
+  out << YAML::Key << "workspace" << YAML::Value << YAML::BeginMap;
+  for (const bool is_min : {true, false}) {
+    const Vec3& b = is_min ? s.workspace.min : s.workspace.max;
+    out << YAML::Key << (is_min ? "min" : "max") << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int k = 0; k < 3; ++k) {
+      if (std::isinf(b[k])) out << (b[k] < 0 ? "-inf" : "inf");
+      else writeValue(out, FieldSpec{}, b[k]);
+    }
+    out << YAML::EndSeq;
+  }
   out << YAML::EndMap << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
 
 std::string validateScenario(const Scenario& s) { return validateImpl(s, nullptr); }
+
+Workspace defaultWorkspace(const std::vector<AgentSpec>& agents) {
+  Workspace w;
+  w.min.z() = 0.0;
+  double top = 0.0;
+  for (const AgentSpec& a : agents) {
+    top = std::max({top, a.start.z() + a.half_extent.z(), a.goal.z() + a.half_extent.z()});
+  }
+  if (std::isfinite(top)) w.max.z() = top + kDefaultCeilingClearance;
+  return w;
+}
 
 std::string schemaMarkdown() {
   std::string md =
@@ -680,6 +755,12 @@ std::string schemaMarkdown() {
   describe(staticTable(), "obstacles.static[].", &md);
   describe(boxTable(), "obstacles.static[].", &md);
   describe(mapTable(), "obstacles.", &md);
+  section("workspace", "map", "", "floor z = 0, ceiling 2 m above the highest start or goal box, no walls",
+          "the box every agent stays in; every start and goal box must lie inside");
+  section("workspace.min", "[x, y, z]", "numbers, or `-inf`: unbounded", "`[-inf, -inf, 0]`",
+          "m: walls at -x, -y and the floor");
+  section("workspace.max", "[x, y, z]", "numbers, or `inf`: unbounded, > `min`",
+          "`[inf, inf, ceiling]`", "m: walls at +x, +y and the ceiling");
   return md;
 }
 

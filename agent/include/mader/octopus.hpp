@@ -23,6 +23,10 @@ struct SearchProblem {
   // hulls[j] lists the obstacle sets C_ij (vertices as columns) of interval j, j < num_pol;
   // hulls[num_pol] (optional) the sets the terminal rest point q_{n-2} must be separated from.
   std::vector<std::vector<const Points3*>> hulls;
+  // The box the basis position points of every interval must stay in, and the box of the
+  // rest point q_{n-2} (both shrunk by the agent's half-extent; unbounded by default).
+  Workspace workspace = Workspace::unbounded();
+  Workspace rest_workspace = Workspace::unbounded();
 };
 
 struct SearchOptions {
@@ -59,6 +63,7 @@ struct SearchResult {
   long nodes_expanded = 0;
   long nodes_stored = 0;
   long lp_solves = 0;
+  long workspace_rejected = 0;  // nodes rejected because a basis point left the workspace
 };
 
 // Runs the search with a time budget (seconds of steady-clock time).

@@ -3,7 +3,8 @@
 // over the free control points q_3..q_{n-2} (q_{n-1} = q_n = q_{n-2}) and one plane per
 // (obstacle, interval) pair, subject to plane separation of the interval's basis points
 // from C_ij, the sphere S, per-axis velocity limits on the basis velocity points and per-axis
-// acceleration limits on the B-spline acceleration points. Solved with NLopt.
+// acceleration limits on the B-spline acceleration points, and the workspace box on the
+// interval's basis position points and on the rest point. Solved with NLopt.
 #pragma once
 
 #include <string>
@@ -44,6 +45,11 @@ struct OptimizerProblem {
   Basis basis = Basis::kMinvo;
   double omega = 1000.0;
   std::vector<SeparationPair> pairs;
+  // The box the basis position points of every interval must stay in, and the box of the rest
+  // point q_{n-2} (both already shrunk by the agent's half-extent; the planner relaxes the
+  // first to contain the start, see docs/planner.md). One row per point per bounded face.
+  Workspace workspace = Workspace::unbounded();
+  Workspace rest_workspace = Workspace::unbounded();
 };
 
 struct OptimizerOptions {
@@ -106,17 +112,20 @@ class TrajectoryNlp {
   void constraints(const double* x, double* c, double* jac) const;
   double maxViolation(const double* x) const;
   // The rows that depend on the control points (own-side separation rows, 4 per pair, then
-  // sphere, velocity and acceleration rows, as in constraints()), with the Jacobian over the
+  // sphere, velocity, acceleration and workspace rows, as in constraints()), with the Jacobian over the
   // control-point variables only (numQRows() x 3 numFreePoints(), row-major) if jac_q != nullptr.
   int numQRows() const { return 4 * static_cast<int>(p_.pairs.size()) + nc_ - sep_end_; }
   void constraintsQ(const double* x, double* c, double* jac_q) const;
 
   // Constraint rows come in families, in this order: [0, sepEnd) plane separation,
-  // [sepEnd, sphereEnd) sphere, [sphereEnd, velocityEnd) velocity, [velocityEnd, numConstraints())
-  // acceleration.
+  // [sepEnd, sphereEnd) sphere, [sphereEnd, velocityEnd) velocity, [velocityEnd,
+  // accelerationEnd) acceleration, [accelerationEnd, numConstraints()) workspace: per
+  // interval, per basis point, per bounded face of p.workspace ((lo - x) or (x - hi), in
+  // metres), then the rest point per bounded face of p.rest_workspace.
   int sepEnd() const { return sep_end_; }
   int sphereEnd() const { return sep_end_ + 4 * p_.num_pol; }
   int velocityEnd() const { return sphereEnd() + 18 * p_.num_pol; }
+  int accelerationEnd() const { return velocityEnd() + 6 * (n_ - 2); }
 
   // Bounds on the variables for the solver.
   void bounds(const std::vector<double>& x0, std::vector<double>* lb, std::vector<double>* ub) const;

@@ -38,6 +38,13 @@ struct PlannerOptions {
   double verify_tol = 1e-2;
   // Radius factor of the one retry after a failed plan (0: no retry); see Planner::plan.
   double fallback_radius_factor = 0.5;
+  // The workspace (PlanRequest::workspace) is enforced on a box this much (m) inside the
+  // nominal one (the workspace shrunk by half_extent), so the optimizer's feasibility tolerance
+  // cannot take the agent's box out of the workspace.
+  double workspace_margin = 0.01;
+  // A start whose box lies outside the workspace by at most this much (m) is accepted and
+  // the plan brings it back in (see docs/planner.md); further out the request is invalid.
+  double workspace_start_tolerance = 0.1;
 
   // Empty when valid, else what is wrong.
   std::string validate() const;
@@ -62,6 +69,8 @@ struct PlanRequest {
   std::vector<Box> static_boxes;
   double search_budget_s = 0.0;     // kappa * delta t
   double optimizer_budget_s = 0.0;  // mu * delta t
+  // The box the agent's box must stay in (floor, ceiling, walls); unbounded by default.
+  Workspace workspace = Workspace::unbounded();
 };
 
 enum class PlanStatus {
@@ -112,7 +121,8 @@ class Planner {
 
 // Checks a candidate (control points and planes) against every constraint of the problem
 // with nominal limits (velocity and acceleration exactly, separation to sep_tol of its margin
-// of 1, the sphere to 1e-2); returns an empty string when it holds, else the first violation.
+// of 1, the sphere to 1e-2, the workspace to 2 mm of p.workspace and p.rest_workspace, which
+// the planner puts workspace_margin inside the nominal box); returns an empty string when it holds, else the first violation.
 std::string verifyCandidate(const OptimizerProblem& p, const std::vector<Vec3>& q,
                             const std::vector<Plane>& planes, double sep_tol);
 

@@ -27,6 +27,7 @@ std::string AgentConfig::validate() const {
   if (id < 0 || id >= dds::kMaxId) return "--id must be in [0, 1000000)";
   if (!has_start || !has_goal) return "--start and --goal are required";
   if (!start.allFinite() || !goal.allFinite()) return "--start and --goal must be finite";
+  if (const std::string e = workspace.validate(); !e.empty()) return "--workspace: " + e;
   if (domain > 230) return "--domain must be in [0, 230]";
   if (!(alpha >= 1.0) || !std::isfinite(alpha)) return "alpha must be >= 1";
   if (!(kappa > 0) || !(mu > 0) || !(kappa + mu < 1.0)) return "need kappa, mu > 0, kappa + mu < 1";
@@ -139,6 +140,8 @@ const std::vector<Setting>& settings() {
         vec3("half_extent", [](A* a) -> Vec3& { return a->planner.half_extent; }, "own box half-size x,y,z (m)"),
         vec3("v_max", [](A* a) -> Vec3& { return a->planner.v_max; }, "velocity limit per axis x,y,z (m/s)"),
         vec3("a_max", [](A* a) -> Vec3& { return a->planner.a_max; }, "acceleration limit per axis x,y,z (m/s^2)"),
+        {"workspace", "box to stay in: xmin,ymin,zmin,xmax,ymax,zmax (m; -inf/inf: unbounded)",
+         [](const std::string& x, A* a) { return cli::parseWorkspace(x, &a->workspace); }},
         number("gamma", [](A* a) -> double& { return a->planner.gamma; }, "sampling step of obstacle predictions (s)"),
         number("alloc_factor", [](A* a) -> double& { return a->planner.alloc_factor; },
                "plan duration over the per-axis minimum time"),

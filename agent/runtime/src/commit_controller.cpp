@@ -77,6 +77,7 @@ Iteration CommitController::step() {
     req.static_boxes = lock.boxesNear(req.p, c_.planner.radius + 1.0, c_.max_map_boxes);
   }
   req.terminal_goal = standoff_.planningGoal(g);
+  req.workspace = c_.workspace;
   req.search_budget_s = c_.kappa * delta_t / clock_->rate();
   req.optimizer_budget_s = c_.mu * delta_t / clock_->rate();
   const double w0 = clock_->wallNow();

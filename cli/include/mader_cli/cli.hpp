@@ -28,6 +28,11 @@ std::string parseNumber(const std::string& text, double* out);  // finite, decim
 std::string parseInteger(const std::string& text, long long lo, long long hi, long long* out);
 std::string parseUnsigned(const std::string& text, std::uint64_t hi, std::uint64_t* out);
 std::string parseVec3(const std::string& text, Vec3* out);  // "x,y,z", 3 finite numbers
+// A workspace box "xmin,ymin,zmin,xmax,ymax,zmax": finite numbers, or -inf (a min) and inf (a
+// max) for an unbounded face; validated (Workspace::validate).
+std::string parseWorkspace(const std::string& text, Workspace* out);
+// The text parseWorkspace reads back to the same box (numbers in their shortest exact form).
+std::string formatWorkspace(const Workspace& w);
 std::string parseIdList(const std::string& text, std::vector<int>* out);  // "0,1,5" (dds::parseIdList); "" = none
 // "a,b,c" split at commas; an empty text is an empty list, an empty item is kept.
 std::vector<std::string> splitList(const std::string& text);

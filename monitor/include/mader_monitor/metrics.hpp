@@ -1,6 +1,7 @@
 // Safety and performance metrics of a run, computed from what was flown (docs/design.md#monitor),
 // not from what the agents say about themselves. Pure: no DDS, no clock, no threads.
 //
+// Every agent's box is also checked against the scenario's workspace on the same grid.
 // Collisions are checked between every pair of agents and between every agent and every
 // obstacle (dynamic ones on their true motion from the scenario models, static ones too), on a
 // uniform grid of step <= MetricsOptions::step over [t_start, t_end] with both ends included:
@@ -80,6 +81,17 @@ struct CollisionEvent {
   double min_ratio_time = kNaN;
 };
 
+// A maximal run of consecutive grid samples at which an agent's box is not inside the
+// scenario's workspace (Workspace::containsBox fails).
+struct WorkspaceViolation {
+  int agent_id = 0;
+  double start = kNaN;  // first and last grid sample of the run (s)
+  double end = kNaN;
+  double depth = kNaN;       // deepest: how far the box passed a face (m), > 0
+  double depth_time = kNaN;  // when
+  int face = -1;             // which face then (workspaceFaceName: -x, +x, -y, +y, -z, +z)
+};
+
 // Where a minimum of the safety ratio occurs. ratio is +inf when there was no pair.
 struct SafetyMin {
   double ratio = std::numeric_limits<double>::infinity();
@@ -114,6 +126,10 @@ struct AgentMetrics {
   double time_efficiency = kNaN;  // completion_time / lower_bound_time (NaN if either is 0/NaN)
   int collision_events = 0;       // events involving this agent
   SafetyMin safety;               // the agent's own minimum over its pairs
+  // The workspace check on the collision grid: violations (runs) of this agent, and the lowest
+  // and highest centre z flown.
+  int workspace_violations = 0;
+  double min_z = kNaN, max_z = kNaN;
 };
 
 struct SwarmMetrics {
@@ -159,6 +175,10 @@ struct Report {
   int agent_agent_events = 0;
   int agent_obstacle_events = 0;
   std::vector<CollisionEvent> events;  // sorted by start, at most max_events
+  // Every agent's box against the workspace on the same grid; a run fails on a violation as
+  // on a collision.
+  int workspace_violations = 0;                         // all runs
+  std::vector<WorkspaceViolation> workspace_events;     // by start, at most max_events
   SafetyMin safety;                    // over all pairs
   SafetyMin safety_agent_agent;
   SafetyMin safety_agent_obstacle;

@@ -75,6 +75,25 @@ CollisionReport checkCollisions(const PiecewisePolynomial& traj, const Vec3& own
 CollisionReport checkCollisions(const MovingBox& own, const std::vector<MovingBox>& others,
                                 double t_begin, double t_end, double step = kDefaultStep);
 
+struct WorkspaceReport {
+  std::string error;    // empty when the inputs were valid
+  bool inside = false;  // the box is inside the workspace at every sample (boundaries inclusive)
+  // The largest distance by which the box passes a bounded face (<= 0 when inside; -inf when no
+  // face is bounded), when, and which face (0..5: -x, +x, -y, +y, -z, +z; -1 when none).
+  double max_depth = -std::numeric_limits<double>::infinity();
+  double max_depth_time = std::numeric_limits<double>::quiet_NaN();
+  int face = -1;
+  double min_z = std::numeric_limits<double>::infinity();  // lowest centre z sampled
+  long long samples_outside = 0;
+  long long num_samples = 0;
+};
+
+// Samples [t_begin, t_end] as checkCollisions does and tests the box of `own` against each
+// bounded face of the workspace, axis by axis. Errors: the window and step as above, a missing
+// own position or a non-finite one, non-finite or negative half-extents, an invalid workspace.
+WorkspaceReport checkWorkspace(const MovingBox& own, const Workspace& workspace, double t_begin,
+                               double t_end, double step = kDefaultStep);
+
 struct LimitReport {
   std::string error;                     // empty when the inputs were valid
   bool ok = false;                       // both ratios <= 1 + tol

@@ -38,7 +38,17 @@ struct Scenario {
   std::vector<ObstacleSpec> static_obstacles;  // boxes published in the OctoMap
   std::string octomap_file;                    // optional .bt file with more static obstacles
   double octomap_resolution = 0.1;             // m, for the map built from static_obstacles
+  // The box every agent stays in (floor, ceiling, walls). Without a `workspace` key:
+  // defaultWorkspace(agents). An unbounded face is -inf / inf.
+  Workspace workspace = Workspace::unbounded();
 };
+
+// Height of the default ceiling above the highest start or goal box (m).
+inline constexpr double kDefaultCeilingClearance = 2.0;
+// The workspace of a scenario without a `workspace` key: the floor z = 0, a ceiling
+// kDefaultCeilingClearance above the highest top of a start or goal box (room to climb over
+// an agent or obstacle, not to leave the scene upwards), no walls.
+Workspace defaultWorkspace(const std::vector<AgentSpec>& agents);
 
 // Boxes overlap when |delta_k| < h_a,k + h_b,k on all three axes (touching is allowed).
 inline bool boxesOverlap(const Vec3& ca, const Vec3& ha, const Vec3& cb, const Vec3& hb) {
@@ -103,7 +113,8 @@ std::string schemaMarkdown();
 // values, positive sizes and limits, obstacle models valid (Model::validate), dynamic obstacles
 // moving (trefoil or up-down) and static ones Static, starts not overlapping each other or any
 // obstacle at t = 0, goals not overlapping each other or any static obstacle (boxesOverlap),
-// and every value in its schema range (goal_radius > 0, timeout > 0, octomap_resolution in
+// every start and goal box inside the workspace (Workspace::containsBox), and every value in
+// its schema range (goal_radius > 0, timeout > 0, octomap_resolution in
 // [kMinOctomapResolution, kMaxOctomapResolution], ...). The message names what failed, e.g.
 // "agents[1] (id 1): start [0.2, 0.1, 1] overlaps the start of agents[0] (id 0) [0, 0, 1]".
 std::string validateScenario(const Scenario& s);

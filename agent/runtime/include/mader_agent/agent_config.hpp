@@ -36,6 +36,9 @@ struct AgentConfig {
   double state_hz = 100.0;       // state messages per second of wall time
   size_t max_map_boxes = 64;     // static boxes per plan, read from the map at coarser depths
   PlannerOptions planner = runtimePlannerOptions();
+  // The box the agent stays in (floor, ceiling, walls), copied into every PlanRequest;
+  // unbounded unless given (mader-scenario --agents passes the scenario's).
+  Workspace workspace = Workspace::unbounded();
   bool hold_configured = false;  // terminal_hold_s came from the configuration file
   // Deconfliction: MADER's check/recheck, or robust mode (candidate, delay check, commit).
   bool robust = false;
