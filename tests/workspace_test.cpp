@@ -86,7 +86,7 @@ TEST(Workspace, ShrunkKeepsUnboundedFaces) {
   EXPECT_EQ(s.max.z(), kInf);
   EXPECT_TRUE(s.validate().empty());
   // Shrunk past its size it is no longer valid.
-  EXPECT_NE(w.shrunk(Vec3(2.5, 0, 0)).validate().find("min < max"), std::string::npos);
+  EXPECT_NE(w.shrunk(Vec3(0, 2.5, 0)).validate().find("min < max"), std::string::npos);
 }
 
 TEST(Workspace, ValidateNamesWhatIsWrong) {
