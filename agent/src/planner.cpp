@@ -232,12 +232,7 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   const Vec3 to_goal = req.terminal_goal - d;
   const double dist = to_goal.norm();
   res.goal_is_terminal = dist <= radius;
-  // The intervals are held to plan_ws widened to contain the start (a start in the margin, or
-  // slightly outside, can then be planned from), the rest point to plan_ws itself, so a plan
-  // that starts outside comes back in. A local goal outside is moved onto the rest point's box.
-  Workspace interval_ws = plan_ws;
-  interval_ws.min = interval_ws.min.cwiseMin(d);
-  interval_ws.max = interval_ws.max.cwiseMax(d);
+  // A local goal outside the workspace is moved onto the rest point's box (plan_ws).
   const Vec3 g =
       (res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (radius / dist)))
           .cwiseMax(plan_ws.min)
@@ -262,6 +257,29 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   op.a_max = o.a_max;
   op.basis = o.basis;
   op.omega = o.omega;
+  // The intervals are held to plan_ws, widened on each face the start lies beyond just enough
+  // to contain the start and the basis points of the first interval with the free points held
+  // at q_2 (what the initial state alone implies; MINVO points reach a little beyond the
+  // control points); the rest point to plan_ws itself: a start in the margin or slightly outside can be planned from, and the
+  // plan comes back in.
+  // The intervals get half the margin more room than the rest point: an agent at rest on the
+  // rest point's box can lift off (the basis points of a first interval that starts at rest
+  // reach a little below the start).
+  Workspace interval_ws = nominal_ws.shrunk(Vec3::Constant(0.5 * o.workspace_margin));
+  {
+    Mat34 Q;
+    Q << op.q0, op.q1, op.q2, op.q2;
+    const Mat34 P = Q * SplineMaps(M, dt, o.basis).pos[0];
+    for (int k = 0; k < 3; ++k) {  // only on the faces the start itself is beyond
+      const double room = 0.5 * o.workspace_margin;  // as on the box: lift-off from rest
+      if (d[k] < interval_ws.min[k]) {
+        interval_ws.min[k] = std::min(d[k], P.row(k).minCoeff()) - room;
+      }
+      if (d[k] > interval_ws.max[k]) {
+        interval_ws.max[k] = std::max(d[k], P.row(k).maxCoeff()) + room;
+      }
+    }
+  }
   op.workspace = interval_ws;
   op.rest_workspace = plan_ws;
 
