@@ -704,7 +704,10 @@ TEST(ScenarioYaml, WrittenLayout) {
             "  dynamic: []\n"
             "  static:\n"
             "    - {id: 1000, center: [2, 5, 2], half_extent: [0.2, 0.2, 2]}\n"
-            "  octomap_resolution: 0.1\n");
+            "  octomap_resolution: 0.1\n"
+            "workspace:\n"
+            "  min: [-inf, -inf, -inf]\n"
+            "  max: [inf, inf, inf]\n");
 }
 
 // Names and paths that YAML would otherwise read as something else come back as the same text.
