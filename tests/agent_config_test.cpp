@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "mader_cli/cli.hpp"
+
 #include <fstream>
 #include <vector>
 
@@ -43,6 +45,32 @@ TEST(AgentConfig, ReadsTheCommandLine) {
   EXPECT_DOUBLE_EQ(c.partitions[1].t0, 5.0);
   // Robust mode's terminal hold unless the configuration file sets one.
   EXPECT_DOUBLE_EQ(c.planner.terminal_hold_s, agent::kRobustTerminalHold);
+}
+
+// The workspace: a flag and a YAML key, -inf / inf for unbounded faces, validated strictly.
+TEST(AgentConfig, WorkspaceIsAFlagAndAKey) {
+  AgentConfig c;
+  EXPECT_FALSE(c.workspace.bounded(4));  // unbounded unless given
+  ASSERT_EQ(parse({"--id", "1", "--start", "0,0,1", "--goal", "1,0,1", "--workspace",
+                   "-inf,-2,0,inf,2,3.5"},
+                  &c)
+                .kind,
+            ParseOutcome::Kind::kRun);
+  EXPECT_EQ(c.workspace.min, Vec3(-HUGE_VAL, -2, 0));
+  EXPECT_EQ(c.workspace.max, Vec3(HUGE_VAL, 2, 3.5));
+  EXPECT_EQ(cli::formatWorkspace(c.workspace), "-inf,-2,0,inf,2,3.5");
+  AgentConfig y;
+  parseAgentYaml("workspace: [-inf, -inf, 0, inf, inf, 6]\n", "w.yaml", &y);
+  EXPECT_EQ(y.workspace.min.z(), 0.0);
+  EXPECT_EQ(y.workspace.max.z(), 6.0);
+  for (const char* bad : {"0,0,0,1,1", "0,0,1,1,1,0", "inf,0,0,1,1,1", "0,0,0,1,1,-inf",
+                          "0,0,nan,1,1,1", "0,0,0,1,1,x"}) {
+    AgentConfig d;
+    const ParseOutcome p =
+        parse({"--id", "1", "--start", "0,0,1", "--goal", "1,0,1", "--workspace", bad}, &d);
+    EXPECT_NE(p.kind, ParseOutcome::Kind::kRun) << bad;
+    EXPECT_NE(p.text.find("workspace"), std::string::npos) << bad << ": " << p.text;
+  }
 }
 
 TEST(AgentConfig, MaderModeKeepsTheRuntimeHold) {
