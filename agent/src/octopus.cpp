@@ -66,6 +66,7 @@ const char* toString(Rejection r) {
     case Rejection::kLittleProgress: return "little_progress";
     case Rejection::kTimedOut: return "timed_out";
     case Rejection::kExhausted: return "exhausted";
+    case Rejection::kWorkspace: return "workspace";
     case Rejection::kCount: break;
   }
   return "unknown";
@@ -163,7 +164,17 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
     last_plane[j].resize(p.hulls[j].size());
     has_plane[j].assign(p.hulls[j].size(), 0);
   }
+  // The workspace on the basis position points of interval j (boundaries inclusive).
+  auto insideWorkspace = [&](int j, const Vec3* q4) {
+    Mat34 Q;
+    for (int m = 0; m < 4; ++m) Q.col(m) = q4[m];
+    const Mat34 P = Q * maps.pos[j];
+    for (int k = 0; k < 4; ++k)
+      if (!p.workspace.containsBox(P.col(k), Vec3::Zero())) return false;
+    return true;
+  };
   auto separableFromAll = [&](int j, const Vec3* q4, bool rest = false) {
+    if (j < M && !insideWorkspace(j, q4)) return ++rej[Rejection::kWorkspace], false;
     if (j < M && !withinLimits(j, q4)) return false;
     if (j >= nh_all) return true;
     const Mat34 V = intervalPoints(maps, j, q4);
@@ -211,6 +222,10 @@ SearchResult octopusSearch(const SearchProblem& p, const SearchOptions& o, doubl
         const Vec3 a[4] = {q4[1], q4[2], node.q, node.q};
         const Vec3 b[4] = {q4[2], node.q, node.q, node.q};
         const Vec3 rest[4] = {node.q, node.q, node.q, node.q};
+        if (!p.rest_workspace.containsBox(node.q, Vec3::Zero())) {  // the rest point
+          ++rej[Rejection::kWorkspace];
+          continue;
+        }
         if (!separableFromAll(n - 4, a, true) || !separableFromAll(n - 3, b, true) ||
             !separableFromAll(M, rest, true)) {
           continue;

@@ -30,7 +30,7 @@ tail -30 "$out/run.log"
 stop_hogs
 [[ -f "$out/run/report.json" ]] || { echo "hog_run.sh: FAILED: no report (swap.sh exit $rc)" >&2; exit 1; }
 # A number from report.json (indented, one key per line): the largest value of KEY.
-max_of() { grep -o "\"$1\": [-0-9.e+]*" "$out/run/report.json" | awk '{ if ($2 > m || NR == 1) m = $2 } END { print m + 0 }'; }
+max_of() { { grep -o "\"$1\": [-0-9.e+]*" "$out/run/report.json" || true; } | awk '{ if ($2 > m || NR == 1) m = $2 } END { print m + 0 }'; }
 events=$(max_of collision_events) ws=$(max_of violations)
 escapes=$(max_of escape_committed) share=$(max_of share_median)
 echo "hog: collision events $events, workspace violations $ws, escapes committed $escapes, median CPU share $share (swap.sh exit $rc)"

@@ -28,6 +28,10 @@ struct SearchProblem {
   // without a kind counts as kUnknown).
   enum class HullKind { kAgent, kDynamicObstacle, kStatic, kUnknown };
   std::vector<std::vector<HullKind>> kinds;
+  // The box the basis position points of every interval must stay in, and the box of the
+  // rest point q_{n-2} (both shrunk by the agent's half-extent; unbounded by default).
+  Workspace workspace = Workspace::unbounded();
+  Workspace rest_workspace = Workspace::unbounded();
 };
 
 // Why candidates were turned away: one count per rejection, for the first condition that
@@ -51,6 +55,7 @@ enum class Rejection {
   kLittleProgress,  // a complete path that ended without min_progress
   kTimedOut,        // a search stopped by its time budget
   kExhausted,       // a search that ran out of open nodes
+  kWorkspace,       // an interval's basis points or the rest point outside the workspace
   kCount
 };
 // snake_case names ("sample_sphere", ...), as in dumps and bench tables.

@@ -72,6 +72,8 @@ struct Fields<PlannerOptions> {
     v("optimizer", o.optimizer);
     v("verify_tol", o.verify_tol);
     v("fallback_radius_factor", o.fallback_radius_factor);
+    v("workspace_margin", o.workspace_margin);
+    v("workspace_start_tolerance", o.workspace_start_tolerance);
   }
 };
 
@@ -115,6 +117,7 @@ struct Fields<PlanRequest> {
     v("terminal_goal", o.terminal_goal);
     v("others", o.others);
     v("static_boxes", o.static_boxes);
+    v("workspace", o.workspace);
     v("search_budget_s", o.search_budget_s);
     v("optimizer_budget_s", o.optimizer_budget_s);
   }
@@ -171,6 +174,8 @@ json write(unsigned long x) { return x; }
 json write(bool x) { return x; }
 json write(const std::string& x) { return x; }
 json write(const Vec3& x) { return json::array({x.x(), x.y(), x.z()}); }
+// An unbounded side of the workspace is null (an infinity), as in the run log.
+json write(const Workspace& w) { return json{{"min", write(w.min)}, {"max", write(w.max)}}; }
 json write(const Mat34& c) {
   json axes = json::array();
   for (int k = 0; k < 3; ++k) axes.push_back(json::array({c(k, 0), c(k, 1), c(k, 2), c(k, 3)}));
@@ -257,6 +262,27 @@ void read(const json& v, std::string& x, const std::string& path) {
 void read(const json& v, Vec3& x, const std::string& path) {
   if (!v.is_array() || v.size() != 3) fail(path, "expected 3 numbers" + got(v));
   for (int k = 0; k < 3; ++k) read(v[k], x[k], path + "[" + std::to_string(k) + "]");
+}
+void read(const json& v, Workspace& w, const std::string& path) {
+  if (!v.is_object()) fail(path, "expected an object with min and max");
+  for (const auto& [key, value] : v.items()) {
+    if (key != "min" && key != "max") fail(path + "." + key, "unknown field");
+  }
+  for (const char* side : {"min", "max"}) {
+    const std::string p = path + "." + side;
+    if (!v.contains(side)) fail(p, "missing");
+    const json& a = v[side];
+    if (!a.is_array() || a.size() != 3) fail(p, "expected 3 numbers or nulls");
+    Vec3& x = side[1] == 'i' ? w.min : w.max;
+    const double open = side[1] == 'i' ? -std::numeric_limits<double>::infinity()
+                                        : std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      if (a[k].is_null()) x[k] = open;
+      else read(a[k], x[k], p + "[" + std::to_string(k) + "]");
+    }
+  }
+  const std::string e = w.validate();
+  if (!e.empty()) fail(path, e);
 }
 void read(const json& v, Mat34& c, const std::string& path) {
   if (!v.is_array() || v.size() != 3) fail(path, "expected 3 axes of [a, b, c, d]" + got(v));

@@ -40,6 +40,8 @@ struct AgentConfig {
   // the planner has not delivered one and the committed trajectory would be hit before the next
   // plan can be expected.
   bool escape = true;
+  // The box the agent stays in (floor, ceiling, walls), copied into every PlanRequest;
+  // unbounded unless given (mader-scenario --agents passes the scenario's).
   Workspace workspace = Workspace::unbounded();
   bool hold_configured = false;  // terminal_hold_s came from the configuration file
   // Deconfliction: MADER's check/recheck, or robust mode (candidate, delay check, commit).
