@@ -56,6 +56,8 @@ PlannerOptions unusualOptions() {
   o.optimizer.alternating_keep = 0.07;
   o.verify_tol = 2e-2;
   o.fallback_radius_factor = 0.4;
+  o.workspace_margin = 0.02;
+  o.workspace_start_tolerance = 0.2;
   return o;
 }
 
@@ -109,6 +111,10 @@ TEST(PlanJson, RoundTripIsExactAndEveryFieldIsWritten) {
   EXPECT_EQ(back.rejections, d.rejections);
   ASSERT_EQ(back.request.others.size(), d.request.others.size());
   ASSERT_EQ(back.request.static_boxes.size(), d.request.static_boxes.size());
+  // The workspace, its unbounded faces included (written as null).
+  EXPECT_EQ(back.request.workspace.min, d.request.workspace.min);
+  EXPECT_EQ(back.request.workspace.max, d.request.workspace.max);
+  EXPECT_FALSE(std::isfinite(d.request.workspace.max.z()));
   for (size_t i = 0; i < d.request.others.size(); ++i) {
     EXPECT_EQ(back.request.others[i].kind, d.request.others[i].kind);
     EXPECT_EQ(back.request.others[i].id, d.request.others[i].id);
@@ -186,8 +192,12 @@ TEST(PlanJson, TruncatedAndMalformedTextIsRefused) {
 }
 
 TEST(PlanJson, UnknownMissingAndMistypedFieldsAreRefused) {
-  expectError(edited([](json& j) { j["request"]["workspace"] = json::object(); }),
-              "request.workspace: unknown field");
+  expectError(edited([](json& j) { j["request"]["bogus"] = json::object(); }),
+              "request.bogus: unknown field");
+  expectError(edited([](json& j) { j["request"]["workspace"].erase("min"); }),
+              "request.workspace.min: missing");
+  expectError(edited([](json& j) { j["request"]["workspace"]["max"][2] = -5.0; }),
+              "request.workspace: workspace");
   expectError(edited([](json& j) { j["options"]["search"].erase("max_nodes"); }),
               "options.search.max_nodes: missing");
   expectError(edited([](json& j) { j.erase("outcome"); }), "outcome: missing");

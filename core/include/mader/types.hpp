@@ -21,9 +21,6 @@ struct Box {
   Vec3 half_extent = Vec3::Zero();
 };
 
-  }
-};
-
 // A plane n.x + d = 0.
 struct Plane {
   Vec3 n = Vec3::Zero();
