@@ -8,6 +8,7 @@
 
 #include <random>
 
+#include "agent_test_util.hpp"
 #include "mader/bspline.hpp"
 
 namespace mader {
@@ -29,15 +30,7 @@ PiecewisePolynomial randomPiecewise(std::mt19937_64* rng, double t0, int segment
   return p;
 }
 
-PiecewisePolynomial line(const Vec3& p0, double t0, const Vec3& p1, double t1) {
-  PiecewisePolynomial p;
-  p.times = {t0, t1};
-  Mat34 c = Mat34::Zero();
-  c.col(2) = p1 - p0;
-  c.col(3) = p0;
-  p.coeffs = {c};
-  return p;
-}
+using test::lineTrajectory;
 
 bool overlap(const Vec3& a, const Vec3& ha, const Vec3& b, const Vec3& hb) {
   return ((a - b).cwiseAbs().array() < (ha + hb).array()).all();
@@ -101,7 +94,7 @@ TEST(Escape, SampledWorldNeverCallsATouchingPairClear) {
 }
 
 TEST(Escape, StaticBoxesAndTheWorkspaceAreChecked) {
-  const PiecewisePolynomial down = line(Vec3(0, 0, 1), 0.0, Vec3(0, 0, -1), 2.0);
+  const PiecewisePolynomial down = lineTrajectory(Vec3(0, 0, 1), 0.0, Vec3(0, 0, -1), 2.0);
   Workspace floor;
   floor.min.z() = 0.0;
   Box b;
@@ -158,7 +151,7 @@ TEST(Escape, GetsOutOfTheWayOfAnObstacleComingThroughTheRestPoint) {
   OtherTrajectory ob;
   ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
   ob.half_extent = Vec3::Constant(0.3);
-  ob.trajectory = line(Vec3(3.3, 0, 1), 10.0, Vec3(-14.7, 0, 1), 16.0);
+  ob.trajectory = lineTrajectory(Vec3(3.3, 0, 1), 10.0, Vec3(-14.7, 0, 1), 16.0);
   r.others = {ob};
   const EscapeResult res = planEscape(r, o);
   ASSERT_TRUE(res.found) << res.message;
@@ -185,7 +178,7 @@ TEST(Escape, StaysClearOfAgentsAndBoxesAndPrefersTheGoal) {
   OtherTrajectory agent;
   agent.kind = OtherTrajectory::Kind::kAgent;
   agent.half_extent = Vec3::Constant(0.15);
-  agent.trajectory = line(Vec3(0, 0.6, 1), 0.0, Vec3(0, 0.6, 1), 1.0);
+  agent.trajectory = lineTrajectory(Vec3(0, 0.6, 1), 0.0, Vec3(0, 0.6, 1), 1.0);
   r.others = {agent};
   Box pillar;
   pillar.center = Vec3(0.8, 0, 2);

@@ -83,6 +83,24 @@ void CommitController::fillCounters(IterationStats* st) {
   st->fault_duplicated = static_cast<uint32_t>(k.fault_duplicated);
 }
 
+long CommitController::snapshot(const PiecewisePolynomial& committed, double t_a, const Vec3& g,
+                                PlanRequest* req) {
+  long c0 = 0;
+  {
+    Inbox::Guard lock = inbox_->lock();
+    req->t_in = t_a;
+    req->p = committed.position(t_a);
+    req->v = committed.velocity(t_a);
+    req->a = committed.acceleration(t_a);
+    req->others = lock.store().snapshot();
+    c0 = lock.store().arrivals();
+    req->static_boxes = lock.boxesNear(req->p, c_.planner.radius + 1.0, c_.max_map_boxes);
+  }
+  req->terminal_goal = standoff_.planningGoal(g);
+  req->workspace = c_.workspace;
+  return c0;
+}
+
 double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc,
                                 double w0, double cpu0, const Vec3& g, IterationStats* st) {
   const Vec3& he = c_.planner.half_extent;
@@ -200,20 +218,17 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   const double allowance = std::max(0.05, 4.0 * escape_s_);
   const double t_a = t1 + allowance + (c_.robust ? c_.delta_dc : 0.0);
   st.delta_t = allowance;
+  PlanRequest req;
+  const long c0 = snapshot(committed, t_a, g, &req);
   EscapeRequest er;
-  long c0 = 0;
-  {
-    Inbox::Guard lock = inbox_->lock();
-    er.t_in = t_a;
-    er.p = committed.position(t_a);
-    er.v = committed.velocity(t_a);
-    er.a = committed.acceleration(t_a);
-    er.others = lock.store().snapshot();
-    c0 = lock.store().arrivals();
-    er.static_boxes = lock.boxesNear(er.p, c_.planner.radius + 1.0, c_.max_map_boxes);
-  }
-  er.goal = standoff_.planningGoal(g);
-  er.workspace = c_.workspace;
+  er.t_in = req.t_in;
+  er.p = req.p;
+  er.v = req.v;
+  er.a = req.a;
+  er.goal = req.terminal_goal;
+  er.others = std::move(req.others);
+  er.static_boxes = std::move(req.static_boxes);
+  er.workspace = req.workspace;
   EscapeOptions eo;
   eo.num_pol = c_.planner.num_pol;
   eo.v_max = c_.planner.v_max;
@@ -294,19 +309,7 @@ Iteration CommitController::step() {
   const double dc = c_.robust ? (threat ? c_.delta_dc : horizon_.value()) : 0.0;
   const double t_a = t1 + delta_t + dc;
   PlanRequest req;
-  long c0 = 0;
-  {
-    Inbox::Guard lock = inbox_->lock();
-    req.t_in = t_a;
-    req.p = committed.position(t_a);
-    req.v = committed.velocity(t_a);
-    req.a = committed.acceleration(t_a);
-    req.others = lock.store().snapshot();
-    c0 = lock.store().arrivals();
-    req.static_boxes = lock.boxesNear(req.p, c_.planner.radius + 1.0, c_.max_map_boxes);
-  }
-  req.terminal_goal = standoff_.planningGoal(g);
-  req.workspace = c_.workspace;
+  const long c0 = snapshot(committed, t_a, g, &req);
   req.search_budget_s = c_.kappa * delta_t / clock_->rate();
   req.optimizer_budget_s = c_.mu * delta_t / clock_->rate();
   const double w0 = clock_->wallNow(), cpu0 = clock_->cpuNow();

@@ -75,6 +75,9 @@ class CommitController {
   // happened (the end of the iteration's computation).
   double commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc, double w0,
                 double cpu0, const Vec3& g, IterationStats* st);
+  // The start point A = committed(t_a), the snapshot of the store and the static map around A,
+  // the goal and the workspace, into *req; returns the store's arrival counter at the snapshot.
+  long snapshot(const PiecewisePolynomial& committed, double t_a, const Vec3& g, PlanRequest* req);
   // The escape from the committed trajectory at t1 (first predicted obstacle hit at threat_at).
   IterationStats escape(double t1, const PiecewisePolynomial& committed, const Vec3& g,
                         double threat_at);
