@@ -197,6 +197,32 @@ TEST(Escape, StaysClearOfAgentsAndBoxesAndPrefersTheGoal) {
   EXPECT_LT((res.target - r.goal).norm(), (r.p - r.goal).norm());
 }
 
+TEST(Escape, AnAgentAtRestRightNextToAPillarCanLeave) {
+  // The planner's separation lets an agent stop a hair from a pillar: the half step's margin is
+  // taken from the speed around each sample, so the contact at rest is not counted.
+  EscapeOptions o;
+  EscapeRequest r;
+  r.p = Vec3(0, 0, 1);
+  r.goal = Vec3(-5, 0, 1);
+  Box pillar;
+  pillar.half_extent = Vec3(0.2, 0.2, 2);
+  pillar.center = Vec3(0.15 + 0.2 + 0.002, 0, 2);  // 2 mm between the boxes
+  r.static_boxes = {pillar};
+  OtherTrajectory ob;  // an obstacle on its way to the agent
+  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  ob.half_extent = Vec3::Constant(0.3);
+  ob.trajectory = lineTrajectory(Vec3(0, 4, 1), 0.0, Vec3(0, -8, 1), 6.0);
+  r.others = {ob};
+  const EscapeResult res = planEscape(r, o);
+  ASSERT_TRUE(res.found) << res.message;
+  EXPECT_NEAR(res.clear_until, res.horizon, 1e-9);
+  for (double s = 0.0; s <= 6.0; s += 1e-3) {
+    const Vec3 p = res.trajectory.position(s);
+    EXPECT_FALSE(overlap(p, o.half_extent, pillar.center, pillar.half_extent)) << s;
+    EXPECT_FALSE(overlap(p, o.half_extent, ob.trajectory.position(s), ob.half_extent)) << s;
+  }
+}
+
 TEST(Escape, RejectsBadInput) {
   EscapeOptions o;
   EscapeRequest r;

@@ -27,7 +27,9 @@ double maxAbsQuadratic(double A, double B, double C, double ua, double ub) {
 
 Vec3 maxAxisSpeed(const PiecewisePolynomial& traj, double t0, double t1) {
   Vec3 m = Vec3::Zero();
-  for (int i = 0; i < traj.numSegments(); ++i) {
+  if (!(t0 <= traj.endTime()) || !(t1 >= traj.startTime())) return m;
+  const int first = traj.segmentAt(t0), last = traj.segmentAt(t1);
+  for (int i = first; i <= last; ++i) {
     const double a = traj.times[i], b = traj.times[i + 1];
     const double lo = std::max(a, t0), hi = std::min(b, t1);
     if (!(lo <= hi)) continue;
@@ -66,12 +68,17 @@ SampledWorld::SampledWorld(const std::vector<OtherTrajectory>& others,
     ob.kind = o.kind;
     ob.half_extent = o.half_extent;
     const double t_last = t0_ + (samples_ - 1) * step_;
-    ob.speed = maxAxisSpeed(o.trajectory, t0_, t_last);
-    if (ob.speed.isZero() && o.trajectory.position(t0_) == o.trajectory.position(t_last)) {
+    if (maxAxisSpeed(o.trajectory, t0_ - step_, t_last + step_).isZero()) {
       ob.at = o.trajectory.position(t0_);
+      ob.speed = Points3::Zero(3, 1);
     } else {
       ob.at.resize(3, samples_);
-      for (int s = 0; s < samples_; ++s) ob.at.col(s) = o.trajectory.position(t0_ + s * step_);
+      ob.speed.resize(3, samples_);
+      for (int s = 0; s < samples_; ++s) {
+        const double t = t0_ + s * step_;
+        ob.at.col(s) = o.trajectory.position(t);
+        ob.speed.col(s) = maxAxisSpeed(o.trajectory, t - 0.5 * step_, t + 0.5 * step_);
+      }
     }
     if (o.kind == OtherTrajectory::Kind::kDynamicObstacle) {
       prediction_end_ = std::min(prediction_end_, o.trajectory.endTime());
@@ -83,7 +90,7 @@ SampledWorld::SampledWorld(const std::vector<OtherTrajectory>& others,
     ob.kind = OtherTrajectory::Kind::kDynamicObstacle;  // unused for boxes
     ob.is_box = true;
     ob.half_extent = b.half_extent;
-    ob.speed = Vec3::Zero();
+    ob.speed = Points3::Zero(3, 1);
     ob.at = b.center;
     objects_.push_back(std::move(ob));
   }
@@ -92,14 +99,16 @@ SampledWorld::SampledWorld(const std::vector<OtherTrajectory>& others,
 SampledWorld::Hit SampledWorld::firstHit(const PiecewisePolynomial& traj, const Vec3& he,
                                          const Workspace& ws) const {
   Hit hit;
-  const double t_last = t0_ + (samples_ - 1) * step_;
-  const Vec3 own_speed = maxAxisSpeed(traj, t0_, t_last);
-  Points3 own(3, samples_);
-  for (int s = 0; s < samples_; ++s) own.col(s) = traj.position(t0_ + s * step_);
-  // Workspace: the box must stay inside it shrunk by how far it can move in half a step.
-  const Vec3 ws_margin = he + own_speed * (0.5 * step_);
+  // Positions at the samples, and speed bounds over the half step either side of each.
+  Points3 own(3, samples_), own_speed(3, samples_);
   for (int s = 0; s < samples_; ++s) {
-    if (!ws.containsBox(own.col(s), ws_margin)) {
+    const double t = t0_ + s * step_;
+    own.col(s) = traj.position(t);
+    own_speed.col(s) = maxAxisSpeed(traj, t - 0.5 * step_, t + 0.5 * step_);
+  }
+  // Workspace: the box must stay inside it shrunk by how far it can move in half a step.
+  for (int s = 0; s < samples_; ++s) {
+    if (!ws.containsBox(own.col(s), he + own_speed.col(s) * (0.5 * step_))) {
       hit.workspace = std::max(t0_, t0_ + (s - 0.5) * step_);
       break;
     }
@@ -108,9 +117,11 @@ SampledWorld::Hit SampledWorld::firstHit(const PiecewisePolynomial& traj, const 
     double* first = ob.is_box ? &hit.box
                     : ob.kind == OtherTrajectory::Kind::kAgent ? &hit.agent
                                                                : &hit.obstacle;
-    const Vec3 reach = he + ob.half_extent + (own_speed + ob.speed) * (0.5 * step_);
+    const Vec3 size = he + ob.half_extent;
     const bool fixed = ob.at.cols() == 1;
     for (int s = 0; s < samples_; ++s) {
+      const Vec3 reach =
+          size + (own_speed.col(s) + ob.speed.col(fixed ? 0 : s)) * (0.5 * step_);
       // Sample s vouches for [t_s - step / 2, t_s + step / 2]: a contact there is reported
       // at the start of that span.
       const double t = std::max(t0_, t0_ + (s - 0.5) * step_);

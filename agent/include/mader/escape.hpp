@@ -24,7 +24,8 @@ Vec3 maxAxisAcceleration(const PiecewisePolynomial& traj);
 // The other objects sampled once on a time grid t0 + k step (k = 0..K, the last sample at or
 // past t1), so that many candidate trajectories can be tested cheaply. A test is conservative:
 // at each sample the two boxes are compared inflated by how far they can close in half a step
-// (per axis, from exact speed bounds of both), so that a trajectory declared clear over the
+// either side of it (per axis, from exact speed bounds of both over that span, so an agent at
+// rest next to a pillar is not taken to touch it), so that a trajectory declared clear over the
 // grid does not overlap the object at any time in [t0, t1]; one that is not clear may still
 // have been. Trajectories are taken to be continuous (every flown or predicted one is): the
 // speed bounds say nothing of a jump between pieces.
@@ -56,7 +57,7 @@ class SampledWorld {
     OtherTrajectory::Kind kind;
     bool is_box = false;
     Vec3 half_extent;
-    Vec3 speed;     // per-axis speed bound over the grid's span
+    Points3 speed;  // per-axis speed bounds over each sample's span (one column when still)
     Points3 at;     // positions at the samples (one column when it does not move)
   };
   double t0_, t1_, step_;
