@@ -14,9 +14,15 @@ namespace mader::node {
 // Reads an OctoMap written with OcTree::writeBinary; returns an error message or empty.
 std::string readOctree(const std::vector<uint8_t>& bytes, std::unique_ptr<octomap::OcTree>* out);
 
-// Occupied leaves whose boxes meet the cube of half-size `reach` around `center`, as boxes;
-// when there are more than `max_boxes`, the tree is read at coarser depths (bigger, still
-// conservative boxes: an inner node is occupied when any child is) until they fit.
+// Occupied leaves whose boxes meet the cube of half-size `reach` around `center`, as boxes,
+// merged where their union is exactly a box (mergeBoxes: a pillar's voxels become one box, and
+// no free space is covered); when that is still more than `max_boxes`, the tree is read at
+// coarser depths (bigger, still conservative boxes: an inner node is occupied when any child
+// is, so they cover free space near obstacles) until they fit.
+// Boxes merged pairwise while two are equal on two axes and touch on the third (the union of
+// the result is exactly the union of the input).
+std::vector<Box> mergeBoxes(std::vector<Box> boxes);
+
 std::vector<Box> boxesNear(const octomap::OcTree& tree, const Vec3& center, double reach,
                            size_t max_boxes);
 
