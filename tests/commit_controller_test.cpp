@@ -396,6 +396,31 @@ INSTANTIATE_TEST_SUITE_P(Modes, EscapeFixture,
                          ::testing::Combine(::testing::Bool(),
                                             ::testing::Values(Failure::kSearch, Failure::kOverrun)));
 
+// Two commits that raced (each agent missed the other's message in flight): agent 2's committed
+// trajectory, published before agent 0's last commit, runs through agent 0's rest point. Agent 0,
+// whose planner fails, gets out of the way.
+TEST_F(ControllerFixture, TheLaterOfTwoRacingCommitsEscapes) {
+  make(false);
+  const PiecewisePolynomial other = lineTrajectory(Vec3(0, 3, 1), 0.0, Vec3(0, -3, 1), 3.0);
+  a0.t->inject(agentMessage(2, 5, true, other, agent2_writer));
+  a0.in->pump(0.0);
+  planner.status = PlanStatus::kSearchFailed;
+  planner.before = [this] { clock.sleepFor(0.3); };
+  auto ctl = controller();
+  while (clock.now() < 3.0) {
+    const agent::Iteration it = ctl->step();
+    if (it.next > clock.now()) clock.sleepFor(it.next - clock.now());
+  }
+  EXPECT_GE(ctl->escapes(), 1);
+  const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+  for (double t = 0.0; t < 3.0; t += 1e-3) {
+    const dds::TrajectoryMsg* m = &commits.front();
+    for (const auto& c : commits)
+      if (c.stamp <= t) m = &c;
+    EXPECT_FALSE(((m->traj.position(t) - other.position(t)).cwiseAbs().array() < 0.3).all()) << t;
+  }
+}
+
 TEST_F(ControllerFixture, NoEscapeWithoutAThreat) {
   make(false);
   planner.status = PlanStatus::kSearchFailed;

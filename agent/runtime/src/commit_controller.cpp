@@ -64,12 +64,28 @@ double CommitController::safeWindow() const {
          (c_.robust ? horizon_.value() : 0.0);
 }
 
-double CommitController::obstacleHit(const PiecewisePolynomial& traj, double t0) {
-  const std::vector<OtherTrajectory> obstacles = obstaclesOf(inbox_->lock().store().snapshot());
-  if (obstacles.empty()) return kInf;
-  const SampledWorld world(obstacles, {}, t0, t0 + kEscapeLookahead, 0.02);
-  const double hit = world.firstHit(traj, c_.planner.half_extent, Workspace::unbounded()).obstacle;
-  return hit < world.predictionEnd() ? hit : kInf;
+double CommitController::threatHit(const PiecewisePolynomial& traj, double t0) {
+  // Dynamic obstacles, and the committed trajectories of agents that committed before this
+  // agent's last commit: MADER's check and recheck should have kept those apart, and a conflict
+  // with one means the two commits raced (each missed the other's message in flight, as on a
+  // starved machine). The later of the two is the one to get out of the way.
+  std::vector<OtherTrajectory> threats;
+  const double own_commit = traj.startTime();
+  for (const StoredTrajectory& s : inbox_->lock().store().arrivedSince(0)) {
+    const bool racing_agent = s.kind == OtherTrajectory::Kind::kAgent && s.committed &&
+                              s.stamp <= own_commit;
+    if (s.kind != OtherTrajectory::Kind::kDynamicObstacle && !racing_agent) continue;
+    OtherTrajectory o;
+    o.id = s.id;
+    o.kind = s.kind;
+    o.trajectory = s.traj;
+    o.half_extent = s.half_extent;
+    threats.push_back(std::move(o));
+  }
+  if (threats.empty()) return kInf;
+  const SampledWorld world(threats, {}, t0, t0 + kEscapeLookahead, 0.02);
+  const SampledWorld::Hit h = world.firstHit(traj, c_.planner.half_extent, Workspace::unbounded());
+  return std::min(h.obstacle < world.predictionEnd() ? h.obstacle : kInf, h.agent);
 }
 
 void CommitController::fillCounters(IterationStats* st) {
@@ -239,7 +255,8 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   st.search_ms = res.ms;
   escape_s_ = std::max(1e-3, clock_->rate() * 1e-3 * (1e3 * (clock_->wallNow() - w0)));
   at(Phase::kPlanned);
-  // Only a plan that stays clear longer than the committed one is worth committing.
+  // Only a plan that stays clear longer than the committed one is worth committing (any plan
+  // found is clear of every agent, so it always is when the threat is a racing agent).
   const double committed_clear = std::min(threat_at, res.horizon);
   if (!res.found || res.clear_until <= committed_clear) {
     st.outcome = Outcome::kEscapeNone;
@@ -280,7 +297,7 @@ Iteration CommitController::step() {
   // Safety does not wait for the planner (docs/safety.md): when an obstacle's prediction meets
   // the committed trajectory sooner than a plan can be expected, escape first.
   // When it finds nothing better, the plan is tried all the same.
-  const double threat_at = c_.escape ? obstacleHit(committed, t1) : kInf;
+  const double threat_at = c_.escape ? threatHit(committed, t1) : kInf;
   if (threat_at < t1 + 1.5 * expectedIteration() + c_.delta_t_min) {
     IterationStats e = escape(t1, committed, g, threat_at);
     if (agent::committed(e.outcome)) {
@@ -355,7 +372,7 @@ Iteration CommitController::step() {
   if (c_.escape && !it.has_escape && !agent::committed(st.outcome) && running_->load()) {
     const double now = clock_->now();
     const PiecewisePolynomial flying = inbox_->lock().committed();
-    const double hit = obstacleHit(flying, now);
+    const double hit = threatHit(flying, now);
     if (hit < now + safeWindow()) {
       it.has_escape = true;
       it.escape = escape(now, flying, g, hit);

@@ -81,9 +81,10 @@ class CommitController {
   // The escape from the committed trajectory at t1 (first predicted obstacle hit at threat_at).
   IterationStats escape(double t1, const PiecewisePolynomial& committed, const Vec3& g,
                         double threat_at);
-  // First time the trajectory may meet a dynamic obstacle's prediction in [t0, t0 + lookahead]
-  // (+inf when clear).
-  double obstacleHit(const PiecewisePolynomial& traj, double t0);
+  // First time the trajectory may meet a dynamic obstacle's prediction, or the committed
+  // trajectory of an agent that committed before this agent's last commit (a race), in
+  // [t0, t0 + lookahead] (+inf when clear).
+  double threatHit(const PiecewisePolynomial& traj, double t0);
   void fillCounters(IterationStats* st);
 
   const AgentConfig& c_;
