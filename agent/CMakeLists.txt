@@ -8,6 +8,7 @@ add_library(mader_planner
   src/enclosure.cpp
   src/escape.cpp
   src/hull.cpp
+  src/max_margin.cpp
   src/octopus.cpp
   src/optimizer.cpp
   src/planner.cpp

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "mader/basis.hpp"
+#include "mader/max_margin.hpp"
 #include "mader/separator.hpp"
 
 namespace mader {
@@ -369,15 +370,28 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
   const SplineMaps maps(p.num_pol, p.dt, p.basis);
   std::vector<Vec3> q = q_init;
   std::vector<Plane> planes = planes_init;
-  // Max-margin planes for q; false if some pair is not strictly separable (plane kept).
-  auto refresh = [&](const std::vector<Vec3>& qq, std::vector<Plane>* pl) {
+  // Max-margin planes for q; false if some pair is not strictly separable (plane kept), or,
+  // with `timed`, when the deadline passed before every pair was done. Each pair keeps the
+  // basis of its last solve to start the next one from (only q moves between rounds); GLPK
+  // solves the LP when the dedicated solver gives no answer.
+  std::vector<MaxMarginBasis> bases(p.pairs.size());
+  auto refresh = [&](const std::vector<Vec3>& qq, std::vector<Plane>* pl, bool timed) {
     bool all = true;
     for (size_t k = 0; k < p.pairs.size(); ++k) {
+      if (timed && Clock::now() > deadline) {
+        res.timed_out = true;
+        res.message = "time budget reached";
+        return false;
+      }
       const int j = p.pairs[k].interval;
       Mat34 Q = Mat34::Zero();
       for (int m = 0; m < 4 && j + m < static_cast<int>(qq.size()); ++m) Q.col(m) = qq[j + m];
+      const Points3 own(Q * maps.pos[j]);
       Plane plane;
-      if (lp.separateMaxMargin(*p.pairs[k].hull, Points3(Q * maps.pos[j]), &plane, nullptr)) {
+      const MaxMarginStatus st = maxMarginPlane(*p.pairs[k].hull, own, &plane, nullptr, &bases[k]);
+      if (st == MaxMarginStatus::kSeparated ||
+          (st == MaxMarginStatus::kFailed &&
+           lp.separateMaxMargin(*p.pairs[k].hull, own, &plane, nullptr))) {
         (*pl)[k] = plane;
       } else {
         all = false;
@@ -385,7 +399,7 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
     }
     return all;
   };
-  refresh(q, &planes);
+  refresh(q, &planes, false);
   std::vector<double> x = nlp.pack(q, planes);
   res.initial_violation = nlp.maxViolation(x.data());
   double best_f = HUGE_VAL;
@@ -408,7 +422,8 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
       res.message = "time budget reached";
       break;
     }
-    const bool all_planes = round == 0 ? true : refresh(q, &planes);
+    const bool all_planes = round == 0 ? true : refresh(q, &planes, true);
+    if (res.timed_out) break;
     QStep st;
     st.nlp = &nlp;
     st.full = nlp.pack(q, planes);
@@ -468,7 +483,7 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
   res.q = res.feasible ? best_q : q;
   res.planes = planes;
   // The planes of the returned control points: maximum margin, in the margin-1 form.
-  if (!refresh(res.q, &res.planes)) res.feasible = false;
+  if (!refresh(res.q, &res.planes, false)) res.feasible = false;
   const std::vector<double> xr = nlp.pack(res.q, res.planes);
   res.cost = nlp.objective(xr.data(), nullptr);
   res.max_violation = nlp.maxViolation(xr.data());

@@ -1,0 +1,187 @@
+#include "mader/max_margin.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace mader {
+namespace {
+
+using Vec5 = Eigen::Matrix<double, 5, 1>;
+using Mat5 = Eigen::Matrix<double, 5, 5>;
+using Rows5 = Eigen::Matrix<double, 5, Eigen::Dynamic>;
+
+// Inverse of the basis matrix (the primal rows of `beta` as columns); false when singular.
+bool invertBasis(const Rows5& A, const std::array<int, 5>& beta, Mat5* inv) {
+  Mat5 B;
+  for (int r = 0; r < 5; ++r) B.col(r) = A.col(beta[r]);
+  Eigen::FullPivLU<Mat5> lu(B);
+  lu.setThreshold(1e-10);
+  if (!lu.isInvertible()) return false;
+  *inv = lu.inverse();
+  return inv->allFinite();
+}
+
+}  // namespace
+
+MaxMarginStatus maxMarginPlane(const Points3& C, const Points3& Q, Plane* plane, double* margin,
+                               MaxMarginBasis* basis) {
+  if (C.cols() == 0 || Q.cols() == 0 || !C.allFinite() || !Q.allFinite()) {
+    if (basis != nullptr) basis->valid = false;
+    return MaxMarginStatus::kInvalidInput;
+  }
+  const int nc = static_cast<int>(C.cols()), nq = static_cast<int>(Q.cols());
+  const int N = nc + nq + 6;
+  // Centred on Q's mean (as the GLPK version), so that d stays small wherever the points are.
+  const Vec3 centre = Q.rowwise().mean();
+  Rows5 A(5, N);  // primal row i: A.col(i) . (n, d, t) <= b_i
+  std::vector<double> b(N, 0.0);
+  double scale = 1.0;
+  for (int i = 0; i < nc; ++i) {
+    const Vec3 x = C.col(i) - centre;
+    A.col(i) << -x, -1.0, 1.0;
+    scale = std::max(scale, x.cwiseAbs().maxCoeff());
+  }
+  for (int i = 0; i < nq; ++i) {
+    const Vec3 x = Q.col(i) - centre;
+    A.col(nc + i) << x, 1.0, 1.0;
+    scale = std::max(scale, x.cwiseAbs().maxCoeff());
+  }
+  for (int k = 0; k < 3; ++k) {
+    A.col(nc + nq + 2 * k).setZero();
+    A.col(nc + nq + 2 * k)[k] = 1.0;
+    A.col(nc + nq + 2 * k + 1).setZero();
+    A.col(nc + nq + 2 * k + 1)[k] = -1.0;
+    b[nc + nq + 2 * k] = b[nc + nq + 2 * k + 1] = 1.0;
+  }
+  auto fail = [&]() {
+    if (basis != nullptr) basis->valid = false;
+    return MaxMarginStatus::kFailed;
+  };
+
+  // Starting basis: the one handed in if it is still dual feasible, else the closest pair.
+  std::array<int, 5> beta{};
+  Mat5 inv;
+  bool have = false;
+  if (basis != nullptr && basis->valid) {
+    beta = basis->rows;
+    bool ok = true;
+    for (int r = 0; r < 5 && ok; ++r) {
+      ok = beta[r] >= 0 && beta[r] < N;
+      for (int s = 0; s < r && ok; ++s) ok = beta[s] != beta[r];
+    }
+    have = ok && invertBasis(A, beta, &inv) && inv.col(4).minCoeff() >= -1e-12;
+  }
+  if (!have) {
+    int bi = 0, bj = 0;
+    double best = HUGE_VAL;
+    for (int i = 0; i < nc; ++i) {
+      for (int j = 0; j < nq; ++j) {
+        const double l1 = (C.col(i) - Q.col(j)).lpNorm<1>();
+        if (l1 < best) {
+          best = l1;
+          bi = i;
+          bj = j;
+        }
+      }
+    }
+    beta[0] = bi;
+    beta[1] = nc + bj;
+    for (int k = 0; k < 3; ++k) {
+      beta[2 + k] = nc + nq + 2 * k + (C(k, bi) - Q(k, bj) >= 0.0 ? 0 : 1);
+    }
+    if (!invertBasis(A, beta, &inv)) return fail();  // cannot happen: the matrix is regular
+  }
+  std::vector<char> in_basis(N, 0);
+  for (int r = 0; r < 5; ++r) in_basis[beta[r]] = 1;
+
+  // Primal simplex on the dual: min b.y, A y = e_t, y >= 0. The multipliers of a basis are the
+  // primal point x = (n, d, t); a negative reduced cost is a violated primal row.
+  const double tol = 1e-10 * scale;
+  const int max_iterations = 100 + 4 * N;
+  bool bland = false;
+  int degenerate = 0;
+  Vec5 x = Vec5::Zero();
+  bool optimal = false;
+  for (int it = 0; it < max_iterations; ++it) {
+    Vec5 bB;
+    for (int r = 0; r < 5; ++r) bB[r] = b[beta[r]];
+    x = inv.transpose() * bB;
+    int enter = -1;
+    double most = 0.0;
+    for (int i = 0; i < N; ++i) {
+      if (in_basis[i]) continue;
+      const double slack = b[i] - A.col(i).dot(x);
+      if (slack >= -tol) continue;
+      if (bland) {
+        enter = i;
+        break;
+      }
+      const double v = slack / A.col(i).norm();
+      if (v < most) {
+        most = v;
+        enter = i;
+      }
+    }
+    if (enter < 0) {
+      optimal = true;
+      break;
+    }
+    const Vec5 y = inv.col(4);
+    const Vec5 w = inv * A.col(enter);
+    const double piv_tol = 1e-9 * std::max(1.0, w.cwiseAbs().maxCoeff());
+    int leave = -1;
+    double ratio = HUGE_VAL;
+    for (int r = 0; r < 5; ++r) {
+      if (w[r] <= piv_tol) continue;
+      const double q = std::max(0.0, y[r]) / w[r];
+      const bool better = q < ratio - 1e-15 ||
+                          (q <= ratio + 1e-15 && leave >= 0 &&
+                           (bland ? beta[r] < beta[leave] : w[r] > w[leave]));
+      if (leave < 0 || better) {
+        ratio = q;
+        leave = r;
+      }
+    }
+    if (leave < 0) return fail();  // the dual unbounded: impossible, x = 0 is primal feasible
+    if (ratio <= 1e-14) {
+      if (++degenerate >= 10) bland = true;
+    } else {
+      degenerate = 0;
+    }
+    in_basis[beta[leave]] = 0;
+    beta[leave] = enter;
+    in_basis[enter] = 1;
+    if (!invertBasis(A, beta, &inv) || inv.col(4).minCoeff() < -1e-7) return fail();
+  }
+  if (!optimal) return fail();
+
+  // Check the vertex against every row before trusting it.
+  const Vec3 n = x.head<3>();
+  const double d = x[3], t = x[4];
+  if (!x.allFinite() || n.cwiseAbs().maxCoeff() > 1.0 + 1e-9) return fail();
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  for (int i = 0; i < nc; ++i) lo = std::min(lo, -A.col(i).head<3>().dot(n) + d);
+  for (int i = 0; i < nq; ++i) hi = std::max(hi, A.col(nc + i).head<3>().dot(n) + d);
+  const double half = 0.5 * (lo - hi);
+  if (!(half >= t - 1e-7 * scale)) return fail();
+  if (basis != nullptr) {
+    basis->rows = beta;
+    basis->valid = true;
+  }
+  if (!(t > 1e-9) || !(half > 1e-9)) {
+    // Optimal with t ~ 0: the dual point (y >= 0, A y = e_t, b.y = t) certifies t* <= t.
+    if (margin != nullptr) *margin = t;
+    return MaxMarginStatus::kNotSeparable;
+  }
+  if (margin != nullptr) *margin = half;
+  if (plane != nullptr) {
+    const double mid = 0.5 * (lo + hi);
+    plane->n = n / half;
+    plane->d = (d - mid - n.dot(centre)) / half;
+  }
+  return MaxMarginStatus::kSeparated;
+}
+
+}  // namespace mader
