@@ -3,7 +3,7 @@
 // between half the 2-norm and half the 1-norm of the Euclidean closest point, found here by
 // a brute-force search over the sampled Minkowski difference) and against directions sampled
 // densely; warm starts from handed-in bases (good, stale and garbage), degenerate sets and
-// bad input.
+// bad input; the feasibility variant (separatingPlane) against the maximum-margin verdict.
 #include "mader/max_margin.hpp"
 
 #include <gtest/gtest.h>
@@ -254,6 +254,40 @@ TEST(MaxMarginPlane, RejectsEmptyAndNonFinite) {
   Points3 Qb = Q;
   Qb(2, 3) = std::numeric_limits<double>::infinity();
   EXPECT_EQ(maxMarginPlane(C, Qb, &pl, nullptr), MaxMarginStatus::kInvalidInput);
+}
+
+// The feasibility answer: the same verdict as the maximum-margin solve, and a valid plane.
+TEST(SeparatingPlane, SameVerdictAsTheMaximumMarginAndAValidPlane) {
+  auto rng = makeRng(26);
+  const int count = testCount(2000);
+  int separated = 0;
+  for (int it = 0; it < count; ++it) {
+    Points3 C, Q;
+    randomPair(rng, &C, &Q);
+    if (it % 3 == 0) Q = Points3(Q.col(0).replicate(1, 4));
+    SCOPED_TRACE(::testing::Message() << "case " << it);
+    double t = 0.0;
+    const MaxMarginStatus sm = maxMarginPlane(C, Q, nullptr, &t);
+    Plane pl;
+    const MaxMarginStatus sf = separatingPlane(C, Q, &pl);
+    ASSERT_NE(sf, MaxMarginStatus::kFailed);
+    if (std::abs(t) > 1e-7) {
+      EXPECT_EQ(sf, sm);
+    }
+    if (sf != MaxMarginStatus::kSeparated) continue;
+    ++separated;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (Eigen::Index i = 0; i < C.cols(); ++i) lo = std::min(lo, pl.n.dot(C.col(i)) + pl.d);
+    for (Eigen::Index i = 0; i < Q.cols(); ++i) hi = std::max(hi, pl.n.dot(Q.col(i)) + pl.d);
+    const double size = 1.0 + pl.n.norm() * (C.cwiseAbs().maxCoeff() + Q.cwiseAbs().maxCoeff());
+    EXPECT_NEAR(lo, 1.0, 1e-9 * size);
+    EXPECT_NEAR(hi, -1.0, 1e-9 * size);
+  }
+  EXPECT_GT(separated, count / 2);
+  Points3 empty(3, 0), one(3, 1);
+  one.col(0) = Vec3(1, 2, 3);
+  EXPECT_EQ(separatingPlane(empty, one, nullptr), MaxMarginStatus::kInvalidInput);
+  EXPECT_EQ(separatingPlane(one, one, nullptr), MaxMarginStatus::kNotSeparable);
 }
 
 }  // namespace

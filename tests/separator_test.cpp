@@ -1,7 +1,8 @@
-// The separating-plane LPs against cases whose answer is known by construction and against a
-// brute-force oracle (two finite sets are strictly separable iff the origin is outside the
-// convex hull of their Minkowski difference); the maximum-margin plane against duality
-// bounds; reuse of one object, degenerate and bad input.
+// The separating-plane LPs (the dedicated solver first, and GLPK alone) against cases whose
+// answer is known by construction and against a brute-force oracle (two finite sets are
+// strictly separable iff the origin is outside the convex hull of their Minkowski
+// difference); the maximum-margin plane against duality bounds; reuse of one object,
+// degenerate and bad input.
 #include "mader/separator.hpp"
 
 #include <gtest/gtest.h>
@@ -183,8 +184,11 @@ TEST(SeparatorLP, AgreesWithBruteForceOracleOnSmallSets) {
     C.colwise() += shift;
     const double e = minkowskiExcess(C, Q);
     if (std::abs(e) < 1e-3) continue;  // touching within noise: no clear answer
-    Plane pl;
+    Plane pl, pg;
     const bool got = lp.separate(C, Q, &pl);
+    const bool got_glpk = lp.separateGlpk(C, Q, &pg);
+    EXPECT_EQ(got_glpk, e > 0.0) << "case " << it << " excess " << e;
+    if (got_glpk) expectSeparates(pg, C, Q);
     if (e > 0.0) {
       ++separable;
       EXPECT_TRUE(got) << "case " << it << " excess " << e;
@@ -263,6 +267,7 @@ TEST(SeparatorLP, RepeatedPointsAgreeWithTheOracle) {
     const bool got = lp.separate(C, Q, &pl);
     const bool got_mm = lp.separateMaxMargin(C, Q, nullptr, &margin);
     EXPECT_EQ(got, e > 0.0) << "case " << it << " excess " << e;
+    EXPECT_EQ(lp.separateGlpk(C, Q, nullptr), e > 0.0) << "case " << it << " excess " << e;
     EXPECT_EQ(got_mm, e > 0.0) << "case " << it << " excess " << e << " margin " << margin;
     if (got) expectSeparates(pl, C, Q);
     (e > 0.0 ? separable : inseparable)++;

@@ -23,10 +23,10 @@ bool invertBasis(const Rows5& A, const std::array<int, 5>& beta, Mat5* inv) {
   return inv->allFinite();
 }
 
-}  // namespace
-
-MaxMarginStatus maxMarginPlane(const Points3& C, const Points3& Q, Plane* plane, double* margin,
-                               MaxMarginBasis* basis) {
+// Both entry points: with `any_plane` the iteration stops at the first basis whose normal
+// separates the sets with a half-gap above 1e-9 (and returns that plane, not the optimum).
+MaxMarginStatus solve(const Points3& C, const Points3& Q, Plane* plane, double* margin,
+                      MaxMarginBasis* basis, bool any_plane) {
   if (C.cols() == 0 || Q.cols() == 0 || !C.allFinite() || !Q.allFinite()) {
     if (basis != nullptr) basis->valid = false;
     return MaxMarginStatus::kInvalidInput;
@@ -104,10 +104,32 @@ MaxMarginStatus maxMarginPlane(const Points3& C, const Points3& Q, Plane* plane,
   int degenerate = 0;
   Vec5 x = Vec5::Zero();
   bool optimal = false;
+  // Half the gap the normal of x achieves, and the middle of the gap (centred coordinates).
+  auto gapOf = [&](const Vec3& n, double* lo, double* hi) {
+    *lo = HUGE_VAL;
+    *hi = -HUGE_VAL;
+    for (int i = 0; i < nc; ++i) *lo = std::min(*lo, -A.col(i).head<3>().dot(n));
+    for (int i = 0; i < nq; ++i) *hi = std::max(*hi, A.col(nc + i).head<3>().dot(n));
+  };
   for (int it = 0; it < max_iterations; ++it) {
     Vec5 bB;
     for (int r = 0; r < 5; ++r) bB[r] = b[beta[r]];
     x = inv.transpose() * bB;
+    if (any_plane) {
+      double lo = 0.0, hi = 0.0;
+      const Vec3 n = x.head<3>();
+      gapOf(n, &lo, &hi);
+      const double half = 0.5 * (lo - hi);
+      if (n.allFinite() && half > 1e-9) {
+        if (basis != nullptr) basis->valid = false;  // not an optimal basis
+        if (margin != nullptr) *margin = half;
+        if (plane != nullptr) {
+          plane->n = n / half;
+          plane->d = (-0.5 * (lo + hi) - n.dot(centre)) / half;
+        }
+        return MaxMarginStatus::kSeparated;
+      }
+    }
     int enter = -1;
     double most = 0.0;
     for (int i = 0; i < N; ++i) {
@@ -161,9 +183,10 @@ MaxMarginStatus maxMarginPlane(const Points3& C, const Points3& Q, Plane* plane,
   const Vec3 n = x.head<3>();
   const double d = x[3], t = x[4];
   if (!x.allFinite() || n.cwiseAbs().maxCoeff() > 1.0 + 1e-9) return fail();
-  double lo = HUGE_VAL, hi = -HUGE_VAL;
-  for (int i = 0; i < nc; ++i) lo = std::min(lo, -A.col(i).head<3>().dot(n) + d);
-  for (int i = 0; i < nq; ++i) hi = std::max(hi, A.col(nc + i).head<3>().dot(n) + d);
+  double lo = 0.0, hi = 0.0;
+  gapOf(n, &lo, &hi);
+  lo += d;
+  hi += d;
   const double half = 0.5 * (lo - hi);
   if (!(half >= t - 1e-7 * scale)) return fail();
   if (basis != nullptr) {
@@ -182,6 +205,17 @@ MaxMarginStatus maxMarginPlane(const Points3& C, const Points3& Q, Plane* plane,
     plane->d = (d - mid - n.dot(centre)) / half;
   }
   return MaxMarginStatus::kSeparated;
+}
+
+}  // namespace
+
+MaxMarginStatus maxMarginPlane(const Points3& C, const Points3& Q, Plane* plane, double* margin,
+                               MaxMarginBasis* basis) {
+  return solve(C, Q, plane, margin, basis, false);
+}
+
+MaxMarginStatus separatingPlane(const Points3& C, const Points3& Q, Plane* plane) {
+  return solve(C, Q, plane, nullptr, nullptr, true);
 }
 
 }  // namespace mader

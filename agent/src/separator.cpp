@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include "mader/max_margin.hpp"
+
 namespace mader {
 
 SeparatorLP::SeparatorLP() : lp_(glp_create_prob()) {
@@ -99,6 +101,26 @@ bool SeparatorLP::separate(const Points3& C, const Points3& Q, Plane* plane) {
     return Q.allFinite();
   }
   if (!C.allFinite() || !Q.allFinite() || Q.cols() == 0) return false;
+  // The dedicated solver (max_margin.hpp) first: it answers almost every case in a few
+  // microseconds; GLPK only when it gives no answer.
+  Plane fast;
+  switch (separatingPlane(C, Q, &fast)) {
+    case MaxMarginStatus::kSeparated:
+      ++num_solves_;
+      if (plane != nullptr) *plane = fast;
+      return true;
+    case MaxMarginStatus::kNotSeparable:
+    case MaxMarginStatus::kInvalidInput:
+      ++num_solves_;
+      return false;
+    case MaxMarginStatus::kFailed:
+      break;
+  }
+  return separateGlpk(C, Q, plane);
+}
+
+bool SeparatorLP::separateGlpk(const Points3& C, const Points3& Q, Plane* plane) {
+  if (C.cols() == 0 || Q.cols() == 0 || !C.allFinite() || !Q.allFinite()) return false;
   // Centre the problem on Q's mean so that d stays small whatever the absolute position.
   const Vec3 centre = Q.rowwise().mean();
   resizeRows(lp_, &rows_, static_cast<int>(C.cols() + Q.cols()));

@@ -44,4 +44,10 @@ enum class MaxMarginStatus {
 MaxMarginStatus maxMarginPlane(const Points3& C, const Points3& Q, Plane* plane, double* margin,
                                MaxMarginBasis* basis = nullptr);
 
+// Some separating plane in the same margin-1 form, not necessarily the best: the iteration
+// above stops at the first basis whose normal separates C from Q with a half-gap above 1e-9.
+// The same statuses; kNotSeparable exactly when maxMarginPlane says so (the iteration then
+// runs to the optimum). This answers the feasibility LP of SeparatorLP::separate.
+MaxMarginStatus separatingPlane(const Points3& C, const Points3& Q, Plane* plane);
+
 }  // namespace mader

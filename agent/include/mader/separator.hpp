@@ -1,7 +1,8 @@
 // The separating-plane linear program (docs/design.md#replanning, step 5):
 //   find (n, d) with  n.c + d >= 1 for every c in C  and  n.q + d <= -1 for every q in Q.
 // The margin of 1 replaces the strict inequalities and rules out n = 0. Solved with GLPK's
-// dual simplex; one problem object is kept and resized between calls.
+// dual simplex; one problem object is kept and resized between calls. separate() asks the
+// dedicated solver of max_margin.hpp first and solves with GLPK only when it has no answer.
 #pragma once
 
 #include "mader/types.hpp"
@@ -23,6 +24,8 @@ class SeparatorLP {
   bool separate(const Points3& C, const Mat34& Q, Plane* plane) {
     return separate(C, Points3(Q), plane);
   }
+  // The same LP by GLPK alone (what separate() falls back on). False for an empty C or Q.
+  bool separateGlpk(const Points3& C, const Points3& Q, Plane* plane);
 
   // The maximum-margin plane: maximize t subject to n.c + d >= t, n.q + d <= -t, |n_k| <= 1.
   // When t > 0 the plane is returned rescaled by 1/t, so that it meets the margin-1 form above
