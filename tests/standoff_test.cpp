@@ -136,7 +136,9 @@ int faceToFace(bool detour, double* min_ratio) {
 
 TEST(Standoff, FaceToFaceAgentsPassEachOtherWithTheDetour) {
   double ratio = 0.0;
-  EXPECT_EQ(faceToFace(false, &ratio), 0) << "the case no longer shows the standoff";
+  // Without the detour at least one of the two stays stuck (both did while GLPK solved the
+  // optimizer's plane LPs: its failures on some of them ended the optimizer's rounds early).
+  EXPECT_LT(faceToFace(false, &ratio), 2) << "the case no longer shows the standoff";
   EXPECT_GE(ratio, 1.0);
   EXPECT_EQ(faceToFace(true, &ratio), 2);
   EXPECT_GE(ratio, 1.0);

@@ -24,7 +24,7 @@ bool invertBasis(const Rows5& A, const std::array<int, 5>& beta, Mat5* inv) {
 }
 
 // Both entry points: with `any_plane` the iteration stops at the first basis whose normal
-// separates the sets with a half-gap above 1e-9 (and returns that plane, not the optimum).
+// separates the sets with a half-gap above kMinMargin (and returns that plane, not the optimum).
 MaxMarginStatus solve(const Points3& C, const Points3& Q, Plane* plane, double* margin,
                       MaxMarginBasis* basis, bool any_plane) {
   if (C.cols() == 0 || Q.cols() == 0 || !C.allFinite() || !Q.allFinite()) {
@@ -120,7 +120,7 @@ MaxMarginStatus solve(const Points3& C, const Points3& Q, Plane* plane, double* 
       const Vec3 n = x.head<3>();
       gapOf(n, &lo, &hi);
       const double half = 0.5 * (lo - hi);
-      if (n.allFinite() && half > 1e-9) {
+      if (n.allFinite() && half > kMinMargin) {
         if (basis != nullptr) basis->valid = false;  // not an optimal basis
         if (margin != nullptr) *margin = half;
         if (plane != nullptr) {
@@ -193,7 +193,7 @@ MaxMarginStatus solve(const Points3& C, const Points3& Q, Plane* plane, double* 
     basis->rows = beta;
     basis->valid = true;
   }
-  if (!(t > 1e-9) || !(half > 1e-9)) {
+  if (!(t > kMinMargin) || !(half > kMinMargin)) {
     // Optimal with t ~ 0: the dual point (y >= 0, A y = e_t, b.y = t) certifies t* <= t.
     if (margin != nullptr) *margin = t;
     return MaxMarginStatus::kNotSeparable;

@@ -29,9 +29,12 @@ struct MaxMarginBasis {
   bool valid = false;
 };
 
+// The smallest margin t (m, with |n_k| <= 1) counted as separated, as in the GLPK version.
+constexpr double kMinMargin = 1e-9;
+
 enum class MaxMarginStatus {
-  kSeparated,     // t > 1e-9: the plane is written
-  kNotSeparable,  // the optimum is t <= 1e-9 (no strictly separating plane)
+  kSeparated,     // t > kMinMargin: the plane is written
+  kNotSeparable,  // the optimum is t <= kMinMargin (no plane with a margin worth the name)
   kInvalidInput,  // C or Q empty, or a non-finite coordinate
   kFailed,        // iteration limit or numerical trouble: no answer, solve the LP elsewhere
 };
@@ -45,7 +48,8 @@ MaxMarginStatus maxMarginPlane(const Points3& C, const Points3& Q, Plane* plane,
                                MaxMarginBasis* basis = nullptr);
 
 // Some separating plane in the same margin-1 form, not necessarily the best: the iteration
-// above stops at the first basis whose normal separates C from Q with a half-gap above 1e-9.
+// above stops at the first basis whose normal separates C from Q with a half-gap above
+// kMinMargin.
 // The same statuses; kNotSeparable exactly when maxMarginPlane says so (the iteration then
 // runs to the optimum). This answers the feasibility LP of SeparatorLP::separate.
 MaxMarginStatus separatingPlane(const Points3& C, const Points3& Q, Plane* plane);
