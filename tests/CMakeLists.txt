@@ -4,7 +4,7 @@ foreach(src ${MADER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_monitor_core mader_dds mader_agent_runtime mader_cli GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_monitor_core mader_dds mader_agent_runtime mader_plan_json mader_cli GTest::gtest_main)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
@@ -49,6 +49,12 @@ add_test(NAME partition_integration
                  ${CMAKE_BINARY_DIR}/partition_integration)
 set_tests_properties(fault_integration crash_restart_integration hostile_integration
                      partition_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+
+# Safety under starvation (docs/safety.md): pillars and moving obstacles at rate 1 with a busy
+# loop on every core beside the agents: no collision, no agent outside the workspace.
+add_test(NAME hog_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hog_run.sh ${CMAKE_BINARY_DIR}/hog_integration)
+set_tests_properties(hog_integration PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
 # The OS-level path: 4 agents in network namespaces of their own, 100 ms delay and 10% loss on
 # the packets between agents by iptables NFQUEUE + mader-netq, robust mode. Needs root: without
@@ -96,3 +102,7 @@ endforeach()
 add_test(NAME bench_json
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bench_json.sh
                  $<TARGET_FILE:mader-bench> ${CMAKE_BINARY_DIR}/bench_json.json)
+
+# mader-bench --problems-from runs the binary itself.
+target_compile_definitions(bench_replay_test PRIVATE MADER_BENCH="$<TARGET_FILE:mader-bench>")
+add_dependencies(bench_replay_test mader-bench)

@@ -8,6 +8,7 @@
 
 #include <random>
 
+#include "agent_test_util.hpp"
 #include "mader/bspline.hpp"
 
 namespace mader {
@@ -29,15 +30,7 @@ PiecewisePolynomial randomPiecewise(std::mt19937_64* rng, double t0, int segment
   return p;
 }
 
-PiecewisePolynomial line(const Vec3& p0, double t0, const Vec3& p1, double t1) {
-  PiecewisePolynomial p;
-  p.times = {t0, t1};
-  Mat34 c = Mat34::Zero();
-  c.col(2) = p1 - p0;
-  c.col(3) = p0;
-  p.coeffs = {c};
-  return p;
-}
+using test::lineTrajectory;
 
 bool overlap(const Vec3& a, const Vec3& ha, const Vec3& b, const Vec3& hb) {
   return ((a - b).cwiseAbs().array() < (ha + hb).array()).all();
@@ -101,7 +94,7 @@ TEST(Escape, SampledWorldNeverCallsATouchingPairClear) {
 }
 
 TEST(Escape, StaticBoxesAndTheWorkspaceAreChecked) {
-  const PiecewisePolynomial down = line(Vec3(0, 0, 1), 0.0, Vec3(0, 0, -1), 2.0);
+  const PiecewisePolynomial down = lineTrajectory(Vec3(0, 0, 1), 0.0, Vec3(0, 0, -1), 2.0);
   Workspace floor;
   floor.min.z() = 0.0;
   Box b;
@@ -158,7 +151,7 @@ TEST(Escape, GetsOutOfTheWayOfAnObstacleComingThroughTheRestPoint) {
   OtherTrajectory ob;
   ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
   ob.half_extent = Vec3::Constant(0.3);
-  ob.trajectory = line(Vec3(3.3, 0, 1), 10.0, Vec3(-14.7, 0, 1), 16.0);
+  ob.trajectory = lineTrajectory(Vec3(3.3, 0, 1), 10.0, Vec3(-14.7, 0, 1), 16.0);
   r.others = {ob};
   const EscapeResult res = planEscape(r, o);
   ASSERT_TRUE(res.found) << res.message;
@@ -185,7 +178,7 @@ TEST(Escape, StaysClearOfAgentsAndBoxesAndPrefersTheGoal) {
   OtherTrajectory agent;
   agent.kind = OtherTrajectory::Kind::kAgent;
   agent.half_extent = Vec3::Constant(0.15);
-  agent.trajectory = line(Vec3(0, 0.6, 1), 0.0, Vec3(0, 0.6, 1), 1.0);
+  agent.trajectory = lineTrajectory(Vec3(0, 0.6, 1), 0.0, Vec3(0, 0.6, 1), 1.0);
   r.others = {agent};
   Box pillar;
   pillar.center = Vec3(0.8, 0, 2);
@@ -202,6 +195,32 @@ TEST(Escape, StaysClearOfAgentsAndBoxesAndPrefersTheGoal) {
   }
   // Nothing threatens: it ends nearer the goal than it started.
   EXPECT_LT((res.target - r.goal).norm(), (r.p - r.goal).norm());
+}
+
+TEST(Escape, AnAgentAtRestRightNextToAPillarCanLeave) {
+  // The planner's separation lets an agent stop a hair from a pillar: the half step's margin is
+  // taken from the speed around each sample, so the contact at rest is not counted.
+  EscapeOptions o;
+  EscapeRequest r;
+  r.p = Vec3(0, 0, 1);
+  r.goal = Vec3(-5, 0, 1);
+  Box pillar;
+  pillar.half_extent = Vec3(0.2, 0.2, 2);
+  pillar.center = Vec3(0.15 + 0.2 + 0.002, 0, 2);  // 2 mm between the boxes
+  r.static_boxes = {pillar};
+  OtherTrajectory ob;  // an obstacle on its way to the agent
+  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  ob.half_extent = Vec3::Constant(0.3);
+  ob.trajectory = lineTrajectory(Vec3(0, 4, 1), 0.0, Vec3(0, -8, 1), 6.0);
+  r.others = {ob};
+  const EscapeResult res = planEscape(r, o);
+  ASSERT_TRUE(res.found) << res.message;
+  EXPECT_NEAR(res.clear_until, res.horizon, 1e-9);
+  for (double s = 0.0; s <= 6.0; s += 1e-3) {
+    const Vec3 p = res.trajectory.position(s);
+    EXPECT_FALSE(overlap(p, o.half_extent, pillar.center, pillar.half_extent)) << s;
+    EXPECT_FALSE(overlap(p, o.half_extent, ob.trajectory.position(s), ob.half_extent)) << s;
+  }
 }
 
 TEST(Escape, RejectsBadInput) {

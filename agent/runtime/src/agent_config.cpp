@@ -27,6 +27,7 @@ std::string AgentConfig::validate() const {
   if (id < 0 || id >= dds::kMaxId) return "--id must be in [0, 1000000)";
   if (!has_start || !has_goal) return "--start and --goal are required";
   if (!start.allFinite() || !goal.allFinite()) return "--start and --goal must be finite";
+  if (const std::string e = workspace.validate(); !e.empty()) return "--workspace: " + e;
   if (domain > 230) return "--domain must be in [0, 230]";
   if (!(alpha >= 1.0) || !std::isfinite(alpha)) return "alpha must be >= 1";
   if (!(kappa > 0) || !(mu > 0) || !(kappa + mu < 1.0)) return "need kappa, mu > 0, kappa + mu < 1";
@@ -43,6 +44,7 @@ std::string AgentConfig::validate() const {
   if (!(recover_timeout > 0) || recover_timeout > 600) return "--recover-timeout must be in (0, 600]";
   if (!(recover_settle >= 0) || recover_settle > 600) return "recover settle must be in [0, 600] s";
   if (!(republish >= 0) || republish > 60) return "--republish-ms must be in [0, 60000]";
+  if (dump_cap < 1 || dump_cap > 1000000) return "--dump-cap must be in [1, 1000000]";
   const std::string e = planner.validate();
   if (!e.empty()) return "planner: " + e;
   return dds::SimClock(epoch, rate, clock_offset).validate();
@@ -139,6 +141,8 @@ const std::vector<Setting>& settings() {
         vec3("half_extent", [](A* a) -> Vec3& { return a->planner.half_extent; }, "own box half-size x,y,z (m)"),
         vec3("v_max", [](A* a) -> Vec3& { return a->planner.v_max; }, "velocity limit per axis x,y,z (m/s)"),
         vec3("a_max", [](A* a) -> Vec3& { return a->planner.a_max; }, "acceleration limit per axis x,y,z (m/s^2)"),
+        {"workspace", "box to stay in: xmin,ymin,zmin,xmax,ymax,zmax (m; -inf/inf: unbounded)",
+         [](const std::string& x, A* a) { return cli::parseWorkspace(x, &a->workspace); }},
         number("gamma", [](A* a) -> double& { return a->planner.gamma; }, "sampling step of obstacle predictions (s)"),
         number("alloc_factor", [](A* a) -> double& { return a->planner.alloc_factor; },
                "plan duration over the per-axis minimum time"),
@@ -201,6 +205,15 @@ const std::vector<Setting>& settings() {
         boolean("recover", [](A* a) -> bool& { return a->recover; },
                 "restarted: resume from the own last committed trajectory"),
         number("recover_timeout", [](A* a) -> double& { return a->recover_timeout; }, "s (wall) to wait for it"),
+        // Diagnostics.
+        {"dump_failures", "write the planning request of iterations that do not commit to DIR (JSON)",
+         [](const std::string& x, A* a) -> std::string {
+           if (x.empty()) return "expected a directory";
+           a->dump_failures = x;
+           return {};
+         }},
+        integer<int>("dump_cap", [](A* a) -> int& { return a->dump_cap; },
+                     "dumps per outcome at most (default 10)"),
     };
     return t;
   }();

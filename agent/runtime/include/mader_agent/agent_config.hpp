@@ -40,6 +40,8 @@ struct AgentConfig {
   // the planner has not delivered one and the committed trajectory would be hit before the next
   // plan can be expected.
   bool escape = true;
+  // The box the agent stays in (floor, ceiling, walls), copied into every PlanRequest;
+  // unbounded unless given (mader-scenario --agents passes the scenario's).
   Workspace workspace = Workspace::unbounded();
   bool hold_configured = false;  // terminal_hold_s came from the configuration file
   // Deconfliction: MADER's check/recheck, or robust mode (candidate, delay check, commit).
@@ -58,6 +60,8 @@ struct AgentConfig {
   double recover_timeout = 5.0;   // s (wall) to wait for it
   double recover_settle = 2.2;    // s (wall): > the DDS lease duration (2 s, broker-free/config)
   std::string config_file;        // the YAML file the planner settings came from, if any
+  std::string dump_failures;      // directory for the requests of failed iterations; "" = off
+  int dump_cap = 10;              // dumps per outcome (and agent) at most
 
   // Empty when usable; otherwise what is wrong, naming the flag or key.
   std::string validate() const;

@@ -33,8 +33,8 @@ enum class Phase {
 struct Iteration {
   bool idle = false;     // nothing was planned (the agent is at its goal or arriving there)
   IterationStats stats;  // when not idle
-  // The escape that followed a plan that was not committed (docs/safety.md), reported as an
-  // iteration of its own.
+  // An escape that did not replace the plan (docs/safety.md), reported as an iteration of its
+  // own: one tried before the plan and not committed, or one after a plan that was not.
   bool has_escape = false;
   IterationStats escape;
   double next = 0.0;     // simulation time at which the next iteration may start
@@ -75,6 +75,9 @@ class CommitController {
   // happened (the end of the iteration's computation).
   double commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc, double w0,
                 double cpu0, const Vec3& g, IterationStats* st);
+  // The start point A = committed(t_a), the snapshot of the store and the static map around A,
+  // the goal and the workspace, into *req; returns the store's arrival counter at the snapshot.
+  long snapshot(const PiecewisePolynomial& committed, double t_a, const Vec3& g, PlanRequest* req);
   // The escape from the committed trajectory at t1 (first predicted obstacle hit at threat_at).
   IterationStats escape(double t1, const PiecewisePolynomial& committed, const Vec3& g,
                         double threat_at);
