@@ -24,6 +24,17 @@ std::string window(double t_begin, double t_end, double step, long long* n) {
   return {};
 }
 
+// The sampling window and the own box, shared by the checks: empty when usable.
+std::string checkOwn(const MovingBox& own, double t_begin, double t_end, double step,
+                     long long* n) {
+  if (std::string e = window(t_begin, t_end, step, n); !e.empty()) return e;
+  if (!own.position) return "own position function is missing";
+  const Vec3& h = own.half_extent;
+  if (!h.allFinite() || (h.array() < 0.0).any()) return "own half-extent must be finite and >= 0";
+  return {};
+}
+
+
 // The window, after the trajectory.
 std::string sampling(const PiecewisePolynomial& traj, double t_begin, double t_end, double step,
                      long long* n) {
@@ -68,19 +79,11 @@ WorkspaceReport checkWorkspace(const MovingBox& own, const Workspace& workspace,
                                double t_end, double step) {
   WorkspaceReport r;
   long long n = 0;
-  if (std::string e = window(t_begin, t_end, step, &n); !e.empty()) {
+  if (std::string e = checkOwn(own, t_begin, t_end, step, &n); !e.empty()) {
     r.error = e;
     return r;
   }
-  if (!own.position) {
-    r.error = "own position function is missing";
-    return r;
-  }
   const Vec3& h = own.half_extent;
-  if (!h.allFinite() || (h.array() < 0.0).any()) {
-    r.error = "own half-extent must be finite and non-negative";
-    return r;
-  }
   if (std::string e = workspace.validate(); !e.empty()) {
     r.error = e;
     return r;
@@ -120,19 +123,11 @@ CollisionReport checkCollisions(const MovingBox& own, const std::vector<MovingBo
                                 double t_begin, double t_end, double step) {
   CollisionReport r;
   long long n = 0;
-  if (std::string e = window(t_begin, t_end, step, &n); !e.empty()) {
+  if (std::string e = checkOwn(own, t_begin, t_end, step, &n); !e.empty()) {
     r.error = e;
     return r;
   }
-  if (!own.position) {
-    r.error = "own position function is missing";
-    return r;
-  }
   const Vec3& own_half_extent = own.half_extent;
-  if (!own_half_extent.allFinite() || (own_half_extent.array() < 0.0).any()) {
-    r.error = "own half-extent must be finite and >= 0";
-    return r;
-  }
   std::vector<Vec3> sums(others.size());
   for (size_t b = 0; b < others.size(); ++b) {
     std::ostringstream os;
