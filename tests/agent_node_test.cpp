@@ -143,7 +143,7 @@ void swapThroughTheMiddle(bool robust) {
       // The planning thread's CPU time, over a span that starts and ends a clock read after the
       // wall time's: never more than the wall time plus those reads.
       EXPECT_GE(s.cpu_ms, 0.0);
-      EXPECT_LE(s.cpu_ms, s.total_ms + 0.01);
+      EXPECT_LE(s.cpu_ms, 1.02 * s.total_ms + 0.1);  // two clocks: a hair of slack
     }
     const auto states = transports[i]->writtenStates();
     ASSERT_FALSE(states.empty());

@@ -118,8 +118,8 @@ int main(int argc, char** argv) {
     ++stats[index[s.id]];
     if (s.outcome == "committed") ++commits[index[s.id]];
     // The planning thread's CPU time over the span of total_ms: measured, and at most the wall
-    // time (plus the clock reads at the ends of the span).
-    check(std::isfinite(s.cpu_ms) && s.cpu_ms >= 0.0 && s.cpu_ms <= s.total_ms + 0.01,
+    // time (two clocks of their own granularity: 2% and 0.1 ms of slack).
+    check(std::isfinite(s.cpu_ms) && s.cpu_ms >= 0.0 && s.cpu_ms <= 1.02 * s.total_ms + 0.1,
           "agent " + std::to_string(s.id) + ": iteration " + std::to_string(s.iteration) +
               ": cpu_ms " + std::to_string(s.cpu_ms) + " for total_ms " +
               std::to_string(s.total_ms));

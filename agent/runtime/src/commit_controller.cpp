@@ -150,8 +150,8 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
     st->outcome = Outcome::kRecheckFailed;
   }
   const double t_pub = clock_->now();
+  st->cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
   st->total_ms = 1e3 * (clock_->wallNow() - w0);
-  st->cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);
   if (ok && t_pub + dc >= t_a) {
     ok = false;
     st->outcome = Outcome::kOverBudget;
@@ -260,8 +260,8 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   const double committed_clear = std::min(threat_at, res.horizon);
   if (!res.found || res.clear_until <= committed_clear) {
     st.outcome = Outcome::kEscapeNone;
+    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
-    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);
   } else {
     commit(res.trajectory, c0, /*threat=*/true, c_.robust ? c_.delta_dc : 0.0, w0, cpu0, g, &st);
     if (agent::committed(st.outcome)) {
@@ -344,8 +344,8 @@ Iteration CommitController::step() {
   if (res.status == PlanStatus::kSuccess) {
     t4 = commit(res.trajectory, c0, threat, dc, w0, cpu0, g, &st);
   } else {
+    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
-    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);
   }
   // Computation of the iteration: search, optimization and check (robust mode's wait for
   // delta_DC is not computation).
