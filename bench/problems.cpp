@@ -119,12 +119,17 @@ struct Builder {
       b.center = start + uniform(rng, 0.5, opt.radius + 1.0) * dir + uniformVec(rng, -2.5, 2.5);
       b.half_extent = Vec3(uniform(rng, 0.15, 0.35), uniform(rng, 0.15, 0.35), 2.5);
       b.center.z() = b.half_extent.z();
-      if (ratio(start, opt.half_extent, b.center, b.half_extent) < 1.5) continue;
-      if (ratio(goal, opt.half_extent, b.center, b.half_extent) < 1.2) continue;
-      pb.request.static_boxes.push_back(b);
-      pb.truth.push_back(verify::staticBox(b));
-      ++added;
+      if (addBoxIfClear(b)) ++added;
     }
+  }
+
+  // A static box, unless it crowds the start or the goal.
+  bool addBoxIfClear(const Box& b) {
+    if (ratio(start, opt.half_extent, b.center, b.half_extent) < 1.5) return false;
+    if (ratio(goal, opt.half_extent, b.center, b.half_extent) < 1.2) return false;
+    pb.request.static_boxes.push_back(b);
+    pb.truth.push_back(verify::staticBox(b));
+    return true;
   }
 
   // Other agents' committed plans as agents publish them (clamped cubic splines in their
@@ -185,11 +190,7 @@ struct Builder {
       const Vec3 dir = (goal - start).normalized();
       b.center = start + uniform(rng, 1.0, opt.radius + 2.0) * dir + uniformVec(rng, -1.5, 1.5);
       b.half_extent = Vec3(uniform(rng, 0.15, 0.5), uniform(rng, 0.15, 0.5), uniform(rng, 0.3, 1.5));
-      if (ratio(start, opt.half_extent, b.center, b.half_extent) < 1.5) continue;
-      if (ratio(goal, opt.half_extent, b.center, b.half_extent) < 1.2) continue;
-      pb.request.static_boxes.push_back(b);
-      pb.truth.push_back(verify::staticBox(b));
-      ++added;
+      if (addBoxIfClear(b)) ++added;
     }
   }
 

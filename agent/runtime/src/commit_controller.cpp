@@ -43,13 +43,6 @@ constexpr double kWindowMargin = 0.5;
 // Iterations remembered for the expected iteration time.
 constexpr size_t kDurationWindow = 20;
 
-std::vector<OtherTrajectory> obstaclesOf(const std::vector<OtherTrajectory>& others) {
-  std::vector<OtherTrajectory> out;
-  for (const OtherTrajectory& o : others)
-    if (o.kind == OtherTrajectory::Kind::kDynamicObstacle) out.push_back(o);
-  return out;
-}
-
 }  // namespace
 
 double CommitController::expectedIteration() const {
