@@ -7,6 +7,7 @@ add_library(mader_planner
   src/deconfliction.cpp
   src/enclosure.cpp
   src/escape.cpp
+  src/guide.cpp
   src/hull.cpp
   src/max_margin.cpp
   src/octopus.cpp

@@ -189,6 +189,11 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
       err = "search and optimizer budgets must be positive and finite";
     } else if (req.others.size() > 10000 || req.static_boxes.size() > 100000) {
       err = "too many obstacles in the request";
+    } else if (req.guide.size() > 100000) {
+      err = "guide has more than 100000 points";
+    }
+    for (size_t i = 0; err.empty() && i < req.guide.size(); ++i) {
+      if (!req.guide[i].allFinite()) err = "guide[" + std::to_string(i) + "] is not finite";
     }
   }
   for (size_t i = 0; err.empty() && i < req.others.size(); ++i) {
@@ -232,12 +237,17 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   const Vec3 d = req.p;
   const Vec3 to_goal = req.terminal_goal - d;
   const double dist = to_goal.norm();
-  res.goal_is_terminal = dist <= radius;
-  // A local goal outside the workspace is moved onto the rest point's box (plan_ws).
-  const Vec3 g =
-      (res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (radius / dist)))
-          .cwiseMax(plan_ws.min)
-          .cwiseMin(plan_ws.max);
+  // Along the guide when there is one (where it leaves S), else the straight projection. A
+  // local goal outside the workspace is moved onto the rest point's box (plan_ws).
+  Vec3 g_raw;
+  if (req.guide.size() >= 2) {
+    g_raw = guideExit(req.guide, d, radius, req.static_boxes, o.half_extent);
+    res.goal_is_terminal = (g_raw - req.terminal_goal).norm() <= 1e-9;
+  } else {
+    res.goal_is_terminal = dist <= radius;
+    g_raw = res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (radius / dist));
+  }
+  const Vec3 g = g_raw.cwiseMax(plan_ws.min).cwiseMin(plan_ws.max);
   res.local_goal = g;
   double tmin = 0.0;
   for (int k = 0; k < 3; ++k) {

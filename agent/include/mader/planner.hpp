@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mader/bspline.hpp"
+#include "mader/guide.hpp"
 #include "mader/kinematics.hpp"  // minimumTime1D, the time allocation
 #include "mader/octopus.hpp"
 #include "mader/optimizer.hpp"
@@ -71,6 +72,9 @@ struct PlanRequest {
   double optimizer_budget_s = 0.0;  // mu * delta t
   // The box the agent's box must stay in (floor, ceiling, walls); unbounded by default.
   Workspace workspace = Workspace::unbounded();
+  // A path through the static map to terminal_goal (planGuide, mader/guide.hpp), or empty: the
+  // local goal g is where it leaves S (guideExit) instead of the straight projection.
+  std::vector<Vec3> guide;
 };
 
 enum class PlanStatus {
@@ -87,8 +91,8 @@ struct PlanResult {
   std::string message;
   ClampedBSpline spline;             // the plan (valid on success)
   PiecewisePolynomial trajectory;    // its exact piecewise-polynomial form
-  Vec3 local_goal = Vec3::Zero();    // g: the terminal goal projected onto S
-  bool goal_is_terminal = false;     // g is the terminal goal itself (inside S)
+  Vec3 local_goal = Vec3::Zero();    // g: the terminal goal projected onto S, or the guide's exit
+  bool goal_is_terminal = false;     // g is the terminal goal itself
   // planes[k] separates interval pairs[k].first from other object pairs[k].second
   // (index into others, then static boxes after them).
   std::vector<std::pair<int, int>> pairs;

@@ -118,6 +118,7 @@ struct Fields<PlanRequest> {
     v("others", o.others);
     v("static_boxes", o.static_boxes);
     v("workspace", o.workspace);
+    v("guide", o.guide);
     v("search_budget_s", o.search_budget_s);
     v("optimizer_budget_s", o.optimizer_budget_s);
   }

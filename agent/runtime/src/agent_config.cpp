@@ -47,6 +47,7 @@ std::string AgentConfig::validate() const {
   if (dump_cap < 1 || dump_cap > 1000000) return "--dump-cap must be in [1, 1000000]";
   const std::string e = planner.validate();
   if (!e.empty()) return "planner: " + e;
+  if (const std::string ge = guide_options.validate(); !ge.empty()) return ge;
   return dds::SimClock(epoch, rate, clock_offset).validate();
 }
 
@@ -164,6 +165,12 @@ const std::vector<Setting>& settings() {
          }},
         boolean("no_escape", [](A* a) -> bool& { return a->escape; },
                 "never fall back on the escape plan when planning fails or runs late", false),
+        boolean("no_guide", [](A* a) -> bool& { return a->guide; },
+                "local goals by the straight projection of the goal, not along a path through the static map", false),
+        number("guide_resolution", [](A* a) -> double& { return a->guide_options.resolution; },
+               "grid spacing of the global guide (m)"),
+        number("guide_clearance", [](A* a) -> double& { return a->guide_options.clearance; },
+               "clearance of the global guide from static boxes, beyond contact (m)"),
         // The iteration.
         number("alpha", [](A* a) -> double& { return a->alpha; }, "delta t = alpha (t4 - t1) of the last iteration"),
         number("kappa", [](A* a) -> double& { return a->kappa; }, "search budget, fraction of delta t"),

@@ -154,6 +154,12 @@ void AgentNode::report(std::ostream& log) {
     log << "mader-agent " << id << ": emergency commits " << controller_.emergencies() << "\n";
   if (controller_.detours() > 0)
     log << "mader-agent " << id << ": standoff detours " << controller_.detours() << "\n";
+  if (controller_.guide().plans() > 0) {
+    const GuidePath& gp = controller_.guide().last();
+    log << "mader-agent " << id << ": guide planned " << controller_.guide().plans()
+        << " times; last " << toString(gp.status) << ", " << gp.points.size() << " points, "
+        << gp.length << " m, grid " << gp.cells << " cells of " << gp.spacing << " m\n";
+  }
   if (c_.robust && c_.acks) {
     const std::vector<double>& w = controller_.ackWaits();
     auto ms = [&](double q) { return w.empty() ? 0.0 : 1e3 * quantile(w, q); };

@@ -30,6 +30,7 @@ CommitController::CommitController(const AgentConfig& c, Inbox* inbox, Clock* cl
       running_(running),
       last_iteration_(c.delta_t_min / c.alpha),
       horizon_(c.delta_dc),
+      guide_(c.guide_options),
       backoff_rng_(dds::deriveSeed(c.fault_seed, c.id, 4)) {}
 
 namespace {
@@ -38,6 +39,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The escape looks this far ahead for clearance, as far as the obstacles' predictions go (the
 // obstacle process predicts 6 s ahead).
 constexpr double kEscapeLookahead = 6.0;
+// Boxes of the static map the global guide is planned through, at most (coarser depths beyond).
+constexpr size_t kGuideMaxBoxes = 4096;
 // s added to the safe window: iteration times vary more than the last ones show.
 constexpr double kWindowMargin = 0.5;
 // Iterations remembered for the expected iteration time.
@@ -95,6 +98,9 @@ void CommitController::fillCounters(IterationStats* st) {
 long CommitController::snapshot(const PiecewisePolynomial& committed, double t_a, const Vec3& g,
                                 PlanRequest* req) {
   long c0 = 0;
+  bool plan_guide = false;
+  std::vector<Box> guide_boxes;
+  uint64_t guide_map = 0;
   {
     Inbox::Guard lock = inbox_->lock();
     req->t_in = t_a;
@@ -104,8 +110,24 @@ long CommitController::snapshot(const PiecewisePolynomial& committed, double t_a
     req->others = lock.store().snapshot();
     c0 = lock.store().arrivals();
     req->static_boxes = lock.boxesNear(req->p, c_.planner.radius + 1.0, c_.max_map_boxes);
+    if (c_.guide && lock.hasMap() && guide_.stale(req->p, g, lock.mapVersion(), t_a)) {
+      // The map's boxes over the guide's grid (the box around A and the goal, widened by the
+      // grid's margin), read once per guide; the search itself runs outside the lock.
+      const Vec3 lo = req->p.cwiseMin(g).array() - c_.guide_options.margin;
+      const Vec3 hi = req->p.cwiseMax(g).array() + c_.guide_options.margin;
+      guide_boxes = lock.boxesNear(0.5 * (lo + hi), 0.5 * (hi - lo).maxCoeff(), kGuideMaxBoxes);
+      guide_map = lock.mapVersion();
+      plan_guide = true;
+    }
+  }
+  if (plan_guide) {
+    guide_.update(planGuide(guide_boxes, c_.workspace, c_.planner.half_extent, req->p, g,
+                            c_.guide_options),
+                  g, guide_map, t_a);
   }
   req->terminal_goal = standoff_.planningGoal(g);
+  // During a standoff detour the local goal is the detour point itself.
+  if (c_.guide && !standoff_.detouring()) req->guide = guide_.path();
   req->workspace = c_.workspace;
   return c0;
 }

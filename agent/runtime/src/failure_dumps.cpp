@@ -22,6 +22,9 @@ const char* outcomeName(Outcome o) {
     case Outcome::kDelayCheckFailed: return "delay_check_failed";
     case Outcome::kAckMissing: return "ack_missing";
     case Outcome::kEmergencyCommit: return "emergency_commit";
+    case Outcome::kEscapeCommitted: return "escape_committed";
+    case Outcome::kEscapeNone: return "escape_none";
+    case Outcome::kEscapeRejected: return "escape_rejected";
   }
   return "unknown";
 }

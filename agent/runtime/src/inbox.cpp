@@ -1,5 +1,8 @@
 #include "mader_agent/inbox.hpp"
 
+#include <functional>
+#include <string_view>
+
 #include <octomap/OcTree.h>
 
 #include <algorithm>
@@ -180,6 +183,12 @@ void Inbox::onGoal(const Received<dds::GoalMsg>& r) {
 }
 
 void Inbox::onMap(const std::vector<uint8_t>& bytes) {
+  const size_t hash = std::hash<std::string_view>{}(
+      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (map_ && hash == map_hash_) return;  // the same map again (it is republished)
+  }
   std::unique_ptr<octomap::OcTree> tree;
   const std::string e = node::readOctree(bytes, &tree);
   std::lock_guard<std::mutex> lock(mu_);
@@ -188,6 +197,8 @@ void Inbox::onMap(const std::vector<uint8_t>& bytes) {
     return;
   }
   map_ = std::move(tree);
+  map_hash_ = hash;
+  ++map_version_;
 }
 
 void Inbox::pump(double now) {

@@ -40,6 +40,10 @@ struct AgentConfig {
   // the planner has not delivered one and the committed trajectory would be hit before the next
   // plan can be expected.
   bool escape = true;
+  // The global guide (docs/planner.md, "The global guide"): each plan's local goal is where a
+  // path through the static map leaves the sphere S.
+  bool guide = true;
+  GuideOptions guide_options;
   // The box the agent stays in (floor, ceiling, walls), copied into every PlanRequest;
   // unbounded unless given (mader-scenario --agents passes the scenario's).
   Workspace workspace = Workspace::unbounded();

@@ -57,6 +57,8 @@ class CommitController {
   double expectedIteration() const;
   double safeWindow() const;
   long detours() const { return standoff_.detours(); }
+  // The global guide: how often it was planned, and the last one.
+  const GuideTracker& guide() const { return guide_; }
   double horizon() const { return horizon_.value(); }
   // s: publication of each acknowledged commit's candidate to its last acknowledgement.
   const std::vector<double>& ackWaits() const { return ack_waits_; }
@@ -100,6 +102,7 @@ class CommitController {
   std::vector<double> ack_waits_;
   int conflicts_in_a_row_ = 0;  // candidates abandoned in the delay check since the last commit
   StandoffMonitor standoff_;    // right-hand detour out of face-to-face standoffs
+  GuideTracker guide_;          // the path through the static map that local goals follow
   std::mt19937_64 backoff_rng_;
   long emergencies_ = 0;
   long escapes_ = 0;

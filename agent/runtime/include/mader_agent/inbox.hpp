@@ -75,6 +75,9 @@ class Inbox {
     void setStatus(Status s) { in_->status_ = s; }
     // The static map's occupied boxes near p (empty without a map).
     std::vector<Box> boxesNear(const Vec3& p, double reach, size_t max_boxes) const;
+    bool hasMap() const { return in_->map_ != nullptr; }
+    // Counts the maps received with a content different from the one before (0: none yet).
+    uint64_t mapVersion() const { return in_->map_version_; }
     // Whether every live peer has acknowledged the own message `seq` (robust mode), counting
     // an acknowledgement only once the acknowledger's committed trajectory it names is held.
     bool acknowledged(uint64_t seq) const;
@@ -119,6 +122,8 @@ class Inbox {
   Vec3 goal_;
   Status status_ = Status::kFlying;
   std::unique_ptr<octomap::OcTree> map_;
+  uint64_t map_version_ = 0;
+  size_t map_hash_ = 0;
 };
 
 }  // namespace mader::agent
