@@ -55,3 +55,7 @@ target_include_directories(mader-agent PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/node)
 target_link_libraries(mader-agent PRIVATE mader_agent_runtime mader_dds)
 add_executable(mader-goal node/goal_main.cpp)
 target_link_libraries(mader-goal PRIVATE mader_dds mader_cli)
+
+# What the agents of a scenario get of its static map (box counts, overhang, free width).
+add_executable(mader-map-audit node/map_audit_main.cpp)
+target_link_libraries(mader-map-audit PRIVATE mader_agent_runtime mader_scenario mader_cli ${OCTOMAP_LIBRARIES})

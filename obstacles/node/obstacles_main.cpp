@@ -11,6 +11,7 @@
 #include <string>
 
 #include "mader_cli/cli.hpp"
+#include "mader_scenario/static_map.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
@@ -22,16 +23,6 @@ using namespace mader;
 namespace {
 std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
-
-// Marks every voxel that meets a box as occupied (points every half voxel, edges included).
-void insertBox(octomap::OcTree* tree, const Box& b) {
-  const double step = tree->getResolution() / 2.0;
-  const Vec3 lo = b.center - b.half_extent, hi = b.center + b.half_extent;
-  for (double x = lo.x(); x <= hi.x() + 1e-9; x += step)
-    for (double y = lo.y(); y <= hi.y() + 1e-9; y += step)
-      for (double z = lo.z(); z <= hi.z() + 1e-9; z += step)
-        tree->updateNode(octomap::point3d(std::min(x, hi.x()), std::min(y, hi.y()), std::min(z, hi.z())), true, true);
-}
 
 }  // namespace
 
@@ -75,12 +66,10 @@ int main(int argc, char** argv) {
     dds::Writer<mader_msgs_StaticMap> map_w(pp, &mader_msgs_StaticMap_desc, dds::kMapTopic, durable);
 
     // Static map: the scenario's boxes (and its .bt file, if any).
-    octomap::OcTree tree(sc.octomap_resolution);
-    if (!sc.octomap_file.empty() && !tree.readBinary(sc.octomap_file)) {
-      throw std::runtime_error("cannot read octomap binary (.bt) file " + sc.octomap_file);
-    }
-    for (const scenario::ObstacleSpec& o : sc.static_obstacles) insertBox(&tree, o.model.boxAt(0.0));
-    tree.updateInnerOccupancy();
+    std::string map_error;
+    std::unique_ptr<octomap::OcTree> map = scenario::buildStaticMap(sc, &map_error);
+    if (!map) throw std::runtime_error(map_error);
+    octomap::OcTree& tree = *map;
     if (tree.size() > 0) {
       std::ostringstream os;
       tree.writeBinary(os);

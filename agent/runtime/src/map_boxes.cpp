@@ -60,11 +60,11 @@ std::vector<Box> mergeBoxes(std::vector<Box> boxes) {
 }
 
 std::vector<Box> boxesNear(const octomap::OcTree& tree, const Vec3& c, double reach,
-                           size_t max_boxes) {
+                           size_t max_boxes, unsigned* levels_up) {
   const unsigned max_depth = tree.getTreeDepth();
   // Leaves read at one depth before their boxes are merged: beyond this, the next coarser
   // depth is tried without merging them.
-  const size_t max_leaves = std::max<size_t>(4096, 64 * max_boxes);
+  const size_t max_leaves = std::max<size_t>(16384, 64 * max_boxes);
   for (unsigned depth = max_depth; depth >= 1; --depth) {
     // Nodes are selected by their key: widen the box by a node size so that a node whose
     // centre lies outside but whose box reaches in is not missed.
@@ -90,7 +90,10 @@ std::vector<Box> boxesNear(const octomap::OcTree& tree, const Vec3& c, double re
     // The exact union first (a pillar's voxels become one box); coarser depths, whose boxes
     // cover free space too, only when that is still too many.
     out = mergeBoxes(std::move(out));
-    if (out.size() <= max_boxes) return out;
+    if (out.size() <= max_boxes) {
+      if (levels_up) *levels_up = max_depth - depth;
+      return out;
+    }
   }
   return {};
 }

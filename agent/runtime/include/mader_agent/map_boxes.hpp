@@ -23,7 +23,8 @@ std::string readOctree(const std::vector<uint8_t>& bytes, std::unique_ptr<octoma
 // the result is exactly the union of the input).
 std::vector<Box> mergeBoxes(std::vector<Box> boxes);
 
+// *levels_up (optional): how many depths above the finest the boxes were read at.
 std::vector<Box> boxesNear(const octomap::OcTree& tree, const Vec3& center, double reach,
-                           size_t max_boxes);
+                           size_t max_boxes, unsigned* levels_up = nullptr);
 
 }  // namespace mader::node
