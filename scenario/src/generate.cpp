@@ -21,8 +21,6 @@ constexpr double kPi = 3.141592653589793238462643383280;
 // Random obstacles (addRandomObstacles).
 constexpr double kTrefoilHalfExtent = 0.4;  // m: the 0.8 m boxes
 constexpr double kTrefoilClearance = 0.3;   // m between the boxes, over the whole orbit
-// m: the orbit is sampled so that every point of it is this close (per axis) to a sample.
-constexpr double kOrbitSampleTolerance = 0.02;
 constexpr double kPillarClearance = 0.6;   // m between a pillar and a start or goal box
 constexpr double kPillarHalfXY = 0.2;      // m
 constexpr double kPillarHalfZ = 2.0;       // m (centred at z = kPillarHalfZ: from the floor)
@@ -90,7 +88,127 @@ bool trefoilClear(const obstacles::Model& m, const std::vector<Box>& boxes, doub
   }
   return true;
 }
+// True when the box swept by an up-down obstacle (its box stretched by the amplitude along z,
+// exactly the union of its boxes over all t) keeps `clearance` from every box in `boxes`.
+bool upDownClear(const obstacles::Model& m, const std::vector<Box>& boxes, double clearance) {
+  const auto& ud = std::get<obstacles::UpDown>(m.motion);
+  const Vec3 swept = m.half_extent + Vec3(0.0, 0.0, ud.amplitude);
+  const Vec3 margin = Vec3::Constant(clearance);
+  return std::none_of(boxes.begin(), boxes.end(), [&](const Box& b) {
+    return boxesOverlap(ud.center, swept, b.center, b.half_extent + margin);
+  });
+}
+
+bool staticClear(const Vec3& c, const Vec3& half, const std::vector<Box>& boxes,
+                 double clearance) {
+  const Vec3 margin = Vec3::Constant(clearance);
+  return std::none_of(boxes.begin(), boxes.end(), [&](const Box& b) {
+    return boxesOverlap(c, half, b.center, b.half_extent + margin);
+  });
+}
+
+// One candidate of group g: the centre (x, y, z), then the phase of the moving kinds.
+obstacles::Model drawCandidate(const RandomGroup& g, std::mt19937_64& rng) {
+  Vec3 c;
+  for (int k = 0; k < 3; ++k) c[k] = uniform(rng, g.region_min[k], g.region_max[k]);
+  switch (g.kind) {
+    case RandomKind::kTrefoil: {
+      obstacles::Trefoil tr;
+      tr.scale = g.scale;
+      tr.slower = g.slower;
+      tr.phi = uniform(rng, -2.0 * kPi, 2.0 * kPi);
+      tr.offset = c;
+      return obstacles::Model{tr, g.half_extent};
+    }
+    case RandomKind::kUpDown: {
+      // z = -A sin(t / k + phi) + z0 = z0 + A sin(2 pi t / T + phi + pi) with T = 2 pi k.
+      obstacles::UpDown ud;
+      ud.center = c;
+      ud.amplitude = g.amplitude;
+      ud.period = 2.0 * kPi * g.slower;
+      ud.phase = uniform(rng, -2.0 * kPi, 2.0 * kPi) + kPi;
+      return obstacles::Model{ud, g.half_extent};
+    }
+    case RandomKind::kPillar:
+      break;
+  }
+  return obstacles::Model{obstacles::Static{c}, g.half_extent};
+}
+
+bool candidateClear(const RandomGroup& g, const obstacles::Model& m,
+                    const std::vector<Box>& boxes) {
+  switch (g.kind) {
+    case RandomKind::kTrefoil:
+      return trefoilClear(m, boxes, g.clearance + kOrbitSampleTolerance);
+    case RandomKind::kUpDown:
+      return upDownClear(m, boxes, g.clearance);
+    case RandomKind::kPillar:
+      break;
+  }
+  return staticClear(std::get<obstacles::Static>(m.motion).center, m.half_extent, boxes,
+                     g.clearance);
+}
 }  // namespace
+
+std::string validateRandomGroup(const RandomGroup& g) {
+  const auto positive = [](const Vec3& v) { return v.allFinite() && (v.array() > 0.0).all(); };
+  if (g.kind != RandomKind::kTrefoil && g.kind != RandomKind::kPillar &&
+      g.kind != RandomKind::kUpDown) {
+    return "kind must be trefoil, pillar or updown";
+  }
+  if (g.count < 0 || g.count > kMaxObstacles) {
+    return "count must be in [0, " + std::to_string(kMaxObstacles) + "] (got " +
+           std::to_string(g.count) + ")";
+  }
+  if (!g.region_min.allFinite() || !g.region_max.allFinite()) {
+    return "region: min and max must be finite";
+  }
+  if (!(g.region_min.array() <= g.region_max.array()).all()) {
+    return "region: min [" + fmt(g.region_min.x()) + ", " + fmt(g.region_min.y()) + ", " +
+           fmt(g.region_min.z()) + "] must be <= max [" + fmt(g.region_max.x()) + ", " +
+           fmt(g.region_max.y()) + ", " + fmt(g.region_max.z()) + "] on every axis";
+  }
+  if (!positive(g.half_extent)) return "half_extent must be finite and > 0 on every axis";
+  if (!std::isfinite(g.scale) || !(g.scale > 0.0)) return "scale must be finite and > 0";
+  if (!std::isfinite(g.slower) || !(g.slower > 0.0)) return "slower must be finite and > 0";
+  if (!std::isfinite(g.amplitude) || !(g.amplitude >= 0.0)) {
+    return "amplitude must be finite and >= 0";
+  }
+  if (!std::isfinite(g.clearance) || !(g.clearance >= 0.0)) {
+    return "clearance must be finite and >= 0";
+  }
+  return {};
+}
+
+std::vector<int> addRandomGroups(const std::vector<RandomGroup>& groups, unsigned seed,
+                                 Scenario* s) {
+  std::vector<int> placed(groups.size(), 0);
+  if (s == nullptr) return placed;
+  std::mt19937_64 rng(seed);
+  const std::vector<Box> keep_clear = startAndGoalBoxes(*s);
+  std::set<int> used;
+  for (const auto& o : s->dynamic_obstacles) used.insert(o.id);
+  for (const auto& o : s->static_obstacles) used.insert(o.id);
+  for (size_t gi = 0; gi < groups.size(); ++gi) {
+    const RandomGroup& g = groups[gi];
+    if (!validateRandomGroup(g).empty()) return placed;
+    const bool is_static = g.kind == RandomKind::kPillar;
+    for (int i = 0; i < g.count; ++i) {
+      bool ok = false;
+      for (int draw = 0; draw < kMaxDraws && !ok; ++draw) {
+        const obstacles::Model m = drawCandidate(g, rng);
+        if (!candidateClear(g, m, keep_clear)) continue;
+        const int id = firstUnusedId(used, is_static ? kFirstStaticId : 0);
+        used.insert(id);
+        (is_static ? s->static_obstacles : s->dynamic_obstacles).push_back(ObstacleSpec{id, m});
+        ok = true;
+      }
+      if (!ok) return placed;
+      ++placed[gi];
+    }
+  }
+  return placed;
+}
 
 std::string makeFormation(const std::string& formation, int n, double radius, double z,
                           const AgentSpec& defaults, std::vector<AgentSpec>* out) {

@@ -46,6 +46,9 @@ struct RandomSpec {
 struct MotionType {
   std::string type;
 };
+struct GroupKind {
+  std::string kind;
+};
 
 const Table<Scenario>& topTable() {
   static const Table<Scenario> t = {
@@ -125,6 +128,55 @@ const Table<RandomSpec>& randomTable() {
   return t;
 }
 
+const Table<GroupKind>& groupKindTable() {
+  static const Table<GroupKind> t = {
+      field("kind", &GroupKind::kind, "",
+            "`trefoil` (dynamic), `pillar` (static) or `updown` (dynamic); see Random groups")
+          .oneOf({"trefoil", "pillar", "updown"})
+          .required(),
+  };
+  return t;
+}
+
+// Every key of a group but `kind` and `region`; the kind's own keys are listed in
+// groupKeys().
+const Table<RandomGroup>& groupTable() {
+  static const Table<RandomGroup> t = {
+      field("count", &RandomGroup::count, "", "obstacles of this group")
+          .in(Range::closed(0, kMaxObstacles))
+          .required(),
+      field("half_extent", &RandomGroup::half_extent, "m", "box half-size per axis")
+          .in(Range::positive())
+          .required(),
+      field("clearance", &RandomGroup::clearance, "m",
+            "from every start and goal box, over the whole motion")
+          .in(Range::atLeast(0.0)),
+      field("scale", &RandomGroup::scale, "m", "trefoil: s").in(Range::positive()),
+      field("slower", &RandomGroup::slower, "s/rad",
+            "trefoil, updown: k, time per radian (updown: period 2πk)")
+          .in(Range::positive()),
+      field("amplitude", &RandomGroup::amplitude, "m", "updown: A").in(Range::atLeast(0.0)),
+  };
+  return t;
+}
+
+const Table<RandomGroup>& regionTable() {
+  static const Table<RandomGroup> t = {
+      field("min", &RandomGroup::region_min, "m", "lowest centre").required(),
+      field("max", &RandomGroup::region_max, "m", "highest centre, >= `min` on every axis")
+          .required(),
+  };
+  return t;
+}
+
+// The keys a group of this kind may have.
+std::vector<std::string> groupKeys(RandomKind kind) {
+  std::vector<std::string> keys = {"kind", "region", "count", "half_extent", "clearance"};
+  if (kind == RandomKind::kTrefoil) keys.insert(keys.end(), {"scale", "slower"});
+  if (kind == RandomKind::kUpDown) keys.insert(keys.end(), {"amplitude", "slower"});
+  return keys;
+}
+
 const Table<ObstacleSpec>& dynamicIdTable() {
   static const Table<ObstacleSpec> t = {
       field("id", &ObstacleSpec::id, "", "unique among all obstacles")
@@ -190,7 +242,8 @@ const Table<Model>& boxTable() {
 
 const std::vector<std::string> kSections = {"defaults", "formation", "agents", "obstacles",
                                             "workspace"};
-const std::vector<std::string> kObstacleSections = {"random", "dynamic", "static"};
+const std::vector<std::string> kObstacleSections = {"random", "random_groups", "dynamic",
+                                                    "static"};
 
 // ---------------------------------------------------------------------------------------------
 // Validation, with optional provenance ("line 12", "from formation at line 5") per item.
@@ -487,6 +540,67 @@ bool readRandom(Reader& r, const Value& v, Scenario* s, Origins* origins) {
   return true;
 }
 
+bool readGroup(Reader& r, const Value& v, RandomGroup* g) {
+  Map m;
+  GroupKind kind;
+  if (!m.open(r, v) || !read(r, m, groupKindTable(), &kind)) return false;
+  *g = RandomGroup{};
+  g->kind = kind.kind == "pillar"   ? RandomKind::kPillar
+            : kind.kind == "updown" ? RandomKind::kUpDown
+                                    : RandomKind::kTrefoil;
+  if (!m.allow(r, groupKeys(g->kind)) || !read(r, m, groupTable(), g)) return false;
+  const Value* region = m.get("region");
+  if (region == nullptr) return r.fail(m.child("region"), m.line(), "missing (required)");
+  Map rm;
+  if (!rm.open(r, *region) || !rm.allow(r, keysOf(regionTable())) ||
+      !read(r, rm, regionTable(), g)) {
+    return false;
+  }
+  if (std::string e = validateRandomGroup(*g); !e.empty()) {
+    const std::string region_prefix = "region: ";
+    if (e.rfind(region_prefix, 0) == 0) {
+      return r.fail(m.child("region"), region->line, e.substr(region_prefix.size()));
+    }
+    return r.fail(m.name(), m.line(), e);
+  }
+  return true;
+}
+
+// The random groups: obstacles added to s with its seed.
+bool readGroups(Reader& r, const Value& v, Scenario* s, Origins* origins) {
+  std::vector<RandomGroup> groups;
+  std::vector<std::string> lines;
+  if (!readList(
+          r, v, kMaxObstacles, "groups",
+          [&](const Value& e, int, RandomGroup* g) { return readGroup(r, e, g); }, &groups,
+          &lines)) {
+    return false;
+  }
+  size_t total = s->dynamic_obstacles.size() + s->static_obstacles.size();
+  for (const RandomGroup& g : groups) total += static_cast<size_t>(g.count);
+  if (total > static_cast<size_t>(kMaxObstacles)) {
+    return r.fail(v.path, v.line,
+                  "at most " + std::to_string(kMaxObstacles) + " obstacles in all (got " +
+                      std::to_string(total) + ")");
+  }
+  const std::vector<int> placed = addRandomGroups(groups, s->seed, s);
+  for (size_t i = 0; i < groups.size(); ++i) {
+    if (placed[i] < groups[i].count) {
+      const Value e = element(v, i);
+      return r.fail(e.path + ".count", e.line,
+                    "placed only " + std::to_string(placed[i]) + " of " +
+                        std::to_string(groups[i].count) +
+                        " obstacles clear of every start and goal; lower the count or the "
+                        "clearance, or move the region or the agents");
+    }
+  }
+  origins->dynamic_obstacles.resize(s->dynamic_obstacles.size(),
+                                    describeLine("obstacles.random_groups", v.line));
+  origins->static_obstacles.resize(s->static_obstacles.size(),
+                                   describeLine("obstacles.random_groups", v.line));
+  return true;
+}
+
 bool readObstacles(Reader& r, const Value& v, const std::filesystem::path* base_dir, Scenario* s,
                    Origins* origins) {
   Map m;
@@ -515,6 +629,13 @@ bool readObstacles(Reader& r, const Value& v, const std::filesystem::path* base_
     return false;
   }
   const Value* random = m.get("random");
+  const Value* groups = m.get("random_groups");
+  if (random != nullptr && groups != nullptr) {
+    return r.fail(m.name(), m.line(),
+                  "give at most one of random (line " + std::to_string(random->line) +
+                      ") and random_groups (line " + std::to_string(groups->line) + ")");
+  }
+  if (groups != nullptr) return readGroups(r, *groups, s, origins);
   return random == nullptr || readRandom(r, *random, s, origins);
 }
 
@@ -744,6 +865,12 @@ std::string schemaMarkdown() {
   const std::string obstacles = "at most " + std::to_string(kMaxObstacles) + " in all";
   section("obstacles.random", "map", "", "none", "random obstacles, generated with `seed`");
   describe(randomTable(), "obstacles.random.", &md);
+  section("obstacles.random_groups", "list of maps", obstacles.c_str(), "none",
+          "random obstacles by kind and region, generated with `seed`; not with `random`");
+  describe(groupKindTable(), "obstacles.random_groups[].", &md);
+  section("obstacles.random_groups[].region", "map", "", "required", "where the centres are drawn");
+  describe(regionTable(), "obstacles.random_groups[].region.", &md);
+  describe(groupTable(), "obstacles.random_groups[].", &md);
   section("obstacles.dynamic", "list of maps", obstacles.c_str(), "none", "moving obstacles");
   describe(dynamicIdTable(), "obstacles.dynamic[].", &md);
   describe(motionTypeTable(), "obstacles.dynamic[].", &md);

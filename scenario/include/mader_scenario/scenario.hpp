@@ -91,6 +91,51 @@ std::string makeFormation(const std::string& formation, int n, double radius, do
 // negative counts or a radius that is not finite and > 0; counts are capped at kMaxObstacles.
 void addRandomObstacles(int dynamic, int pillars, double radius, unsigned seed, Scenario* s);
 
+// Random obstacles of one kind with their centres in a box region (obstacles.random_groups[];
+// docs/scenarios.md, "Random groups"): the distributions of the MADER paper's worlds.
+enum class RandomKind {
+  kTrefoil,  // dynamic: Trefoil{scale, slower, phi, centre}, phi uniform in [-2 pi, 2 pi]
+  kPillar,   // static: a box that does not move
+  kUpDown,   // dynamic: the "wave in z" z = -A sin(t / k + phi) + z0, phi uniform in
+             // [-2 pi, 2 pi]: UpDown{centre, A, period 2 pi k, phase phi + pi}
+};
+
+struct RandomGroup {
+  RandomKind kind = RandomKind::kTrefoil;
+  int count = 0;                           // in [0, kMaxObstacles]
+  Vec3 region_min = Vec3::Zero();          // m: centres uniform in [min, max] per axis
+  Vec3 region_max = Vec3::Zero();          // m: >= min (equal: that coordinate is fixed)
+  Vec3 half_extent = Vec3::Constant(0.4);  // m, > 0
+  double scale = 1.0;                      // trefoil: s (m), > 0
+  double slower = 1.0;                     // trefoil, updown: k (s/rad), > 0
+  double amplitude = 1.0;                  // updown: A (m), >= 0
+  // m, >= 0: between the obstacle's box, over its whole motion, and every start and goal box.
+  double clearance = 0.3;
+};
+
+// m: the trefoil orbit check is exact to this (per axis); see addRandomObstacles.
+inline constexpr double kOrbitSampleTolerance = 0.02;
+
+// Empty when g can be drawn: count in [0, kMaxObstacles], finite values, half_extent > 0,
+// scale > 0, slower > 0, amplitude >= 0, clearance >= 0, region_min <= region_max per axis.
+// The message names the key ("region: min [0, 0, 1] must be <= max [1, 1, 0] on every axis").
+std::string validateRandomGroup(const RandomGroup& g);
+
+// Appends each group's obstacles to s (trefoils and up-down bars to s->dynamic_obstacles,
+// pillars to s->static_obstacles), in the order of the groups; deterministic in `seed` with
+// one std::mt19937_64(seed) for all groups and the uniform formulas of addRandomObstacles. Per
+// candidate: the centre's x, y and z (one draw each, u in [0, 1): min + (max - min) u), then
+// phi (trefoil, updown) as -2 pi + 4 pi u. A candidate whose box comes within `clearance` of a
+// start or goal box at any t is redrawn (an up-down box sweeps the box of half-extent
+// half_extent + (0, 0, A), checked exactly; a trefoil's orbit is sampled as in
+// addRandomObstacles, with the clearance widened by kOrbitSampleTolerance so that the
+// clearance holds between the samples too), up to the same bounded number of draws as
+// addRandomObstacles; when they run out the group stops short. Ids as addRandomObstacles'.
+// Returns the number placed per group (a group that fails validateRandomGroup places none;
+// once a group stops short, the later groups place none either).
+std::vector<int> addRandomGroups(const std::vector<RandomGroup>& groups, unsigned seed,
+                                 Scenario* s);
+
 // Parses YAML text (the format is in docs/scenarios.md), expands the formation and the random
 // obstacles, and validates the result (validateScenario). Errors name the field and the line:
 // "agents[2].start (line 9): expected a list of exactly 3 numbers, got 2". Unknown and
