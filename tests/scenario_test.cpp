@@ -800,12 +800,14 @@ TEST(ScenarioRandom, FollowsTheDocumentedFormulas) {
   EXPECT_EQ(tr.offset.z(), 0.5 + u());
 }
 
-// Dense sampling, independent of the generator's own check: every trefoil over two of its
-// orbits, every pillar, against every start and goal box.
-void expectClear(const Scenario& s) {
+// Dense sampling, independent of the generator's own check: every trefoil and up-down obstacle
+// over two of its periods, every pillar, against every start and goal box. Pillars keep
+// static_clearance (0.6 m from obstacles.random; 0.3 m, the default, from random groups).
+void expectClear(const Scenario& s, double static_clearance = 0.6) {
   for (const ObstacleSpec& o : s.dynamic_obstacles) {
-    const auto& tr = std::get<Trefoil>(o.model.motion);
-    const double period = 2.0 * kPi * std::abs(tr.slower);
+    const auto* tr = std::get_if<Trefoil>(&o.model.motion);
+    const double period = tr != nullptr ? 2.0 * kPi * std::abs(tr->slower)
+                                        : std::get<UpDown>(o.model.motion).period;
     const int n = 20000;
     for (int k = 0; k <= n; ++k) {
       const double t = 2.0 * period * k / n;
@@ -823,7 +825,7 @@ void expectClear(const Scenario& s) {
   for (const ObstacleSpec& o : s.static_obstacles) {
     const Vec3 c = o.model.position(0.0);
     for (const AgentSpec& a : s.agents) {
-      const Vec3 h = a.half_extent + Vec3::Constant(0.6 - 1e-9);
+      const Vec3 h = a.half_extent + Vec3::Constant(static_clearance - 1e-9);
       EXPECT_FALSE(boxesOverlap(c, o.model.half_extent, a.start, h)) << o.id << " " << a.id;
       EXPECT_FALSE(boxesOverlap(c, o.model.half_extent, a.goal, h)) << o.id << " " << a.id;
     }
@@ -926,7 +928,7 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
-  EXPECT_GE(files.size(), 7u);
+  EXPECT_GE(files.size(), 18u);
   std::set<std::string> names;
   for (const fs::path& f : files) {
     SCOPED_TRACE(f.string());
@@ -935,13 +937,17 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
     EXPECT_EQ(validateScenario(s), "");
     EXPECT_EQ(s.name, f.stem().string());
     names.insert(s.name);
-    expectClear(s);  // the explicit trefoils of circle4 are clear too
+    // The explicit trefoils of circle4 are clear too; the paper worlds' groups keep 0.3 m.
+    expectClear(s, f.stem().string().rfind("paper_", 0) == 0 ? 0.3 : 0.6);
     Scenario back;
     ASSERT_EQ(parseScenario(toYaml(s), &back), "");
     expectSameScenario(s, back);
   }
   for (const char* n :
-       {"circle4", "circle10", "circle10_obstacles", "square8", "sphere8", "demo", "forest"}) {
+       {"circle4", "circle10", "circle10_obstacles", "square8", "sphere8", "demo", "forest",
+        "paper_circle8", "paper_circle16", "paper_circle32", "paper_sphere8", "paper_sphere16",
+        "paper_sphere32", "paper_corridor50", "paper_corridor100", "paper_corridor150",
+        "paper_corridor200", "paper_corridor250"}) {
     EXPECT_EQ(names.count(n), 1u) << n;
   }
 }

@@ -53,7 +53,7 @@ struct GroupKind {
 const Table<Scenario>& topTable() {
   static const Table<Scenario> t = {
       field("name", &Scenario::name, "", "a label for the reports").byDefault("the file's stem"),
-      field("seed", &Scenario::seed, "", "drives `obstacles.random`"),
+      field("seed", &Scenario::seed, "", "drives `obstacles.random` and `obstacles.random_groups`"),
       field("goal_radius", &Scenario::goal_radius, "m",
             "an agent is at its goal within this distance, and at rest")
           .in(Range::positive()),
@@ -863,7 +863,8 @@ std::string schemaMarkdown() {
   describe(limitsTable(), "agents[].", &md, "from `defaults`");
   section("obstacles", "map", "", "none", "");
   const std::string obstacles = "at most " + std::to_string(kMaxObstacles) + " in all";
-  section("obstacles.random", "map", "", "none", "random obstacles, generated with `seed`");
+  section("obstacles.random", "map", "", "none",
+          "random obstacles in a disc around the z-axis, generated with `seed`");
   describe(randomTable(), "obstacles.random.", &md);
   section("obstacles.random_groups", "list of maps", obstacles.c_str(), "none",
           "random obstacles by kind and region, generated with `seed`; not with `random`");
