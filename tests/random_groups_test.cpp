@@ -244,7 +244,8 @@ TEST(RandomGroups, DeterministicInSeed) {
   ASSERT_EQ(a.dynamic_obstacles.size(), c.dynamic_obstacles.size());
   int differ = 0;
   for (size_t i = 0; i < a.dynamic_obstacles.size(); ++i) {
-    differ += a.dynamic_obstacles[i].model.position(0.0) != c.dynamic_obstacles[i].model.position(0.0);
+    differ +=
+        a.dynamic_obstacles[i].model.position(0.0) != c.dynamic_obstacles[i].model.position(0.0);
   }
   EXPECT_EQ(differ, static_cast<int>(a.dynamic_obstacles.size()));
 }
@@ -265,8 +266,7 @@ TEST(RandomGroups, IdsSkipTakenOnes) {
       ObstacleSpec{1, Model{UpDown{Vec3(20, 0, 1), 1, 4, 0}, Vec3::Constant(0.2)}});
   s.static_obstacles.push_back(
       ObstacleSpec{1000, Model{Static{Vec3(20, 5, 2)}, Vec3::Constant(0.2)}});
-  ASSERT_EQ(addRandomGroups({trefoilGroup(2), pillarGroup(2)}, 1, &s),
-            (std::vector<int>{2, 2}));
+  ASSERT_EQ(addRandomGroups({trefoilGroup(2), pillarGroup(2)}, 1, &s), (std::vector<int>{2, 2}));
   ASSERT_EQ(s.dynamic_obstacles.size(), 3u);
   EXPECT_EQ(s.dynamic_obstacles[1].id, 0);
   EXPECT_EQ(s.dynamic_obstacles[2].id, 2);
@@ -423,32 +423,37 @@ TEST(RandomGroupsYaml, ErrorsNameTheKeyAndLine) {
               {"obstacles.random_groups[0].region", "missing"});
   expectError(head + "    - {kind: trefoil, count: 1, " + region + "}\n",
               {"obstacles.random_groups[0].half_extent", "missing"});
-  expectError(head + "    - {kind: trefoil, count: 1, region: {min: [0, 0, 1]}, half_extent: [1, "
-                     "1, 1]}\n",
+  expectError(head +
+                  "    - {kind: trefoil, count: 1, region: {min: [0, 0, 1]}, half_extent: [1, "
+                  "1, 1]}\n",
               {"obstacles.random_groups[0].region.max", "missing"});
-  expectError(head + "    - {kind: trefoil, count: 1, region: {min: [0, 0, 1], max: [1, 1, 1], "
-                     "mid: [0, 0, 0]}, half_extent: [1, 1, 1]}\n",
+  expectError(head +
+                  "    - {kind: trefoil, count: 1, region: {min: [0, 0, 1], max: [1, 1, 1], "
+                  "mid: [0, 0, 0]}, half_extent: [1, 1, 1]}\n",
               {"obstacles.random_groups[0].region.mid", "unknown key"});
-  expectError(head + "    - {kind: trefoil, count: 1, half_extent: [1, 1, 1],\n"
-                     "       region: {min: [0, 0, 1], max: [1, -1, 2]}}\n",
+  expectError(head +
+                  "    - {kind: trefoil, count: 1, half_extent: [1, 1, 1],\n"
+                  "       region: {min: [0, 0, 1], max: [1, -1, 2]}}\n",
               {"obstacles.random_groups[0].region", "line 5", "min [0, 0, 1] must be <= max"});
-  expectError(head + "    - {kind: trefoil, count: 1, region: {min: [0, 0], max: [1, 1, 1]}, "
-                     "half_extent: [1, 1, 1]}\n",
+  expectError(head +
+                  "    - {kind: trefoil, count: 1, region: {min: [0, 0], max: [1, 1, 1]}, "
+                  "half_extent: [1, 1, 1]}\n",
               {"obstacles.random_groups[0].region.min", "exactly 3 numbers"});
   expectError(head + "    - {kind: trefoil, count: -1, " + region + ", half_extent: [1, 1, 1]}\n",
               {"obstacles.random_groups[0].count", "line 4", "in [0, 10000]"});
-  expectError(head + "    - {kind: trefoil, count: 10001, " + region + ", half_extent: [1, 1, 1]}\n",
-              {"obstacles.random_groups[0].count", "in [0, 10000]"});
+  expectError(
+      head + "    - {kind: trefoil, count: 10001, " + region + ", half_extent: [1, 1, 1]}\n",
+      {"obstacles.random_groups[0].count", "in [0, 10000]"});
   expectError(head + "    - {kind: trefoil, count: 2.5, " + region + ", half_extent: [1, 1, 1]}\n",
               {"obstacles.random_groups[0].count", "integer"});
   expectError(head + "    - {kind: trefoil, count: 1, " + region + ", half_extent: [1, 0, 1]}\n",
               {"obstacles.random_groups[0].half_extent", "> 0"});
-  expectError(head + "    - {kind: trefoil, count: 1, " + region +
-                  ", half_extent: [1, 1, 1], slower: 0}\n",
-              {"obstacles.random_groups[0].slower", "> 0"});
-  expectError(head + "    - {kind: trefoil, count: 1, " + region +
-                  ", half_extent: [1, 1, 1], scale: -1}\n",
-              {"obstacles.random_groups[0].scale", "> 0"});
+  expectError(
+      head + "    - {kind: trefoil, count: 1, " + region + ", half_extent: [1, 1, 1], slower: 0}\n",
+      {"obstacles.random_groups[0].slower", "> 0"});
+  expectError(
+      head + "    - {kind: trefoil, count: 1, " + region + ", half_extent: [1, 1, 1], scale: -1}\n",
+      {"obstacles.random_groups[0].scale", "> 0"});
   expectError(head + "    - {kind: updown, count: 1, " + region +
                   ", half_extent: [1, 1, 1], amplitude: -1}\n",
               {"obstacles.random_groups[0].amplitude", ">= 0"});
@@ -461,13 +466,14 @@ TEST(RandomGroupsYaml, ErrorsNameTheKeyAndLine) {
   expectError(std::string(kAgents) + "obstacles:\n  random_groups: {kind: trefoil}\n",
               {"obstacles.random_groups", "line 3", "expected a list"});
   // In all at most 10000 obstacles.
-  expectError(head + "    - {kind: pillar, count: 6000, " + region + ", half_extent: [0.1, 0.1, 0.1]}\n" +
-                  "    - {kind: pillar, count: 6000, " + region + ", half_extent: [0.1, 0.1, 0.1]}\n",
+  expectError(head + "    - {kind: pillar, count: 6000, " + region +
+                  ", half_extent: [0.1, 0.1, 0.1]}\n" + "    - {kind: pillar, count: 6000, " +
+                  region + ", half_extent: [0.1, 0.1, 0.1]}\n",
               {"obstacles.random_groups", "line 3", "10000"});
   // Not with the disc form.
-  expectError(std::string(kAgents) +
-                  "obstacles:\n  random: {dynamic: 1, radius: 3}\n  random_groups: []\n",
-              {"obstacles", "at most one of random (line 3) and random_groups (line 4)"});
+  expectError(
+      std::string(kAgents) + "obstacles:\n  random: {dynamic: 1, radius: 3}\n  random_groups: []\n",
+      {"obstacles", "at most one of random (line 3) and random_groups (line 4)"});
   // Draws that run out.
   expectError(std::string("formation: {type: circle, agents: 4, radius: 1}\n") +
                   "obstacles:\n  random_groups:\n"
