@@ -106,3 +106,11 @@ add_test(NAME bench_json
 # mader-bench --problems-from runs the binary itself.
 target_compile_definitions(bench_replay_test PRIVATE MADER_BENCH="$<TARGET_FILE:mader-bench>")
 add_dependencies(bench_replay_test mader-bench)
+
+# The paper's worlds as the launch scripts read them: mader-scenario --check exits 0 on each.
+file(GLOB MADER_PAPER_WORLDS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/launch-scripts/scenarios/paper_*.yaml)
+foreach(world ${MADER_PAPER_WORLDS})
+  get_filename_component(name ${world} NAME_WE)
+  add_test(NAME check_${name} COMMAND $<TARGET_FILE:mader-scenario> --check ${world})
+  set_tests_properties(check_${name} PROPERTIES TIMEOUT 60)
+endforeach()

@@ -1,11 +1,12 @@
-# The MADER paper's corridor (Table III, Fig. 10) with 50 obstacles: one agent flies along x
-# from (0, 0, 1.5) to (75, 0, 1.5) through the 73 m x 4 m x 3 m corridor (walls y = +-2, floor
-# z = 0, ceiling z = 3). Obstacles as the paper's generator draws them from `seed`: 65% dynamic
-# trefoils (32), 35% poles moving up and down (7 vertical, 11 horizontal). Agent: v_max 5 m/s
-# and a_max (20, 20, 9.6) m/s^2 as in the paper; half-extent 0.15 m (the paper gives no size for
-# its corridor drone). The paper's planning sphere has radius r = 4 m, which is the agent's
-# default (planner.radius in the agent's config). Draws that would come within 0.3 m of the
-# start or goal box at any time are redrawn. docs/scenarios.md, "The paper's worlds".
+# The MADER paper's corridor (Table III, Fig. 10) with 50 obstacles: one agent flies along x from
+# (0, 0, 1.5) to (75, 0, 1.5) through the 73 m x 4 m x 3 m corridor (walls y = +-2, floor z = 0,
+# ceiling z = 3). Obstacles as the paper's generator draws them from `seed`: 65% dynamic trefoils
+# (32), 35% poles moving up and down (7 vertical, 11 horizontal). Agent: v_max 5 m/s and a_max
+# (20, 20, 9.6) m/s^2 as in the paper; half-extent 0.15 m (the paper gives no size for its
+# corridor drone). The paper's planning sphere has radius r = 4 m, which is the agent's default
+# (the agent setting `radius`: `--radius`, or `radius:` in its config). Draws that would come
+# within 0.3 m of the start or goal box at any time are redrawn. docs/scenarios.md, "The paper's
+# worlds".
 name: paper_corridor50
 seed: 1
 goal_radius: 0.15
