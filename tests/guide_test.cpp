@@ -210,6 +210,10 @@ TEST(Guide, TrackerPlansAgainOnGoalMapDeviationAndAge) {
   EXPECT_TRUE(t.stale(Vec3(3, 0, 1), goal, 2, 1.0));             // another map
   EXPECT_TRUE(t.stale(Vec3(3, 0, 1), Vec3(8, 1, 1), 1, 1.0));    // another goal
   EXPECT_TRUE(t.stale(Vec3(3, 0, 1), goal, 1, o.refresh_s));     // old
+  // A box between the agent and every point of the path it could join.
+  const std::vector<Box> screen = {box(Vec3(-1, 0.3, 0), Vec3(9, 0.5, 2))};
+  EXPECT_FALSE(t.stale(Vec3(3, 0.1, 1), goal, 1, 1.0, screen, kHalf));
+  EXPECT_TRUE(t.stale(Vec3(3, 0.9, 1), goal, 1, 1.0, screen, kHalf));
   EXPECT_EQ(t.plans(), 1);
   // A failed plan leaves no path to follow, and is retried when it is old.
   std::vector<Box> shell = {box(Vec3(-100, -100, -100), Vec3(100, 100, 100))};  // no free cell

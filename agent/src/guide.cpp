@@ -367,17 +367,16 @@ PathPoint nearestOnPath(const std::vector<Vec3>& path, const Vec3& p) {
   return best;
 }
 
-Vec3 guideExit(const std::vector<Vec3>& path, const Vec3& d, double r,
-               const std::vector<Box>& boxes, const Vec3& inflate) {
+PathPoint nearestSeen(const std::vector<Vec3>& path, const Vec3& d, const std::vector<Box>& boxes,
+                      const Vec3& inflate, bool* seen) {
   auto visible = [&](const Vec3& x) {
     for (const Box& b : boxes)
       if (!segmentClearOfBox(d, x, b, inflate)) return false;
     return true;
   };
-  // The nearest point of the path that d sees (the plainly nearest one may lie behind a wall
-  // the path goes around); the plainly nearest when d sees none.
   PathPoint n = nearestOnPath(path, d);
-  if (!boxes.empty() && path.size() >= 2 && !visible(n.point)) {
+  bool ok = path.empty() ? false : visible(n.point);
+  if (!ok && path.size() >= 2) {
     PathPoint best;
     best.distance = kInf;
     for (size_t k = 0; k + 1 < path.size(); ++k) {
@@ -387,8 +386,25 @@ Vec3 guideExit(const std::vector<Vec3>& path, const Vec3& d, double r,
         best.segment = k;
       }
     }
-    if (std::isfinite(best.distance)) n = best;
+    if (std::isfinite(best.distance)) {
+      n = best;
+      ok = true;
+    }
   }
+  if (seen) *seen = ok;
+  return n;
+}
+
+Vec3 guideExit(const std::vector<Vec3>& path, const Vec3& d, double r,
+               const std::vector<Box>& boxes, const Vec3& inflate) {
+  auto visible = [&](const Vec3& x) {
+    for (const Box& b : boxes)
+      if (!segmentClearOfBox(d, x, b, inflate)) return false;
+    return true;
+  };
+  // The nearest point of the path that d sees (the plainly nearest one may lie behind a wall
+  // the path goes around); the plainly nearest when d sees none.
+  const PathPoint n = nearestSeen(path, d, boxes, inflate, nullptr);
   if (path.size() == 1 || n.distance >= r) return n.point;
   Vec3 a = n.point;
   for (size_t k = n.segment; k + 1 < path.size(); ++k) {
@@ -427,10 +443,14 @@ Vec3 guideExit(const std::vector<Vec3>& path, const Vec3& d, double r,
   return path.back();
 }
 
-bool GuideTracker::stale(const Vec3& p, const Vec3& goal, uint64_t map_version, double t) const {
+bool GuideTracker::stale(const Vec3& p, const Vec3& goal, uint64_t map_version, double t,
+                         const std::vector<Box>& boxes, const Vec3& inflate) const {
   if (!has_ || map_version != map_version_ || (goal - goal_).norm() > 1e-9) return true;
   if (t - t_ >= o_.refresh_s || t < t_) return true;
-  return !path_.points.empty() && nearestOnPath(path_.points, p).distance > o_.deviation;
+  if (path_.points.empty()) return false;
+  bool seen = false;
+  const PathPoint n = nearestSeen(path_.points, p, boxes, inflate, &seen);
+  return !seen || n.distance > o_.deviation;
 }
 
 void GuideTracker::update(GuidePath path, const Vec3& goal, uint64_t map_version, double t) {

@@ -68,6 +68,10 @@ struct PathPoint {
   Vec3 point = Vec3::Zero();
 };
 PathPoint nearestOnPath(const std::vector<Vec3>& path, const Vec3& p);
+// The nearest point of the path that d sees past the boxes inflated by `inflate` (no box: the
+// nearest point); the plainly nearest with *seen false when d sees none.
+PathPoint nearestSeen(const std::vector<Vec3>& path, const Vec3& d, const std::vector<Box>& boxes,
+                      const Vec3& inflate, bool* seen);
 
 // The local goal along the path: followed from its point nearest to d, the first point where it
 // leaves the sphere of radius r around d, or where d stops seeing it past the boxes inflated by
@@ -79,12 +83,14 @@ Vec3 guideExit(const std::vector<Vec3>& path, const Vec3& d, double r,
                const std::vector<Box>& boxes = {}, const Vec3& inflate = Vec3::Zero());
 
 // When to plan the guide again: no path yet, a different goal or map, the agent too far from
-// the path, or the path too old. Pure: the caller passes the time and the map's version.
+// the path or seeing none of it past the boxes (inflated by `inflate`), or the path too old.
+// Pure: the caller passes the time, the map's version and the boxes near the agent.
 class GuideTracker {
  public:
   explicit GuideTracker(GuideOptions o = {}) : o_(o) {}
   const GuideOptions& options() const { return o_; }
-  bool stale(const Vec3& p, const Vec3& goal, uint64_t map_version, double t) const;
+  bool stale(const Vec3& p, const Vec3& goal, uint64_t map_version, double t,
+             const std::vector<Box>& boxes = {}, const Vec3& inflate = Vec3::Zero()) const;
   void update(GuidePath path, const Vec3& goal, uint64_t map_version, double t);
   // The path to follow: empty when there is none (no map, or no path found).
   const std::vector<Vec3>& path() const { return path_.points; }

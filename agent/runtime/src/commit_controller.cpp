@@ -110,7 +110,8 @@ long CommitController::snapshot(const PiecewisePolynomial& committed, double t_a
     req->others = lock.store().snapshot();
     c0 = lock.store().arrivals();
     req->static_boxes = lock.boxesNear(req->p, c_.planner.radius + 1.0, c_.max_map_boxes);
-    if (c_.guide && lock.hasMap() && guide_.stale(req->p, g, lock.mapVersion(), t_a)) {
+    if (c_.guide && lock.hasMap() && guide_.stale(req->p, g, lock.mapVersion(), t_a, req->static_boxes,
+                                                   c_.planner.half_extent)) {
       // The map's boxes over the guide's grid (the box around A and the goal, widened by the
       // grid's margin), read once per guide; the search itself runs outside the lock.
       const Vec3 lo = req->p.cwiseMin(g).array() - c_.guide_options.margin;
