@@ -472,6 +472,28 @@ TEST(Metrics, PruningGivesTheSameResultAsTheOracle) {
         }
       }
     }
+    // The Euclidean agent-agent ratio, at every grid sample of every pair (no pruning).
+    double euclid = kInfd;
+    for (long long j = 0; j + 1 < r.num_samples; ++j) {
+      const double t = t0 + (t1 - t0) * (static_cast<double>(j) / (r.num_samples - 1));
+      for (int a = 0; a < N; ++a) {
+        for (int b = a + 1; b < N; ++b) {
+          euclid = std::min(euclid, (flown[a].position(t) - flown[b].position(t)).norm() /
+                                        (s.agents[a].half_extent.maxCoeff() +
+                                         s.agents[b].half_extent.maxCoeff()));
+        }
+      }
+    }
+    for (int a = 0; a < N; ++a) {
+      for (int b = a + 1; b < N; ++b) {
+        euclid = std::min(euclid, (flown[a].position(t1) - flown[b].position(t1)).norm() /
+                                      (s.agents[a].half_extent.maxCoeff() +
+                                       s.agents[b].half_extent.maxCoeff()));
+      }
+    }
+    EXPECT_NEAR(r.safety_agent_agent_euclidean.ratio, euclid, 1e-12);
+    // Cubes: the box ratio <= the Euclidean one <= sqrt(3) times the box ratio.
+    EXPECT_LE(r.safety_agent_agent.ratio, r.safety_agent_agent_euclidean.ratio + 1e-12);
     EXPECT_EQ(r.safety.ratio, all);
     EXPECT_EQ(r.safety_agent_agent.ratio, aa);
     EXPECT_EQ(r.safety_agent_obstacle.ratio, ao);
@@ -570,6 +592,71 @@ TEST(Metrics, ArrivalIsWhenItStaysAtTheGoalAndAtRest) {
   ASSERT_TRUE(late.ok()) << late.error;
   // Agent 1 now flies agent 0's path but its goal is elsewhere.
   EXPECT_NEAR(late.agents[0].completion_time, expected - 0.25, 1e-9);
+}
+
+TEST(Metrics, DepartureIsTheEndOfTheRestAtTheStart) {
+  // Rest to rest over [1, 4] along L = 5 (as above): the speed exceeds 1e-3 from
+  // u = (1 - sqrt(1 - 4 k)) / 2, and drops below it for good at u = (1 + sqrt(1 - 4 k)) / 2.
+  const Vec3 a(0, 0, 1), b(3, 4, 1);
+  const Vec3 a2 = a + Vec3(0, 0, 5), b2 = b + Vec3(0, 0, 5);
+  scenario::Scenario s;
+  s.agents = {spec(0, a, b), spec(1, a2, b2), spec(2, Vec3(9, 9, 9), Vec3(9, 9, 9))};
+  const std::vector<FlownPath> flown = {pathOf(a, {msg(0, 0.5, restToRest(1.0, 4.0, a, b))}),
+                                        pathOf(a2, {msg(0, 0.5, restToRest(2.0, 4.0, a2, b2))}),
+                                        FlownPath(Vec3(9, 9, 9))};
+  const Report r = computeMetrics(s, flown, 0.5, 10.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  const double k = 1e-3 * 3.0 / (6.0 * 5.0);
+  const double u0 = 0.5 * (1.0 - std::sqrt(1.0 - 4.0 * k)), u1 = 1.0 - u0;
+  EXPECT_NEAR(r.agents[0].departure_time, 1.0 + 3.0 * u0, 1e-9);
+  EXPECT_NEAR(r.agents[0].arrival_time, 1.0 + 3.0 * u1, 1e-9);
+  // (p(arrival) - p(departure)) / (arrival - departure), with p = a + (b - a)(3 u^2 - 2 u^3).
+  auto sigma = [](double u) { return 3.0 * u * u - 2.0 * u * u * u; };
+  const Vec3 mean_v = (b - a) * (sigma(u1) - sigma(u0)) / (3.0 * (u1 - u0));
+  EXPECT_NEAR((r.agents[0].mean_velocity - mean_v).norm(), 0.0, 1e-9);
+  EXPECT_GT(r.agents[0].mean_velocity.x(), 3.0 / 3.0);  // faster than (b - a) / 3 s: rests cut
+  // Agent 2 never leaves its start (at its goal): no departure, no mean velocity.
+  EXPECT_TRUE(r.agents[2].reached);
+  EXPECT_TRUE(std::isnan(r.agents[2].departure_time));
+  EXPECT_TRUE(std::isnan(r.agents[2].mean_velocity.x()));
+  // The swarm's times count from t_start = 0.5; agent 1 leaves last (its flight is [2, 4]).
+  const double k1 = 1e-3 * 2.0 / (6.0 * 5.0);
+  const double v0 = 0.5 * (1.0 - std::sqrt(1.0 - 4.0 * k1));
+  EXPECT_NEAR(r.swarm.first_departure, 1.0 + 3.0 * u0 - 0.5, 1e-9);
+  EXPECT_NEAR(r.swarm.last_departure, 2.0 + 2.0 * v0 - 0.5, 1e-9);
+  // Agent 2 arrived at t_start (it was there all along); the first arrival is 0.
+  EXPECT_EQ(r.swarm.first_arrival, 0.0);
+  // The last arrival is agent 1's (its rest threshold is crossed closer to the end).
+  EXPECT_NEAR(r.swarm.completion_time, 2.0 + 2.0 * (1.0 - v0) - 0.5, 1e-9);
+
+  // Moving at t_start: the departure is t_start.
+  const Report mid = computeMetrics(s, flown, 2.5, 10.0);
+  ASSERT_TRUE(mid.ok()) << mid.error;
+  EXPECT_EQ(mid.agents[0].departure_time, 2.5);
+  EXPECT_EQ(mid.swarm.first_departure, 0.0);
+  const nlohmann::json j = toJson(mid);
+  EXPECT_EQ(j["agents"][0]["departure_time"].get<double>(), 2.5);
+  EXPECT_TRUE(j["agents"][2]["departure_time"].is_null());
+  EXPECT_EQ(j["swarm"]["first_departure"].get<double>(), 0.0);
+  EXPECT_TRUE(j["agents"][0]["mean_velocity"][0].is_number());
+}
+
+TEST(Metrics, EuclideanRatioOfCrossingCubes) {
+  // A: (t - 5, 0, 0), B: (0, t - 5, 0.3), half 0.25 and 0.5 (sizes 0.25 + 0.5): the distance is
+  // sqrt(2 (t - 5)^2 + 0.09), smallest at t = 5: 0.3 / 0.75 = 0.4.
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(-5, 0, 0), Vec3(5, 0, 0)),
+              spec(1, Vec3(0, -5, 0.3), Vec3(0, 5, 0.3), Vec3::Constant(0.5))};
+  const std::vector<FlownPath> flown = {
+      pathOf(Vec3(-5, 0, 0), {msg(0, 0.0, line(0.0, 10.0, Vec3(-5, 0, 0), Vec3(1, 0, 0)))}),
+      pathOf(Vec3(0, -5, 0.3), {msg(0, 0.0, line(0.0, 10.0, Vec3(0, -5, 0.3), Vec3(0, 1, 0)))})};
+  const Report r = computeMetrics(s, flown, 0.0, 10.0);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_NEAR(r.safety_agent_agent_euclidean.ratio, 0.4, 1e-9);
+  EXPECT_NEAR(r.safety_agent_agent_euclidean.time, 5.0, 1e-9);
+  EXPECT_EQ(r.collision_events, 1);  // the boxes overlap around t = 5
+  const nlohmann::json j = toJson(r);
+  EXPECT_NEAR(j["safety"]["agent_agent_euclidean"]["ratio"].get<double>(), 0.4, 1e-9);
 }
 
 TEST(Metrics, AnAgentThatStopsMidwayHasOneStop) {

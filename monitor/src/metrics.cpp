@@ -147,6 +147,7 @@ struct CollisionResult {
   std::vector<SafetyMin> agent_min;
   std::vector<int> agent_events;  // events involving each agent
   SafetyMin all, aa, ao;
+  SafetyMin aa_euclidean;  // ||d|| / (size_a + size_b), agent pairs
   long long pair_samples = 0;
   long long pairs = 0;
 };
@@ -173,9 +174,12 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
   const long long K = samples_per_window;
   const long long num_windows = grid.n / K + 1;
   std::vector<Vec3> pos(num_objects);
+  // An agent's size for the Euclidean ratio: its largest half-extent.
+  std::vector<double> size(num_agents);
+  for (int a = 0; a < num_agents; ++a) size[a] = objects[a].half.maxCoeff();
 
   // Pass 1: upper bounds of the minima, from the first sample of every window.
-  double thr_aa = kInf, thr_ao = kInf;
+  double thr_aa = kInf, thr_ao = kInf, thr_e = kInf;
   std::vector<double> thr_agent(num_agents, kInf);
   for (long long w = 0; w < num_windows; ++w) {
     const double t = grid.time(w * K);
@@ -188,6 +192,7 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
         if (b < num_agents) {
           thr_aa = std::min(thr_aa, r);
           thr_agent[b] = std::min(thr_agent[b], r);
+          thr_e = std::min(thr_e, (pos[a] - pos[b]).norm() / (size[a] + size[b]));
         } else {
           thr_ao = std::min(thr_ao, r);
         }
@@ -282,7 +287,9 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
         const double lb = sep.cwiseQuotient(sum).maxCoeff();
         double thr = std::max(agent_agent ? thr_aa : thr_ao, thr_agent[a]);
         if (agent_agent) thr = std::max(thr, thr_agent[b]);
-        if (lb >= 1.0 && lb > thr) continue;
+        // The Euclidean ratio of an agent pair is bounded below by the separation of the boxes.
+        const bool euclid_far = !agent_agent || sep.norm() / (size[a] + size[b]) > thr_e;
+        if (lb >= 1.0 && lb > thr && euclid_far) continue;
         fill(a);
         fill(b);
         const ObjectRef& ra = objects[a].ref;
@@ -295,7 +302,10 @@ CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agen
           updateMin(&res.all, r, t, ra, rb);
           updateMin(agent_agent ? &res.aa : &res.ao, r, t, ra, rb);
           updateMin(&res.agent_min[a], r, t, ra, rb);
-          if (agent_agent) updateMin(&res.agent_min[b], r, t, ra, rb);
+          if (agent_agent) {
+            updateMin(&res.agent_min[b], r, t, ra, rb);
+            updateMin(&res.aa_euclidean, d.norm() / (size[a] + size[b]), t, ra, rb);
+          }
           if (!(d.array() < sum.array()).all()) continue;
           auto [it, fresh] = runs.try_emplace(key, Run{j, j});
           Run& run = it->second;
@@ -409,6 +419,15 @@ void agentArrival(const FlownPath& path, const scenario::AgentSpec& spec, double
   if (m->reached) {
     m->arrival_time = std::max(rest.back().a, goal.back().a);
     m->completion_time = m->arrival_time - t0;
+  }
+  if (rest.empty() || rest.front().a > t0) {
+    m->departure_time = t0;
+  } else if (rest.front().b < t1) {
+    m->departure_time = rest.front().b;
+  }
+  if (m->reached && m->arrival_time > m->departure_time) {
+    m->mean_velocity = (path.position(m->arrival_time) - path.position(m->departure_time)) /
+                       (m->arrival_time - m->departure_time);
   }
   for (size_t i = 0; i < rest.size(); ++i) {
     if (i == 0 && rest[i].a == t0) continue;           // the rest at the start
@@ -659,6 +678,7 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
   r.safety = col.all;
   r.safety_agent_agent = col.aa;
   r.safety_agent_obstacle = col.ao;
+  r.safety_agent_agent_euclidean = col.aa_euclidean;
   r.collision_events = static_cast<int>(col.events.size());
   for (const CollisionEvent& e : col.events) {
     if (e.b.kind == ObjectKind::kAgent) {
@@ -750,6 +770,12 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
     s.total_distance += m.distance;
     s.total_stops += m.stops;
     s.lower_bound_time = std::max(s.lower_bound_time, m.lower_bound_time);
+    if (std::isfinite(m.departure_time)) {
+      const double d = m.departure_time - t_start;
+      if (!(d >= s.first_departure)) s.first_departure = d;  // also when NaN
+      if (!(d <= s.last_departure)) s.last_departure = d;
+    }
+    if (m.reached && !(m.completion_time >= s.first_arrival)) s.first_arrival = m.completion_time;
   }
   if (s.all_reached) {
     s.completion_time = completion;
@@ -816,7 +842,10 @@ nlohmann::json toJson(const Report& r) {
                 {"total_stops", s.total_stops},
                 {"lower_bound_time", num(s.lower_bound_time)},
                 {"time_efficiency", num(s.time_efficiency)},
-                {"collision_free_percent", num(s.collision_free_percent)}};
+                {"collision_free_percent", num(s.collision_free_percent)},
+                {"first_departure", num(s.first_departure)},
+                {"last_departure", num(s.last_departure)},
+                {"first_arrival", num(s.first_arrival)}};
   nlohmann::json events = nlohmann::json::array();
   for (const CollisionEvent& e : r.events) {
     events.push_back({{"a", ref(e.a)},
@@ -829,6 +858,7 @@ nlohmann::json toJson(const Report& r) {
   j["safety"] = {{"min", toJson(r.safety)},
                  {"agent_agent", toJson(r.safety_agent_agent)},
                  {"agent_obstacle", toJson(r.safety_agent_obstacle)},
+                 {"agent_agent_euclidean", toJson(r.safety_agent_agent_euclidean)},
                  {"collision_events", r.collision_events},
                  {"agent_agent_events", r.agent_agent_events},
                  {"agent_obstacle_events", r.agent_obstacle_events},
@@ -857,6 +887,8 @@ nlohmann::json toJson(const Report& r) {
                       {"distance", num(m.distance)},
                       {"stops", m.stops},
                       {"stop_times", stops},
+                      {"departure_time", num(m.departure_time)},
+                      {"mean_velocity", vec(m.mean_velocity)},
                       {"max_velocity", vec(m.max_velocity)},
                       {"max_acceleration", vec(m.max_acceleration)},
                       {"velocity_ratio", num(m.velocity_ratio)},

@@ -115,6 +115,12 @@ struct AgentMetrics {
   // lasts until the arrival is the arrival itself; without an arrival every rest counts).
   int stops = 0;
   std::vector<double> stop_times;        // the start of each stop (s)
+  // Departure: the end of the rest at the start (absolute, s); t_start when the agent was not at
+  // rest there, NaN when it never left that rest.
+  double departure_time = kNaN;
+  // Mean velocity of the flight, (p(arrival) - p(departure)) / (arrival - departure) (m/s);
+  // NaN unless the agent left its start and reached its goal.
+  Vec3 mean_velocity = Vec3::Constant(kNaN);
   Vec3 max_velocity = Vec3::Zero();      // max |v_k| over the window (m/s)
   Vec3 max_acceleration = Vec3::Zero();  // max |a_k| (m/s^2), both sides of every breakpoint
   double velocity_ratio = 0.0;           // max_k max_velocity_k / v_max_k
@@ -142,6 +148,12 @@ struct SwarmMetrics {
   double lower_bound_time = 0.0;          // max over agents
   double time_efficiency = kNaN;          // completion_time / lower_bound_time
   double collision_free_percent = 100.0;  // % of agents without a collision event
+  // From t_start (s): the first and the last departure over the agents that departed (NaN if
+  // none did), and the first arrival over the agents that arrived (NaN if none did). The last
+  // arrival is completion_time.
+  double first_departure = kNaN;
+  double last_departure = kNaN;
+  double first_arrival = kNaN;
 };
 
 // count, mean, median, p95 and max of the finite values (mader/statistics.hpp: median and p95
@@ -218,6 +230,11 @@ struct Report {
   SafetyMin safety;                    // over all pairs
   SafetyMin safety_agent_agent;
   SafetyMin safety_agent_obstacle;
+  // The agent-agent minimum with the Euclidean distance of the centres over the sum of the
+  // agents' sizes, the size of an agent being its largest half-extent (a sphere's radius for the
+  // other planners' spherical agents): min ||p_a - p_b|| / (size_a + size_b), on the same grid.
+  // For cubes it is >= the box ratio above and at most sqrt(3) times it.
+  SafetyMin safety_agent_agent_euclidean;
 
   std::vector<AgentMetrics> agents;  // scenario order
   SwarmMetrics swarm;
