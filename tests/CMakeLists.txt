@@ -106,3 +106,10 @@ add_test(NAME bench_json
 # mader-bench --problems-from runs the binary itself.
 target_compile_definitions(bench_replay_test PRIVATE MADER_BENCH="$<TARGET_FILE:mader-bench>")
 add_dependencies(bench_replay_test mader-bench)
+
+# mader-summary --paper: the rows of the paper's figures from hand-written report.json files
+# (known means, sample sds, minima, runs without a report), its header and its errors.
+add_test(NAME summary_paper
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/summary_paper.sh
+                 $<TARGET_FILE:mader-summary> ${CMAKE_BINARY_DIR}/summary_paper)
+set_tests_properties(summary_paper PROPERTIES TIMEOUT 60)
