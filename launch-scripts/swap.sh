@@ -6,7 +6,8 @@
 #
 #   swap.sh --agents N --formation circle|square|sphere --radius R [--obstacles K] [--static K]
 #           [--seed S] [--rate r] [--timeout S] [--config agent.yaml] --out DIR
-#   swap.sh --scenario FILE [--rate r] [--timeout S] [--config agent.yaml] --out DIR
+#   swap.sh --scenario FILE [--seed S] [--rate r] [--timeout S] [--config agent.yaml] --out DIR
+#           (--seed: the run's copy of FILE, OUT/scenario.yaml, has seed S: its own random world)
 # Deconfliction and faults (docs/faults.md), on the messages between agents:
 #   [--mode mader|robust] [--delta-dc-ms D] [--no-ack] [--delay-ms D] [--jitter-ms J] [--loss P]
 #   [--dup P] [--reorder P] [--fault SPEC] [--fault-out SPEC] [--fault-obstacles SPEC]
@@ -26,13 +27,13 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build"
 
-agents="" formation="circle" radius="" obstacles=0 static=0 seed=1 rate="" timeout="" out=""
+agents="" formation="circle" radius="" obstacles=0 static=0 seed="" rate="" timeout="" out=""
 cores="" print_rate=0
 scenario="" config="" z=1
 mode="mader" delta_dc_ms="" delay_ms=0 jitter_ms=0 loss=0 dup=0 reorder=0 fault="" fault_out=""
 fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100 no_ack=0 dump_dir="" dump_cap=""
 partitions=() offsets=() kills=() restarts=()
-usage() { sed -n '2,24p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case "$1" in
     --agents) agents="$2"; shift 2 ;;
@@ -136,6 +137,7 @@ fi
 ((print_rate)) || mkdir -p "$out"
 if [[ -z "$scenario" ]]; then
   [[ "$agents" =~ ^[0-9]+$ && "$radius" =~ $num ]] || { echo "swap.sh: --agents N and --radius R are required without --scenario" >&2; exit 2; }
+  seed="${seed:-1}"
   [[ "$obstacles" =~ ^[0-9]+$ && "$static" =~ ^[0-9]+$ && "$seed" =~ ^[0-9]+$ ]] || { echo "swap.sh: --obstacles, --static, --seed must be integers" >&2; exit 2; }
   scenario="$out/scenario.yaml"
   ((print_rate)) && scenario="$(mktemp "${TMPDIR:-/tmp}/swap-rate.XXXXXX.yaml")"
@@ -149,6 +151,10 @@ if [[ -z "$scenario" ]]; then
       echo "  random: {dynamic: $obstacles, pillars: $static, radius: $radius}"
     fi
   } > "$scenario"
+elif [[ -n "$seed" ]] && ((!print_rate)); then
+  # The scenario with the run's seed (the counts, and so the rate, do not depend on it).
+  bash "$root/launch-scripts/seed-scenario.sh" "$scenario" "$seed" "$out/scenario.yaml"
+  scenario="$out/scenario.yaml"
 fi
 summary="$("$bin/scenario/mader-scenario" --check "$scenario")"
 # "NAME: N agents, K dynamic obstacles, ..."

@@ -113,3 +113,10 @@ add_test(NAME summary_paper
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/summary_paper.sh
                  $<TARGET_FILE:mader-summary> ${CMAKE_BINARY_DIR}/summary_paper)
 set_tests_properties(summary_paper PROPERTIES TIMEOUT 60)
+
+# swap.sh --scenario FILE --seed S: the run's copy of the scenario (launch-scripts/seed-scenario.sh)
+# has the seed, the original's agents and the seed's own obstacles (mader-scenario --obstacles).
+add_test(NAME scenario_seed
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scenario_seed.sh
+                 $<TARGET_FILE:mader-scenario> ${CMAKE_BINARY_DIR}/scenario_seed)
+set_tests_properties(scenario_seed PROPERTIES TIMEOUT 60)
