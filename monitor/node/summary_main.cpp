@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -71,10 +72,15 @@ struct PaperRuns {
   double min_ratio = INFINITY, min_euclid = INFINITY;
   std::vector<double> stops, stops_per_agent, completion, mean_vx, distance;
   std::vector<double> first_departure, last_departure, first_arrival, execution;
+  std::set<double> rates;  // report.json "rate" (simulation seconds per wall second)
 };
 
 void addRun(const json& r, PaperRuns* p) {
+  if (r.value("end_reason", "") == "interrupted") throw std::runtime_error("the run was interrupted");
   ++p->runs;
+  const double rate = num(r.value("rate", json()));
+  if (!(rate > 0)) throw std::runtime_error("no rate");
+  p->rates.insert(rate);
   const json& sw = r.at("swarm");
   const json& sf = r.at("safety");
   const json& agents = r.at("agents");
@@ -112,7 +118,7 @@ void addRun(const json& r, PaperRuns* p) {
   p->execution.push_back(total - first);
 }
 
-// The columns of each kind, after "cell" and "runs".
+// The columns of each kind, after "cell", "runs" and "rate" (the runs' rates).
 std::vector<std::string> paperColumns(const std::string& kind) {
   if (kind == "corridor") {
     return {"stops", "time to goal s", "mean vx m/s", "collision-free runs", "collision events",
@@ -133,7 +139,7 @@ std::vector<std::string> paperColumns(const std::string& kind) {
 
 // The header; extra: more column names, separated by |.
 void paperHeader(const std::string& kind, const std::string& extra) {
-  std::vector<std::string> cols = {"cell", "runs"};
+  std::vector<std::string> cols = {"cell", "runs", "rate"};
   for (const std::string& c : paperColumns(kind)) cols.push_back(c);
   std::string h = "|", sep = "|";
   for (const std::string& c : cols) {
@@ -151,7 +157,9 @@ void paperHeader(const std::string& kind, const std::string& extra) {
 std::string paperRow(const std::string& kind, const std::string& label, const PaperRuns& p) {
   const std::string runs =
       std::to_string(p.runs) + (p.bad ? " (+" + std::to_string(p.bad) + " without report)" : "");
-  const std::string head = "| " + label + " | " + runs + " | ";
+  std::string rates;
+  for (double r : p.rates) rates += (rates.empty() ? "" : ", ") + fmt("%g", r);
+  const std::string head = "| " + label + " | " + runs + " | " + (rates.empty() ? "-" : rates) + " | ";
   const std::string of = "/" + std::to_string(p.runs);
   if (kind == "corridor") {
     return head + meanSd(p.stops) + " | " + meanSd(p.completion) + " | " + meanSd(p.mean_vx) +
