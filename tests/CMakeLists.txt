@@ -120,3 +120,9 @@ add_test(NAME scenario_seed
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scenario_seed.sh
                  $<TARGET_FILE:mader-scenario> ${CMAKE_BINARY_DIR}/scenario_seed)
 set_tests_properties(scenario_seed PROPERTIES TIMEOUT 60)
+
+# paper.sh without a swap: --list, the argument errors, and a resumed cell (every run has a
+# report: nothing runs, the row and docs/paper.md come from the reports).
+add_test(NAME paper_args
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/paper_args.sh ${CMAKE_BINARY_DIR}/paper_args)
+set_tests_properties(paper_args PROPERTIES TIMEOUT 180)
