@@ -134,13 +134,37 @@ for c in "${selected[@]}"; do
 done
 ((${#missing[@]} == 0)) || die "scenario files missing (see --scenario-dir): $(printf '%s; ' "${missing[@]}")"
 
+# The run in progress: stopped (and its folder removed: it is not a run) on INT or TERM.
+child="" current=""
+exec 3>&2  # the trap runs inside run_child's redirections: it speaks on the original stderr
+on_signal() {
+  trap '' INT TERM
+  if [[ -n "$child" ]]; then
+    kill -TERM "$child" 2>/dev/null || true
+    wait "$child" 2>/dev/null || true
+  fi
+  [[ -n "$current" ]] && rm -rf "$current" "$current.log"
+  echo "paper.sh: interrupted${current:+ (the run in $current is discarded)}" >&3
+  exit 130
+}
+trap on_signal INT TERM
+# Runs a command as the child the trap stops; its exit code.
+run_child() {
+  "$@" &
+  child=$!
+  local rc=0
+  wait "$child" || rc=$?
+  child=""
+  return "$rc"
+}
+
 # Only the programs a run needs.
 bin="$root/build"
 if [[ -f "$bin/CMakeCache.txt" ]]; then
-  cmake --build "$bin" -j "$(nproc)" --target mader-agent mader-monitor mader-obstacles mader-scenario \
-    mader-summary >/dev/null
+  run_child cmake --build "$bin" -j "$(nproc)" --target mader-agent mader-monitor mader-obstacles \
+    mader-scenario mader-summary >/dev/null
 else
-  bash "$root/launch-scripts/build.sh" >/dev/null
+  run_child bash "$root/launch-scripts/build.sh" >/dev/null
 fi
 mkdir -p "$out/config"
 out_arg="$out"  # as given, for the commands in the document
@@ -149,19 +173,6 @@ for b in "${bases[@]}"; do
   printf 'basis: %s\nradius: 4\n' "$b" > "$out/config/$b.yaml"
 done
 
-# The run in progress: stopped (and its folder removed: it is not a run) on INT or TERM.
-child="" current=""
-on_signal() {
-  trap '' INT TERM
-  if [[ -n "$child" ]]; then
-    kill -TERM "$child" 2>/dev/null || true
-    wait "$child" 2>/dev/null || true
-  fi
-  [[ -n "$current" ]] && rm -rf "$current"
-  echo "paper.sh: interrupted" >&2
-  exit 130
-}
-trap on_signal INT TERM
 
 done_run() { [[ -f "$1/report.json" ]] && ! grep -q '"end_reason": "interrupted"' "$1/report.json"; }
 
@@ -179,10 +190,12 @@ for c in "${selected[@]}"; do
     # shellcheck disable=SC2086  # the arguments are words
     a=(${args//\{seed\}/$seed})
     current="$d"
-    bash "$root/launch-scripts/swap.sh" "${a[@]}" --out "$d" > "$d.log" 2>&1 &
-    child=$!
-    if wait "$child"; then s=ok; else s=FAILED; fi
-    child="" current=""
+    if run_child bash "$root/launch-scripts/swap.sh" "${a[@]}" --out "$d" > "$d.log" 2>&1; then
+      s=ok
+    else
+      s=FAILED
+    fi
+    current=""
     echo "$label run $i (seed $seed): $s ($(grep -E '^end:' "$d.log" | head -1))" >&2
   done
   extra=(--extra "$paper")
