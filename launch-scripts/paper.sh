@@ -177,7 +177,7 @@ done
 done_run() { [[ -f "$1/report.json" ]] && ! grep -q '"end_reason": "interrupted"' "$1/report.json"; }
 
 for c in "${selected[@]}"; do
-  label="$(label_of "$c")" kind="$(field "$c" 1)" paper="$(field "$c" 5)"
+  label="$(label_of "$c")" kind="$(field "$c" 1)" seeded="$(field "$c" 3)" paper="$(field "$c" 5)"
   args="$(swap_args "$c")"
   dirs=()
   for ((i = 1; i <= runs; i++)); do
@@ -186,7 +186,8 @@ for c in "${selected[@]}"; do
     done_run "$d" && continue
     rm -rf "$d"
     mkdir -p "$d"
-    seed=$((seed_base + i - 1))
+    seed=$((seed_base + i - 1)) seed_note=""
+    ((seeded)) && seed_note=" (seed $seed)"
     # shellcheck disable=SC2086  # the arguments are words
     a=(${args//\{seed\}/$seed})
     current="$d"
@@ -196,7 +197,7 @@ for c in "${selected[@]}"; do
       s=FAILED
     fi
     current=""
-    echo "$label run $i (seed $seed): $s ($(grep -E '^end:' "$d.log" | head -1))" >&2
+    echo "$label run $i$seed_note: $s ($(grep -E '^end:' "$d.log" | head -1))" >&2
   done
   extra=(--extra "$paper")
   [[ -n "$paper" ]] || extra=()
@@ -204,9 +205,13 @@ for c in "${selected[@]}"; do
     > "$out/$label.row" || true
   cat "$out/$label.row"
   {
-    echo "bash launch-scripts/paper.sh --runs $runs --out $out_arg --only $label --seed-base $seed_base"
+    dir_arg=""
+    [[ "$paper_dir" == "$sc" ]] || dir_arg=" --scenario-dir $paper_dir"
+    echo "bash launch-scripts/paper.sh --runs $runs --out $out_arg --only $label --seed-base $seed_base$dir_arg"
     shown="${args//$root\//}"
-    echo "  # $(date -u +%Y-%m-%d), $(nproc) cores; each run: swap.sh ${shown//\{seed\}/S} (S = $seed_base..$((seed_base + runs - 1)))"
+    seeds=""
+    ((seeded)) && seeds=" (S = $seed_base..$((seed_base + runs - 1)))"
+    echo "  # $(date -u +%Y-%m-%d), $(nproc) cores; each run: swap.sh ${shown//\{seed\}/S}$seeds"
   } > "$out/$label.cmd"
 done
 
@@ -281,7 +286,8 @@ exit 0
 # - **Stop** (the monitor's definition, `AgentMetrics::stops`): an entry of the agent into rest,
 #   ‖v‖ < 1 mm/s, exactly per piece of the flown path (roots of the speed polynomial, so a rest
 #   between two samples counts), before its arrival; the rest at the start and the rest of the
-#   arrival are not stops. The paper counts the times "the UAV had to stop" the same way.
+#   arrival are not stops. The paper reports "the number of times the UAV had to stop" without
+#   saying how it tells a stop; this is our reading.
 # - **Time to goal**, **completion**: the arrival (the first time after which the agent stays
 #   within `goal_radius` of its goal and at rest until the end of the run) from simulation time 0,
 #   when the agents get their goals and start planning; completion is the last agent's.
@@ -316,7 +322,9 @@ exit 0
 #   face) and √3 ≈ 1.73 (corner to corner), √2 ≈ 1.41 for an edge-on pass in a plane; 1.577 lies in
 #   that band, so the Euclidean definition over the half-sides fits the paper's figure (the
 #   Euclidean distance over the sum of the circumscribed spheres' radii, s√3, would put contact at
-#   ≤ 1 and 1.577 far from it). The Table IV row below gives both, to be read that way.
+#   ≤ 1 and 1.577 far from it). The Table IV row below gives both. If the reading is right, a
+#   square8 run (its agents at z = 1, in one plane) shows a box ratio near 1 and a Euclidean
+#   ratio near √2, more where agents climb over each other.
 #
 # The worlds (the paper_*.yaml scenarios): the corridor of Table III (one agent, v_max 5 m/s,
 # a_max (20, 20, 9.6) m/s², planning sphere r = 4 m, 50–250 obstacles), the forest of the

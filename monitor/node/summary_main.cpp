@@ -122,7 +122,7 @@ void addRun(const json& r, PaperRuns* p) {
 std::vector<std::string> paperColumns(const std::string& kind) {
   if (kind == "corridor") {
     return {"stops", "time to goal s", "mean vx m/s", "collision-free runs", "collision events",
-            "runs at goal"};
+            "runs at goal", "starved runs"};
   }
   if (kind == "swarm") {
     return {"stops per agent", "collision-free runs", "collision events", "agents at goal %",
@@ -131,10 +131,11 @@ std::vector<std::string> paperColumns(const std::string& kind) {
   if (kind == "square") {
     return {"computation s (t1st start)", "t_last start s", "t_1st end s",
             "execution s (t_last end - t_1st start)", "total s (t_last end)", "total distance m",
-            "safety ratio, Euclidean", "safety ratio, box", "collision-free runs", "runs at goal"};
+            "safety ratio, Euclidean", "safety ratio, box", "collision-free runs", "runs at goal",
+            "starved runs"};
   }
   return {"collision-free runs", "runs with all agents at goal", "collision events",
-          "agents at goal", "completion s (median)", "min safety ratio (box)"};
+          "agents at goal", "completion s (median)", "min safety ratio (box)", "starved runs"};
 }
 
 // The header; extra: more column names, separated by |.
@@ -164,7 +165,7 @@ std::string paperRow(const std::string& kind, const std::string& label, const Pa
   if (kind == "corridor") {
     return head + meanSd(p.stops) + " | " + meanSd(p.completion) + " | " + meanSd(p.mean_vx) +
            " | " + std::to_string(p.clean) + of + " | " + std::to_string(p.events) + " | " +
-           std::to_string(p.reached) + of + " |";
+           std::to_string(p.reached) + of + " | " + std::to_string(p.starved) + " |";
   }
   const double at_goal = p.agents > 0 ? 100.0 * p.at_goal / p.agents : NAN;
   if (kind == "swarm") {
@@ -180,12 +181,12 @@ std::string paperRow(const std::string& kind, const std::string& label, const Pa
            " | " + fmt("%.3f", finiteMean(p.completion)) + " | " +
            fmt("%.3f", finiteMean(p.distance)) + " | " + fmt("%.3f", p.min_euclid) + " | " +
            fmt("%.3f", p.min_ratio) + " | " + std::to_string(p.clean) + of + " | " +
-           std::to_string(p.reached) + of + " |";
+           std::to_string(p.reached) + of + " | " + std::to_string(p.starved) + " |";
   }
   return head + std::to_string(p.clean) + of + " | " + std::to_string(p.reached) + of + " | " +
          std::to_string(p.events) + " | " + std::to_string(p.at_goal) + "/" +
          std::to_string(p.agents) + " | " + fmt("%.2f", median(p.completion)) + " | " +
-         fmt("%.3f", p.min_ratio) + " |";
+         fmt("%.3f", p.min_ratio) + " | " + std::to_string(p.starved) + " |";
 }
 }  // namespace
 

@@ -67,7 +67,7 @@ start=$(date +%s)
 got="$(timeout 120 bash "$paper" --runs 2 --out "$dir/out" --only square8 --doc "$dir/paper.md" 2>"$dir/err")"
 rc=$?
 [[ $rc -eq 0 ]] || fail "resumed square8 exited $rc: $(cat "$dir/err")"
-row="| square8 | 2 | 1 | 0.150 | 2.150 | 8.500 | 11.350 | 11.500 | 81.500 | 1.610 | 1.100 | 2/2 | 2/2 | 0.550 | 2.468 | 7.975 | 10.262 | 82.487 | 1.577 |"
+row="| square8 | 2 | 1 | 0.150 | 2.150 | 8.500 | 11.350 | 11.500 | 81.500 | 1.610 | 1.100 | 2/2 | 2/2 | 0 | 0.550 | 2.468 | 7.975 | 10.262 | 82.487 | 1.577 |"
 [[ "$(grep '^| square8' <<<"$got")" == "$row" ]] || fail "row: $got"
 [[ ! -e "$dir/out/square8/run1.log" ]] || fail "a run with a report was run again"
 grep -qF "$row" "$dir/paper.md" || fail "the document lacks the row"

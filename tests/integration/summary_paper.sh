@@ -13,19 +13,19 @@ fails=0
 fail() { echo "summary_paper.sh: FAILED: $*" >&2; fails=$((fails + 1)); }
 
 # report NAME ALL_REACHED COMPLETION STOPS DISTANCE EVENTS BOX_RATIO EUCLID FIRST_DEP LAST_DEP
-#        FIRST_ARR AGENTS_JSON [RATE [END_REASON]]
+#        FIRST_ARR AGENTS_JSON [RATE [END_REASON [STARVED]]]
 report() {
   mkdir -p "$dir/$1"
   cat > "$dir/$1/report.json" <<JSON
 {"swarm": {"all_reached": $2, "completion_time": $3, "total_stops": $4, "total_distance": $5,
            "first_departure": $9, "last_departure": ${10}, "first_arrival": ${11}},
  "safety": {"collision_events": $6, "min": {"ratio": $7}, "agent_agent_euclidean": {"ratio": $8}},
- "agents": ${12}, "starved": false, "rate": ${13:-1}, "end_reason": "${14:-all_at_goal}"}
+ "agents": ${12}, "starved": ${15:-false}, "rate": ${13:-1}, "end_reason": "${14:-all_at_goal}"}
 JSON
 }
 one_at() { echo "[{\"reached\": $1, \"mean_velocity\": [$2, 0.1, 0.0]}]"; }
 report a true 16 1 75 0 2.5 null 0.5 0.5 16 "$(one_at true 4.0)"
-report b true 18 3 76 2 0.8 null 0.4 0.4 18 "$(one_at true 5.0)"
+report b true 18 3 76 2 0.8 null 0.4 0.4 18 "$(one_at true 5.0)" 1 all_at_goal true
 report c false null 5 60 0 1.9 null 0.6 0.6 null "$(one_at false null)" 0.5 timeout
 report cut true 16 1 75 0 2.5 null 0.5 0.5 16 "$(one_at true 4.0)" 1 interrupted
 two='[{"reached": true, "mean_velocity": [1, 0, 0]}, {"reached": true, "mean_velocity": [-1, 0, 0]}]'
@@ -46,20 +46,20 @@ expect() {
 }
 d="$dir"
 # Stops 1, 3, 5: 3 ± 2; times 16, 18 (c did not arrive): 17 ± 1.41; vx 4, 5: 4.5 ± 0.71.
-expect 0 "| c50 | 3 | 0.5, 1 | 3.00 ± 2.00 | 17.00 ± 1.41 | 4.50 ± 0.71 | 2/3 | 2 | 2/3 |" \
+expect 0 "| c50 | 3 | 0.5, 1 | 3.00 ± 2.00 | 17.00 ± 1.41 | 4.50 ± 0.71 | 2/3 | 2 | 2/3 | 1 |" \
   --paper corridor --label c50 "$d/a" "$d/b" "$d/c"
 # One run: no sd.
-expect 0 "| c | 1 | 1 | 1.00 ± - | 16.00 ± - | 4.00 ± - | 1/1 | 0 | 1/1 |" --paper corridor --label c "$d/a"
+expect 0 "| c | 1 | 1 | 1.00 ± - | 16.00 ± - | 4.00 ± - | 1/1 | 0 | 1/1 | 0 |" --paper corridor --label c "$d/a"
 # A folder without a report and a broken report are counted apart, and the exit code says so.
 # An interrupted run (the monitor writes its report on SIGTERM too) is not a run of the cell.
-expect 1 "| c | 1 (+3 without report) | 1 | 1.00 ± - | 16.00 ± - | 4.00 ± - | 1/1 | 0 | 1/1 |" \
+expect 1 "| c | 1 (+3 without report) | 1 | 1.00 ± - | 16.00 ± - | 4.00 ± - | 1/1 | 0 | 1/1 | 0 |" \
   --paper corridor --label c "$d/a" "$d/empty" "$d/broken" "$d/cut"
 grep -q "empty/report.json" "$dir/stderr" && grep -q "broken/report.json" "$dir/stderr" &&
   grep -q "cut/report.json: the run was interrupted" "$dir/stderr" ||
   fail "the bad reports are not named: $(cat "$dir/stderr")"
 # Table IV: means of the departures, the first arrival, the execution (10 - 0.5, 11 - 0.7), the
 # total and the distance; the safety ratios are minima over the runs.
-expect 0 "| sq | 2 | 1 | 0.600 | 2.400 | 8.500 | 9.900 | 10.500 | 82.000 | 1.500 | 1.100 | 2/2 | 2/2 |" \
+expect 0 "| sq | 2 | 1 | 0.600 | 2.400 | 8.500 | 9.900 | 10.500 | 82.000 | 1.500 | 1.100 | 2/2 | 2/2 | 0 |" \
   --paper square --label sq "$d/d" "$d/e"
 # Fig. 14/15: stops per agent 0.5 and 0 (two agents): 0.25 ± 0.354; with d twice, 0.5, 0, 0.5:
 # 0.333 ± 0.289, completion 10, 11, 10: 10.33 ± 0.58.
@@ -68,16 +68,16 @@ expect 0 "| s | 3 | 1 | 0.333 ± 0.289 | 3/3 | 0 | 100.0 | 10.33 ± 0.58 | 1.100
 expect 0 "| s | 2 | 1 | 0.250 ± 0.354 | 2/2 | 0 | 100.0 | 10.50 ± 0.71 | 1.100 | 0 |" \
   --paper swarm --label s "$d/d" "$d/e"
 # Agents at goal over all runs: b's one agent and c's none.
-expect 0 "| s | 2 | 0.5, 1 | 4.000 ± 1.414 | 1/2 | 2 | 50.0 | 18.00 ± - | 0.800 | 0 |" \
+expect 0 "| s | 2 | 0.5, 1 | 4.000 ± 1.414 | 1/2 | 2 | 50.0 | 18.00 ± - | 0.800 | 1 |" \
   --paper swarm --label s "$d/b" "$d/c"
-expect 0 "| demo | 2 | 1 | 2/2 | 2/2 | 0 | 4/4 | 10.50 | 1.100 |" --paper seeds --label demo "$d/d" "$d/e"
+expect 0 "| demo | 2 | 1 | 2/2 | 2/2 | 0 | 4/4 | 10.50 | 1.100 | 0 |" --paper seeds --label demo "$d/d" "$d/e"
 # --extra appends cells; with --header, names (one "---" per column).
-expect 0 "| c | 1 | 1 | 1.00 ± - | 16.00 ± - | 4.00 ± - | 1/1 | 0 | 1/1 | 1.1 ± 0.74 | 16.62 |" \
+expect 0 "| c | 1 | 1 | 1.00 ± - | 16.00 ± - | 4.00 ± - | 1/1 | 0 | 1/1 | 0 | 1.1 ± 0.74 | 16.62 |" \
   --paper corridor --label c --extra "1.1 ± 0.74 | 16.62" "$d/a"
 hdr="$("$bin" --paper corridor --header --extra "paper stops | paper time s")"
-want_hdr="| cell | runs | rate | stops | time to goal s | mean vx m/s | collision-free runs | collision events | runs at goal | paper stops | paper time s |"
+want_hdr="| cell | runs | rate | stops | time to goal s | mean vx m/s | collision-free runs | collision events | runs at goal | starved runs | paper stops | paper time s |"
 [[ "$(sed -n 1p <<<"$hdr")" == "$want_hdr" ]] || fail "header: $hdr"
-[[ "$(sed -n 2p <<<"$hdr")" == "|---|---|---|---|---|---|---|---|---|---|---|" ]] || fail "separator: $hdr"
+[[ "$(sed -n 2p <<<"$hdr")" == "|---|---|---|---|---|---|---|---|---|---|---|---|" ]] || fail "separator: $hdr"
 for k in corridor swarm square seeds; do
   h="$("$bin" --paper "$k" --header)"
   n1=$(sed -n 1p <<<"$h" | tr -cd '|' | wc -c)
