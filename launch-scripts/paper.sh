@@ -176,13 +176,24 @@ done
 
 done_run() { [[ -f "$1/report.json" ]] && ! grep -q '"end_reason": "interrupted"' "$1/report.json"; }
 
+# A cell's run folders in OUT, in run order; its row from all of them (made afresh from the
+# reports every time, so a row never lags behind the runs or the columns).
+run_dirs() { find "$out/$1" -mindepth 1 -maxdepth 1 -type d -name 'run[0-9]*' 2>/dev/null | sort -V; }
+cell_row() {
+  local c="$1" label kind paper
+  label="$(label_of "$c")" kind="$(field "$c" 1)" paper="$(field "$c" 5)"
+  local ds extra=(--extra "$paper")
+  [[ -n "$paper" ]] || extra=()
+  mapfile -t ds < <(run_dirs "$label")
+  ((${#ds[@]})) || return 0
+  "$bin/monitor/mader-summary" --paper "$kind" --label "$label" ${extra[@]+"${extra[@]}"} "${ds[@]}" || true
+}
+
 for c in "${selected[@]}"; do
   label="$(label_of "$c")" kind="$(field "$c" 1)" seeded="$(field "$c" 3)" paper="$(field "$c" 5)"
   args="$(swap_args "$c")"
-  dirs=()
   for ((i = 1; i <= runs; i++)); do
     d="$out/$label/run$i"
-    dirs+=("$d")
     done_run "$d" && continue
     rm -rf "$d"
     mkdir -p "$d"
@@ -199,18 +210,15 @@ for c in "${selected[@]}"; do
     current=""
     echo "$label run $i$seed_note: $s ($(grep -E '^end:' "$d.log" | head -1))" >&2
   done
-  extra=(--extra "$paper")
-  [[ -n "$paper" ]] || extra=()
-  "$bin/monitor/mader-summary" --paper "$kind" --label "$label" ${extra[@]+"${extra[@]}"} "${dirs[@]}" \
-    > "$out/$label.row" || true
-  cat "$out/$label.row"
+  cell_row "$c"
   {
     dir_arg=""
     [[ "$paper_dir" == "$sc" ]] || dir_arg=" --scenario-dir $paper_dir"
-    echo "bash launch-scripts/paper.sh --runs $runs --out $out_arg --only $label --seed-base $seed_base$dir_arg"
+    k="$(run_dirs "$label" | wc -l)"  # with the runs of earlier, larger sweeps
+    echo "bash launch-scripts/paper.sh --runs $k --out $out_arg --only $label --seed-base $seed_base$dir_arg"
     shown="${args//$root\//}"
     seeds=""
-    ((seeded)) && seeds=" (S = $seed_base..$((seed_base + runs - 1)))"
+    ((seeded)) && seeds=" (S = $seed_base..$((seed_base + k - 1)))"
     echo "  # $(date -u +%Y-%m-%d), $(nproc) cores; each run: swap.sh ${shown//\{seed\}/S}$seeds"
   } > "$out/$label.cmd"
 done
@@ -221,7 +229,7 @@ section() {  # KIND TITLE: the header and every row of that kind in OUT, in the 
   local kind="$1" c label any=0
   for c in "${cells[@]}"; do
     label="$(label_of "$c")"
-    [[ "$(field "$c" 1)" == "$kind" && -f "$out/$label.row" ]] && any=1
+    [[ "$(field "$c" 1)" == "$kind" && -f "$out/$label.cmd" ]] && any=1
   done
   if ((!any)); then
     echo "(no runs yet: \`bash launch-scripts/paper.sh --runs K --out DIR --only CELL\`)"
@@ -233,7 +241,7 @@ section() {  # KIND TITLE: the header and every row of that kind in OUT, in the 
   "$bin/monitor/mader-summary" --paper "$kind" --header ${ex[@]+"${ex[@]}"}
   for c in "${cells[@]}"; do
     label="$(label_of "$c")"
-    [[ "$(field "$c" 1)" == "$kind" && -f "$out/$label.row" ]] && cat "$out/$label.row"
+    [[ "$(field "$c" 1)" == "$kind" && -f "$out/$label.cmd" ]] && cell_row "$c" 2>/dev/null
   done
   echo
   echo "Commands (one per cell; the date and the cores of the machine that made the row):"
