@@ -44,7 +44,6 @@ done
 # label;kind;scenario;seeded (1: run k has its own seed);agent basis;the paper's figures
 # (cells appended to our row, in the columns of paper_cols below).
 bases=(minvo bernstein bspline)
-declare -A basis_name=([minvo]="MINVO" [bernstein]="Bernstein" [bspline]="B-Spline")
 # Table III of the paper: "stops|time s" per basis and obstacle count; mean vx of Fig. 11 (the
 # corridor of Fig. 10, 100 obstacles).
 declare -A t3=(
@@ -137,6 +136,7 @@ done
 # The run in progress: stopped (and its folder removed: it is not a run) on INT or TERM.
 child="" current=""
 exec 3>&2  # the trap runs inside run_child's redirections: it speaks on the original stderr
+# shellcheck disable=SC2317  # run by the trap
 on_signal() {
   trap '' INT TERM
   if [[ -n "$child" ]]; then
@@ -199,7 +199,7 @@ for c in "${selected[@]}"; do
     mkdir -p "$d"
     seed=$((seed_base + i - 1)) seed_note=""
     ((seeded)) && seed_note=" (seed $seed)"
-    # shellcheck disable=SC2086  # the arguments are words
+    # shellcheck disable=SC2206  # the arguments are words
     a=(${args//\{seed\}/$seed})
     current="$d"
     if run_child bash "$root/launch-scripts/swap.sh" "${a[@]}" --out "$d" > "$d.log" 2>&1; then
