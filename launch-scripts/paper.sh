@@ -287,7 +287,11 @@ exit 0
 # `rate` column says which rate the runs had), run k drawing its obstacles from its own seed
 # (`swap.sh --scenario FILE --seed S`, docs/scenarios.md). Means are over the runs, `±` is the
 # sample standard deviation (n − 1); times to the goal and the Table IV times are over the runs in
-# which every agent reached its goal (`runs at goal` says how many).
+# which every agent reached its goal (`runs at goal` says how many). The rows are
+# `mader-summary --paper corridor|swarm|square|seeds` over the runs' `report.json` (the monitor's
+# metrics), made afresh from the run folders each time this file is written; `starved runs`
+# counts the runs whose agents did not get the CPU they needed (docs/runtime.md, "Compute share"),
+# whose figures are the machine's more than the planner's.
 #
 # ## What the figures are
 #
