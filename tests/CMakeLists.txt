@@ -114,3 +114,23 @@ foreach(world ${MADER_PAPER_WORLDS})
   add_test(NAME check_${name} COMMAND $<TARGET_FILE:mader-scenario> --check ${world})
   set_tests_properties(check_${name} PROPERTIES TIMEOUT 60)
 endforeach()
+
+# mader-summary --paper: the rows of the paper's figures from hand-written report.json files
+# (known means, sample sds, minima, runs without a report), its header and its errors.
+add_test(NAME summary_paper
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/summary_paper.sh
+                 $<TARGET_FILE:mader-summary> ${CMAKE_BINARY_DIR}/summary_paper)
+set_tests_properties(summary_paper PROPERTIES TIMEOUT 60)
+
+# swap.sh --scenario FILE --seed S: the run's copy of the scenario (launch-scripts/seed-scenario.sh)
+# has the seed, the original's agents and the seed's own obstacles (mader-scenario --obstacles).
+add_test(NAME scenario_seed
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scenario_seed.sh
+                 $<TARGET_FILE:mader-scenario> ${CMAKE_BINARY_DIR}/scenario_seed)
+set_tests_properties(scenario_seed PROPERTIES TIMEOUT 60)
+
+# paper.sh without a swap: --list, the argument errors, and a resumed cell (every run has a
+# report: nothing runs, the row and docs/paper.md come from the reports).
+add_test(NAME paper_args
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/paper_args.sh ${CMAKE_BINARY_DIR}/paper_args)
+set_tests_properties(paper_args PROPERTIES TIMEOUT 180)
