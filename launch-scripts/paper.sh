@@ -255,6 +255,9 @@ section() {  # KIND TITLE: the header and every row of that kind in OUT, in the 
   echo
 }
 mkdir -p "$(dirname "$doc")"
+# The hand-written reading of the figures (from its heading to the end) is kept as it is.
+reading=""
+[[ -f "$doc" ]] && reading="$(sed -n '/^## Reading the figures$/,$p' "$doc")"
 {
   sed -n '/^#DOC-HEAD$/,/^#DOC-END$/p' "${BASH_SOURCE[0]}" | sed '1d;$d' | sed 's/^# \{0,1\}//'
   echo
@@ -273,7 +276,9 @@ mkdir -p "$(dirname "$doc")"
   echo "## The demo with other seeds"
   echo
   section seeds
-} > "$doc"
+  [[ -z "$reading" ]] || printf '%s\n' "$reading"
+} > "$doc.tmp.$$"
+mv "$doc.tmp.$$" "$doc"
 echo "wrote $doc"
 exit 0
 

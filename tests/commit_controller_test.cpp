@@ -57,7 +57,12 @@ struct ControllerFixture : ::testing::Test {
   }
   std::unique_ptr<CommitController> controller() {
     return std::make_unique<CommitController>(
-        a0.c, a0.in.get(), &clock, [this](const PlanRequest& r) { return planner(r); }, &running);
+        a0.c, a0.in.get(), &clock,
+        [this](const PlanRequest& r) {
+          last_request = r;
+          return planner(r);
+        },
+        &running);
   }
   // What agent 0 wrote, one per seq (republished copies left out).
   std::vector<dds::TrajectoryMsg> writtenBy0(bool committed) {
@@ -78,6 +83,7 @@ struct ControllerFixture : ::testing::Test {
     in->pump(clock.now());
   }
   uint64_t agent2_writer = bus.foreignWriter(), obstacle_writer = bus.foreignWriter();
+  PlanRequest last_request;  // what the controller asked the planner last
 };
 
 TEST_F(ControllerFixture, MaderModeCommitsAPlanThatNothingContradicts) {
@@ -433,6 +439,33 @@ TEST_F(ControllerFixture, NoEscapeWithoutAThreat) {
   }
   EXPECT_EQ(ctl->escapes(), 0);
   EXPECT_EQ(committedBy0().size(), 1u);
+}
+
+// The terminal hold: the configured 1.5 s until iterations have been measured, then the safe
+// window once that is shorter; exactly the configured value when the configuration sets it.
+TEST_F(ControllerFixture, TheTerminalHoldFollowsTheSafeWindowUnlessConfigured) {
+  for (bool configured : {false, true}) {
+    make(false);
+    a0.c.hold_configured = configured;
+    a0.c.goal = Vec3(50, 0, 1);
+    auto ctl = controller();
+    planner.duration = 2.0;
+    double first = -1.0;
+    for (int k = 0; k < 12; ++k) {
+      const agent::Iteration it = ctl->step();
+      ASSERT_FALSE(it.idle);
+      if (first < 0) first = last_request.terminal_hold_s;
+      clock.set(std::max(it.next, clock.now()));
+    }
+    EXPECT_DOUBLE_EQ(first, 1.5) << "the first iteration has no measured ones before it";
+    if (configured) {
+      EXPECT_DOUBLE_EQ(last_request.terminal_hold_s, 1.5);
+    } else {
+      // Fast iterations: the window is 2 x 0.08 + 0.08 + 0.5 s.
+      EXPECT_LT(last_request.terminal_hold_s, 1.0);
+      EXPECT_DOUBLE_EQ(last_request.terminal_hold_s, std::min(1.5, ctl->safeWindow()));
+    }
+  }
 }
 
 }  // namespace

@@ -189,6 +189,8 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
       err = "search and optimizer budgets must be positive and finite";
     } else if (req.others.size() > 10000 || req.static_boxes.size() > 100000) {
       err = "too many obstacles in the request";
+    } else if (!std::isfinite(req.terminal_hold_s) || req.terminal_hold_s > 60.0) {
+      err = "request terminal_hold_s must be finite and at most 60 s";
     } else if (req.guide.size() > 100000) {
       err = "guide has more than 100000 points";
     }
@@ -256,6 +258,7 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   const double duration = std::max(o.min_duration, o.alloc_factor * tmin);
   const int M = o.num_pol;
   const double dt = duration / M;
+  const double hold = req.terminal_hold_s >= 0.0 ? req.terminal_hold_s : o.terminal_hold_s;
 
   OptimizerProblem op;
   op.num_pol = M;
@@ -312,13 +315,13 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
     // (half-extents and the largest chord bound), misses the cube has no set that reaches it:
     // drop it before sampling anything. (Agents' MINVO points can lie outside that box.)
     if (ot.kind == OtherTrajectory::Kind::kDynamicObstacle) {
-      const double ta = req.t_in, tb = req.t_in + M * dt + o.terminal_hold_s;
+      const double ta = req.t_in, tb = req.t_in + M * dt + hold;
       Vec3 blo, bhi, acc;
       trajectoryBounds(ot.trajectory, ta, tb, &blo, &bhi, &acc);
       const double h = std::max(o.gamma, (tb - ta) / 1000.0);
       const Vec3 grow = inflate + acc * (h * h / 8.0) + Vec3::Constant(1e-9);
       if (((bhi + grow).array() < lo.array()).any() || ((blo - grow).array() > hi.array()).any()) {
-        res.dropped_pairs += M + (o.terminal_hold_s > 0.0 ? 1 : 0);
+        res.dropped_pairs += M + (hold > 0.0 ? 1 : 0);
         continue;
       }
     }
@@ -347,8 +350,8 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
       } else {
         ++res.dropped_pairs;
       }
-    } else if (o.terminal_hold_s > 0.0) {
-      Points3 C = sampledEnclosure(ot.trajectory, inflate, tf, tf + o.terminal_hold_s, o.gamma);
+    } else if (hold > 0.0) {
+      Points3 C = sampledEnclosure(ot.trajectory, inflate, tf, tf + hold, o.gamma);
       if (reachesS(C)) {
         hulls.push_back(std::move(C));
         pairs.emplace_back(M, static_cast<int>(i));

@@ -75,6 +75,8 @@ struct PlanRequest {
   // A path through the static map to terminal_goal (planGuide, mader/guide.hpp), or empty: the
   // local goal g is where it leaves S (guideExit) instead of the straight projection.
   std::vector<Vec3> guide;
+  // s: the terminal hold of this plan (PlannerOptions::terminal_hold_s); negative: the options'.
+  double terminal_hold_s = -1.0;
 };
 
 enum class PlanStatus {

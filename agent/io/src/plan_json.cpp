@@ -119,6 +119,7 @@ struct Fields<PlanRequest> {
     v("static_boxes", o.static_boxes);
     v("workspace", o.workspace);
     v("guide", o.guide);
+    v("terminal_hold_s", o.terminal_hold_s);
     v("search_budget_s", o.search_budget_s);
     v("optimizer_budget_s", o.optimizer_budget_s);
   }

@@ -60,6 +60,13 @@ double CommitController::safeWindow() const {
          (c_.robust ? horizon_.value() : 0.0);
 }
 
+double CommitController::terminalHold() const {
+  // Configured: as configured. Else as long as the next plan may take to commit (the safe
+  // window), at most the configured value: beyond that, the escape looks after the rest point.
+  if (c_.hold_configured) return c_.planner.terminal_hold_s;
+  return std::min(c_.planner.terminal_hold_s, safeWindow());
+}
+
 double CommitController::threatHit(const PiecewisePolynomial& traj, double t0) {
   // Dynamic obstacles, and the committed trajectories of agents that committed before this
   // agent's last commit: MADER's check and recheck should have kept those apart, and a conflict
@@ -130,6 +137,7 @@ long CommitController::snapshot(const PiecewisePolynomial& committed, double t_a
   // During a standoff detour the local goal is the detour point itself.
   if (c_.guide && !standoff_.detouring()) req->guide = guide_.path();
   req->workspace = c_.workspace;
+  req->terminal_hold_s = terminalHold();
   return c0;
 }
 

@@ -24,7 +24,7 @@ class PlanJsonError : public std::runtime_error {
 };
 
 inline constexpr const char* kDumpSchema = "mader-plan-dump";
-inline constexpr int kDumpVersion = 2;  // 2: the request has its guide
+inline constexpr int kDumpVersion = 2;  // 2: the request has its guide and hold
 
 // One planning problem with what became of it where it was recorded.
 struct PlanDump {

@@ -56,6 +56,9 @@ class CommitController {
   // commit (docs/safety.md).
   double expectedIteration() const;
   double safeWindow() const;
+  // s: how long the next plan's rest point is kept clear of the obstacles' predictions
+  // (docs/safety.md, "The terminal hold").
+  double terminalHold() const;
   long detours() const { return standoff_.detours(); }
   // The global guide: how often it was planned, and the last one.
   const GuideTracker& guide() const { return guide_; }
