@@ -199,6 +199,60 @@ TEST(Guide, ExitMatchesDenseSamplingOfThePolyline) {
   EXPECT_NEAR(n.distance, 1.0, 1e-12);
 }
 
+// With boxes: the exit is on the path, inside the sphere, seen from d (1 mm sampling of the
+// sight line), and the last such point: 2 cm further along the path it is out of the sphere or
+// out of sight, or the path has ended.
+TEST(Guide, ExitWithBoxesIsTheLastPointInSightAndInTheSphere) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-4, 4), w(0.2, 0.8);
+  const Vec3 inflate = kHalf;
+  int checked = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    std::vector<Box> boxes;
+    for (int i = 0; i < 12; ++i) {
+      const Vec3 c(u(rng), u(rng), 1.5), h(w(rng), w(rng), 1.5);
+      boxes.push_back(box(c - h, c + h));
+    }
+    const GuidePath gp = planGuide(boxes, slab(0, 3), kHalf, Vec3(-6, u(rng), 1.5), Vec3(6, u(rng), 1.5));
+    if (gp.status != GuidePath::Status::kFound || gp.start_blocked || gp.goal_blocked) continue;
+    const std::vector<Vec3>& path = gp.points;
+    // d: a point of the path a little off it, clear of the boxes.
+    const size_t k = std::uniform_int_distribution<size_t>(0, path.size() - 2)(rng);
+    Vec3 d = path[k] + 0.3 * (path[k + 1] - path[k]) + Vec3(0, 0, 0.2);
+    bool inside = false;
+    for (const Box& b : boxes) inside = inside || insideInflated(d, b, inflate);
+    if (inside) continue;
+    const double r = 3.0;
+    const Vec3 e = guideExit(path, d, r, boxes, inflate);
+    ++checked;
+    EXPECT_LE((e - d).norm(), r + 1e-9);
+    EXPECT_FALSE(segmentHits(d, e, boxes, inflate)) << "trial " << trial;
+    // e on the path: its nearest point is itself.
+    const PathPoint at = nearestOnPath(path, e);
+    EXPECT_LT(at.distance, 1e-9);
+    const bool at_end = at.segment + 2 == path.size() && at.u > 1.0 - 1e-9;
+    if (!at_end) {
+      // 2 cm further along the path.
+      double left = 0.02;
+      size_t seg = at.segment;
+      Vec3 x = e;
+      while (left > 0 && seg + 1 < path.size()) {
+        const double room = (path[seg + 1] - x).norm();
+        if (room >= left) {
+          x += (path[seg + 1] - x).normalized() * left;
+          left = 0;
+        } else {
+          left -= room;
+          x = path[++seg];
+        }
+      }
+      const bool beyond = (x - d).norm() > r || segmentHits(d, x, boxes, inflate);
+      EXPECT_TRUE(beyond) << "trial " << trial << ": " << x.transpose() << " is seen and inside";
+    }
+  }
+  EXPECT_GE(checked, 20);
+}
+
 TEST(Guide, TrackerPlansAgainOnGoalMapDeviationAndAge) {
   GuideOptions o;
   GuideTracker t(o);

@@ -20,8 +20,8 @@ struct GuideOptions {
   double resolution = 0.25;  // m: grid spacing (coarsened when the grid would exceed max_cells)
   double clearance = 0.1;    // m kept between the agent's box and a static box, on top of contact
   double margin = 3.0;       // m: the grid covers the box around start and goal widened by this
-  size_t max_cells = size_t{1} << 21;
-  size_t max_expansions = size_t{1} << 21;  // A* gives up after this many cells (kNoPath)
+  size_t max_cells = size_t{1} << 20;
+  size_t max_expansions = size_t{1} << 18;  // A* gives up after this many cells (kNoPath)
   // GuideTracker: the path is planned again when the agent is farther than this from it (m),
   // or when it is older than refresh_s (s of simulation time).
   double deviation = 1.0;
