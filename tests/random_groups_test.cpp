@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "mader_scenario/scenario.hpp"
+#include "test_util.hpp"
 
 namespace mader::scenario {
 namespace {
@@ -29,15 +30,8 @@ using obstacles::UpDown;
 
 constexpr double kPi = 3.141592653589793238462643383280;
 
-unsigned testSeed() {
-  const char* s = std::getenv("MADER_TEST_SEED");
-  return s != nullptr ? static_cast<unsigned>(std::strtoul(s, nullptr, 10)) : 20240611u;
-}
-int testCount(int fallback) {
-  const char* s = std::getenv("MADER_TEST_COUNT");
-  const int n = s != nullptr ? std::atoi(s) : 0;
-  return n > 0 ? n : fallback;
-}
+using test::testCount;
+using test::testSeed;
 
 bool overlap(const Vec3& ca, const Vec3& ha, const Vec3& cb, const Vec3& hb) {
   return ((ca - cb).cwiseAbs().array() < (ha + hb).array()).all();

@@ -3,6 +3,7 @@
 // t), and the scenario files shipped in launch-scripts/scenarios. Randomized cases take
 // MADER_TEST_SEED and MADER_TEST_COUNT from the environment.
 #include "mader_scenario/scenario.hpp"
+#include "test_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -29,15 +30,8 @@ using obstacles::UpDown;
 constexpr double kPi = 3.141592653589793238462643383280;
 constexpr double kGeomTol = 1e-12;
 
-unsigned testSeed() {
-  const char* s = std::getenv("MADER_TEST_SEED");
-  return s != nullptr ? static_cast<unsigned>(std::strtoul(s, nullptr, 10)) : 20240611u;
-}
-int testCount(int fallback) {
-  const char* s = std::getenv("MADER_TEST_COUNT");
-  const int n = s != nullptr ? std::atoi(s) : 0;
-  return n > 0 ? n : fallback;
-}
+using test::testCount;
+using test::testSeed;
 
 bool boxesOverlap(const Vec3& ca, const Vec3& ha, const Vec3& cb, const Vec3& hb) {
   return ((ca - cb).cwiseAbs().array() < (ha + hb).array()).all();
