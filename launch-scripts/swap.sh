@@ -22,13 +22,17 @@
 # the cores and the agents (docs/runtime.md, "The default rate") and says why:
 #   [--cores C]    the cores the rule counts (default: nproc)
 #   --print-rate   print the rate the rule picks for this run, and why, and exit (no --out needed)
+#   --print-domain print the DDS domain this run would get, and exit (no --out needed)
+# Each run takes a DDS domain of its own in [10, 229], held by a lock in $MADER_DOMAIN_LOCKS
+# (default ${TMPDIR:-/tmp}/mader-dds-domains) for as long as the run lasts, so that runs started
+# side by side on one machine never see each other's messages.
 # At the end, a run whose agents were starved of CPU (report.json "starved") is flagged.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build"
 
 agents="" formation="circle" radius="" obstacles=0 static=0 seed="" rate="" timeout="" out=""
-cores="" print_rate=0
+cores="" print_rate=0 print_domain=0
 scenario="" config="" z=1
 mode="mader" delta_dc_ms="" delay_ms=0 jitter_ms=0 loss=0 dup=0 reorder=0 fault="" fault_out=""
 fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100 no_ack=0 dump_dir="" dump_cap=""
@@ -65,6 +69,7 @@ while (($#)); do
     --netns) netns=1; shift ;;
     --cores) cores="$2"; shift 2 ;;
     --print-rate) print_rate=1; shift ;;
+    --print-domain) print_domain=1; shift ;;
     --republish-ms) republish_ms="$2"; shift 2 ;;
     --no-ack) no_ack=1; shift ;;
     --dump-failures) dump_dir="$2"; shift 2 ;;
@@ -75,6 +80,19 @@ while (($#)); do
     *) echo "swap.sh: unknown argument $1" >&2; usage ;;
   esac
 done
+# A domain of its own per run: the first free one from a start drawn from the PID, held by an
+# flock on its lock file (the descriptor stays open until this script and its children end).
+lock_dir="${MADER_DOMAIN_LOCKS:-${TMPDIR:-/tmp}/mader-dds-domains}"
+mkdir -p "$lock_dir" || { echo "swap.sh: cannot create the domain lock folder $lock_dir" >&2; exit 2; }
+domain=""
+for ((k = 0; k < 220; ++k)); do
+  d=$(( ($$ + k) % 220 + 10 ))
+  exec {domain_fd}>>"$lock_dir/$d.lock"
+  if flock -n "$domain_fd"; then domain=$d; break; fi
+  exec {domain_fd}>&-
+done
+[[ -n "$domain" ]] || { echo "swap.sh: every DDS domain in [10, 229] is taken by another run" >&2; exit 2; }
+if ((print_domain)); then echo "$domain"; exit 0; fi
 ((print_rate)) || [[ -n "$out" ]] || { echo "swap.sh: --out DIR is required" >&2; usage; }
 num='^[0-9]+([.][0-9]+)?$'
 [[ -z "$rate" ]] || awk -v r="$rate" -v ok="$([[ "$rate" =~ $num ]] && echo 1)" 'BEGIN { exit !(ok && r > 0 && r <= 100) }' ||
@@ -183,8 +201,6 @@ if ((netns)); then
   [[ -x "$bin/broker-free/mader-netq" ]] || { echo "swap.sh: --netns needs build/broker-free/mader-netq" >&2; exit 2; }
   export CYCLONEDDS_URI="file://$root/broker-free/config/netns.xml"
 fi
-# A domain of its own per run, so that two runs on one machine never see each other.
-domain=$(( ($$ % 200) + 10 ))
 mapfile -t agent_lines < <("$bin/scenario/mader-scenario" --agents "$scenario")
 n=${#agent_lines[@]}
 # Simulation time 0 once every process is up (namespaces take a moment more to set up).

@@ -134,3 +134,9 @@ set_tests_properties(scenario_seed PROPERTIES TIMEOUT 60)
 add_test(NAME paper_args
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/paper_args.sh ${CMAKE_BINARY_DIR}/paper_args)
 set_tests_properties(paper_args PROPERTIES TIMEOUT 180)
+
+# swap.sh gives each run a DDS domain no other running run holds (a lock per domain).
+add_test(NAME domain_lock
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/domain_lock.sh
+                 ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh ${CMAKE_BINARY_DIR}/domain_lock)
+set_tests_properties(domain_lock PROPERTIES TIMEOUT 60)
