@@ -32,8 +32,8 @@ struct ControllerFixture : ::testing::Test {
   Agent a0, a1;  // a0 is driven; a1 is a peer whose receiving side runs while a0 waits
 
   void SetUp() override {}
-  void make(bool robust) {
-    a0.c = agentConfig(0, Vec3(0, 0, 1), Vec3(5, 0, 1), robust);
+  void make(bool robust, const Vec3& goal0 = Vec3(5, 0, 1)) {
+    a0.c = agentConfig(0, Vec3(0, 0, 1), goal0, robust);
     a1.c = agentConfig(1, Vec3(0, 5, 1), Vec3(0, -5, 1), robust);
     if (robust) a0.c.peers = {1};
     a0.t = bus.join(0);
@@ -343,9 +343,10 @@ struct Flown {
 enum class Failure { kSearch, kOverrun };
 
 struct EscapeFixture : ControllerFixture, ::testing::WithParamInterface<std::tuple<bool, Failure>> {
-  Flown run(bool escape, double t_end) {
+  // at_goal: the agent starts on its goal (idle but for the obstacle).
+  Flown run(bool escape, double t_end, bool at_goal = false) {
     const bool robust = std::get<0>(GetParam());
-    make(robust);
+    make(robust, at_goal ? Vec3(0, 0, 1) : Vec3(5, 0, 1));
     a0.c.escape = escape;
     // The obstacle comes along the agent's line at 3 m/s and passes its rest point at t = 1.
     obstacle = lineTrajectory(Vec3(3, 0, 1), 0.0, Vec3(-6, 0, 1), 3.0);
@@ -390,6 +391,16 @@ TEST_P(EscapeFixture, NoAgentIsHitWhileItsPlannerFails) {
   const Flown f = run(true, 3.0);
   EXPECT_EQ(f.first_overlap, std::numeric_limits<double>::infinity());
   EXPECT_GE(f.escapes, 1);
+}
+
+// An agent at its goal (or whose committed plan ends there) does not stop looking: an obstacle
+// coming makes it plan and escape like any other agent.
+TEST_P(EscapeFixture, AnAgentAtItsGoalIsNotHitEither) {
+  const Flown f = run(true, 3.0, true);
+  EXPECT_EQ(f.first_overlap, std::numeric_limits<double>::infinity());
+  EXPECT_GE(f.escapes, 1);
+  const Flown g = run(false, 3.0, true);
+  EXPECT_LT(g.first_overlap, 1.0);
 }
 
 TEST_P(EscapeFixture, WithoutTheEscapeTheRestingAgentIsHit) {

@@ -304,24 +304,40 @@ Iteration CommitController::step() {
   double t1 = clock_->now();
   PiecewisePolynomial committed;
   Vec3 g;
+  bool arrived = false;
+  long arrivals = 0;
   {
     Inbox::Guard lock = inbox_->lock();
     g = lock.goal();
     committed = lock.committed();
+    arrivals = lock.store().arrivals();
     // Arrived: the committed plan ends on the goal; stop replanning, and once it is flown the
     // agent is at its goal.
     const bool arriving = (committed.position(committed.endTime()) - g).norm() < c_.goal_tolerance;
     if (arriving && t1 >= committed.endTime()) lock.setStatus(Status::kGoal);
-    if (arriving || lock.status() == Status::kGoal) {
-      it.idle = true;
-      it.next = t1 + 0.05;
-      return it;
-    }
+    arrived = arriving || lock.status() == Status::kGoal;
   }
   // Safety does not wait for the planner (docs/safety.md): when an obstacle's prediction meets
   // the committed trajectory sooner than a plan can be expected, escape first.
   // When it finds nothing better, the plan is tried all the same.
-  const double threat_at = c_.escape ? threatHit(committed, t1) : kInf;
+  // An agent on its way to its goal, or at it, rests until an obstacle's prediction comes
+  // within the safe window; then it plans and escapes like a flying agent. While nothing new
+  // has arrived and the committed trajectory is the same, the last answer stands.
+  const bool same = arrived && idle_arrivals_ == arrivals &&
+                    idle_committed_ == Vec3(committed.startTime(), committed.endTime(), 0.0);
+  const double threat_at = !c_.escape ? kInf : same ? idle_hit_ : threatHit(committed, t1);
+  if (arrived) {
+    idle_arrivals_ = arrivals;
+    idle_committed_ = Vec3(committed.startTime(), committed.endTime(), 0.0);
+    idle_hit_ = threat_at;
+    if (threat_at >= t1 + safeWindow()) {
+      it.idle = true;
+      it.next = t1 + 0.05;
+      return it;
+    }
+    Inbox::Guard lock = inbox_->lock();
+    if (lock.status() == Status::kGoal) lock.setStatus(Status::kFlying);
+  }
   if (threat_at < t1 + 1.5 * expectedIteration() + c_.delta_t_min) {
     IterationStats e = escape(t1, committed, g, threat_at);
     if (agent::committed(e.outcome)) {

@@ -111,6 +111,11 @@ class CommitController {
   long escapes_ = 0;
   std::vector<double> durations_;  // s (simulation) of the last iterations, newest last
   double escape_s_ = 0.02;         // s (simulation): the last escape's computation
+  // The threat test of the last idle iteration, and what it was made from (store arrivals, the
+  // committed trajectory's start and end times).
+  long idle_arrivals_ = -1;
+  Vec3 idle_committed_ = Vec3::Constant(-1.0);
+  double idle_hit_ = 0.0;
 };
 
 // The outcome of a plan that did not succeed, or kCommitted for one that did (the check decides
