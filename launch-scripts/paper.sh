@@ -178,7 +178,7 @@ done_run() { [[ -f "$1/report.json" ]] && ! grep -q '"end_reason": "interrupted"
 
 # A cell's run folders in OUT, in run order; its row from all of them (made afresh from the
 # reports every time, so a row never lags behind the runs or the columns).
-run_dirs() { find "$out/$1" -mindepth 1 -maxdepth 1 -type d -name 'run[0-9]*' 2>/dev/null | sort -V; }
+run_dirs() { find "$out/$1/" -mindepth 1 -maxdepth 1 -type d -name 'run[0-9]*' 2>/dev/null | sort -V; }
 cell_row() {
   local c="$1" label kind paper
   label="$(label_of "$c")" kind="$(field "$c" 1)" paper="$(field "$c" 5)"
