@@ -479,5 +479,51 @@ TEST_F(ControllerFixture, TheTerminalHoldFollowsTheSafeWindowUnlessConfigured) {
   }
 }
 
+// An obstacle's prediction that arrives while an escape is made, and that the escape does not
+// clear either (a box over the whole scene from t = 2 s), does not reject it: it stays
+// the better of the two. Without that, an escape in a dense world is rejected by every
+// refresh of the predictions.
+TEST_F(ControllerFixture, AnEscapeThatStaysBetterIsNotRejectedByAnObstacleRefresh) {
+  make(false);
+  planner.status = PlanStatus::kSearchFailed;
+  planner.before = [this] { clock.sleepFor(0.4); };
+  const PiecewisePolynomial incoming = lineTrajectory(Vec3(3, 0, 1), 0.0, Vec3(-6, 0, 1), 3.0);
+  agent::Received<dds::TrajectoryMsg> o = agentMessage(7, 1, true, incoming, obstacle_writer, 0.3);
+  o.msg.kind = dds::Kind::kDynamicObstacle;
+  a0.t->inject(o);
+  a0.in->pump(0.0);
+  auto ctl = controller();
+  bool delivered = false;
+  ctl->setHook([&](agent::Phase p) {
+    if (p != agent::Phase::kPlanned || delivered) return;  // the escape's candidates are made
+    delivered = true;
+    // Obstacle 8: a 6 m box from 30 m away, over the whole scene from t = 2 s on.
+    PiecewisePolynomial later = lineTrajectory(Vec3(0, 30, 1), 0.0, Vec3(0, 0, 1), 2.0);
+    agent::Received<dds::TrajectoryMsg> b = agentMessage(8, 1, true, later, obstacle_writer, 6.0);
+    b.msg.kind = dds::Kind::kDynamicObstacle;
+    a0.t->inject(b);
+    a0.in->pump(clock.now());
+  });
+  // The first escape is the one the prediction arrives during (the hook fires once its
+  // candidates are made): it is committed.
+  Outcome first = Outcome::kCommitted;
+  bool seen = false;
+  while (clock.now() < 1.0 && !seen) {
+    const agent::Iteration it = ctl->step();
+    for (const auto* s : {&it.stats, it.has_escape ? &it.escape : nullptr}) {
+      if (s == nullptr || seen) continue;
+      if (s->outcome == Outcome::kEscapeCommitted || s->outcome == Outcome::kEscapeRejected ||
+          s->outcome == Outcome::kEscapeNone) {
+        first = s->outcome;
+        seen = true;
+      }
+    }
+    if (it.next > clock.now()) clock.sleepFor(it.next - clock.now());
+  }
+  EXPECT_TRUE(delivered);
+  ASSERT_TRUE(seen);
+  EXPECT_EQ(first, Outcome::kEscapeCommitted);
+}
+
 }  // namespace
 }  // namespace mader::test

@@ -142,7 +142,8 @@ long CommitController::snapshot(const PiecewisePolynomial& committed, double t_a
 }
 
 double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc,
-                                double w0, double cpu0, const Vec3& g, IterationStats* st) {
+                                double w0, double cpu0, const Vec3& g, IterationStats* st,
+                                const EscapeBar* bar) {
   const Vec3& he = c_.planner.half_extent;
   const double gamma = c_.planner.gamma;
   const double t_a = plan.startTime();
@@ -150,7 +151,30 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
   const Vec3 plan_end = plan.position(plan.endTime());
   st->outcome = Outcome::kCommitted;
   auto arrivals = [&] { return inbox_->lock().store().arrivals(); };
-  auto storedSince = [&](long c) { return inbox_->lock().store().arrivedSince(c); };
+  // An escape is checked against the agents only: MADER's guarantee between agents must hold
+  // for it as for any plan. Against the obstacles it is a best effort (it need not be clear,
+  // only clear for longer than the committed trajectory), and the obstacles' refreshed
+  // predictions arriving meanwhile would reject nearly every escape in a dense world; it is
+  // held to still being the better one against the newest predictions instead (below).
+  auto relevant = [&](std::vector<StoredTrajectory> v) {
+    if (bar != nullptr) {
+      v.erase(std::remove_if(v.begin(), v.end(),
+                             [](const StoredTrajectory& s) {
+                               return s.kind == OtherTrajectory::Kind::kDynamicObstacle;
+                             }),
+              v.end());
+    }
+    return v;
+  };
+  auto storedSince = [&](long c) { return relevant(inbox_->lock().store().arrivedSince(c)); };
+  // Whether the escape still stays clear longer than the committed trajectory, against what is
+  // held now (takes the inbox's lock: call without it).
+  auto stillBetter = [&] {
+    if (bar == nullptr) return true;
+    const double now = clock_->now();
+    return threatHit(joinAt(bar->committed, now, plan), now) >
+           std::min(threatHit(bar->committed, now), bar->horizon);
+  };
   // Check everything stored since the snapshot against the new plan, then recheck.
   const double wc = clock_->wallNow();
   long c_seen = 0;  // the counter the recheck compared against
@@ -165,11 +189,16 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
   bool ok = d == CommitDecision::kCommit;
   if (d == CommitDecision::kCheckFailed) st->outcome = Outcome::kCheckFailed;
   if (d == CommitDecision::kRecheckFailed) st->outcome = Outcome::kRecheckFailed;
+  if (ok && !c_.robust && !stillBetter()) {
+    ok = false;
+    st->outcome = Outcome::kRecheckFailed;
+  }
   at(Phase::kChecked);
   Inbox::Guard lock = inbox_->lock();
   // Publishing happens under the receiver's lock: a trajectory that arrived between the
   // recheck and here is caught as well (the window of the paper's recheck is closed).
-  if (ok && lock.store().arrivals() != c_seen) {
+  if (ok && (bar == nullptr ? lock.store().arrivals() != c_seen
+                            : !relevant(lock.store().arrivedSince(c_seen)).empty())) {
     ok = false;
     st->outcome = Outcome::kRecheckFailed;
   }
@@ -208,17 +237,22 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
         c_seen, plan, he, gamma, &check_lp_, t_pub + c_.delta_dc, t_deadline, ready,
         [&] { return clock_->now(); }, [&](double s) { clock_->sleepFor(s); }, arrivals,
         storedSince, &c_last);
+    const bool better = dd != CommitDecision::kCommit && dd != CommitDecision::kAckMissing
+                            ? true
+                            : stillBetter();
     Inbox::Guard relock = inbox_->lock();
     bool emergency = false;
     if (dd == CommitDecision::kAckMissing) {
       horizon_.missed();
       // Nothing in conflict arrived: with an obstacle about to hit, commit anyway.
-      emergency = threat && delayCheckTail(plan, he, gamma, &check_lp_,
-                                           relock.store().arrivedSince(c_last));
+      emergency = threat && better &&
+                  delayCheckTail(plan, he, gamma, &check_lp_,
+                                 relevant(relock.store().arrivedSince(c_last)));
       ok = emergency;
       st->outcome = emergency ? Outcome::kEmergencyCommit : Outcome::kAckMissing;
-    } else if (dd != CommitDecision::kCommit ||
-               !delayCheckTail(plan, he, gamma, &check_lp_, relock.store().arrivedSince(c_last))) {
+    } else if (dd != CommitDecision::kCommit || !better ||
+               !delayCheckTail(plan, he, gamma, &check_lp_,
+                               relevant(relock.store().arrivedSince(c_last)))) {
       ok = false;
       st->outcome = Outcome::kDelayCheckFailed;
     }
@@ -287,7 +321,9 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
     st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
   } else {
-    commit(res.trajectory, c0, /*threat=*/true, c_.robust ? c_.delta_dc : 0.0, w0, cpu0, g, &st);
+    const EscapeBar bar{committed, res.horizon};
+    commit(res.trajectory, c0, /*threat=*/true, c_.robust ? c_.delta_dc : 0.0, w0, cpu0, g, &st,
+           &bar);
     if (agent::committed(st.outcome)) {
       st.outcome = Outcome::kEscapeCommitted;
       ++escapes_;

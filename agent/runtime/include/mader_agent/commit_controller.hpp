@@ -78,8 +78,15 @@ class CommitController {
   // why not), check_ms, total_ms and cpu_ms (from the wall time w0 and the thread's CPU time
   // cpu0); returns the time the publication
   // happened (the end of the iteration's computation).
+  // `bar`: the plan is an escape, which must stay clear longer than bar->committed (up to
+  // bar->horizon) against the obstacles' newest predictions; it is checked against the agents
+  // only (docs/safety.md).
+  struct EscapeBar {
+    const PiecewisePolynomial& committed;
+    double horizon;
+  };
   double commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc, double w0,
-                double cpu0, const Vec3& g, IterationStats* st);
+                double cpu0, const Vec3& g, IterationStats* st, const EscapeBar* bar = nullptr);
   // The start point A = committed(t_a), the snapshot of the store and the static map around A,
   // the goal and the workspace, into *req; returns the store's arrival counter at the snapshot.
   long snapshot(const PiecewisePolynomial& committed, double t_a, const Vec3& g, PlanRequest* req);
