@@ -156,8 +156,12 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
   // only clear for longer than the committed trajectory), and the obstacles' refreshed
   // predictions arriving meanwhile would reject nearly every escape in a dense world; it is
   // held to still being the better one against the newest predictions instead (below).
+  // MADER mode only: in robust mode an escape that passes its delay check may be committed in
+  // an emergency, without the acknowledgements, and across a partition that let escapes
+  // through that an agent on the other side never saw (two agents met in a partition run).
+  const bool best_effort = bar != nullptr && !c_.robust;
   auto relevant = [&](std::vector<StoredTrajectory> v) {
-    if (bar != nullptr) {
+    if (best_effort) {
       v.erase(std::remove_if(v.begin(), v.end(),
                              [](const StoredTrajectory& s) {
                                return s.kind == OtherTrajectory::Kind::kDynamicObstacle;
@@ -170,7 +174,7 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
   // Whether the escape still stays clear longer than the committed trajectory, against what is
   // held now (takes the inbox's lock: call without it).
   auto stillBetter = [&] {
-    if (bar == nullptr) return true;
+    if (!best_effort) return true;
     const double now = clock_->now();
     return threatHit(joinAt(bar->committed, now, plan), now) >
            std::min(threatHit(bar->committed, now), bar->horizon);
@@ -197,8 +201,8 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
   Inbox::Guard lock = inbox_->lock();
   // Publishing happens under the receiver's lock: a trajectory that arrived between the
   // recheck and here is caught as well (the window of the paper's recheck is closed).
-  if (ok && (bar == nullptr ? lock.store().arrivals() != c_seen
-                            : !relevant(lock.store().arrivedSince(c_seen)).empty())) {
+  if (ok && (!best_effort ? lock.store().arrivals() != c_seen
+                          : !relevant(lock.store().arrivedSince(c_seen)).empty())) {
     ok = false;
     st->outcome = Outcome::kRecheckFailed;
   }
