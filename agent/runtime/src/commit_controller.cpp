@@ -63,7 +63,10 @@ double CommitController::safeWindow() const {
 double CommitController::terminalHold() const {
   // Configured: as configured. Else as long as the next plan may take to commit (the safe
   // window), at most the configured value: beyond that, the escape looks after the rest point.
-  if (c_.hold_configured) return c_.planner.terminal_hold_s;
+  // Robust mode keeps its hold: commits there wait for acknowledgements, and an emergency
+  // commit (without them) follows an obstacle's threat, so a shorter hold means more commits
+  // that peers across a partition never see (an agent met another in the partition run).
+  if (c_.hold_configured || c_.robust) return c_.planner.terminal_hold_s;
   return std::min(c_.planner.terminal_hold_s, safeWindow());
 }
 

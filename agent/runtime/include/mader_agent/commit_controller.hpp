@@ -57,7 +57,8 @@ class CommitController {
   double expectedIteration() const;
   double safeWindow() const;
   // s: how long the next plan's rest point is kept clear of the obstacles' predictions
-  // (docs/safety.md, "The terminal hold").
+  // (docs/safety.md, "The terminal hold"): the safe window, at most the configured hold, in
+  // MADER mode; the configured hold in robust mode or when the configuration sets it.
   double terminalHold() const;
   long detours() const { return standoff_.detours(); }
   // The global guide: how often it was planned, and the last one.
