@@ -479,6 +479,21 @@ TEST_F(ControllerFixture, TheTerminalHoldFollowsTheSafeWindowUnlessConfigured) {
   }
 }
 
+// Robust mode keeps its configured hold (3 s): a threatened rest point there leads to emergency
+// commits without acknowledgements.
+TEST_F(ControllerFixture, RobustModeKeepsItsTerminalHold) {
+  make(true);
+  a0.c.goal = Vec3(50, 0, 1);
+  auto ctl = controller();
+  for (int k = 0; k < 6; ++k) {
+    const agent::Iteration it = ctl->step();
+    if (it.idle) break;
+    EXPECT_DOUBLE_EQ(last_request.terminal_hold_s, agent::kRobustTerminalHold);
+    clock.set(std::max(it.next, clock.now()));
+  }
+  EXPECT_GT(planner.calls, 0);
+}
+
 // An obstacle's prediction that arrives while an escape is made, and that the escape does not
 // clear either (a box over the whole scene from t = 2 s), does not reject it: it stays
 // the better of the two. Without that, an escape in a dense world is rejected by every
