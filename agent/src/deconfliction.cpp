@@ -35,14 +35,7 @@ const StoredTrajectory* TrajectoryStore::find(OtherTrajectory::Kind kind, int id
 std::vector<OtherTrajectory> TrajectoryStore::snapshot() const {
   std::vector<OtherTrajectory> out;
   out.reserve(items_.size());
-  for (const auto& [key, s] : items_) {
-    OtherTrajectory o;
-    o.id = s.id;
-    o.kind = s.kind;
-    o.trajectory = s.traj;
-    o.half_extent = s.half_extent;
-    out.push_back(std::move(o));
-  }
+  for (const auto& [key, s] : items_) out.push_back(s.other());
   return out;
 }
 

@@ -367,13 +367,20 @@ PathPoint nearestOnPath(const std::vector<Vec3>& path, const Vec3& p) {
   return best;
 }
 
+namespace {
+
+// Whether the segment from d to x misses every box inflated by `inflate`.
+bool seenFrom(const Vec3& d, const Vec3& x, const std::vector<Box>& boxes, const Vec3& inflate) {
+  for (const Box& b : boxes)
+    if (!segmentClearOfBox(d, x, b, inflate)) return false;
+  return true;
+}
+
+}  // namespace
+
 PathPoint nearestSeen(const std::vector<Vec3>& path, const Vec3& d, const std::vector<Box>& boxes,
                       const Vec3& inflate, bool* seen) {
-  auto visible = [&](const Vec3& x) {
-    for (const Box& b : boxes)
-      if (!segmentClearOfBox(d, x, b, inflate)) return false;
-    return true;
-  };
+  auto visible = [&](const Vec3& x) { return seenFrom(d, x, boxes, inflate); };
   PathPoint n = nearestOnPath(path, d);
   bool ok = path.empty() ? false : visible(n.point);
   if (!ok && path.size() >= 2) {
@@ -397,11 +404,7 @@ PathPoint nearestSeen(const std::vector<Vec3>& path, const Vec3& d, const std::v
 
 Vec3 guideExit(const std::vector<Vec3>& path, const Vec3& d, double r,
                const std::vector<Box>& boxes, const Vec3& inflate) {
-  auto visible = [&](const Vec3& x) {
-    for (const Box& b : boxes)
-      if (!segmentClearOfBox(d, x, b, inflate)) return false;
-    return true;
-  };
+  auto visible = [&](const Vec3& x) { return seenFrom(d, x, boxes, inflate); };
   // The nearest point of the path that d sees (the plainly nearest one may lie behind a wall
   // the path goes around); the plainly nearest when d sees none.
   const PathPoint n = nearestSeen(path, d, boxes, inflate, nullptr);

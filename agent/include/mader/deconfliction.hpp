@@ -23,6 +23,8 @@ struct StoredTrajectory {
   double recv = 0.0;   // reception time (simulation)
   Vec3 half_extent = Vec3::Zero();
   PiecewisePolynomial traj;
+  // What the planner and the threat tests take of it.
+  OtherTrajectory other() const { return OtherTrajectory{id, kind, traj, half_extent}; }
   long arrival = 0;    // value of the arrival counter when it was stored
 };
 

@@ -81,12 +81,7 @@ double CommitController::threatHit(const PiecewisePolynomial& traj, double t0) {
     const bool racing_agent = s.kind == OtherTrajectory::Kind::kAgent && s.committed &&
                               s.stamp <= own_commit;
     if (s.kind != OtherTrajectory::Kind::kDynamicObstacle && !racing_agent) continue;
-    OtherTrajectory o;
-    o.id = s.id;
-    o.kind = s.kind;
-    o.trajectory = s.traj;
-    o.half_extent = s.half_extent;
-    threats.push_back(std::move(o));
+    threats.push_back(s.other());
   }
   if (threats.empty()) return kInf;
   const SampledWorld world(threats, {}, t0, t0 + kEscapeLookahead, 0.02);
