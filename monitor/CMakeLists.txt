@@ -1,9 +1,18 @@
 # The monitor's core (pure: no DDS, no clock, no threads): metrics of a run computed from what
 # was flown, and the JSON-lines run log.
+# The replay page's template (monitor/replay/replay.html.in) is compiled in as a string:
+# configure_file re-runs when the template changes.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.html.in MADER_REPLAY_PAGE)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/replay/replay_template.cpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/replay_template.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.html.in)
 add_library(mader_monitor_core
   src/flown.cpp
   src/metrics.cpp
+  src/replay.cpp
   src/run_log.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/replay_template.cpp
 )
 add_library(mader::monitor_core ALIAS mader_monitor_core)
 target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -12,6 +21,10 @@ target_link_libraries(mader_monitor_core PUBLIC mader_core mader_obstacle_models
 
 add_executable(mader-summary node/summary_main.cpp)
 target_link_libraries(mader-summary PRIVATE mader_core nlohmann_json::nlohmann_json mader_cli)
+
+# mader-replay OUT/: OUT/run.jsonl to the self-contained page OUT/replay.html (docs/replay.md).
+add_executable(mader-replay node/replay_main.cpp)
+target_link_libraries(mader-replay PRIVATE mader_monitor_core mader_cli)
 
 # The monitor process: subscribes to everything, writes run.jsonl and report.json.
 find_package(Threads REQUIRED)
