@@ -90,6 +90,7 @@ foreach(spec
     "mader-scenario"
     "mader-monitor|--timeout"
     "mader-summary"
+    "mader-replay|--step"
     "mader-bench|--problems")
   string(REPLACE "|" ";" args "${spec}")
   list(POP_FRONT args program)
@@ -140,3 +141,16 @@ add_test(NAME domain_lock
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/domain_lock.sh
                  ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh ${CMAKE_BINARY_DIR}/domain_lock)
 set_tests_properties(domain_lock PROPERTIES TIMEOUT 60)
+
+# The replay page in a real browser: a synthetic run log (tests/replay_fixture.hpp, no DDS),
+# mader-replay, headless chromium on file:// (#t=5), and the screenshot decoded in Python: the
+# agents' colours where their positions at t = 5 project in the top view, the time shown, no
+# script error. Fails when chromium is missing (launch-scripts/deps.sh installs it).
+add_executable(replay_fixture integration/replay_fixture_main.cpp)
+target_include_directories(replay_fixture PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(replay_fixture PRIVATE mader_monitor_core)
+add_test(NAME replay_browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/replay_browser.sh
+                 $<TARGET_FILE:replay_fixture> $<TARGET_FILE:mader-replay>
+                 ${CMAKE_BINARY_DIR}/replay_browser)
+set_tests_properties(replay_browser PROPERTIES TIMEOUT 180)
