@@ -9,6 +9,7 @@ MADER_PACKAGES=(
   libeigen3-dev libnlopt-cxx-dev libnlopt-dev libglpk-dev liboctomap-dev libqhull-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   libnetfilter-queue-dev iptables iproute2
+  chromium  # the replay page's browser test (tests/integration/replay_browser.sh)
 )
 
 missing=()

@@ -26,7 +26,9 @@
 # Each run takes a DDS domain of its own in [10, 229], held by a lock in $MADER_DOMAIN_LOCKS
 # (default ${TMPDIR:-/tmp}/mader-dds-domains) for as long as the run lasts, so that runs started
 # side by side on one machine never see each other's messages.
-# At the end, a run whose agents were starved of CPU (report.json "starved") is flagged.
+# At the end, a run whose agents were starved of CPU (report.json "starved") is flagged, and
+# OUT/replay.html (mader-replay, docs/replay.md) replays the run; a failure to write the page is
+# printed but does not change the exit status.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="$root/build"
@@ -356,6 +358,19 @@ if ((${#events[@]})); then
 fi
 rc=0
 wait "$monitor_pid" || rc=$?
+# The replay page (docs/replay.md), once every process of the run has stopped: OUT/replay.html
+# from OUT/run.jsonl. A failure to write it is printed and does not change the exit status, which
+# stays the run's (the monitor's verdict).
+cleanup
+if [[ ! -s "$out/run.jsonl" ]]; then
+  echo "swap: no replay page: the monitor wrote no $out/run.jsonl" >&2
+elif [[ ! -x "$bin/monitor/mader-replay" ]]; then
+  echo "swap: no replay page: $bin/monitor/mader-replay is not built (cmake --build build --target mader-replay)" >&2
+elif "$bin/monitor/mader-replay" "$out" >"$out/replay.out" 2>"$out/replay.err"; then
+  echo "swap: replay $out/replay.html"
+else
+  echo "swap: the replay page was not written: $(tail -n 3 "$out/replay.err")" >&2
+fi
 # Starved agents (the monitor's rule, docs/runtime.md, "Compute share"): their figures are those of
 # a machine that could not keep up, whatever the outcome.
 if grep -q '"starved": true' "$out/report.json" 2>/dev/null; then

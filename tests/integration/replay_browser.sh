@@ -27,6 +27,18 @@ mkdir -p "$work"
 "$replay" "$work"
 [[ -s "$work/replay.html" ]] || { echo "replay_browser.sh: FAILED: no replay.html" >&2; exit 1; }
 
+# Chromium's crash handlers leave its process group (they start sessions of their own); they
+# are found by the HOME this script gives chromium (their database is under it).
+home="$work/home"
+mkdir -p "$home"
+ours() {
+  local d p
+  for d in /proc/[0-9]*; do
+    p="${d#/proc/}"
+    [[ "$p" != "$$" ]] && tr '\0' ' ' < "$d/cmdline" 2>/dev/null | grep -qF -- "$home/" && echo "$p"
+  done
+  return 0
+}
 group=""
 cleanup() {
   if [[ -n "$group" ]]; then
@@ -36,6 +48,8 @@ cleanup() {
     wait "$group" 2>/dev/null || true
     group=""
   fi
+  local p
+  for p in $(ours); do kill -KILL "$p" 2>/dev/null || true; done
 }
 trap cleanup EXIT
 trap 'echo "replay_browser.sh: interrupted" >&2; exit 130' INT TERM
@@ -50,7 +64,8 @@ url="file://$work/replay.html#t=$T"
 # run_browser OUT ARGS...: chromium ARGS in a process group of its own, stdout to OUT, at most 90 s.
 run_browser() {
   local out="$1"; shift
-  setsid "$browser" "${flags[@]}" "$@" > "$out" 2>> "$work/chromium.err" &
+  HOME="$home" XDG_CONFIG_HOME="$home/.config" XDG_CACHE_HOME="$home/.cache" \
+    setsid "$browser" "${flags[@]}" "$@" > "$out" 2>> "$work/chromium.err" &
   group=$!
   local waited=0
   while kill -0 "$group" 2>/dev/null; do
