@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
 
   monitor::RunLog log;
   if (const std::string e = monitor::readRunLogFile(log_path, &log); !e.empty()) {
-    std::fprintf(stderr, "mader-replay: %s: %s\n", log_path.c_str(), e.c_str());
+    std::fprintf(stderr, "mader-replay: %s\n", e.c_str());  // e names the file
     return 1;
   }
   if (log.skipped > 0) {

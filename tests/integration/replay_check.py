@@ -152,7 +152,7 @@ def main(argv):
 
     v3 = re.search(r'<canvas id="view3d"[^>]*>', dom).group(0)
     vl, vt = float(attr(v3, "data-left")), float(attr(v3, "data-top"))
-    vw, vh = int(attr(v3, "width")), int(attr(v3, "height"))
+    vw, vh = float(attr(v3, "width")) / dpr, float(attr(v3, "height")) / dpr  # CSS pixels
     drawn = 0
     for y in range(int(dpr * vt), min(height, int(dpr * (vt + vh)))):
         for x in range(int(dpr * vl), min(width, int(dpr * (vl + vw))), 2):
