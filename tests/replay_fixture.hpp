@@ -28,9 +28,12 @@ struct ReplayFixtureAgent {
 
 inline ReplayFixtureAgent replayFixtureAgent(int i) {
   switch (i) {
-    case 0: return {Vec3(-4, 0, 1), Vec3(4, 0, 1), 1.0, 7.0};
-    case 1: return {Vec3(0, -4, 1), Vec3(0, 4, 1), 1.0, 7.0};
-    default: return {Vec3(-4, 3, 1), Vec3(4, 3, 1), 0.5, 8.0};
+    case 0:
+      return {Vec3(-4, 0, 1), Vec3(4, 0, 1), 1.0, 7.0};
+    case 1:
+      return {Vec3(0, -4, 1), Vec3(0, 4, 1), 1.0, 7.0};
+    default:
+      return {Vec3(-4, 3, 1), Vec3(4, 3, 1), 0.5, 8.0};
   }
 }
 

@@ -155,8 +155,9 @@ TEST(Replay, TheTrajectoryAheadIsTheOneFlownThenOverItsRemainingHorizon) {
       const auto& pts = d.committed_ahead[i][k];
       if (pts.empty()) continue;
       ASSERT_EQ(pts.size(), static_cast<size_t>(n));
-      const PiecewisePolynomial& pp =
-          (i == 0 && t >= 3.0) ? replayFixtureCurve(0).restricted(3.0, 7.0) : replayFixtureCurve(static_cast<int>(i));
+      const PiecewisePolynomial& pp = (i == 0 && t >= 3.0)
+                                          ? replayFixtureCurve(0).restricted(3.0, 7.0)
+                                          : replayFixtureCurve(static_cast<int>(i));
       const double tm = std::max(t, pp.endTime());
       for (int j = 0; j < n; ++j) {
         const double s = t + (tm - t) * j / (n - 1);

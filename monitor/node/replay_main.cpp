@@ -66,10 +66,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mader-replay: cannot write %s\n", out_path.c_str());
     return 1;
   }
-  std::printf("mader-replay: %s: %zu samples every %g s over [%g, %g] s, %lld points, %zu "
-              "collision events%s\n",
-              out_path.c_str(), data.times.size(), data.step, data.t_start, data.t_end,
-              data.points(), data.collisions.size(),
-              data.step != data.step_asked ? " (step widened to fit --max-points)" : "");
+  std::printf(
+      "mader-replay: %s: %zu samples every %g s over [%g, %g] s, %lld points, %zu "
+      "collision events%s\n",
+      out_path.c_str(), data.times.size(), data.step, data.t_start, data.t_end, data.points(),
+      data.collisions.size(),
+      data.step != data.step_asked ? " (step widened to fit --max-points)" : "");
   return 0;
 }

@@ -35,7 +35,6 @@ std::vector<double> sampleTimes(double t0, double t1, double step) {
   return ts;
 }
 
-
 std::vector<Vec3> ahead(const PiecewisePolynomial& traj, double t, int n) {
   std::vector<Vec3> pts;
   pts.reserve(static_cast<size_t>(n));
@@ -168,16 +167,16 @@ ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
   }
   const long long max_samples = options.max_points / per_sample;
   const double span = d.t_end - d.t_start;
-  long long m = std::max(
-      1LL, static_cast<long long>(std::floor(span / (options.step * (max_samples - 1)))));
+  long long m =
+      std::max(1LL, static_cast<long long>(std::floor(span / (options.step * (max_samples - 1)))));
   for (;; ++m) {
     d.step = options.step * static_cast<double>(m);
     d.times = sampleTimes(d.t_start, d.t_end, d.step);
     if (static_cast<long long>(d.times.size()) <= max_samples) break;
   }
 
-  d.report = computeMetrics(sc, log.agents, d.t_start, d.t_end, MetricsOptions(),
-                            iterationStats(log));
+  d.report =
+      computeMetrics(sc, log.agents, d.t_start, d.t_end, MetricsOptions(), iterationStats(log));
   if (!d.report.ok()) {
     d.error = "metrics: " + d.report.error;
     return d;
@@ -210,16 +209,15 @@ ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
     for (const double t : d.times) {
       d.agent_positions[i].push_back(path.position(t));
       const CommittedTrajectory* active = path.activeAt(t);
-      d.committed_ahead[i].push_back(active != nullptr ? ahead(active->traj, t, options.ahead_points)
-                                                       : std::vector<Vec3>{});
+      d.committed_ahead[i].push_back(
+          active != nullptr ? ahead(active->traj, t, options.ahead_points) : std::vector<Vec3>{});
       if (!d.robust) continue;
       const auto& cs = candidates[i];
       while (next_candidate < cs.size() && cs[next_candidate]->stamp <= t) ++next_candidate;
       const TrajectoryRecord* c = next_candidate > 0 ? cs[next_candidate - 1] : nullptr;
       const bool pending =
-          c != nullptr &&
-          (active == nullptr ||
-           newer(c->stamp, c->seq, active->stamp, static_cast<std::uint64_t>(active->seq)));
+          c != nullptr && (active == nullptr || newer(c->stamp, c->seq, active->stamp,
+                                                      static_cast<std::uint64_t>(active->seq)));
       d.candidate_ahead[i].push_back(pending ? ahead(c->traj, t, options.ahead_points)
                                              : std::vector<Vec3>{});
     }
@@ -280,8 +278,7 @@ ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
   };
   closest(d.report.safety, &d.has_closest, &d.closest);
   closest(d.report.safety_agent_agent, &d.has_closest_agent_agent, &d.closest_agent_agent);
-  closest(d.report.safety_agent_obstacle, &d.has_closest_agent_obstacle,
-          &d.closest_agent_obstacle);
+  closest(d.report.safety_agent_obstacle, &d.has_closest_agent_obstacle, &d.closest_agent_obstacle);
   return d;
 }
 
@@ -326,35 +323,35 @@ nlohmann::json toJson(const ReplayData& d) {
   json collisions = json::array();
   for (const ReplayMark& m : d.collisions) collisions.push_back(mark(m));
   auto maybe = [](bool has, const ReplayMark& m) { return has ? mark(m) : json(nullptr); };
-  return {{"format", "mader-replay"},
-          {"version", 1},
-          {"scenario",
-           {{"name", sc.name},
-            {"seed", sc.seed},
-            {"goal_radius", sc.goal_radius},
-            {"workspace", {{"min", exact(sc.workspace.min)}, {"max", exact(sc.workspace.max)}}},
-            {"agents", agents},
-            {"static_obstacles", statics},
-            {"dynamic_obstacles", dynamics}}},
-          {"window",
-           {{"t_start", d.t_start},
-            {"t_end", d.t_end},
-            {"has_end", d.has_end},
-            {"step", d.step},
-            {"step_asked", d.step_asked},
-            {"samples", d.times.size()}}},
-          {"robust", d.robust},
-          {"ahead_points", d.ahead_points},
-          {"times", times},
-          {"agents", flown},
-          {"obstacles", obst},
-          {"marks",
-           {{"collisions", collisions},
-            {"closest", maybe(d.has_closest, d.closest)},
-            {"closest_agent_agent", maybe(d.has_closest_agent_agent, d.closest_agent_agent)},
-            {"closest_agent_obstacle",
-             maybe(d.has_closest_agent_obstacle, d.closest_agent_obstacle)}}},
-          {"report", toJson(d.report)}};
+  return {
+      {"format", "mader-replay"},
+      {"version", 1},
+      {"scenario",
+       {{"name", sc.name},
+        {"seed", sc.seed},
+        {"goal_radius", sc.goal_radius},
+        {"workspace", {{"min", exact(sc.workspace.min)}, {"max", exact(sc.workspace.max)}}},
+        {"agents", agents},
+        {"static_obstacles", statics},
+        {"dynamic_obstacles", dynamics}}},
+      {"window",
+       {{"t_start", d.t_start},
+        {"t_end", d.t_end},
+        {"has_end", d.has_end},
+        {"step", d.step},
+        {"step_asked", d.step_asked},
+        {"samples", d.times.size()}}},
+      {"robust", d.robust},
+      {"ahead_points", d.ahead_points},
+      {"times", times},
+      {"agents", flown},
+      {"obstacles", obst},
+      {"marks",
+       {{"collisions", collisions},
+        {"closest", maybe(d.has_closest, d.closest)},
+        {"closest_agent_agent", maybe(d.has_closest_agent_agent, d.closest_agent_agent)},
+        {"closest_agent_obstacle", maybe(d.has_closest_agent_obstacle, d.closest_agent_obstacle)}}},
+      {"report", toJson(d.report)}};
 }
 
 const std::string& replayTemplate() {

@@ -1,6 +1,7 @@
 // replay_fixture DIR T...: writes the synthetic robust-mode run log of tests/replay_fixture.hpp
 // to DIR/run.jsonl (no DDS) and prints, for each time T, where its agents are then (the
-// fixture's closed form), one line each: "agent ID T x y z". For tests/integration/replay_browser.sh.
+// fixture's closed form), one line each: "agent ID T x y z". For
+// tests/integration/replay_browser.sh.
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>

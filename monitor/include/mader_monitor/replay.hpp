@@ -28,8 +28,8 @@ struct ReplayOptions {
   int ahead_points = 24;
   // At most this many points (x, y, z) in the data, in [1000, 100000000]: agents' positions,
   // obstacles' positions and trajectories ahead, over all samples. The default keeps the page
-  // near 10 MB.
-  long long max_points = 600000;
+  // near 10 MB (about 21 bytes a point).
+  long long max_points = 500000;
 
   // Empty when valid, else what is wrong (names the option).
   std::string validate() const;
@@ -43,7 +43,7 @@ struct ReplayMark {
   double time = kNaN;   // when to show it (s): the deepest point of an event, the pair's minimum
   double start = kNaN;  // an event's interval (s); NaN for a closest pair
   double end = kNaN;
-  double ratio = kNaN;  // the safety ratio at `time` (event: its deepest ratio)
+  double ratio = kNaN;             // the safety ratio at `time` (event: its deepest ratio)
   Vec3 pa = Vec3::Constant(kNaN);  // centre of a at `time` (m)
   Vec3 pb = Vec3::Constant(kNaN);  // centre of b at `time` (m)
 };
@@ -58,7 +58,7 @@ struct ReplayData {
   double step_asked = kNaN;  // ReplayOptions::step (s)
   double step = kNaN;        // spacing used: step_asked times the smallest integer that fits
   int ahead_points = 0;
-  bool robust = false;       // the log has candidates or robust-mode stats
+  bool robust = false;  // the log has candidates or robust-mode stats
   // t_start + k step for every k with t_start + k step < t_end, then t_end.
   std::vector<double> times;
   // [agent (scenario order)][sample]: FlownPath::position.
