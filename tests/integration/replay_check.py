@@ -8,10 +8,12 @@ Checks: the page finished its script (body data-ready), the element #errors is e
 shown is "t = T s" (2 decimals), and in the PNG (decoded here with zlib, standard library only)
 each agent's legend colour fills the pixels around where its position at T projects in the top
 view (the page's mapping x_px = left + ox + scale x, y_px = top + oy - scale y, from canvas#top's
-data attributes), and is absent where it was at T_OTHER. The 3-D view is not blank.
+data attributes), and is absent where it was at T_OTHER. The 3-D view is not blank. The
+collisions listed and counted are the embedded report's.
 Exit 0 when every check passes, 1 otherwise (each failure printed).
 """
 import html
+import json
 import re
 import struct
 import sys
@@ -97,6 +99,26 @@ def main(argv):
     want = "t = %.2f s" % T
     if not m or html.unescape(m.group(1)) != want:
         failures.append("time shown %r, expected %r" % (m.group(1) if m else None, want))
+
+    # The page lists what the C++ metrics found: the embedded report's events, one entry each
+    # with its time, and its collision count in the headline.
+    m = re.search(r'<script id="replay-data" type="application/json">(.*?)</script>', dom, re.S)
+    data = json.loads(m.group(1)) if m else None
+    if data is None:
+        failures.append("no embedded replay data")
+    else:
+        events = data["report"]["safety"]["events"]
+        listed = [float(t) for t in re.findall(r'<div class="jump collision" data-time="([^"]*)"', dom)]
+        if len(listed) != len(events) or any(
+                abs(a - e["min_ratio_time"]) > 1e-6 for a, e in zip(listed, events)):
+            failures.append("collisions listed at %s, the report's at %s"
+                            % (listed, [e["min_ratio_time"] for e in events]))
+        m = re.search(r'<td id="metric-collision-events">([^<]*)</td>', dom)
+        count = data["report"]["safety"]["collision_events"]
+        if not m or not m.group(1).startswith("%d " % count):
+            failures.append("headline collision events %r, the report's %d"
+                            % (m.group(1) if m else None, count))
+        print("collisions listed: %d (report: %d events)" % (len(listed), count))
 
     top = re.search(r'<canvas id="top"[^>]*>', dom).group(0)
     ox, oy, scale = (float(attr(top, k)) for k in ("data-ox", "data-oy", "data-scale"))
