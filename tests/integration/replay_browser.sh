@@ -57,6 +57,7 @@ trap 'echo "replay_browser.sh: interrupted" >&2; exit 130' INT TERM
 flags=(--headless --no-sandbox --disable-gpu --no-first-run --no-default-browser-check
        --disable-background-networking --disable-component-update --disable-sync
        --disable-extensions --disable-default-apps --disable-breakpad --metrics-recording-only
+       --disable-dev-shm-usage
        "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE localhost" --hide-scrollbars
        --force-device-scale-factor=1 --window-size=1320,1200 --virtual-time-budget=3000
        "--user-data-dir=$work/profile")
