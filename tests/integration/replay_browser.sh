@@ -27,7 +27,7 @@ mkdir -p "$work"
 "$replay" "$work"
 [[ -s "$work/replay.html" ]] || { echo "replay_browser.sh: FAILED: no replay.html" >&2; exit 1; }
 
-# Chromium's crash handlers leave its process group (they start sessions of their own); they
+# Chromium's crash handlers leave its process group (they call setsid); they
 # are found by the HOME this script gives chromium (their database is under it).
 home="$work/home"
 mkdir -p "$home"
