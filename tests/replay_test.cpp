@@ -154,11 +154,17 @@ TEST(Replay, TheTrajectoryAheadIsTheOneFlownThenOverItsRemainingHorizon) {
     for (size_t i = 0; i < 3; ++i) {
       const auto& pts = d.committed_ahead[i][k];
       if (pts.empty()) continue;
-      ASSERT_EQ(pts.size(), static_cast<size_t>(n));
       const PiecewisePolynomial& pp = (i == 0 && t >= 3.0)
                                           ? replayFixtureCurve(0).restricted(3.0, 7.0)
                                           : replayFixtureCurve(static_cast<int>(i));
-      const double tm = std::max(t, pp.endTime());
+      const double tm = pp.endTime();
+      if (t >= tm) {  // ended: where it holds
+        ASSERT_EQ(pts.size(), 1u) << i << " " << t;
+        EXPECT_EQ(pts[0], pp.position(t));
+        EXPECT_LT((pts[0] - pp.position(tm)).norm(), 1e-12);
+        continue;
+      }
+      ASSERT_EQ(pts.size(), static_cast<size_t>(n));
       for (int j = 0; j < n; ++j) {
         const double s = t + (tm - t) * j / (n - 1);
         EXPECT_LT((pts[static_cast<size_t>(j)] - pp.position(s)).norm(), 1e-9) << i << " " << t;
@@ -166,6 +172,7 @@ TEST(Replay, TheTrajectoryAheadIsTheOneFlownThenOverItsRemainingHorizon) {
       EXPECT_LT((pts.back() - replayFixturePosition(static_cast<int>(i), 100.0)).norm(), 1e-9);
     }
   }
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(d.committed_ahead[i].back().size(), 1u);  // t = 10
 }
 
 TEST(Replay, RobustModeShowsTheCandidateWhileItIsPending) {

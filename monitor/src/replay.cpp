@@ -35,10 +35,13 @@ std::vector<double> sampleTimes(double t0, double t1, double step) {
   return ts;
 }
 
+// n points evenly in time over [t, the trajectory's end]; one point (where it holds) when it has
+// ended by t.
 std::vector<Vec3> ahead(const PiecewisePolynomial& traj, double t, int n) {
+  const double tm = traj.endTime();
+  if (!(tm > t)) return {traj.position(t)};
   std::vector<Vec3> pts;
   pts.reserve(static_cast<size_t>(n));
-  const double tm = std::max(t, traj.endTime());
   for (int j = 0; j < n; ++j) {
     const double s = j == n - 1 ? tm : t + (tm - t) * static_cast<double>(j) / (n - 1);
     pts.push_back(traj.position(s));

@@ -6,7 +6,8 @@
 # resolver maps every host to nothing and background networking is off), reads the DOM
 # (--dump-dom) and a screenshot (kept as WORKDIR/replay.png), and checks them with
 # replay_check.py: no script error, the time shown is 5.00 s, each agent's colour where its
-# position at t = 5 projects in the top view and not where it was at t = 1. Fails (exit 1) when
+# position at t = 5 projects in the top view and not where it was at t = 1; #t=99 and #t=abc are
+# reported in #errors. Fails (exit 1) when
 # chromium is missing. Every chromium runs in a process group of its own, ended on exit.
 set -euo pipefail
 fixture="${1:?usage: replay_browser.sh REPLAY_FIXTURE MADER_REPLAY WORKDIR}"
@@ -85,4 +86,13 @@ run_browser "$work/screenshot.out" "--screenshot=$work/replay.png" "$url"
 [[ -s "$work/replay.png" ]] || { echo "replay_browser.sh: FAILED: no screenshot" >&2; exit 1; }
 echo "replay_browser.sh: screenshot $work/replay.png"
 "$py" "$here/replay_check.py" "$work/dom.html" "$work/replay.png" "$work/positions.txt" "$T" "$T_OTHER"
+# Bad hashes are said in #errors: a time outside the window (shown at its end), and no number.
+run_browser "$work/dom_late.html" --dump-dom "file://$work/replay.html#t=99"
+grep -q '<div id="errors">#t=99 is outside the run.s window \[0, 10\] s; shown at the nearest end</div>' "$work/dom_late.html" ||
+  { echo "replay_browser.sh: FAILED: #t=99 is not reported in #errors" >&2; exit 1; }
+grep -q '<span id="time" data-t="10">t = 10.00 s</span>' "$work/dom_late.html" ||
+  { echo "replay_browser.sh: FAILED: #t=99 is not shown at the end, t = 10 s" >&2; exit 1; }
+run_browser "$work/dom_bad.html" --dump-dom "file://$work/replay.html#t=abc"
+grep -q '<div id="errors">#t=abc: expected a time in seconds</div>' "$work/dom_bad.html" ||
+  { echo "replay_browser.sh: FAILED: #t=abc is not reported in #errors" >&2; exit 1; }
 echo "replay_browser.sh: ok"

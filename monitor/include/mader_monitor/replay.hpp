@@ -66,11 +66,12 @@ struct ReplayData {
   // [dynamic obstacle (scenario order)][sample]: Model::position.
   std::vector<std::vector<Vec3>> obstacle_positions;
   // [agent][sample]: the committed trajectory flown at that time (FlownPath::activeAt), at
-  // ahead_points times evenly over [t, its last breakpoint] (all at t when it has ended); empty
-  // before the agent's first commit.
+  // ahead_points times evenly over [t, its last breakpoint], or one point (where it holds) when
+  // it has ended by t; empty before the agent's first commit.
   std::vector<std::vector<std::vector<Vec3>>> committed_ahead;
   // [agent][sample], robust mode only (else empty): the agent's latest candidate with stamp <=
-  // t, while it is newer (stamp, then seq) than the committed trajectory flown at t; else empty.
+  // t, while it is newer (stamp, then seq) than the committed trajectory flown at t, sampled as
+  // committed_ahead; else empty.
   std::vector<std::vector<std::vector<Vec3>>> candidate_ahead;
 
   Report report;  // computeMetrics over [t_start, t_end] with the default options
