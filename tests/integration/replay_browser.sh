@@ -7,8 +7,9 @@
 # (--dump-dom) and a screenshot (kept as WORKDIR/replay.png), and checks them with
 # replay_check.py: no script error, the time shown is 5.00 s, each agent's colour where its
 # position at t = 5 projects in the top view and not where it was at t = 1; #t=99 and #t=abc are
-# reported in #errors. Fails (exit 1) when
-# chromium is missing. Every chromium runs in a process group of its own, ended on exit.
+# reported in #errors; and replay_interact.py clicks, presses keys, plays, pauses and drags (the
+# DevTools protocol over a pipe). Fails (exit 1) when chromium is missing. Every chromium runs in
+# a process group of its own, ended on exit.
 set -euo pipefail
 fixture="${1:?usage: replay_browser.sh REPLAY_FIXTURE MADER_REPLAY WORKDIR}"
 replay="${2:?usage: replay_browser.sh REPLAY_FIXTURE MADER_REPLAY WORKDIR}"
@@ -40,8 +41,13 @@ ours() {
   done
   return 0
 }
-group=""
+group="" driver=""
 cleanup() {
+  if [[ -n "$driver" ]]; then
+    kill -TERM "$driver" 2>/dev/null || true  # it ends its chromium
+    wait "$driver" 2>/dev/null || true
+    driver=""
+  fi
   if [[ -n "$group" ]]; then
     kill -TERM -- "-$group" 2>/dev/null || true
     sleep 0.2
@@ -95,4 +101,11 @@ grep -q '<span id="time" data-t="10">t = 10.00 s</span>' "$work/dom_late.html" |
 run_browser "$work/dom_bad.html" --dump-dom "file://$work/replay.html#t=abc"
 grep -q '<div id="errors">#t=abc: expected a time in seconds</div>' "$work/dom_bad.html" ||
   { echo "replay_browser.sh: FAILED: #t=abc is not reported in #errors" >&2; exit 1; }
+# What a user does (clicks, keys, play and pause, a drag), over the DevTools pipe.
+"$py" "$here/replay_interact.py" "$browser" "$work/replay.html" "$home" &
+driver=$!
+rc=0
+wait "$driver" || rc=$?
+driver=""
+((rc == 0)) || { echo "replay_browser.sh: FAILED: the page's controls (see above)" >&2; exit 1; }
 echo "replay_browser.sh: ok"
