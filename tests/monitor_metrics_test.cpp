@@ -1046,5 +1046,237 @@ TEST(Report, JsonAndTableCarryTheResults) {
   EXPECT_EQ(toJson(bad)["error"], "broken");
 }
 
+// ---------------------------------------------------------------- series
+
+// A world with every kind of pair: 4 agents on random paths (some of them overlap), 3 trefoils
+// and 2 static boxes near them.
+struct SeriesWorld {
+  scenario::Scenario s;
+  std::vector<FlownPath> flown;
+};
+SeriesWorld randomSeriesWorld(std::mt19937& rng) {
+  SeriesWorld w;
+  for (int i = 0; i < 4; ++i) {
+    const Vec3 start = test::randomVec3(rng, -2.0, 2.0);
+    w.s.agents.push_back(spec(i, start, start, Vec3::Constant(uniform(rng, 0.3, 0.6))));
+    w.s.agents.back().v_max = Vec3::Constant(3.0);
+    w.flown.push_back(pathOf(start, {msg(0, uniform(rng, 0.0, 1.0), randomHermite(rng, 4, 0.0)),
+                                     msg(1, uniform(rng, 1.5, 3.0), randomHermite(rng, 3, 1.5))}));
+  }
+  for (int k = 0; k < 3; ++k) {
+    scenario::ObstacleSpec o;
+    o.id = k;
+    obstacles::Trefoil tf;
+    tf.scale = uniform(rng, 0.5, 1.5);
+    tf.slower = uniform(rng, 0.5, 2.0);
+    tf.phi = uniform(rng, 0.0, 6.0);
+    tf.offset = test::randomVec3(rng, -2.0, 2.0);
+    o.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+    w.s.dynamic_obstacles.push_back(o);
+  }
+  for (int k = 0; k < 2; ++k) {
+    scenario::ObstacleSpec o;
+    o.id = 10 + k;
+    o.model = obstacles::Model{obstacles::Static{test::randomVec3(rng, -2.0, 2.0)},
+                               Vec3(0.2, 0.2, 2.0)};
+    w.s.static_obstacles.push_back(o);
+  }
+  return w;
+}
+
+// The separation series against brute force: at each sample time (computed here as
+// t0 + (t1 - t0) j / n), every pair's box ratio from the paths and models, the minimum per kind.
+TEST(Series, SeparationIsTheMinimumOverPairsAtEachSample) {
+  auto rng = makeRng(21);
+  const double kInfd = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < testCount(5); ++c) {
+    const SeriesWorld w = randomSeriesWorld(rng);
+    SeriesOptions opt;
+    opt.step = 0.013;
+    const double t0 = 0.25, t1 = 5.0;
+    const RunSeries r = computeSeries(w.s, w.flown, t0, t1, opt);
+    ASSERT_TRUE(r.ok()) << r.error;
+    const long long n = static_cast<long long>(std::ceil((t1 - t0) / opt.step));
+    ASSERT_EQ(r.t.size(), static_cast<size_t>(n + 1));
+    EXPECT_DOUBLE_EQ(r.step, (t1 - t0) / n);
+    EXPECT_LE(r.step, opt.step);
+    ASSERT_EQ(r.agents.size(), 4u);
+    ASSERT_EQ(r.dynamic_obstacles.size(), 3u);
+    ASSERT_EQ(r.static_obstacles.size(), 2u);
+    for (long long j = 0; j <= n; ++j) {
+      const double t = j == n ? t1 : t0 + (t1 - t0) * (static_cast<double>(j) / n);
+      ASSERT_EQ(r.t[j], t);
+      double aa = kInfd, ad = kInfd, as = kInfd;
+      for (size_t a = 0; a < w.s.agents.size(); ++a) {
+        const Vec3 pa = w.flown[a].position(t);
+        EXPECT_EQ(r.agents[a].p[j], pa);
+        EXPECT_EQ(r.agents[a].v[j], w.flown[a].velocity(t));
+        auto ratio = [&](const Vec3& pb, const Vec3& hb) {
+          double m = 0.0;
+          for (int k = 0; k < 3; ++k) {
+            m = std::max(m, std::abs(pa[k] - pb[k]) / (w.s.agents[a].half_extent[k] + hb[k]));
+          }
+          return m;
+        };
+        for (size_t b = a + 1; b < w.s.agents.size(); ++b) {
+          aa = std::min(aa, ratio(w.flown[b].position(t), w.s.agents[b].half_extent));
+        }
+        for (const scenario::ObstacleSpec& o : w.s.dynamic_obstacles) {
+          ad = std::min(ad, ratio(o.model.position(t), o.model.half_extent));
+        }
+        for (const scenario::ObstacleSpec& o : w.s.static_obstacles) {
+          as = std::min(as, ratio(o.model.position(t), o.model.half_extent));
+        }
+      }
+      EXPECT_DOUBLE_EQ(r.agent_agent[j], aa) << "t = " << t;
+      EXPECT_DOUBLE_EQ(r.agent_dynamic[j], ad) << "t = " << t;
+      EXPECT_DOUBLE_EQ(r.agent_static[j], as) << "t = " << t;
+      for (size_t d = 0; d < w.s.dynamic_obstacles.size(); ++d) {
+        EXPECT_EQ(r.dynamic_obstacles[d].p[j], w.s.dynamic_obstacles[d].model.position(t));
+      }
+    }
+  }
+}
+
+// With the same step, the series is below 1 at exactly the samples that lie in a collision
+// event of computeMetrics of the same kind of pair (the events start after the sample before
+// their first overlapping one and end before the sample after their last one).
+TEST(Series, CrossesTheCollisionLineExactlyAtTheEvents) {
+  auto rng = makeRng(5);
+  int events[3] = {0, 0, 0};
+  for (int c = 0; c < testCount(8); ++c) {
+    const SeriesWorld w = randomSeriesWorld(rng);
+    MetricsOptions mo;
+    mo.step = 0.01;
+    mo.window = 0.07;
+    SeriesOptions so;
+    so.step = mo.step;
+    const double t0 = 0.0, t1 = 5.0;
+    const Report rep = computeMetrics(w.s, w.flown, t0, t1, mo);
+    const RunSeries ser = computeSeries(w.s, w.flown, t0, t1, so);
+    ASSERT_TRUE(rep.ok()) << rep.error;
+    ASSERT_TRUE(ser.ok()) << ser.error;
+    ASSERT_EQ(static_cast<long long>(ser.t.size()), rep.num_samples);
+    ASSERT_EQ(ser.step, rep.step);
+    ASSERT_EQ(rep.collision_events, static_cast<int>(rep.events.size()));
+    const std::vector<double>* by_kind[3] = {&ser.agent_agent, &ser.agent_dynamic,
+                                             &ser.agent_static};
+    for (const CollisionEvent& e : rep.events) ++events[static_cast<int>(e.b.kind)];
+    for (size_t j = 0; j < ser.t.size(); ++j) {
+      for (int k = 0; k < 3; ++k) {
+        bool in_event = false;
+        for (const CollisionEvent& e : rep.events) {
+          in_event = in_event || (static_cast<int>(e.b.kind) == k && e.start <= ser.t[j] &&
+                                  ser.t[j] <= e.end);
+        }
+        EXPECT_EQ((*by_kind[k])[j] < 1.0, in_event) << "kind " << k << ", t = " << ser.t[j];
+      }
+    }
+  }
+  // The worlds do collide, with every kind of object.
+  EXPECT_GT(events[0], 0);
+  EXPECT_GT(events[1], 0);
+  EXPECT_GT(events[2], 0);
+}
+
+// The velocity series of a known path: rest to rest along x, p = 4 (3 u^2 - 2 u^3) on [1, 3],
+// v = 4 (6 u - 6 u^2) / 2; zero before and after. Positions likewise.
+TEST(Series, VelocityOfAKnownPath) {
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3::Zero(), Vec3(4, 0, 0))};
+  s.agents[0].v_max = Vec3(3.5, 1, 1);
+  const std::vector<FlownPath> flown = {
+      pathOf(Vec3::Zero(), {msg(0, 1.0, restToRest(1.0, 3.0, Vec3::Zero(), Vec3(4, 0, 0)))})};
+  SeriesOptions opt;
+  opt.step = 0.1;
+  const RunSeries r = computeSeries(s, flown, 0.0, 4.0, opt);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.t.size(), 41u);
+  EXPECT_EQ(r.agents[0].v_max, Vec3(3.5, 1, 1));
+  for (size_t j = 0; j < r.t.size(); ++j) {
+    const double t = r.t[j];
+    const double u = std::clamp((t - 1.0) / 2.0, 0.0, 1.0);
+    const double vx = (t > 1.0 && t < 3.0) ? 4.0 * (6.0 * u - 6.0 * u * u) / 2.0 : 0.0;
+    EXPECT_NEAR(r.agents[0].v[j].x(), vx, 1e-12) << t;
+    EXPECT_NEAR(r.agents[0].v[j].y(), 0.0, 1e-12);
+    EXPECT_NEAR(r.agents[0].p[j].x(), 4.0 * (3 * u * u - 2 * u * u * u), 1e-12) << t;
+  }
+  EXPECT_NEAR(r.agents[0].v[20].x(), 3.0, 1e-12);  // the top speed, at t = 2
+  // One agent, no obstacle: no pair of any kind.
+  for (size_t j = 0; j < r.t.size(); ++j) {
+    EXPECT_TRUE(std::isinf(r.agent_agent[j]));
+    EXPECT_TRUE(std::isinf(r.agent_dynamic[j]));
+    EXPECT_TRUE(std::isinf(r.agent_static[j]));
+  }
+  const nlohmann::json j = toJson(r);
+  EXPECT_TRUE(j["separation"]["agent_agent"][0].is_null());
+  ASSERT_EQ(j["agents"][0]["v"].size(), 3u);
+  ASSERT_EQ(j["agents"][0]["v"][0].size(), 41u);
+  EXPECT_NEAR(j["agents"][0]["v"][0][20].get<double>(), 3.0, 1e-12);
+  EXPECT_EQ(j["t"].size(), 41u);
+}
+
+// The compute series: iterations grouped per agent, in time order, those without a time left
+// out and counted.
+TEST(Series, ComputePerIterationByAgentInTimeOrder) {
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3::Zero(), Vec3::Zero()), spec(1, Vec3(5, 0, 0), Vec3(5, 0, 0))};
+  const std::vector<FlownPath> flown = {FlownPath(Vec3::Zero()), FlownPath(Vec3(5, 0, 0))};
+  auto it = [](int id, double t, double ms, const char* outcome) {
+    IterationStats x;
+    x.agent_id = id;
+    x.t = t;
+    x.total_ms = ms;
+    x.budget_ms = 80.0;
+    x.outcome = outcome;
+    return x;
+  };
+  const std::vector<IterationStats> its = {it(1, 0.5, 10, "committed"), it(0, 0.3, 20, "deadline"),
+                                           it(0, 0.1, 30, "committed"), it(0, kNaNd, 40, "invalid"),
+                                           it(1, 0.2, 50, "over_budget")};
+  const RunSeries r = computeSeries(s, flown, 0.0, 1.0, {}, its);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.iterations_without_time, 1);
+  ASSERT_EQ(r.iterations.size(), 2u);
+  const auto& a0 = r.iterations.at(0);
+  const auto& a1 = r.iterations.at(1);
+  ASSERT_EQ(a0.size(), 2u);
+  ASSERT_EQ(a1.size(), 2u);
+  EXPECT_EQ(a0[0].total_ms, 30);
+  EXPECT_EQ(a0[1].total_ms, 20);
+  EXPECT_EQ(a1[0].outcome, "over_budget");
+  EXPECT_EQ(a1[1].t, 0.5);
+  const nlohmann::json j = toJson(r);
+  ASSERT_EQ(j["compute"].size(), 2u);
+  EXPECT_EQ(j["compute"][0]["id"], 0);
+  EXPECT_EQ(j["compute"][0]["total_ms"][0], 30.0);
+  EXPECT_EQ(j["compute"][1]["outcome"][0], "over_budget");
+  EXPECT_EQ(j["compute"][1]["budget_ms"][1], 80.0);
+}
+
+TEST(Series, BadInputIsAnError) {
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3::Zero(), Vec3::Zero())};
+  const std::vector<FlownPath> flown = {FlownPath(Vec3::Zero())};
+  SeriesOptions opt;
+  opt.step = 0.0;
+  EXPECT_EQ(computeSeries(s, flown, 0.0, 1.0, opt).error, "options: step must be finite and > 0");
+  opt.step = kNaNd;
+  EXPECT_FALSE(computeSeries(s, flown, 0.0, 1.0, opt).ok());
+  opt.step = 0.01;
+  EXPECT_EQ(computeSeries(s, flown, 1.0, 0.0, opt).error, "time window ends before it begins");
+  EXPECT_EQ(computeSeries(s, flown, 0.0, kNaNd, opt).error, "time window is not finite");
+  EXPECT_EQ(computeSeries(s, {}, 0.0, 1.0, opt).error, "0 flown paths for 1 agents in the scenario");
+  opt.max_samples = 50;
+  const RunSeries big = computeSeries(s, flown, 0.0, 1.0, opt);
+  EXPECT_NE(big.error.find("more than 50 samples"), std::string::npos) << big.error;
+  EXPECT_EQ(toJson(big)["error"], big.error);
+  // A single instant is one sample.
+  opt.max_samples = 10;
+  const RunSeries one = computeSeries(s, flown, 2.0, 2.0, opt);
+  ASSERT_TRUE(one.ok()) << one.error;
+  EXPECT_EQ(one.t, std::vector<double>{2.0});
+}
+
 }  // namespace
 }  // namespace mader::monitor

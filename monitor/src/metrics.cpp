@@ -140,6 +140,70 @@ bool overlaps(const Vec3& pa, const Vec3& pb, const Vec3& sum) {
   return ((pa - pb).cwiseAbs().array() < sum.array()).all();
 }
 
+std::string refText(const ObjectRef& r);
+
+// The checks computeMetrics and computeSeries share; fills objects (agents, then dynamic and
+// static obstacles) when the inputs are valid. Empty when they are, else what is wrong.
+std::string checkInputs(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
+                        double t_start, double t_end, std::vector<Object>* objects) {
+  const int N = static_cast<int>(scenario.agents.size());
+  std::vector<Object>& obj = *objects;
+  obj.clear();
+  if (N == 0) return "the scenario has no agent";
+  if (agents.size() != scenario.agents.size()) {
+    std::ostringstream os;
+    os << agents.size() << " flown paths for " << N << " agents in the scenario";
+    return os.str();
+  }
+  if (!std::isfinite(t_start) || !std::isfinite(t_end)) return "time window is not finite";
+  if (t_end < t_start) return "time window ends before it begins";
+  if (!std::isfinite(scenario.goal_radius) || !(scenario.goal_radius > 0.0)) {
+    return "goal_radius must be finite and > 0";
+  }
+  for (const scenario::AgentSpec& a : scenario.agents) {
+    const std::string who = "agent " + std::to_string(a.id) + ": ";
+    if (!a.start.allFinite()) return who + "start is not finite";
+    if (!a.goal.allFinite()) return who + "goal is not finite";
+    if (std::string e = vecError("half_extent", a.half_extent, false); !e.empty()) {
+      return who + e;
+    }
+    if (std::string e = vecError("v_max", a.v_max, true); !e.empty()) return who + e;
+    if (std::string e = vecError("a_max", a.a_max, true); !e.empty()) return who + e;
+  }
+
+  // Objects: agents, then dynamic and static obstacles.
+  for (int i = 0; i < N; ++i) {
+    Object o;
+    o.ref = {ObjectKind::kAgent, scenario.agents[i].id};
+    o.half = scenario.agents[i].half_extent;
+    o.path = &agents[i];
+    obj.push_back(o);
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    const auto& list = pass == 0 ? scenario.dynamic_obstacles : scenario.static_obstacles;
+    for (const scenario::ObstacleSpec& s : list) {
+      if (std::string e = s.model.validate(); !e.empty()) {
+        return "obstacle " + std::to_string(s.id) + ": " + e;
+      }
+      Object o;
+      o.ref = {pass == 0 ? ObjectKind::kDynamicObstacle : ObjectKind::kStaticObstacle, s.id};
+      o.half = s.model.half_extent;
+      o.model = &s.model;
+      o.speed_bound = s.model.velocityBound();
+      obj.push_back(o);
+    }
+  }
+  for (int a = 0; a < N; ++a) {
+    for (size_t b = a + 1; b < obj.size(); ++b) {
+      if (!((obj[a].half + obj[b].half).array() > 0.0).all()) {
+        return refText(obj[a].ref) + " and " + refText(obj[b].ref) +
+               ": sum of half-extents is 0 on some axis";
+      }
+    }
+  }
+  return {};
+}
+
 // ---------------------------------------------------------------- collisions
 
 struct CollisionResult {
@@ -599,58 +663,9 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
   };
   if (std::string e = options.validate(); !e.empty()) return fail("options: " + e);
   const int N = static_cast<int>(scenario.agents.size());
-  if (N == 0) return fail("the scenario has no agent");
-  if (agents.size() != scenario.agents.size()) {
-    std::ostringstream os;
-    os << agents.size() << " flown paths for " << N << " agents in the scenario";
-    return fail(os.str());
-  }
-  if (!std::isfinite(t_start) || !std::isfinite(t_end)) return fail("time window is not finite");
-  if (t_end < t_start) return fail("time window ends before it begins");
-  if (!std::isfinite(scenario.goal_radius) || !(scenario.goal_radius > 0.0)) {
-    return fail("goal_radius must be finite and > 0");
-  }
-  for (const scenario::AgentSpec& a : scenario.agents) {
-    const std::string who = "agent " + std::to_string(a.id) + ": ";
-    if (!a.start.allFinite()) return fail(who + "start is not finite");
-    if (!a.goal.allFinite()) return fail(who + "goal is not finite");
-    if (std::string e = vecError("half_extent", a.half_extent, false); !e.empty()) {
-      return fail(who + e);
-    }
-    if (std::string e = vecError("v_max", a.v_max, true); !e.empty()) return fail(who + e);
-    if (std::string e = vecError("a_max", a.a_max, true); !e.empty()) return fail(who + e);
-  }
-
-  // Objects: agents, then dynamic and static obstacles.
   std::vector<Object> objects;
-  for (int i = 0; i < N; ++i) {
-    Object o;
-    o.ref = {ObjectKind::kAgent, scenario.agents[i].id};
-    o.half = scenario.agents[i].half_extent;
-    o.path = &agents[i];
-    objects.push_back(o);
-  }
-  for (int pass = 0; pass < 2; ++pass) {
-    const auto& list = pass == 0 ? scenario.dynamic_obstacles : scenario.static_obstacles;
-    for (const scenario::ObstacleSpec& s : list) {
-      if (std::string e = s.model.validate(); !e.empty()) {
-        return fail("obstacle " + std::to_string(s.id) + ": " + e);
-      }
-      Object o;
-      o.ref = {pass == 0 ? ObjectKind::kDynamicObstacle : ObjectKind::kStaticObstacle, s.id};
-      o.half = s.model.half_extent;
-      o.model = &s.model;
-      o.speed_bound = s.model.velocityBound();
-      objects.push_back(o);
-    }
-  }
-  for (int a = 0; a < N; ++a) {
-    for (size_t b = a + 1; b < objects.size(); ++b) {
-      if (!((objects[a].half + objects[b].half).array() > 0.0).all()) {
-        return fail(refText(objects[a].ref) + " and " + refText(objects[b].ref) +
-                    ": sum of half-extents is 0 on some axis");
-      }
-    }
+  if (std::string e = checkInputs(scenario, agents, t_start, t_end, &objects); !e.empty()) {
+    return fail(e);
   }
 
   Grid grid;
@@ -1010,6 +1025,183 @@ std::string toTable(const Report& r) {
                               : "not starved: ")
      << c.starvation.reason << "\n";
   return os.str();
+}
+
+// ---------------------------------------------------------------- series
+
+std::string SeriesOptions::validate() const {
+  if (!std::isfinite(step) || !(step > 0.0)) return "step must be finite and > 0";
+  if (max_samples <= 0) return "max_samples must be > 0";
+  return {};
+}
+
+RunSeries computeSeries(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
+                        double t_start, double t_end, const SeriesOptions& options,
+                        const std::vector<IterationStats>& iterations) {
+  RunSeries out;
+  auto fail = [](std::string e) {
+    RunSeries bad;
+    bad.error = std::move(e);
+    return bad;
+  };
+  if (std::string e = options.validate(); !e.empty()) return fail("options: " + e);
+  std::vector<Object> objects;
+  if (std::string e = checkInputs(scenario, agents, t_start, t_end, &objects); !e.empty()) {
+    return fail(e);
+  }
+  // The grid of computeMetrics for the same step.
+  const double intervals = std::ceil((t_end - t_start) / options.step);
+  if (!(intervals + 1.0 <= static_cast<double>(options.max_samples))) {
+    std::ostringstream os;
+    os << "the series needs more than " << options.max_samples << " samples; use a larger step";
+    return fail(os.str());
+  }
+  Grid grid;
+  grid.t0 = t_start;
+  grid.t1 = t_end;
+  grid.n = static_cast<long long>(intervals);
+  out.t_start = t_start;
+  out.t_end = t_end;
+  out.step = grid.n > 0 ? (t_end - t_start) / static_cast<double>(grid.n) : 0.0;
+
+  const int N = static_cast<int>(scenario.agents.size());
+  const int num_objects = static_cast<int>(objects.size());
+  const size_t samples = static_cast<size_t>(grid.n + 1);
+  out.t.resize(samples);
+  out.agent_agent.assign(samples, kInf);
+  out.agent_dynamic.assign(samples, kInf);
+  out.agent_static.assign(samples, kInf);
+  for (int i = 0; i < N; ++i) {
+    const scenario::AgentSpec& a = scenario.agents[i];
+    AgentSeries as;
+    as.id = a.id;
+    as.half_extent = a.half_extent;
+    as.v_max = a.v_max;
+    as.start = a.start;
+    as.goal = a.goal;
+    as.p.resize(samples);
+    as.v.resize(samples);
+    out.agents.push_back(std::move(as));
+  }
+  for (const scenario::ObstacleSpec& o : scenario.dynamic_obstacles) {
+    out.dynamic_obstacles.push_back({o.id, o.model.half_extent, {}});
+    out.dynamic_obstacles.back().p.resize(samples);
+  }
+  for (const scenario::ObstacleSpec& o : scenario.static_obstacles) {
+    out.static_obstacles.push_back({o.id, o.model.half_extent, {o.model.position(t_start)}});
+  }
+
+  std::vector<Vec3> pos(num_objects);
+  for (long long j = 0; j <= grid.n; ++j) {
+    const double t = grid.time(j);
+    out.t[j] = t;
+    for (int o = 0; o < num_objects; ++o) pos[o] = objects[o].position(t);
+    for (int a = 0; a < N; ++a) {
+      out.agents[a].p[j] = pos[a];
+      out.agents[a].v[j] = agents[a].velocity(t);
+    }
+    for (size_t d = 0; d < out.dynamic_obstacles.size(); ++d) {
+      out.dynamic_obstacles[d].p[j] = pos[N + d];
+    }
+    for (int a = 0; a < N; ++a) {
+      for (int b = a + 1; b < num_objects; ++b) {
+        const Vec3 sum = objects[a].half + objects[b].half;
+        const double r = (pos[a] - pos[b]).cwiseAbs().cwiseQuotient(sum).maxCoeff();
+        double* m = nullptr;
+        switch (objects[b].ref.kind) {
+          case ObjectKind::kAgent:
+            m = &out.agent_agent[j];
+            break;
+          case ObjectKind::kDynamicObstacle:
+            m = &out.agent_dynamic[j];
+            break;
+          case ObjectKind::kStaticObstacle:
+            m = &out.agent_static[j];
+            break;
+        }
+        *m = std::min(*m, r);
+      }
+    }
+  }
+
+  for (const IterationStats& s : iterations) {
+    if (!std::isfinite(s.t)) {
+      ++out.iterations_without_time;
+      continue;
+    }
+    out.iterations[s.agent_id].push_back(s);
+  }
+  for (auto& [id, its] : out.iterations) {
+    std::stable_sort(its.begin(), its.end(),
+                     [](const IterationStats& x, const IterationStats& y) { return x.t < y.t; });
+  }
+  return out;
+}
+
+nlohmann::json toJson(const RunSeries& s) {
+  nlohmann::json j;
+  if (!s.ok()) {
+    j["error"] = s.error;
+    return j;
+  }
+  auto list = [](const std::vector<double>& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (double x : v) a.push_back(num(x));
+    return a;
+  };
+  // Columns per axis: [[x...], [y...], [z...]] (smaller than a list of triples).
+  auto columns = [](const std::vector<Vec3>& v) {
+    nlohmann::json c = nlohmann::json::array();
+    for (int k = 0; k < 3; ++k) {
+      nlohmann::json a = nlohmann::json::array();
+      for (const Vec3& x : v) a.push_back(num(x[k]));
+      c.push_back(std::move(a));
+    }
+    return c;
+  };
+  j["window"] = {{"t_start", num(s.t_start)}, {"t_end", num(s.t_end)}, {"step", num(s.step)}};
+  j["t"] = list(s.t);
+  j["separation"] = {{"measure", "box ratio max_k |delta_k| / (h_a,k + h_b,k); < 1: overlap"},
+                     {"agent_agent", list(s.agent_agent)},
+                     {"agent_dynamic", list(s.agent_dynamic)},
+                     {"agent_static", list(s.agent_static)}};
+  nlohmann::json agents = nlohmann::json::array();
+  for (const AgentSeries& a : s.agents) {
+    agents.push_back({{"id", a.id},
+                      {"half_extent", vec(a.half_extent)},
+                      {"v_max", vec(a.v_max)},
+                      {"start", vec(a.start)},
+                      {"goal", vec(a.goal)},
+                      {"p", columns(a.p)},
+                      {"v", columns(a.v)}});
+  }
+  j["agents"] = agents;
+  for (int pass = 0; pass < 2; ++pass) {
+    nlohmann::json obs = nlohmann::json::array();
+    for (const ObstacleSeries& o : pass == 0 ? s.dynamic_obstacles : s.static_obstacles) {
+      obs.push_back({{"id", o.id}, {"half_extent", vec(o.half_extent)}, {"p", columns(o.p)}});
+    }
+    j[pass == 0 ? "dynamic_obstacles" : "static_obstacles"] = obs;
+  }
+  nlohmann::json compute = nlohmann::json::array();
+  for (const auto& [id, its] : s.iterations) {
+    std::vector<double> t, total, budget;
+    nlohmann::json outcome = nlohmann::json::array();
+    for (const IterationStats& it : its) {
+      t.push_back(it.t);
+      total.push_back(it.total_ms);
+      budget.push_back(it.budget_ms);
+      outcome.push_back(it.outcome);
+    }
+    compute.push_back({{"id", id},
+                       {"t", list(t)},
+                       {"total_ms", list(total)},
+                       {"budget_ms", list(budget)},
+                       {"outcome", outcome}});
+  }
+  j["compute"] = compute;
+  j["iterations_without_time"] = s.iterations_without_time;
+  return j;
 }
 
 }  // namespace mader::monitor

@@ -251,6 +251,69 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
                       double t_start, double t_end, const MetricsOptions& options = {},
                       const std::vector<IterationStats>& iterations = {});
 
+// ---------------------------------------------------------------- series over time
+
+// The run over time on a uniform grid, for plots (docs/plots.md): the separations, every
+// agent's position and velocity, every dynamic obstacle's position, and the compute of every
+// iteration. The grid is built as computeMetrics builds its own (the largest spacing <= step
+// that divides [t_start, t_end] evenly, both ends included), so with the same step the series
+// is sampled at exactly the collision check's times.
+struct SeriesOptions {
+  double step = 0.02;  // grid spacing (s), > 0
+  // At most this many grid samples, > 0.
+  long long max_samples = 1000000;
+
+  // Empty when valid, else what is wrong.
+  std::string validate() const;
+};
+
+struct AgentSeries {
+  int id = 0;
+  Vec3 half_extent = Vec3::Zero();
+  Vec3 v_max = Vec3::Zero();  // per axis (m/s)
+  Vec3 start = Vec3::Zero();
+  Vec3 goal = Vec3::Zero();
+  std::vector<Vec3> p;  // flown position at each grid time (m)
+  std::vector<Vec3> v;  // flown velocity (m/s)
+};
+
+struct ObstacleSeries {
+  int id = 0;
+  Vec3 half_extent = Vec3::Zero();
+  std::vector<Vec3> p;  // true centre at each grid time (m); static obstacles: one entry
+};
+
+struct RunSeries {
+  std::string error;  // empty when the inputs were valid; otherwise nothing else is meaningful
+  double t_start = kNaN;
+  double t_end = kNaN;
+  double step = kNaN;     // grid spacing used (s)
+  std::vector<double> t;  // grid times (s)
+  // Per grid time, the smallest box ratio max_k |delta_k| / (h_a,k + h_b,k) over the pairs of
+  // each kind (the collision check's measure: < 1 exactly when two boxes overlap, 1 at
+  // contact); +inf when there is no pair of that kind.
+  std::vector<double> agent_agent;
+  std::vector<double> agent_dynamic;  // agent against dynamic obstacle
+  std::vector<double> agent_static;   // agent against static obstacle
+  std::vector<AgentSeries> agents;    // scenario order
+  std::vector<ObstacleSeries> dynamic_obstacles;
+  std::vector<ObstacleSeries> static_obstacles;
+  // Every iteration with a finite time, per agent id, by time (ties in input order).
+  std::map<int, std::vector<IterationStats>> iterations;
+  int iterations_without_time = 0;  // left out: t not finite
+
+  bool ok() const { return error.empty(); }
+};
+
+// agents[i] is what scenario.agents[i] flew. Errors as computeMetrics's (window, sizes,
+// obstacle models, starts, goals, limits), and options invalid or too many samples.
+RunSeries computeSeries(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
+                        double t_start, double t_end, const SeriesOptions& options = {},
+                        const std::vector<IterationStats>& iterations = {});
+
+// Non-finite numbers become null.
+nlohmann::json toJson(const RunSeries& s);
+
 // Non-finite numbers become null.
 nlohmann::json toJson(const Report& r);
 nlohmann::json toJson(const ComputeStats& c);
