@@ -2,8 +2,10 @@
 # was flown, and the JSON-lines run log.
 add_library(mader_monitor_core
   src/flown.cpp
+  src/mcap.cpp
   src/metrics.cpp
   src/run_log.cpp
+  src/scene.cpp
 )
 add_library(mader::monitor_core ALIAS mader_monitor_core)
 target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -18,3 +20,8 @@ find_package(Threads REQUIRED)
 add_executable(mader-monitor node/monitor_main.cpp)
 target_link_libraries(mader-monitor PRIVATE mader_monitor_core mader_dds mader_scenario mader_cli
                       Threads::Threads)
+
+# Offline, from a run's folder or a sweep's: the series behind the plots (launch-scripts/plots.py
+# draws them) and the run's scene as run.mcap (docs/plots.md).
+add_executable(mader-plots node/plots_main.cpp)
+target_link_libraries(mader-plots PRIVATE mader_monitor_core mader_scenario mader_cli)

@@ -90,6 +90,7 @@ foreach(spec
     "mader-scenario"
     "mader-monitor|--timeout"
     "mader-summary"
+    "mader-plots|--step"
     "mader-bench|--problems")
   string(REPLACE "|" ";" args "${spec}")
   list(POP_FRONT args program)
@@ -140,3 +141,15 @@ add_test(NAME domain_lock
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/domain_lock.sh
                  ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh ${CMAKE_BINARY_DIR}/domain_lock)
 set_tests_properties(domain_lock PROPERTIES TIMEOUT 60)
+
+# The figures and run.mcap of a synthetic run (tests/integration/plots_fixture.cpp): mader-plots
+# writes the series and run.mcap, plots.py the PNGs, @mcap/core (npm ci into the build folder,
+# from tests/mcap) reads run.mcap back; the sweep figures from synthetic sweep folders. Fails,
+# not skips, without node, npm or python3-matplotlib.
+add_executable(plots_fixture integration/plots_fixture.cpp)
+target_link_libraries(plots_fixture PRIVATE mader_monitor_core mader_scenario)
+add_test(NAME plots_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/plots_run.sh
+                 $<TARGET_FILE:plots_fixture> $<TARGET_FILE:mader-plots>
+                 ${CMAKE_BINARY_DIR}/plots_integration)
+set_tests_properties(plots_integration PROPERTIES TIMEOUT 300)

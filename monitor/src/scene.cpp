@@ -1,0 +1,285 @@
+#include "mader_monitor/scene.hpp"
+
+#include <cmath>
+#include <ostream>
+#include <sstream>
+
+#include "mader_monitor/mcap.hpp"
+
+namespace mader::monitor {
+namespace {
+
+using nlohmann::json;
+
+// Frames within this of t1 still count as <= t1 (rounding of t0 + k / rate).
+constexpr double kFrameTol = 1e-9;
+
+json vec3(const Vec3& v) { return {{"x", v.x()}, {"y", v.y()}, {"z", v.z()}}; }
+json color(double r, double g, double b, double a) {
+  return {{"r", r}, {"g", g}, {"b", b}, {"a", a}};
+}
+json stamp(double t) {
+  const std::uint64_t ns = simTimeNs(t);
+  return {{"sec", ns / 1000000000ULL}, {"nsec", ns % 1000000000ULL}};
+}
+json pose(const Vec3& p) {
+  return {{"position", vec3(p)}, {"orientation", {{"x", 0.0}, {"y", 0.0}, {"z", 0.0}, {"w", 1.0}}}};
+}
+json cube(const Vec3& center, const Vec3& half, const json& c) {
+  return {{"pose", pose(center)}, {"size", vec3(2.0 * half)}, {"color", c}};
+}
+// An entity with every list of SceneEntity present (empty unless filled in).
+json entity(const std::string& id, double t) {
+  json e = {{"timestamp", stamp(t)}, {"frame_id", "world"}, {"id", id},
+            {"lifetime", {{"sec", 0}, {"nsec", 0}}}, {"frame_locked", false}};
+  for (const char* k : {"metadata", "arrows", "cubes", "spheres", "cylinders", "lines", "triangles",
+                        "texts", "models"}) {
+    e[k] = json::array();
+  }
+  return e;
+}
+// A distinct colour per agent (golden-angle hues), opaque enough to see the plan through.
+json agentColor(int i, double a) {
+  const double h = std::fmod(0.618033988749895 * i, 1.0) * 6.0;
+  const double x = 1.0 - std::abs(std::fmod(h, 2.0) - 1.0);
+  double r = 0, g = 0, b = 0;
+  switch (static_cast<int>(h)) {
+    case 0: r = 1; g = x; break;
+    case 1: r = x; g = 1; break;
+    case 2: g = 1; b = x; break;
+    case 3: g = x; b = 1; break;
+    case 4: r = x; b = 1; break;
+    default: r = 1; b = x; break;
+  }
+  return color(0.15 + 0.8 * r, 0.15 + 0.8 * g, 0.15 + 0.8 * b, a);
+}
+
+std::string windowError(double t0, double t1) {
+  if (!std::isfinite(t0) || !std::isfinite(t1)) return "time window is not finite";
+  if (t1 < t0) return "time window ends before it begins";
+  if (t1 < 0.0) return "time window ends before simulation time 0";
+  return {};
+}
+
+}  // namespace
+
+std::string SceneOptions::validate() const {
+  if (!std::isfinite(rate_hz) || !(rate_hz > 0.0)) return "rate_hz must be finite and > 0";
+  if (plan_points < 2) return "plan_points must be >= 2";
+  if (!std::isfinite(static_period) || !(static_period > 0.0)) {
+    return "static_period must be finite and > 0";
+  }
+  if (max_frames <= 0) return "max_frames must be > 0";
+  if (!std::isfinite(plan_thickness) || !(plan_thickness > 0.0)) {
+    return "plan_thickness must be finite and > 0";
+  }
+  return {};
+}
+
+std::vector<double> frameTimes(double t0, double t1, double rate_hz) {
+  std::vector<double> ts;
+  if (!std::isfinite(t0) || !std::isfinite(t1) || !(rate_hz > 0.0) || t1 < t0) return ts;
+  const double n = std::floor((t1 - t0) * rate_hz + kFrameTol * rate_hz);
+  for (long long k = 0; k <= static_cast<long long>(n); ++k) {
+    ts.push_back(t0 + static_cast<double>(k) / rate_hz);
+  }
+  return ts;
+}
+
+std::uint64_t simTimeNs(double t) {
+  if (!(t >= 0.0) || !std::isfinite(t)) return 0;
+  return static_cast<std::uint64_t>(std::llround(t * 1e9));
+}
+
+const std::string& sceneUpdateJsonSchema() {
+  // Written for the fields these messages carry; names and types as in Foxglove's
+  // foxglove.SceneUpdate (time as {sec, nsec}, enums as integers).
+  static const std::string schema = [] {
+    const json num = {{"type", "number"}};
+    const json xyz = {{"type", "object"},
+                      {"properties", {{"x", num}, {"y", num}, {"z", num}}},
+                      {"required", {"x", "y", "z"}}};
+    const json quat = {{"type", "object"},
+                       {"properties", {{"x", num}, {"y", num}, {"z", num}, {"w", num}}},
+                       {"required", {"x", "y", "z", "w"}}};
+    const json time = {{"type", "object"},
+                       {"properties",
+                        {{"sec", {{"type", "integer"}, {"minimum", 0}}},
+                         {"nsec", {{"type", "integer"}, {"minimum", 0}, {"maximum", 999999999}}}}},
+                       {"required", {"sec", "nsec"}}};
+    const json rgba = {{"type", "object"},
+                       {"properties", {{"r", num}, {"g", num}, {"b", num}, {"a", num}}},
+                       {"required", {"r", "g", "b", "a"}}};
+    const json pose = {{"type", "object"},
+                       {"properties", {{"position", xyz}, {"orientation", quat}}},
+                       {"required", {"position", "orientation"}}};
+    const json cube = {{"title", "foxglove.CubePrimitive"},
+                       {"type", "object"},
+                       {"properties", {{"pose", pose}, {"size", xyz}, {"color", rgba}}},
+                       {"required", {"pose", "size", "color"}}};
+    const json line = {
+        {"title", "foxglove.LinePrimitive"},
+        {"type", "object"},
+        {"properties",
+         {{"type", {{"type", "integer"}, {"enum", {0, 1, 2}}}},  // LINE_STRIP, LINE_LOOP, LINE_LIST
+          {"pose", pose},
+          {"thickness", num},
+          {"scale_invariant", {{"type", "boolean"}}},
+          {"points", {{"type", "array"}, {"items", xyz}}},
+          {"color", rgba},
+          {"colors", {{"type", "array"}, {"items", rgba}}},
+          {"indices", {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 0}}}}}}},
+        {"required", {"type", "pose", "thickness", "scale_invariant", "points", "color"}}};
+    const json any_list = {{"type", "array"}};
+    const json kv = {{"type", "object"},
+                     {"properties", {{"key", {{"type", "string"}}}, {"value", {{"type", "string"}}}}},
+                     {"required", {"key", "value"}}};
+    const json entity = {
+        {"title", "foxglove.SceneEntity"},
+        {"type", "object"},
+        {"properties",
+         {{"timestamp", time},
+          {"frame_id", {{"type", "string"}}},
+          {"id", {{"type", "string"}}},
+          {"lifetime", time},
+          {"frame_locked", {{"type", "boolean"}}},
+          {"metadata", {{"type", "array"}, {"items", kv}}},
+          {"arrows", any_list},
+          {"cubes", {{"type", "array"}, {"items", cube}}},
+          {"spheres", any_list},
+          {"cylinders", any_list},
+          {"lines", {{"type", "array"}, {"items", line}}},
+          {"triangles", any_list},
+          {"texts", any_list},
+          {"models", any_list}}},
+        {"required", {"timestamp", "frame_id", "id", "lifetime", "frame_locked"}}};
+    const json deletion = {
+        {"title", "foxglove.SceneEntityDeletion"},
+        {"type", "object"},
+        {"properties",
+         {{"timestamp", time},
+          {"type", {{"type", "integer"}, {"enum", {0, 1}}}},  // MATCHING_ID, ALL
+          {"id", {{"type", "string"}}}}},
+        {"required", {"timestamp", "type", "id"}}};
+    const json s = {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+                    {"title", "foxglove.SceneUpdate"},
+                    {"description", "An update to the entities displayed in a 3D scene"},
+                    {"type", "object"},
+                    {"properties",
+                     {{"deletions", {{"type", "array"}, {"items", deletion}}},
+                      {"entities", {{"type", "array"}, {"items", entity}}}}},
+                    {"required", {"deletions", "entities"}}};
+    return s.dump();
+  }();
+  return schema;
+}
+
+json sceneAt(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents, double t,
+             const SceneOptions& options) {
+  json entities = json::array();
+  for (size_t i = 0; i < scenario.agents.size() && i < agents.size(); ++i) {
+    const scenario::AgentSpec& a = scenario.agents[i];
+    const FlownPath& path = agents[i];
+    json e = entity("agent/" + std::to_string(a.id), t);
+    e["cubes"].push_back(cube(path.position(t), a.half_extent, agentColor(static_cast<int>(i), 0.8)));
+    e["metadata"].push_back({{"key", "kind"}, {"value", "agent"}});
+    // The committed trajectory ahead: from t to the end of the one being flown.
+    if (const CommittedTrajectory* m = path.activeAt(t); m != nullptr && m->traj.endTime() > t) {
+      const double ta = std::max(t, m->traj.startTime()), tb = m->traj.endTime();
+      json points = json::array();
+      for (int k = 0; k < options.plan_points; ++k) {
+        const double tk = ta + (tb - ta) * k / (options.plan_points - 1);
+        points.push_back(vec3(m->traj.position(tk)));
+      }
+      e["lines"].push_back({{"type", 0},
+                            {"pose", pose(Vec3::Zero())},
+                            {"thickness", options.plan_thickness},
+                            {"scale_invariant", false},
+                            {"points", points},
+                            {"color", agentColor(static_cast<int>(i), 1.0)},
+                            {"colors", json::array()},
+                            {"indices", json::array()}});
+    }
+    entities.push_back(std::move(e));
+  }
+  for (const scenario::ObstacleSpec& o : scenario.dynamic_obstacles) {
+    json e = entity("obstacle/" + std::to_string(o.id), t);
+    e["cubes"].push_back(cube(o.model.position(t), o.model.half_extent, color(0.9, 0.2, 0.15, 0.7)));
+    e["metadata"].push_back({{"key", "kind"}, {"value", "dynamic_obstacle"}});
+    entities.push_back(std::move(e));
+  }
+  return {{"deletions", json::array()}, {"entities", entities}};
+}
+
+json staticSceneAt(const scenario::Scenario& scenario, double t) {
+  json entities = json::array();
+  for (const scenario::ObstacleSpec& o : scenario.static_obstacles) {
+    json e = entity("static/" + std::to_string(o.id), t);
+    e["cubes"].push_back(cube(o.model.position(t), o.model.half_extent, color(0.5, 0.5, 0.55, 0.6)));
+    e["metadata"].push_back({{"key", "kind"}, {"value", "static_obstacle"}});
+    entities.push_back(std::move(e));
+  }
+  return {{"deletions", json::array()}, {"entities", entities}};
+}
+
+SceneWriteResult writeSceneMcap(const scenario::Scenario& scenario,
+                                const std::vector<FlownPath>& agents, double t_start,
+                                double t_end, std::ostream& out, const SceneOptions& options) {
+  SceneWriteResult r;
+  if (std::string e = options.validate(); !e.empty()) {
+    r.error = "options: " + e;
+    return r;
+  }
+  if (std::string e = windowError(t_start, t_end); !e.empty()) {
+    r.error = e;
+    return r;
+  }
+  if (agents.size() != scenario.agents.size()) {
+    std::ostringstream os;
+    os << agents.size() << " flown paths for " << scenario.agents.size()
+       << " agents in the scenario";
+    r.error = os.str();
+    return r;
+  }
+  const double t0 = std::max(0.0, t_start);
+  if ((t_end - t0) * options.rate_hz + 1.0 > static_cast<double>(options.max_frames)) {
+    r.error = "more than " + std::to_string(options.max_frames) + " frames; use a lower rate";
+    return r;
+  }
+  const std::vector<double> frames = frameTimes(t0, t_end, options.rate_hz);
+  r.t0 = frames.front();
+  r.t1 = frames.back();
+
+  McapWriter w(out, "", "mader-dds mader-plots");
+  const std::uint16_t schema =
+      w.addSchema("foxglove.SceneUpdate", "jsonschema", sceneUpdateJsonSchema());
+  const std::uint16_t scene = w.addChannel(schema, "/scene", "json");
+  const std::uint16_t statics = w.addChannel(schema, "/static_obstacles", "json");
+  std::uint32_t seq_scene = 0, seq_static = 0;
+  double next_static = t0;
+  for (double t : frames) {
+    const std::uint64_t ns = simTimeNs(t);
+    // The static boxes first at their times (every static_period from t0), when there are any.
+    if (!scenario.static_obstacles.empty() && t + kFrameTol >= next_static) {
+      if (std::string e = w.writeMessage(statics, ++seq_static, ns, ns,
+                                         staticSceneAt(scenario, t).dump());
+          !e.empty()) {
+        r.error = e;
+        return r;
+      }
+      ++r.static_messages;
+      next_static = t0 + options.static_period * static_cast<double>(r.static_messages);
+    }
+    if (std::string e = w.writeMessage(scene, ++seq_scene, ns, ns,
+                                       sceneAt(scenario, agents, t, options).dump());
+        !e.empty()) {
+      r.error = e;
+      return r;
+    }
+    ++r.scene_messages;
+  }
+  if (std::string e = w.finish(); !e.empty()) r.error = e;
+  return r;
+}
+
+}  // namespace mader::monitor
