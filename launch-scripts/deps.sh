@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the project builds with, when run as root and something is
-# missing. Sourced or run by test.sh and demo.sh.
+# missing. Sourced or run by test.sh and demo.sh. python3-matplotlib draws the plots
+# (launch-scripts/plots.py); nodejs and npm read run.mcap back in the plots test.
 set -euo pipefail
 
 MADER_PACKAGES=(
@@ -9,6 +10,7 @@ MADER_PACKAGES=(
   libeigen3-dev libnlopt-cxx-dev libnlopt-dev libglpk-dev liboctomap-dev libqhull-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   libnetfilter-queue-dev iptables iproute2
+  python3-matplotlib nodejs
 )
 
 missing=()
@@ -17,6 +19,9 @@ for p in "${MADER_PACKAGES[@]}"; do
     missing+=("$p")
   fi
 done
+# npm (the MCAP reader of the plots test, tests/mcap): Debian's package, unless a nodejs that
+# brings its own npm is there.
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 
 if ((${#missing[@]} > 0)); then
   if [[ $(id -u) -eq 0 ]]; then

@@ -4,7 +4,8 @@
 # (RMADER's set-up, delta_DC = delay + 75 ms), then loss, jitter, duplication and reordering,
 # a partition of half the swarm, a crash and restart, clock offsets and hostile input.
 # Each cell's row goes to OUT/LABEL.row; docs/faults.md is then written from every row in OUT,
-# so the sweep can be run in parts (--only) and assembled.
+# so the sweep can be run in parts (--only) and assembled; then OUT/plots/faults_delay.png, the
+# collision-free runs against delay per mode (docs/plots.md).
 #   faults.sh [--runs K] [--full] [--only REGEX] [--out DIR] [--doc FILE] [--list]
 #     --runs K   runs per cell (default 10); --full: 100
 #     --only RE  run only the cells whose label matches the extended regex RE
@@ -20,7 +21,7 @@ while (($#)); do
     --out) out="$2"; shift 2 ;;
     --doc) doc="$2"; shift 2 ;;
     --list) list=1; shift ;;
-    -h|--help) sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+    -h|--help) sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
     *) echo "faults.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -108,3 +109,7 @@ done
   echo '```'
 } > "$doc"
 echo "wrote $doc"
+# The collision-free runs against delay per mode (docs/plots.md): OUT/plots/faults_delay.png.
+if compgen -G "$out/delay*-*/run*/report.json" >/dev/null; then
+  bash "$root/launch-scripts/plots.sh" --faults "$out" || echo "faults.sh: the delay figure failed" >&2
+fi

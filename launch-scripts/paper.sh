@@ -4,7 +4,8 @@
 # forest of obstacles, on a circle and on a sphere), Table IV (the 8-agent square swap) and the
 # demo with other seeds. Each cell is K runs of swap.sh at the rate of swap.sh's default rule;
 # run k of a cell draws its obstacles from seed S + k - 1. Then docs/paper.md is written from
-# every cell that has runs in OUT, our figures beside the paper's.
+# every cell that has runs in OUT, our figures beside the paper's, and the corridor cells' speed
+# profiles drawn into OUT/plots/ (docs/plots.md).
 #   paper.sh --runs K --out DIR [--only CELL[,CELL]] [--seed-base S] [--doc FILE]
 #            [--scenario-dir DIR] [--list]
 #     --only          the cells to run (names as --list prints them); the others are not run
@@ -19,7 +20,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 sc="$root/launch-scripts/scenarios"
 runs="" out="" only="" seed_base=1 doc="$root/docs/paper.md" list=0 paper_dir="$sc"
-usage() { sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 die() { echo "paper.sh: $*" >&2; exit 2; }
 while (($#)); do
   case "$1" in
@@ -223,6 +224,12 @@ for c in "${selected[@]}"; do
   } > "$out/$label.cmd"
 done
 
+# The corridor's speed profile, vx against x and t (the paper's Fig. 11; docs/plots.md):
+# OUT/plots/corridor_speed_<cell>.png for every corridor cell with runs.
+if compgen -G "$out/corridor*-*/run*/run.jsonl" >/dev/null; then
+  run_child bash "$root/launch-scripts/plots.sh" --corridor "$out" >&2 ||
+    echo "paper.sh: the corridor speed figures failed" >&2
+fi
 [[ "$doc" != "-" ]] || exit 0
 # ---------------------------------------------------------------- the document
 section() {  # KIND TITLE: the header and every row of that kind in OUT, in the cells' order

@@ -363,4 +363,9 @@ if grep -q '"starved": true' "$out/report.json" 2>/dev/null; then
   echo "swap: WARNING: the agents were starved of CPU at rate $rate on $(nproc) cores ($why)."
   echo "swap: WARNING: their compute figures, over-budget plans and deadlines are the machine's, not the planner's; a lower --rate gives each agent more CPU per simulated second."
 fi
+# The figures and the Foxglove scene (docs/plots.md): OUT/plots/*.png, OUT/run.mcap, once every
+# process has stopped. A failure is printed; the exit status stays the run's.
+cleanup
+bash "$root/launch-scripts/plots.sh" "$out" > "$out/plots.log" 2>&1 ||
+  echo "swap: plots failed, the run's status is unchanged ($out/plots.log: $(tail -1 "$out/plots.log"))" >&2
 exit "$rc"
