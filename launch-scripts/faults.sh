@@ -21,7 +21,7 @@ while (($#)); do
     --out) out="$2"; shift 2 ;;
     --doc) doc="$2"; shift 2 ;;
     --list) list=1; shift ;;
-    -h|--help) sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+    -h|--help) sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
     *) echo "faults.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
