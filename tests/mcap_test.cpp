@@ -3,14 +3,14 @@
 // magic at both ends, the record sequence and lengths, every field of Header, Schema, Channel,
 // Message and Statistics, the summary offsets pointing at their groups, the footer's offsets and
 // its summary CRC; and the errors of misuse.
+#include "mader_monitor/mcap.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include "mader_monitor/mcap.hpp"
 
 namespace mader::monitor {
 namespace {
@@ -21,7 +21,8 @@ struct Bytes {
   size_t at = 0;
   std::uint64_t uint(int n) {
     std::uint64_t v = 0;
-    for (int i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(b.at(at + i))) << (8 * i);
+    for (int i = 0; i < n; ++i)
+      v |= static_cast<std::uint64_t>(static_cast<unsigned char>(b.at(at + i))) << (8 * i);
     at += n;
     return v;
   }
@@ -146,7 +147,10 @@ TEST(McapWriter, FileLayoutFieldByField) {
   }
   // Summary offsets: each group's opcode, start and length.
   const size_t summary_start = rs[8].offset;
-  const struct { int op; size_t first, last; } groups[] = {{0x03, 8, 8}, {0x04, 9, 10}, {0x0B, 11, 11}};
+  const struct {
+    int op;
+    size_t first, last;
+  } groups[] = {{0x03, 8, 8}, {0x04, 9, 10}, {0x0B, 11, 11}};
   for (int g = 0; g < 3; ++g) {
     Bytes c{rs[12 + g].content};
     EXPECT_EQ(static_cast<int>(c.uint(1)), groups[g].op);

@@ -1,6 +1,8 @@
 // The run as a Foxglove scene: frame times, the ns mapping of simulation time, the SceneUpdate
 // JSON of a known run (field names, cube sizes and positions, the committed trajectory ahead,
 // obstacles, static boxes), its JSON Schema, and the MCAP file's message counts and errors.
+#include "mader_monitor/scene.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "mader_monitor/scene.hpp"
 #include "test_util.hpp"
 
 namespace mader::monitor {
@@ -84,8 +85,8 @@ TEST(Scene, UpdateOfAKnownRun) {
   EXPECT_EQ(a0->at("timestamp"), json({{"sec", 1}, {"nsec", 0}}));
   EXPECT_EQ(a0->at("lifetime"), json({{"sec", 0}, {"nsec", 0}}));
   EXPECT_EQ(a0->at("frame_locked"), false);
-  for (const char* k : {"metadata", "arrows", "cubes", "spheres", "cylinders", "lines",
-                        "triangles", "texts", "models"}) {
+  for (const char* k : {"metadata", "arrows", "cubes", "spheres", "cylinders", "lines", "triangles",
+                        "texts", "models"}) {
     EXPECT_TRUE(a0->at(k).is_array()) << k;
   }
   const json& cube = a0->at("cubes").at(0);
@@ -166,7 +167,8 @@ TEST(Scene, McapCountsAndErrors) {
   EXPECT_EQ(writeSceneMcap(w.s, w.flown, 2.0, 1.0, bad).error, "time window ends before it begins");
   EXPECT_EQ(writeSceneMcap(w.s, w.flown, -2.0, -1.0, bad).error,
             "time window ends before simulation time 0");
-  EXPECT_EQ(writeSceneMcap(w.s, {}, 0.0, 1.0, bad).error, "0 flown paths for 2 agents in the scenario");
+  EXPECT_EQ(writeSceneMcap(w.s, {}, 0.0, 1.0, bad).error,
+            "0 flown paths for 2 agents in the scenario");
   SceneOptions slow;
   slow.rate_hz = 0.0;
   EXPECT_EQ(writeSceneMcap(w.s, w.flown, 0.0, 1.0, bad, slow).error,

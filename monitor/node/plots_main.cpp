@@ -97,10 +97,12 @@ int runPlots(const fs::path& out, double step, double scene_rate, bool mcap) {
               {"rate", log.header.rate},
               {"complete", log.has_end},
               {"reason", log.has_end ? toString(log.end.reason) : "no end record"}};
-  j["workspace"] = {{"min", {num(log.scenario.workspace.min.x()), num(log.scenario.workspace.min.y()),
-                             num(log.scenario.workspace.min.z())}},
-                    {"max", {num(log.scenario.workspace.max.x()), num(log.scenario.workspace.max.y()),
-                             num(log.scenario.workspace.max.z())}}};
+  j["workspace"] = {{"min",
+                     {num(log.scenario.workspace.min.x()), num(log.scenario.workspace.min.y()),
+                      num(log.scenario.workspace.min.z())}},
+                    {"max",
+                     {num(log.scenario.workspace.max.x()), num(log.scenario.workspace.max.y()),
+                      num(log.scenario.workspace.max.z())}}};
   if (std::string e = writeJson(out / "plots" / "series.json", j); !e.empty()) return fail(e);
   std::printf("mader-plots: %s/plots/series.json (%zu samples every %.3f s, %d collision events)\n",
               out.string().c_str(), series.t.size(), series.step, rep.collision_events);
@@ -239,8 +241,8 @@ int corridorSweep(const fs::path& dir, double step) {
         vx.push_back(a.v[j].x());
       }
       v_max = {a.v_max.x(), a.v_max.y(), a.v_max.z()};
-      runs.push_back({{"run", r.filename().string()}, {"agent", a.id}, {"t", t}, {"x", x},
-                      {"vx", vx}});
+      runs.push_back(
+          {{"run", r.filename().string()}, {"agent", a.id}, {"t", t}, {"x", x}, {"vx", vx}});
     }
     if (runs.empty()) continue;
     list.push_back({{"label", path.filename().string()},
@@ -274,13 +276,13 @@ int main(int argc, char** argv) {
                  "a paper.sh output folder: the corridor cells' vx against x and t")
       ->type_name("DIR");
   mader::cli::addNumber(app, "--step", &step, "sampling step of the series (simulation s)");
-  mader::cli::addNumber(app, "--scene-rate", &scene_rate,
-                        "run.mcap frames per simulation second");
+  mader::cli::addNumber(app, "--scene-rate", &scene_rate, "run.mcap frames per simulation second");
   app.add_flag("--no-mcap", no_mcap, "write no run.mcap");
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
   const int modes = !out.empty() + !faults.empty() + !corridor.empty();
   if (modes != 1) {
-    std::fprintf(stderr, "mader-plots: give one of OUT, --faults-sweep DIR, --corridor-sweep DIR\n");
+    std::fprintf(stderr,
+                 "mader-plots: give one of OUT, --faults-sweep DIR, --corridor-sweep DIR\n");
     return 2;
   }
   if (!(step > 0.0)) {

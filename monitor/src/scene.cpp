@@ -30,28 +30,25 @@ json cube(const Vec3& center, const Vec3& half, const json& c) {
 }
 // An entity with every list of SceneEntity present (empty unless filled in).
 json entity(const std::string& id, double t) {
-  json e = {{"timestamp", stamp(t)}, {"frame_id", "world"}, {"id", id},
-            {"lifetime", {{"sec", 0}, {"nsec", 0}}}, {"frame_locked", false}};
+  json e = {{"timestamp", stamp(t)},
+            {"frame_id", "world"},
+            {"id", id},
+            {"lifetime", {{"sec", 0}, {"nsec", 0}}},
+            {"frame_locked", false}};
   for (const char* k : {"metadata", "arrows", "cubes", "spheres", "cylinders", "lines", "triangles",
                         "texts", "models"}) {
     e[k] = json::array();
   }
   return e;
 }
-// A distinct colour per agent (golden-angle hues), opaque enough to see the plan through.
+// A colour per agent: the ten of matplotlib's "tab10" in turn (plots.py's colours up to 10 agents).
 json agentColor(int i, double a) {
-  const double h = std::fmod(0.618033988749895 * i, 1.0) * 6.0;
-  const double x = 1.0 - std::abs(std::fmod(h, 2.0) - 1.0);
-  double r = 0, g = 0, b = 0;
-  switch (static_cast<int>(h)) {
-    case 0: r = 1; g = x; break;
-    case 1: r = x; g = 1; break;
-    case 2: g = 1; b = x; break;
-    case 3: g = x; b = 1; break;
-    case 4: r = x; b = 1; break;
-    default: r = 1; b = x; break;
-  }
-  return color(0.15 + 0.8 * r, 0.15 + 0.8 * g, 0.15 + 0.8 * b, a);
+  static const double kPalette[10][3] = {{0.12, 0.47, 0.71}, {1.00, 0.50, 0.05}, {0.17, 0.63, 0.17},
+                                         {0.84, 0.15, 0.16}, {0.58, 0.40, 0.74}, {0.55, 0.34, 0.29},
+                                         {0.89, 0.47, 0.76}, {0.50, 0.50, 0.50}, {0.74, 0.74, 0.13},
+                                         {0.09, 0.75, 0.81}};
+  const double* c = kPalette[i % 10];
+  return color(c[0], c[1], c[2], a);
 }
 
 std::string windowError(double t0, double t1) {
@@ -131,36 +128,35 @@ const std::string& sceneUpdateJsonSchema() {
           {"indices", {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 0}}}}}}},
         {"required", {"type", "pose", "thickness", "scale_invariant", "points", "color"}}};
     const json any_list = {{"type", "array"}};
-    const json kv = {{"type", "object"},
-                     {"properties", {{"key", {{"type", "string"}}}, {"value", {{"type", "string"}}}}},
-                     {"required", {"key", "value"}}};
-    const json entity = {
-        {"title", "foxglove.SceneEntity"},
+    const json kv = {
         {"type", "object"},
-        {"properties",
-         {{"timestamp", time},
-          {"frame_id", {{"type", "string"}}},
-          {"id", {{"type", "string"}}},
-          {"lifetime", time},
-          {"frame_locked", {{"type", "boolean"}}},
-          {"metadata", {{"type", "array"}, {"items", kv}}},
-          {"arrows", any_list},
-          {"cubes", {{"type", "array"}, {"items", cube}}},
-          {"spheres", any_list},
-          {"cylinders", any_list},
-          {"lines", {{"type", "array"}, {"items", line}}},
-          {"triangles", any_list},
-          {"texts", any_list},
-          {"models", any_list}}},
-        {"required", {"timestamp", "frame_id", "id", "lifetime", "frame_locked"}}};
-    const json deletion = {
-        {"title", "foxglove.SceneEntityDeletion"},
-        {"type", "object"},
-        {"properties",
-         {{"timestamp", time},
-          {"type", {{"type", "integer"}, {"enum", {0, 1}}}},  // MATCHING_ID, ALL
-          {"id", {{"type", "string"}}}}},
-        {"required", {"timestamp", "type", "id"}}};
+        {"properties", {{"key", {{"type", "string"}}}, {"value", {{"type", "string"}}}}},
+        {"required", {"key", "value"}}};
+    const json entity = {{"title", "foxglove.SceneEntity"},
+                         {"type", "object"},
+                         {"properties",
+                          {{"timestamp", time},
+                           {"frame_id", {{"type", "string"}}},
+                           {"id", {{"type", "string"}}},
+                           {"lifetime", time},
+                           {"frame_locked", {{"type", "boolean"}}},
+                           {"metadata", {{"type", "array"}, {"items", kv}}},
+                           {"arrows", any_list},
+                           {"cubes", {{"type", "array"}, {"items", cube}}},
+                           {"spheres", any_list},
+                           {"cylinders", any_list},
+                           {"lines", {{"type", "array"}, {"items", line}}},
+                           {"triangles", any_list},
+                           {"texts", any_list},
+                           {"models", any_list}}},
+                         {"required", {"timestamp", "frame_id", "id", "lifetime", "frame_locked"}}};
+    const json deletion = {{"title", "foxglove.SceneEntityDeletion"},
+                           {"type", "object"},
+                           {"properties",
+                            {{"timestamp", time},
+                             {"type", {{"type", "integer"}, {"enum", {0, 1}}}},  // MATCHING_ID, ALL
+                             {"id", {{"type", "string"}}}}},
+                           {"required", {"timestamp", "type", "id"}}};
     const json s = {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
                     {"title", "foxglove.SceneUpdate"},
                     {"description", "An update to the entities displayed in a 3D scene"},
@@ -181,7 +177,8 @@ json sceneAt(const scenario::Scenario& scenario, const std::vector<FlownPath>& a
     const scenario::AgentSpec& a = scenario.agents[i];
     const FlownPath& path = agents[i];
     json e = entity("agent/" + std::to_string(a.id), t);
-    e["cubes"].push_back(cube(path.position(t), a.half_extent, agentColor(static_cast<int>(i), 0.8)));
+    e["cubes"].push_back(
+        cube(path.position(t), a.half_extent, agentColor(static_cast<int>(i), 0.8)));
     e["metadata"].push_back({{"key", "kind"}, {"value", "agent"}});
     // The committed trajectory ahead: from t to the end of the one being flown.
     if (const CommittedTrajectory* m = path.activeAt(t); m != nullptr && m->traj.endTime() > t) {
@@ -204,7 +201,8 @@ json sceneAt(const scenario::Scenario& scenario, const std::vector<FlownPath>& a
   }
   for (const scenario::ObstacleSpec& o : scenario.dynamic_obstacles) {
     json e = entity("obstacle/" + std::to_string(o.id), t);
-    e["cubes"].push_back(cube(o.model.position(t), o.model.half_extent, color(0.9, 0.2, 0.15, 0.7)));
+    e["cubes"].push_back(
+        cube(o.model.position(t), o.model.half_extent, color(0.9, 0.2, 0.15, 0.7)));
     e["metadata"].push_back({{"key", "kind"}, {"value", "dynamic_obstacle"}});
     entities.push_back(std::move(e));
   }
@@ -215,7 +213,8 @@ json staticSceneAt(const scenario::Scenario& scenario, double t) {
   json entities = json::array();
   for (const scenario::ObstacleSpec& o : scenario.static_obstacles) {
     json e = entity("static/" + std::to_string(o.id), t);
-    e["cubes"].push_back(cube(o.model.position(t), o.model.half_extent, color(0.5, 0.5, 0.55, 0.6)));
+    e["cubes"].push_back(
+        cube(o.model.position(t), o.model.half_extent, color(0.5, 0.5, 0.55, 0.6)));
     e["metadata"].push_back({{"key", "kind"}, {"value", "static_obstacle"}});
     entities.push_back(std::move(e));
   }
@@ -223,8 +222,8 @@ json staticSceneAt(const scenario::Scenario& scenario, double t) {
 }
 
 SceneWriteResult writeSceneMcap(const scenario::Scenario& scenario,
-                                const std::vector<FlownPath>& agents, double t_start,
-                                double t_end, std::ostream& out, const SceneOptions& options) {
+                                const std::vector<FlownPath>& agents, double t_start, double t_end,
+                                std::ostream& out, const SceneOptions& options) {
   SceneWriteResult r;
   if (std::string e = options.validate(); !e.empty()) {
     r.error = "options: " + e;
@@ -261,8 +260,8 @@ SceneWriteResult writeSceneMcap(const scenario::Scenario& scenario,
     const std::uint64_t ns = simTimeNs(t);
     // The static boxes first at their times (every static_period from t0), when there are any.
     if (!scenario.static_obstacles.empty() && t + kFrameTol >= next_static) {
-      if (std::string e = w.writeMessage(statics, ++seq_static, ns, ns,
-                                         staticSceneAt(scenario, t).dump());
+      if (std::string e =
+              w.writeMessage(statics, ++seq_static, ns, ns, staticSceneAt(scenario, t).dump());
           !e.empty()) {
         r.error = e;
         return r;

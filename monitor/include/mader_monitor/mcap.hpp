@@ -51,9 +51,8 @@ class McapWriter {
                            std::string* error = nullptr);
   // One message on a channel; times in ns. Empty on success, else why it was not written (an
   // unknown channel, a finished writer).
-  std::string writeMessage(std::uint16_t channel_id, std::uint32_t sequence,
-                           std::uint64_t log_time, std::uint64_t publish_time,
-                           const std::string& data);
+  std::string writeMessage(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time,
+                           std::uint64_t publish_time, const std::string& data);
   // Writes Data End, the summary, the summary offsets, the Footer and the closing magic. Once;
   // later calls do nothing. Empty on success, else the stream's failure.
   std::string finish();

@@ -19,11 +19,11 @@
 namespace mader::monitor {
 
 struct SceneOptions {
-  double rate_hz = 20.0;        // /scene frames per simulation second, > 0
-  int plan_points = 20;         // points on each committed trajectory ahead, >= 2
-  double static_period = 1.0;   // simulation s between /static_obstacles messages, > 0
+  double rate_hz = 20.0;           // /scene frames per simulation second, > 0
+  int plan_points = 20;            // points on each committed trajectory ahead, >= 2
+  double static_period = 1.0;      // simulation s between /static_obstacles messages, > 0
   long long max_frames = 1000000;  // at most this many /scene frames, > 0
-  double plan_thickness = 0.05;  // m
+  double plan_thickness = 0.05;    // m
 
   // Empty when valid, else what is wrong.
   std::string validate() const;
@@ -58,8 +58,7 @@ struct SceneWriteResult {
 // before time 0 are left out) as an MCAP file to out. Errors: options invalid, a bad window,
 // agents.size() differing from the scenario's, too many frames, a failing stream.
 SceneWriteResult writeSceneMcap(const scenario::Scenario& scenario,
-                                const std::vector<FlownPath>& agents, double t_start,
-                                double t_end, std::ostream& out,
-                                const SceneOptions& options = {});
+                                const std::vector<FlownPath>& agents, double t_start, double t_end,
+                                std::ostream& out, const SceneOptions& options = {});
 
 }  // namespace mader::monitor
