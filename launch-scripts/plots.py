@@ -100,8 +100,8 @@ def draw_run(series, outdir):
     ax.set_ylim(0, top)
     ax.set_xlabel("simulation time (s)")
     ax.set_ylabel("min box ratio max_k |Δ_k| / (h_a,k + h_b,k)")
-    ax.set_title(f"{name}: minimum separation ({series.get('collision_events', 0)} collision events;"
-                 f" clipped at {top:.1f})")
+    events_n = series.get("collision_events", 0)
+    ax.set_title(f"{name}: minimum separation ({events_n} collision events; clipped at {top:.1f})")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
     save(fig, os.path.join(outdir, "separation.png"))
@@ -115,13 +115,12 @@ def draw_run(series, outdir):
         axes[0].plot(t, norm, color=colors[i], lw=1, label=label)
         for k, comp in enumerate((vx, vy, vz)):
             axes[k + 1].plot(t, [abs(x) for x in comp], color=colors[i], lw=1)
-    vmaxes = {tuple(a["v_max"]) for a in agents}
-    for vm in vmaxes:
+    vmaxes = sorted({tuple(a["v_max"]) for a in agents})
+    for n, vm in enumerate(vmaxes):
         axes[0].axhline(math.sqrt(sum(x * x for x in vm)), color="k", ls=":", lw=1,
-                        label="|v_max| (all axes at their limit)" if vm == next(iter(vmaxes)) else None)
+                        label="|v_max| (all axes at their limit)" if n == 0 else None)
         for k in range(3):
-            axes[k + 1].axhline(vm[k], color="k", ls="--", lw=1,
-                                label="v_max" if vm == next(iter(vmaxes)) else None)
+            axes[k + 1].axhline(vm[k], color="k", ls="--", lw=1, label="v_max" if n == 0 else None)
     for k, lab in enumerate(("‖v‖ (m/s)", "|v_x| (m/s)", "|v_y| (m/s)", "|v_z| (m/s)")):
         axes[k].set_ylabel(lab)
         axes[k].grid(alpha=0.3)

@@ -1266,7 +1266,8 @@ TEST(Series, BadInputIsAnError) {
   opt.step = 0.01;
   EXPECT_EQ(computeSeries(s, flown, 1.0, 0.0, opt).error, "time window ends before it begins");
   EXPECT_EQ(computeSeries(s, flown, 0.0, kNaNd, opt).error, "time window is not finite");
-  EXPECT_EQ(computeSeries(s, {}, 0.0, 1.0, opt).error, "0 flown paths for 1 agents in the scenario");
+  EXPECT_EQ(computeSeries(s, {}, 0.0, 1.0, opt).error,
+            "0 flown paths for 1 agents in the scenario");
   opt.max_samples = 50;
   const RunSeries big = computeSeries(s, flown, 0.0, 1.0, opt);
   EXPECT_NE(big.error.find("more than 50 samples"), std::string::npos) << big.error;
