@@ -52,7 +52,7 @@ check(min(inside) >= e["start"] and max(inside) <= e["end"], "below 1 only insid
 check(len(s["agents"]) == 2 and abs(s["agents"][0]["v"][0][10] - 2.0) < 1e-12, "v_x = 2")
 check(s["agents"][0]["v_max"] == [2.5, 2.5, 1.0], "v_max")
 check(len(s["compute"]) == 2 and len(s["compute"][0]["t"]) == 30, "30 iterations per agent")
-check(s["agent_static"] if False else all(v is not None for v in s["separation"]["agent_static"]), "static series")
+check(all(v is not None for v in s["separation"]["agent_static"]), "an agent-static value at every sample")
 sys.exit(0 if ok else 1)
 PY
 [[ -s "$work/run/run.mcap" ]] || fail "no run.mcap"
