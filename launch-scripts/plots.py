@@ -156,23 +156,28 @@ def draw_run(series, outdir):
 
 def draw_faults(data, outdir):
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for mode, color in (("mader", "tab:orange"), ("robust", "tab:blue")):
+    delays = [c["delay_ms"] for c in data["cells"]]
+    styles = (("mader", "tab:orange", "s--", (4, -12)), ("robust", "tab:blue", "o-", (4, 5)))
+    for mode, color, style, offset in styles:
         cells = [c for c in data["cells"] if c["mode"] == mode]
         if not cells:
             continue
         x = [c["delay_ms"] for c in cells]
         y = [c["collision_free_percent"] for c in cells]
-        ax.plot(x, y, "o-", color=color, label=f"{mode} mode")
+        ax.plot(x, y, style, color=color, mfc="none" if mode == "mader" else color,
+                ms=11 if mode == "mader" else 6,
+                label=f"{mode} mode")
         for c in cells:
-            ax.annotate(f"{c['collision_free_runs']}/{c['runs']}", (c["delay_ms"],
-                        c["collision_free_percent"]), textcoords="offset points", xytext=(4, 4),
-                        fontsize=7, color=color)
-    ax.set_ylim(-5, 105)
+            ax.annotate(f"{c['collision_free_runs']}/{c['runs']}",
+                        (c["delay_ms"], c["collision_free_percent"]), textcoords="offset points",
+                        xytext=offset, fontsize=7, color=color)
+    ax.set_xlim(min(delays) - 25, max(delays) + 25)
+    ax.set_ylim(-5, 108)
     ax.set_xlabel("delay on the messages between agents (ms)")
     ax.set_ylabel("collision-free runs (%)")
-    ax.set_title("Collision-free runs against delay (10 agents, circle of 10 m)")
+    ax.set_title("Collision-free runs against delay (faults.sh: 10 agents, circle of 10 m)")
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(loc="lower left")
     save(fig, os.path.join(outdir, "faults_delay.png"))
 
 
