@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the project builds with, when run as root and something is
-# missing. Sourced or run by test.sh and demo.sh.
+# missing. Sourced or run by test.sh and demo.sh. python3-matplotlib draws the plots
+# (launch-scripts/plots.py); nodejs and npm read run.mcap back in the plots test.
 set -euo pipefail
 
 MADER_PACKAGES=(
@@ -10,6 +11,7 @@ MADER_PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   libnetfilter-queue-dev iptables iproute2
   chromium  # the replay page's browser test (tests/integration/replay_browser.sh)
+  python3-matplotlib nodejs  # the figures (launch-scripts/plots.py) and run.mcap's read-back test
 )
 
 missing=()
@@ -18,6 +20,9 @@ for p in "${MADER_PACKAGES[@]}"; do
     missing+=("$p")
   fi
 done
+# npm (the MCAP reader of the plots test, tests/mcap): Debian's package, unless a nodejs that
+# brings its own npm is there.
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 
 if ((${#missing[@]} > 0)); then
   if [[ $(id -u) -eq 0 ]]; then

@@ -91,6 +91,7 @@ foreach(spec
     "mader-monitor|--timeout"
     "mader-summary"
     "mader-replay|--step"
+    "mader-plots|--step"
     "mader-bench|--problems")
   string(REPLACE "|" ";" args "${spec}")
   list(POP_FRONT args program)
@@ -154,3 +155,14 @@ add_test(NAME replay_browser
                  $<TARGET_FILE:replay_fixture> $<TARGET_FILE:mader-replay>
                  ${CMAKE_BINARY_DIR}/replay_browser)
 set_tests_properties(replay_browser PROPERTIES TIMEOUT 180)
+# The figures and run.mcap of a synthetic run (tests/integration/plots_fixture.cpp): mader-plots
+# writes the series and run.mcap, plots.py the PNGs, @mcap/core (npm ci into the build folder,
+# from tests/mcap) reads run.mcap back; the sweep figures from synthetic sweep folders. Fails,
+# not skips, without node, npm or python3-matplotlib.
+add_executable(plots_fixture integration/plots_fixture.cpp)
+target_link_libraries(plots_fixture PRIVATE mader_monitor_core mader_scenario)
+add_test(NAME plots_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/plots_run.sh
+                 $<TARGET_FILE:plots_fixture> $<TARGET_FILE:mader-plots>
+                 ${CMAKE_BINARY_DIR}/plots_integration)
+set_tests_properties(plots_integration PROPERTIES TIMEOUT 300)
