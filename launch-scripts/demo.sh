@@ -8,4 +8,11 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/launch-scripts/build.sh" >/dev/null
 out="$root/out/demo-$(date +%Y%m%d-%H%M%S)"
-exec bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/demo.yaml" --out "$out" "$@"
+rc=0
+bash "$root/launch-scripts/swap.sh" --scenario "$root/launch-scripts/scenarios/demo.yaml" --out "$out" "$@" || rc=$?
+# Where to look at the run (docs/replay.md, docs/plots.md).
+echo "demo: report   $out/report.json"
+[[ -s "$out/replay.html" ]] && echo "demo: replay   $out/replay.html (open it in a browser)"
+for f in "$out"/plots/*.png; do [[ -s "$f" ]] && echo "demo: plot     $f"; done
+[[ -s "$out/run.mcap" ]] && echo "demo: Foxglove $out/run.mcap"
+exit "$rc"
