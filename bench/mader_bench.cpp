@@ -64,6 +64,24 @@ void printRejections(const std::vector<std::string>& labels,
   std::fflush(stdout);
 }
 
+bool i_trace(int n) { return n > 0; }
+
+// The optimizer's trace of one problem, to stderr: one line per round (alternating) or AUGLAG
+// outer iteration.
+void printTrace(const char* suite, int index, const PlanResult& r) {
+  const OptimizerResult& o = r.optimizer;
+  std::fprintf(stderr, "trace %s #%d: %s, initial violation %.3g, %d evaluations, cost %.6g%s\n",
+               suite, index, o.message.c_str(), o.initial_violation, o.evaluations, o.cost,
+               r.used_search_guess ? " (search path flown)" : "");
+  for (const OptimizerTraceLine& l : o.trace) {
+    std::fprintf(stderr, "  round %d outer %2d  evals %5d  cost %.6g  max_violation %.3g", l.round,
+                 l.outer, l.evaluations, l.cost, l.max_violation);
+    if (l.rho > 0)
+      std::fprintf(stderr, "  rho %.3g  max_mu %.3g  inner %d", l.rho, l.max_multiplier, l.inner_code);
+    std::fprintf(stderr, "\n");
+  }
+}
+
 struct ReplayOptions {
   std::string dir;
   bool dumped_budgets = false;  // the budgets in the files, not the command line's
@@ -221,6 +239,7 @@ int main(int argc, char** argv) {
   double terminal_hold = PlannerOptions().terminal_hold_s;
   std::string json_path;
   bool verbose = false;
+  int trace = 0;
   ReplayOptions ro;
   CLI::App app{
       "Fixed-seed suites of single-iteration planning problems, run for each basis and\n"
@@ -261,7 +280,7 @@ int main(int argc, char** argv) {
         }
         return {};
       },
-      "alt-slsqp,auglag-mma", "the optimizers: alt-slsqp, auglag-mma, mma, slsqp");
+      "alt-slsqp,alt-auglag-mma", "the optimizers: " + optimizerNames());
   cli::addInteger(app, "--problems", &problems, "problems per suite, in [1, 100000]");
   cli::addInteger(app, "--seed", &seed, "the problems' seed");
   cli::addNumber(app, "--search-budget-ms", &search_ms, "the search's budget per problem, > 0");
@@ -271,6 +290,9 @@ int main(int argc, char** argv) {
   cli::addNumber(app, "--terminal-hold", &terminal_hold, "s of terminal hold (the agent uses 1.5)");
   app.add_option("--json", json_path, "write the figures to FILE as JSON")->type_name("FILE");
   app.add_flag("--verbose", verbose, "print every failure to stderr");
+  cli::addInteger(app, "--trace", &trace,
+                  "print the optimizer's trace (per round and AUGLAG outer iteration) of the first "
+                  "N problems of each configuration");
   app.add_option("--problems-from", ro.dir,
                  "replay the planning requests dumped in DIR (mader-agent --dump-failures) instead "
                  "of the suites; the options are the dumped ones")
@@ -299,7 +321,7 @@ int main(int argc, char** argv) {
   json js = {{"problems_per_suite", problems},   {"seed", seed},
              {"search_budget_ms", search_ms},    {"opt_budget_ms", opt_ms},
              {"terminal_hold_s", terminal_hold}, {"suites", json::array()}};
-  std::printf("%-8s %-10s %-11s %5s %8s | %8s %8s %8s | %8s %8s | %8s %8s | %9s  %s\n", "suite",
+  std::printf("%-8s %-10s %-14s %5s %8s | %8s %8s %8s | %8s %8s | %8s %8s | %9s  %s\n", "suite",
               "basis", "optimizer", "N", "success", "tot_med", "tot_p95", "tot_max", "srch_med",
               "srch_p95", "opt_med", "opt_p95", "cost_med", "failures");
   std::vector<std::string> labels;
@@ -313,6 +335,7 @@ int main(int argc, char** argv) {
         o.num_pol = num_pol;
         o.alloc_factor = alloc_factor;
         o.terminal_hold_s = terminal_hold;
+        o.optimizer.trace = i_trace(trace);
         if (std::string e = o.validate(); !e.empty()) {
           std::cerr << "mader-bench: " << e << "\n";
           return 2;
@@ -327,6 +350,7 @@ int main(int argc, char** argv) {
           pb.request.search_budget_s = search_ms * 1e-3;
           pb.request.optimizer_budget_s = opt_ms * 1e-3;
           const PlanResult r = planner.plan(pb.request);
+          if (i < trace) printTrace(bench::toString(suite), i, r);
           rej += r.search.rejections;
           tot.push_back(r.total_ms);
           srch.push_back(r.search_ms);
@@ -350,7 +374,7 @@ int main(int argc, char** argv) {
         const char* names[6] = {"", "invalid", "search", "infeasible", "deadline", "check"};
         for (int k = 1; k < 6; ++k)
           if (reasons[k]) fail << names[k] << "=" << reasons[k] << " ";
-        std::printf("%-8s %-10s %-11s %5d %7.1f%% | %8.2f %8.2f %8.2f | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n",
+        std::printf("%-8s %-10s %-14s %5d %7.1f%% | %8.2f %8.2f %8.2f | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n",
                     bench::toString(suite), toString(basis), toString(kind), problems,
                     100.0 * ok / problems, st.median, st.p95, st.max, ss.median, ss.p95,
                     so.median, so.p95, sc.median, fail.str().c_str());

@@ -19,17 +19,32 @@ const char* toString(OptimizerKind k) {
     case OptimizerKind::kMma: return "mma";
     case OptimizerKind::kSlsqp: return "slsqp";
     case OptimizerKind::kAlternating: return "alt-slsqp";
+    case OptimizerKind::kAlternatingAuglagMma: return "alt-auglag-mma";
   }
   return "unknown";
 }
 
+const std::vector<OptimizerKind>& allOptimizers() {
+  static const std::vector<OptimizerKind> all = {
+      OptimizerKind::kAlternating, OptimizerKind::kAlternatingAuglagMma, OptimizerKind::kAuglagMma,
+      OptimizerKind::kMma, OptimizerKind::kSlsqp};
+  return all;
+}
+
+std::string optimizerNames() {
+  std::string out;
+  for (OptimizerKind k : allOptimizers()) out += (out.empty() ? "" : ", ") + std::string(toString(k));
+  return out;
+}
+
 bool parseOptimizer(const std::string& s, OptimizerKind* out) {
-  if (s == "auglag-mma") *out = OptimizerKind::kAuglagMma;
-  else if (s == "mma") *out = OptimizerKind::kMma;
-  else if (s == "slsqp") *out = OptimizerKind::kSlsqp;
-  else if (s == "alt-slsqp") *out = OptimizerKind::kAlternating;
-  else return false;
-  return true;
+  for (OptimizerKind k : allOptimizers()) {
+    if (s == toString(k)) {
+      *out = k;
+      return true;
+    }
+  }
+  return false;
 }
 
 TrajectoryNlp::TrajectoryNlp(const OptimizerProblem& p, const OptimizerOptions& o)
@@ -185,20 +200,8 @@ void TrajectoryNlp::evalConstraints(const double* x, double* c, double* jac, boo
     }
   }
   // 2. sphere S: (||p||^2 - r^2) / r^2 <= 0
-  const double r2 = p_.radius * p_.radius;
-  for (int j = 0; j < p_.num_pol; ++j) {
-    for (int kk = 0; kk < 4; ++kk, ++row) {
-      const Vec3 v = P[j].col(kk);
-      c[row] = (v.squaredNorm() - r2) / r2;
-      if (jac) {
-        for (int m = 0; m < 4; ++m) {
-          const int b = var(j + m);
-          if (b < 0) continue;
-          for (int a = 0; a < 3; ++a) J(row, 3 * b + a) += 2.0 * v[a] * maps_.pos[j](m, kk) / r2;
-        }
-      }
-    }
-  }
+  sphereBlock(P, c + row, jac ? jac + static_cast<size_t>(row) * ncols : nullptr, ncols);
+  row += 4 * p_.num_pol;
   // 3. velocity: (+-v_a - vmax_a) / vmax_a <= 0 on the basis velocity points
   const Vec3 vmax = p_.v_max * (1.0 - o_.limit_margin);
   for (int j = 0; j < p_.num_pol; ++j) {
@@ -267,12 +270,61 @@ void TrajectoryNlp::evalConstraints(const double* x, double* c, double* jac, boo
   }
 }
 
+void TrajectoryNlp::sphereBlock(const std::vector<Mat34>& P, double* c, double* jac,
+                                int ncols) const {
+  const double r2 = p_.radius * p_.radius;
+  int row = 0;
+  for (int j = 0; j < p_.num_pol; ++j) {
+    for (int kk = 0; kk < 4; ++kk, ++row) {
+      const Vec3 v = P[j].col(kk);
+      c[row] = (v.squaredNorm() - r2) / r2;
+      if (jac) {
+        for (int m = 0; m < 4; ++m) {
+          const int b = var(j + m);
+          if (b < 0) continue;
+          for (int a = 0; a < 3; ++a)
+            jac[static_cast<size_t>(row) * ncols + 3 * b + a] += 2.0 * v[a] * maps_.pos[j](m, kk) / r2;
+        }
+      }
+    }
+  }
+}
+
+void TrajectoryNlp::sphereRowsQ(const double* x, double* c, double* jac_q) const {
+  std::vector<Vec3> q;
+  controlPoints(x, &q);
+  std::vector<Mat34> P(p_.num_pol);
+  for (int j = 0; j < p_.num_pol; ++j) {
+    Mat34 Q = Mat34::Zero();
+    for (int m = 0; m < 4; ++m) Q.col(m) = q[j + m];
+    P[j] = Q * maps_.pos[j];
+  }
+  if (jac_q != nullptr) std::fill(jac_q, jac_q + static_cast<size_t>(4 * p_.num_pol) * 3 * nfree_, 0.0);
+  sphereBlock(P, c, jac_q, 3 * nfree_);
+}
+
 double TrajectoryNlp::maxViolation(const double* x) const {
   std::vector<double> c(nc_);
   constraints(x, c.data(), nullptr);
   double worst = 0.0;
   for (double v : c) worst = std::max(worst, v);
   return worst;
+}
+
+Eigen::MatrixXd TrajectoryNlp::objectiveHessianAxis() const {
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(nfree_, nfree_);
+  for (int j = 0; j < p_.num_pol; ++j) {
+    for (int m1 = 0; m1 < 4; ++m1) {
+      const int b1 = var(j + m1);
+      if (b1 < 0) continue;
+      for (int m2 = 0; m2 < 4; ++m2) {
+        const int b2 = var(j + m2);
+        if (b2 >= 0) h(b1, b2) += 2.0 * jerk_w_[j][m1] * jerk_w_[j][m2];
+      }
+    }
+  }
+  h(var(n_ - 2), var(n_ - 2)) += 2.0 * p_.omega;
+  return h;
 }
 
 void TrajectoryNlp::bounds(const std::vector<double>& x0, std::vector<double>* lb,
@@ -304,6 +356,8 @@ struct Callback {
   double last_f = HUGE_VAL;
   std::vector<double> last_x;
   double f_scale = 1.0;  // the objective is divided by its value at the initial guess
+  std::vector<OptimizerTraceLine>* trace = nullptr;  // AUGLAG's outer iterations, when traced
+  bool pending_violation = false;
 };
 
 double objectiveCb(unsigned n, const double* x, double* grad, void* data) {
@@ -312,10 +366,18 @@ double objectiveCb(unsigned n, const double* x, double* grad, void* data) {
     cb->timed_out = true;
     throw nlopt::forced_stop();
   }
-  ++cb->evals;
+  if (grad != nullptr) ++cb->evals;
   const double f = cb->nlp->objective(x, grad) * cb->f_scale;
   if (grad != nullptr)
     for (unsigned i = 0; i < n; ++i) grad[i] *= cb->f_scale;
+  if (grad == nullptr && cb->trace != nullptr) {
+    OptimizerTraceLine line;
+    line.outer = static_cast<int>(cb->trace->size());
+    line.evaluations = cb->evals;
+    line.cost = f / cb->f_scale;
+    cb->trace->push_back(line);
+    cb->pending_violation = true;
+  }
   cb->last_f = f;
   cb->last_x.assign(x, x + n);
   return f;
@@ -327,6 +389,10 @@ void constraintCb(unsigned m, double* result, unsigned n, const double* x, doubl
   cb->nlp->constraints(x, result, grad);
   double worst = 0.0;
   for (unsigned i = 0; i < m; ++i) worst = std::max(worst, result[i]);
+  if (grad == nullptr && cb->pending_violation && !cb->trace->empty()) {
+    cb->trace->back().max_violation = worst;
+    cb->pending_violation = false;
+  }
   if (worst <= cb->tol) {
     const double f = cb->nlp->objective(x, nullptr);
     if (f < cb->best_f) {
@@ -350,19 +416,32 @@ struct QStep {
   double f_scale = 1.0;
   std::chrono::steady_clock::time_point deadline;
   bool timed_out = false;
-  int evals = 0;
+  int evals = 0;  // evaluations with a gradient
   double tol = 0.0;
   std::vector<double> best_xq;
   double best_f = HUGE_VAL;
+
+  void checkDeadline() {
+    if (std::chrono::steady_clock::now() > deadline) {
+      timed_out = true;
+      throw nlopt::forced_stop();
+    }
+  }
+  // Keeps xq (control points, already in `full`) when its worst row is within tol.
+  void consider(const double* xq, double worst) {
+    if (worst > tol) return;
+    const double f = nlp->objective(full.data(), nullptr);
+    if (f < best_f) {
+      best_f = f;
+      best_xq.assign(xq, xq + nq);
+    }
+  }
 };
 
 double qObjective(unsigned n, const double* xq, double* grad, void* data) {
   auto* s = static_cast<QStep*>(data);
-  if (std::chrono::steady_clock::now() > s->deadline) {
-    s->timed_out = true;
-    throw nlopt::forced_stop();
-  }
-  ++s->evals;
+  s->checkDeadline();
+  if (grad) ++s->evals;
   std::copy(xq, xq + n, s->full.begin());
   std::vector<double> g(grad ? s->full.size() : 0);
   const double f = s->nlp->objective(s->full.data(), grad ? g.data() : nullptr);
@@ -381,14 +460,261 @@ void qConstraints(unsigned m, double* result, unsigned n, const double* xq, doub
     result[r] -= s->shift[r];
     worst = std::max(worst, result[r]);
   }
-  if (worst <= s->tol) {
-    const double f = s->nlp->objective(s->full.data(), nullptr);
-    if (f < s->best_f) {
-      s->best_f = f;
-      s->best_xq.assign(xq, xq + n);
-    }
-  }
+  s->consider(xq, worst);
 }
+
+// The step by NLopt SLSQP from xq (within [lb, ub]); returns NLopt's code.
+int slsqpStep(QStep* st, std::vector<double> xq, const std::vector<double>& lb,
+              const std::vector<double>& ub, const OptimizerOptions& o) {
+  nlopt::opt opt(nlopt::LD_SLSQP, st->nq);
+  opt.set_lower_bounds(lb);
+  opt.set_upper_bounds(ub);
+  opt.set_min_objective(qObjective, st);
+  opt.add_inequality_mconstraint(qConstraints, st,
+                                 std::vector<double>(st->shift.size(), o.feasibility_tol * 0.1));
+  opt.set_xtol_rel(o.xtol_rel);
+  opt.set_ftol_rel(o.ftol_rel);
+  opt.set_maxeval(o.alternating_evaluations);
+  double f = 0.0;
+  return static_cast<int>(opt.optimize(xq, f));
+}
+
+// The same step by an augmented Lagrangian whose subproblems NLopt's LD_MMA solves
+// (docs/planner.md, decision 13). The step is a convex problem, and it is posed so that MMA, a
+// method of separable (diagonal) approximations, sees it well conditioned:
+//  - variables z = L^T q per axis, L L^T the objective's Hessian over one axis: the objective
+//    is 1/2 |z - z*|^2 + const, z* = z - grad f(z) from any z;
+//  - every row divided by the norm of its gradient in z (times 1/sqrt(f_scale)): a signed
+//    distance, so the penalty's curvature along a row is rho times the objective's;
+//  - every row but the sphere's is affine in z: it is evaluated from its value and gradient at
+//    the step's first point, and only the rows in the penalty contribute a gradient;
+//  - the box z0 +- |z* - z0| contains the answer (the projection of z* onto a convex set that
+//    holds z0 is no farther from z0 than z* is), and half its width is MMA's first move limit.
+// The outer loop is the PHR method with the Birgin-Martinez rules NLopt's AUGLAG uses
+// (mu <- max(0, mu + rho c); rho *= 10 when the infeasibility-complementarity measure did not
+// halve), from rho0 = kAlRho0 and mu = 0; it ends when every row is within its tolerance and
+// the measure is, or at the evaluation cap.
+constexpr double kAlRho0 = 1e3;
+constexpr int kAlMaxOuter = 50;
+
+class AlStep {
+ public:
+  AlStep(QStep* st, const Eigen::MatrixXd& w) : st_(st), w_(w), nf_(st->nq / 3) {}
+
+  int solve(const std::vector<double>& xq, const std::vector<double>& lb,
+            const std::vector<double>& ub, const OptimizerOptions& o, int round,
+            std::vector<OptimizerTraceLine>* trace) {
+    const int n = st_->nq;
+    const int m = static_cast<int>(st_->shift.size());
+    // First point and its box in z.
+    const Eigen::MatrixXd lt = w_.inverse();  // L^T
+    z0_.assign(n, 0.0);
+    std::vector<double> zlb(n), zub(n);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < nf_; ++b) {
+        double lo = 0.0, hi = 0.0, z = 0.0;
+        for (int c = 0; c < nf_; ++c) {
+          const double e1 = lt(b, c) * lb[3 * c + a], e2 = lt(b, c) * ub[3 * c + a];
+          lo += std::min(e1, e2);
+          hi += std::max(e1, e2);
+          z += lt(b, c) * xq[3 * c + a];
+        }
+        z0_[3 * b + a] = z;
+        zlb[3 * b + a] = lo;
+        zub[3 * b + a] = hi;
+      }
+    // Rows and gradients at z0, unscaled.
+    toQ(z0_.data());
+    std::vector<double> gq(n);
+    {
+      std::vector<double> g(st_->full.size());
+      st_->nlp->objective(st_->full.data(), g.data());
+      std::copy(g.begin(), g.begin() + n, gq.begin());
+    }
+    std::vector<double> gz = toZ(gq);
+    double d2 = 0.0;
+    for (double x : gz) d2 += x * x;
+    const double d = std::sqrt(d2);
+    if (!(d > 1e-12)) {  // z0 is the unconstrained minimum, hence the answer
+      st_->consider(xq.data(), 0.0);
+      return 0;
+    }
+    for (int i = 0; i < n; ++i) {
+      zlb[i] = std::max(zlb[i], z0_[i] - d);
+      zub[i] = std::min(zub[i], z0_[i] + d);
+    }
+    c0_.resize(m);
+    std::vector<double> jq(static_cast<size_t>(m) * n);
+    st_->nlp->constraintsQ(st_->full.data(), c0_.data(), jq.data());
+    j0_.resize(static_cast<size_t>(m) * n);
+    scale_.assign(m, 1.0);
+    for (int r = 0; r < m; ++r) {
+      c0_[r] -= st_->shift[r];
+      whitenRow(&jq[static_cast<size_t>(r) * n], &j0_[static_cast<size_t>(r) * n]);
+      double n2 = 0.0;
+      for (int i = 0; i < n; ++i) n2 += j0_[static_cast<size_t>(r) * n + i] * j0_[static_cast<size_t>(r) * n + i];
+      if (n2 > 1e-24) scale_[r] = std::sqrt(st_->f_scale / n2);
+      c0_[r] *= scale_[r];
+      for (int i = 0; i < n; ++i) j0_[static_cast<size_t>(r) * n + i] *= scale_[r];
+    }
+    sphere_begin_ = st_->nlp->sphereBeginQ();
+    sphere_count_ = 4 * (nf_ + 2);  // 4 num_pol (num_pol = free points + 2)
+    sc_.resize(sphere_count_);
+    sj_.resize(static_cast<size_t>(sphere_count_) * n);
+    sjz_.resize(sj_.size());
+    c_.resize(m);
+    tol_ = o.feasibility_tol * 0.1;
+    // Rows that cannot reach zero anywhere in the box are left out of the penalty: an affine
+    // row's largest value over the box is c0 + sum_i |J_i| (half-width); the sphere's rows are
+    // always kept.
+    live_.clear();
+    for (int r = 0; r < m; ++r) {
+      const bool sphere = r >= sphere_begin_ && r < sphere_begin_ + sphere_count_;
+      double reach = c0_[r];  // the row at the box corner farthest along its gradient
+      for (int i = 0; i < n; ++i) {
+        const double g = j0_[static_cast<size_t>(r) * n + i];
+        reach += g * ((g > 0 ? zub[i] : zlb[i]) - z0_[i]);
+      }
+      if (sphere || reach > -tol_ * scale_[r]) live_.push_back(r);
+    }
+
+    mu_.assign(m, 0.0);
+    rho_ = kAlRho0;
+    std::vector<double> z = z0_;
+    double icm_prev = HUGE_VAL;
+    int code = 0;
+    for (int k = 0; k < kAlMaxOuter && st_->evals < o.max_evaluations; ++k) {
+      nlopt::opt local(nlopt::LD_MMA, n);
+      local.set_lower_bounds(zlb);
+      local.set_upper_bounds(zub);
+      local.set_min_objective(&AlStep::lagrangian, this);
+      local.set_xtol_rel(o.xtol_rel);
+      local.set_ftol_rel(o.ftol_rel);
+      local.set_maxeval(std::min(o.local_max_evaluations, o.max_evaluations - st_->evals));
+      double value = 0.0;
+      try {
+        code = static_cast<int>(local.optimize(z, value));
+      } catch (const nlopt::roundoff_limited&) {
+        code = static_cast<int>(nlopt::ROUNDOFF_LIMITED);
+      }
+      // Multipliers and penalty, at the subproblem's answer.
+      const double worst = rows(z.data(), false);
+      double icm = 0.0;
+      bool feasible = true;
+      double mu_max = 0.0;
+      for (int r : live_) {
+        icm = std::max(icm, std::abs(std::max(c_[r], -mu_[r] / rho_)) / scale_[r]);
+        feasible = feasible && c_[r] <= tol_ * scale_[r];
+        mu_[r] = std::max(0.0, mu_[r] + rho_ * c_[r]);
+        mu_max = std::max(mu_max, mu_[r]);
+      }
+      if (trace != nullptr) {
+        OptimizerTraceLine line;
+        line.round = round;
+        line.outer = k + 1;
+        line.evaluations = st_->evals;
+        line.cost = st_->nlp->objective(st_->full.data(), nullptr);
+        line.max_violation = worst;
+        line.rho = rho_;
+        line.max_multiplier = mu_max;
+        line.inner_code = code;
+        trace->push_back(line);
+      }
+      if (feasible && icm <= tol_) break;
+      if (icm > 0.5 * icm_prev) rho_ *= 10.0;
+      icm_prev = icm;
+    }
+    return code;
+  }
+
+ private:
+  // z -> control points (into full and xq_).
+  void toQ(const double* z) {
+    xq_.assign(st_->nq, 0.0);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < nf_; ++b) {
+        double acc = 0.0;
+        for (int c = 0; c < nf_; ++c) acc += w_(b, c) * z[3 * c + a];
+        xq_[3 * b + a] = acc;
+      }
+    std::copy(xq_.begin(), xq_.end(), st_->full.begin());
+  }
+  // A gradient over the control points -> over z.
+  std::vector<double> toZ(const std::vector<double>& gq) const {
+    std::vector<double> gz(gq.size());
+    whitenRow(gq.data(), gz.data());
+    return gz;
+  }
+  void whitenRow(const double* gq, double* gz) const {
+    for (int a = 0; a < 3; ++a)
+      for (int c = 0; c < nf_; ++c) {
+        double acc = 0.0;
+        for (int b = 0; b < nf_; ++b) acc += w_(b, c) * gq[3 * b + a];
+        gz[3 * c + a] = acc;
+      }
+  }
+  // The scaled rows at z into c_ (affine rows from z0, the sphere's exactly; with `gradient`
+  // the sphere's gradients into sjz_); toQ(z) done. Returns the worst unscaled row, and keeps
+  // the point when that is within tolerance.
+  double rows(const double* z, bool gradient) {
+    const int n = st_->nq;
+    const int m = static_cast<int>(c_.size());
+    toQ(z);
+    for (int r : live_) {
+      const double* jr = &j0_[static_cast<size_t>(r) * n];
+      double acc = c0_[r];
+      for (int i = 0; i < n; ++i) acc += jr[i] * (z[i] - z0_[i]);
+      c_[r] = acc;
+    }
+    st_->nlp->sphereRowsQ(st_->full.data(), sc_.data(), gradient ? sj_.data() : nullptr);
+    for (int k = 0; k < sphere_count_; ++k) {
+      const int r = sphere_begin_ + k;
+      c_[r] = (sc_[k] - st_->shift[r]) * scale_[r];
+      if (gradient) {
+        whitenRow(&sj_[static_cast<size_t>(k) * n], &sjz_[static_cast<size_t>(k) * n]);
+        for (int i = 0; i < n; ++i) sjz_[static_cast<size_t>(k) * n + i] *= scale_[r];
+      }
+    }
+    double worst = 0.0;
+    for (int r : live_) worst = std::max(worst, c_[r] / scale_[r]);
+    st_->consider(xq_.data(), worst);
+    return worst;
+  }
+  static double lagrangian(unsigned un, const double* z, double* grad, void* data) {
+    auto* self = static_cast<AlStep*>(data);
+    QStep* st = self->st_;
+    st->checkDeadline();
+    const int n = static_cast<int>(un);
+    if (grad) ++st->evals;
+    self->rows(z, grad != nullptr);
+    std::vector<double> g(grad ? st->full.size() : 0);
+    double value = st->nlp->objective(st->full.data(), grad ? g.data() : nullptr) * st->f_scale;
+    if (grad) {
+      for (int i = 0; i < n; ++i) g[i] *= st->f_scale;
+      self->whitenRow(g.data(), grad);
+    }
+    const double rho = self->rho_;
+    for (int r : self->live_) {
+      const double t = self->c_[r] + self->mu_[r] / rho;
+      if (t <= 0.0) continue;
+      value += 0.5 * rho * t * t;
+      if (!grad) continue;
+      const bool sphere = r >= self->sphere_begin_ && r < self->sphere_begin_ + self->sphere_count_;
+      const double* jr = sphere ? &self->sjz_[static_cast<size_t>(r - self->sphere_begin_) * n]
+                                : &self->j0_[static_cast<size_t>(r) * n];
+      for (int i = 0; i < n; ++i) grad[i] += rho * t * jr[i];
+    }
+    return value;
+  }
+
+  QStep* st_;
+  Eigen::MatrixXd w_;  // q_axis = w z_axis, w = L^-T
+  int nf_;
+  std::vector<double> z0_, c0_, j0_, scale_, c_, mu_, xq_, sc_, sj_, sjz_;
+  std::vector<int> live_;  // the rows in the penalty
+  int sphere_begin_ = 0, sphere_count_ = 0;
+  double rho_ = 0.0, tol_ = 0.0;
+};
 
 OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector<Vec3>& q_init,
                                     const std::vector<Plane>& planes_init,
@@ -446,6 +772,20 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
   std::fill(shift.begin(), shift.begin() + 4 * p.pairs.size(), 1.0 - o.alternating_keep);
   const int nq = 3 * nlp.numFreePoints();
   const double f_scale = 1.0 / std::max(1e-9, nlp.objective(x.data(), nullptr));
+  // Whitening (AUGLAG + MMA): L L^T = the objective's Hessian over one axis, w = L^-T.
+  const bool whiten = o.kind == OptimizerKind::kAlternatingAuglagMma;
+  Eigen::MatrixXd w;
+  if (whiten) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(nlp.objectiveHessianAxis());
+    if (llt.info() != Eigen::Success) {
+      res.message = "objective Hessian not positive definite";
+      res.feasible = false;
+      res.q = q_init;
+      res.planes = planes_init;
+      return res;
+    }
+    w = llt.matrixU().solve(Eigen::MatrixXd::Identity(nq / 3, nq / 3));  // U = L^T, w = U^-1
+  }
   int evals = 0;
   res.message = "converged";
   for (int round = 0; round < o.alternating_rounds; ++round) {
@@ -476,17 +816,19 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
       }
     }
     try {
-      nlopt::opt opt(nlopt::LD_SLSQP, nq);
-      opt.set_lower_bounds(lb);
-      opt.set_upper_bounds(ub);
-      opt.set_min_objective(qObjective, &st);
-      opt.add_inequality_mconstraint(qConstraints, &st,
-                                     std::vector<double>(shift.size(), o.feasibility_tol * 0.1));
-      opt.set_xtol_rel(o.xtol_rel);
-      opt.set_ftol_rel(o.ftol_rel);
-      opt.set_maxeval(o.alternating_evaluations);
-      double f = 0.0;
-      res.nlopt_code = static_cast<int>(opt.optimize(xq, f));
+      if (whiten) {
+        AlStep step(&st, w);
+        res.nlopt_code = step.solve(xq, lb, ub, o, round, o.trace ? &res.trace : nullptr);
+      } else {
+        res.nlopt_code = slsqpStep(&st, xq, lb, ub, o);
+        if (o.trace) {
+          OptimizerTraceLine line;
+          line.round = round;
+          line.evaluations = st.evals;
+          line.cost = st.best_xq.empty() ? HUGE_VAL : st.best_f;
+          res.trace.push_back(line);
+        }
+      }
     } catch (const nlopt::forced_stop&) {
       res.timed_out = true;
       res.message = "time budget reached";
@@ -528,7 +870,7 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
 OptimizerResult optimizeTrajectory(const OptimizerProblem& p, const std::vector<Vec3>& q_init,
                                    const std::vector<Plane>& planes_init,
                                    const OptimizerOptions& o, double budget_s) {
-  if (o.kind == OptimizerKind::kAlternating) {
+  if (o.kind == OptimizerKind::kAlternating || o.kind == OptimizerKind::kAlternatingAuglagMma) {
     return optimizeAlternating(p, q_init, planes_init, o, budget_s);
   }
   OptimizerResult res;
@@ -543,6 +885,7 @@ OptimizerResult optimizeTrajectory(const OptimizerProblem& p, const std::vector<
                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                     std::chrono::duration<double>(std::max(0.0, budget_s)));
   cb.tol = o.feasibility_tol;
+  cb.trace = o.trace && o.kind == OptimizerKind::kAuglagMma ? &res.trace : nullptr;
   // The initial guess itself counts when it is feasible.
   res.initial_violation = nlp.maxViolation(x.data());
   if (res.initial_violation <= o.feasibility_tol) {

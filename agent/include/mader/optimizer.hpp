@@ -23,9 +23,16 @@ enum class OptimizerKind {
   // then the control points by NLopt LD_SLSQP with the planes fixed (a small smooth problem:
   // 3 (n - 4) variables), repeated. Every accepted iterate is feasible and lowers the cost.
   kAlternating,
+  // The same alternation, the control points solved by NLopt AUGLAG with LD_MMA as its local
+  // solver, in whitened coordinates (the objective's Hessian is the identity in them; see
+  // docs/planner.md, decision 13).
+  kAlternatingAuglagMma,
 };
 const char* toString(OptimizerKind k);
 bool parseOptimizer(const std::string& s, OptimizerKind* out);
+const std::vector<OptimizerKind>& allOptimizers();
+// "alt-slsqp, alt-auglag-mma, auglag-mma, mma, slsqp": for help texts and error messages.
+std::string optimizerNames();
 
 struct SeparationPair {
   // 0 .. num_pol - 1: an interval of the plan; num_pol: the terminal rest point q_{n-2}
@@ -75,6 +82,22 @@ struct OptimizerOptions {
   int alternating_rounds = 6;
   int alternating_evaluations = 60;
   double alternating_keep = 0.05;
+  // Fill OptimizerResult::trace (a diagnostic: not part of a plan dump).
+  bool trace = false;
+};
+
+// One line of the optimizer's trace. AUGLAG's outer iterations are seen as the evaluations it
+// makes without a gradient after each subproblem (and once before the first); the other
+// solvers give one line per round (alternating) or one in all (joint).
+struct OptimizerTraceLine {
+  int round = 0;        // alternating round (0 for the joint solvers)
+  int outer = 0;        // AUGLAG outer iteration within the round (0: its initial point)
+  int evaluations = 0;  // objective evaluations with a gradient so far in this round
+  double cost = 0.0;    // objective, unscaled
+  double max_violation = 0.0;  // worst row of the problem being solved (the round's rows)
+  double rho = 0.0;            // the penalty of the subproblem that ended here (when known)
+  double max_multiplier = 0.0; // the largest multiplier after it (when known)
+  int inner_code = 0;          // NLopt's code for that subproblem (when known)
 };
 
 struct OptimizerResult {
@@ -88,6 +111,7 @@ struct OptimizerResult {
   int evaluations = 0;
   int nlopt_code = 0;
   std::string message;
+  std::vector<OptimizerTraceLine> trace;  // when OptimizerOptions::trace
 };
 
 // The nonlinear program, exposed so its gradients can be tested. Internally positions are
@@ -117,6 +141,11 @@ class TrajectoryNlp {
   int numQRows() const { return 4 * static_cast<int>(p_.pairs.size()) + nc_ - sep_end_; }
   void constraintsQ(const double* x, double* c, double* jac_q) const;
 
+  // Only the sphere rows of constraintsQ (the only ones not linear in the control points):
+  // rows [sphereBeginQ(), sphereBeginQ() + 4 num_pol) of it, same Jacobian layout.
+  int sphereBeginQ() const { return 4 * static_cast<int>(p_.pairs.size()); }
+  void sphereRowsQ(const double* x, double* c, double* jac_q) const;
+
   // Constraint rows come in families, in this order: [0, sepEnd) plane separation,
   // [sepEnd, sphereEnd) sphere, [sphereEnd, velocityEnd) velocity, [velocityEnd,
   // accelerationEnd) acceleration, [accelerationEnd, numConstraints()) workspace: per
@@ -127,6 +156,10 @@ class TrajectoryNlp {
   int velocityEnd() const { return sphereEnd() + 18 * p_.num_pol; }
   int accelerationEnd() const { return velocityEnd() + 6 * (n_ - 2); }
 
+  // The objective is quadratic in the free control points and the same on every axis: its
+  // Hessian over one axis (numFreePoints() x numFreePoints(), free points in order).
+  Eigen::MatrixXd objectiveHessianAxis() const;
+
   // Bounds on the variables for the solver.
   void bounds(const std::vector<double>& x0, std::vector<double>* lb, std::vector<double>* ub) const;
 
@@ -134,6 +167,9 @@ class TrajectoryNlp {
   int var(int i) const;  // variable block of control point i, -1 when fixed
   void evalConstraints(const double* x, double* c, double* jac, bool q_only) const;
   void controlPoints(const double* x, std::vector<Vec3>* q) const;
+  // The sphere rows from the position points P (intervals first), into c and, when jac is not
+  // null, added into jac (row-major, ncols columns, the control points' columns first).
+  void sphereBlock(const std::vector<Mat34>& P, double* c, double* jac, int ncols) const;
 
   OptimizerProblem p_;
   OptimizerOptions o_;

@@ -303,7 +303,7 @@ void read(const json& v, Basis& x, const std::string& path) {
 }
 void read(const json& v, OptimizerKind& x, const std::string& path) {
   if (!v.is_string() || !parseOptimizer(v.get<std::string>(), &x))
-    fail(path, expectedName(v, "alt-slsqp, auglag-mma, mma, slsqp"));
+    fail(path, expectedName(v, optimizerNames()));
 }
 void read(const json& v, OtherTrajectory::Kind& x, const std::string& path) {
   for (auto k : {OtherTrajectory::Kind::kAgent, OtherTrajectory::Kind::kDynamicObstacle}) {

@@ -158,7 +158,7 @@ const std::vector<Setting>& settings() {
            if (!parseBasis(x, &a->planner.basis)) return "unknown basis '" + x + "'";
            return {};
          }},
-        {"optimizer", "optimizer: alt-slsqp, auglag-mma, mma or slsqp",
+        {"optimizer", "optimizer: " + optimizerNames(),
          [](const std::string& x, A* a) -> std::string {
            if (!parseOptimizer(x, &a->planner.optimizer.kind)) return "unknown optimizer '" + x + "'";
            return {};
