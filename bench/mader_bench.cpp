@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -21,6 +22,7 @@
 #include "mader_cli/cli.hpp"
 #include "mader_io/plan_json.hpp"
 #include "problems.hpp"
+#include "reference.hpp"
 
 using namespace mader;
 using json = nlohmann::ordered_json;
@@ -80,6 +82,86 @@ void printTrace(const char* suite, int index, const PlanResult& r) {
       std::fprintf(stderr, "  rho %.3g  max_mu %.3g  inner %d", l.rho, l.max_multiplier, l.inner_code);
     std::fprintf(stderr, "\n");
   }
+}
+
+// The converged reference (reference.hpp): how it is computed and where it is read.
+struct RefOptions {
+  std::string make_path;  // --make-reference: compute and merge into this file
+  std::string read_path;  // --reference: report ratios to this file
+  std::vector<OptimizerKind> backends = {OptimizerKind::kAlternating,
+                                         OptimizerKind::kAlternatingAuglagMma};
+  double budget_ms = 2000;
+  double search_ms = 30;
+};
+
+// The options of a long run: the backend, its evaluation caps lifted.
+PlannerOptions longRun(PlannerOptions o, OptimizerKind kind) {
+  o.optimizer.kind = kind;
+  o.optimizer.alternating_rounds = 1000;
+  o.optimizer.alternating_evaluations = 10000;
+  o.optimizer.max_evaluations = 1000000;
+  o.optimizer.local_max_evaluations = 1000;
+  return o;
+}
+
+// The best cost of the long runs of every backend from the request's search start; NaN and ""
+// when none is accepted.
+template <class Accept>
+std::pair<double, std::string> bestLongRun(PlanRequest req, const PlannerOptions& base,
+                                           const RefOptions& rf, Accept accept) {
+  req.search_budget_s = rf.search_ms * 1e-3;  // the runs' own: the same search start
+  req.optimizer_budget_s = rf.budget_ms * 1e-3;
+  double best = std::numeric_limits<double>::quiet_NaN();
+  std::string by;
+  for (OptimizerKind k : rf.backends) {
+    const PlannerOptions o = longRun(base, k);
+    Planner planner(o);
+    const PlanResult r = planner.plan(req);
+    if (r.status != PlanStatus::kSuccess || !accept(r, o)) continue;
+    if (!(r.cost >= best)) {  // also when best is NaN
+      best = r.cost;
+      by = toString(k);
+    }
+  }
+  return {best, by};
+}
+
+std::string referenceSettings(const RefOptions& rf) {
+  std::string names;
+  for (OptimizerKind k : rf.backends) names += (names.empty() ? "" : ",") + std::string(toString(k));
+  std::ostringstream s;
+  s << "backends " << names << "; search budget " << rf.search_ms << " ms, optimizer budget "
+    << rf.budget_ms << " ms; caps: 1000 rounds, 10000 SLSQP evaluations per round, 1e6 "
+    << "evaluations, 1000 per AUGLAG subproblem";
+  return s.str();
+}
+
+// One line of the ratio table.
+struct RatioRow {
+  std::string label, optimizer;
+  std::vector<double> ratios;
+};
+
+void printRatios(const std::string& path, const std::vector<RatioRow>& rows, json* js) {
+  std::printf("\ncost / converged reference (%s); a failure counts as +inf\n", path.c_str());
+  std::printf("%-28s %-14s %6s %9s %9s %9s %8s\n", "problems", "optimizer", "N_ref", "ratio_med",
+              "ratio_p95", "ratio_min", "failures");
+  for (const RatioRow& r : rows) {
+    const bench::RatioSummary s = bench::summarizeRatios(r.ratios);
+    std::printf("%-28s %-14s %6d %9.4f %9.4f %9.4f %8d\n", r.label.c_str(), r.optimizer.c_str(),
+                s.referenced, s.median, s.p95, s.below, s.failures);
+    if (js != nullptr) {
+      auto num = [](double x) -> json { return std::isfinite(x) ? json(x) : json(nullptr); };
+      js->push_back({{"problems", r.label},
+                     {"optimizer", r.optimizer},
+                     {"referenced", s.referenced},
+                     {"failures", s.failures},
+                     {"ratio_median", num(s.median)},
+                     {"ratio_p95", num(s.p95)},
+                     {"ratio_min", num(s.below)}});
+    }
+  }
+  std::fflush(stdout);
 }
 
 struct ReplayOptions {
@@ -225,6 +307,130 @@ int replay(const ReplayOptions& ro) {
   return 0;
 }
 
+// --problems-from with --make-reference or --reference: the dumps as one more suite. Each dump
+// is planned with its own options (the optimizer replaced by each of `kinds`, or as dumped when
+// empty) and the command line's budgets; a success is the planner's own (a dump holds no true
+// motion of the others for a dense check).
+int dumpsAgainstReference(const ReplayOptions& ro, const RefOptions& rf,
+                          const std::vector<OptimizerKind>& kinds, bench::Reference* reference,
+                          const std::string& json_path) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(ro.dir, ec))
+    if (e.path().extension() == ".json") files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  if (ec || files.empty()) {
+    std::cerr << "mader-bench: --problems-from: no .json files in '" << ro.dir << "'\n";
+    return 2;
+  }
+  std::vector<io::PlanDump> dumps;
+  for (const std::string& f : files) {
+    try {
+      dumps.push_back(io::loadPlanDump((fs::path(ro.dir) / f).string()));
+    } catch (const io::PlanJsonError& e) {
+      std::cerr << "mader-bench: " << e.what() << "\n";
+      return 2;
+    }
+    if (const std::string e = dumps.back().options.validate(); !e.empty()) {
+      std::cerr << "mader-bench: " << f << ": options: " << e << "\n";
+      return 2;
+    }
+  }
+  const std::string name = fs::path(ro.dir).lexically_normal().filename().string().empty()
+                               ? fs::path(ro.dir).lexically_normal().parent_path().filename().string()
+                               : fs::path(ro.dir).lexically_normal().filename().string();
+  const std::string key = bench::dumpsKey(name);
+  auto planned = [&](size_t i) {
+    PlanRequest req = dumps[i].request;
+    if (!ro.dumped_budgets) {
+      req.search_budget_s = ro.search_ms * 1e-3;
+      req.optimizer_budget_s = ro.opt_ms * 1e-3;
+    }
+    return req;
+  };
+  if (!rf.make_path.empty()) {
+    bench::ReferenceEntry entry;
+    std::map<std::string, int> by;
+    for (size_t i = 0; i < dumps.size(); ++i) {
+      const auto [cost, who] = bestLongRun(dumps[i].request, dumps[i].options, rf,
+                                           [](const PlanResult&, const PlannerOptions&) { return true; });
+      entry.cost.push_back(cost);
+      entry.by.push_back(who);
+      entry.files.push_back(files[i]);
+      ++by[who.empty() ? "none" : who];
+    }
+    reference->settings["dumps " + name] = referenceSettings(rf);
+    bench::mergeReference(key, entry, reference);
+    if (const std::string e = bench::saveReference(rf.make_path, *reference); !e.empty()) {
+      std::cerr << "mader-bench: " << e << "\n";
+      return 1;
+    }
+    std::printf("reference %s: %zu dumps, best by", key.c_str(), dumps.size());
+    for (const auto& [k, v] : by) std::printf(" %s %d", k.c_str(), v);
+    std::printf("\n");
+    return 0;
+  }
+  const auto it = reference->entries.find(key);
+  if (it == reference->entries.end()) {
+    std::cerr << "mader-bench: --reference: no entry " << key << " in " << rf.read_path << "\n";
+    return 2;
+  }
+  std::map<std::string, double> ref_of;
+  for (size_t i = 0; i < it->second.files.size(); ++i) ref_of[it->second.files[i]] = it->second.cost[i];
+  std::vector<RatioRow> rows;
+  std::printf("%zu dumps from %s, budgets: %s\n", dumps.size(), ro.dir.c_str(),
+              ro.dumped_budgets ? "as dumped" : "command line");
+  std::printf("%-14s %5s %8s | %8s %8s | %8s %8s | %9s  %s\n", "optimizer", "N", "success", "tot_med",
+              "tot_p95", "opt_med", "opt_p95", "cost_med", "failures");
+  const std::vector<std::optional<OptimizerKind>> runs =
+      kinds.empty() ? std::vector<std::optional<OptimizerKind>>{std::nullopt}
+                    : std::vector<std::optional<OptimizerKind>>(kinds.begin(), kinds.end());
+  for (const std::optional<OptimizerKind>& kind : runs) {
+    RatioRow row{key, kind ? toString(*kind) : "as dumped", {}};
+    std::vector<double> tot, opt, cost;
+    std::map<std::string, int> fails;
+    int ok = 0;
+    for (size_t i = 0; i < dumps.size(); ++i) {
+      PlannerOptions o = dumps[i].options;
+      if (kind) o.optimizer.kind = *kind;
+      Planner planner(o);
+      const PlanResult r = planner.plan(planned(i));
+      tot.push_back(r.total_ms);
+      opt.push_back(r.opt_ms);
+      const bool success = r.status == PlanStatus::kSuccess;
+      if (success) {
+        ++ok;
+        cost.push_back(r.cost);
+      } else {
+        ++fails[toString(r.status)];
+      }
+      const auto ri = ref_of.find(files[i]);
+      row.ratios.push_back(bench::costRatio(success, r.cost, ri == ref_of.end()
+                                                                 ? std::numeric_limits<double>::quiet_NaN()
+                                                                 : ri->second));
+    }
+    const Stats st = stats(tot), so = stats(opt), sc = stats(cost);
+    std::ostringstream fail;
+    for (const auto& [k, v] : fails) fail << k << "=" << v << " ";
+    std::printf("%-14s %5zu %7.1f%% | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n", row.optimizer.c_str(),
+                dumps.size(), 100.0 * ok / dumps.size(), st.median, st.p95, so.median, so.p95,
+                sc.median, fail.str().c_str());
+    rows.push_back(row);
+  }
+  json js = {{"problems_from", ro.dir}, {"reference", rf.read_path}, {"ratios", json::array()}};
+  printRatios(rf.read_path, rows, &js["ratios"]);
+  if (!json_path.empty()) {
+    std::ofstream f(json_path);
+    if (!f) {
+      std::cerr << "mader-bench: cannot write " << json_path << "\n";
+      return 1;
+    }
+    f << js.dump() << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -241,6 +447,7 @@ int main(int argc, char** argv) {
   bool verbose = false;
   int trace = 0;
   ReplayOptions ro;
+  RefOptions rf;
   CLI::App app{
       "Fixed-seed suites of single-iteration planning problems, run for each basis and\n"
       "optimizer configuration.",
@@ -293,6 +500,27 @@ int main(int argc, char** argv) {
   cli::addInteger(app, "--trace", &trace,
                   "print the optimizer's trace (per round and AUGLAG outer iteration) of the first "
                   "N problems of each configuration");
+  app.add_option("--make-reference", rf.make_path,
+                 "compute the converged reference of these problems (the best cost of long runs of "
+                 "--reference-optimizers) and merge it into FILE, instead of the runs")
+      ->type_name("FILE");
+  app.add_option("--reference", rf.read_path,
+                 "after the runs, print each configuration's cost as a ratio to the reference in FILE")
+      ->type_name("FILE");
+  cli::addNameList(
+      app, "--reference-optimizers",
+      [&](const std::vector<std::string>& items) -> std::string {
+        rf.backends.clear();
+        for (const std::string& s : items) {
+          OptimizerKind k;
+          if (!parseOptimizer(s, &k)) return "unknown optimizer '" + s + "'";
+          rf.backends.push_back(k);
+        }
+        return {};
+      },
+      "alt-slsqp,alt-auglag-mma", "--make-reference: the backends of the long runs");
+  cli::addNumber(app, "--reference-budget-ms", &rf.budget_ms,
+                 "--make-reference: the optimizer's budget of a long run, >= 2000");
   app.add_option("--problems-from", ro.dir,
                  "replay the planning requests dumped in DIR (mader-agent --dump-failures) instead "
                  "of the suites; the options are the dumped ones")
@@ -309,13 +537,77 @@ int main(int argc, char** argv) {
     return cli::usageError(app, "--budget-scale must be > 0");
   if (ro.dir.empty() && (ro.dumped_budgets || ro.budget_scale != 1.0))
     return cli::usageError(app, "--dumped-budgets and --budget-scale need --problems-from");
+  if (!rf.make_path.empty() && !rf.read_path.empty())
+    return cli::usageError(app, "--make-reference and --reference are separate runs");
+  if (!(rf.budget_ms >= 2000) || !std::isfinite(rf.budget_ms))
+    return cli::usageError(app, "--reference-budget-ms must be >= 2000");
+  bench::Reference reference;
+  if (!rf.read_path.empty()) {
+    if (const std::string e = bench::loadReference(rf.read_path, &reference); !e.empty()) {
+      std::cerr << "mader-bench: --reference: " << e << "\n";
+      return 2;
+    }
+  }
+  if (!rf.make_path.empty()) {
+    std::error_code ec;
+    if (std::filesystem::exists(rf.make_path, ec)) {
+      if (const std::string e = bench::loadReference(rf.make_path, &reference); !e.empty()) {
+        std::cerr << "mader-bench: --make-reference: " << e << "\n";
+        return 2;
+      }
+    }
+  }
+  rf.search_ms = search_ms;
   if (!ro.dir.empty()) {
     ro.search_ms = search_ms;
     ro.opt_ms = opt_ms;
     ro.verbose = verbose;
     ro.json_path = json_path;
-    return replay(ro);
+    if (rf.make_path.empty() && rf.read_path.empty()) return replay(ro);
+    std::vector<OptimizerKind> kinds;
+    if (app.count("--optimizers") > 0) kinds = optimizers;
+    return dumpsAgainstReference(ro, rf, kinds, &reference, json_path);
   }
+  if (!rf.make_path.empty()) {
+    PlannerOptions base;
+    base.num_pol = num_pol;
+    base.alloc_factor = alloc_factor;
+    base.terminal_hold_s = terminal_hold;
+    reference.settings["suites " + std::to_string(problems) + " problems"] = referenceSettings(rf);
+    for (bench::Suite suite : suites) {
+      for (Basis basis : bases) {
+        PlannerOptions o = base;
+        o.basis = basis;
+        if (std::string e = o.validate(); !e.empty()) {
+          std::cerr << "mader-bench: " << e << "\n";
+          return 2;
+        }
+        const std::string key = bench::suiteKey(bench::toString(suite), toString(basis), terminal_hold, seed);
+        bench::ReferenceEntry entry;
+        std::map<std::string, int> by;
+        for (int i = 0; i < problems; ++i) {
+          const bench::Problem pb = bench::makeProblem(suite, seed, i, o);
+          const auto [cost, who] = bestLongRun(pb.request, o, rf, [&](const PlanResult& r, const PlannerOptions& lo) {
+            return bench::checkPlan(pb, r, lo).ok;
+          });
+          entry.cost.push_back(cost);
+          entry.by.push_back(who);
+          ++by[who.empty() ? "none" : who];
+        }
+        bench::mergeReference(key, entry, &reference);
+        if (const std::string e = bench::saveReference(rf.make_path, reference); !e.empty()) {
+          std::cerr << "mader-bench: " << e << "\n";
+          return 1;
+        }
+        std::printf("reference %s: %d problems, best by", key.c_str(), problems);
+        for (const auto& [k, v] : by) std::printf(" %s %d", k.c_str(), v);
+        std::printf("\n");
+        std::fflush(stdout);
+      }
+    }
+    return 0;
+  }
+  std::vector<RatioRow> ratio_rows;
 
   // Keys in the order they were always written.
   json js = {{"problems_per_suite", problems},   {"seed", seed},
@@ -345,6 +637,9 @@ int main(int argc, char** argv) {
         int ok = 0;
         std::vector<int> reasons(6, 0);  // statuses + check failures
         SearchRejections rej;
+        const std::string key = bench::suiteKey(bench::toString(suite), toString(basis), terminal_hold, seed);
+        const auto ref_it = reference.entries.find(key);
+        RatioRow ratio_row{key, toString(kind), {}};
         for (int i = 0; i < problems; ++i) {
           bench::Problem pb = bench::makeProblem(suite, seed, i, o);
           pb.request.search_budget_s = search_ms * 1e-3;
@@ -355,11 +650,13 @@ int main(int argc, char** argv) {
           tot.push_back(r.total_ms);
           srch.push_back(r.search_ms);
           opt.push_back(r.opt_ms);
+          bool flown = false;
           if (r.status == PlanStatus::kSuccess) {
             const bench::CheckResult c = bench::checkPlan(pb, r, o);
             if (c.ok) {
               ++ok;
               cost.push_back(r.cost);
+              flown = true;
             } else {
               ++reasons[5];
               if (verbose) std::fprintf(stderr, "  %s #%d check failed: %s\n", bench::toString(suite), i, c.why.c_str());
@@ -368,7 +665,17 @@ int main(int argc, char** argv) {
             ++reasons[static_cast<int>(r.status)];
             if (verbose) std::fprintf(stderr, "  %s #%d %s: %s\n", bench::toString(suite), i, toString(r.status), r.message.c_str());
           }
+          if (ref_it != reference.entries.end()) {
+            const std::vector<double>& rc = ref_it->second.cost;
+            ratio_row.ratios.push_back(bench::costRatio(
+                flown, r.cost, i < static_cast<int>(rc.size()) ? rc[i] : std::numeric_limits<double>::quiet_NaN()));
+            if (verbose && ratio_row.ratios.back() < 1.0 - 1e-3)
+              std::fprintf(stderr, "  %s #%d %s: cost %.6g, below the reference %.6g (%s)\n",
+                           bench::toString(suite), i, toString(kind), r.cost, rc[i],
+                           ref_it->second.by[i].c_str());
+          }
         }
+        if (ref_it != reference.entries.end()) ratio_rows.push_back(ratio_row);
         const Stats st = stats(tot), ss = stats(srch), so = stats(opt), sc = stats(cost);
         std::ostringstream fail;
         const char* names[6] = {"", "invalid", "search", "infeasible", "deadline", "check"};
@@ -399,6 +706,11 @@ int main(int argc, char** argv) {
     }
   }
   printRejections(labels, rejections);
+  if (!rf.read_path.empty()) {
+    js["reference"] = rf.read_path;
+    js["ratios"] = json::array();
+    printRatios(rf.read_path, ratio_rows, &js["ratios"]);
+  }
   if (!json_path.empty()) {
     std::ofstream f(json_path);
     if (!f) {
