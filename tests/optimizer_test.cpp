@@ -380,8 +380,151 @@ std::vector<Vec3> straightGuess(const OptimizerProblem& p) {
   return q;
 }
 
-const OptimizerKind kKinds[] = {OptimizerKind::kAlternating, OptimizerKind::kMma,
-                                OptimizerKind::kSlsqp, OptimizerKind::kAuglagMma};
+const std::vector<OptimizerKind>& kKinds = allOptimizers();
+
+// The objective is quadratic in the free control points, the same on every axis: its Hessian is
+// the change of its gradient per unit step of one coordinate (exact up to rounding), and a step
+// on one axis does not change the gradient on another.
+TEST(TrajectoryNlp, ObjectiveHessianIsTheGradientsChangePerStep) {
+  auto rng = makeRng(31);
+  for (int it = 0; it < testCount(20); ++it) {
+    std::deque<Points3> hulls;
+    const OptimizerProblem p = randomProblem(rng, 3 + static_cast<int>(rng() % 5), Basis::kMinvo, 0, &hulls);
+    const TrajectoryNlp nlp(p, OptimizerOptions());
+    const Eigen::MatrixXd h = nlp.objectiveHessianAxis();
+    const int nf = nlp.numFreePoints();
+    ASSERT_EQ(h.rows(), nf);
+    ASSERT_EQ(h.cols(), nf);
+    std::vector<double> x(nlp.numVariables());
+    for (double& v : x) v = uniform(rng, -2.0, 2.0);
+    std::vector<double> g0(x.size()), g1(x.size());
+    nlp.objective(x.data(), g0.data());
+    const double step = 0.5;
+    for (int b = 0; b < nf; ++b) {
+      for (int a = 0; a < 3; ++a) {
+        std::vector<double> y = x;
+        y[3 * b + a] += step;
+        nlp.objective(y.data(), g1.data());
+        for (int c = 0; c < nf; ++c) {
+          for (int a2 = 0; a2 < 3; ++a2) {
+            const double dg = (g1[3 * c + a2] - g0[3 * c + a2]) / step;
+            const double want = a2 == a ? h(c, b) : 0.0;
+            EXPECT_NEAR(dg, want, 1e-7 * (1.0 + h.cwiseAbs().maxCoeff())) << "b " << b << " a " << a << " c " << c;
+          }
+        }
+      }
+    }
+    EXPECT_TRUE((h - h.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * h.cwiseAbs().maxCoeff());
+    EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(h).info(), Eigen::Success);
+  }
+}
+
+// One round of either alternation solves the same convex problem (the control points with the
+// planes of the start fixed): both must end at its minimum, found by two different methods.
+TEST(OptimizeTrajectory, BothAlternationsSolveTheSameConvexStep) {
+  auto rng = makeRng(32);
+  std::vector<double> ratios;
+  for (int it = 0; it < testCount(12); ++it) {
+    SCOPED_TRACE(::testing::Message() << "case " << it);
+    OptimizerProblem p;
+    p.num_pol = 4 + static_cast<int>(rng() % 3);
+    p.v_max = randomVec3(rng, 1.5, 4.0);
+    p.a_max = randomVec3(rng, 3.0, 20.0);
+    const Vec3 start = randomVec3(rng, -5.0, 5.0);
+    p.center = start;
+    p.radius = 4.0;
+    p.goal = start + uniform(rng, 2.0, 3.5) * test::randomUnitVec3(rng);
+    p.dt = ((p.goal - start).norm() / p.v_max.minCoeff() + 0.3) / p.num_pol;
+    initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt, &p.q0,
+                         &p.q1, &p.q2);
+    std::deque<Points3> hulls;
+    Box box;
+    box.center = start + 0.5 * (p.goal - start) + randomVec3(rng, -0.6, 0.6);
+    box.half_extent = randomVec3(rng, 0.1, 0.3);
+    hulls.push_back(boxEnclosure(box, Vec3::Constant(0.1)));
+    for (int j = 0; j < p.num_pol; ++j) p.pairs.push_back({j, &hulls.back()});
+    // A feasible start: the slow path that stays at the start (every row holds there when the
+    // box is away from it), with planes from the LP.
+    std::vector<Vec3> q(p.num_pol + 3, p.q2);
+    q[0] = p.q0;
+    q[1] = p.q1;
+    const ClampedBSpline s0(0.0, p.dt, q);
+    SeparatorLP lp;
+    std::vector<Plane> planes(p.pairs.size());
+    bool separable = true;
+    for (size_t k = 0; k < p.pairs.size(); ++k)
+      separable = separable && lp.separate(hulls.back(), s0.positionControlPoints(p.pairs[k].interval, p.basis), &planes[k]);
+    if (!separable) continue;
+    OptimizerOptions o;
+    o.alternating_rounds = 1;
+    o.alternating_evaluations = 1000;
+    o.max_evaluations = 100000;
+    o.local_max_evaluations = 200;
+    {
+      const TrajectoryNlp nlp(p, o);
+      if (nlp.maxViolation(nlp.pack(q, planes).data()) > o.feasibility_tol) continue;  // infeasible start
+    }
+    o.kind = OptimizerKind::kAlternating;
+    const OptimizerResult a = optimizeTrajectory(p, q, planes, o, 10.0);
+    o.kind = OptimizerKind::kAlternatingAuglagMma;
+    const OptimizerResult b = optimizeTrajectory(p, q, planes, o, 10.0);
+    ASSERT_TRUE(a.feasible) << a.message;
+    ASSERT_TRUE(b.feasible) << b.message;
+    EXPECT_FALSE(b.timed_out);
+    // A feasible point of a convex problem cannot end below its minimum (SLSQP's, within the
+    // tolerances); the augmented Lagrangian's subproblems are solved inexactly (MMA within its
+    // evaluation cap), so it may end above it: by how much is bounded here and reported.
+    EXPECT_GE(b.cost, a.cost * (1.0 - 2e-3)) << "alt-slsqp " << a.cost << ", alt-auglag-mma " << b.cost;
+    EXPECT_LE(b.cost, a.cost * 1.2) << "alt-slsqp " << a.cost << ", alt-auglag-mma " << b.cost;
+    ratios.push_back(b.cost / a.cost);
+    expectDenselyFeasible(p, b);
+  }
+  ASSERT_GE(static_cast<int>(ratios.size()), testCount(12) / 2);
+  std::sort(ratios.begin(), ratios.end());
+  const double median = ratios[ratios.size() / 2];
+  EXPECT_LE(median, 1.02) << "median ratio over " << ratios.size() << " steps";
+  std::printf("one convex step, alt-auglag-mma / alt-slsqp cost: median %.4f, max %.4f (%zu steps)\n",
+              median, ratios.back(), ratios.size());
+}
+
+// The trace: off by default; on, one line per outer iteration of each round's augmented
+// Lagrangian with its penalty, rounds in order, and the best cost seen is the result's.
+TEST(OptimizeTrajectory, TraceFollowsTheAugmentedLagrangian) {
+  OptimizerProblem p;
+  p.num_pol = 5;
+  p.dt = 0.6;
+  const Vec3 start(0.0, 0.0, 1.0);
+  initialControlPoints(start, Vec3(0.5, 0.0, 0.0), Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
+  p.goal = start + Vec3(3.5, 0.0, 0.0);
+  p.center = start;
+  p.radius = 4.0;
+  p.v_max = Vec3(3.0, 3.0, 3.0);
+  p.a_max = Vec3(10.0, 10.0, 10.0);
+  const std::vector<Vec3> q = straightGuess(p);
+  OptimizerOptions o;
+  o.kind = OptimizerKind::kAlternatingAuglagMma;
+  EXPECT_TRUE(optimizeTrajectory(p, q, {}, o, 2.0).trace.empty());
+  o.trace = true;
+  const OptimizerResult r = optimizeTrajectory(p, q, {}, o, 2.0);
+  ASSERT_TRUE(r.feasible) << r.message;
+  ASSERT_FALSE(r.trace.empty());
+  double best = HUGE_VAL;
+  for (size_t i = 0; i < r.trace.size(); ++i) {
+    const OptimizerTraceLine& l = r.trace[i];
+    EXPECT_GE(l.rho, 1e3);
+    EXPECT_GE(l.outer, 1);
+    if (i > 0) {
+      EXPECT_GE(l.round, r.trace[i - 1].round);
+      if (l.round == r.trace[i - 1].round) {
+        EXPECT_EQ(l.outer, r.trace[i - 1].outer + 1);
+        EXPECT_GE(l.evaluations, r.trace[i - 1].evaluations);
+        EXPECT_GE(l.rho, r.trace[i - 1].rho);
+      }
+    }
+    if (l.max_violation <= o.feasibility_tol) best = std::min(best, l.cost);
+  }
+  EXPECT_LE(r.cost, best * (1.0 + 1e-9));
+}
 
 // No obstacles, from rest, goal 3 m away inside the sphere: feasible, ends near the goal.
 TEST(OptimizeTrajectory, FreeSpaceReachesTheGoal) {

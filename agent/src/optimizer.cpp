@@ -492,8 +492,9 @@ int slsqpStep(QStep* st, std::vector<double> xq, const std::vector<double>& lb,
 //    holds z0 is no farther from z0 than z* is), and half its width is MMA's first move limit.
 // The outer loop is the PHR method with the Birgin-Martinez rules NLopt's AUGLAG uses
 // (mu <- max(0, mu + rho c); rho *= 10 when the infeasibility-complementarity measure did not
-// halve), from rho0 = kAlRho0 and mu = 0; it ends when every row is within its tolerance and
-// the measure is, or at the evaluation cap.
+// halve), from rho0 = kAlRho0 (relative to the objective's curvature) and mu = 0; it ends when
+// every row is within its tolerance, the measure is too, and the last subproblem ended before
+// its evaluation cap; or at kAlMaxOuter outer iterations, or max_evaluations in all.
 constexpr double kAlRho0 = 1e3;
 constexpr int kAlMaxOuter = 50;
 
@@ -620,7 +621,8 @@ class AlStep {
         line.inner_code = code;
         trace->push_back(line);
       }
-      if (feasible && icm <= tol_) break;
+      // Converged: feasible, complementary, and the subproblem solved (not cut at its cap).
+      if (feasible && icm <= tol_ && code != static_cast<int>(nlopt::MAXEVAL_REACHED)) break;
       if (icm > 0.5 * icm_prev) rho_ *= 10.0;
       icm_prev = icm;
     }
