@@ -660,7 +660,6 @@ class AlStep {
   // the point when that is within tolerance.
   double rows(const double* z, bool gradient) {
     const int n = st_->nq;
-    const int m = static_cast<int>(c_.size());
     toQ(z);
     for (int r : live_) {
       const double* jr = &j0_[static_cast<size_t>(r) * n];
