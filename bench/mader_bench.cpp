@@ -66,7 +66,16 @@ void printRejections(const std::vector<std::string>& labels,
   std::fflush(stdout);
 }
 
-bool i_trace(int n) { return n > 0; }
+// Writes the figures to `path` (nothing when empty); the exit status.
+int writeJson(const std::string& path, const json& js) {
+  if (path.empty()) return 0;
+  std::ofstream f(path);
+  if (!f || !(f << js.dump() << "\n")) {
+    std::cerr << "mader-bench: cannot write " << path << "\n";
+    return 1;
+  }
+  return 0;
+}
 
 // The optimizer's trace of one problem, to stderr: one line per round (alternating) or AUGLAG
 // outer iteration.
@@ -296,15 +305,7 @@ int replay(const ReplayOptions& ro) {
   printRejections(labels, replayed);
   std::printf("\nas dumped by the agents:");
   printRejections(labels, dumped);
-  if (!ro.json_path.empty()) {
-    std::ofstream f(ro.json_path);
-    if (!f) {
-      std::cerr << "mader-bench: cannot write " << ro.json_path << "\n";
-      return 1;
-    }
-    f << js.dump() << "\n";
-  }
-  return 0;
+  return writeJson(ro.json_path, js);
 }
 
 // --problems-from with --make-reference or --reference: the dumps as one more suite. Each dump
@@ -420,15 +421,7 @@ int dumpsAgainstReference(const ReplayOptions& ro, const RefOptions& rf,
   }
   json js = {{"problems_from", ro.dir}, {"reference", rf.read_path}, {"ratios", json::array()}};
   printRatios(rf.read_path, rows, &js["ratios"]);
-  if (!json_path.empty()) {
-    std::ofstream f(json_path);
-    if (!f) {
-      std::cerr << "mader-bench: cannot write " << json_path << "\n";
-      return 1;
-    }
-    f << js.dump() << "\n";
-  }
-  return 0;
+  return writeJson(json_path, js);
 }
 
 }  // namespace
@@ -627,7 +620,7 @@ int main(int argc, char** argv) {
         o.num_pol = num_pol;
         o.alloc_factor = alloc_factor;
         o.terminal_hold_s = terminal_hold;
-        o.optimizer.trace = i_trace(trace);
+        o.optimizer.trace = trace > 0;
         if (std::string e = o.validate(); !e.empty()) {
           std::cerr << "mader-bench: " << e << "\n";
           return 2;
@@ -711,13 +704,5 @@ int main(int argc, char** argv) {
     js["ratios"] = json::array();
     printRatios(rf.read_path, ratio_rows, &js["ratios"]);
   }
-  if (!json_path.empty()) {
-    std::ofstream f(json_path);
-    if (!f) {
-      std::cerr << "mader-bench: cannot write " << json_path << "\n";
-      return 1;
-    }
-    f << js.dump() << "\n";
-  }
-  return 0;
+  return writeJson(json_path, js);
 }

@@ -140,3 +140,6 @@ add_test(NAME domain_lock
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/domain_lock.sh
                  ${PROJECT_SOURCE_DIR}/launch-scripts/swap.sh ${CMAKE_BINARY_DIR}/domain_lock)
 set_tests_properties(domain_lock PROPERTIES TIMEOUT 60)
+
+# The committed converged reference and failure dumps are read from the source tree.
+target_compile_definitions(bench_reference_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

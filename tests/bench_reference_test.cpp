@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+
+#include "mader_io/plan_json.hpp"
 
 namespace mader::bench {
 namespace {
@@ -129,6 +132,34 @@ TEST(BenchReference, RatiosCountAFailureAsTheWorst) {
   std::vector<double> w;
   for (int i = 0; i < 21; ++i) w.push_back(1.0 + 0.01 * i);
   EXPECT_NEAR(summarizeRatios(w).p95, 1.19, 1e-12);
+}
+
+// The committed reference (bench/reference.json) covers every suite at seed 1, MINVO, hold 0 and
+// 1.5, 1000 problems each, and the committed failure dumps by file name; every cost is a
+// number or null, and every committed dump reads.
+TEST(BenchReference, TheCommittedReferenceCoversTheSuitesAndTheDumps) {
+  Reference r;
+  ASSERT_EQ(loadReference(MADER_SOURCE_DIR "/bench/reference.json", &r), "");
+  for (const char* suite : {"empty", "static", "dynamic", "agents", "mixed", "crowd"}) {
+    for (double hold : {0.0, 1.5}) {
+      const auto it = r.entries.find(suiteKey(suite, "minvo", hold, 1));
+      ASSERT_NE(it, r.entries.end()) << suite << " hold " << hold;
+      EXPECT_EQ(it->second.cost.size(), 1000u) << suite;
+      int referenced = 0;
+      for (double c : it->second.cost) referenced += std::isfinite(c) ? 1 : 0;
+      EXPECT_GE(referenced, 990) << suite << " hold " << hold;
+    }
+  }
+  const auto d = r.entries.find(dumpsKey("failure-dumps"));
+  ASSERT_NE(d, r.entries.end());
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(MADER_SOURCE_DIR "/bench/failure-dumps")) {
+    if (e.path().extension() != ".json") continue;
+    files.push_back(e.path().filename().string());
+    EXPECT_NO_THROW(io::loadPlanDump(e.path().string())) << files.back();
+  }
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(d->second.files, files);
 }
 
 }  // namespace

@@ -382,6 +382,21 @@ std::vector<Vec3> straightGuess(const OptimizerProblem& p) {
 
 const std::vector<OptimizerKind>& kKinds = allOptimizers();
 
+// From (0, 0, 1) at 0.5 m/s along x, the goal 3.5 m ahead, 5 intervals of 0.6 s.
+OptimizerProblem movingStartProblem() {
+  OptimizerProblem p;
+  p.num_pol = 5;
+  p.dt = 0.6;
+  const Vec3 start(0.0, 0.0, 1.0);
+  initialControlPoints(start, Vec3(0.5, 0.0, 0.0), Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
+  p.goal = start + Vec3(3.5, 0.0, 0.0);
+  p.center = start;
+  p.radius = 4.0;
+  p.v_max = Vec3(3.0, 3.0, 3.0);
+  p.a_max = Vec3(10.0, 10.0, 10.0);
+  return p;
+}
+
 // The objective is quadratic in the free control points, the same on every axis: its Hessian is
 // the change of its gradient per unit step of one coordinate (exact up to rounding), and a step
 // on one axis does not change the gradient on another.
@@ -490,16 +505,7 @@ TEST(OptimizeTrajectory, BothAlternationsSolveTheSameConvexStep) {
 // The trace: off by default; on, one line per outer iteration of each round's augmented
 // Lagrangian with its penalty, rounds in order, and the best cost seen is the result's.
 TEST(OptimizeTrajectory, TraceFollowsTheAugmentedLagrangian) {
-  OptimizerProblem p;
-  p.num_pol = 5;
-  p.dt = 0.6;
-  const Vec3 start(0.0, 0.0, 1.0);
-  initialControlPoints(start, Vec3(0.5, 0.0, 0.0), Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
-  p.goal = start + Vec3(3.5, 0.0, 0.0);
-  p.center = start;
-  p.radius = 4.0;
-  p.v_max = Vec3(3.0, 3.0, 3.0);
-  p.a_max = Vec3(10.0, 10.0, 10.0);
+  const OptimizerProblem p = movingStartProblem();
   const std::vector<Vec3> q = straightGuess(p);
   OptimizerOptions o;
   o.kind = OptimizerKind::kAlternatingAuglagMma;
@@ -558,16 +564,7 @@ TEST(OptimizeTrajectory, FreeSpaceReachesTheGoal) {
 TEST(OptimizeTrajectory, StaysOutOfAnObstacleBox) {
   for (OptimizerKind kind : kKinds) {
     SCOPED_TRACE(toString(kind));
-    OptimizerProblem p;
-    p.num_pol = 5;
-    p.dt = 0.6;
-    const Vec3 start(0.0, 0.0, 1.0);
-    initialControlPoints(start, Vec3(0.5, 0.0, 0.0), Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
-    p.goal = start + Vec3(3.5, 0.0, 0.0);
-    p.center = start;
-    p.radius = 4.0;
-    p.v_max = Vec3(3.0, 3.0, 3.0);
-    p.a_max = Vec3(10.0, 10.0, 10.0);
+    OptimizerProblem p = movingStartProblem();
     Box box;
     box.center = Vec3(1.8, 0.45, 1.0);
     box.half_extent = Vec3(0.3, 0.2, 0.3);
