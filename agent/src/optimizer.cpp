@@ -427,10 +427,11 @@ struct QStep {
       throw nlopt::forced_stop();
     }
   }
-  // Keeps xq (control points, already in `full`) when its worst row is within tol.
-  void consider(const double* xq, double worst) {
+  // Keeps xq (control points, already in `full`) when its worst row is within tol; `f` is its
+  // objective when known (NaN: computed here).
+  void consider(const double* xq, double worst, double f = std::numeric_limits<double>::quiet_NaN()) {
     if (worst > tol) return;
-    const double f = nlp->objective(full.data(), nullptr);
+    if (std::isnan(f)) f = nlp->objective(full.data(), nullptr);
     if (f < best_f) {
       best_f = f;
       best_xq.assign(xq, xq + nq);
@@ -533,6 +534,8 @@ class AlStep {
       std::copy(g.begin(), g.begin() + n, gq.begin());
     }
     std::vector<double> gz = toZ(gq);
+    f0_ = st_->nlp->objective(st_->full.data(), nullptr);
+    g0_ = gz;
     double d2 = 0.0;
     for (double x : gz) d2 += x * x;
     const double d = std::sqrt(d2);
@@ -563,23 +566,33 @@ class AlStep {
     sc_.resize(sphere_count_);
     sj_.resize(static_cast<size_t>(sphere_count_) * n);
     sjz_.resize(sj_.size());
-    c_.resize(m);
     tol_ = o.feasibility_tol * 0.1;
-    // Rows that cannot reach zero anywhere in the box are left out of the penalty: an affine
-    // row's largest value over the box is c0 + sum_i |J_i| (half-width); the sphere's rows are
-    // always kept.
-    live_.clear();
+    // Affine rows that cannot reach zero anywhere in the ball |z - z0| <= d, which holds the
+    // answer, are left out of the penalty: such a row's largest value over the ball is
+    // c0 + |J| d. The sphere's rows are always kept. An iterate counts as a feasible point only
+    // inside the ball, where the rows left out hold.
+    d_ = d;
+    std::vector<int> aff;
     for (int r = 0; r < m; ++r) {
-      const bool sphere = r >= sphere_begin_ && r < sphere_begin_ + sphere_count_;
-      double reach = c0_[r];  // the row at the box corner farthest along its gradient
-      for (int i = 0; i < n; ++i) {
-        const double g = j0_[static_cast<size_t>(r) * n + i];
-        reach += g * ((g > 0 ? zub[i] : zlb[i]) - z0_[i]);
-      }
-      if (sphere || reach > -tol_ * scale_[r]) live_.push_back(r);
+      if (isSphere(r)) continue;
+      double g2 = 0.0;
+      for (int i = 0; i < n; ++i) g2 += j0_[static_cast<size_t>(r) * n + i] * j0_[static_cast<size_t>(r) * n + i];
+      if (c0_[r] + std::sqrt(g2) * d > -tol_ * scale_[r]) aff.push_back(r);
     }
+    na_ = static_cast<int>(aff.size());
+    const int nl = na_ + sphere_count_;
+    ja_.resize(na_, n);
+    ca_.resize(na_);
+    scale_l_.resize(nl);
+    for (int i = 0; i < na_; ++i) {
+      for (int k = 0; k < n; ++k) ja_(i, k) = j0_[static_cast<size_t>(aff[i]) * n + k];
+      ca_[i] = c0_[aff[i]];
+      scale_l_[i] = scale_[aff[i]];
+    }
+    for (int k = 0; k < sphere_count_; ++k) scale_l_[na_ + k] = scale_[sphere_begin_ + k];
+    cl_.resize(nl);
 
-    mu_.assign(m, 0.0);
+    mu_ = Eigen::VectorXd::Zero(nl);
     rho_ = kAlRho0;
     std::vector<double> z = z0_;
     double icm_prev = HUGE_VAL;
@@ -599,16 +612,15 @@ class AlStep {
         code = static_cast<int>(nlopt::ROUNDOFF_LIMITED);
       }
       // Multipliers and penalty, at the subproblem's answer.
-      const double worst = rows(z.data(), false);
+      const double worst = rows(z.data(), false, costAt(z.data()));
       double icm = 0.0;
       bool feasible = true;
-      double mu_max = 0.0;
-      for (int r : live_) {
-        icm = std::max(icm, std::abs(std::max(c_[r], -mu_[r] / rho_)) / scale_[r]);
-        feasible = feasible && c_[r] <= tol_ * scale_[r];
-        mu_[r] = std::max(0.0, mu_[r] + rho_ * c_[r]);
-        mu_max = std::max(mu_max, mu_[r]);
+      for (int i = 0; i < nl; ++i) {
+        icm = std::max(icm, std::abs(std::max(cl_[i], -mu_[i] / rho_)) / scale_l_[i]);
+        feasible = feasible && cl_[i] <= tol_ * scale_l_[i];
+        mu_[i] = std::max(0.0, mu_[i] + rho_ * cl_[i]);
       }
+      const double mu_max = nl > 0 ? mu_.maxCoeff() : 0.0;
       if (trace != nullptr) {
         OptimizerTraceLine line;
         line.round = round;
@@ -658,52 +670,58 @@ class AlStep {
   // The scaled rows at z into c_ (affine rows from z0, the sphere's exactly; with `gradient`
   // the sphere's gradients into sjz_); toQ(z) done. Returns the worst unscaled row, and keeps
   // the point when that is within tolerance.
-  double rows(const double* z, bool gradient) {
+  double rows(const double* z, bool gradient, double cost) {
     const int n = st_->nq;
     toQ(z);
-    for (int r : live_) {
-      const double* jr = &j0_[static_cast<size_t>(r) * n];
-      double acc = c0_[r];
-      for (int i = 0; i < n; ++i) acc += jr[i] * (z[i] - z0_[i]);
-      c_[r] = acc;
-    }
+    const Eigen::Map<const Eigen::VectorXd> zz(z, n), z0(z0_.data(), n);
+    const Eigen::VectorXd dz = zz - z0;
+    cl_.head(na_).noalias() = ca_ + ja_ * dz;
     st_->nlp->sphereRowsQ(st_->full.data(), sc_.data(), gradient ? sj_.data() : nullptr);
     for (int k = 0; k < sphere_count_; ++k) {
       const int r = sphere_begin_ + k;
-      c_[r] = (sc_[k] - st_->shift[r]) * scale_[r];
+      cl_[na_ + k] = (sc_[k] - st_->shift[r]) * scale_[r];
       if (gradient) {
         whitenRow(&sj_[static_cast<size_t>(k) * n], &sjz_[static_cast<size_t>(k) * n]);
         for (int i = 0; i < n; ++i) sjz_[static_cast<size_t>(k) * n + i] *= scale_[r];
       }
     }
-    double worst = 0.0;
-    for (int r : live_) worst = std::max(worst, c_[r] / scale_[r]);
-    st_->consider(xq_.data(), worst);
-    return worst;
+    const double worst = cl_.size() > 0 ? cl_.cwiseQuotient(scale_l_).maxCoeff() : 0.0;
+    if (dz.norm() <= d_ * (1.0 + 1e-12)) st_->consider(xq_.data(), std::max(0.0, worst), cost);
+    return std::max(0.0, worst);
   }
+  // The objective, unscaled: exactly f0 + g0.(z - z0) + |z - z0|^2 / 2 in these coordinates.
+  double costAt(const double* z) const {
+    double f = f0_;
+    for (size_t i = 0; i < z0_.size(); ++i) {
+      const double d = z[i] - z0_[i];
+      f += g0_[i] * d + 0.5 * d * d;
+    }
+    return f;
+  }
+  bool isSphere(int r) const { return r >= sphere_begin_ && r < sphere_begin_ + sphere_count_; }
   static double lagrangian(unsigned un, const double* z, double* grad, void* data) {
     auto* self = static_cast<AlStep*>(data);
     QStep* st = self->st_;
     st->checkDeadline();
     const int n = static_cast<int>(un);
     if (grad) ++st->evals;
-    self->rows(z, grad != nullptr);
-    std::vector<double> g(grad ? st->full.size() : 0);
-    double value = st->nlp->objective(st->full.data(), grad ? g.data() : nullptr) * st->f_scale;
-    if (grad) {
-      for (int i = 0; i < n; ++i) g[i] *= st->f_scale;
-      self->whitenRow(g.data(), grad);
-    }
+    const double f = self->costAt(z);
+    if (grad)
+      for (int i = 0; i < n; ++i) grad[i] = (self->g0_[i] + z[i] - self->z0_[i]) * st->f_scale;
+    self->rows(z, grad != nullptr, f);
+    double value = f * st->f_scale;
     const double rho = self->rho_;
-    for (int r : self->live_) {
-      const double t = self->c_[r] + self->mu_[r] / rho;
-      if (t <= 0.0) continue;
-      value += 0.5 * rho * t * t;
-      if (!grad) continue;
-      const bool sphere = r >= self->sphere_begin_ && r < self->sphere_begin_ + self->sphere_count_;
-      const double* jr = sphere ? &self->sjz_[static_cast<size_t>(r - self->sphere_begin_) * n]
-                                : &self->j0_[static_cast<size_t>(r) * n];
-      for (int i = 0; i < n; ++i) grad[i] += rho * t * jr[i];
+    const int na = self->na_;
+    const Eigen::VectorXd t = (self->cl_ + self->mu_ / rho).cwiseMax(0.0);
+    value += 0.5 * rho * t.squaredNorm();
+    if (grad) {
+      Eigen::Map<Eigen::VectorXd> g(grad, n);
+      g.noalias() += rho * (self->ja_.transpose() * t.head(na));
+      for (int k = 0; k < self->sphere_count_; ++k) {
+        if (t[na + k] <= 0.0) continue;
+        const double* jr = &self->sjz_[static_cast<size_t>(k) * n];
+        for (int i = 0; i < n; ++i) grad[i] += rho * t[na + k] * jr[i];
+      }
     }
     return value;
   }
@@ -711,10 +729,17 @@ class AlStep {
   QStep* st_;
   Eigen::MatrixXd w_;  // q_axis = w z_axis, w = L^-T
   int nf_;
-  std::vector<double> z0_, c0_, j0_, scale_, c_, mu_, xq_, sc_, sj_, sjz_;
-  std::vector<int> live_;  // the rows in the penalty
+  std::vector<double> z0_, c0_, j0_, scale_, xq_, sc_, sj_, sjz_;
+  // The rows in the penalty: na_ affine rows (ja_, ca_: gradient and value at z0), then the
+  // sphere's; their values cl_, scales scale_l_, multipliers mu_.
+  int na_ = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> ja_;
+  Eigen::VectorXd ca_, cl_, scale_l_, mu_;
+  double d_ = 0.0;  // radius of the ball that holds the answer
   int sphere_begin_ = 0, sphere_count_ = 0;
   double rho_ = 0.0, tol_ = 0.0;
+  double f0_ = 0.0;          // the objective at z0, unscaled
+  std::vector<double> g0_;   // its gradient in z
 };
 
 OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector<Vec3>& q_init,
