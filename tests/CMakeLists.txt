@@ -4,7 +4,7 @@ foreach(src ${MADER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_monitor_core mader_dds mader_agent_runtime mader_plan_json mader_cli GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_bench_reference mader_monitor_core mader_dds mader_agent_runtime mader_plan_json mader_cli GTest::gtest_main)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
@@ -166,3 +166,6 @@ add_test(NAME plots_integration
                  $<TARGET_FILE:plots_fixture> $<TARGET_FILE:mader-plots>
                  ${CMAKE_BINARY_DIR}/plots_integration)
 set_tests_properties(plots_integration PROPERTIES TIMEOUT 300)
+
+# The committed converged reference and failure dumps are read from the source tree.
+target_compile_definitions(bench_reference_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
