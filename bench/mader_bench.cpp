@@ -173,6 +173,23 @@ void printRatios(const std::string& path, const std::vector<RatioRow>& rows, jso
   std::fflush(stdout);
 }
 
+// Reads every dump and checks its options; false (and a message) on the first that fails.
+bool loadDumps(const std::vector<std::string>& paths, std::vector<io::PlanDump>* dumps) {
+  for (const std::string& f : paths) {
+    try {
+      dumps->push_back(io::loadPlanDump(f));
+    } catch (const io::PlanJsonError& e) {
+      std::cerr << "mader-bench: " << e.what() << "\n";
+      return false;
+    }
+    if (const std::string e = dumps->back().options.validate(); !e.empty()) {
+      std::cerr << "mader-bench: " << f << ": options: " << e << "\n";
+      return false;
+    }
+  }
+  return true;
+}
+
 struct ReplayOptions {
   std::string dir;
   bool dumped_budgets = false;  // the budgets in the files, not the command line's
@@ -204,18 +221,7 @@ int replay(const ReplayOptions& ro) {
     return 2;
   }
   std::vector<io::PlanDump> dumps;
-  for (const std::string& f : files) {
-    try {
-      dumps.push_back(io::loadPlanDump(f));
-    } catch (const io::PlanJsonError& e) {
-      std::cerr << "mader-bench: " << e.what() << "\n";
-      return 2;
-    }
-    if (const std::string e = dumps.back().options.validate(); !e.empty()) {
-      std::cerr << "mader-bench: " << f << ": options: " << e << "\n";
-      return 2;
-    }
-  }
+  if (!loadDumps(files, &dumps)) return 2;
   // Groups by the outcome recorded in the run, then all together.
   std::map<std::string, std::vector<size_t>> groups;
   for (size_t i = 0; i < dumps.size(); ++i) groups[dumps[i].outcome].push_back(i);
@@ -326,18 +332,9 @@ int dumpsAgainstReference(const ReplayOptions& ro, const RefOptions& rf,
     return 2;
   }
   std::vector<io::PlanDump> dumps;
-  for (const std::string& f : files) {
-    try {
-      dumps.push_back(io::loadPlanDump((fs::path(ro.dir) / f).string()));
-    } catch (const io::PlanJsonError& e) {
-      std::cerr << "mader-bench: " << e.what() << "\n";
-      return 2;
-    }
-    if (const std::string e = dumps.back().options.validate(); !e.empty()) {
-      std::cerr << "mader-bench: " << f << ": options: " << e << "\n";
-      return 2;
-    }
-  }
+  std::vector<std::string> paths;
+  for (const std::string& f : files) paths.push_back((fs::path(ro.dir) / f).string());
+  if (!loadDumps(paths, &dumps)) return 2;
   const std::string name = fs::path(ro.dir).lexically_normal().filename().string().empty()
                                ? fs::path(ro.dir).lexically_normal().parent_path().filename().string()
                                : fs::path(ro.dir).lexically_normal().filename().string();

@@ -160,6 +160,7 @@ set_tests_properties(replay_browser PROPERTIES TIMEOUT 180)
 # from tests/mcap) reads run.mcap back; the sweep figures from synthetic sweep folders. Fails,
 # not skips, without node, npm or python3-matplotlib.
 add_executable(plots_fixture integration/plots_fixture.cpp)
+target_include_directories(plots_fixture PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(plots_fixture PRIVATE mader_monitor_core mader_scenario)
 add_test(NAME plots_integration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/plots_run.sh

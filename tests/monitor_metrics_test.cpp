@@ -83,6 +83,19 @@ void expectVecEq(const Vec3& a, const Vec3& b) {
 
 // ------------------------------------------------------------------ FlownPath semantics
 
+// A trefoil obstacle of half-extent 0.4 m with random scale, speed, phase and offset (2 m).
+scenario::ObstacleSpec randomTrefoil(std::mt19937& rng, int id) {
+  scenario::ObstacleSpec o;
+  o.id = id;
+  obstacles::Trefoil tf;
+  tf.scale = uniform(rng, 0.5, 1.5);
+  tf.slower = uniform(rng, 0.5, 2.0);
+  tf.phi = uniform(rng, 0.0, 6.0);
+  tf.offset = test::randomVec3(rng, -2.0, 2.0);
+  o.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+  return o;
+}
+
 TEST(FlownPath, SitsAtItsStartBeforeTheFirstMessage) {
   const Vec3 start(1, 2, 3);
   FlownPath empty(start);
@@ -415,17 +428,7 @@ TEST(Metrics, PruningGivesTheSameResultAsTheOracle) {
       flown.push_back(pathOf(start, {msg(0, uniform(rng, 0.0, 1.0), randomHermite(rng, 4, 0.0)),
                                      msg(1, uniform(rng, 1.5, 3.0), randomHermite(rng, 3, 1.5))}));
     }
-    for (int k = 0; k < 4; ++k) {
-      scenario::ObstacleSpec o;
-      o.id = k;
-      obstacles::Trefoil tf;
-      tf.scale = uniform(rng, 0.5, 1.5);
-      tf.slower = uniform(rng, 0.5, 2.0);
-      tf.phi = uniform(rng, 0.0, 6.0);
-      tf.offset = test::randomVec3(rng, -2.0, 2.0);
-      o.model = obstacles::Model{tf, Vec3::Constant(0.4)};
-      s.dynamic_obstacles.push_back(o);
-    }
+    for (int k = 0; k < 4; ++k) s.dynamic_obstacles.push_back(randomTrefoil(rng, k));
     MetricsOptions opt;
     opt.step = 2e-3;
     opt.window = 0.05;
@@ -1063,17 +1066,7 @@ SeriesWorld randomSeriesWorld(std::mt19937& rng) {
     w.flown.push_back(pathOf(start, {msg(0, uniform(rng, 0.0, 1.0), randomHermite(rng, 4, 0.0)),
                                      msg(1, uniform(rng, 1.5, 3.0), randomHermite(rng, 3, 1.5))}));
   }
-  for (int k = 0; k < 3; ++k) {
-    scenario::ObstacleSpec o;
-    o.id = k;
-    obstacles::Trefoil tf;
-    tf.scale = uniform(rng, 0.5, 1.5);
-    tf.slower = uniform(rng, 0.5, 2.0);
-    tf.phi = uniform(rng, 0.0, 6.0);
-    tf.offset = test::randomVec3(rng, -2.0, 2.0);
-    o.model = obstacles::Model{tf, Vec3::Constant(0.4)};
-    w.s.dynamic_obstacles.push_back(o);
-  }
+  for (int k = 0; k < 3; ++k) w.s.dynamic_obstacles.push_back(randomTrefoil(rng, k));
   for (int k = 0; k < 2; ++k) {
     scenario::ObstacleSpec o;
     o.id = 10 + k;

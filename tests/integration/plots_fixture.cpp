@@ -9,23 +9,13 @@
 #include <string>
 
 #include "mader_monitor/run_log.hpp"
+#include "test_util.hpp"
 #include "mader_scenario/scenario.hpp"
 
 using namespace mader;
 using namespace mader::monitor;
 
-namespace {
-// A straight line p + v (t - ta) on [ta, tb].
-PiecewisePolynomial line(double ta, double tb, const Vec3& p, const Vec3& v) {
-  PiecewisePolynomial pp;
-  pp.times = {ta, tb};
-  Mat34 c = Mat34::Zero();
-  c.col(2) = v * (tb - ta);
-  c.col(3) = p;
-  pp.coeffs = {c};
-  return pp;
-}
-}  // namespace
+using mader::test::line;
 
 int main(int argc, char** argv) {
   if (argc != 2) {
