@@ -539,10 +539,6 @@ class AlStep {
     double d2 = 0.0;
     for (double x : gz) d2 += x * x;
     const double d = std::sqrt(d2);
-    if (!(d > 1e-12)) {  // z0 is the unconstrained minimum, hence the answer
-      st_->consider(xq.data(), 0.0);
-      return 0;
-    }
     for (int i = 0; i < n; ++i) {
       zlb[i] = std::max(zlb[i], z0_[i] - d);
       zub[i] = std::min(zub[i], z0_[i] + d);
@@ -550,6 +546,12 @@ class AlStep {
     c0_.resize(m);
     std::vector<double> jq(static_cast<size_t>(m) * n);
     st_->nlp->constraintsQ(st_->full.data(), c0_.data(), jq.data());
+    double worst0 = 0.0;
+    for (int r = 0; r < m; ++r) worst0 = std::max(worst0, c0_[r] - st_->shift[r]);
+    if (!(d > 1e-12)) {  // z0 is the unconstrained minimum, hence the answer if it is feasible
+      st_->consider(xq.data(), worst0, f0_);
+      return 0;
+    }
     j0_.resize(static_cast<size_t>(m) * n);
     scale_.assign(m, 1.0);
     for (int r = 0; r < m; ++r) {
