@@ -665,7 +665,12 @@ int main(int argc, char** argv) {
                            ref_it->second.by[i].c_str());
           }
         }
-        if (ref_it != reference.entries.end()) ratio_rows.push_back(ratio_row);
+        if (ref_it != reference.entries.end()) {
+          ratio_rows.push_back(ratio_row);
+        } else if (!rf.read_path.empty()) {
+          std::fprintf(stderr, "mader-bench: --reference: no entry %s in %s\n", key.c_str(),
+                       rf.read_path.c_str());
+        }
         const Stats st = stats(tot), ss = stats(srch), so = stats(opt), sc = stats(cost);
         std::ostringstream fail;
         const char* names[6] = {"", "invalid", "search", "infeasible", "deadline", "check"};
