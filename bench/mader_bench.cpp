@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <iostream>
@@ -173,9 +174,30 @@ void printRatios(const std::string& path, const std::vector<RatioRow>& rows, jso
   std::fflush(stdout);
 }
 
-// Reads every dump and checks its options; false (and a message) on the first that fails.
-bool loadDumps(const std::vector<std::string>& paths, std::vector<io::PlanDump>* dumps) {
-  for (const std::string& f : paths) {
+// --problems-from DIR: every *.json of the folder (paths, sorted), each read and its options
+// checked, all before any is run; false (and a message) when the folder cannot be listed, has
+// none, or one fails.
+bool readDumpFolder(const std::string& dir, std::vector<std::string>* paths,
+                    std::vector<io::PlanDump>* dumps) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    std::cerr << "mader-bench: --problems-from: '" << dir << "' is not a directory\n";
+    return false;
+  }
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".json") paths->push_back(e.path().string());
+  }
+  if (ec) {
+    std::cerr << "mader-bench: --problems-from: cannot list '" << dir << "': " << ec.message() << "\n";
+    return false;
+  }
+  std::sort(paths->begin(), paths->end());
+  if (paths->empty()) {
+    std::cerr << "mader-bench: --problems-from: no .json files in '" << dir << "'\n";
+    return false;
+  }
+  for (const std::string& f : *paths) {
     try {
       dumps->push_back(io::loadPlanDump(f));
     } catch (const io::PlanJsonError& e) {
@@ -199,29 +221,36 @@ struct ReplayOptions {
   std::string json_path;
 };
 
-// --problems-from: every *.json of the folder (sorted), all read before any is run.
+// The setter of a --...-optimizers list: names parsed into `out` (replacing it).
+std::function<std::string(const std::vector<std::string>&)> optimizerList(std::vector<OptimizerKind>* out) {
+  return [out](const std::vector<std::string>& items) -> std::string {
+    out->clear();
+    for (const std::string& s : items) {
+      OptimizerKind k;
+      if (!parseOptimizer(s, &k)) return "unknown optimizer '" + s + "'";
+      out->push_back(k);
+    }
+    return {};
+  };
+}
+
+// A dump's request with the run's budgets: the command line's or the dumped ones, scaled.
+PlanRequest dumpRequest(const ReplayOptions& ro, const io::PlanDump& dump) {
+  PlanRequest req = dump.request;
+  if (!ro.dumped_budgets) {
+    req.search_budget_s = ro.search_ms * 1e-3;
+    req.optimizer_budget_s = ro.opt_ms * 1e-3;
+  }
+  req.search_budget_s *= ro.budget_scale;
+  req.optimizer_budget_s *= ro.budget_scale;
+  return req;
+}
+
+// --problems-from: the dumps replayed, grouped by their dumped outcome.
 int replay(const ReplayOptions& ro) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_directory(ro.dir, ec)) {
-    std::cerr << "mader-bench: --problems-from: '" << ro.dir << "' is not a directory\n";
-    return 2;
-  }
   std::vector<std::string> files;
-  for (const fs::directory_entry& e : fs::directory_iterator(ro.dir, ec)) {
-    if (e.path().extension() == ".json") files.push_back(e.path().string());
-  }
-  if (ec) {
-    std::cerr << "mader-bench: --problems-from: cannot list '" << ro.dir << "': " << ec.message() << "\n";
-    return 2;
-  }
-  std::sort(files.begin(), files.end());
-  if (files.empty()) {
-    std::cerr << "mader-bench: --problems-from: no .json files in '" << ro.dir << "'\n";
-    return 2;
-  }
   std::vector<io::PlanDump> dumps;
-  if (!loadDumps(files, &dumps)) return 2;
+  if (!readDumpFolder(ro.dir, &files, &dumps)) return 2;
   // Groups by the outcome recorded in the run, then all together.
   std::map<std::string, std::vector<size_t>> groups;
   for (size_t i = 0; i < dumps.size(); ++i) groups[dumps[i].outcome].push_back(i);
@@ -238,15 +267,8 @@ int replay(const ReplayOptions& ro) {
               "opt_p95", "cost_med", "replayed failures");
   std::vector<PlanResult> results(dumps.size());
   for (size_t i = 0; i < dumps.size(); ++i) {
-    PlanRequest req = dumps[i].request;
-    if (!ro.dumped_budgets) {
-      req.search_budget_s = ro.search_ms * 1e-3;
-      req.optimizer_budget_s = ro.opt_ms * 1e-3;
-    }
-    req.search_budget_s *= ro.budget_scale;
-    req.optimizer_budget_s *= ro.budget_scale;
     Planner planner(dumps[i].options);
-    results[i] = planner.plan(req);
+    results[i] = planner.plan(dumpRequest(ro, dumps[i]));
     if (ro.verbose) {
       std::fprintf(stderr, "  %s: dumped %s (%s), replayed %s: %s\n", files[i].c_str(),
                    dumps[i].outcome.c_str(), dumps[i].status.c_str(), toString(results[i].status),
@@ -323,30 +345,12 @@ int dumpsAgainstReference(const ReplayOptions& ro, const RefOptions& rf,
                           const std::string& json_path) {
   namespace fs = std::filesystem;
   std::vector<std::string> files;
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(ro.dir, ec))
-    if (e.path().extension() == ".json") files.push_back(e.path().filename().string());
-  std::sort(files.begin(), files.end());
-  if (ec || files.empty()) {
-    std::cerr << "mader-bench: --problems-from: no .json files in '" << ro.dir << "'\n";
-    return 2;
-  }
   std::vector<io::PlanDump> dumps;
-  std::vector<std::string> paths;
-  for (const std::string& f : files) paths.push_back((fs::path(ro.dir) / f).string());
-  if (!loadDumps(paths, &dumps)) return 2;
-  const std::string name = fs::path(ro.dir).lexically_normal().filename().string().empty()
-                               ? fs::path(ro.dir).lexically_normal().parent_path().filename().string()
-                               : fs::path(ro.dir).lexically_normal().filename().string();
-  const std::string key = bench::dumpsKey(name);
-  auto planned = [&](size_t i) {
-    PlanRequest req = dumps[i].request;
-    if (!ro.dumped_budgets) {
-      req.search_budget_s = ro.search_ms * 1e-3;
-      req.optimizer_budget_s = ro.opt_ms * 1e-3;
-    }
-    return req;
-  };
+  if (!readDumpFolder(ro.dir, &files, &dumps)) return 2;
+  for (std::string& f : files) f = fs::path(f).filename().string();  // the reference's keys
+  fs::path folder = fs::path(ro.dir).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();  // "DIR/"
+  const std::string key = bench::dumpsKey(folder.filename().string());
   if (!rf.make_path.empty()) {
     bench::ReferenceEntry entry;
     std::map<std::string, int> by;
@@ -358,7 +362,7 @@ int dumpsAgainstReference(const ReplayOptions& ro, const RefOptions& rf,
       entry.files.push_back(files[i]);
       ++by[who.empty() ? "none" : who];
     }
-    reference->settings["dumps " + name] = referenceSettings(rf);
+    reference->settings["dumps " + folder.filename().string()] = referenceSettings(rf);
     bench::mergeReference(key, entry, reference);
     if (const std::string e = bench::saveReference(rf.make_path, *reference); !e.empty()) {
       std::cerr << "mader-bench: " << e << "\n";
@@ -393,7 +397,7 @@ int dumpsAgainstReference(const ReplayOptions& ro, const RefOptions& rf,
       PlannerOptions o = dumps[i].options;
       if (kind) o.optimizer.kind = *kind;
       Planner planner(o);
-      const PlanResult r = planner.plan(planned(i));
+      const PlanResult r = planner.plan(dumpRequest(ro, dumps[i]));
       tot.push_back(r.total_ms);
       opt.push_back(r.opt_ms);
       const bool success = r.status == PlanStatus::kSuccess;
@@ -468,15 +472,7 @@ int main(int argc, char** argv) {
       "minvo,bernstein,bspline", "the bases");
   cli::addNameList(
       app, "--optimizers",
-      [&](const std::vector<std::string>& items) -> std::string {
-        optimizers.clear();
-        for (const std::string& s : items) {
-          OptimizerKind k;
-          if (!parseOptimizer(s, &k)) return "unknown optimizer '" + s + "'";
-          optimizers.push_back(k);
-        }
-        return {};
-      },
+      optimizerList(&optimizers),
       "alt-slsqp,alt-auglag-mma", "the optimizers: " + optimizerNames());
   cli::addInteger(app, "--problems", &problems, "problems per suite, in [1, 100000]");
   cli::addInteger(app, "--seed", &seed, "the problems' seed");
@@ -499,15 +495,7 @@ int main(int argc, char** argv) {
       ->type_name("FILE");
   cli::addNameList(
       app, "--reference-optimizers",
-      [&](const std::vector<std::string>& items) -> std::string {
-        rf.backends.clear();
-        for (const std::string& s : items) {
-          OptimizerKind k;
-          if (!parseOptimizer(s, &k)) return "unknown optimizer '" + s + "'";
-          rf.backends.push_back(k);
-        }
-        return {};
-      },
+      optimizerList(&rf.backends),
       "alt-slsqp,alt-auglag-mma", "--make-reference: the backends of the long runs");
   cli::addNumber(app, "--reference-budget-ms", &rf.budget_ms,
                  "--make-reference: the optimizer's budget of a long run, >= 2000");

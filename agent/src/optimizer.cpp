@@ -501,7 +501,9 @@ constexpr int kAlMaxOuter = 50;
 
 class AlStep {
  public:
-  AlStep(QStep* st, const Eigen::MatrixXd& w) : st_(st), w_(w), nf_(st->nq / 3) {}
+  // w = L^-T and lt = L^T (its inverse), one pair per optimization.
+  AlStep(QStep* st, const Eigen::MatrixXd& w, const Eigen::MatrixXd& lt)
+      : st_(st), w_(w), lt_(lt), nf_(st->nq / 3) {}
 
   int solve(const std::vector<double>& xq, const std::vector<double>& lb,
             const std::vector<double>& ub, const OptimizerOptions& o, int round,
@@ -509,7 +511,7 @@ class AlStep {
     const int n = st_->nq;
     const int m = static_cast<int>(st_->shift.size());
     // First point and its box in z.
-    const Eigen::MatrixXd lt = w_.inverse();  // L^T
+    const Eigen::MatrixXd& lt = lt_;
     z0_.assign(n, 0.0);
     std::vector<double> zlb(n), zub(n);
     for (int a = 0; a < 3; ++a)
@@ -527,17 +529,14 @@ class AlStep {
       }
     // Rows and gradients at z0, unscaled.
     toQ(z0_.data());
-    std::vector<double> gq(n);
     {
       std::vector<double> g(st_->full.size());
-      st_->nlp->objective(st_->full.data(), g.data());
-      std::copy(g.begin(), g.begin() + n, gq.begin());
+      f0_ = st_->nlp->objective(st_->full.data(), g.data());
+      g0_.resize(n);
+      whitenRow(g.data(), g0_.data());  // the control points' columns come first
     }
-    std::vector<double> gz = toZ(gq);
-    f0_ = st_->nlp->objective(st_->full.data(), nullptr);
-    g0_ = gz;
     double d2 = 0.0;
-    for (double x : gz) d2 += x * x;
+    for (double x : g0_) d2 += x * x;
     const double d = std::sqrt(d2);
     for (int i = 0; i < n; ++i) {
       zlb[i] = std::max(zlb[i], z0_[i] - d);
@@ -628,7 +627,7 @@ class AlStep {
         line.round = round;
         line.outer = k + 1;
         line.evaluations = st_->evals;
-        line.cost = st_->nlp->objective(st_->full.data(), nullptr);
+        line.cost = costAt(z.data());
         line.max_violation = worst;
         line.rho = rho_;
         line.max_multiplier = mu_max;
@@ -656,11 +655,6 @@ class AlStep {
     std::copy(xq_.begin(), xq_.end(), st_->full.begin());
   }
   // A gradient over the control points -> over z.
-  std::vector<double> toZ(const std::vector<double>& gq) const {
-    std::vector<double> gz(gq.size());
-    whitenRow(gq.data(), gz.data());
-    return gz;
-  }
   void whitenRow(const double* gq, double* gz) const {
     for (int a = 0; a < 3; ++a)
       for (int c = 0; c < nf_; ++c) {
@@ -729,7 +723,8 @@ class AlStep {
   }
 
   QStep* st_;
-  Eigen::MatrixXd w_;  // q_axis = w z_axis, w = L^-T
+  const Eigen::MatrixXd& w_;   // q_axis = w z_axis, w = L^-T
+  const Eigen::MatrixXd& lt_;  // L^T
   int nf_;
   std::vector<double> z0_, c0_, j0_, scale_, xq_, sc_, sj_, sjz_;
   // The rows in the penalty: na_ affine rows (ja_, ca_: gradient and value at z0), then the
@@ -802,7 +797,7 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
   const double f_scale = 1.0 / std::max(1e-9, nlp.objective(x.data(), nullptr));
   // Whitening (AUGLAG + MMA): L L^T = the objective's Hessian over one axis, w = L^-T.
   const bool whiten = o.kind == OptimizerKind::kAlternatingAuglagMma;
-  Eigen::MatrixXd w;
+  Eigen::MatrixXd w, lt;
   if (whiten) {
     const Eigen::LLT<Eigen::MatrixXd> llt(nlp.objectiveHessianAxis());
     if (llt.info() != Eigen::Success) {
@@ -812,6 +807,7 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
       res.planes = planes_init;
       return res;
     }
+    lt = llt.matrixU();
     w = llt.matrixU().solve(Eigen::MatrixXd::Identity(nq / 3, nq / 3));  // U = L^T, w = U^-1
   }
   int evals = 0;
@@ -845,7 +841,7 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
     }
     try {
       if (whiten) {
-        AlStep step(&st, w);
+        AlStep step(&st, w, lt);
         res.nlopt_code = step.solve(xq, lb, ub, o, round, o.trace ? &res.trace : nullptr);
       } else {
         res.nlopt_code = slsqpStep(&st, xq, lb, ub, o);
