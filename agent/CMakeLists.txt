@@ -42,6 +42,7 @@ add_library(mader_agent_runtime
   runtime/src/map_boxes.cpp
   runtime/src/outbox.cpp
   runtime/src/recovery.cpp
+  runtime/src/vehicle_memory.cpp
 )
 add_library(mader::agent_runtime ALIAS mader_agent_runtime)
 target_include_directories(mader_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/include

@@ -291,7 +291,8 @@ start_agent() {
   read -r _ start goal he vmax amax ws <<<"${agent_line[$id]}"
   local args=(--id "$id" --start "$start" --goal "$goal" --half-extent "$he" --v-max "$vmax"
               --a-max "$amax" --workspace "$ws" "${common[@]}" --mode "$mode" --delta-dc-ms "$delta_dc_ms"
-              --fault-seed "$fault_seed" --republish-ms "$republish_ms" --peers "$peer_ids")
+              --fault-seed "$fault_seed" --republish-ms "$republish_ms" --peers "$peer_ids"
+              --vehicle-file "$out/vehicle$id.json")
   [[ -n "$config" ]] && args+=(--config "$config")
   ((no_ack)) && args+=(--no-ack)
   [[ -n "$dump_dir" ]] && args+=(--dump-failures "$dump_dir")

@@ -33,11 +33,13 @@ class FakeTransport : public agent::Transport {
   void writeState(const dds::StateMsg& m, agent::Status status) override;
   void writeStats(const agent::IterationStats& s) override;
   void writeRecoverRequest(int id, uint64_t nonce) override;
+  void writeRecoverReply(const dds::TrajectoryMsg& m) override;
   void wait(double wall_s) override;
   void takeTrajectories(const OnTrajectory& f) override { drain(traj_in_, f); }
   void takeAcks(const OnAck& f) override { drain(ack_in_, f); }
   void takeGoals(const OnGoal& f) override { drain(goal_in_, f); }
   void takeRecoverRequests(const std::function<void(int)>& f) override { drain(recover_in_, f); }
+  void takeRecoverReplies(const OnTrajectory& f) override { drain(reply_in_, f); }
   void takeMaps(const std::function<void(const std::vector<uint8_t>&)>& f) override {
     drain(map_in_, f);
   }
@@ -51,6 +53,7 @@ class FakeTransport : public agent::Transport {
   uint64_t ackWriter() const { return ack_writer_; }
   // What this endpoint wrote (for the tests' assertions).
   std::vector<dds::TrajectoryMsg> writtenTrajectories() const;
+  std::vector<dds::TrajectoryMsg> writtenRecoverReplies() const;
   std::vector<dds::AckMsg> writtenAcks() const;
   std::vector<agent::IterationStats> writtenStats() const;
   std::vector<std::pair<dds::StateMsg, agent::Status>> writtenStates() const;
@@ -72,6 +75,8 @@ class FakeTransport : public agent::Transport {
   std::deque<agent::Received<dds::AckMsg>> ack_in_;
   std::deque<agent::Received<dds::GoalMsg>> goal_in_;
   std::deque<int> recover_in_;
+  std::deque<agent::Received<dds::TrajectoryMsg>> reply_in_;
+  std::vector<dds::TrajectoryMsg> reply_out_;
   std::deque<std::vector<uint8_t>> map_in_;
   std::vector<dds::TrajectoryMsg> traj_out_;
   std::vector<dds::AckMsg> ack_out_;
@@ -81,7 +86,7 @@ class FakeTransport : public agent::Transport {
 
 class FakeBus {
  public:
-  enum class Topic { kTrajectory, kAck, kRecover };
+  enum class Topic { kTrajectory, kAck, kRecover, kRecoverReply };
   // Whether a message on `topic` from endpoint id `from` reaches endpoint id `to`.
   using Filter = std::function<bool(Topic topic, int from, int to)>;
 
@@ -191,6 +196,16 @@ inline void FakeTransport::writeRecoverRequest(int id, uint64_t) {
   bus_->broadcast(FakeBus::Topic::kRecover, this, [&](FakeTransport& e) { e.recover_in_.push_back(id); });
 }
 
+inline void FakeTransport::writeRecoverReply(const dds::TrajectoryMsg& m) {
+  if (left()) return;
+  std::lock_guard<std::mutex> lock(bus_->mu_);
+  reply_out_.push_back(m);
+  agent::Received<dds::TrajectoryMsg> r;
+  r.msg = m;
+  r.writer = traj_writer_;
+  bus_->broadcast(FakeBus::Topic::kRecoverReply, this, [&](FakeTransport& e) { e.reply_in_.push_back(r); });
+}
+
 inline void FakeTransport::wait(double wall_s) {
   if (left()) {
     std::this_thread::sleep_for(std::chrono::duration<double>(wall_s));
@@ -199,7 +214,7 @@ inline void FakeTransport::wait(double wall_s) {
   std::unique_lock<std::mutex> lock(bus_->mu_);
   bus_->cv_.wait_for(lock, std::chrono::duration<double>(wall_s), [&] {
     return !traj_in_.empty() || !ack_in_.empty() || !goal_in_.empty() || !recover_in_.empty() ||
-           !map_in_.empty();
+           !reply_in_.empty() || !map_in_.empty();
   });
 }
 
@@ -223,6 +238,10 @@ inline bool FakeTransport::trajectoryWriterAlive(uint64_t w) {
 inline std::vector<dds::TrajectoryMsg> FakeTransport::writtenTrajectories() const {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   return traj_out_;
+}
+inline std::vector<dds::TrajectoryMsg> FakeTransport::writtenRecoverReplies() const {
+  std::lock_guard<std::mutex> lock(bus_->mu_);
+  return reply_out_;
 }
 inline std::vector<dds::AckMsg> FakeTransport::writtenAcks() const {
   std::lock_guard<std::mutex> lock(bus_->mu_);

@@ -2,6 +2,10 @@
 // the committed trajectory again, and what the agent sends next is newer than it.
 #include "mader_agent/recovery.hpp"
 
+#include <optional>
+
+#include "mader_agent/vehicle_memory.hpp"
+
 #include <gtest/gtest.h>
 
 #include "agent_test_util.hpp"
@@ -77,6 +81,134 @@ TEST(Recovery, ARestartedAgentResumesFromWhatItsPeersHold) {
   EXPECT_EQ(in1.lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 3u);
   // It waited for the settle time after recovering.
   EXPECT_GE(clock.now(), 3.0 + timing.period + timing.linger + timing.settle - 1e-9);
+}
+
+// Three agents: 0 and 1 stay up; 2 crashes after a commit that reached agent 1 but not agent 0,
+// with a candidate out after it, and restarts.
+struct RestartFixture : ::testing::Test {
+  FakeBus bus;
+  FakeClock clock{3.0};
+  std::atomic<bool> running{true};
+  std::vector<agent::AgentConfig> c;
+  std::vector<FakeTransport*> t;
+  std::vector<std::unique_ptr<Inbox>> in;
+  const PiecewisePolynomial old_plan = lineTrajectory(Vec3(0, 0, 1), 1.0, Vec3(3, 0, 1), 4.0);
+  const PiecewisePolynomial last_plan = lineTrajectory(Vec3(1, 0, 1), 2.0, Vec3(1, 3, 1), 5.0);
+  const PiecewisePolynomial cand_plan = lineTrajectory(Vec3(1, 1, 1), 2.5, Vec3(-2, 1, 1), 5.5);
+  bool lose_2_to_0 = false;
+
+  void SetUp() override {
+    for (int i = 0; i < 3; ++i) {
+      c.push_back(agentConfig(i, Vec3(3.0 * i, 5, 1), Vec3(3.0 * i, -5, 1), /*robust=*/true));
+      c.back().peers = {0, 1, 2};
+    }
+    for (int i = 0; i < 3; ++i) t.push_back(bus.join(i));
+    for (int i = 0; i < 3; ++i) in.push_back(std::make_unique<Inbox>(c[i], t[i], 0.0));
+    bus.setFilter([this](FakeBus::Topic topic, int from, int to) {
+      return !(lose_2_to_0 && topic == FakeBus::Topic::kTrajectory && from == 2 && to == 0);
+    });
+    for (int i = 0; i < 3; ++i) {
+      Inbox::Guard g = in[i]->lock();
+      g.outbox().publish(g.committed(), true, 0.0, 0.0);  // seq 1: the start hold
+    }
+    in[2]->lock().outbox().publish(old_plan, true, 1.0, 1.0);   // seq 2: everyone has it
+    pumpAll(1.0);
+    lose_2_to_0 = true;
+    in[2]->lock().outbox().publish(last_plan, true, 2.0, 2.0);  // seq 3: agent 0 misses it
+    in[2]->lock().outbox().publish(cand_plan, false, 2.5, 2.5); // seq 4: a candidate
+    // Agent 0 gets the candidate only; agent 2 dies before a republished copy of seq 3 gets
+    // through to it.
+    t[0]->inject(agentMessage(2, 4, false, cand_plan, t[2]->trajectoryWriter()));
+    pumpAll(2.5);
+    lose_2_to_0 = false;
+  }
+  void pumpAll(double now) {
+    for (int k = 0; k < 2; ++k)
+      for (auto& i : in)
+        if (i) i->pump(now);
+  }
+  const StoredTrajectory* held(int at, int of, bool committed) {
+    return in[at]->lock().store().find(OtherTrajectory::Kind::kAgent, of, committed);
+  }
+  // Agent 2's process dies; a new one starts with --recover and recovers.
+  std::optional<dds::TrajectoryMsg> restart2(const agent::VehicleMemory* memory = nullptr) {
+    bus.leave(t[2]);
+    in[2].reset();
+    c[2].recover = true;
+    t[2] = bus.join(2);
+    in[2] = std::make_unique<Inbox>(c[2], t[2], clock.now());
+    clock.on_sleep = [this](double now) { pumpAll(now); };
+    agent::RecoveryTiming timing;
+    timing.settle = 0.5;
+    return agent::recover(2, timing, in[2].get(), t[2], &clock, running, memory);
+  }
+};
+
+TEST_F(RestartFixture, RelaysDoNotClaimTheIdAndTheRestartedAgentIsAcknowledgedByEveryone) {
+  ASSERT_EQ(held(0, 2, true)->seq, 2u);
+  ASSERT_EQ(held(1, 2, true)->seq, 3u);
+  const auto got = restart2();
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->seq, 3u);  // agent 1's answer: the newest commit anyone holds
+  // Agent 1's relay of seq 3 came on the reply topic, so agent 0 did not take it for agent 2
+  // speaking (it would have bound the id to agent 1's writer, and refused the restarted agent
+  // as a forger); agent 0 got seq 3 from the restarted agent itself, which republishes what it
+  // recovered, and rejected nothing.
+  EXPECT_EQ(held(0, 2, true)->seq, 3u);
+  EXPECT_EQ(in[0]->lock().counters().rejected, 0u);
+  for (int i : {0, 1})
+    for (const dds::TrajectoryMsg& m : t[i]->writtenTrajectories()) EXPECT_EQ(m.id, i);  // no relay
+  // The restarted agent's next candidate and commit are stored and acknowledged by both.
+  uint64_t cand = 0;
+  {
+    Inbox::Guard g = in[2]->lock();
+    const double now = clock.now();
+    cand = g.outbox().publish(holdTrajectory(g.committed().position(now), now), false, now, now);
+  }
+  pumpAll(clock.now());
+  pumpAll(clock.now());
+  for (int peer : {0, 1}) {
+    const StoredTrajectory* k = held(peer, 2, false);
+    ASSERT_NE(k, nullptr) << "peer " << peer;
+    EXPECT_EQ(k->seq, cand);
+    bool acked = false;
+    for (const dds::AckMsg& a : t[peer]->writtenAcks()) acked |= a.to == 2 && a.seq == cand;
+    EXPECT_TRUE(acked) << "peer " << peer;
+  }
+  EXPECT_TRUE(in[2]->lock().acknowledged(cand));
+}
+
+TEST_F(RestartFixture, TheRestartedAgentsSeqsGoAboveTheCandidateItsPeersHold) {
+  ASSERT_EQ(held(0, 2, false)->seq, 4u);
+  ASSERT_TRUE(restart2().has_value());
+  // Seq 4 is taken by the candidate published before the crash: a new message with seq 4
+  // would be taken for a copy of it, and acknowledged as if it were held.
+  EXPECT_EQ(in[2]->lock().outbox().seq(), 4u);
+  uint64_t cand = 0;
+  {
+    Inbox::Guard g = in[2]->lock();
+    const double now = clock.now();
+    cand = g.outbox().publish(holdTrajectory(g.committed().position(now), now), false, now, now);
+  }
+  EXPECT_EQ(cand, 5u);
+  pumpAll(clock.now());
+  // Agent 0 holds the new candidate, not the old one.
+  const StoredTrajectory* k = held(0, 2, false);
+  ASSERT_NE(k, nullptr);
+  EXPECT_EQ(k->seq, 5u);
+  EXPECT_TRUE(k->traj.position(clock.now()).isApprox(in[2]->lock().committed().position(clock.now())));
+}
+
+TEST_F(RestartFixture, TheVehicleMemoryWinsOverTheOlderCommitsThePeersHold) {
+  // Nobody holds seq 3 (both missed it); the vehicle's memory does, with seq 4 used after it.
+  agent::VehicleMemory m;
+  m.committed = agentMessage(2, 5, true, last_plan, 0).msg;
+  m.last_seq = 6;
+  const auto got = restart2(&m);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->seq, 5u);
+  EXPECT_TRUE(in[2]->lock().committed().position(4.0).isApprox(last_plan.position(4.0)));
+  EXPECT_EQ(in[2]->lock().outbox().seq(), 6u);
 }
 
 TEST(Recovery, NothingToRecoverFromEndsAfterTheTimeout) {

@@ -50,11 +50,14 @@ DdsTransport::DdsTransport(uint32_t domain)
       map_r_(pp_, &mader_msgs_StaticMap_desc, dds::kMapTopic, q_.durable),
       recover_w_(pp_, &mader_msgs_Recover_desc, dds::kRecoverTopic, q_.reliable),
       recover_r_(pp_, &mader_msgs_Recover_desc, dds::kRecoverTopic, q_.reliable),
+      reply_w_(pp_, &mader_msgs_Trajectory_desc, dds::kRecoverReplyTopic, q_.reliable),
+      reply_r_(pp_, &mader_msgs_Trajectory_desc, dds::kRecoverReplyTopic, q_.reliable),
       ack_w_(pp_, &mader_msgs_Ack_desc, dds::kAckTopic, q_.ack),
       ack_r_(pp_, &mader_msgs_Ack_desc, dds::kAckTopic, q_.ack),
       ws_(pp_) {
   dds_get_instance_handle(traj_w_.get(), &own_writer_);
-  for (dds_entity_t r : {traj_r_.get(), goal_r_.get(), map_r_.get(), recover_r_.get(), ack_r_.get()})
+  for (dds_entity_t r : {traj_r_.get(), goal_r_.get(), map_r_.get(), recover_r_.get(),
+                         reply_r_.get(), ack_r_.get()})
     ws_.attachReader(r);
 }
 
@@ -86,10 +89,25 @@ void DdsTransport::writeRecoverRequest(int id, uint64_t nonce) {
   recover_w_.write(q);
 }
 
+void DdsTransport::writeRecoverReply(const dds::TrajectoryMsg& m) {
+  std::lock_guard<std::mutex> lock(enc_mu_);
+  reply_w_.write(enc_.encode(m));
+}
+
 void DdsTransport::wait(double wall_s) { ws_.wait(wall_s); }
 
 void DdsTransport::takeTrajectories(const OnTrajectory& f) {
   traj_r_.take([&](const mader_msgs_Trajectory& w, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    Received<dds::TrajectoryMsg> r;
+    r.reject = dds::decode(w, &r.msg);
+    r.writer = info.publication_handle;
+    f(r);
+  });
+}
+
+void DdsTransport::takeRecoverReplies(const OnTrajectory& f) {
+  reply_r_.take([&](const mader_msgs_Trajectory& w, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
     Received<dds::TrajectoryMsg> r;
     r.reject = dds::decode(w, &r.msg);

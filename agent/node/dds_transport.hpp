@@ -23,11 +23,13 @@ class DdsTransport : public Transport {
   void writeState(const dds::StateMsg& m, Status status) override;
   void writeStats(const IterationStats& s) override;
   void writeRecoverRequest(int id, uint64_t nonce) override;
+  void writeRecoverReply(const dds::TrajectoryMsg& m) override;
   void wait(double wall_s) override;
   void takeTrajectories(const OnTrajectory& f) override;
   void takeAcks(const OnAck& f) override;
   void takeGoals(const OnGoal& f) override;
   void takeRecoverRequests(const std::function<void(int)>& f) override;
+  void takeRecoverReplies(const OnTrajectory& f) override;
   void takeMaps(const std::function<void(const std::vector<uint8_t>&)>& f) override;
   bool trajectoryWriterAlive(uint64_t writer) override { return traj_r_.writerAlive(writer); }
   bool ackWriterAlive(uint64_t writer) override { return ack_r_.writerAlive(writer); }
@@ -48,6 +50,8 @@ class DdsTransport : public Transport {
   dds::Reader<mader_msgs_StaticMap> map_r_;
   dds::Writer<mader_msgs_Recover> recover_w_;
   dds::Reader<mader_msgs_Recover> recover_r_;
+  dds::Writer<mader_msgs_Trajectory> reply_w_;
+  dds::Reader<mader_msgs_Trajectory> reply_r_;
   dds::Writer<mader_msgs_Ack> ack_w_;
   dds::Reader<mader_msgs_Ack> ack_r_;
   dds::WaitSet ws_;

@@ -39,11 +39,17 @@ class AckTracker {
                            const Holds& holds = nullptr) const;
   size_t members() const { return acked_.size(); }
 
- private:
   struct Acked {
-    uint64_t seq = 0;
-    uint64_t committed_seq = 0;
+    uint64_t seq = 0;            // newest acknowledged own seq (0: only known as a member)
+    uint64_t committed_seq = 0;  // the peer's last committed seq when it acknowledged it
   };
+  // What `peer` has acknowledged (nullptr: not a member).
+  const Acked* find(int peer) const {
+    auto it = acked_.find(peer);
+    return it == acked_.end() ? nullptr : &it->second;
+  }
+
+ private:
   std::map<int, Acked> acked_;  // peer -> newest acknowledged seq
 };
 

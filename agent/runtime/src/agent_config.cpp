@@ -212,6 +212,13 @@ const std::vector<Setting>& settings() {
         boolean("recover", [](A* a) -> bool& { return a->recover; },
                 "restarted: resume from the own last committed trajectory"),
         number("recover_timeout", [](A* a) -> double& { return a->recover_timeout; }, "s (wall) to wait for it"),
+        {"vehicle_file", "the vehicle's memory: the last committed trajectory and seq are kept "
+                         "in FILE at every publication, and --recover reads them from it first",
+         [](const std::string& x, A* a) -> std::string {
+           if (x.empty()) return "expected a file name";
+           a->vehicle_file = x;
+           return {};
+         }},
         // Diagnostics.
         {"dump_failures", "write the planning request of iterations that do not commit to DIR (JSON)",
          [](const std::string& x, A* a) -> std::string {
@@ -221,6 +228,9 @@ const std::vector<Setting>& settings() {
          }},
         integer<int>("dump_cap", [](A* a) -> int& { return a->dump_cap; },
                      "dumps per outcome at most (default 10)"),
+        boolean("trace_acks", [](A* a) -> bool& { return a->trace_acks; },
+                "robust mode: log each missed acknowledgement deadline, with what is held of "
+                "every peer waited for"),
     };
     return t;
   }();

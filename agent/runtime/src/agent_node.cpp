@@ -8,6 +8,7 @@
 
 #include "mader/statistics.hpp"
 #include "mader_agent/recovery.hpp"
+#include "mader_agent/vehicle_memory.hpp"
 #include "mader_dds/clock.hpp"
 
 namespace mader::agent {
@@ -87,12 +88,29 @@ void AgentNode::publishLoop(const std::atomic<bool>& running) {
 
 int AgentNode::run(std::ostream& log) {
   std::atomic<bool>* running = running_;
+  if (c_.trace_acks) {
+    controller_.setAckTrace([&log, id = c_.id](const std::string& s) {
+      log << "mader-agent " << id << ": ack wait " << s << std::flush;
+    });
+  }
   std::thread receiver([&] { receiveLoop(*running); });
   if (c_.recover) {
     RecoveryTiming timing;
     timing.timeout = c_.recover_timeout;
     timing.settle = c_.recover_settle;
-    const auto own_last = recover(c_.id, timing, &inbox_, transport_, clock_, *running);
+    std::optional<VehicleMemory> memory;
+    if (!c_.vehicle_file.empty()) {
+      std::string e;
+      memory = readVehicleMemory(c_.vehicle_file, c_.id, &e);
+      if (memory) {
+        log << "mader-agent " << c_.id << ": vehicle memory: committed seq " << memory->committed.seq
+            << ", last seq " << memory->last_seq << "\n";
+      } else {
+        log << "mader-agent " << c_.id << ": no vehicle memory (" << e << "); asking the others\n";
+      }
+    }
+    const auto own_last =
+        recover(c_.id, timing, &inbox_, transport_, clock_, *running, memory ? &*memory : nullptr);
     if (!own_last) {
       if (*running)
         log << "mader-agent " << c_.id << ": --recover: no committed trajectory of agent " << c_.id
@@ -102,7 +120,8 @@ int AgentNode::run(std::ostream& log) {
       return 1;
     }
     log << "mader-agent " << c_.id << ": recovered committed trajectory seq " << own_last->seq
-        << " (stamp " << own_last->stamp << ")\n";
+        << " (stamp " << own_last->stamp << "), next seq " << inbox_.lock().outbox().seq() + 1
+        << "\n";
   } else {
     Inbox::Guard g = inbox_.lock();
     g.outbox().publish(g.committed(), true, g.committed().startTime(), clock_->now());
@@ -143,6 +162,9 @@ void AgentNode::report(std::ostream& log) {
   const std::string rej = g.rejectSummary();
   const int id = c_.id;
   if (!rej.empty()) log << "mader-agent " << id << ": rejected samples: " << rej << "\n";
+  if (g.outbox().memoryErrors() > 0)
+    log << "mader-agent " << id << ": vehicle memory not written " << g.outbox().memoryErrors()
+        << " times; first: " << g.outbox().memoryError() << "\n";
   if (!c_.fault_in.none()) log << "mader-agent " << id << ": fault in: " << g.faultInSummary() << "\n";
   if (!c_.fault_out.none()) {
     log << "mader-agent " << id << ": fault out: " << g.outbox().shim().summary() << "\n";

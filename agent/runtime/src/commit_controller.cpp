@@ -245,6 +245,12 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
     Inbox::Guard relock = inbox_->lock();
     bool emergency = false;
     if (dd == CommitDecision::kAckMissing) {
+      if (ack_trace_) {
+        ack_trace_("t=" + std::to_string(clock_->now()) + " candidate seq " +
+                   std::to_string(cand_seq) + " published at " + std::to_string(t_pub) +
+                   ", deadline " + std::to_string(t_deadline) + ": missing\n" +
+                   relock.ackWaitReport(cand_seq));
+      }
       horizon_.missed();
       // Nothing in conflict arrived: with an obstacle about to hit, commit anyway.
       emergency = threat && better &&

@@ -58,13 +58,10 @@ void Inbox::onTrajectory(const Received<dds::TrajectoryMsg>& r, double now) {
   const dds::TrajectoryMsg& m = r.msg;
   const bool agent = m.kind == dds::Kind::kAgent;
   if (agent && m.id == c_.id) {
-    // Our own, relayed after a restart (or echoed back): the newest committed one is where the
-    // vehicle is. Otherwise a newer one than we sent, from another writer, speaks for us.
-    if (recovery_.active()) {
-      recovery_.offer(m);
-    } else if (r.writer != transport_->ownTrajectoryWriter() && m.seq > outbox_.seq()) {
+    // Our own, echoed back. A newer one than we sent, from another writer, speaks for us: forged
+    // (while recovering nothing has been sent yet; the relays come on their own topic).
+    if (!recovery_.active() && r.writer != transport_->ownTrajectoryWriter() && m.seq > outbox_.seq())
       rejects_.add(dds::Reject::kForged);
-    }
     return;
   }
   const OtherTrajectory::Kind kind =
@@ -162,17 +159,33 @@ void Inbox::onAck(const Received<dds::AckMsg>& r, double now) {
 void Inbox::onRecoverRequest(int id) {
   std::lock_guard<std::mutex> lock(mu_);
   if (id < 0 || id >= dds::kMaxId || id == c_.id) return;
-  const StoredTrajectory* s = store_.find(OtherTrajectory::Kind::kAgent, id, true);
-  if (s == nullptr) return;
-  dds::TrajectoryMsg m;
-  m.id = s->id;
-  m.kind = dds::Kind::kAgent;
-  m.committed = true;
-  m.seq = s->seq;
-  m.stamp = s->stamp;
-  m.half_extent = s->half_extent;
-  m.traj = s->traj;
-  transport_->writeTrajectory(m);
+  // The committed trajectory held of the agent (where its vehicle is), and its candidate when
+  // one is held (so that it resumes its seqs above it), on the reply topic: on the trajectory
+  // topic a relay would claim the id for this agent's writer at a receiver that lacks it.
+  for (bool committed : {true, false}) {
+    const StoredTrajectory* s = store_.find(OtherTrajectory::Kind::kAgent, id, committed);
+    if (s == nullptr) continue;
+    dds::TrajectoryMsg m;
+    m.id = s->id;
+    m.kind = dds::Kind::kAgent;
+    m.committed = committed;
+    m.seq = s->seq;
+    m.stamp = s->stamp;
+    m.half_extent = s->half_extent;
+    m.traj = s->traj;
+    transport_->writeRecoverReply(m);
+  }
+}
+
+void Inbox::onRecoverReply(const Received<dds::TrajectoryMsg>& r) {
+  std::lock_guard<std::mutex> lock(mu_);
+  // Only the restarted agent listens, and only while it recovers.
+  if (!recovery_.active() || r.msg.id != c_.id || r.msg.kind != dds::Kind::kAgent) return;
+  if (r.reject != dds::Reject::kNone) {
+    rejects_.add(r.reject);
+    return;
+  }
+  recovery_.offer(r.msg);
 }
 
 void Inbox::onGoal(const Received<dds::GoalMsg>& r) {
@@ -206,6 +219,7 @@ void Inbox::pump(double now) {
   release(now);
   transport_->takeAcks([&](const Received<dds::AckMsg>& r) { onAck(r, now); });
   transport_->takeRecoverRequests([&](int id) { onRecoverRequest(id); });
+  transport_->takeRecoverReplies([&](const Received<dds::TrajectoryMsg>& r) { onRecoverReply(r); });
   transport_->takeGoals([&](const Received<dds::GoalMsg>& r) { onGoal(r); });
   transport_->takeMaps([&](const std::vector<uint8_t>& b) { onMap(b); });
 }
@@ -268,6 +282,27 @@ std::vector<int> Inbox::Guard::missingAcknowledgements(uint64_t seq) const {
       [&](int p, uint64_t cs) { return in_->holdsCommitted(p, cs); });
 }
 
+std::string Inbox::Guard::ackWaitReport(uint64_t seq) const {
+  const Inbox& in = *in_;
+  std::string out;
+  for (int p : missingAcknowledgements(seq)) {
+    const AckTracker::Acked* a = in.acks_.find(p);
+    const StoredTrajectory* c = in.store_.find(OtherTrajectory::Kind::kAgent, p, true);
+    const StoredTrajectory* k = in.store_.find(OtherTrajectory::Kind::kAgent, p, false);
+    const uint64_t aw = in.ack_binding_.owner(dds::Kind::kAgent, p);
+    const uint64_t tw = in.binding_.owner(dds::Kind::kAgent, p);
+    auto alive = [](uint64_t h, bool a) { return h == 0 ? "none" : a ? "alive" : "gone"; };
+    out += "  peer " + std::to_string(p) + ": acked seq " + std::to_string(a ? a->seq : 0) +
+           " naming committed " + std::to_string(a ? a->committed_seq : 0) +
+           "; holds its committed " + (c ? std::to_string(c->seq) : std::string("none")) +
+           ", candidate " + (k ? std::to_string(k->seq) : std::string("none")) +
+           "; ack writer " + alive(aw, aw != 0 && in.transport_->ackWriterAlive(aw)) +
+           ", trajectory writer " + alive(tw, tw != 0 && in.transport_->trajectoryWriterAlive(tw)) +
+           "\n";
+  }
+  return out;
+}
+
 InboxCounters Inbox::Guard::counters() const {
   const Inbox& in = *in_;
   InboxCounters k;
@@ -291,9 +326,9 @@ InboxCounters Inbox::Guard::counters() const {
   return k;
 }
 
-void Inbox::Guard::resume(const dds::TrajectoryMsg& own_last) {
+void Inbox::Guard::resume(const dds::TrajectoryMsg& own_last, uint64_t seen_seq) {
   in_->committed_ = own_last.traj;
-  in_->outbox_.resume(own_last);
+  in_->outbox_.resume(own_last, seen_seq);
 }
 
 }  // namespace mader::agent

@@ -1,5 +1,7 @@
 #include "mader_agent/outbox.hpp"
 
+#include "mader_agent/vehicle_memory.hpp"
+
 #include <algorithm>
 #include <limits>
 
@@ -7,6 +9,7 @@ namespace mader::agent {
 
 Outbox::Outbox(const AgentConfig& c, Transport* transport)
     : id_(c.id),
+      memory_path_(c.vehicle_file),
       half_extent_(c.planner.half_extent),
       republish_(c.republish),
       transport_(transport),
@@ -37,6 +40,12 @@ uint64_t Outbox::publish(const PiecewisePolynomial& traj, bool committed, double
   } else {
     pending_candidate_ = std::move(m);
   }
+  // The vehicle flies the last commit from now on; the memory also keeps the seq, so that a
+  // restarted process goes on above every seq it sent.
+  if (!memory_path_.empty() && last_committed_) {
+    const std::string e = writeVehicleMemory(memory_path_, VehicleMemory{*last_committed_, seq_});
+    if (!e.empty() && memory_errors_++ == 0) memory_error_ = e;
+  }
   return seq_;
 }
 
@@ -56,8 +65,8 @@ double Outbox::nextRelease() const {
   return t;
 }
 
-void Outbox::resume(const dds::TrajectoryMsg& own_last) {
-  seq_ = std::max(seq_, own_last.seq);
+void Outbox::resume(const dds::TrajectoryMsg& own_last, uint64_t seen_seq) {
+  seq_ = std::max({seq_, own_last.seq, seen_seq});
   last_committed_ = own_last;
   pending_candidate_.reset();
 }

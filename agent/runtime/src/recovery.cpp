@@ -1,11 +1,16 @@
 #include "mader_agent/recovery.hpp"
 
+#include <algorithm>
+
 #include "mader_agent/inbox.hpp"
+#include "mader_agent/vehicle_memory.hpp"
 
 namespace mader::agent {
 
 bool Recovery::offer(const dds::TrajectoryMsg& m) {
-  if (!active_ || !m.committed) return false;
+  if (!active_) return false;
+  max_seq_ = std::max(max_seq_, m.seq);
+  if (!m.committed) return false;
   if (found_ && m.seq <= found_->seq) return false;
   found_ = m;
   return true;
@@ -20,7 +25,13 @@ std::optional<dds::TrajectoryMsg> Recovery::finish() {
 
 std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, Inbox* inbox,
                                           Transport* transport, Clock* clock,
-                                          const std::atomic<bool>& running) {
+                                          const std::atomic<bool>& running,
+                                          const VehicleMemory* memory) {
+  if (memory != nullptr) {
+    Inbox::Guard g = inbox->lock();
+    g.recovery().offer(memory->committed);
+    g.recovery().noteSeq(memory->last_seq);
+  }
   const double w_end = clock->wallNow() + timing.timeout;
   uint64_t nonce = 0;
   bool got = false;
@@ -37,8 +48,9 @@ std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, 
   std::optional<dds::TrajectoryMsg> own_last;
   {
     Inbox::Guard g = inbox->lock();
+    const uint64_t seen = g.recovery().maxSeq();
     own_last = g.recovery().finish();
-    if (own_last) g.resume(*own_last);
+    if (own_last) g.resume(*own_last, seen);
   }
   if (!own_last || !running) return own_last;
   // The others take this process's writer as the owner of the id only once the crashed one's

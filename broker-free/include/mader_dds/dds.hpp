@@ -20,6 +20,9 @@ inline constexpr const char* kGoalTopic = "mader/goal";
 inline constexpr const char* kMapTopic = "mader/static_map";
 inline constexpr const char* kStatsTopic = "mader/planner_stats";
 inline constexpr const char* kRecoverTopic = "mader/recover";
+// The answers to a recover request: the requester's own trajectories as another agent holds
+// them. A topic of their own, so that a relay is never taken for the id's owner speaking.
+inline constexpr const char* kRecoverReplyTopic = "mader/recover_reply";
 inline constexpr const char* kAckTopic = "mader/ack";
 
 inline dds_entity_t check(dds_entity_t e, const char* what) {

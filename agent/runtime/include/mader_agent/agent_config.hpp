@@ -61,11 +61,13 @@ struct AgentConfig {
   std::vector<dds::Partition> partitions;
   double republish = 0.1;         // s (simulation): period of republishing the own messages; 0 = off
   bool recover = false;           // restarted: resume from the own last committed trajectory
+  std::string vehicle_file;       // the vehicle's memory (vehicle_memory.hpp); empty: none
   double recover_timeout = 5.0;   // s (wall) to wait for it
   double recover_settle = 2.2;    // s (wall): > the DDS lease duration (2 s, broker-free/config)
   std::string config_file;        // the YAML file the planner settings came from, if any
   std::string dump_failures;      // directory for the requests of failed iterations; "" = off
   int dump_cap = 10;              // dumps per outcome (and agent) at most
+  bool trace_acks = false;        // log every missed acknowledgement deadline, peer by peer
 
   // Empty when usable; otherwise what is wrong, naming the flag or key.
   std::string validate() const;

@@ -49,6 +49,8 @@ class CommitController {
   Iteration step();
 
   void setHook(std::function<void(Phase)> hook) { hook_ = std::move(hook); }
+  // Called with a report of the peers waited for at every missed acknowledgement deadline.
+  void setAckTrace(std::function<void(const std::string&)> f) { ack_trace_ = std::move(f); }
   long emergencies() const { return emergencies_; }
   long escapes() const { return escapes_; }
   // s of simulation time: how long an iteration is expected to take (from the last ones), and
@@ -106,6 +108,7 @@ class CommitController {
   PlanFunction plan_;
   const std::atomic<bool>* running_;
   std::function<void(Phase)> hook_;
+  std::function<void(const std::string&)> ack_trace_;
   SeparatorLP check_lp_;
   double last_iteration_;
   uint64_t iteration_ = 0;

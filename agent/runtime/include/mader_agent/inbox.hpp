@@ -54,6 +54,7 @@ class Inbox {
   void onTrajectory(const Received<dds::TrajectoryMsg>& r, double now);
   void onAck(const Received<dds::AckMsg>& r, double now);
   void onRecoverRequest(int id);
+  void onRecoverReply(const Received<dds::TrajectoryMsg>& r);
   void onGoal(const Received<dds::GoalMsg>& r);
   void onMap(const std::vector<uint8_t>& bytes);
   void release(double now);
@@ -82,13 +83,18 @@ class Inbox {
     // an acknowledgement only once the acknowledger's committed trajectory it names is held.
     bool acknowledged(uint64_t seq) const;
     std::vector<int> missingAcknowledgements(uint64_t seq) const;
+    // One line per live peer whose acknowledgement of `seq` is missing (or does not count
+    // yet), with what is held of it: its acknowledgement, the committed seq that names, the
+    // committed seq of it in the store, and which of its writers is alive (--trace-acks).
+    std::string ackWaitReport(uint64_t seq) const;
     InboxCounters counters() const;
     std::string rejectSummary() const { return in_->rejects_.summary(); }
     std::string faultInSummary() const { return in_->shim_in_.summary(); }
     // Recovery: the procedure in recovery.hpp drives these.
     Recovery& recovery() { return in_->recovery_; }
-    // Installs the recovered trajectory: committed, and the outbox goes on after its seq.
-    void resume(const dds::TrajectoryMsg& own_last);
+    // Installs the recovered trajectory: committed, and the outbox goes on after its seq and
+    // after `seen_seq`.
+    void resume(const dds::TrajectoryMsg& own_last, uint64_t seen_seq = 0);
 
    private:
     friend class Inbox;

@@ -32,15 +32,21 @@ class Outbox {
   uint64_t lastCommittedSeq() const { return last_committed_ ? last_committed_->seq : 0; }
   const std::optional<dds::TrajectoryMsg>& lastCommitted() const { return last_committed_; }
   const std::optional<dds::TrajectoryMsg>& pendingCandidate() const { return pending_candidate_; }
-  // After a restart: go on from the own last committed trajectory as the others hold it
-  // (what comes next must be newer than that).
-  void resume(const dds::TrajectoryMsg& own_last);
+  // After a restart: go on from the own last committed trajectory; what comes next is newer
+  // than it and than `seen_seq`, the highest seq of the own messages seen anywhere.
+  void resume(const dds::TrajectoryMsg& own_last, uint64_t seen_seq = 0);
   const dds::FaultShim& shim() const { return shim_; }
+  // The first failure to write the vehicle's memory (empty: none), and how many there were.
+  const std::string& memoryError() const { return memory_error_; }
+  long memoryErrors() const { return memory_errors_; }
 
  private:
   void send(const dds::TrajectoryMsg& m, double now);
 
   int id_;
+  std::string memory_path_;
+  std::string memory_error_;
+  long memory_errors_ = 0;
   Vec3 half_extent_;
   double republish_;
   Transport* transport_;

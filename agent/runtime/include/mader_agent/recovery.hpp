@@ -13,24 +13,36 @@ namespace mader::agent {
 class Clock;
 class Inbox;
 class Transport;
+struct VehicleMemory;
 
-// What the receiving side does with the agent's own trajectories while it recovers: the
-// newest committed one relayed by the others is where the vehicle is. Not locked by itself
-// (the Inbox owns it).
+// What the receiving side does with the agent's own trajectories while it recovers (the
+// answers on the recover-reply topic, and the vehicle's memory): the newest committed one is
+// where the vehicle is, and the next seq must be above every seq seen of the agent, candidates
+// included (a peer may hold a candidate published after the last commit; reusing its seq would
+// make that peer take a new candidate for one it holds). Not locked by itself (the Inbox owns
+// it).
 class Recovery {
  public:
   explicit Recovery(bool active) : active_(active) {}
   bool active() const { return active_; }
-  // One of the own trajectories, relayed (or echoed back). Returns true when it was taken
-  // (recovering, committed and newer than what was found so far).
+  // One of the own trajectories, relayed. Returns true when it was taken as where the vehicle
+  // is (recovering, committed and newer than what was found so far); any seq offered while
+  // recovering counts for maxSeq().
   bool offer(const dds::TrajectoryMsg& m);
   bool found() const { return found_.has_value(); }
+  // The highest seq offered, candidates included (0: none).
+  uint64_t maxSeq() const { return max_seq_; }
+  // A seq known to have been used (the vehicle's memory keeps the last one published).
+  void noteSeq(uint64_t seq) {
+    if (active_ && seq > max_seq_) max_seq_ = seq;
+  }
   // Ends the recovery; the newest committed trajectory found, if any.
   std::optional<dds::TrajectoryMsg> finish();
 
  private:
   bool active_;
   std::optional<dds::TrajectoryMsg> found_;
+  uint64_t max_seq_ = 0;
 };
 
 struct RecoveryTiming {
@@ -40,13 +52,16 @@ struct RecoveryTiming {
   double settle = 2.2;     // s (wall) after recovering, before the first commit
 };
 
-// The procedure: asks every `period` until a reply is in or `timeout` passes, waits `linger`
-// for newer replies, then installs the newest as the committed trajectory (Inbox::resume), and
-// waits `settle` (the others take this process's writer as the owner of the id only once the
-// crashed one's lease has expired). Returns the recovered trajectory, or nothing when none came
-// (or `running` turned false).
+// The procedure: takes the vehicle's memory when there is one (`memory`, may be null), asks the
+// others every `period` until a reply is in (or the memory was there) or `timeout` passes,
+// waits `linger` for newer replies, then installs the newest committed trajectory found as the
+// committed one, with the seqs going on above every seq seen (Inbox::resume), and waits
+// `settle` (the others take this process's writer as the owner of the id only once the crashed
+// one's lease has expired). Returns the recovered trajectory, or nothing when none came (or
+// `running` turned false).
 std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, Inbox* inbox,
                                           Transport* transport, Clock* clock,
-                                          const std::atomic<bool>& running);
+                                          const std::atomic<bool>& running,
+                                          const VehicleMemory* memory = nullptr);
 
 }  // namespace mader::agent

@@ -70,6 +70,8 @@ class Transport {
   virtual void writeStats(const IterationStats& s) = 0;
   // A restarted agent asks the others for its own last committed trajectory.
   virtual void writeRecoverRequest(int id, uint64_t nonce) = 0;
+  // The answer to a recover request: a trajectory of the restarted agent as this one holds it.
+  virtual void writeRecoverReply(const dds::TrajectoryMsg& m) = 0;
 
   // Blocks for at most wall_s seconds of wall time, or until something arrives.
   virtual void wait(double wall_s) = 0;
@@ -82,6 +84,7 @@ class Transport {
   // Ids of agents whose last committed trajectory is asked for (malformed requests are dropped
   // at the edge).
   virtual void takeRecoverRequests(const std::function<void(int id)>& f) = 0;
+  virtual void takeRecoverReplies(const OnTrajectory& f) = 0;
   // Static maps, as the bytes of an OcTree::writeBinary.
   virtual void takeMaps(const std::function<void(const std::vector<uint8_t>&)>& f) = 0;
 

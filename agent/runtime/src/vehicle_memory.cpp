@@ -1,0 +1,89 @@
+#include "mader_agent/vehicle_memory.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace mader::agent {
+
+namespace {
+constexpr const char* kSchema = "mader-vehicle-memory";
+constexpr int kVersion = 1;
+}  // namespace
+
+std::string writeVehicleMemory(const std::string& path, const VehicleMemory& m) {
+  dds::TrajectoryEncoder enc;
+  const mader_msgs_Trajectory& w = enc.encode(m.committed);
+  nlohmann::json j;
+  j["schema"] = kSchema;
+  j["version"] = kVersion;
+  j["id"] = m.committed.id;
+  j["last_seq"] = m.last_seq;
+  j["seq"] = m.committed.seq;
+  j["stamp"] = m.committed.stamp;
+  j["half_extent"] = {w.half_extent[0], w.half_extent[1], w.half_extent[2]};
+  j["times"] = std::vector<double>(w.times._buffer, w.times._buffer + w.times._length);
+  j["coeffs"] = std::vector<double>(w.coeffs._buffer, w.coeffs._buffer + w.coeffs._length);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    if (!f) return "cannot write " + tmp;
+    f << j.dump() << '\n';
+    f.flush();
+    if (!f) return "cannot write " + tmp;
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) return "cannot rename " + tmp + " to " + path;
+  return {};
+}
+
+std::optional<VehicleMemory> readVehicleMemory(const std::string& path, int id, std::string* error) {
+  auto fail = [&](const std::string& e) -> std::optional<VehicleMemory> {
+    *error = path + ": " + e;
+    return std::nullopt;
+  };
+  std::ifstream f(path);
+  if (!f) return fail("cannot open");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ss.str());
+  } catch (const std::exception& e) {
+    return fail(std::string("not JSON: ") + e.what());
+  }
+  VehicleMemory m;
+  std::vector<double> times, coeffs;
+  mader_msgs_Trajectory w{};
+  try {
+    if (j.at("schema").get<std::string>() != kSchema) return fail("not a vehicle memory");
+    if (j.at("version").get<int>() != kVersion)
+      return fail("version " + j.at("version").dump() + ", expected " + std::to_string(kVersion));
+    w.id = j.at("id").get<int>();
+    w.kind = mader_msgs_KIND_AGENT;
+    w.committed = true;
+    w.seq = j.at("seq").get<uint64_t>();
+    w.stamp = j.at("stamp").get<double>();
+    const auto h = j.at("half_extent").get<std::vector<double>>();
+    if (h.size() != 3) return fail("half_extent must have 3 values");
+    for (int k = 0; k < 3; ++k) w.half_extent[k] = h[k];
+    times = j.at("times").get<std::vector<double>>();
+    coeffs = j.at("coeffs").get<std::vector<double>>();
+    m.last_seq = j.at("last_seq").get<uint64_t>();
+  } catch (const std::exception& e) {
+    return fail(std::string("malformed: ") + e.what());
+  }
+  if (w.id != id) return fail("it is agent " + std::to_string(w.id) + "'s, not " + std::to_string(id) + "'s");
+  w.times._buffer = times.data();
+  w.times._length = w.times._maximum = static_cast<uint32_t>(times.size());
+  w.coeffs._buffer = coeffs.data();
+  w.coeffs._length = w.coeffs._maximum = static_cast<uint32_t>(coeffs.size());
+  // The same checks as for a received trajectory.
+  const dds::Reject r = dds::decode(w, &m.committed);
+  if (r != dds::Reject::kNone) return fail(std::string("invalid trajectory: ") + dds::toString(r));
+  if (m.last_seq < m.committed.seq) return fail("last_seq is below the committed trajectory's seq");
+  return m;
+}
+
+}  // namespace mader::agent
