@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 #include <tuple>
 
@@ -273,6 +274,93 @@ TEST_F(ControllerFixture, RobustModeCountsNoAcknowledgementThatComesAfterTheDead
   pumpAll(clock.now());
   EXPECT_NEAR(ctl->horizon(), 4 * a0.c.delta_dc, 1e-12);
   EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
+}
+
+// Liveness (docs/faults-design.md, "Liveness"): robust mode goes on committing under the faults
+// that leave the acknowledgements a way through.
+
+// Runs a0's iterations until `until` (simulation time), each from where the last one left off;
+// returns the outcomes.
+std::vector<Outcome> runUntil(CommitController& ctl, FakeClock& clock, double until) {
+  std::vector<Outcome> out;
+  while (clock.now() < until) {
+    const agent::Iteration it = ctl.step();
+    if (!it.idle) out.push_back(it.stats.outcome);
+    if (it.next > clock.now()) clock.sleepFor(it.next - clock.now());
+  }
+  return out;
+}
+long countOf(const std::vector<Outcome>& v, Outcome o) { return std::count(v.begin(), v.end(), o); }
+
+TEST_F(ControllerFixture, LostAcknowledgementsAreRepairedByTheCopiesOfTheRepublishedCandidate) {
+  make(true);
+  // Every other acknowledgement from agent 1 is lost (the first of each candidate among them).
+  int acks = 0;
+  bus.setFilter([&acks](FakeBus::Topic t, int from, int to) {
+    return !(t == FakeBus::Topic::kAck && from == 1 && to == 0 && acks++ % 2 == 0);
+  });
+  auto ctl = controller();
+  const std::vector<Outcome> o = runUntil(*ctl, clock, 3.0);
+  EXPECT_GE(acks, 4);
+  // Commits go on: at least one in three iterations.
+  EXPECT_GE(3 * countOf(o, Outcome::kCommitted), static_cast<long>(o.size())) << o.size();
+}
+
+TEST_F(ControllerFixture, APeerAtItsGoalKeepsAcknowledging) {
+  make(true);
+  a1.in->lock().setStatus(agent::Status::kGoal);
+  auto ctl = controller();
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
+  EXPECT_EQ(a1.in->lock().status(), agent::Status::kGoal);
+}
+
+TEST_F(ControllerFixture, APeerWhoseProcessIsGoneIsNoLongerWaitedFor) {
+  make(true);
+  auto ctl = controller();
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
+  // Agent 1's process dies: its writers are no longer matched (its DDS lease expired), and
+  // its last trajectory stays a constraint.
+  bus.leave(a1.t);
+  clock.set(clock.now() + 0.1);
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
+  EXPECT_NE(a0.in->lock().store().find(OtherTrajectory::Kind::kAgent, 1, true), nullptr);
+}
+
+TEST_F(ControllerFixture, CommitsResumeWhenAPartitionEnds) {
+  make(true);
+  // Nothing crosses between the two agents during [0, 2) s.
+  bus.setFilter([this](FakeBus::Topic, int from, int to) {
+    return !(from != to && clock.now() < 2.0);
+  });
+  auto ctl = controller();
+  const std::vector<Outcome> o = runUntil(*ctl, clock, 6.0);
+  EXPECT_GT(countOf(o, Outcome::kAckMissing), 0);
+  const auto commits = committedBy0();
+  ASSERT_GE(commits.size(), 6u);  // the start hold, then commits after the partition
+  // Nothing was committed while the partition lasted, and commits resumed promptly after it
+  // (the acknowledgements of the pending candidate's next copy, or of the next candidate).
+  for (size_t i = 1; i < commits.size(); ++i) EXPECT_GE(commits[i].stamp, 2.0) << i;
+  EXPECT_LT(commits[1].stamp, 2.5);
+  // The horizon came back down from its partition backoff.
+  EXPECT_LT(ctl->horizon(), 0.5);
+}
+
+TEST_F(ControllerFixture, DuplicatedAndReorderedAcknowledgementsDoNotStopTheCommits) {
+  dds::FaultSpec f;
+  ASSERT_EQ(dds::parseFaultSpec("dup=0.5,reorder=0.5:30ms", &f), "");
+  make(true);
+  a0.c.fault_in = f;
+  a0.in = std::make_unique<Inbox>(a0.c, a0.t, 0.0);
+  {
+    Inbox::Guard g = a0.in->lock();
+    g.outbox().publish(g.committed(), true, 0.0, 0.0);
+  }
+  pumpAll(0.0);
+  pumpAll(0.05);
+  auto ctl = controller();
+  const std::vector<Outcome> o = runUntil(*ctl, clock, 3.0);
+  ASSERT_FALSE(o.empty());
+  EXPECT_GE(2 * countOf(o, Outcome::kCommitted), static_cast<long>(o.size()));
 }
 
 TEST_F(ControllerFixture, RobustModeWithoutAcknowledgementsCommitsAfterTheDelayCheck) {

@@ -4,6 +4,7 @@
 
 #include <optional>
 
+#include "mader_agent/commit_controller.hpp"
 #include "mader_agent/vehicle_memory.hpp"
 
 #include <gtest/gtest.h>
@@ -176,6 +177,20 @@ TEST_F(RestartFixture, RelaysDoNotClaimTheIdAndTheRestartedAgentIsAcknowledgedBy
     EXPECT_TRUE(acked) << "peer " << peer;
   }
   EXPECT_TRUE(in[2]->lock().acknowledged(cand));
+}
+
+TEST_F(RestartFixture, TheRestartedAgentCommitsItsNextPlan) {
+  ASSERT_TRUE(restart2().has_value());
+  FakePlanner planner;
+  agent::CommitController ctl(c[2], in[2].get(), &clock, planner, &running);
+  const agent::Iteration it = ctl.step();
+  EXPECT_EQ(it.stats.outcome, agent::Outcome::kCommitted);
+  pumpAll(clock.now());
+  // Both peers hold the new commit, from the restarted agent's writer.
+  for (int peer : {0, 1}) {
+    EXPECT_EQ(held(peer, 2, true)->seq, in[2]->lock().outbox().lastCommittedSeq()) << peer;
+    EXPECT_EQ(in[peer]->lock().counters().rejected, 0u) << peer;
+  }
 }
 
 TEST_F(RestartFixture, TheRestartedAgentsSeqsGoAboveTheCandidateItsPeersHold) {
