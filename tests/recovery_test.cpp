@@ -226,6 +226,46 @@ TEST_F(RestartFixture, TheVehicleMemoryWinsOverTheOlderCommitsThePeersHold) {
   EXPECT_EQ(in[2]->lock().outbox().seq(), 6u);
 }
 
+TEST_F(RestartFixture, ARelayDoesNotOverrideTheVehicleMemoryButItsSeqCounts) {
+  // A relay claims a newer commit (a forger answering on the reply topic): the vehicle's memory
+  // says where the vehicle is; the relay's seq is skipped over all the same.
+  agent::VehicleMemory m;
+  m.committed = agentMessage(2, 3, true, last_plan, 0).msg;
+  m.last_seq = 4;
+  agent::Received<dds::TrajectoryMsg> forged =
+      agentMessage(2, 90, true, lineTrajectory(Vec3(9, 9, 1), 0.0, Vec3(9, 9, 1), 9.0), bus.foreignWriter());
+  bus.leave(t[2]);
+  in[2].reset();
+  c[2].recover = true;
+  t[2] = bus.join(2);
+  in[2] = std::make_unique<Inbox>(c[2], t[2], clock.now());
+  in[2]->lock().recovery().offerMemory(m);
+  in[2]->onRecoverReply(forged);
+  const auto got = in[2]->lock().recovery().finish();
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->seq, 3u);
+  EXPECT_TRUE(got->traj.position(4.0).isApprox(last_plan.position(4.0)));
+}
+
+TEST(Recovery, MalformedRelaysAreRejectedAndCounted) {
+  FakeBus bus;
+  agent::AgentConfig c = agentConfig(0, Vec3(0, 0, 1), Vec3(5, 0, 1));
+  c.recover = true;
+  FakeTransport* t = bus.join(0);
+  Inbox in(c, t, 0.0);
+  agent::Received<dds::TrajectoryMsg> r =
+      agentMessage(0, 7, true, lineTrajectory(Vec3(0, 0, 1), 0.0, Vec3(1, 0, 1), 1.0), 5);
+  r.reject = dds::Reject::kNonFinite;
+  in.onRecoverReply(r);
+  EXPECT_EQ(in.lock().counters().rejected, 1u);
+  EXPECT_FALSE(in.lock().recovery().found());
+  // Another agent's trajectory on the reply topic is not for this one.
+  r.reject = dds::Reject::kNone;
+  r.msg.id = 4;
+  in.onRecoverReply(r);
+  EXPECT_FALSE(in.lock().recovery().found());
+}
+
 TEST(Recovery, NothingToRecoverFromEndsAfterTheTimeout) {
   FakeBus bus;
   FakeClock clock(0.0);

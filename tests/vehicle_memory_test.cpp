@@ -49,7 +49,6 @@ struct MemoryFixture : ::testing::Test {
 TEST_F(MemoryFixture, WhatIsWrittenIsReadBackExactly) {
   const agent::VehicleMemory m = sample();
   ASSERT_EQ(agent::writeVehicleMemory(path, m), "");
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
   std::string e;
   const auto got = agent::readVehicleMemory(path, 3, &e);
   ASSERT_TRUE(got.has_value()) << e;
@@ -64,14 +63,22 @@ TEST_F(MemoryFixture, WhatIsWrittenIsReadBackExactly) {
     EXPECT_EQ(got->committed.traj.position(t), m.committed.traj.position(t)) << t;
 }
 
-TEST_F(MemoryFixture, ANewWriteReplacesTheOldOne) {
+TEST_F(MemoryFixture, AShorterRecordReplacesALongerOneWhole) {
+  agent::VehicleMemoryWriter w(path);
   agent::VehicleMemory m = sample();
-  ASSERT_EQ(agent::writeVehicleMemory(path, m), "");
-  m.committed.seq = 50;
-  m.last_seq = 51;
-  ASSERT_EQ(agent::writeVehicleMemory(path, m), "");
+  for (int i = 0; i < 20; ++i) {  // a long trajectory first
+    m.committed.traj.times.push_back(m.committed.traj.times.back() + 0.5);
+    m.committed.traj.coeffs.push_back(m.committed.traj.coeffs.back());
+  }
+  ASSERT_EQ(w.write(m), "");
+  const auto long_size = fs::file_size(path);
+  const agent::VehicleMemory s = sample();
+  ASSERT_EQ(w.write(s), "");
+  EXPECT_EQ(fs::file_size(path), long_size);  // padded, in place
   std::string e;
-  EXPECT_EQ(agent::readVehicleMemory(path, 3, &e)->last_seq, 51u);
+  const auto got = agent::readVehicleMemory(path, 3, &e);
+  ASSERT_TRUE(got.has_value()) << e;
+  EXPECT_EQ(got->committed.traj.times, s.committed.traj.times);
 }
 
 TEST_F(MemoryFixture, BadFilesAreRefusedWithAReason) {

@@ -1,7 +1,5 @@
 #include "mader_agent/outbox.hpp"
 
-#include "mader_agent/vehicle_memory.hpp"
-
 #include <algorithm>
 #include <limits>
 
@@ -9,11 +7,12 @@ namespace mader::agent {
 
 Outbox::Outbox(const AgentConfig& c, Transport* transport)
     : id_(c.id),
-      memory_path_(c.vehicle_file),
       half_extent_(c.planner.half_extent),
       republish_(c.republish),
       transport_(transport),
-      shim_(c.fault_out, dds::deriveSeed(c.fault_seed, c.id, 2)) {}
+      shim_(c.fault_out, dds::deriveSeed(c.fault_seed, c.id, 2)) {
+  if (!c.vehicle_file.empty()) memory_.emplace(c.vehicle_file);
+}
 
 void Outbox::send(const dds::TrajectoryMsg& m, double now) {
   if (shim_.spec().none()) {
@@ -42,8 +41,8 @@ uint64_t Outbox::publish(const PiecewisePolynomial& traj, bool committed, double
   }
   // The vehicle flies the last commit from now on; the memory also keeps the seq, so that a
   // restarted process goes on above every seq it sent.
-  if (!memory_path_.empty() && last_committed_) {
-    const std::string e = writeVehicleMemory(memory_path_, VehicleMemory{*last_committed_, seq_});
+  if (memory_ && last_committed_) {
+    const std::string e = memory_->write(VehicleMemory{*last_committed_, seq_});
     if (!e.empty() && memory_errors_++ == 0) memory_error_ = e;
   }
   return seq_;

@@ -10,10 +10,17 @@ namespace mader::agent {
 bool Recovery::offer(const dds::TrajectoryMsg& m) {
   if (!active_) return false;
   max_seq_ = std::max(max_seq_, m.seq);
-  if (!m.committed) return false;
+  if (!m.committed || from_memory_) return false;
   if (found_ && m.seq <= found_->seq) return false;
   found_ = m;
   return true;
+}
+
+void Recovery::offerMemory(const VehicleMemory& m) {
+  if (!active_) return;
+  found_ = m.committed;
+  from_memory_ = true;
+  max_seq_ = std::max({max_seq_, m.committed.seq, m.last_seq});
 }
 
 std::optional<dds::TrajectoryMsg> Recovery::finish() {
@@ -28,9 +35,7 @@ std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, 
                                           const std::atomic<bool>& running,
                                           const VehicleMemory* memory) {
   if (memory != nullptr) {
-    Inbox::Guard g = inbox->lock();
-    g.recovery().offer(memory->committed);
-    g.recovery().noteSeq(memory->last_seq);
+    inbox->lock().recovery().offerMemory(*memory);
   }
   const double w_end = clock->wallNow() + timing.timeout;
   uint64_t nonce = 0;

@@ -1,6 +1,10 @@
 #include "mader_agent/vehicle_memory.hpp"
 
-#include <cstdio>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -13,7 +17,8 @@ constexpr const char* kSchema = "mader-vehicle-memory";
 constexpr int kVersion = 1;
 }  // namespace
 
-std::string writeVehicleMemory(const std::string& path, const VehicleMemory& m) {
+namespace {
+std::string recordOf(const VehicleMemory& m) {
   dds::TrajectoryEncoder enc;
   const mader_msgs_Trajectory& w = enc.encode(m.committed);
   nlohmann::json j;
@@ -26,16 +31,34 @@ std::string writeVehicleMemory(const std::string& path, const VehicleMemory& m) 
   j["half_extent"] = {w.half_extent[0], w.half_extent[1], w.half_extent[2]};
   j["times"] = std::vector<double>(w.times._buffer, w.times._buffer + w.times._length);
   j["coeffs"] = std::vector<double>(w.coeffs._buffer, w.coeffs._buffer + w.coeffs._length);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    if (!f) return "cannot write " + tmp;
-    f << j.dump() << '\n';
-    f.flush();
-    if (!f) return "cannot write " + tmp;
+  return j.dump();
+}
+}  // namespace
+
+VehicleMemoryWriter::VehicleMemoryWriter(std::string path) : path_(std::move(path)) {}
+
+VehicleMemoryWriter::~VehicleMemoryWriter() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::string VehicleMemoryWriter::write(const VehicleMemory& m) {
+  if (fd_ < 0) {
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) return "cannot open " + path_ + ": " + std::strerror(errno);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) return "cannot rename " + tmp + " to " + path;
+  std::string rec = recordOf(m);
+  rec.push_back('\n');
+  if (rec.size() < longest_) rec.append(longest_ - rec.size(), ' ');
+  longest_ = rec.size();
+  const ssize_t n = ::pwrite(fd_, rec.data(), rec.size(), 0);
+  if (n != static_cast<ssize_t>(rec.size()))
+    return "cannot write " + path_ + ": " + (n < 0 ? std::strerror(errno) : "short write");
   return {};
+}
+
+std::string writeVehicleMemory(const std::string& path, const VehicleMemory& m) {
+  VehicleMemoryWriter w(path);
+  return w.write(m);
 }
 
 std::optional<VehicleMemory> readVehicleMemory(const std::string& path, int id, std::string* error) {

@@ -8,6 +8,7 @@
 
 #include "mader_agent/agent_config.hpp"
 #include "mader_agent/transport.hpp"
+#include "mader_agent/vehicle_memory.hpp"
 #include "mader_dds/fault_shim.hpp"
 
 namespace mader::agent {
@@ -44,7 +45,7 @@ class Outbox {
   void send(const dds::TrajectoryMsg& m, double now);
 
   int id_;
-  std::string memory_path_;
+  std::optional<VehicleMemoryWriter> memory_;
   std::string memory_error_;
   long memory_errors_ = 0;
   Vec3 half_extent_;

@@ -32,16 +32,16 @@ class Recovery {
   bool found() const { return found_.has_value(); }
   // The highest seq offered, candidates included (0: none).
   uint64_t maxSeq() const { return max_seq_; }
-  // A seq known to have been used (the vehicle's memory keeps the last one published).
-  void noteSeq(uint64_t seq) {
-    if (active_ && seq > max_seq_) max_seq_ = seq;
-  }
+  // The vehicle's memory: where the vehicle is, whatever the others relay (a relay could be
+  // forged); their relays still count for maxSeq().
+  void offerMemory(const VehicleMemory& m);
   // Ends the recovery; the newest committed trajectory found, if any.
   std::optional<dds::TrajectoryMsg> finish();
 
  private:
   bool active_;
   std::optional<dds::TrajectoryMsg> found_;
+  bool from_memory_ = false;
   uint64_t max_seq_ = 0;
 };
 

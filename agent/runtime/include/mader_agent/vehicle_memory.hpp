@@ -19,8 +19,29 @@ struct VehicleMemory {
   uint64_t last_seq = 0;         // the last seq published (candidates included)
 };
 
-// Writes the memory to `path` atomically (a temporary file in the same folder, renamed over
-// it). Returns an error message, empty on success.
+// Keeps the memory in `path`, rewritten in place by one pwrite per update (a few microseconds;
+// a temporary file renamed over it costs ~60 times more, and agents update it at every
+// publication). The record is JSON padded with spaces to the longest one written, so an update
+// never leaves the tail of an older one behind; a process killed with SIGKILL is killed
+// between system calls, so the file always holds one whole record. Not durable across a power
+// loss (no fsync): it stands for the flight controller's memory.
+class VehicleMemoryWriter {
+ public:
+  explicit VehicleMemoryWriter(std::string path);
+  ~VehicleMemoryWriter();
+  VehicleMemoryWriter(const VehicleMemoryWriter&) = delete;
+  VehicleMemoryWriter& operator=(const VehicleMemoryWriter&) = delete;
+  // Returns an error message, empty on success.
+  std::string write(const VehicleMemory& m);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  size_t longest_ = 0;
+};
+
+// One update with a writer of its own (tests, tools).
 std::string writeVehicleMemory(const std::string& path, const VehicleMemory& m);
 // Reads it back; nothing (and *error set) when the file is missing, unreadable or malformed
 // (its trajectory is checked as a received one is: finite, increasing times, sizes), or is
