@@ -205,6 +205,12 @@ if ((netns)); then
 fi
 mapfile -t agent_lines < <("$bin/scenario/mader-scenario" --agents "$scenario")
 n=${#agent_lines[@]}
+# Every kill and restart names an agent of the scenario (checked before anything starts).
+for e in ${kills[@]+"${kills[@]}"} ${restarts[@]+"${restarts[@]}"}; do
+  found=0
+  for line in "${agent_lines[@]}"; do read -r id _ <<<"$line"; [[ "$id" == "${e%@*}" ]] && found=1; done
+  ((found)) || { echo "swap.sh: '$e': no agent ${e%@*} in the scenario" >&2; exit 2; }
+done
 # Simulation time 0 once every process is up (namespaces take a moment more to set up).
 startup=$(awk -v n="$n" -v ns="$netns" 'BEGIN { printf "%.3f", 1.5 + 0.15 * n + (ns ? 1.0 + 0.1 * n : 0) }')
 epoch=$(awk -v s="$startup" -v t="$(date +%s.%N)" 'BEGIN { printf "%.6f", t + s }')
@@ -282,6 +288,10 @@ ${hub[@]+"${hub[@]}"} "$bin/obstacles/mader-obstacles" --scenario "$scenario" "$
 pids+=($!)
 mon_args=(--scenario "$scenario" --out "$out" "${common[@]}")
 [[ -n "$timeout" ]] && mon_args+=(--timeout "$timeout")
+# The monitor knows when agents are dead (kill to restart): collisions involving a dead agent
+# are counted apart in report.json (safety.dead_agent_events).
+for e in ${kills[@]+"${kills[@]}"}; do mon_args+=(--kill "$e"); done
+for e in ${restarts[@]+"${restarts[@]}"}; do mon_args+=(--restart "$e"); done
 ${hub[@]+"${hub[@]}"} "$bin/monitor/mader-monitor" "${mon_args[@]}" 2>"$out/monitor.err" &
 monitor_pid=$!
 pids+=($monitor_pid)
@@ -358,6 +368,8 @@ if ((${#events[@]})); then
 fi
 rc=0
 wait "$monitor_pid" || rc=$?
+# A command line the monitor refused (a kill and restart schedule out of order, for example).
+((rc == 2)) && echo "swap.sh: the monitor refused its arguments: $(tail -n 2 "$out/monitor.err")" >&2
 # The replay page (docs/replay.md), once every process of the run has stopped: OUT/replay.html
 # from OUT/run.jsonl. A failure to write it is printed and does not change the exit status, which
 # stays the run's (the monitor's verdict).

@@ -137,6 +137,13 @@ add_test(NAME paper_args
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/paper_args.sh ${CMAKE_BINARY_DIR}/paper_args)
 set_tests_properties(paper_args PROPERTIES TIMEOUT 180)
 
+# chaos.sh without a swap: --list is deterministic for a seed, 1000 draws stay within the
+# sweep's bounds, bad arguments exit 2 with a message, and a resumed sweep runs nothing and
+# writes docs/chaos.md's table from hand-written reports (dead-agent collisions apart).
+add_test(NAME chaos_args
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/chaos_args.sh ${CMAKE_BINARY_DIR}/chaos_args)
+set_tests_properties(chaos_args PROPERTIES TIMEOUT 120)
+
 # swap.sh gives each run a DDS domain no other running run holds (a lock per domain).
 add_test(NAME domain_lock
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/domain_lock.sh

@@ -775,6 +775,98 @@ TEST(Metrics, PositionJumpsAtSwitchesAreReported) {
   EXPECT_NEAR(r.agents[0].max_velocity_jump, 0.0, 1e-12);
 }
 
+// Collisions involving a dead agent are counted apart. Agent 0 flies along x at 1 m/s through
+// agent 1, resting at x = 0 (overlap t in [4.5, 5.5]), then through agent 2, resting at x = 4
+// (t in [8.5, 9.5]). Agent 1 is dead from 3 to 7 (killed, restarted), agent 2 from 9.6 on
+// (never restarted): the first event happens while agent 1 is dead, the second before agent 2
+// died. Both are counted as collisions; only the first as a dead-agent one.
+TEST(Metrics, CollisionsWithADeadAgentAreCountedApart) {
+  scenario::Scenario s;
+  s.agents = {spec(0, Vec3(-5, 0, 0), Vec3(7, 0, 0)), spec(1, Vec3(0, 0, 0), Vec3(0, 0, 0)),
+              spec(2, Vec3(4, 0, 0), Vec3(4, 0, 0))};
+  const std::vector<FlownPath> flown = {
+      pathOf(Vec3(-5, 0, 0), {msg(0, 0.0, line(0.0, 12.0, Vec3(-5, 0, 0), Vec3(1, 0, 0)))}),
+      FlownPath(Vec3(0, 0, 0)), FlownPath(Vec3(4, 0, 0))};
+  MetricsOptions o;
+  ASSERT_EQ(deadWindows({{1, 3.0}, {2, 9.6}}, {{1, 7.0}}, &o.dead), "");
+  ASSERT_EQ(o.dead.size(), 2u);
+  const Report r = computeMetrics(s, flown, 0.0, 12.0, o);
+  ASSERT_TRUE(r.ok()) << r.error;
+  ASSERT_EQ(r.collision_events, 2);
+  EXPECT_EQ(r.dead_agent_events, 1);
+  ASSERT_EQ(r.events.size(), 2u);
+  EXPECT_EQ(r.events[0].b.id, 1);
+  EXPECT_NEAR(r.events[0].start, 4.5, 1e-6);
+  EXPECT_TRUE(r.events[0].dead_agent);
+  EXPECT_EQ(r.events[1].b.id, 2);
+  EXPECT_NEAR(r.events[1].end, 9.5, 1e-6);
+  EXPECT_FALSE(r.events[1].dead_agent);
+  const nlohmann::json j = toJson(r);
+  EXPECT_EQ(j["safety"]["dead_agent_events"], 1);
+  EXPECT_EQ(j["safety"]["live_events"], 1);
+  EXPECT_EQ(j["safety"]["events"][0]["dead_agent"], true);
+  EXPECT_EQ(j["safety"]["events"][1]["dead_agent"], false);
+  EXPECT_TRUE(j["safety"]["dead_windows"][1]["end"].is_null());  // never restarted
+
+  // Without the schedule, the same events and no dead-agent one.
+  const Report plain = computeMetrics(s, flown, 0.0, 12.0);
+  EXPECT_EQ(plain.collision_events, 2);
+  EXPECT_EQ(plain.dead_agent_events, 0);
+  // Agent 1 restarted at 4.4, before the overlap began: the event is a live one. Restarted at
+  // 4.6, during it: the agent was dead at the event's start, so it is a dead-agent one.
+  ASSERT_EQ(deadWindows({{1, 3.0}}, {{1, 4.4}}, &o.dead), "");
+  EXPECT_EQ(computeMetrics(s, flown, 0.0, 12.0, o).dead_agent_events, 0);
+  ASSERT_EQ(deadWindows({{1, 3.0}}, {{1, 4.6}}, &o.dead), "");
+  EXPECT_EQ(computeMetrics(s, flown, 0.0, 12.0, o).dead_agent_events, 1);
+  // Killed during the overlap (at 5.0): dead for part of it.
+  ASSERT_EQ(deadWindows({{1, 5.0}}, {}, &o.dead), "");
+  EXPECT_EQ(computeMetrics(s, flown, 0.0, 12.0, o).dead_agent_events, 1);
+}
+
+TEST(Metrics, DeadWindowsFromKillsAndRestarts) {
+  std::vector<DeadWindow> w;
+  ASSERT_EQ(deadWindows({{3, 4.0}, {5, 1.0}, {3, 9.0}}, {{3, 7.0}}, &w), "");
+  ASSERT_EQ(w.size(), 3u);  // by start
+  EXPECT_EQ(w[0].agent_id, 5);
+  EXPECT_EQ(w[0].start, 1.0);
+  EXPECT_TRUE(std::isinf(w[0].end));
+  EXPECT_EQ(w[1].agent_id, 3);
+  EXPECT_EQ(w[1].start, 4.0);
+  EXPECT_EQ(w[1].end, 7.0);
+  EXPECT_EQ(w[2].start, 9.0);
+  EXPECT_TRUE(std::isinf(w[2].end));
+  // Errors, and *out untouched.
+  EXPECT_NE(deadWindows({}, {{3, 2.0}}, &w).find("restarted at 2 while alive"), std::string::npos);
+  EXPECT_NE(deadWindows({{3, 5.0}}, {{3, 2.0}}, &w).find("while alive"), std::string::npos);
+  EXPECT_NE(deadWindows({{3, 1.0}, {3, 2.0}}, {}, &w).find("killed at 2 while dead"),
+            std::string::npos);
+  EXPECT_NE(deadWindows({{3, 2.0}}, {{3, 2.0}}, &w).find("same time"), std::string::npos);
+  EXPECT_NE(deadWindows({{3, -1.0}}, {}, &w).find(">= 0"), std::string::npos);
+  EXPECT_NE(deadWindows({{3, kNaNd}}, {}, &w).find("finite"), std::string::npos);
+  EXPECT_EQ(w.size(), 3u);
+  // A window that ends before it starts is refused by the options' validation.
+  MetricsOptions o;
+  o.dead = {{0, 5.0, 4.0}};
+  EXPECT_NE(o.validate().find("dead window of agent 0"), std::string::npos);
+  o.dead = {{0, kNaNd, 4.0}};
+  EXPECT_NE(o.validate(), "");
+}
+
+TEST(Metrics, LifeEventsParseAsSwapShWritesThem) {
+  LifeEvent e;
+  ASSERT_EQ(parseLifeEvent("3@4.25", &e), "");
+  EXPECT_EQ(e.agent_id, 3);
+  EXPECT_EQ(e.t, 4.25);
+  ASSERT_EQ(parseLifeEvent("12@7", &e), "");
+  EXPECT_EQ(e.agent_id, 12);
+  EXPECT_EQ(e.t, 7.0);
+  for (const char* bad : {"", "3", "@4", "3@", "-1@4", "3@-4", "3@4x", "3@1e3", "a@4", "3@4.",
+                          "3@.5", "3@@4", "3@nan"}) {
+    EXPECT_NE(parseLifeEvent(bad, &e), "") << bad;
+  }
+  EXPECT_EQ(e.agent_id, 12);  // untouched by the errors
+}
+
 TEST(Metrics, BadInputsAreErrors) {
   scenario::Scenario s;
   s.agents = {spec(0, Vec3::Zero(), Vec3::Ones())};

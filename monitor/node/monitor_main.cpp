@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "mader_cli/cli.hpp"
 #include "mader_dds/clock.hpp"
@@ -64,10 +65,43 @@ int main(int argc, char** argv) {
   cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
   cli::addNumber(app, "--timeout", &timeout, "s of simulation time (<= 0: the scenario's)");
   cli::addNumber(app, "--progress", &progress, "s between progress lines (<= 0: none)");
+  // The kill and restart schedule of the run (swap.sh passes its own): collisions that involve
+  // an agent while it is dead are counted apart in report.json (safety.dead_agent_events).
+  std::vector<std::string> kill_texts, restart_texts;
+  app.add_option("--kill", kill_texts, "agent ID is killed at simulation time T (repeatable)")
+      ->type_name("ID@T");
+  app.add_option("--restart", restart_texts,
+                 "agent ID is restarted at simulation time T (repeatable)")
+      ->type_name("ID@T");
   if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
+  monitor::MetricsOptions metrics_options;
+  {
+    std::vector<monitor::LifeEvent> kills, restarts;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const std::string& t : pass == 0 ? kill_texts : restart_texts) {
+        monitor::LifeEvent e;
+        if (const std::string err = monitor::parseLifeEvent(t, &e); !err.empty()) {
+          return cli::usageError(app, (pass == 0 ? "--kill " : "--restart ") + err);
+        }
+        (pass == 0 ? kills : restarts).push_back(e);
+      }
+    }
+    if (const std::string err = monitor::deadWindows(kills, restarts, &metrics_options.dead);
+        !err.empty()) {
+      return cli::usageError(app, "--kill/--restart: " + err);
+    }
+  }
   if (const std::string e = scenario::loadScenario(path, &sc); !e.empty()) {
     std::cerr << "mader-monitor: " << path << ": " << e << "\n";
     return 2;
+  }
+  for (const monitor::DeadWindow& w : metrics_options.dead) {
+    bool known = false;
+    for (const auto& a : sc.agents) known = known || a.id == w.agent_id;
+    if (!known) {
+      return cli::usageError(app, "--kill/--restart: no agent " + std::to_string(w.agent_id) +
+                                      " in the scenario");
+    }
   }
   if (timeout <= 0.0) timeout = sc.timeout;
   if (!std::isfinite(timeout) || timeout > 1e5) return cli::usageError(app, "bad --timeout");
@@ -293,7 +327,7 @@ int main(int argc, char** argv) {
       paths.push_back(std::move(fp));
     }
     const monitor::Report rep =
-        monitor::computeMetrics(sc, paths, t_start, t_end, monitor::MetricsOptions(), iterations);
+        monitor::computeMetrics(sc, paths, t_start, t_end, metrics_options, iterations);
     json jr = monitor::toJson(rep);
     jr["end_reason"] = monitor::toString(end_reason);
     jr["rate"] = rate;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <tuple>
 #include <unordered_map>
@@ -557,6 +558,78 @@ const char* toString(ObjectKind k) {
   return "unknown";
 }
 
+std::string parseLifeEvent(const std::string& text, LifeEvent* out) {
+  const size_t at = text.find('@');
+  const std::string bad = "'" + text + "': expected ID@T (ID an agent id, T in simulation seconds)";
+  if (at == std::string::npos || at == 0 || at + 1 == text.size()) return bad;
+  const std::string id = text.substr(0, at), t = text.substr(at + 1);
+  if (id.size() > 9 || id.find_first_not_of("0123456789") != std::string::npos) return bad;
+  // T: digits, optionally a point and more digits (no sign, no exponent).
+  const size_t dot = t.find('.');
+  const std::string whole = t.substr(0, dot);
+  const std::string frac = dot == std::string::npos ? "1" : t.substr(dot + 1);
+  if (whole.empty() || frac.empty() || whole.find_first_not_of("0123456789") != std::string::npos ||
+      frac.find_first_not_of("0123456789") != std::string::npos) {
+    return bad;
+  }
+  const double v = std::strtod(t.c_str(), nullptr);
+  if (!std::isfinite(v)) return bad;
+  out->agent_id = std::stoi(id);
+  out->t = v;
+  return {};
+}
+
+std::string deadWindows(const std::vector<LifeEvent>& kills, const std::vector<LifeEvent>& restarts,
+                        std::vector<DeadWindow>* out) {
+  // (t, restart first at equal times is refused below, agent) in time order per agent.
+  std::map<int, std::vector<std::pair<double, bool>>> per_agent;  // (t, is_kill)
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const LifeEvent& e : pass == 0 ? kills : restarts) {
+      if (!std::isfinite(e.t) || e.t < 0.0) {
+        return std::string(pass == 0 ? "kill" : "restart") + " of agent " +
+               std::to_string(e.agent_id) + ": time must be finite and >= 0";
+      }
+      per_agent[e.agent_id].push_back({e.t, pass == 0});
+    }
+  }
+  std::vector<DeadWindow> windows;
+  for (auto& [id, evs] : per_agent) {
+    std::stable_sort(evs.begin(), evs.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    const std::string who = "agent " + std::to_string(id);
+    for (size_t i = 0; i + 1 < evs.size(); ++i) {
+      if (evs[i].first == evs[i + 1].first && evs[i].second != evs[i + 1].second) {
+        return who + ": killed and restarted at the same time " + fmt("%g", evs[i].first);
+      }
+    }
+    bool dead = false;
+    for (const auto& [t, is_kill] : evs) {
+      if (is_kill) {
+        if (dead) return who + ": killed at " + fmt("%g", t) + " while dead";
+        windows.push_back({id, t, std::numeric_limits<double>::infinity()});
+        dead = true;
+      } else {
+        if (!dead) return who + ": restarted at " + fmt("%g", t) + " while alive";
+        windows.back().end = t;
+        dead = false;
+      }
+    }
+  }
+  std::stable_sort(windows.begin(), windows.end(),
+                   [](const DeadWindow& a, const DeadWindow& b) { return a.start < b.start; });
+  *out = std::move(windows);
+  return {};
+}
+
+bool involvesDeadAgent(const CollisionEvent& e, const std::vector<DeadWindow>& dead) {
+  for (const DeadWindow& w : dead) {
+    const bool of_pair = (e.a.kind == ObjectKind::kAgent && e.a.id == w.agent_id) ||
+                         (e.b.kind == ObjectKind::kAgent && e.b.id == w.agent_id);
+    if (of_pair && e.start < w.end && e.end >= w.start) return true;
+  }
+  return false;
+}
+
 std::string MetricsOptions::validate() const {
   if (!std::isfinite(step) || !(step > 0.0)) return "step must be finite and > 0";
   if (!std::isfinite(window) || !(window > 0.0)) return "window must be finite and > 0";
@@ -566,6 +639,12 @@ std::string MetricsOptions::validate() const {
   }
   if (max_events < 0) return "max_events must be >= 0";
   if (max_samples <= 0) return "max_samples must be > 0";
+  for (const DeadWindow& w : dead) {
+    if (!std::isfinite(w.start) || std::isnan(w.end) || !(w.end >= w.start)) {
+      return "dead window of agent " + std::to_string(w.agent_id) +
+             ": start must be finite and end >= start";
+    }
+  }
   return {};
 }
 
@@ -695,7 +774,10 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
   r.safety_agent_obstacle = col.ao;
   r.safety_agent_agent_euclidean = col.aa_euclidean;
   r.collision_events = static_cast<int>(col.events.size());
-  for (const CollisionEvent& e : col.events) {
+  r.dead = options.dead;
+  for (CollisionEvent& e : col.events) {
+    e.dead_agent = involvesDeadAgent(e, options.dead);
+    r.dead_agent_events += e.dead_agent ? 1 : 0;
     if (e.b.kind == ObjectKind::kAgent) {
       ++r.agent_agent_events;
     } else {
@@ -868,7 +950,12 @@ nlohmann::json toJson(const Report& r) {
                       {"start", num(e.start)},
                       {"end", num(e.end)},
                       {"min_ratio", num(e.min_ratio)},
-                      {"min_ratio_time", num(e.min_ratio_time)}});
+                      {"min_ratio_time", num(e.min_ratio_time)},
+                      {"dead_agent", e.dead_agent}});
+  }
+  nlohmann::json dead = nlohmann::json::array();
+  for (const DeadWindow& w : r.dead) {
+    dead.push_back({{"agent", w.agent_id}, {"start", num(w.start)}, {"end", num(w.end)}});
   }
   j["safety"] = {{"min", toJson(r.safety)},
                  {"agent_agent", toJson(r.safety_agent_agent)},
@@ -877,6 +964,9 @@ nlohmann::json toJson(const Report& r) {
                  {"collision_events", r.collision_events},
                  {"agent_agent_events", r.agent_agent_events},
                  {"agent_obstacle_events", r.agent_obstacle_events},
+                 {"dead_agent_events", r.dead_agent_events},
+                 {"live_events", r.collision_events - r.dead_agent_events},
+                 {"dead_windows", dead},
                  {"events", events},
                  {"pairs", r.pairs},
                  {"pair_samples_checked", r.pair_samples_checked}};
@@ -950,7 +1040,8 @@ std::string toTable(const Report& r) {
   os << "         agent-agent " << minText(r.safety_agent_agent) << "\n";
   os << "         agent-obstacle " << minText(r.safety_agent_obstacle) << "\n";
   os << "         collisions " << r.collision_events << " (agent-agent " << r.agent_agent_events
-     << ", agent-obstacle " << r.agent_obstacle_events << "), collision-free agents "
+     << ", agent-obstacle " << r.agent_obstacle_events << ", with a dead agent "
+     << r.dead_agent_events << "), collision-free agents "
      << fmt("%.1f", s.collision_free_percent) << "%\n";
   os << "         workspace violations " << r.workspace_violations << "\n";
   for (size_t i = 0; i < std::min<size_t>(r.workspace_events.size(), 10); ++i) {
@@ -963,7 +1054,8 @@ std::string toTable(const Report& r) {
   for (size_t i = 0; i < shown; ++i) {
     const CollisionEvent& e = r.events[i];
     os << "         " << refText(e.a) << " x " << refText(e.b) << ": [" << fmt("%.4f", e.start)
-       << ", " << fmt("%.4f", e.end) << "] s, min ratio " << fmt("%.3f", e.min_ratio) << "\n";
+       << ", " << fmt("%.4f", e.end) << "] s, min ratio " << fmt("%.3f", e.min_ratio)
+       << (e.dead_agent ? " (a dead agent)" : "") << "\n";
   }
   if (r.collision_events > static_cast<int>(shown)) {
     os << "         ... " << (r.collision_events - static_cast<int>(shown)) << " more\n";

@@ -29,6 +29,32 @@ namespace mader::monitor {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// The span during which an agent's process was dead: from its kill to its restart, [start,
+// end) in simulation seconds; end = +inf when it was never restarted. The vehicle of a dead
+// agent flies its last committed trajectory (docs/faults-design.md, "Crashes and restarts").
+struct DeadWindow {
+  int agent_id = 0;
+  double start = kNaN;
+  double end = std::numeric_limits<double>::infinity();
+};
+
+// A kill or a restart of one agent at simulation time t (s): swap.sh's --kill and --restart.
+struct LifeEvent {
+  int agent_id = 0;
+  double t = kNaN;
+};
+// "ID@T" (ID a non-negative integer, T a finite number >= 0), swap.sh's spelling. Empty when
+// it parsed, else what is wrong; *out is untouched then.
+std::string parseLifeEvent(const std::string& text, LifeEvent* out);
+
+// The dead windows of a schedule of kills and restarts: per agent, in time order, a kill opens
+// a window and the next restart closes it; a kill never followed by a restart leaves it open to
+// +inf. Errors (empty when valid): a time that is not finite or < 0, a restart of an agent that
+// is not dead then (never killed, or already restarted), a kill of an agent already dead, a
+// kill and a restart of one agent at the same time.
+std::string deadWindows(const std::vector<LifeEvent>& kills, const std::vector<LifeEvent>& restarts,
+                        std::vector<DeadWindow>* out);
+
 struct MetricsOptions {
   // Sampling step of the collision check (s), > 0. The grid uses the largest spacing <= step
   // that divides [t_start, t_end] evenly.
@@ -43,6 +69,10 @@ struct MetricsOptions {
   int max_events = 10000;
   // At most this many grid samples (collision check), > 0.
   long long max_samples = 100000000;
+  // When agents were dead (deadWindows): a collision event that involves an agent while it is
+  // dead is flagged (CollisionEvent::dead_agent) and counted apart (Report::dead_agent_events).
+  // Each window must have a finite start and end >= start.
+  std::vector<DeadWindow> dead;
 
   // Empty when valid, else what is wrong.
   std::string validate() const;
@@ -81,7 +111,13 @@ struct CollisionEvent {
   double end = kNaN;
   double min_ratio = kNaN;  // deepest point on the grid: min of max_k |delta_k| / sum_k
   double min_ratio_time = kNaN;
+  // An agent of the pair was dead (MetricsOptions::dead) at some time of [start, end].
+  bool dead_agent = false;
 };
+
+// Whether the event involves an agent while it is dead: [e.start, e.end] meets the window
+// [w.start, w.end) of a window of e.a, or of e.b when e.b is an agent.
+bool involvesDeadAgent(const CollisionEvent& e, const std::vector<DeadWindow>& dead);
 
 // A maximal run of consecutive grid samples at which an agent's box is not inside the
 // scenario's workspace (Workspace::containsBox fails).
@@ -222,6 +258,10 @@ struct Report {
   int collision_events = 0;  // all events
   int agent_agent_events = 0;
   int agent_obstacle_events = 0;
+  // Of all events, those that involve an agent while it is dead (involvesDeadAgent); the
+  // others, collision_events - dead_agent_events, are the live ones.
+  int dead_agent_events = 0;
+  std::vector<DeadWindow> dead;        // MetricsOptions::dead, as given
   std::vector<CollisionEvent> events;  // sorted by start, at most max_events
   // Every agent's box against the workspace on the same grid; a run fails on a violation as
   // on a collision.
