@@ -139,9 +139,11 @@ set_tests_properties(paper_args PROPERTIES TIMEOUT 180)
 
 # chaos.sh without a swap: --list is deterministic for a seed, 1000 draws stay within the
 # sweep's bounds, bad arguments exit 2 with a message, and a resumed sweep runs nothing and
-# writes docs/chaos.md's table from hand-written reports (dead-agent collisions apart).
+# writes docs/chaos.md's table from hand-written reports (dead-agent collisions apart); the
+# monitor refuses a kill and restart schedule that cannot be.
 add_test(NAME chaos_args
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/chaos_args.sh ${CMAKE_BINARY_DIR}/chaos_args)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/chaos_args.sh ${CMAKE_BINARY_DIR}/chaos_args
+                 $<TARGET_FILE:mader-monitor>)
 set_tests_properties(chaos_args PROPERTIES TIMEOUT 120)
 
 # swap.sh gives each run a DDS domain no other running run holds (a lock per domain).

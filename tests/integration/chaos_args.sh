@@ -5,13 +5,15 @@
 # fault is drawn in some runs and not in others, and delta_DC is the same in every run; bad
 # arguments exit 2 with a message before anything starts; and a resumed sweep (every run and
 # fault-free world has its result, hand-written) runs nothing and writes the document from the
-# reports, with the collisions involving a dead agent in their own column.
-#   chaos_args.sh SCRATCH_DIR
+# reports, with the collisions involving a dead agent in their own column. With the monitor's
+# path, also the monitor's refusal of a kill and restart schedule that cannot be (the schedule
+# swap.sh hands it, by which it counts those collisions apart).
+#   chaos_args.sh SCRATCH_DIR [MADER_MONITOR]
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 chaos="$root/launch-scripts/chaos.sh"
-dir="${1:-}"
-[[ -n "$dir" ]] || { echo "usage: chaos_args.sh SCRATCH_DIR" >&2; exit 2; }
+dir="${1:-}" monitor="${2:-}"
+[[ -n "$dir" ]] || { echo "usage: chaos_args.sh SCRATCH_DIR [MADER_MONITOR]" >&2; exit 2; }
 rm -rf "$dir"
 mkdir -p "$dir"
 fails=0
@@ -164,6 +166,24 @@ grep -q 'agents at goal within the timeout: 19 of 20 (95.0%); target >= 99%: NOT
 # A run without its args.txt (interrupted) is not counted as done.
 rm "$out/run2/args.txt"
 python3 "$root/launch-scripts/chaos.py" doc 5 2 "$out" cmd | grep -q '^| 2 | .* | not run |' || fail "an unfinished run counted"
+
+# The monitor's schedule: refused with exit 2 and a message, before it writes anything.
+if [[ -n "$monitor" ]]; then
+  sc="$root/launch-scripts/scenarios/circle4.yaml"
+  mon() {  # mon NEEDLE ARGS...
+    local needle="$1"; shift
+    local err rc
+    err="$(timeout 20 "$monitor" --scenario "$sc" --out "$dir/mon" "$@" 2>&1 >/dev/null)"
+    rc=$?
+    [[ $rc -eq 2 && "$err" == *"$needle"* ]] || fail "mader-monitor $* exited $rc (expected 2, '$needle'): $err"
+  }
+  mon "expected ID@T" --kill 3@x
+  mon "expected ID@T" --restart -1@4
+  mon "restarted at 2 while alive" --kill 3@5 --restart 3@2
+  mon "killed at 6 while dead" --kill 1@5 --kill 1@6
+  mon "no agent 30 in the scenario" --kill 30@5
+  [[ ! -e "$dir/mon" ]] || fail "a refused monitor wrote $dir/mon"
+fi
 
 if ((fails)); then echo "chaos_args.sh: $fails failed" >&2; exit 1; fi
 echo "chaos_args.sh: passed"
