@@ -727,6 +727,55 @@ TEST(RunLog, CorruptedLogsNeverCrashAndEveryLineIsAccountedFor) {
   EXPECT_LT(refused, cases);
 }
 
+// The kill and restart schedule the monitor writes (lifeEventRecords) reads back as the dead
+// windows it had (deadWindowsOf); other events are ignored; a schedule that cannot be, or an id
+// that is not an integer, is an error.
+TEST(RunLog, TheKillAndRestartScheduleReadsBackAsDeadWindows) {
+  auto logWith = [](const std::vector<EventRecord>& events) {
+    std::ostringstream os;
+    RunLogWriter w(os, sampleHeader());
+    w.writeScenario({sampleScenario(), "name: x\n"});
+    for (const EventRecord& e : events) w.writeEvent(e);
+    RunLog log;
+    std::istringstream in(os.str());
+    ReadOptions strict;
+    strict.strict = true;
+    EXPECT_EQ(readRunLog(in, &log, strict), "");
+    return log;
+  };
+  std::vector<EventRecord> events = lifeEventRecords({{3, 4.0}, {5, 1.5}}, {{3, 7.25}});
+  ASSERT_EQ(events.size(), 3u);
+  EXPECT_EQ(events[0].event, "kill");
+  EXPECT_EQ(events[2].event, "restart");
+  EventRecord other;
+  other.t = 2.0;
+  other.event = "agent_killed";  // not the schedule's name: ignored
+  other.fields = {{"id", "three"}};
+  events.push_back(other);
+  std::vector<DeadWindow> w;
+  ASSERT_EQ(deadWindowsOf(logWith(events), &w), "");
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_EQ(w[0].agent_id, 5);
+  EXPECT_EQ(w[0].start, 1.5);
+  EXPECT_TRUE(std::isinf(w[0].end));
+  EXPECT_EQ(w[1].agent_id, 3);
+  EXPECT_EQ(w[1].start, 4.0);
+  EXPECT_EQ(w[1].end, 7.25);
+  // No schedule: no window.
+  std::vector<DeadWindow> none = {{1, 0.0, 1.0}};
+  ASSERT_EQ(deadWindowsOf(logWith({}), &none), "");
+  EXPECT_TRUE(none.empty());
+  // Errors leave *out untouched.
+  EventRecord bad;
+  bad.t = 2.0;
+  bad.event = "kill";
+  bad.fields = {{"id", 2.5}};
+  EXPECT_NE(deadWindowsOf(logWith({bad}), &w).find("id must be an integer"), std::string::npos);
+  EXPECT_NE(deadWindowsOf(logWith(lifeEventRecords({}, {{2, 3.0}})), &w).find("while alive"),
+            std::string::npos);
+  EXPECT_EQ(w.size(), 2u);
+}
+
 TEST(RunLog, WithoutAScenarioTheRestIsStillRead) {
   std::ostringstream os;
   RunLogWriter w(os, sampleHeader());

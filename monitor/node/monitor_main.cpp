@@ -75,8 +75,8 @@ int main(int argc, char** argv) {
       ->type_name("ID@T");
   if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
   monitor::MetricsOptions metrics_options;
+  std::vector<monitor::LifeEvent> kills, restarts;
   {
-    std::vector<monitor::LifeEvent> kills, restarts;
     for (int pass = 0; pass < 2; ++pass) {
       for (const std::string& t : pass == 0 ? kill_texts : restart_texts) {
         monitor::LifeEvent e;
@@ -129,6 +129,9 @@ int main(int argc, char** argv) {
   header.domain = domain;
   monitor::RunLogWriter log(log_file, header);
   log.writeScenario({sc, scenario::toYaml(sc)});
+  // The kill and restart schedule, so that the log's readers count the collisions involving a
+  // dead agent apart too (deadWindowsOf).
+  for (const monitor::EventRecord& e : monitor::lifeEventRecords(kills, restarts)) log.writeEvent(e);
   int exit_code = 1;
   try {
     dds::Participant pp(domain);

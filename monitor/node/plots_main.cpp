@@ -80,7 +80,11 @@ int runPlots(const fs::path& out, double step, double scene_rate, bool mcap) {
   if (!series.ok()) return fail("series: " + series.error);
   json j = toJson(series);
   // The collision events of the report (computeMetrics with its default grid), for shading.
-  const Report rep = computeMetrics(log.scenario, log.agents, t0, t1, {}, its);
+  MetricsOptions mo;
+  if (std::string e = deadWindowsOf(log, &mo.dead); !e.empty()) {
+    return fail((out / "run.jsonl").string() + ": the kill and restart events: " + e);
+  }
+  const Report rep = computeMetrics(log.scenario, log.agents, t0, t1, mo, its);
   if (!rep.ok()) return fail("metrics: " + rep.error);
   json events = json::array();
   for (const CollisionEvent& e : rep.events) {
@@ -89,7 +93,8 @@ int runPlots(const fs::path& out, double step, double scene_rate, bool mcap) {
                       {"b", e.b.id},
                       {"start", num(e.start)},
                       {"end", num(e.end)},
-                      {"min_ratio", num(e.min_ratio)}});
+                      {"min_ratio", num(e.min_ratio)},
+                      {"dead_agent", e.dead_agent}});
   }
   j["events"] = events;
   j["collision_events"] = rep.collision_events;

@@ -178,8 +178,13 @@ ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
     if (static_cast<long long>(d.times.size()) <= max_samples) break;
   }
 
+  MetricsOptions metrics_options;
+  if (std::string e = deadWindowsOf(log, &metrics_options.dead); !e.empty()) {
+    d.error = "the kill and restart events: " + e;
+    return d;
+  }
   d.report =
-      computeMetrics(sc, log.agents, d.t_start, d.t_end, MetricsOptions(), iterationStats(log));
+      computeMetrics(sc, log.agents, d.t_start, d.t_end, metrics_options, iterationStats(log));
   if (!d.report.ok()) {
     d.error = "metrics: " + d.report.error;
     return d;

@@ -391,6 +391,34 @@ std::vector<IterationStats> iterationStats(const RunLog& log) {
   return out;
 }
 
+std::string deadWindowsOf(const RunLog& log, std::vector<DeadWindow>* out) {
+  std::vector<LifeEvent> kills, restarts;
+  for (const EventRecord& e : log.events) {
+    if (e.event != "kill" && e.event != "restart") continue;
+    const auto id = e.fields.find("id");
+    if (id == e.fields.end() || !id->is_number_integer()) {
+      return e.event + " event at t = " + std::to_string(e.t) + ": id must be an integer";
+    }
+    (e.event == "kill" ? kills : restarts).push_back({id->get<int>(), e.t});
+  }
+  return deadWindows(kills, restarts, out);
+}
+
+std::vector<EventRecord> lifeEventRecords(const std::vector<LifeEvent>& kills,
+                                          const std::vector<LifeEvent>& restarts) {
+  std::vector<EventRecord> out;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const LifeEvent& e : pass == 0 ? kills : restarts) {
+      EventRecord r;
+      r.t = e.t;
+      r.event = pass == 0 ? "kill" : "restart";
+      r.fields["id"] = e.agent_id;
+      out.push_back(std::move(r));
+    }
+  }
+  return out;
+}
+
 std::string toString(const SkippedLine& s) {
   return "line " + std::to_string(s.line) + ": " + s.reason;
 }

@@ -143,7 +143,7 @@ report() {  # report FILE EVENTS DEAD REACHED ARRIVAL
 JSON
 }
 k=0
-while IFS='|' read -r name w mix args; do
+while IFS="|" read -r name w _ args; do
   [[ "$name" == run* ]] || continue
   k=$((k + 1))
   mkdir -p "$out/run$k" "$out/base/$w"
@@ -156,7 +156,7 @@ log="$(timeout 60 bash "$chaos" --runs 2 --seed 5 --out "$out" --doc "$dir/chaos
 [[ "$(grep -c 'done before' <<<"$log")" -ge 3 ]] || fail "resumed sweep ran something: $log"
 [[ ! -e "$out/run1.log" && ! -e "$out/run2.log" ]] || fail "a resumed run was run again"
 docf="$dir/chaos.md"
-grep -q '^Made by `bash launch-scripts/chaos.sh --runs 2 --seed 5`' "$docf" || fail "doc: command line"
+grep -qF "Made by \`bash launch-scripts/chaos.sh --runs 2 --seed 5\`" "$docf" || fail "doc: command line"
 grep -q 'delta_DC = 575 ms for every run' "$docf" || fail "doc: delta_DC"
 grep -Eq '^\| 1 \| .* \| 1 \| 2 \| 9 \| 15\.00 \| 10\.00 \| 1\.50 \| 7 \| 1 \| all_at_goal \|$' "$docf" || fail "doc: run 1's row: $(grep '^| 1 |' "$docf")"
 grep -Eq '^\| 2 \| .* \| 0 \| 0 \| 10 \| 12\.00 \| 10\.00 \| 1\.20 \| 7 \| 1 \| all_at_goal \|$' "$docf" || fail "doc: run 2's row: $(grep '^| 2 |' "$docf")"
@@ -165,7 +165,9 @@ grep -q 'collision-free, counting them: 1 of 2 (2 events with a dead agent)' "$d
 grep -q 'agents at goal within the timeout: 19 of 20 (95.0%); target >= 99%: NOT met' "$docf" || fail "doc: at goal"
 # A run without its args.txt (interrupted) is not counted as done.
 rm "$out/run2/args.txt"
-python3 "$root/launch-scripts/chaos.py" doc 5 2 "$out" cmd | grep -q '^| 2 | .* | not run |' || fail "an unfinished run counted"
+again="$(python3 "$root/launch-scripts/chaos.py" doc 5 2 "$out" cmd)" || fail "chaos.py doc exited $?"
+grep -q '^| 2 | .* | not run |' <<<"$again" || fail "an unfinished run counted"
+grep -q '^Totals over 1 of 2 runs:' <<<"$again" || fail "the totals count an unfinished run"
 
 # The monitor's schedule: refused with exit 2 and a message, before it writes anything.
 if [[ -n "$monitor" ]]; then

@@ -242,6 +242,17 @@ struct RunLog {
 // The stats records as the metrics take them.
 std::vector<IterationStats> iterationStats(const RunLog& log);
 
+// The run's kill and restart schedule, from its `event` records named "kill" and "restart"
+// (field "id", the agent; t, the time), which the monitor writes from its --kill and --restart,
+// as dead windows (deadWindows, metrics.hpp): computeMetrics with MetricsOptions::dead set to
+// them counts the collisions involving a dead agent apart, as report.json does. Other events
+// are ignored. Empty when valid, else what is wrong (an id that is not an integer, or what
+// deadWindows refuses); *out is untouched then.
+std::string deadWindowsOf(const RunLog& log, std::vector<DeadWindow>* out);
+// The event records of a schedule, in that form, kills then restarts.
+std::vector<EventRecord> lifeEventRecords(const std::vector<LifeEvent>& kills,
+                                          const std::vector<LifeEvent>& restarts);
+
 // Reads a whole log. Never throws on bad input. Refuses (returns an error, reads nothing else)
 // a log whose line 1 is not a header of this schema, or whose version is newer than
 // kRunLogVersion. Otherwise malformed lines are counted and skipped with their line number and
