@@ -213,10 +213,15 @@ def load(d):
         return None
 
 
-def travel(r):
-    arr = [a["arrival_time"] for a in r.get("agents", [])
-           if a.get("reached") and a.get("arrival_time") is not None]
-    return sum(arr) / len(arr) if arr else math.nan, len(arr)
+def arrivals(r):
+    """{agent id: arrival time} over the agents that reached their goal."""
+    return {a["id"]: a["arrival_time"] for a in r.get("agents", [])
+            if a.get("reached") and a.get("arrival_time") is not None}
+
+
+def mean(xs):
+    xs = list(xs)
+    return sum(xs) / len(xs) if xs else math.nan
 
 
 def fmt(x, f="{:.2f}"):
@@ -245,9 +250,13 @@ def cmd_doc(seed, runs, out, command):
         events = int(sf.get("collision_events", 0))
         dead = int(sf.get("dead_agent_events", 0))
         live = events - dead
-        t, n_goal = travel(r)
-        bt = travel(base)[0] if base else math.nan
-        ratio = t / bt if bt and not math.isnan(bt) and not math.isnan(t) else math.nan
+        arr = arrivals(r)
+        t, n_goal = mean(arr.values()), len(arr)
+        barr = arrivals(base) if base else {}
+        bt = mean(barr.values())
+        # The ratio over the same agents: those that arrived in both runs.
+        both = [i for i in arr if i in barr]
+        ratio = mean(arr[i] for i in both) / mean(barr[i] for i in both) if both else math.nan
         if not math.isnan(ratio):
             ratios.append(ratio)
         outc = r.get("compute", {}).get("outcomes", {})
@@ -321,7 +330,8 @@ def cmd_doc(seed, runs, out, command):
     L.append("`safety.dead_agent_events`); agents at their goal at the end, of 10; travel time, the mean")
     L.append("arrival time over the agents that arrived; the same for the run's world without faults")
     L.append("(same world seed and obstacles, same delta_DC and timeout, robust mode, no fault flag),")
-    L.append("run once per distinct world and kept in OUT/base/WORLD/; the ratio of the two; the iterations")
+    L.append("run once per distinct world and kept in OUT/base/WORLD/; the ratio of the two, over the")
+    L.append("agents that arrived in both (so an agent stuck in one run does not shorten its mean); the iterations")
     L.append("whose candidate was held back for want of an acknowledgement (`ack_missing`) and the")
     L.append("emergency commits (`emergency_commit`), from report.json's outcomes; why the run ended.")
     L.append("")

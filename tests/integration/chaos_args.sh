@@ -127,14 +127,15 @@ expect "'x' is not a run number in 1..3" --runs 3 --seed 1 --only x --out "$dir/
 [[ ! -e "$dir/o" ]] || fail "a rejected command made its output folder"
 
 # Resumed: runs 1 and 2 and their worlds have results (hand-written), so nothing runs; the
-# document comes from them. Run 1: 1 live collision and 2 with a dead agent; run 2: clean.
+# document comes from them. Run 1: 1 live collision and 2 with a dead agent, 9 agents at goal
+# (its ratio is over those 9, against the same 9 of the fault-free run); run 2: clean.
 list="$(bash "$chaos" --list --runs 2 --seed 5)"
 out="$dir/out"
-report() {  # report FILE EVENTS DEAD REACHED ARRIVAL
+report() {  # report FILE EVENTS DEAD REACHED ARRIVAL [STEP]: agent i arrives at ARRIVAL + i STEP
   local agents="" i
   for ((i = 0; i < 10; i++)); do
     local r=false t=null
-    ((i < $4)) && r=true t=$5
+    ((i < $4)) && r=true t=$(awk -v a="$5" -v s="${6:-0}" -v i="$i" 'BEGIN { print a + s * i }')
     agents+="${agents:+,}{\"id\": $i, \"reached\": $r, \"arrival_time\": $t}"
   done
   cat > "$1" <<JSON
@@ -149,7 +150,7 @@ while IFS="|" read -r name w _ args; do
   mkdir -p "$out/run$k" "$out/base/$w"
   echo "$args" > "$out/run$k/args.txt"
   echo "${args%% --fault-seed *}" > "$out/base/$w/args.txt"
-  report "$out/base/$w/report.json" 0 0 10 10
+  report "$out/base/$w/report.json" 0 0 10 10 0.1  # mean 10.45; 10.4 over agents 0-8
   if ((k == 1)); then report "$out/run1/report.json" 3 2 9 15; else report "$out/run2/report.json" 0 0 10 12; fi
 done <<<"$list"
 log="$(timeout 60 bash "$chaos" --runs 2 --seed 5 --out "$out" --doc "$dir/chaos.md" 2>&1)" || fail "resumed sweep exited $?: $log"
@@ -158,8 +159,8 @@ log="$(timeout 60 bash "$chaos" --runs 2 --seed 5 --out "$out" --doc "$dir/chaos
 docf="$dir/chaos.md"
 grep -qF "Made by \`bash launch-scripts/chaos.sh --runs 2 --seed 5\`" "$docf" || fail "doc: command line"
 grep -q 'delta_DC = 575 ms for every run' "$docf" || fail "doc: delta_DC"
-grep -Eq '^\| 1 \| .* \| 1 \| 2 \| 9 \| 15\.00 \| 10\.00 \| 1\.50 \| 7 \| 1 \| all_at_goal \|$' "$docf" || fail "doc: run 1's row: $(grep '^| 1 |' "$docf")"
-grep -Eq '^\| 2 \| .* \| 0 \| 0 \| 10 \| 12\.00 \| 10\.00 \| 1\.20 \| 7 \| 1 \| all_at_goal \|$' "$docf" || fail "doc: run 2's row: $(grep '^| 2 |' "$docf")"
+grep -Eq '^\| 1 \| .* \| 1 \| 2 \| 9 \| 15\.00 \| 10\.45 \| 1\.44 \| 7 \| 1 \| all_at_goal \|$' "$docf" || fail "doc: run 1's row: $(grep '^| 1 |' "$docf")"
+grep -Eq '^\| 2 \| .* \| 0 \| 0 \| 10 \| 12\.00 \| 10\.45 \| 1\.15 \| 7 \| 1 \| all_at_goal \|$' "$docf" || fail "doc: run 2's row: $(grep '^| 2 |' "$docf")"
 grep -q 'not counting collisions with a dead agent: 1 of 2 (1 events in all); target every run: NOT met' "$docf" || fail "doc: live total"
 grep -q 'collision-free, counting them: 1 of 2 (2 events with a dead agent)' "$docf" || fail "doc: total with dead"
 grep -q 'agents at goal within the timeout: 19 of 20 (95.0%); target >= 99%: NOT met' "$docf" || fail "doc: at goal"
