@@ -2,6 +2,8 @@
 // recheck (MADER paper section VI), and the joining of the committed and the new trajectory.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <map>
 
 #include "mader/commit_ack.hpp"
@@ -146,6 +148,51 @@ TEST(TrajectoryStore, KeepsNewestPerKeyAndNeverDropsSilentSenders) {
   StoredTrajectory ob = agentAt(5, Vec3::Zero(), 0.0);
   ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
   EXPECT_EQ(s2.insert(ob), TrajectoryStore::Insert::kStored);
+}
+
+TEST(TrajectoryStore, KeepsACandidateWhoseCommitMayHaveBeenLost) {
+  TrajectoryStore store(0);
+  const auto K = OtherTrajectory::Kind::kAgent;
+  auto positions = [&] {
+    std::vector<double> xs;
+    for (const OtherTrajectory& o : store.snapshot()) xs.push_back(o.trajectory.position(0.0).x());
+    std::sort(xs.begin(), xs.end());
+    return xs;
+  };
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(1, 0, 0), 0.0, 3, true)), TrajectoryStore::Insert::kStored);
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(4, 0, 0), 0.0, 4, false)), TrajectoryStore::Insert::kStored);
+  // The next seq: nothing was published in between, so candidate 4 was abandoned.
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(5, 0, 0), 0.0, 5, false)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(), (std::vector<double>{1, 5}));
+  // A gap: seq 6 went out between 5 and 7, and it may be the commit of 5 (its message lost
+  // here). The vehicle may fly candidate 5's plan: it stays, beside the newest candidate.
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(7, 0, 0), 0.0, 7, false)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(), (std::vector<double>{1, 5, 7}));
+  EXPECT_EQ(store.find(K, 1, false)->seq, 7u);  // the newest, which is what is acknowledged
+  // Copies of either are not new arrivals.
+  const long a = store.arrivals();
+  EXPECT_EQ(store.insert(agentAt(1, Vec3(5, 0, 0), 0.0, 5, false)), TrajectoryStore::Insert::kStale);
+  EXPECT_EQ(store.insert(agentAt(1, Vec3(7, 0, 0), 0.0, 7, false)), TrajectoryStore::Insert::kStale);
+  EXPECT_EQ(store.arrivals(), a);
+  // Another gap keeps 7 as well.
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(9, 0, 0), 0.0, 9, false)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(), (std::vector<double>{1, 5, 7, 9}));
+  // The lost commit 6 arrives late (a republished copy): 5 was committed, and is dropped as a
+  // candidate; 7 and 9 may still be, and stay.
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(6, 0, 0), 0.0, 6, true)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(), (std::vector<double>{6, 7, 9}));
+  // A commit beyond them all drops every candidate up to it.
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(10, 0, 0), 0.0, 10, true)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(), (std::vector<double>{10}));
+  EXPECT_EQ(store.find(K, 1, false), nullptr);
+  // Other senders are untouched by all of it.
+  TrajectoryStore two(0);
+  two.insert(agentAt(1, Vec3(1, 0, 0), 0.0, 4, false));
+  two.insert(agentAt(2, Vec3(2, 0, 0), 0.0, 4, false));
+  two.insert(agentAt(1, Vec3(3, 0, 0), 0.0, 9, false));
+  two.insert(agentAt(1, Vec3(4, 0, 0), 0.0, 10, true));
+  EXPECT_EQ(two.size(), 2u);
+  EXPECT_NE(two.find(K, 2, false), nullptr);
 }
 
 TEST(JoinAt, ReproducesTheOldTrajectoryThenThePlanExactly) {

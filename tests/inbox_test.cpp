@@ -165,6 +165,32 @@ TEST_F(InboxFixture, ARecoverRequestIsAnsweredWithWhatIsHeldOnTheReplyTopic) {
   EXPECT_EQ(out[2].seq, 6u);
 }
 
+TEST_F(InboxFixture, ThePlanOfACommitThatDidNotArriveStaysAConstraint) {
+  // Agent 1 publishes candidate 2 (plan P), commits it as 3, whose message is lost here, then
+  // publishes candidate 4 (plan Q) and dies. Its vehicle flies P; Q only shares P's beginning.
+  c.robust = true;
+  auto in = make();
+  const PiecewisePolynomial p = lineTrajectory(Vec3(0, 10, 1), 0.0, Vec3(4, 10, 1), 4.0);
+  const PiecewisePolynomial q = lineTrajectory(Vec3(0, 10, 1), 0.0, Vec3(0, 14, 1), 4.0);
+  t0->inject(agentMessage(1, 1, true, far, t1->trajectoryWriter()));
+  t0->inject(agentMessage(1, 2, false, p, t1->trajectoryWriter()));
+  in->pump(0.1);
+  t0->inject(agentMessage(1, 4, false, q, t1->trajectoryWriter()));
+  in->pump(0.2);
+  bus.leave(t1);
+  in->pump(0.3);
+  // Both plans are constraints of the planner, until a commit of agent 1 newer than 2 arrives.
+  bool has_p = false, has_q = false;
+  for (const OtherTrajectory& o : in->lock().store().snapshot()) {
+    if (o.id != 1) continue;
+    has_p |= o.trajectory.position(3.0).isApprox(p.position(3.0));
+    has_q |= o.trajectory.position(3.0).isApprox(q.position(3.0));
+  }
+  EXPECT_TRUE(has_p);
+  EXPECT_TRUE(has_q);
+  EXPECT_EQ(held(*in, 1, false)->seq, 4u);
+}
+
 TEST_F(InboxFixture, AnAcknowledgementCountsOnceTheAcknowledgersCommittedTrajectoryIsHeld) {
   auto in = make();
   t0->inject(agentMessage(1, 2, true, far, t1->trajectoryWriter()));

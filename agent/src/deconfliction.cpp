@@ -9,17 +9,29 @@ namespace mader {
 
 TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
   if (t.kind == OtherTrajectory::Kind::kAgent && t.id == own_id_) return Insert::kOwn;
-  const Key key{static_cast<int>(t.kind), t.id, t.committed};
+  const int kind = static_cast<int>(t.kind);
+  const Key key{kind, t.id, t.committed, 0};
   auto it = items_.find(key);
   if (it != items_.end() && t.seq <= it->second.seq) return Insert::kStale;
   if (!t.committed) {
-    auto com = items_.find(Key{static_cast<int>(t.kind), t.id, true});
+    auto com = items_.find(Key{kind, t.id, true, 0});
     if (com != items_.end() && com->second.seq >= t.seq) return Insert::kStale;
   }
-  if (it == items_.end() && items_.size() >= capacity_) return Insert::kFull;
+  // A held candidate that a gap in the seqs may have seen committed is kept (see the header).
+  const bool keep_older = !t.committed && it != items_.end() &&
+                          t.kind == OtherTrajectory::Kind::kAgent && t.seq > it->second.seq + 1;
+  if ((it == items_.end() || keep_older) && items_.size() >= capacity_) return Insert::kFull;
   if (t.committed) {
-    auto cand = items_.find(Key{static_cast<int>(t.kind), t.id, false});
-    if (cand != items_.end() && cand->second.seq <= t.seq) items_.erase(cand);
+    // Every candidate of the sender up to this seq: committed (this or an earlier commit) or
+    // abandoned.
+    for (auto c = items_.lower_bound(Key{kind, t.id, false, 0});
+         c != items_.end() && std::get<0>(c->first) == kind && std::get<1>(c->first) == t.id &&
+         !std::get<2>(c->first);) {
+      c = c->second.seq <= t.seq ? items_.erase(c) : std::next(c);
+    }
+  } else if (keep_older) {
+    const uint64_t s = it->second.seq;
+    items_.emplace(Key{kind, t.id, false, s}, std::move(it->second));
   }
   t.arrival = ++arrivals_;
   items_[key] = std::move(t);
@@ -28,7 +40,7 @@ TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
 
 const StoredTrajectory* TrajectoryStore::find(OtherTrajectory::Kind kind, int id,
                                               bool committed) const {
-  auto it = items_.find(Key{static_cast<int>(kind), id, committed});
+  auto it = items_.find(Key{static_cast<int>(kind), id, committed, 0});
   return it == items_.end() ? nullptr : &it->second;
 }
 

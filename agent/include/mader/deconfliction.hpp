@@ -36,13 +36,20 @@ class TrajectoryStore {
       : own_id_(own_id), capacity_(capacity) {}
 
   // Keeps the newest (by seq) trajectory per (kind, id, committed). A committed trajectory
-  // also drops the sender's candidate with a lower seq (robust mode: the candidate became
-  // committed or was abandoned), and a candidate older than the sender's stored committed
-  // trajectory (one that arrives late) is stale. The agent's own messages and stale ones are ignored. A
-  // silent sender's trajectory is never dropped: after its end it holds its last point.
+  // also drops the sender's candidates with a lower seq (robust mode: each became committed or
+  // was abandoned), and a candidate older than the sender's stored committed trajectory (one
+  // that arrives late) is stale. The agent's own messages and stale ones are ignored. A silent
+  // sender's trajectory is never dropped: after its end it holds its last point.
+  //
+  // A sender numbers every message it publishes, one more each time, and commits a candidate
+  // as the very next message. So a newer candidate with the next seq says the held one was
+  // abandoned, and it replaces it; one with a larger gap may follow the commit of the held one,
+  // which this store lacks (its message lost), and the vehicle flies that commit's plan: the held
+  // candidate is then kept as well (a constraint like any other) until a commit with a higher
+  // seq arrives (docs/faults-design.md, "A commit that did not arrive").
   Insert insert(StoredTrajectory t);
 
-  // The stored trajectory of (kind, id, committed), or nullptr.
+  // The stored trajectory of (kind, id, committed), or nullptr (for candidates: the newest).
   const StoredTrajectory* find(OtherTrajectory::Kind kind, int id, bool committed) const;
 
   // Incremented on every stored trajectory: the receiving side's "something arrived" flag.
@@ -54,7 +61,9 @@ class TrajectoryStore {
   size_t size() const { return items_.size(); }
 
  private:
-  using Key = std::tuple<int, int, bool>;  // kind, id, committed
+  // kind, id, committed, and 0 for the newest of each, or the seq of an older candidate kept
+  // until its possible commit is held.
+  using Key = std::tuple<int, int, bool, uint64_t>;
   int own_id_;
   size_t capacity_;
   long arrivals_ = 0;
