@@ -12,6 +12,17 @@ target_include_directories(mader_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
                                             $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mader_dds PUBLIC CycloneDDS::ddsc mader_core)
+# Cyclone's DDS Security plugins (docs/security.md): Debian installs them beside the library in a
+# folder the dynamic linker does not search, so secure participants name them by full path.
+find_path(MADER_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so
+          PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+                /usr/local/lib /usr/lib
+          NO_DEFAULT_PATH)
+if(NOT MADER_DDS_SECURITY_PLUGIN_DIR)
+  message(WARNING "Cyclone DDS security plugins (libdds_security_auth.so) not found: --security will not work")
+  set(MADER_DDS_SECURITY_PLUGIN_DIR "")
+endif()
+target_compile_definitions(mader_dds PUBLIC MADER_DDS_SECURITY_PLUGIN_DIR="${MADER_DDS_SECURITY_PLUGIN_DIR}")
 install(TARGETS mader_dds EXPORT mader_ddsTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mader_msgs.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -12,7 +12,13 @@
 #   [--mode mader|robust] [--delta-dc-ms D] [--no-ack] [--delay-ms D] [--jitter-ms J] [--loss P]
 #   [--dup P] [--reorder P] [--fault SPEC] [--fault-out SPEC] [--fault-obstacles SPEC]
 #   [--fault-seed S] [--partition IDS@T0-T1]... [--clock-offset-ms ID=V]... [--republish-ms P]
-#   [--kill ID@T]... [--restart ID@T]... [--hostile [KINDS]]
+#   [--kill ID@T]... [--restart ID@T]... [--hostile [KINDS]] [--hostile-auth]
+#   [--secure]     DDS Security (docs/security.md): every process authenticates with a certificate
+#                  of the project CA (launch-scripts/security.sh makes them, once, into
+#                  $MADER_SECURITY_DIR, default build/security), traffic is signed and encrypted,
+#                  and agent k's trajectories and acknowledgements are taken only from agent k's
+#                  identity. mader-hostile then runs without credentials, or with its own
+#                  identity ("hostile") with --hostile-auth
 #   [--netns]  every process in a network namespace of its own, joined by a bridge; the delay,
 #              jitter, loss and partitions are then applied by the kernel path (iptables NFQUEUE
 #              and mader-netq) to the packets between agents instead of the shim (needs root)
@@ -38,8 +44,8 @@ cores="" print_rate=0 print_domain=0
 scenario="" config="" z=1
 mode="mader" delta_dc_ms="" delay_ms=0 jitter_ms=0 loss=0 dup=0 reorder=0 fault="" fault_out=""
 fault_obst="" fault_seed="" hostile="" netns=0 republish_ms=100 no_ack=0 dump_dir="" dump_cap=""
-partitions=() offsets=() kills=() restarts=()
-usage() { sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+partitions=() offsets=() kills=() restarts=() secure=0 hostile_auth=0
+usage() { sed -n '2,31p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while (($#)); do
   case "$1" in
     --agents) agents="$2"; shift 2 ;;
@@ -69,6 +75,8 @@ while (($#)); do
     --kill) kills+=("$2"); shift 2 ;;
     --restart) restarts+=("$2"); shift 2 ;;
     --netns) netns=1; shift ;;
+    --secure) secure=1; shift ;;
+    --hostile-auth) hostile_auth=1; shift ;;
     --cores) cores="$2"; shift 2 ;;
     --print-rate) print_rate=1; shift ;;
     --print-domain) print_domain=1; shift ;;
@@ -205,6 +213,18 @@ if ((netns)); then
 fi
 mapfile -t agent_lines < <("$bin/scenario/mader-scenario" --agents "$scenario")
 n=${#agent_lines[@]}
+sec=()
+if ((secure)); then
+  ((!netns)) || { echo "swap.sh: --secure and --netns together are not supported" >&2; exit 2; }
+  sec_dir="${MADER_SECURITY_DIR:-$bin/security}"
+  max_id=-1
+  for line in "${agent_lines[@]}"; do read -r id _ <<<"$line"; ((id > max_id)) && max_id=$id; done
+  bash "$root/launch-scripts/security.sh" "$sec_dir" --agents $((max_id + 1)) ||
+    { echo "swap.sh: --secure: cannot make the credentials in $sec_dir" >&2; exit 2; }
+  sec=(--security "$sec_dir")
+elif ((hostile_auth)); then
+  echo "swap.sh: --hostile-auth needs --secure" >&2; exit 2
+fi
 # Simulation time 0 once every process is up (namespaces take a moment more to set up).
 startup=$(awk -v n="$n" -v ns="$netns" 'BEGIN { printf "%.3f", 1.5 + 0.15 * n + (ns ? 1.0 + 0.1 * n : 0) }')
 epoch=$(awk -v s="$startup" -v t="$(date +%s.%N)" 'BEGIN { printf "%.6f", t + s }')
@@ -278,9 +298,9 @@ if ((netns)); then
     grep -q ready "$out/netq$id.out" || { echo "swap.sh: mader-netq $id did not start: $(cat "$out/netq$id.err")" >&2; exit 1; }
   done
 fi
-${hub[@]+"${hub[@]}"} "$bin/obstacles/mader-obstacles" --scenario "$scenario" "${common[@]}" 2>"$out/obstacles.err" &
+${hub[@]+"${hub[@]}"} "$bin/obstacles/mader-obstacles" --scenario "$scenario" "${common[@]}" ${sec[@]+"${sec[@]}"} 2>"$out/obstacles.err" &
 pids+=($!)
-mon_args=(--scenario "$scenario" --out "$out" "${common[@]}")
+mon_args=(--scenario "$scenario" --out "$out" "${common[@]}" ${sec[@]+"${sec[@]}"})
 [[ -n "$timeout" ]] && mon_args+=(--timeout "$timeout")
 ${hub[@]+"${hub[@]}"} "$bin/monitor/mader-monitor" "${mon_args[@]}" 2>"$out/monitor.err" &
 monitor_pid=$!
@@ -291,7 +311,8 @@ start_agent() {
   read -r _ start goal he vmax amax ws <<<"${agent_line[$id]}"
   local args=(--id "$id" --start "$start" --goal "$goal" --half-extent "$he" --v-max "$vmax"
               --a-max "$amax" --workspace "$ws" "${common[@]}" --mode "$mode" --delta-dc-ms "$delta_dc_ms"
-              --fault-seed "$fault_seed" --republish-ms "$republish_ms" --peers "$peer_ids")
+              --fault-seed "$fault_seed" --republish-ms "$republish_ms" --peers "$peer_ids"
+              ${sec[@]+"${sec[@]}"})
   [[ -n "$config" ]] && args+=(--config "$config")
   ((no_ack)) && args+=(--no-ack)
   [[ -n "$dump_dir" ]] && args+=(--dump-failures "$dump_dir")
@@ -326,11 +347,13 @@ for line in "${agent_lines[@]}"; do
   start_agent "$id"
 done
 if [[ -n "$hostile" ]]; then
+  hostile_sec=()
+  ((hostile_auth)) && hostile_sec=("${sec[@]}")
   ${hub[@]+"${hub[@]}"} "$bin/broker-free/mader-hostile" --domain "$domain" --epoch "$epoch" --rate "$rate" --kinds "$hostile" \
-    --seed "$fault_seed" 2>"$out/hostile.err" >"$out/hostile.out" &
+    --seed "$fault_seed" ${hostile_sec[@]+"${hostile_sec[@]}"} 2>"$out/hostile.err" >"$out/hostile.out" &
   pids+=($!)
 fi
-echo "swap: $n agents, domain $domain, rate $rate ($rate_why), mode $mode${spec:+, fault $spec}, scenario $scenario, out $out"
+echo "swap: $n agents, domain $domain, rate $rate ($rate_why), mode $mode${spec:+, fault $spec}$( ((secure)) && echo ", secure"), scenario $scenario, out $out"
 # Crash and restart events, in time order: "T kill|restart ID".
 events=()
 for e in ${kills[@]+"${kills[@]}"}; do events+=("${e#*@} kill ${e%@*}"); done

@@ -225,6 +225,20 @@ TEST(Wire, SenderBindingRejectsASecondLiveWriterAndPassesTheIdOnWhenTheOwnerDies
   EXPECT_EQ(b.owner(dds::Kind::kAgent, 4), 0u);
 }
 
+TEST(Wire, OriginIsThePartitionNamedAfterTheIdentity) {
+  EXPECT_EQ(dds::originPartition(dds::Kind::kAgent, 7), "agent7");
+  EXPECT_EQ(dds::originPartition(dds::Kind::kAgent, 0), "agent0");
+  EXPECT_EQ(dds::originPartition(dds::Kind::kDynamicObstacle, 7), "obstacles");
+  EXPECT_EQ(dds::checkOrigin(std::string("agent7"), dds::Kind::kAgent, 7), dds::Reject::kNone);
+  // Another agent's partition, a prefix or extension of the right one, the obstacle process,
+  // the default partition, an unknown writer: forged.
+  for (const char* p : {"agent70", "agent", "agent07", "Agent7", "hostile", "obstacles", "", "*", "agent*"})
+    EXPECT_EQ(dds::checkOrigin(std::string(p), dds::Kind::kAgent, 7), dds::Reject::kForged) << p;
+  EXPECT_EQ(dds::checkOrigin(std::nullopt, dds::Kind::kAgent, 7), dds::Reject::kForged);
+  EXPECT_EQ(dds::checkOrigin(std::string("obstacles"), dds::Kind::kDynamicObstacle, 3), dds::Reject::kNone);
+  EXPECT_EQ(dds::checkOrigin(std::string("agent3"), dds::Kind::kDynamicObstacle, 3), dds::Reject::kForged);
+}
+
 TEST(Wire, AcknowledgementsRoundTripAndBadOnesAreRejected) {
   dds::AckMsg m;
   m.from = 2;

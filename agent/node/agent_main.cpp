@@ -34,7 +34,9 @@ int main(int argc, char** argv) {
   signal(SIGTERM, onSignal);
   try {
     agent::SimulationClock clock(c.epoch, c.rate, c.clock_offset);
-    agent::DdsTransport transport(c.domain);
+    dds::Security security;
+    if (!c.security_dir.empty()) security = {c.security_dir, "agent" + std::to_string(c.id)};
+    agent::DdsTransport transport(c.domain, security, c.id);
     Planner planner(c.planner);
     agent::AgentNode node(c, &transport, &clock,
                           [&](const PlanRequest& r) { return planner.plan(r); }, &g_running);

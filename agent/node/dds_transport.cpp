@@ -39,8 +39,9 @@ DdsTransport::Qoses::Qoses() {
   dds::setReliableQos(&ack, 1);  // keep last per (from, to)
 }
 
-DdsTransport::DdsTransport(uint32_t domain)
-    : pp_(domain),
+DdsTransport::DdsTransport(uint32_t domain, const dds::Security& security, int id)
+    : pp_(domain, security),
+      id_(id),
       q_(),
       traj_w_(pp_, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, q_.durable),
       traj_r_(pp_, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, q_.durable),
@@ -94,6 +95,15 @@ void DdsTransport::takeTrajectories(const OnTrajectory& f) {
     Received<dds::TrajectoryMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
+    if (pp_.secure() && r.reject == dds::Reject::kNone) {
+      const auto& part = traj_r_.partitionOf(info.publication_handle);
+      if (r.msg.kind == dds::Kind::kAgent && r.msg.id == id_) {
+        // The own trajectory relayed by another agent (recovery): any authenticated agent.
+        if (!part || part->rfind("agent", 0) != 0) r.reject = dds::Reject::kForged;
+      } else {
+        r.reject = dds::checkOrigin(part, r.msg.kind, r.msg.id);
+      }
+    }
     f(r);
   });
 }
@@ -104,6 +114,8 @@ void DdsTransport::takeAcks(const OnAck& f) {
     Received<dds::AckMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
+    if (pp_.secure() && r.reject == dds::Reject::kNone)
+      r.reject = dds::checkOrigin(ack_r_.partitionOf(info.publication_handle), dds::Kind::kAgent, r.msg.from);
     f(r);
   });
 }
@@ -114,6 +126,9 @@ void DdsTransport::takeGoals(const OnGoal& f) {
     Received<dds::GoalMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
+    // Secure mode: goals come from the goal tool's identity only.
+    if (pp_.secure() && r.reject == dds::Reject::kNone && goal_r_.partitionOf(info.publication_handle) != std::optional<std::string>("goal"))
+      r.reject = dds::Reject::kForged;
     f(r);
   });
 }
@@ -121,6 +136,9 @@ void DdsTransport::takeGoals(const OnGoal& f) {
 void DdsTransport::takeRecoverRequests(const std::function<void(int)>& f) {
   recover_r_.take([&](const mader_msgs_Recover& w, const dds_sample_info_t& info) {
     if (!info.valid_data || w.id < 0 || w.id >= dds::kMaxId) return;
+    // Secure mode: agent k asks for its own trajectory only.
+    if (pp_.secure() && dds::checkOrigin(recover_r_.partitionOf(info.publication_handle), dds::Kind::kAgent, w.id) != dds::Reject::kNone)
+      return;
     f(w.id);
   });
 }
@@ -128,6 +146,8 @@ void DdsTransport::takeRecoverRequests(const std::function<void(int)>& f) {
 void DdsTransport::takeMaps(const std::function<void(const std::vector<uint8_t>&)>& f) {
   map_r_.take([&](const mader_msgs_StaticMap& w, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
+    // Secure mode: the static map comes from the obstacle process only.
+    if (pp_.secure() && map_r_.partitionOf(info.publication_handle) != std::optional<std::string>("obstacles")) return;
     f(std::vector<uint8_t>(w.data._buffer, w.data._buffer + w.data._length));
   });
 }

@@ -20,15 +20,27 @@ int main(int argc, char** argv) {
       ->default_str("");
   mader::cli::addVec3(app, "--goal", &goal, "the new goal x,y,z (m)")->required();
   mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
+  mader::dds::Security security;
+  app.add_option("--security", security.dir,
+                 "DDS Security: folder of the credentials (launch-scripts/security.sh); the tool "
+                 "is identity 'goal'")
+      ->type_name("DIR");
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (id < 0 || id >= mader::dds::kMaxId)
     return mader::cli::usageError(app, "--id must be in [0, 1e6)");
   if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
   try {
-    mader::dds::Participant pp(domain);
+    if (security.enabled()) security.identity = "goal";
+    mader::dds::Participant pp(domain, security);
     mader::dds::Qos q;
     mader::dds::setReliableQos(&q, 16);
     mader::dds::Writer<mader_msgs_Goal> w(pp, &mader_msgs_Goal_desc, mader::dds::kGoalTopic, q);
+    // A secure participant authenticates first: wait (up to 5 s) for the agents to match.
+    for (int k = 0; security.enabled() && k < 100; ++k) {
+      dds_publication_matched_status_t st{};
+      if (dds_get_publication_matched_status(w.get(), &st) >= 0 && st.current_count > 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
     // Give discovery a moment, then publish a few times (the agent keeps the newest).
     mader::dds::GoalMsg g;
     g.id = id;

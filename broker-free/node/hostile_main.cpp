@@ -2,6 +2,11 @@
 // that receivers reject and count them and that the run stays safe (docs/faults.md).
 //   mader-hostile --domain D --epoch E [--rate R] [--kinds all|K1,K2,...] [--seed S]
 //                 [--period S] [--flood-hz F] [--forge-ids 0,1] [--duration S]
+//                 [--security DIR [--identity NAME]]
+// Against a secure swarm (docs/security.md) it runs either without credentials (a plain
+// participant: nobody authenticates it, nothing it writes arrives) or, with --security, as an
+// authenticated identity of its own (default "hostile", which may publish in partition "hostile"
+// only): what it writes arrives, and every sample claiming an agent's id is refused as forged.
 // Kinds (each sent once per period of simulation time):
 //   nan      a coefficient NaN            inf       the stamp +inf
 //   times    non-increasing breakpoints   sizes     coefficients not 12 per segment
@@ -110,6 +115,14 @@ int main(int argc, char** argv) {
       },
       "all", "the kinds to send: all, or a list of them");
   mader::cli::addIdList(app, "--forge-ids", &forge_ids, "the agent ids the forged kinds claim");
+  mader::dds::Security security;
+  security.identity = "hostile";
+  app.add_option("--security", security.dir,
+                 "DDS Security: folder of credentials (launch-scripts/security.sh) to authenticate with")
+      ->type_name("DIR");
+  app.add_option("--identity", security.identity, "with --security: the identity to use")
+      ->type_name("NAME")
+      ->capture_default_str();
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
   if (!(period >= 0.001 && period <= 60)) {
@@ -128,7 +141,7 @@ int main(int argc, char** argv) {
   try {
     namespace dds = mader::dds;
     const dds::SimClock clock(epoch, rate);
-    dds::Participant pp(domain);
+    dds::Participant pp(domain, security);
     dds::Qos durable;
     dds::setDurableQos(&durable);
     dds::Writer<mader_msgs_Trajectory> w(pp, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, durable);

@@ -1,5 +1,7 @@
 #include "mader_dds/dds.hpp"
 
+#include <fstream>
+
 namespace mader::dds {
 
 void setDurableQos(Qos* q) {
@@ -22,8 +24,85 @@ void setReliableQos(Qos* q, int depth) {
   dds_qset_history(q->get(), DDS_HISTORY_KEEP_LAST, depth);
 }
 
-Participant::Participant(uint32_t domain)
-    : pp_(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
+namespace {
+std::string fileUri(const std::string& path) { return "file:" + path; }
+bool readable(const std::string& path) { return std::ifstream(path).good(); }
+}  // namespace
+
+std::string Security::validate() const {
+  if (!enabled()) return {};
+  if (identity.empty()) return "security: no identity given";
+  for (const std::string& f : {dir + "/ca.pem", dir + "/governance.p7s", dir + "/" + identity + "/cert.pem",
+                               dir + "/" + identity + "/key.pem", dir + "/" + identity + "/permissions.p7s"}) {
+    if (!readable(f))
+      return "security: cannot read " + f + " (launch-scripts/security.sh makes the credentials)";
+  }
+  for (const char* lib : {"auth", "ac", "crypto"}) {
+    const std::string f = plugin_dir + "/libdds_security_" + lib + ".so";
+    if (!readable(f)) return "security: no plugin " + f;
+  }
+  return {};
+}
+
+void setSecurityQos(const Security& s, Qos* q) {
+  const std::string id = s.dir + "/" + s.identity;
+  dds_qos_t* p = q->get();
+  dds_qset_prop(p, "dds.sec.auth.library.path", (s.plugin_dir + "/libdds_security_auth.so").c_str());
+  dds_qset_prop(p, "dds.sec.auth.library.init", "init_authentication");
+  dds_qset_prop(p, "dds.sec.auth.library.finalize", "finalize_authentication");
+  dds_qset_prop(p, "dds.sec.auth.identity_ca", fileUri(s.dir + "/ca.pem").c_str());
+  dds_qset_prop(p, "dds.sec.auth.identity_certificate", fileUri(id + "/cert.pem").c_str());
+  dds_qset_prop(p, "dds.sec.auth.private_key", fileUri(id + "/key.pem").c_str());
+  dds_qset_prop(p, "dds.sec.crypto.library.path", (s.plugin_dir + "/libdds_security_crypto.so").c_str());
+  dds_qset_prop(p, "dds.sec.crypto.library.init", "init_crypto");
+  dds_qset_prop(p, "dds.sec.crypto.library.finalize", "finalize_crypto");
+  dds_qset_prop(p, "dds.sec.access.library.path", (s.plugin_dir + "/libdds_security_ac.so").c_str());
+  dds_qset_prop(p, "dds.sec.access.library.init", "init_access_control");
+  dds_qset_prop(p, "dds.sec.access.library.finalize", "finalize_access_control");
+  dds_qset_prop(p, "dds.sec.access.permissions_ca", fileUri(s.dir + "/ca.pem").c_str());
+  dds_qset_prop(p, "dds.sec.access.governance", fileUri(s.dir + "/governance.p7s").c_str());
+  dds_qset_prop(p, "dds.sec.access.permissions", fileUri(id + "/permissions.p7s").c_str());
+}
+
+namespace {
+dds_entity_t createParticipant(uint32_t domain, const Security& s) {
+  if (!s.enabled()) return check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant");
+  if (const std::string e = s.validate(); !e.empty()) throw std::runtime_error(e);
+  Qos q;
+  setSecurityQos(s, &q);
+  return check(dds_create_participant(domain, q.get(), nullptr),
+               "dds_create_participant (secure, identity " + s.identity + ")");
+}
+}  // namespace
+
+Participant::Participant(uint32_t domain, const Security& security)
+    : pp_(createParticipant(domain, security)), secure_(security.enabled()) {
+  if (!secure_) return;  // writers and readers are made on the participant: the default partition
+  Qos pq, sq;
+  const char* mine[] = {security.identity.c_str()};
+  dds_qset_partition(pq.get(), 1, mine);
+  const char* all[] = {"*"};
+  dds_qset_partition(sq.get(), 1, all);
+  pub_ = Entity(check(dds_create_publisher(pp_.get(), pq.get(), nullptr), "dds_create_publisher"));
+  sub_ = Entity(check(dds_create_subscriber(pp_.get(), sq.get(), nullptr), "dds_create_subscriber"));
+}
+
+std::optional<std::string> writerPartition(dds_entity_t reader, dds_instance_handle_t h) {
+  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, h);
+  if (e == nullptr) return std::nullopt;
+  uint32_t n = 0;
+  char** ps = nullptr;
+  std::optional<std::string> out;
+  if (!dds_qget_partition(e->qos, &n, &ps) || n == 0) {
+    out = std::string();
+  } else if (n == 1) {
+    out = std::string(ps[0]);
+  }
+  for (uint32_t i = 0; i < n; ++i) dds_free(ps[i]);
+  dds_free(ps);
+  dds_builtintopic_free_endpoint(e);
+  return out;
+}
 
 dds_entity_t Participant::topic(const dds_topic_descriptor_t* desc, const char* name) {
   // Creating the same topic twice on a participant returns the existing one's handle in

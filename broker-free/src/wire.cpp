@@ -179,6 +179,14 @@ Reject checkTiming(const TrajectoryMsg& m, double now) {
   return Reject::kNone;
 }
 
+std::string originPartition(Kind kind, int id) {
+  return kind == Kind::kAgent ? "agent" + std::to_string(id) : std::string("obstacles");
+}
+
+Reject checkOrigin(const std::optional<std::string>& partition, Kind kind, int id) {
+  return partition && *partition == originPartition(kind, id) ? Reject::kNone : Reject::kForged;
+}
+
 mader_msgs_PlannerStats encode(const StatsMsg& m) {
   mader_msgs_PlannerStats w{};
   w.id = m.id;

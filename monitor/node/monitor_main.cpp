@@ -60,6 +60,11 @@ int main(int argc, char** argv) {
       ->type_name("DIR")
       ->required();
   cli::addInteger(app, "--domain", &domain, "DDS domain");
+  dds::Security security;
+  app.add_option("--security", security.dir,
+                 "DDS Security: folder of the credentials (launch-scripts/security.sh); the monitor "
+                 "is identity 'monitor' and takes agent k's messages only from agent k's partition")
+      ->type_name("DIR");
   cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
   cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
   cli::addNumber(app, "--timeout", &timeout, "s of simulation time (<= 0: the scenario's)");
@@ -97,7 +102,9 @@ int main(int argc, char** argv) {
   log.writeScenario({sc, scenario::toYaml(sc)});
   int exit_code = 1;
   try {
-    dds::Participant pp(domain);
+    if (security.enabled()) security.identity = "monitor";
+    dds::Participant pp(domain, security);
+    const bool secure = pp.secure();
     dds::Qos durable, state_q, reliable;
     dds::setDurableQos(&durable);
     dds::setStateQos(&state_q);
@@ -137,6 +144,20 @@ int main(int argc, char** argv) {
         if (r != dds::Reject::kNone) {
           rejects.add(r);
           return;
+        }
+        if (secure) {
+          const auto& part = traj_r.partitionOf(info.publication_handle);
+          const dds::Reject origin = dds::checkOrigin(part, m.kind, m.id);
+          if (origin != dds::Reject::kNone) {
+            // From another identity than the id's. Another agent's relay of what is held (a
+            // restarted agent's trajectory) is dropped, the original was logged; anything else
+            // is forged.
+            const auto top = max_seq.find({m.id, m.committed});
+            const bool relay = m.kind == dds::Kind::kAgent && top != max_seq.end() &&
+                               m.seq <= top->second && part && part->rfind("agent", 0) == 0;
+            if (!relay) rejects.add(origin);
+            return;
+          }
         }
         if (m.kind != dds::Kind::kAgent) {
           ++obstacle_msgs;
@@ -194,6 +215,11 @@ int main(int argc, char** argv) {
           rejects.add(dds::Reject::kBadKind);
           return;
         }
+        if (secure && dds::checkOrigin(state_r.partitionOf(info.publication_handle), dds::Kind::kAgent, s.id) !=
+                          dds::Reject::kNone) {
+          rejects.add(dds::Reject::kForged);
+          return;
+        }
         auto it = index_of.find(s.id);
         if (it == index_of.end()) return;
         last_state[it->second] = s;
@@ -210,6 +236,11 @@ int main(int argc, char** argv) {
         if (!info.valid_data) return;
         dds::StatsMsg s;
         if (dds::decode(w, &s) != dds::Reject::kNone) return;
+        if (secure && dds::checkOrigin(stats_r.partitionOf(info.publication_handle), dds::Kind::kAgent, s.id) !=
+                          dds::Reject::kNone) {
+          rejects.add(dds::Reject::kForged);
+          return;
+        }
         monitor::StatsRecord rec;
         rec.id = s.id;
         rec.iteration = s.iteration;

@@ -39,6 +39,11 @@ int main(int argc, char** argv) {
       ->type_name("S.yaml")
       ->required();
   mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
+  dds::Security security;
+  app.add_option("--security", security.dir,
+                 "DDS Security: folder of the credentials (launch-scripts/security.sh); this "
+                 "process is identity 'obstacles'")
+      ->type_name("DIR");
   mader::cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
   mader::cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
   mader::cli::addNumber(app, "--horizon", &horizon, "s of prediction published, in (0.5, 600]");
@@ -59,7 +64,8 @@ int main(int argc, char** argv) {
   signal(SIGTERM, onSignal);
   try {
     const dds::SimClock clock(epoch, rate);
-    dds::Participant pp(domain);
+    if (security.enabled()) security.identity = "obstacles";
+    dds::Participant pp(domain, security);
     dds::Qos durable;
     dds::setDurableQos(&durable);
     dds::Writer<mader_msgs_Trajectory> traj_w(pp, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, durable);

@@ -132,6 +132,12 @@ const std::vector<Setting>& settings() {
         vec3("start", [](A* a) -> Vec3& { a->has_start = true; return a->start; }, "start position x,y,z (m)"),
         vec3("goal", [](A* a) -> Vec3& { a->has_goal = true; return a->goal; }, "goal position x,y,z (m)"),
         integer<uint32_t>("domain", [](A* a) -> uint32_t& { return a->domain; }, "DDS domain, in [0, 230]"),
+        {"security", "DDS Security: folder of the credentials (launch-scripts/security.sh); the agent is identity agent<id>",
+         [](const std::string& x, A* a) -> std::string {
+           if (x.empty()) return "expected a folder";
+           a->security_dir = x;
+           return {};
+         }},
         number("epoch", [](A* a) -> double& { return a->epoch; },
                "wall time (s since 1970) of simulation time 0; 0 = now"),
         number("rate", [](A* a) -> double& { return a->rate; }, "simulation seconds per wall second, in (0, 100]"),

@@ -5,11 +5,18 @@
 
 #include <dds/dds.h>
 
+#include <optional>
 #include <stdexcept>
+#include <unordered_map>
 #include <string>
 #include <vector>
 
 #include "mader_msgs.h"
+
+// Set by the build (broker-free/CMakeLists.txt) to the folder of Cyclone's security plugins.
+#ifndef MADER_DDS_SECURITY_PLUGIN_DIR
+#define MADER_DDS_SECURITY_PLUGIN_DIR ""
+#endif
 
 namespace mader::dds {
 
@@ -22,8 +29,8 @@ inline constexpr const char* kStatsTopic = "mader/planner_stats";
 inline constexpr const char* kRecoverTopic = "mader/recover";
 inline constexpr const char* kAckTopic = "mader/ack";
 
-inline dds_entity_t check(dds_entity_t e, const char* what) {
-  if (e < 0) throw std::runtime_error(std::string(what) + ": " + dds_strretcode(e));
+inline dds_entity_t check(dds_entity_t e, const std::string& what) {
+  if (e < 0) throw std::runtime_error(what + ": " + dds_strretcode(e));
   return e;
 }
 
@@ -74,21 +81,47 @@ void setStateQos(Qos* q);
 // Goals and statistics: reliable, volatile, keep last `depth`.
 void setReliableQos(Qos* q, int depth);
 
+// DDS Security (docs/security.md): where the credentials of launch-scripts/security.sh are and
+// whose this process's are. Empty `dir`: a plain participant (no security, default partition).
+struct Security {
+  std::string dir;       // ca.pem, governance.p7s and one folder per identity
+  std::string identity;  // agent7, obstacles, monitor, goal, hostile ...
+  // Where Cyclone's security plugins are (libdds_security_{auth,ac,crypto}.so).
+  std::string plugin_dir = MADER_DDS_SECURITY_PLUGIN_DIR;
+  bool enabled() const { return !dir.empty(); }
+  // An error text when the credentials are not all there (empty: fine); not enabled is fine.
+  std::string validate() const;
+};
+// The dds.sec.* properties of a secure participant (file: URIs into s.dir).
+void setSecurityQos(const Security& s, Qos* q);
+
+// A participant, with a publisher and a subscriber. A secure one publishes in the partition
+// named after its identity (the only one its permissions grant) and subscribes to every
+// partition ("*"); a plain one uses the default partition, as without a publisher.
 class Participant {
  public:
-  explicit Participant(uint32_t domain);
+  explicit Participant(uint32_t domain, const Security& security = {});
   dds_entity_t get() const { return pp_.get(); }
+  dds_entity_t publisher() const { return secure_ ? pub_.get() : pp_.get(); }
+  dds_entity_t subscriber() const { return secure_ ? sub_.get() : pp_.get(); }
+  bool secure() const { return secure_; }
   dds_entity_t topic(const dds_topic_descriptor_t* desc, const char* name);
 
  private:
-  Entity pp_;
+  Entity pp_, pub_, sub_;
+  bool secure_ = false;
 };
+
+// The partition the writer of publication handle h (matched with reader r) publishes in: its
+// only one, "" for the default one, or std::nullopt when the writer is unknown to r (gone) or
+// has several.
+std::optional<std::string> writerPartition(dds_entity_t reader, dds_instance_handle_t h);
 
 template <typename T>
 class Writer {
  public:
   Writer(Participant& pp, const dds_topic_descriptor_t* desc, const char* name, const Qos& q)
-      : w_(check(dds_create_writer(pp.get(), pp.topic(desc, name), q.get(), nullptr),
+      : w_(check(dds_create_writer(pp.publisher(), pp.topic(desc, name), q.get(), nullptr),
                  "dds_create_writer")) {}
   // Returns false (and does not throw) when the write failed.
   bool write(const T& sample) { return dds_write(w_.get(), &sample) >= 0; }
@@ -102,7 +135,7 @@ template <typename T>
 class Reader {
  public:
   Reader(Participant& pp, const dds_topic_descriptor_t* desc, const char* name, const Qos& q)
-      : r_(check(dds_create_reader(pp.get(), pp.topic(desc, name), q.get(), nullptr),
+      : r_(check(dds_create_reader(pp.subscriber(), pp.topic(desc, name), q.get(), nullptr),
                  "dds_create_reader")) {}
   // Takes up to `max` samples and calls f(sample, info) for each valid one; returns the
   // number taken (invalid-data samples, e.g. disposals, are passed with info.valid_data false).
@@ -125,9 +158,17 @@ class Reader {
     dds_builtintopic_free_endpoint(e);
     return true;
   }
+  // writerPartition(), remembered per writer (a writer's partition does not change here: no
+  // process of the project changes its publisher's QoS).
+  const std::optional<std::string>& partitionOf(dds_instance_handle_t h) {
+    auto it = partitions_.find(h);
+    if (it == partitions_.end() || !it->second) it = partitions_.insert_or_assign(h, writerPartition(r_.get(), h)).first;
+    return it->second;
+  }
 
  private:
   Entity r_;
+  std::unordered_map<dds_instance_handle_t, std::optional<std::string>> partitions_;
 };
 
 // Blocks until one of the readers has data or the timeout passes.

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -125,6 +126,15 @@ Reject admit(const TrajectoryMsg& m, double now, uint64_t writer, SenderBinding*
   if (r != Reject::kNone) return r;
   return binding->accept(m.kind, m.id, writer, alive) ? Reject::kNone : Reject::kForged;
 }
+
+// Secure mode (docs/security.md): a writer's DDS partition names the identity that holds it, and
+// the permissions (signed by the project CA) let an identity publish in its own partition only.
+// So the sample of agent 7 is the one whose writer publishes in "agent7", a dynamic obstacle's
+// one whose writer publishes in "obstacles".
+std::string originPartition(Kind kind, int id);
+// kNone when a sample claiming (kind, id) may come from a writer in `partition` (std::nullopt:
+// a writer no longer known, or in several partitions), kForged otherwise.
+Reject checkOrigin(const std::optional<std::string>& partition, Kind kind, int id);
 
 // Agent state.
 struct StateMsg {
