@@ -10,6 +10,7 @@ MADER_PACKAGES=(
   libeigen3-dev libnlopt-cxx-dev libnlopt-dev libglpk-dev liboctomap-dev libqhull-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   libnetfilter-queue-dev iptables iproute2
+  openssl  # the credentials of secure runs (launch-scripts/security.sh, docs/security.md)
   chromium  # the replay page's browser test (tests/integration/replay_browser.sh)
   python3-matplotlib nodejs  # the figures (launch-scripts/plots.py) and run.mcap's read-back test
 )

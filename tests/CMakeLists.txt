@@ -8,6 +8,8 @@ foreach(src ${MADER_TEST_SOURCES})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
+# dds_test makes credentials with launch-scripts/security.sh.
+target_compile_definitions(dds_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The installed package: `cmake --install` into a scratch prefix, then tests/consumer (a project
 # of its own) is configured, built and run against that prefix: find_package(mader_dds),
@@ -49,6 +51,15 @@ add_test(NAME partition_integration
                  ${CMAKE_BINARY_DIR}/partition_integration)
 set_tests_properties(fault_integration crash_restart_integration hostile_integration
                      partition_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+
+# DDS Security end to end (docs/security.md): a secure swap; an unauthenticated writer gets
+# nothing taken; an authenticated one that claims the agents' ids is refused as forged.
+foreach(run swap plain forged)
+  add_test(NAME secure_${run}_integration
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/secure_runs.sh ${run}
+                   ${CMAKE_BINARY_DIR}/secure_${run}_integration)
+  set_tests_properties(secure_${run}_integration PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+endforeach()
 
 # Safety under starvation (docs/safety.md): pillars and moving obstacles at rate 1 with a busy
 # loop on every core beside the agents: no collision, no agent outside the workspace.

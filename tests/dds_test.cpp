@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <sys/stat.h>
 
@@ -73,7 +74,52 @@ TEST(Dds, MissingCredentialsAreAClearErrorNotACrash) {
   setenv("CYCLONEDDS_URI",
          "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
          "</General></Domain></CycloneDDS>", 1);  // loopback only
-  EXPECT_THROW(dds::Participant(0, s), std::runtime_error);
+  EXPECT_THROW(dds::Participant(230, s), std::runtime_error);
+  std::system(("rm -rf " + dir).c_str());
+}
+
+// The permissions launch-scripts/security.sh writes: an identity may publish in the partition
+// named after it and in no other (so it cannot claim to write for agent 0), and subscribe
+// everywhere. Checked by Cyclone's access control plugin when the writer is made.
+TEST(Dds, AnIdentityMayPublishInItsOwnPartitionOnly) {
+  char tmpl[] = "/tmp/mader-dds-creds.XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const std::string dir = tmpl;
+  const std::string cmd = "bash " MADER_SOURCE_DIR "/launch-scripts/security.sh " + dir + " --agents 1 >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  setenv("CYCLONEDDS_URI",
+         "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+         "</General></Domain></CycloneDDS>", 1);  // loopback only
+  {
+    dds::Participant pp(230, dds::Security{dir, "hostile"});
+    ASSERT_TRUE(pp.secure());
+    dds::Qos q;
+    dds::setDurableQos(&q);
+    const dds_entity_t topic = pp.topic(&mader_msgs_Trajectory_desc, dds::kTrajectoryTopic);
+    // Its own partition (the participant's publisher).
+    EXPECT_GT(dds_create_writer(pp.publisher(), topic, q.get(), nullptr), 0);
+    // Agent 0's partition: refused.
+    auto writerIn = [&](const char* partition) {
+      dds::Qos pq;
+      dds_qset_partition(pq.get(), 1, &partition);
+      const dds_entity_t pub = dds_create_publisher(pp.get(), pq.get(), nullptr);
+      EXPECT_GT(pub, 0);
+      return dds_create_writer(pub, topic, q.get(), nullptr);
+    };
+    EXPECT_EQ(writerIn("agent0"), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY);
+    EXPECT_EQ(writerIn("agent*"), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY);
+    EXPECT_EQ(writerIn("*"), DDS_RETCODE_NOT_ALLOWED_BY_SECURITY);
+    EXPECT_GT(writerIn("hostile"), 0);
+    // Reading every partition is allowed.
+    EXPECT_GT(dds_create_reader(pp.subscriber(), topic, q.get(), nullptr), 0);
+  }
+  // A second call finds everything there and changes nothing.
+  const std::string before = dir + "/agent0/cert.pem";
+  std::ifstream a(before);
+  const std::string cert((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream b(before);
+  EXPECT_EQ(cert, std::string((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>()));
   std::system(("rm -rf " + dir).c_str());
 }
 

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# End-to-end runs with DDS Security (swap.sh --secure, docs/security.md), 3 agents on a circle:
+#   secure_runs.sh swap OUT     every goal reached with no collision, every process authenticated
+#   secure_runs.sh plain OUT    robust mode, mader-hostile without credentials writing forged,
+#                               phantom, past and NaN trajectories and forged acknowledgements:
+#                               nothing it writes is taken (no agent and not the monitor rejects
+#                               or stores anything of it), every goal reached
+#   secure_runs.sh forged OUT   robust mode, mader-hostile with an identity of its own ("hostile")
+#                               writing the same: its samples arrive and every one claiming an
+#                               agent's id (trajectories, acknowledgements, the phantom ids) is
+#                               refused as forged by every agent and the monitor; every goal reached
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+what="${1:-}" out="${2:-}"
+[[ -n "$what" && -n "$out" ]] || { echo "usage: secure_runs.sh swap|plain|forged OUT" >&2; exit 2; }
+rm -rf "$out"
+fail() { echo "secure_runs.sh $what: FAILED: $*" >&2; exit 1; }
+# A number from report.json (one key per line): the first value of KEY.
+first_of() { grep -o "\"$1\": [-0-9.e+]*" "$out/report.json" | head -1 | awk '{ print $2 + 0 }'; }
+# The count of kind KIND that mader-hostile says it sent ({"sent":{"ack":N,...}}).
+sent_of() { grep -o "\"$1\":[0-9]*" "$out/hostile.out" | head -1 | cut -d: -f2; }
+swap=(bash "$root/launch-scripts/swap.sh" --agents 3 --formation circle --radius 3 --seed 1 --rate 1
+      --timeout 40 --secure --out "$out")
+kinds="forged,ack,flood,past,nan"
+case "$what" in
+  swap)
+    "${swap[@]}" || fail "swap.sh exited $?"
+    for i in 0 1 2; do
+      grep -q "rejected samples" "$out/agent$i.err" && fail "agent $i rejected samples: $(grep 'rejected samples' "$out/agent$i.err")"
+    done
+    echo "swap: 3 secure agents reached their goals with no collision"
+    ;;
+  plain)
+    "${swap[@]}" --mode robust --hostile "$kinds" || fail "swap.sh exited $?"
+    for k in forged ack flood; do
+      n=$(sent_of "$k")
+      ((${n:-0} > 0)) || fail "mader-hostile sent no $k sample: $(cat "$out/hostile.out" "$out/hostile.err")"
+    done
+    for i in 0 1 2; do
+      if grep -q "rejected samples" "$out/agent$i.err"; then
+        fail "agent $i received something of the unauthenticated writer: $(grep 'rejected samples' "$out/agent$i.err")"
+      fi
+      grep -Eq "acknowledgements sent [1-9][0-9]*, peers 2, rejected 0," "$out/agent$i.err" ||
+        fail "agent $i: acknowledgements: $(grep acknowledgements "$out/agent$i.err")"
+    done
+    (( $(first_of rejected_samples) == 0 )) || fail "the monitor rejected $(first_of rejected_samples) samples"
+    (( $(first_of unknown_agent_ids) == 0 )) || fail "the monitor saw $(first_of unknown_agent_ids) trajectories of unknown ids"
+    echo "plain: mader-hostile sent $(cat "$out/hostile.out"); no agent and not the monitor received any of it"
+    ;;
+  forged)
+    "${swap[@]}" --mode robust --hostile "$kinds" --hostile-auth || fail "swap.sh exited $?"
+    for i in 0 1 2; do
+      line=$(grep "rejected samples" "$out/agent$i.err" || true)
+      forged=$(grep -o 'forged=[0-9]*' <<<"$line" | cut -d= -f2)
+      ((${forged:-0} > 0)) || fail "agent $i refused nothing as forged: '$line'"
+      grep -Eq "acknowledgements sent [1-9][0-9]*, peers 2, rejected [1-9]" "$out/agent$i.err" ||
+        fail "agent $i refused no forged acknowledgement: $(grep acknowledgements "$out/agent$i.err")"
+    done
+    grep -q '"rejected_by_reason": ".*forged=[1-9]' "$out/report.json" ||
+      fail "the monitor refused nothing as forged: $(grep rejected_by_reason "$out/report.json")"
+    # The phantom ids of the flood and the past kind are refused too, not taken as new agents.
+    (( $(first_of unknown_agent_ids) == 0 )) || fail "the monitor took $(first_of unknown_agent_ids) trajectories of unknown ids"
+    echo "forged: every agent and the monitor refused the authenticated forger's samples ($(grep -h 'rejected samples' "$out/agent0.err"))"
+    ;;
+  *) echo "secure_runs.sh: unknown run '$what'" >&2; exit 2 ;;
+esac
