@@ -36,3 +36,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(NFQ REQUIRED IMPORTED_TARGET libnetfilter_queue)
 add_executable(mader-netq node/netq_main.cpp)
 target_link_libraries(mader-netq PRIVATE mader_dds mader_cli PkgConfig::NFQ)
+
+# The round trip of a trajectory-sized message, plain or secure (docs/security.md, "Cost").
+add_executable(mader-rtt node/rtt_main.cpp)
+target_link_libraries(mader-rtt PRIVATE mader_dds mader_cli nlohmann_json::nlohmann_json)
