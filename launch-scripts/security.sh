@@ -91,8 +91,8 @@ identity() {  # identity NAME
   openssl ecparam -name prime256v1 -genkey -noout -out "$d/key.pem.tmp" 2>/dev/null
   chmod 600 "$d/key.pem.tmp"
   openssl req -new -key "$d/key.pem.tmp" -subj "/O=$org/CN=$name" -out "$d/req.csr" 2>/dev/null
-  openssl x509 -req -in "$d/req.csr" -CA "$dir/ca.pem" -CAkey "$dir/ca.key" -CAcreateserial \
-    -CAserial "$dir/ca.srl" -days 3650 -sha256 -out "$d/cert.pem.tmp" 2>/dev/null
+  openssl x509 -req -in "$d/req.csr" -CA "$dir/ca.pem" -CAkey "$dir/ca.key" \
+    -set_serial "0x$(openssl rand -hex 8)" -days 3650 -sha256 -out "$d/cert.pem.tmp" 2>/dev/null
   rm -f "$d/req.csr"
   commit "$d/key.pem"; commit "$d/cert.pem"
   cat > "$d/permissions.xml" <<XML
@@ -121,5 +121,14 @@ identity() {  # identity NAME
 XML
   sign "$d/permissions.xml" "$d/permissions.p7s"
 }
-for ((k = 0; k < agents; ++k)); do identity "agent$k"; done
-for name in obstacles monitor goal hostile ${extras[@]+"${extras[@]}"}; do identity "$name"; done
+# Two at a time (the machines this runs on have 2 cores or more).
+names=()
+for ((k = 0; k < agents; ++k)); do names+=("agent$k"); done
+names+=(obstacles monitor goal hostile ${extras[@]+"${extras[@]}"})
+failed=0 pids=()
+for name in "${names[@]}"; do
+  identity "$name" & pids+=($!)
+  if ((${#pids[@]} >= 2)); then wait "${pids[0]}" || failed=1; pids=("${pids[@]:1}"); fi
+done
+for p in ${pids[@]+"${pids[@]}"}; do wait "$p" || failed=1; done
+((!failed)) || { echo "security.sh: could not make every identity in $dir" >&2; exit 1; }
