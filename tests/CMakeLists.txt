@@ -97,6 +97,7 @@ foreach(spec
     "mader-goal|--id|--goal"
     "mader-hostile|--period"
     "mader-netq|--queue"
+    "mader-rtt|--count"
     "mader-obstacles|--rate"
     "mader-scenario"
     "mader-monitor|--timeout"

@@ -14,6 +14,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 what="${1:-}" out="${2:-}"
 [[ -n "$what" && -n "$out" ]] || { echo "usage: secure_runs.sh swap|plain|forged OUT" >&2; exit 2; }
 rm -rf "$out"
+mkdir -p "$out"
 fail() { echo "secure_runs.sh $what: FAILED: $*" >&2; exit 1; }
 # A number from report.json (one key per line): the first value of KEY.
 first_of() { grep -o "\"$1\": [-0-9.e+]*" "$out/report.json" | head -1 | awk '{ print $2 + 0 }'; }
@@ -24,6 +25,23 @@ swap=(bash "$root/launch-scripts/swap.sh" --agents 3 --formation circle --radius
 kinds="forged,ack,flood,past,nan"
 case "$what" in
   swap)
+    # Credentials that are not there: a clear error before DDS starts, from every program.
+    bin="$root/build"
+    for p in "agent/mader-agent --id 0 --start 0,0,1 --goal 1,0,1" "monitor/mader-monitor --scenario $root/launch-scripts/scenarios/circle4.yaml --out $out/nocreds"; do
+      set +e
+      err=$(timeout 10 $bin/$p --domain 230 --security "$out/none" 2>&1 >/dev/null); rc=$?
+      set -e
+      ((rc == 1)) && [[ "$err" == *"cannot read $out/none/ca.pem"* ]] ||
+        fail "${p%% *} with no credentials exited $rc: $err"
+    done
+    for p in obstacles/mader-obstacles broker-free/mader-hostile agent/mader-goal; do
+      extra=(); [[ $p == *obstacles ]] && extra=(--scenario "$root/launch-scripts/scenarios/circle4.yaml")
+      [[ $p == *goal ]] && extra=(--id 0 --goal 1,0,1)
+      set +e
+      err=$(timeout 10 "$bin/$p" "${extra[@]}" --domain 230 --security "$out/none" 2>&1 >/dev/null); rc=$?
+      set -e
+      ((rc == 1)) && [[ "$err" == *"cannot read $out/none/ca.pem"* ]] || fail "$p with no credentials exited $rc: $err"
+    done
     "${swap[@]}" || fail "swap.sh exited $?"
     for i in 0 1 2; do
       grep -q "rejected samples" "$out/agent$i.err" && fail "agent $i rejected samples: $(grep 'rejected samples' "$out/agent$i.err")"
