@@ -1,16 +1,16 @@
 // The DDS layer's security settings (broker-free/dds.hpp, docs/security.md): what a secure
 // participant is given, and the errors when its credentials are missing. The secure runs
 // themselves are tested end to end (tests/integration/secure_runs.sh).
+#include "mader_dds/dds.hpp"
+
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <string>
-#include <sys/stat.h>
-
-#include "mader_dds/dds.hpp"
 
 namespace mader {
 namespace {
@@ -73,7 +73,8 @@ TEST(Dds, MissingCredentialsAreAClearErrorNotACrash) {
   s.plugin_dir = MADER_DDS_SECURITY_PLUGIN_DIR;
   setenv("CYCLONEDDS_URI",
          "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-         "</General></Domain></CycloneDDS>", 1);  // loopback only
+         "</General></Domain></CycloneDDS>",
+         1);  // loopback only
   EXPECT_THROW(dds::Participant(230, s), std::runtime_error);
   std::system(("rm -rf " + dir).c_str());
 }
@@ -85,11 +86,13 @@ TEST(Dds, AnIdentityMayPublishInItsOwnPartitionOnly) {
   char tmpl[] = "/tmp/mader-dds-creds.XXXXXX";
   ASSERT_NE(mkdtemp(tmpl), nullptr);
   const std::string dir = tmpl;
-  const std::string cmd = "bash " MADER_SOURCE_DIR "/launch-scripts/security.sh " + dir + " --agents 1 >/dev/null";
+  const std::string cmd =
+      "bash " MADER_SOURCE_DIR "/launch-scripts/security.sh " + dir + " --agents 1 >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   setenv("CYCLONEDDS_URI",
          "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
-         "</General></Domain></CycloneDDS>", 1);  // loopback only
+         "</General></Domain></CycloneDDS>",
+         1);  // loopback only
   {
     dds::Participant pp(230, dds::Security{dir, "hostile"});
     ASSERT_TRUE(pp.secure());
@@ -119,7 +122,8 @@ TEST(Dds, AnIdentityMayPublishInItsOwnPartitionOnly) {
   const std::string cert((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream b(before);
-  EXPECT_EQ(cert, std::string((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>()));
+  EXPECT_EQ(cert,
+            std::string((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>()));
   std::system(("rm -rf " + dir).c_str());
 }
 

@@ -239,6 +239,20 @@ TEST(Wire, OriginIsThePartitionNamedAfterTheIdentity) {
   EXPECT_EQ(dds::checkOrigin(std::string("agent3"), dds::Kind::kDynamicObstacle, 3), dds::Reject::kForged);
 }
 
+TEST(Wire, AgentOfPartitionReadsOnlyTheFormAgentIdentityWrites) {
+  EXPECT_EQ(dds::agentIdentity(7), "agent7");
+  EXPECT_EQ(dds::agentOfPartition(std::string("agent7")), 7);
+  EXPECT_EQ(dds::agentOfPartition(std::string("agent0")), 0);
+  EXPECT_EQ(dds::agentOfPartition(std::string("agent999999")), 999999);
+  for (const char* p : {"agent", "agent07", "agent-1", "agent1000000", "agent7x", "agent 7", "Agent7",
+                        "xagent7", "obstacles", "", "*", "agent*", "agent99999999999999"})
+    EXPECT_EQ(dds::agentOfPartition(std::string(p)), -1) << p;
+  EXPECT_EQ(dds::agentOfPartition(std::nullopt), -1);
+  EXPECT_EQ(dds::checkFrom(std::string("goal"), dds::kGoalIdentity), dds::Reject::kNone);
+  EXPECT_EQ(dds::checkFrom(std::string("goals"), dds::kGoalIdentity), dds::Reject::kForged);
+  EXPECT_EQ(dds::checkFrom(std::nullopt, dds::kGoalIdentity), dds::Reject::kForged);
+}
+
 TEST(Wire, AcknowledgementsRoundTripAndBadOnesAreRejected) {
   dds::AckMsg m;
   m.from = 2;

@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   try {
     agent::SimulationClock clock(c.epoch, c.rate, c.clock_offset);
     dds::Security security;
-    if (!c.security_dir.empty()) security = {c.security_dir, "agent" + std::to_string(c.id)};
+    if (!c.security_dir.empty()) security = {c.security_dir, dds::agentIdentity(c.id)};
     agent::DdsTransport transport(c.domain, security, c.id);
     Planner planner(c.planner);
     agent::AgentNode node(c, &transport, &clock,

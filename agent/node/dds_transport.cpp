@@ -99,7 +99,7 @@ void DdsTransport::takeTrajectories(const OnTrajectory& f) {
       const auto& part = traj_r_.partitionOf(info.publication_handle);
       if (r.msg.kind == dds::Kind::kAgent && r.msg.id == id_) {
         // The own trajectory relayed by another agent (recovery): any authenticated agent.
-        if (!part || part->rfind("agent", 0) != 0) r.reject = dds::Reject::kForged;
+        if (dds::agentOfPartition(part) < 0) r.reject = dds::Reject::kForged;
       } else {
         r.reject = dds::checkOrigin(part, r.msg.kind, r.msg.id);
       }
@@ -114,8 +114,10 @@ void DdsTransport::takeAcks(const OnAck& f) {
     Received<dds::AckMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
-    if (pp_.secure() && r.reject == dds::Reject::kNone)
-      r.reject = dds::checkOrigin(ack_r_.partitionOf(info.publication_handle), dds::Kind::kAgent, r.msg.from);
+    if (pp_.secure() && r.reject == dds::Reject::kNone) {
+      const auto& part = ack_r_.partitionOf(info.publication_handle);
+      r.reject = dds::checkOrigin(part, dds::Kind::kAgent, r.msg.from);
+    }
     f(r);
   });
 }
@@ -127,8 +129,8 @@ void DdsTransport::takeGoals(const OnGoal& f) {
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
     // Secure mode: goals come from the goal tool's identity only.
-    if (pp_.secure() && r.reject == dds::Reject::kNone && goal_r_.partitionOf(info.publication_handle) != std::optional<std::string>("goal"))
-      r.reject = dds::Reject::kForged;
+    if (pp_.secure() && r.reject == dds::Reject::kNone)
+      r.reject = dds::checkFrom(goal_r_.partitionOf(info.publication_handle), dds::kGoalIdentity);
     f(r);
   });
 }
@@ -137,7 +139,7 @@ void DdsTransport::takeRecoverRequests(const std::function<void(int)>& f) {
   recover_r_.take([&](const mader_msgs_Recover& w, const dds_sample_info_t& info) {
     if (!info.valid_data || w.id < 0 || w.id >= dds::kMaxId) return;
     // Secure mode: agent k asks for its own trajectory only.
-    if (pp_.secure() && dds::checkOrigin(recover_r_.partitionOf(info.publication_handle), dds::Kind::kAgent, w.id) != dds::Reject::kNone)
+    if (pp_.secure() && dds::agentOfPartition(recover_r_.partitionOf(info.publication_handle)) != w.id)
       return;
     f(w.id);
   });
@@ -147,7 +149,10 @@ void DdsTransport::takeMaps(const std::function<void(const std::vector<uint8_t>&
   map_r_.take([&](const mader_msgs_StaticMap& w, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
     // Secure mode: the static map comes from the obstacle process only.
-    if (pp_.secure() && map_r_.partitionOf(info.publication_handle) != std::optional<std::string>("obstacles")) return;
+    if (pp_.secure() &&
+        dds::checkFrom(map_r_.partitionOf(info.publication_handle), dds::kObstaclesIdentity) !=
+            dds::Reject::kNone)
+      return;
     f(std::vector<uint8_t>(w.data._buffer, w.data._buffer + w.data._length));
   });
 }

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     return mader::cli::usageError(app, "--id must be in [0, 1e6)");
   if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
   try {
-    if (security.enabled()) security.identity = "goal";
+    if (security.enabled()) security.identity = mader::dds::kGoalIdentity;
     mader::dds::Participant pp(domain, security);
     mader::dds::Qos q;
     mader::dds::setReliableQos(&q, 16);

@@ -37,6 +37,7 @@
 #include "mader_cli/cli.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/dds.hpp"
+#include "mader_dds/wire.hpp"
 
 namespace {
 
@@ -116,7 +117,7 @@ int main(int argc, char** argv) {
       "all", "the kinds to send: all, or a list of them");
   mader::cli::addIdList(app, "--forge-ids", &forge_ids, "the agent ids the forged kinds claim");
   mader::dds::Security security;
-  security.identity = "hostile";
+  security.identity = mader::dds::kHostileIdentity;
   app.add_option("--security", security.dir,
                  "DDS Security: folder of credentials (launch-scripts/security.sh) to authenticate with")
       ->type_name("DIR");

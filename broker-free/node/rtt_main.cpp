@@ -45,30 +45,37 @@ int main(int argc, char** argv) {
   int count = 2000, segments = 10;
   double hz = 200.0;
   dds::Security security;
-  CLI::App app{"Round trip of a trajectory-sized message, plain or with DDS Security.", "mader-rtt"};
+  CLI::App app{"Round trip of a trajectory-sized message, plain or with DDS Security.",
+               "mader-rtt"};
   app.add_option("--role", role, "ping or pong")->required();
   mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
   mader::cli::addInteger(app, "--count", &count, "round trips, in [10, 1000000]");
   mader::cli::addInteger(app, "--segments", &segments, "segments of the trajectory, in [1, 2000]");
   mader::cli::addNumber(app, "--hz", &hz, "pings per second, in (0, 10000]");
-  app.add_option("--security", security.dir, "DDS Security: folder of the credentials (launch-scripts/security.sh)")
+  app.add_option("--security", security.dir,
+                 "DDS Security: folder of the credentials (launch-scripts/security.sh)")
       ->type_name("DIR");
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (role != "ping" && role != "pong") return mader::cli::usageError(app, "--role must be ping or pong");
+  if (role != "ping" && role != "pong")
+    return mader::cli::usageError(app, "--role must be ping or pong");
   if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
-  if (count < 10 || count > 1000000) return mader::cli::usageError(app, "--count must be in [10, 1000000]");
-  if (segments < 1 || segments > dds::kMaxSegments) return mader::cli::usageError(app, "--segments must be in [1, 2000]");
+  if (count < 10 || count > 1000000)
+    return mader::cli::usageError(app, "--count must be in [10, 1000000]");
+  if (segments < 1 || segments > dds::kMaxSegments)
+    return mader::cli::usageError(app, "--segments must be in [1, 2000]");
   if (!(hz > 0 && hz <= 10000)) return mader::cli::usageError(app, "--hz must be in (0, 10000]");
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
   const bool ping = role == "ping";
-  if (security.enabled()) security.identity = ping ? "agent0" : "agent1";
+  if (security.enabled()) security.identity = dds::agentIdentity(ping ? 0 : 1);
   try {
     dds::Participant pp(domain, security);
     dds::Qos q;
     dds::setReliableQos(&q, 16);
-    dds::Writer<mader_msgs_Trajectory> w(pp, &mader_msgs_Trajectory_desc, ping ? kPingTopic : kPongTopic, q);
-    dds::Reader<mader_msgs_Trajectory> r(pp, &mader_msgs_Trajectory_desc, ping ? kPongTopic : kPingTopic, q);
+    dds::Writer<mader_msgs_Trajectory> w(pp, &mader_msgs_Trajectory_desc,
+                                         ping ? kPingTopic : kPongTopic, q);
+    dds::Reader<mader_msgs_Trajectory> r(pp, &mader_msgs_Trajectory_desc,
+                                         ping ? kPongTopic : kPingTopic, q);
     dds::WaitSet ws(pp);
     ws.attachReader(r.get());
     dds::TrajectoryMsg m;
@@ -125,7 +132,9 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     if (rtt_us.empty()) throw std::runtime_error("no round trip completed");
     std::sort(rtt_us.begin(), rtt_us.end());
-    auto at = [&](double f) { return rtt_us[std::min(rtt_us.size() - 1, static_cast<size_t>(f * rtt_us.size()))]; };
+    auto at = [&](double f) {
+      return rtt_us[std::min(rtt_us.size() - 1, static_cast<size_t>(f * rtt_us.size()))];
+    };
     std::cout << nlohmann::json{{"secure", security.enabled()},
                                 {"segments", segments},
                                 {"bytes", 8 * (segments + 1) + 96 * segments},
@@ -134,7 +143,8 @@ int main(int argc, char** argv) {
                                 {"rtt_median_us", at(0.5)},
                                 {"rtt_p95_us", at(0.95)},
                                 {"rtt_max_us", rtt_us.back()},
-                                {"ping_cpu_us_per_round_trip", 1e6 * cpu / static_cast<double>(count)}}
+                                {"ping_cpu_us_per_round_trip",
+                                 1e6 * cpu / static_cast<double>(count)}}
                      .dump()
               << "\n";
   } catch (const std::exception& e) {

@@ -32,8 +32,9 @@ bool readable(const std::string& path) { return std::ifstream(path).good(); }
 std::string Security::validate() const {
   if (!enabled()) return {};
   if (identity.empty()) return "security: no identity given";
-  for (const std::string& f : {dir + "/ca.pem", dir + "/governance.p7s", dir + "/" + identity + "/cert.pem",
-                               dir + "/" + identity + "/key.pem", dir + "/" + identity + "/permissions.p7s"}) {
+  for (const std::string& f :
+       {dir + "/ca.pem", dir + "/governance.p7s", dir + "/" + identity + "/cert.pem",
+        dir + "/" + identity + "/key.pem", dir + "/" + identity + "/permissions.p7s"}) {
     if (!readable(f))
       return "security: cannot read " + f + " (launch-scripts/security.sh makes the credentials)";
   }
@@ -47,16 +48,19 @@ std::string Security::validate() const {
 void setSecurityQos(const Security& s, Qos* q) {
   const std::string id = s.dir + "/" + s.identity;
   dds_qos_t* p = q->get();
-  dds_qset_prop(p, "dds.sec.auth.library.path", (s.plugin_dir + "/libdds_security_auth.so").c_str());
+  dds_qset_prop(p, "dds.sec.auth.library.path",
+                (s.plugin_dir + "/libdds_security_auth.so").c_str());
   dds_qset_prop(p, "dds.sec.auth.library.init", "init_authentication");
   dds_qset_prop(p, "dds.sec.auth.library.finalize", "finalize_authentication");
   dds_qset_prop(p, "dds.sec.auth.identity_ca", fileUri(s.dir + "/ca.pem").c_str());
   dds_qset_prop(p, "dds.sec.auth.identity_certificate", fileUri(id + "/cert.pem").c_str());
   dds_qset_prop(p, "dds.sec.auth.private_key", fileUri(id + "/key.pem").c_str());
-  dds_qset_prop(p, "dds.sec.crypto.library.path", (s.plugin_dir + "/libdds_security_crypto.so").c_str());
+  dds_qset_prop(p, "dds.sec.crypto.library.path",
+                (s.plugin_dir + "/libdds_security_crypto.so").c_str());
   dds_qset_prop(p, "dds.sec.crypto.library.init", "init_crypto");
   dds_qset_prop(p, "dds.sec.crypto.library.finalize", "finalize_crypto");
-  dds_qset_prop(p, "dds.sec.access.library.path", (s.plugin_dir + "/libdds_security_ac.so").c_str());
+  dds_qset_prop(p, "dds.sec.access.library.path",
+                (s.plugin_dir + "/libdds_security_ac.so").c_str());
   dds_qset_prop(p, "dds.sec.access.library.init", "init_access_control");
   dds_qset_prop(p, "dds.sec.access.library.finalize", "finalize_access_control");
   dds_qset_prop(p, "dds.sec.access.permissions_ca", fileUri(s.dir + "/ca.pem").c_str());
@@ -66,7 +70,8 @@ void setSecurityQos(const Security& s, Qos* q) {
 
 namespace {
 dds_entity_t createParticipant(uint32_t domain, const Security& s) {
-  if (!s.enabled()) return check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant");
+  if (!s.enabled())
+    return check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant");
   if (const std::string e = s.validate(); !e.empty()) throw std::runtime_error(e);
   Qos q;
   setSecurityQos(s, &q);
@@ -84,7 +89,8 @@ Participant::Participant(uint32_t domain, const Security& security)
   const char* all[] = {"*"};
   dds_qset_partition(sq.get(), 1, all);
   pub_ = Entity(check(dds_create_publisher(pp_.get(), pq.get(), nullptr), "dds_create_publisher"));
-  sub_ = Entity(check(dds_create_subscriber(pp_.get(), sq.get(), nullptr), "dds_create_subscriber"));
+  sub_ =
+      Entity(check(dds_create_subscriber(pp_.get(), sq.get(), nullptr), "dds_create_subscriber"));
 }
 
 std::optional<std::string> writerPartition(dds_entity_t reader, dds_instance_handle_t h) {
@@ -111,10 +117,12 @@ dds_entity_t Participant::topic(const dds_topic_descriptor_t* desc, const char* 
   return check(t, "dds_create_topic");
 }
 
-WaitSet::WaitSet(Participant& pp) : ws_(check(dds_create_waitset(pp.get()), "dds_create_waitset")) {}
+WaitSet::WaitSet(Participant& pp)
+    : ws_(check(dds_create_waitset(pp.get()), "dds_create_waitset")) {}
 
 void WaitSet::attachReader(dds_entity_t reader) {
-  dds_entity_t rc = check(dds_create_readcondition(reader, DDS_ANY_STATE), "dds_create_readcondition");
+  dds_entity_t rc =
+      check(dds_create_readcondition(reader, DDS_ANY_STATE), "dds_create_readcondition");
   check(dds_waitset_attach(ws_.get(), rc, rc), "dds_waitset_attach");
   conds_.emplace_back(rc);
 }

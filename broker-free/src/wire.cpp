@@ -179,8 +179,29 @@ Reject checkTiming(const TrajectoryMsg& m, double now) {
   return Reject::kNone;
 }
 
+std::string agentIdentity(int id) { return "agent" + std::to_string(id); }
+
 std::string originPartition(Kind kind, int id) {
-  return kind == Kind::kAgent ? "agent" + std::to_string(id) : std::string("obstacles");
+  return kind == Kind::kAgent ? agentIdentity(id) : std::string(kObstaclesIdentity);
+}
+
+int agentOfPartition(const std::optional<std::string>& partition) {
+  if (!partition || partition->size() < 6 || partition->size() > 11 ||
+      partition->compare(0, 5, "agent") != 0)
+    return -1;
+  int id = 0;
+  for (size_t i = 5; i < partition->size(); ++i) {
+    const char c = (*partition)[i];
+    if (c < '0' || c > '9') return -1;
+    id = 10 * id + (c - '0');
+  }
+  // The form agentIdentity writes: no leading zero, below kMaxId.
+  if (id >= kMaxId || *partition != agentIdentity(id)) return -1;
+  return id;
+}
+
+Reject checkFrom(const std::optional<std::string>& partition, const char* identity) {
+  return partition && *partition == identity ? Reject::kNone : Reject::kForged;
 }
 
 Reject checkOrigin(const std::optional<std::string>& partition, Kind kind, int id) {

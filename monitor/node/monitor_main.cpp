@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   log.writeScenario({sc, scenario::toYaml(sc)});
   int exit_code = 1;
   try {
-    if (security.enabled()) security.identity = "monitor";
+    if (security.enabled()) security.identity = dds::kMonitorIdentity;
     dds::Participant pp(domain, security);
     const bool secure = pp.secure();
     dds::Qos durable, state_q, reliable;
@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
             // is forged.
             const auto top = max_seq.find({m.id, m.committed});
             const bool relay = m.kind == dds::Kind::kAgent && top != max_seq.end() &&
-                               m.seq <= top->second && part && part->rfind("agent", 0) == 0;
+                               m.seq <= top->second && dds::agentOfPartition(part) >= 0;
             if (!relay) rejects.add(origin);
             return;
           }
@@ -215,8 +215,7 @@ int main(int argc, char** argv) {
           rejects.add(dds::Reject::kBadKind);
           return;
         }
-        if (secure && dds::checkOrigin(state_r.partitionOf(info.publication_handle), dds::Kind::kAgent, s.id) !=
-                          dds::Reject::kNone) {
+        if (secure && dds::agentOfPartition(state_r.partitionOf(info.publication_handle)) != s.id) {
           rejects.add(dds::Reject::kForged);
           return;
         }
@@ -236,8 +235,7 @@ int main(int argc, char** argv) {
         if (!info.valid_data) return;
         dds::StatsMsg s;
         if (dds::decode(w, &s) != dds::Reject::kNone) return;
-        if (secure && dds::checkOrigin(stats_r.partitionOf(info.publication_handle), dds::Kind::kAgent, s.id) !=
-                          dds::Reject::kNone) {
+        if (secure && dds::agentOfPartition(stats_r.partitionOf(info.publication_handle)) != s.id) {
           rejects.add(dds::Reject::kForged);
           return;
         }

@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
   signal(SIGTERM, onSignal);
   try {
     const dds::SimClock clock(epoch, rate);
-    if (security.enabled()) security.identity = "obstacles";
+    if (security.enabled()) security.identity = dds::kObstaclesIdentity;
     dds::Participant pp(domain, security);
     dds::Qos durable;
     dds::setDurableQos(&durable);

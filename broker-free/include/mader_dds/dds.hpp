@@ -7,8 +7,8 @@
 
 #include <optional>
 #include <stdexcept>
-#include <unordered_map>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "mader_msgs.h"
@@ -162,7 +162,8 @@ class Reader {
   // process of the project changes its publisher's QoS).
   const std::optional<std::string>& partitionOf(dds_instance_handle_t h) {
     auto it = partitions_.find(h);
-    if (it == partitions_.end() || !it->second) it = partitions_.insert_or_assign(h, writerPartition(r_.get(), h)).first;
+    if (it == partitions_.end() || !it->second)
+      it = partitions_.insert_or_assign(h, writerPartition(r_.get(), h)).first;
     return it->second;
   }
 

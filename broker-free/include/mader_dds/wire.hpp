@@ -131,7 +131,16 @@ Reject admit(const TrajectoryMsg& m, double now, uint64_t writer, SenderBinding*
 // the permissions (signed by the project CA) let an identity publish in its own partition only.
 // So the sample of agent 7 is the one whose writer publishes in "agent7", a dynamic obstacle's
 // one whose writer publishes in "obstacles".
+inline constexpr const char* kObstaclesIdentity = "obstacles";  // mader-obstacles
+inline constexpr const char* kGoalIdentity = "goal";            // mader-goal
+inline constexpr const char* kMonitorIdentity = "monitor";      // mader-monitor
+inline constexpr const char* kHostileIdentity = "hostile";      // mader-hostile's own
+std::string agentIdentity(int id);  // "agent7"
 std::string originPartition(Kind kind, int id);
+// The agent whose partition this is ("agent7": 7), -1 for any other (std::nullopt included).
+int agentOfPartition(const std::optional<std::string>& partition);
+// kNone when the partition is exactly `identity`'s, kForged otherwise.
+Reject checkFrom(const std::optional<std::string>& partition, const char* identity);
 // kNone when a sample claiming (kind, id) may come from a writer in `partition` (std::nullopt:
 // a writer no longer known, or in several partitions), kForged otherwise.
 Reject checkOrigin(const std::optional<std::string>& partition, Kind kind, int id);
