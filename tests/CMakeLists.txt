@@ -53,8 +53,9 @@ set_tests_properties(fault_integration crash_restart_integration hostile_integra
                      partition_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 
 # DDS Security end to end (docs/security.md): a secure swap; an unauthenticated writer gets
-# nothing taken; an authenticated one that claims the agents' ids is refused as forged.
-foreach(run swap plain forged)
+# nothing taken; identities of another CA and plain participants are not matched; an
+# authenticated writer that claims the agents' ids is refused as forged.
+foreach(run swap plain auth forged)
   add_test(NAME secure_${run}_integration
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/secure_runs.sh ${run}
                    ${CMAKE_BINARY_DIR}/secure_${run}_integration)

@@ -3,9 +3,12 @@
 // --segments segments on its own topic, the pong (agent1) writes it back, the ping measures.
 //   mader-rtt --role pong --domain D [--security DIR]
 //   mader-rtt --role ping --domain D [--security DIR] [--count N] [--segments S] [--hz F]
+//             [--match-timeout S]
 // The ping prints one JSON line: the round trip's median, p95 and max (µs), the count, and the
 // CPU time (user + system) each process spent per round trip (µs); the pong exits when the ping
-// tells it to (a message with seq 0).
+// tells it to (a message with seq 0). A ping that does not match a pong within --match-timeout
+// seconds exits 3 (the test of authentication uses it: differently credentialled processes
+// never match).
 #include <signal.h>
 #include <sys/resource.h>
 
@@ -43,7 +46,7 @@ int main(int argc, char** argv) {
   std::string role;
   uint32_t domain = 0;
   int count = 2000, segments = 10;
-  double hz = 200.0;
+  double hz = 200.0, match_timeout = 20.0;
   dds::Security security;
   CLI::App app{"Round trip of a trajectory-sized message, plain or with DDS Security.",
                "mader-rtt"};
@@ -52,6 +55,8 @@ int main(int argc, char** argv) {
   mader::cli::addInteger(app, "--count", &count, "round trips, in [10, 1000000]");
   mader::cli::addInteger(app, "--segments", &segments, "segments of the trajectory, in [1, 2000]");
   mader::cli::addNumber(app, "--hz", &hz, "pings per second, in (0, 10000]");
+  mader::cli::addNumber(app, "--match-timeout", &match_timeout,
+                        "s the ping waits for a pong, in (0, 600]; exit 3 when none matched");
   app.add_option("--security", security.dir,
                  "DDS Security: folder of the credentials (launch-scripts/security.sh)")
       ->type_name("DIR");
@@ -64,6 +69,8 @@ int main(int argc, char** argv) {
   if (segments < 1 || segments > dds::kMaxSegments)
     return mader::cli::usageError(app, "--segments must be in [1, 2000]");
   if (!(hz > 0 && hz <= 10000)) return mader::cli::usageError(app, "--hz must be in (0, 10000]");
+  if (!(match_timeout > 0 && match_timeout <= 600))
+    return mader::cli::usageError(app, "--match-timeout must be in (0, 600]");
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
   const bool ping = role == "ping";
@@ -96,14 +103,19 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    // Wait (up to 20 s) for the pong to match both ways.
-    for (int k = 0; g_running; ++k) {
+    // Wait for the pong to match both ways.
+    const double give_up = dds::SimClock::realtimeNow() + match_timeout;
+    for (;;) {
       dds_publication_matched_status_t pm{};
       dds_subscription_matched_status_t sm{};
       dds_get_publication_matched_status(w.get(), &pm);
       dds_get_subscription_matched_status(r.get(), &sm);
       if (pm.current_count > 0 && sm.current_count > 0) break;
-      if (k > 2000) throw std::runtime_error("no pong matched within 20 s");
+      if (!g_running) return 1;
+      if (dds::SimClock::realtimeNow() > give_up) {
+        std::cerr << "mader-rtt ping: no pong matched within " << match_timeout << " s\n";
+        return 3;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the crypto tokens settle

@@ -5,6 +5,10 @@
 #                               phantom, past and NaN trajectories and forged acknowledgements:
 #                               nothing it writes is taken (no agent and not the monitor rejects
 #                               or stores anything of it), every goal reached
+#   secure_runs.sh auth OUT     authentication itself, with mader-rtt between two processes: the
+#                               same CA's identities match and complete round trips; an identity
+#                               of another CA (its own security.sh folder) and a plain participant
+#                               are never matched with a secure one
 #   secure_runs.sh forged OUT   robust mode, mader-hostile with an identity of its own ("hostile")
 #                               writing the same: its samples arrive and every one claiming an
 #                               agent's id (trajectories, acknowledgements, the phantom ids) is
@@ -12,7 +16,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 what="${1:-}" out="${2:-}"
-[[ -n "$what" && -n "$out" ]] || { echo "usage: secure_runs.sh swap|plain|forged OUT" >&2; exit 2; }
+[[ -n "$what" && -n "$out" ]] || { echo "usage: secure_runs.sh swap|plain|auth|forged OUT" >&2; exit 2; }
 rm -rf "$out"
 mkdir -p "$out"
 fail() { echo "secure_runs.sh $what: FAILED: $*" >&2; exit 1; }
@@ -64,6 +68,52 @@ case "$what" in
     (( $(first_of rejected_samples) == 0 )) || fail "the monitor rejected $(first_of rejected_samples) samples"
     (( $(first_of unknown_agent_ids) == 0 )) || fail "the monitor saw $(first_of unknown_agent_ids) trajectories of unknown ids"
     echo "plain: mader-hostile sent $(cat "$out/hostile.out"); no agent and not the monitor received any of it"
+    ;;
+  auth)
+    bin="$root/build/broker-free/mader-rtt"
+    creds="${MADER_SECURITY_DIR:-$root/build/security}"
+    bash "$root/launch-scripts/security.sh" "$creds" --agents 2
+    bash "$root/launch-scripts/security.sh" "$out/other-ca" --agents 2
+    export CYCLONEDDS_URI="file://$root/broker-free/config/loopback.xml"
+    # A domain of this run's own, held (an flock) as swap.sh holds its own.
+    lock_dir="${MADER_DOMAIN_LOCKS:-${TMPDIR:-/tmp}/mader-dds-domains}"
+    mkdir -p "$lock_dir"
+    domain=""
+    for ((k = 0; k < 220; ++k)); do
+      d=$(( ($$ + k) % 220 + 10 ))
+      exec {domain_fd}>>"$lock_dir/$d.lock"
+      if flock -n "$domain_fd"; then domain=$d; break; fi
+      exec {domain_fd}>&-
+    done
+    [[ -n "$domain" ]] || fail "every DDS domain in [10, 229] is taken"
+    pong=""
+    trap '[[ -n "$pong" ]] && kill "$pong" 2>/dev/null; wait 2>/dev/null || true' EXIT
+    # rtt NAME PING_CREDS PONG_CREDS: the ping's exit status ("" = plain).
+    rtt() {
+      local sp=() sq=() rc
+      [[ -n "$2" ]] && sp=(--security "$2")
+      [[ -n "$3" ]] && sq=(--security "$3")
+      "$bin" --role pong --domain "$domain" ${sq[@]+"${sq[@]}"} 2>"$out/$1-pong.err" &
+      pong=$!
+      set +e
+      "$bin" --role ping --domain "$domain" --count 50 --match-timeout 4 ${sp[@]+"${sp[@]}"} \
+        >"$out/$1.json" 2>"$out/$1.err"
+      rc=$?
+      set -e
+      kill "$pong" 2>/dev/null || true
+      wait "$pong" 2>/dev/null || true
+      pong=""
+      return $rc
+    }
+    rtt same "$creds" "$creds" || fail "same CA: $(cat "$out/same.err")"
+    grep -q '"lost":0' "$out/same.json" || fail "same CA: round trips lost: $(cat "$out/same.json")"
+    rc=0; rtt foreign "$creds" "$out/other-ca" || rc=$?
+    ((rc == 3)) || fail "an identity of another CA: the ping exited $rc, expected 3 (no match): $(cat "$out/foreign.err")"
+    rc=0; rtt plain-pong "$creds" "" || rc=$?
+    ((rc == 3)) || fail "a plain pong: the ping exited $rc, expected 3: $(cat "$out/plain-pong.err")"
+    rc=0; rtt plain-ping "" "$creds" || rc=$?
+    ((rc == 3)) || fail "a plain ping: exited $rc, expected 3: $(cat "$out/plain-ping.err")"
+    echo "auth: the same CA's identities matched ($(cat "$out/same.json")); another CA's and plain participants were never matched"
     ;;
   forged)
     "${swap[@]}" --mode robust --hostile "$kinds" --hostile-auth || fail "swap.sh exited $?"
