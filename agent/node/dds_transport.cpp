@@ -39,8 +39,9 @@ DdsTransport::Qoses::Qoses() {
   dds::setReliableQos(&ack, 1);  // keep last per (from, to)
 }
 
-DdsTransport::DdsTransport(uint32_t domain)
-    : pp_(domain),
+DdsTransport::DdsTransport(uint32_t domain, const dds::Security& security, int id)
+    : pp_(domain, security),
+      id_(id),
       q_(),
       traj_w_(pp_, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, q_.durable),
       traj_r_(pp_, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, q_.durable),
@@ -102,6 +103,15 @@ void DdsTransport::takeTrajectories(const OnTrajectory& f) {
     Received<dds::TrajectoryMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
+    if (pp_.secure() && r.reject == dds::Reject::kNone) {
+      const auto& part = traj_r_.partitionOf(info.publication_handle);
+      if (r.msg.kind == dds::Kind::kAgent && r.msg.id == id_) {
+        // The own trajectory relayed by another agent (recovery): any authenticated agent.
+        if (dds::agentOfPartition(part) < 0) r.reject = dds::Reject::kForged;
+      } else {
+        r.reject = dds::checkOrigin(part, r.msg.kind, r.msg.id);
+      }
+    }
     f(r);
   });
 }
@@ -122,6 +132,10 @@ void DdsTransport::takeAcks(const OnAck& f) {
     Received<dds::AckMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
+    if (pp_.secure() && r.reject == dds::Reject::kNone) {
+      const auto& part = ack_r_.partitionOf(info.publication_handle);
+      r.reject = dds::checkOrigin(part, dds::Kind::kAgent, r.msg.from);
+    }
     f(r);
   });
 }
@@ -132,6 +146,9 @@ void DdsTransport::takeGoals(const OnGoal& f) {
     Received<dds::GoalMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
+    // Secure mode: goals come from the goal tool's identity only.
+    if (pp_.secure() && r.reject == dds::Reject::kNone)
+      r.reject = dds::checkFrom(goal_r_.partitionOf(info.publication_handle), dds::kGoalIdentity);
     f(r);
   });
 }
@@ -139,6 +156,9 @@ void DdsTransport::takeGoals(const OnGoal& f) {
 void DdsTransport::takeRecoverRequests(const std::function<void(int)>& f) {
   recover_r_.take([&](const mader_msgs_Recover& w, const dds_sample_info_t& info) {
     if (!info.valid_data || w.id < 0 || w.id >= dds::kMaxId) return;
+    // Secure mode: agent k asks for its own trajectory only.
+    if (pp_.secure() && dds::agentOfPartition(recover_r_.partitionOf(info.publication_handle)) != w.id)
+      return;
     f(w.id);
   });
 }
@@ -146,6 +166,11 @@ void DdsTransport::takeRecoverRequests(const std::function<void(int)>& f) {
 void DdsTransport::takeMaps(const std::function<void(const std::vector<uint8_t>&)>& f) {
   map_r_.take([&](const mader_msgs_StaticMap& w, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
+    // Secure mode: the static map comes from the obstacle process only.
+    if (pp_.secure() &&
+        dds::checkFrom(map_r_.partitionOf(info.publication_handle), dds::kObstaclesIdentity) !=
+            dds::Reject::kNone)
+      return;
     f(std::vector<uint8_t>(w.data._buffer, w.data._buffer + w.data._length));
   });
 }
