@@ -157,7 +157,10 @@ def swap_args(m):
     for c in m["clock"]:
         a += ["--clock-offset-ms", f"{c['id']}={c['ms']}"]
     if m["hostile"]:
-        a += ["--hostile"]
+        # Hostile input runs authenticated (docs/security.md): in plain mode a forger takes over
+        # the id of an agent that is dead once its lease expires (trust on first use), which is
+        # a limit of plain mode, not of the protocol; the forger has a certificate of its own.
+        a += ["--secure", "--hostile", "--hostile-auth"]
     return a
 
 
@@ -179,7 +182,7 @@ def mix_text(m):
     if m["clock"]:
         parts.append("clk " + ",".join(f"{c['id']}:{c['ms']:+d}" for c in m["clock"]))
     if m["hostile"]:
-        parts.append("hostile")
+        parts.append("hostile (secure)")
     return "; ".join(parts)
 
 
@@ -302,7 +305,10 @@ def cmd_doc(seed, runs, out, command):
              f"{b['restart_after_s'][0]:g}-{b['restart_after_s'][1]:g} s later;")
     L.append(f"- clock offsets (p {b['p_clock']}): {b['clock_agents'][0]}-{b['clock_agents'][1]} agents, "
              f"{b['clock_offset_ms'][0]}..{b['clock_offset_ms'][1]} ms each;")
-    L.append(f"- hostile input (p {b['p_hostile']}, `--hostile`, every kind); dynamic obstacles (p "
+    L.append(f"- hostile input (p {b['p_hostile']}, `--hostile`, every kind), run with `--secure` and a forger that")
+    L.append("  has a certificate of its own (`--hostile-auth`): in plain mode a forger takes over the id of")
+    L.append("  an agent that is dead once its lease expires (docs/faults-design.md, \"Hostile input\");")
+    L.append(f"  dynamic obstacles (p "
              f"{b['p_obstacles']}): {b['obstacles'][0]}-{b['obstacles'][1]} trefoils (`--obstacles K`);")
     L.append(f"- the world's seed 1-{b['world_seeds']} (where the trefoils are); the faults' own seed drawn apart.")
     L.append("")

@@ -103,15 +103,8 @@ void DdsTransport::takeTrajectories(const OnTrajectory& f) {
     Received<dds::TrajectoryMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
-    if (pp_.secure() && r.reject == dds::Reject::kNone) {
-      const auto& part = traj_r_.partitionOf(info.publication_handle);
-      if (r.msg.kind == dds::Kind::kAgent && r.msg.id == id_) {
-        // The own trajectory relayed by another agent (recovery): any authenticated agent.
-        if (dds::agentOfPartition(part) < 0) r.reject = dds::Reject::kForged;
-      } else {
-        r.reject = dds::checkOrigin(part, r.msg.kind, r.msg.id);
-      }
-    }
+    if (pp_.secure() && r.reject == dds::Reject::kNone)
+      r.reject = dds::checkOrigin(traj_r_.partitionOf(info.publication_handle), r.msg.kind, r.msg.id);
     f(r);
   });
 }
@@ -122,6 +115,10 @@ void DdsTransport::takeRecoverReplies(const OnTrajectory& f) {
     Received<dds::TrajectoryMsg> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
+    // An answer relays another agent's trajectory: any authenticated agent may give one.
+    if (pp_.secure() && r.reject == dds::Reject::kNone &&
+        dds::agentOfPartition(reply_r_.partitionOf(info.publication_handle)) < 0)
+      r.reject = dds::Reject::kForged;
     f(r);
   });
 }

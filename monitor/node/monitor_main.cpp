@@ -186,13 +186,9 @@ int main(int argc, char** argv) {
           const auto& part = traj_r.partitionOf(info.publication_handle);
           const dds::Reject origin = dds::checkOrigin(part, m.kind, m.id);
           if (origin != dds::Reject::kNone) {
-            // From another identity than the id's. Another agent's relay of what is held (a
-            // restarted agent's trajectory) is dropped, the original was logged; anything else
-            // is forged.
-            const auto top = max_seq.find({m.id, m.committed});
-            const bool relay = m.kind == dds::Kind::kAgent && top != max_seq.end() &&
-                               m.seq <= top->second && dds::agentOfPartition(part) >= 0;
-            if (!relay) rejects.add(origin);
+            // From another identity than the id's (relays for a restarted agent have a topic
+            // of their own).
+            rejects.add(origin);
             return;
           }
         }
@@ -205,7 +201,7 @@ int main(int argc, char** argv) {
           ++unknown_ids;
           return;
         }
-        // Relays of a restarted agent's trajectory repeat what is held: not a new owner.
+        // Republished copies repeat what is held: not a new owner.
         uint64_t& top = max_seq[{m.id, m.committed}];
         const bool repeat = m.seq <= top;
         if (!repeat) {

@@ -94,6 +94,8 @@ for i, line in enumerate(lines, 1):
     ids = [int(x.split("=")[0]) for x in offs]
     check(len(set(ids)) == len(ids) and all(-50 <= int(x.split("=")[1]) <= 50 for x in offs), i, f"offsets {offs}")
     seen["hostile"] += "--hostile" in a
+    # Hostile input runs authenticated, with a forger of its own identity; nothing else does.
+    check(("--hostile" in a) == ("--secure" in a) == ("--hostile-auth" in a), i, "hostile without --secure")
     # The mix names what the arguments do.
     check(("hostile" in mix) == ("--hostile" in a) and mix.count("kill ") == len(kills)
           and mix.count("part ") == len(parts), i, f"mix '{mix}'")
