@@ -92,16 +92,8 @@ while (($#)); do
 done
 # A domain of its own per run: the first free one from a start drawn from the PID, held by an
 # flock on its lock file (the descriptor stays open until this script and its children end).
-lock_dir="${MADER_DOMAIN_LOCKS:-${TMPDIR:-/tmp}/mader-dds-domains}"
-mkdir -p "$lock_dir" || { echo "swap.sh: cannot create the domain lock folder $lock_dir" >&2; exit 2; }
-domain=""
-for ((k = 0; k < 220; ++k)); do
-  d=$(( ($$ + k) % 220 + 10 ))
-  exec {domain_fd}>>"$lock_dir/$d.lock"
-  if flock -n "$domain_fd"; then domain=$d; break; fi
-  exec {domain_fd}>&-
-done
-[[ -n "$domain" ]] || { echo "swap.sh: every DDS domain in [10, 229] is taken by another run" >&2; exit 2; }
+. "$root/launch-scripts/domain-lock.sh"
+take_domain || { echo "swap.sh: no DDS domain in [10, 229] is free (or the lock folder cannot be made)" >&2; exit 2; }
 if ((print_domain)); then echo "$domain"; exit 0; fi
 ((print_rate)) || [[ -n "$out" ]] || { echo "swap.sh: --out DIR is required" >&2; usage; }
 num='^[0-9]+([.][0-9]+)?$'

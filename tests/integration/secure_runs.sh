@@ -76,16 +76,8 @@ case "$what" in
     bash "$root/launch-scripts/security.sh" "$out/other-ca" --agents 2
     export CYCLONEDDS_URI="file://$root/broker-free/config/loopback.xml"
     # A domain of this run's own, held (an flock) as swap.sh holds its own.
-    lock_dir="${MADER_DOMAIN_LOCKS:-${TMPDIR:-/tmp}/mader-dds-domains}"
-    mkdir -p "$lock_dir"
-    domain=""
-    for ((k = 0; k < 220; ++k)); do
-      d=$(( ($$ + k) % 220 + 10 ))
-      exec {domain_fd}>>"$lock_dir/$d.lock"
-      if flock -n "$domain_fd"; then domain=$d; break; fi
-      exec {domain_fd}>&-
-    done
-    [[ -n "$domain" ]] || fail "every DDS domain in [10, 229] is taken"
+    . "$root/launch-scripts/domain-lock.sh"
+    take_domain || fail "no DDS domain in [10, 229] is free"
     pong=""
     trap '[[ -n "$pong" ]] && kill "$pong" 2>/dev/null; wait 2>/dev/null || true' EXIT
     # rtt NAME PING_CREDS PONG_CREDS: the ping's exit status ("" = plain).
