@@ -214,21 +214,26 @@ TEST_F(RestartFixture, TheRestartedAgentsSeqsGoAboveTheCandidateItsPeersHold) {
   EXPECT_TRUE(k->traj.position(clock.now()).isApprox(in[2]->lock().committed().position(clock.now())));
 }
 
-TEST_F(RestartFixture, TheVehicleMemoryWinsOverTheOlderCommitsThePeersHold) {
-  // Nobody holds seq 3 (both missed it); the vehicle's memory does, with seq 4 used after it.
+TEST_F(RestartFixture, TheVehicleMemoryIsWhereTheVehicleIsWhateverThePeersHold) {
+  // Agent 1 holds commit 3 (last_plan) and candidate 4. The memory says the vehicle flies seq 2
+  // (old_plan), as it does if commit 3 was never handed to it: the memory decides, and nobody
+  // is asked.
   agent::VehicleMemory m;
-  m.committed = agentMessage(2, 5, true, last_plan, 0).msg;
-  m.last_seq = 6;
+  m.committed = agentMessage(2, 2, true, old_plan, 0).msg;
+  m.last_seq = 4;
   const auto got = restart2(&m);
   ASSERT_TRUE(got.has_value());
-  EXPECT_EQ(got->seq, 5u);
-  EXPECT_TRUE(in[2]->lock().committed().position(4.0).isApprox(last_plan.position(4.0)));
-  EXPECT_EQ(in[2]->lock().outbox().seq(), 6u);
+  EXPECT_EQ(got->seq, 2u);
+  EXPECT_TRUE(in[2]->lock().committed().position(3.5).isApprox(old_plan.position(3.5)));
+  EXPECT_FALSE(in[2]->lock().committed().position(3.5).isApprox(last_plan.position(3.5)));
+  EXPECT_EQ(in[2]->lock().outbox().seq(), 4u);
+  EXPECT_TRUE(t[0]->writtenRecoverReplies().empty());
+  EXPECT_TRUE(t[1]->writtenRecoverReplies().empty());
 }
 
-TEST_F(RestartFixture, ARelayDoesNotOverrideTheVehicleMemoryButItsSeqCounts) {
-  // A relay claims a newer commit (a forger answering on the reply topic): the vehicle's memory
-  // says where the vehicle is; the relay's seq is skipped over all the same.
+TEST_F(RestartFixture, AnAnswerDoesNotOverrideTheVehicleMemory) {
+  // An answer claims a newer commit and a huge seq (a forger on the reply topic): the memory,
+  // written before every message, says where the vehicle is and which seqs were used.
   agent::VehicleMemory m;
   m.committed = agentMessage(2, 3, true, last_plan, 0).msg;
   m.last_seq = 4;
@@ -241,6 +246,7 @@ TEST_F(RestartFixture, ARelayDoesNotOverrideTheVehicleMemoryButItsSeqCounts) {
   in[2] = std::make_unique<Inbox>(c[2], t[2], clock.now());
   in[2]->lock().recovery().offerMemory(m);
   in[2]->onRecoverReply(forged);
+  EXPECT_EQ(in[2]->lock().recovery().maxSeq(), 4u);
   const auto got = in[2]->lock().recovery().finish();
   ASSERT_TRUE(got.has_value());
   EXPECT_EQ(got->seq, 3u);

@@ -63,22 +63,66 @@ TEST_F(MemoryFixture, WhatIsWrittenIsReadBackExactly) {
     EXPECT_EQ(got->committed.traj.position(t), m.committed.traj.position(t)) << t;
 }
 
-TEST_F(MemoryFixture, AShorterRecordReplacesALongerOneWhole) {
+TEST_F(MemoryFixture, AShorterRecordReplacesALongerOneWholeInItsSlot) {
   agent::VehicleMemoryWriter w(path);
   agent::VehicleMemory m = sample();
   for (int i = 0; i < 20; ++i) {  // a long trajectory first
     m.committed.traj.times.push_back(m.committed.traj.times.back() + 0.5);
     m.committed.traj.coeffs.push_back(m.committed.traj.coeffs.back());
   }
-  ASSERT_EQ(w.write(m), "");
+  ASSERT_EQ(w.write(m), "");  // slot 0
   const auto long_size = fs::file_size(path);
-  const agent::VehicleMemory s = sample();
-  ASSERT_EQ(w.write(s), "");
-  EXPECT_EQ(fs::file_size(path), long_size);  // padded, in place
+  agent::VehicleMemory s = sample();
+  s.last_seq = 43;
+  ASSERT_EQ(w.write(s), "");  // slot 1
+  s.last_seq = 44;
+  ASSERT_EQ(w.write(s), "");  // slot 0 again: shorter, padded in place
+  EXPECT_EQ(fs::file_size(path), long_size);
   std::string e;
   const auto got = agent::readVehicleMemory(path, 3, &e);
   ASSERT_TRUE(got.has_value()) << e;
+  EXPECT_EQ(got->last_seq, 44u);
   EXPECT_EQ(got->committed.traj.times, s.committed.traj.times);
+}
+
+TEST_F(MemoryFixture, ASpoiledSlotLeavesTheRecordBeforeIt) {
+  agent::VehicleMemoryWriter w(path);
+  agent::VehicleMemory m = sample();
+  m.last_seq = 50;
+  ASSERT_EQ(w.write(m), "");  // slot 0
+  m.committed.seq = 51;
+  m.last_seq = 51;
+  ASSERT_EQ(w.write(m), "");  // slot 1, then cut short as a killed write would leave it
+  fs::resize_file(path + ".1", fs::file_size(path + ".1") / 2);
+  std::string e;
+  auto got = agent::readVehicleMemory(path, 3, &e);
+  ASSERT_TRUE(got.has_value()) << e;
+  EXPECT_EQ(got->last_seq, 50u);
+  // Both spoiled: refused, with both reasons.
+  fs::resize_file(path, 10);
+  EXPECT_FALSE(agent::readVehicleMemory(path, 3, &e).has_value());
+  EXPECT_NE(e.find(path + ": "), std::string::npos);
+  EXPECT_NE(e.find(path + ".1: "), std::string::npos);
+}
+
+TEST_F(MemoryFixture, AFreshProcessDoesNotInheritAnEarlierRunsMemory) {
+  {
+    agent::VehicleMemoryWriter old(path);
+    agent::VehicleMemory m = sample();
+    m.last_seq = 900;
+    ASSERT_EQ(old.write(m), "");
+    ASSERT_EQ(old.write(m), "");
+  }
+  agent::VehicleMemoryWriter kept(path, /*fresh=*/false);  // a recovering process
+  std::string e;
+  EXPECT_EQ(agent::readVehicleMemory(path, 3, &e)->last_seq, 900u);
+  agent::VehicleMemoryWriter fresh(path);  // a new run under the same name
+  EXPECT_FALSE(agent::readVehicleMemory(path, 3, &e).has_value());
+  agent::VehicleMemory m = sample();
+  m.committed.seq = 1;
+  m.last_seq = 1;
+  ASSERT_EQ(fresh.write(m), "");
+  EXPECT_EQ(agent::readVehicleMemory(path, 3, &e)->last_seq, 1u);
 }
 
 TEST_F(MemoryFixture, BadFilesAreRefusedWithAReason) {

@@ -11,7 +11,7 @@ Outbox::Outbox(const AgentConfig& c, Transport* transport)
       republish_(c.republish),
       transport_(transport),
       shim_(c.fault_out, dds::deriveSeed(c.fault_seed, c.id, 2)) {
-  if (!c.vehicle_file.empty()) memory_.emplace(c.vehicle_file);
+  if (!c.vehicle_file.empty()) memory_.emplace(c.vehicle_file, /*fresh=*/!c.recover);
 }
 
 void Outbox::send(const dds::TrajectoryMsg& m, double now) {
@@ -32,18 +32,21 @@ uint64_t Outbox::publish(const PiecewisePolynomial& traj, bool committed, double
   m.stamp = stamp;
   m.half_extent = half_extent_;
   m.traj = traj;
+  // The vehicle's memory first, then the message: a process killed in between leaves a memory
+  // that is ahead of what was sent (the restarted agent republishes it), never behind, so its
+  // last seq covers every seq that went out.
+  const std::optional<dds::TrajectoryMsg>& flies = committed ? std::optional<dds::TrajectoryMsg>(m)
+                                                             : last_committed_;
+  if (memory_ && flies) {
+    const std::string e = memory_->write(VehicleMemory{*flies, seq_});
+    if (!e.empty() && memory_errors_++ == 0) memory_error_ = e;
+  }
   send(m, now);
   if (committed) {
     last_committed_ = std::move(m);
     pending_candidate_.reset();
   } else {
     pending_candidate_ = std::move(m);
-  }
-  // The vehicle flies the last commit from now on; the memory also keeps the seq, so that a
-  // restarted process goes on above every seq it sent.
-  if (memory_ && last_committed_) {
-    const std::string e = memory_->write(VehicleMemory{*last_committed_, seq_});
-    if (!e.empty() && memory_errors_++ == 0) memory_error_ = e;
   }
   return seq_;
 }

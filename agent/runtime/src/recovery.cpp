@@ -9,8 +9,11 @@ namespace mader::agent {
 
 bool Recovery::offer(const dds::TrajectoryMsg& m) {
   if (!active_) return false;
+  // With the vehicle's memory the answers add nothing: it is written before every message
+  // goes out, so its last seq covers every seq sent (a higher one in an answer is forged).
+  if (from_memory_) return false;
   max_seq_ = std::max(max_seq_, m.seq);
-  if (!m.committed || from_memory_) return false;
+  if (!m.committed) return false;
   if (found_ && m.seq <= found_->seq) return false;
   found_ = m;
   return true;
@@ -34,13 +37,13 @@ std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, 
                                           Transport* transport, Clock* clock,
                                           const std::atomic<bool>& running,
                                           const VehicleMemory* memory) {
-  if (memory != nullptr) {
-    inbox->lock().recovery().offerMemory(*memory);
-  }
+  // The vehicle's memory, when there is one, is the answer; the others are asked only without
+  // it.
+  if (memory != nullptr) inbox->lock().recovery().offerMemory(*memory);
   const double w_end = clock->wallNow() + timing.timeout;
   uint64_t nonce = 0;
   bool got = false;
-  while (running && clock->wallNow() < w_end) {
+  while (memory == nullptr && running && clock->wallNow() < w_end) {
     transport->writeRecoverRequest(id, ++nonce);
     clock->sleepForWall(timing.period);
     if (inbox->lock().recovery().found()) {

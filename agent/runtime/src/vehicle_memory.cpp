@@ -1,6 +1,7 @@
 #include "mader_agent/vehicle_memory.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -35,24 +36,41 @@ std::string recordOf(const VehicleMemory& m) {
 }
 }  // namespace
 
-VehicleMemoryWriter::VehicleMemoryWriter(std::string path) : path_(std::move(path)) {}
+namespace {
+std::string slotPath(const std::string& path, int slot) { return slot == 0 ? path : path + ".1"; }
+}  // namespace
+
+VehicleMemoryWriter::VehicleMemoryWriter(std::string path, bool fresh) : path_(std::move(path)) {
+  if (!fresh) return;
+  for (int k = 0; k < 2; ++k) {
+    fd_[k] = ::open(slotPath(path_, k).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  }
+}
 
 VehicleMemoryWriter::~VehicleMemoryWriter() {
-  if (fd_ >= 0) ::close(fd_);
+  for (int fd : fd_)
+    if (fd >= 0) ::close(fd);
 }
 
 std::string VehicleMemoryWriter::write(const VehicleMemory& m) {
-  if (fd_ < 0) {
-    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd_ < 0) return "cannot open " + path_ + ": " + std::strerror(errno);
+  const int k = next_;
+  const std::string p = slotPath(path_, k);
+  if (fd_[k] < 0) {
+    // Not truncated: a kill right after the open must not empty a slot; the padding covers
+    // what an older, longer record left.
+    fd_[k] = ::open(p.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_[k] < 0) return "cannot open " + p + ": " + std::strerror(errno);
+    struct stat st {};
+    if (::fstat(fd_[k], &st) == 0) longest_[k] = static_cast<size_t>(st.st_size);
   }
   std::string rec = recordOf(m);
   rec.push_back('\n');
-  if (rec.size() < longest_) rec.append(longest_ - rec.size(), ' ');
-  longest_ = rec.size();
-  const ssize_t n = ::pwrite(fd_, rec.data(), rec.size(), 0);
+  if (rec.size() < longest_[k]) rec.append(longest_[k] - rec.size(), ' ');
+  longest_[k] = rec.size();
+  const ssize_t n = ::pwrite(fd_[k], rec.data(), rec.size(), 0);
   if (n != static_cast<ssize_t>(rec.size()))
-    return "cannot write " + path_ + ": " + (n < 0 ? std::strerror(errno) : "short write");
+    return "cannot write " + p + ": " + (n < 0 ? std::strerror(errno) : "short write");
+  next_ = 1 - k;
   return {};
 }
 
@@ -61,7 +79,8 @@ std::string writeVehicleMemory(const std::string& path, const VehicleMemory& m) 
   return w.write(m);
 }
 
-std::optional<VehicleMemory> readVehicleMemory(const std::string& path, int id, std::string* error) {
+namespace {
+std::optional<VehicleMemory> readSlot(const std::string& path, int id, std::string* error) {
   auto fail = [&](const std::string& e) -> std::optional<VehicleMemory> {
     *error = path + ": " + e;
     return std::nullopt;
@@ -107,6 +126,18 @@ std::optional<VehicleMemory> readVehicleMemory(const std::string& path, int id, 
   if (r != dds::Reject::kNone) return fail(std::string("invalid trajectory: ") + dds::toString(r));
   if (m.last_seq < m.committed.seq) return fail("last_seq is below the committed trajectory's seq");
   return m;
+}
+}  // namespace
+
+std::optional<VehicleMemory> readVehicleMemory(const std::string& path, int id, std::string* error) {
+  std::string e[2];
+  std::optional<VehicleMemory> best;
+  for (int k = 0; k < 2; ++k) {
+    std::optional<VehicleMemory> m = readSlot(slotPath(path, k), id, &e[k]);
+    if (m && (!best || m->last_seq > best->last_seq)) best = std::move(m);
+  }
+  if (!best) *error = e[0] + "; " + e[1];
+  return best;
 }
 
 }  // namespace mader::agent

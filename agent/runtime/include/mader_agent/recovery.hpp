@@ -32,8 +32,8 @@ class Recovery {
   bool found() const { return found_.has_value(); }
   // The highest seq offered, candidates included (0: none).
   uint64_t maxSeq() const { return max_seq_; }
-  // The vehicle's memory: where the vehicle is, whatever the others relay (a relay could be
-  // forged); their relays still count for maxSeq().
+  // The vehicle's memory: where the vehicle is and the last seq used, whatever the others relay
+  // (they are ignored from then on: a higher seq in an answer would be forged).
   void offerMemory(const VehicleMemory& m);
   // Ends the recovery; the newest committed trajectory found, if any.
   std::optional<dds::TrajectoryMsg> finish();
@@ -52,10 +52,11 @@ struct RecoveryTiming {
   double settle = 2.2;     // s (wall) after recovering, before the first commit
 };
 
-// The procedure: takes the vehicle's memory when there is one (`memory`, may be null), asks the
-// others every `period` until a reply is in (or the memory was there) or `timeout` passes,
-// waits `linger` for newer replies, then installs the newest committed trajectory found as the
-// committed one, with the seqs going on above every seq seen (Inbox::resume), and waits
+// The procedure: takes the vehicle's memory when there is one (`memory`, may be null: it is
+// written before every message goes out, so it is the newest and its last seq covers every seq
+// sent); without it, asks the others every `period` until a reply is in or `timeout` passes,
+// and waits `linger` for newer replies. Then it installs the trajectory found as the committed
+// one, with the seqs going on above every seq seen (Inbox::resume), and waits
 // `settle` (the others take this process's writer as the owner of the id only once the crashed
 // one's lease has expired). Returns the recovered trajectory, or nothing when none came (or
 // `running` turned false).
