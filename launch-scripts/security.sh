@@ -29,13 +29,29 @@ for x in ${extras[@]+"${extras[@]}"}; do
   [[ "$x" =~ ^[a-z][a-z0-9_]*$ ]] || { echo "security.sh: --extra '$x': lower-case letters, digits and _ only" >&2; exit 2; }
 done
 command -v openssl >/dev/null || { echo "security.sh: needs openssl (launch-scripts/deps.sh installs it)" >&2; exit 2; }
+case "${MADER_DATA_PROTECTION:-ENCRYPT}" in
+  SIGN|ENCRYPT) ;;
+  *) echo "security.sh: MADER_DATA_PROTECTION must be SIGN or ENCRYPT, got '$MADER_DATA_PROTECTION'" >&2; exit 2 ;;
+esac
 mkdir -p "$dir"
 dir="$(cd "$dir" && pwd)"
+# One maker at a time: runs started side by side share the folder, and two makers would write
+# the same temporary files and could pair a key with another's certificate.
+exec {lock_fd}>"$dir/.lock"
+flock "$lock_fd"
 org="mader-dds"
 # Writes a file atomically (a run interrupted half-way leaves no half-made file behind).
 commit() { mv -f "$1.tmp" "$1"; }
 
-if [[ ! -s "$dir/ca.pem" || ! -s "$dir/ca.key" ]]; then
+# The CA's key and certificate must belong together (an interrupt between their two commits
+# leaves a new key beside the old certificate): made again when they do not.
+ca_pair_ok() {
+  [[ -s "$dir/ca.pem" && -s "$dir/ca.key" ]] || return 1
+  [[ "$(openssl x509 -in "$dir/ca.pem" -noout -pubkey 2>/dev/null)" == \
+     "$(openssl pkey -in "$dir/ca.key" -pubout 2>/dev/null)" ]]
+}
+if ! ca_pair_ok; then
+  rm -rf "$dir"/agent* "$dir"/obstacles "$dir"/monitor "$dir"/goal "$dir"/hostile "$dir"/governance*
   openssl ecparam -name prime256v1 -genkey -noout -out "$dir/ca.key.tmp" 2>/dev/null
   openssl req -x509 -new -key "$dir/ca.key.tmp" -sha256 -days 3650 -subj "/O=$org/CN=$org CA" \
     -out "$dir/ca.pem.tmp" 2>/dev/null

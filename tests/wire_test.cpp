@@ -78,6 +78,8 @@ TEST(Wire, MalformedSamplesAreRejectedAndCounted) {
       {"wrong coeff count", [&](auto*, auto*, auto* c) { c->pop_back(); }, dds::Reject::kBadSizes},
       {"one breakpoint", [&](auto*, auto* t, auto* c) { t->pop_back(); c->clear(); }, dds::Reject::kBadSizes},
       {"bad kind", [&](auto* w, auto*, auto*) { w->kind = 9; }, dds::Reject::kBadKind},
+      {"seq near 2^64", [&](auto* w, auto*, auto*) { w->seq = ~uint64_t{0}; }, dds::Reject::kTooLarge},
+      {"seq just above 2^63", [&](auto* w, auto*, auto*) { w->seq = dds::kMaxSeq + 1; }, dds::Reject::kTooLarge},
       {"negative id", [&](auto* w, auto*, auto*) { w->id = -3; }, dds::Reject::kBadId},
       {"negative half extent", [&](auto* w, auto*, auto*) { w->half_extent[1] = -0.1; }, dds::Reject::kBadHalfExtent},
       {"huge half extent", [&](auto* w, auto*, auto*) { w->half_extent[1] = 1e9; }, dds::Reject::kBadHalfExtent},
@@ -273,6 +275,16 @@ TEST(Wire, AcknowledgementsRoundTripAndBadOnesAreRejected) {
     b.seq = static_cast<uint64_t>(bad[2]);
     EXPECT_EQ(dds::decode(b, &back), dds::Reject::kBadId) << bad[0] << " " << bad[1] << " " << bad[2];
   }
+  // Sequence numbers no sender reaches.
+  mader_msgs_Ack big = dds::encode(m);
+  big.seq = dds::kMaxSeq + 1;
+  EXPECT_EQ(dds::decode(big, &back), dds::Reject::kTooLarge);
+  big = dds::encode(m);
+  big.committed_seq = ~uint64_t{0};
+  EXPECT_EQ(dds::decode(big, &back), dds::Reject::kTooLarge);
+  big = dds::encode(m);
+  big.seq = dds::kMaxSeq;
+  EXPECT_EQ(dds::decode(big, &back), dds::Reject::kNone);
 }
 
 }  // namespace

@@ -71,7 +71,7 @@ Reject decode(const mader_msgs_Trajectory& w, TrajectoryMsg* out) {
   }
   if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
   if (!std::isfinite(w.stamp) || !finite3(w.half_extent)) return Reject::kNonFinite;
-  if (std::abs(w.stamp) > kMaxAbsTime) return Reject::kTooLarge;
+  if (std::abs(w.stamp) > kMaxAbsTime || w.seq > kMaxSeq) return Reject::kTooLarge;
   for (int k = 0; k < 3; ++k) {
     if (w.half_extent[k] < 0.0 || w.half_extent[k] > kMaxHalfExtent) return Reject::kBadHalfExtent;
   }
@@ -164,6 +164,7 @@ mader_msgs_Ack encode(const AckMsg& m) {
 Reject decode(const mader_msgs_Ack& w, AckMsg* out) {
   if (w.from < 0 || w.from >= kMaxId || w.to < 0 || w.to >= kMaxId || w.from == w.to || w.seq == 0)
     return Reject::kBadId;
+  if (w.seq > kMaxSeq || w.committed_seq > kMaxSeq) return Reject::kTooLarge;
   out->from = w.from;
   out->to = w.to;
   out->seq = w.seq;

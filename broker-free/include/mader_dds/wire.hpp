@@ -21,6 +21,10 @@ enum class Kind : uint8_t { kAgent = 0, kDynamicObstacle = 1 };
 inline constexpr int kMaxSegments = 2000;
 inline constexpr int kMaxId = 1000000;
 inline constexpr double kMaxAbsTime = 1e7;       // s
+// Sequence numbers above this are refused: no sender gets near it (one message per ms would
+// take 290 million years), and one near 2^64 would let the counter of whoever takes it as the
+// last one used wrap round to 0.
+inline constexpr uint64_t kMaxSeq = uint64_t{1} << 63;
 inline constexpr double kMaxAbsCoeff = 1e6;      // m
 inline constexpr double kMaxHalfExtent = 100.0;  // m
 
