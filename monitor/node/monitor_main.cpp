@@ -163,7 +163,8 @@ int main(int argc, char** argv) {
     std::vector<double> latest_stamp(sc.agents.size(), -INFINITY);
     std::vector<PiecewisePolynomial> latest(sc.agents.size());
     std::map<int, dds::StatsMsg> last_stats;
-    std::map<std::pair<int, bool>, uint64_t> max_seq;  // per (agent, committed)
+    // Per (agent, committed): the newest seq taken and its stamp.
+    std::map<std::pair<int, bool>, std::pair<uint64_t, double>> max_seq;
     dds::SenderBinding binding;  // per agent: its cumulative counters
     dds::RejectCounters rejects;
     long unknown_ids = 0, trajectories = 0, obstacle_msgs = 0;
@@ -201,9 +202,11 @@ int main(int argc, char** argv) {
           ++unknown_ids;
           return;
         }
-        // Republished copies repeat what is held: not a new owner.
-        uint64_t& top = max_seq[{m.id, m.committed}];
-        const bool repeat = m.seq <= top;
+        // A copy of the newest message taken (the same seq and stamp: republished, or a
+        // restarted agent's recovered commit from its new writer before the old one's lease is
+        // out) is not a new owner; anything else is admitted as new.
+        auto& [top, top_stamp] = max_seq[{m.id, m.committed}];
+        const bool repeat = m.seq == top && m.stamp == top_stamp;
         if (!repeat) {
           const dds::Reject ra = dds::admit(m, now, info.publication_handle, &binding,
                                             [&](uint64_t h) { return traj_r.writerAlive(h); });
@@ -211,7 +214,10 @@ int main(int argc, char** argv) {
             rejects.add(ra);
             return;
           }
-          top = m.seq;
+          if (m.seq > top) {
+            top = m.seq;
+            top_stamp = m.stamp;
+          }
         }
         ++trajectories;
         monitor::TrajectoryRecord rec;
