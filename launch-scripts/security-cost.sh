@@ -14,7 +14,8 @@ bin="$root/build"
 out="" count=2000 swaps=1
 while (($#)); do
   case "$1" in
-    --count) count="$2"; shift 2 ;;
+    --count) [[ $# -ge 2 ]] || { echo "security-cost.sh: --count needs a value" >&2; exit 2; }
+             count="$2"; shift 2 ;;
     --no-swaps) swaps=0; shift ;;
     -h|--help) sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
     --*) echo "security-cost.sh: unknown argument $1" >&2; exit 2 ;;

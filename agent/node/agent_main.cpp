@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     agent::SimulationClock clock(c.epoch, c.rate, c.clock_offset);
     dds::Security security;
     if (!c.security_dir.empty()) security = {c.security_dir, dds::agentIdentity(c.id)};
-    agent::DdsTransport transport(c.domain, security, c.id);
+    agent::DdsTransport transport(c.domain, security);
     Planner planner(c.planner);
     agent::AgentNode node(c, &transport, &clock,
                           [&](const PlanRequest& r) { return planner.plan(r); }, &g_running);

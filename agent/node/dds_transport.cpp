@@ -39,9 +39,8 @@ DdsTransport::Qoses::Qoses() {
   dds::setReliableQos(&ack, 1);  // keep last per (from, to)
 }
 
-DdsTransport::DdsTransport(uint32_t domain, const dds::Security& security, int id)
+DdsTransport::DdsTransport(uint32_t domain, const dds::Security& security)
     : pp_(domain, security),
-      id_(id),
       q_(),
       traj_w_(pp_, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, q_.durable),
       traj_r_(pp_, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, q_.durable),

@@ -16,11 +16,10 @@ uint8_t toWire(Status s);
 
 class DdsTransport : public Transport {
  public:
-  // With security enabled (docs/security.md), agent `id`'s identity is "agent<id>", and every
-  // trajectory and acknowledgement is taken only from the writer in the partition of the id it
-  // claims (otherwise it is passed on as forged); relays of the own trajectory (after a
-  // restart) are taken from any agent's partition.
-  DdsTransport(uint32_t domain, const dds::Security& security = {}, int id = -1);
+  // With security enabled (docs/security.md), every trajectory and acknowledgement is taken
+  // only from the writer in the partition of the id it claims (otherwise it is passed on as
+  // forged); answers to a recover request are taken from any agent's partition.
+  explicit DdsTransport(uint32_t domain, const dds::Security& security = {});
 
   void writeTrajectory(const dds::TrajectoryMsg& m) override;
   void writeAck(const dds::AckMsg& m) override;
@@ -45,7 +44,6 @@ class DdsTransport : public Transport {
     dds::Qos durable, state, reliable, ack;
   };
   dds::Participant pp_;
-  const int id_;
   Qoses q_;
   dds::Writer<mader_msgs_Trajectory> traj_w_;
   dds::Reader<mader_msgs_Trajectory> traj_r_;

@@ -1,5 +1,5 @@
 // mader-goal: sends a running agent a new terminal goal.
-//   mader-goal --id K --goal x,y,z [--domain D]
+//   mader-goal --id K --goal x,y,z [--domain D] [--security DIR]
 #include <chrono>
 #include <cmath>
 #include <iostream>
