@@ -93,7 +93,7 @@ done
 # A domain of its own per run: the first free one from a start drawn from the PID, held by an
 # flock on its lock file (the descriptor stays open until this script and its children end).
 . "$root/launch-scripts/domain-lock.sh"
-take_domain || { echo "swap.sh: no DDS domain in [10, 229] is free (or the lock folder cannot be made)" >&2; exit 2; }
+take_domain || { echo "swap.sh: every DDS domain in [10, 229] is taken by another run (or the lock folder cannot be made)" >&2; exit 2; }
 if ((print_domain)); then echo "$domain"; exit 0; fi
 ((print_rate)) || [[ -n "$out" ]] || { echo "swap.sh: --out DIR is required" >&2; usage; }
 num='^[0-9]+([.][0-9]+)?$'

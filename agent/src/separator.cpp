@@ -36,11 +36,11 @@ void SeparatorLP::resizeRows(glp_prob* lp, int* rows, int need) {
 
 // These LPs have 4 or 5 columns and take a few dozen iterations; degenerate ones (repeated
 // points, as at a plan's rest point) have made GLPK's simplex cycle without end. A run that hits
-// a limit counts as "not separable", which is the conservative answer.
-static void limitSimplex(glp_smcp* parm) {
-  parm->it_lim = 5000;
-  parm->tm_lim = 200;  // ms
-}
+// the limit counts as "not separable", which is the conservative answer. The limit is on
+// iterations, not on time: a wall-time limit made the answer depend on how busy the machine was
+// (a separable case was answered "not separable" on a loaded one), and the iteration limit
+// already bounds the time.
+static void limitSimplex(glp_smcp* parm) { parm->it_lim = 5000; }
 
 bool SeparatorLP::separateMaxMargin(const Points3& C, const Points3& Q, Plane* plane,
                                     double* margin) {
