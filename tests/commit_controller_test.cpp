@@ -73,6 +73,22 @@ struct ControllerFixture : ::testing::Test {
     return out;
   }
   std::vector<dds::TrajectoryMsg> committedBy0() { return writtenBy0(true); }
+  // The first time, on a 1 ms grid over [0, t_end), at which what agent 0 flew (from each
+  // commit's stamp on, the trajectory it committed) overlaps `obstacle` (boxes of half-extents
+  // 0.15 and 0.3), or +inf.
+  double firstOverlap(const PiecewisePolynomial& obstacle, double t_end) {
+    const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+    double first = std::numeric_limits<double>::infinity();
+    for (double t = 0.0; t < t_end; t += 1e-3) {
+      const dds::TrajectoryMsg* m = &commits.front();
+      for (const auto& c : commits)
+        if (c.stamp <= t) m = &c;
+      const Vec3 p = m->traj.position(t);
+      EXPECT_GE(p.z() - 0.15, 0.0 - 1e-9);  // the fixture's workspace is unbounded; z stays sane
+      if (((p - obstacle.position(t)).cwiseAbs().array() < 0.45).all()) first = std::min(first, t);
+    }
+    return first;
+  }
   std::vector<dds::TrajectoryMsg> candidatesBy0() { return writtenBy0(false); }
   // A trajectory of agent 2 (or obstacle 2) that rests where a0's plan goes.
   void deliverBlocker(FakeTransport* to, Inbox* in, bool obstacle = false) {
@@ -419,6 +435,130 @@ TEST_F(ControllerFixture, WithoutAThreatAMissingAcknowledgementIsNoEmergency) {
   EXPECT_EQ(ctl->emergencies(), 0);
 }
 
+// The wait for acknowledgements can outlast the threat test made before the plan: an obstacle
+// whose prediction arrives during the delay check, and comes at the waiting agent, makes the
+// commit at the deadline an emergency one.
+TEST_F(ControllerFixture, AThreatThatComesUpDuringTheWaitMakesTheCommitAnEmergency) {
+  make(true);
+  bus.setFilter([](FakeBus::Topic t, int from, int to) {
+    return !(t == FakeBus::Topic::kAck && from == 1 && to == 0);
+  });
+  planner.speed = 4.0;  // away along x; the obstacle crosses the start point at t = 1.5, along y
+  auto ctl = controller();
+  bool injected = false;
+  ctl->setHook([&](Phase p) {
+    if (p != Phase::kPublished || injected) return;
+    injected = true;
+    agent::Received<dds::TrajectoryMsg> o = agentMessage(
+        7, 1, true, lineTrajectory(Vec3(0, 4.5, 1), 0.0, Vec3(0, -4.5, 1), 3.0), obstacle_writer, 0.3);
+    o.msg.kind = dds::Kind::kDynamicObstacle;
+    a0.t->inject(o);
+    a0.in->pump(clock.now());
+  });
+  const agent::Iteration it = ctl->step();
+  ASSERT_TRUE(injected);
+  EXPECT_EQ(it.stats.outcome, Outcome::kEmergencyCommit);
+  EXPECT_EQ(ctl->emergencies(), 1);
+  EXPECT_EQ(committedBy0().size(), 2u);
+}
+
+// The threat watch: a plan takes 3 s of simulation time (a starved process) and, while it runs,
+// an obstacle's prediction arrives that passes through the point where the agent waits. The
+// watch, called every 50 ms meanwhile (as the watch thread is), escapes; the plan that comes
+// back afterwards starts on a trajectory that is no longer committed, and is dropped. Without
+// the watch the agent is hit. What it flew is checked by dense sampling against the obstacle.
+struct WatchFixture : ControllerFixture, ::testing::WithParamInterface<bool> {
+  struct Result {
+    double first_overlap;
+    std::vector<agent::IterationStats> watched;
+    agent::Iteration first;
+  };
+  // The obstacle passes the start point at `at_a`; the plan takes `plan_s`; the start point of
+  // the plan lies delta_t_min ahead (when set).
+  Result run(bool watch, double at_a = 1.5, double plan_s = 3.0, double delta_t_min = 0.0) {
+    make(GetParam());
+    if (delta_t_min > 0) a0.c.delta_t_min = a0.c.delta_t_max = delta_t_min;
+    obstacle = lineTrajectory(Vec3(0, 3 * at_a, 1), 0.0, Vec3(0, -3 * at_a, 1), 2 * at_a);
+    auto ctl = controller();
+    Result r;
+    bool injected = false;
+    planner.before = [&] {
+      const double end = clock.now() + plan_s;
+      while (clock.now() < end) {
+        clock.sleepFor(CommitController::kWatchPeriod);
+        if (!injected && clock.now() >= 0.4) {
+          injected = true;
+          agent::Received<dds::TrajectoryMsg> o =
+              agentMessage(7, 1, true, obstacle, obstacle_writer, 0.3);
+          o.msg.kind = dds::Kind::kDynamicObstacle;
+          a0.t->inject(o);
+          a0.in->pump(clock.now());
+        }
+        if (!watch) continue;
+        if (std::optional<agent::IterationStats> e = ctl->watch()) r.watched.push_back(*e);
+      }
+    };
+    r.first = ctl->step();
+    planner.before = nullptr;
+    EXPECT_TRUE(injected);
+    r.first_overlap = firstOverlap(obstacle, 4.0);
+    return r;
+  }
+  PiecewisePolynomial obstacle;
+};
+
+TEST_P(WatchFixture, TheWatchEscapesWhileThePlannerIsLate) {
+  const Result r = run(true);
+  EXPECT_EQ(r.first_overlap, std::numeric_limits<double>::infinity());
+  ASSERT_FALSE(r.watched.empty());
+  EXPECT_EQ(r.watched.front().outcome, Outcome::kEscapeCommitted);
+  // Before the obstacle came, nothing to do.
+  EXPECT_GE(r.watched.front().t, 0.4);
+  // The late plan is not committed over the escape.
+  EXPECT_EQ(r.first.stats.outcome, Outcome::kRecheckFailed);
+  const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+  EXPECT_LT(commits.back().stamp, 3.0);
+}
+
+TEST_P(WatchFixture, WithoutTheWatchTheWaitingAgentIsHit) {
+  const Result r = run(false);
+  EXPECT_LT(r.first_overlap, 3.0);
+  EXPECT_EQ(committedBy0().size(), 1u);
+}
+
+// A plan that comes back before its start point, after the watch escaped: it starts on the
+// trajectory the escape replaced, and committing it would join it to the escape with a jump.
+TEST_P(WatchFixture, APlanThatComesBackAfterTheWatchEscapedIsDropped) {
+  // The obstacle passes the start point at t = 1 and is gone from it by t_a = 1.5; the plan,
+  // straight on along x from there, is clear of it and back at 0.6 s.
+  const Result r = run(true, 1.0, 0.6, 1.5);
+  EXPECT_EQ(r.first_overlap, std::numeric_limits<double>::infinity());
+  ASSERT_FALSE(r.watched.empty());
+  EXPECT_EQ(r.watched.front().outcome, Outcome::kEscapeCommitted);
+  EXPECT_EQ(r.first.stats.outcome, Outcome::kRecheckFailed);
+  const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+  ASSERT_EQ(commits.size(), 2u);  // the start hold, the escape
+  EXPECT_LT(commits.back().stamp, 0.6);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, WatchFixture, ::testing::Bool());
+
+// With no threat the watch does nothing, whatever the planner does.
+TEST_F(ControllerFixture, TheWatchLeavesAPlanAloneWithoutAThreat) {
+  make(true);
+  auto ctl = controller();
+  int tried = 0;
+  planner.before = [&] {
+    for (int i = 0; i < 40; ++i) {
+      clock.sleepFor(CommitController::kWatchPeriod);
+      if (ctl->watch()) ++tried;
+    }
+  };
+  EXPECT_EQ(ctl->step().stats.outcome, Outcome::kOverBudget);
+  EXPECT_EQ(tried, 0);
+  EXPECT_EQ(ctl->escapes(), 0);
+}
+
 // The planner fails (or overruns) iteration after iteration while an obstacle's prediction
 // passes through the point where the agent rests. What the agent flies, rebuilt from what it
 // committed, is checked by dense sampling against the obstacle; without the escape it is hit.
@@ -458,18 +598,7 @@ struct EscapeFixture : ControllerFixture, ::testing::WithParamInterface<std::tup
       if (!it.has_escape && it.stats.outcome == Outcome::kEscapeCommitted) ++f.escapes;
       if (it.next > clock.now()) clock.sleepFor(it.next - clock.now());
     }
-    // The flown path: from each commit's publication on, the trajectory it committed.
-    const std::vector<dds::TrajectoryMsg> commits = committedBy0();
-    for (double t = 0.0; t < t_end; t += 1e-3) {
-      const dds::TrajectoryMsg* m = &commits.front();
-      for (const auto& c : commits)
-        if (c.stamp <= t) m = &c;
-      const Vec3 p = m->traj.position(t);
-      EXPECT_GE(p.z() - 0.15, 0.0 - 1e-9);  // the fixture's workspace is unbounded; z stays sane
-      if (((p - obstacle.position(t)).cwiseAbs().array() < 0.45).all()) {
-        f.first_overlap = std::min(f.first_overlap, t);
-      }
-    }
+    f.first_overlap = firstOverlap(obstacle, t_end);
     return f;
   }
   PiecewisePolynomial obstacle;

@@ -76,6 +76,19 @@ void AgentNode::receiveLoop(const std::atomic<bool>& running) {
   }
 }
 
+void AgentNode::watchLoop(const std::atomic<bool>& running) {
+  while (running) {
+    clock_->sleepFor(CommitController::kWatchPeriod);
+    if (const std::optional<IterationStats> e = controller_.watch()) publishStats(*e);
+  }
+}
+
+void AgentNode::publishStats(const IterationStats& st) {
+  transport_->writeStats(st);
+  ++iterations_;
+  if (committed(st.outcome)) ++commits_;
+}
+
 void AgentNode::publishLoop(const std::atomic<bool>& running) {
   const double period = 1.0 / c_.state_hz;
   while (running) {
@@ -129,23 +142,18 @@ int AgentNode::run(std::ostream& log) {
   std::thread publisher([&] { publishLoop(*running); });
   // The run starts at simulation time 0 for everyone; until then the agent only holds.
   while (*running && clock_->now() < 0.0) clock_->sleepFor(std::min(0.05, -clock_->now()));
+  std::thread watcher;
+  if (c_.escape) watcher = std::thread([&] { watchLoop(*running); });
   while (*running) {
     const Iteration it = controller_.step();
     dumpIfFailed(it, log);
-    if (!it.idle) {
-      transport_->writeStats(it.stats);
-      ++iterations_;
-      if (committed(it.stats.outcome)) ++commits_;
-    }
-    if (it.has_escape) {
-      transport_->writeStats(it.escape);
-      ++iterations_;
-      if (committed(it.escape.outcome)) ++commits_;
-    }
+    if (!it.idle) publishStats(it.stats);
+    if (it.has_escape) publishStats(it.escape);
     while (*running && clock_->now() < it.next)
       clock_->sleepFor(std::min(0.05, it.next - clock_->now()));
   }
   inbox_.setStatus(Status::kStopped);
+  if (watcher.joinable()) watcher.join();
   receiver.join();
   publisher.join();
   Status status;

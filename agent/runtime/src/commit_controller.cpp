@@ -1,6 +1,7 @@
 #include "mader_agent/commit_controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "mader/deconfliction.hpp"
@@ -45,6 +46,8 @@ constexpr size_t kGuideMaxBoxes = 4096;
 constexpr double kWindowMargin = 0.5;
 // Iterations remembered for the expected iteration time.
 constexpr size_t kDurationWindow = 20;
+// s: the time an escape needs, once computed and (robust mode) delay-checked, to move aside.
+constexpr double kMoveAside = 0.75;
 
 }  // namespace
 
@@ -58,6 +61,10 @@ double CommitController::safeWindow() const {
   // its delay check and the wait for acknowledgements (the commit horizon).
   return 2.0 * expectedIteration() + c_.delta_t_min + kWindowMargin +
          (c_.robust ? horizon_.value() : 0.0);
+}
+
+double CommitController::urgentWindow() const {
+  return std::max(0.05, 4.0 * escape_s_) + (c_.robust ? c_.delta_dc : 0.0) + kMoveAside;
 }
 
 double CommitController::terminalHold() const {
@@ -215,6 +222,7 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
     lock.setCommitted(joinAt(lock.committed(), t_pub, plan));
     lock.outbox().publish(lock.committed(), true, t_pub, t_pub);
     standoff_.committed(t_pub, plan_start, plan_end, g);
+    ++commits_made_;
   } else if (ok) {
     // Robust mode: publish the candidate, check it against everything that arrives for
     // delta_DC and until every live peer has acknowledged it, and commit only then.
@@ -242,6 +250,14 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
     const bool better = dd != CommitDecision::kCommit && dd != CommitDecision::kAckMissing
                             ? true
                             : stillBetter();
+    // The wait can be long (the commit horizon grows while acknowledgements go missing), and
+    // the watch does not act meanwhile: a threat that came up during it counts as one from
+    // the start.
+    if (dd == CommitDecision::kAckMissing && !threat) {
+      const double now = clock_->now();
+      const PiecewisePolynomial flying = inbox_->lock().committed();
+      threat = threatHit(flying, now) < now + safeWindow();
+    }
     Inbox::Guard relock = inbox_->lock();
     bool emergency = false;
     if (dd == CommitDecision::kAckMissing) {
@@ -283,6 +299,7 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
       relock.setCommitted(joinAt(relock.committed(), t_c, plan));
       relock.outbox().publish(relock.committed(), true, t_c, t_c);
       standoff_.committed(t_c, plan_start, plan_end, g);
+      ++commits_made_;
     }
   }
   return t_pub;
@@ -343,7 +360,28 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   return st;
 }
 
+std::optional<IterationStats> CommitController::watch() {
+  if (!c_.escape) return std::nullopt;
+  std::unique_lock<std::mutex> hold(mu_, std::try_to_lock);
+  if (!hold.owns_lock() || std::isnan(away_since_) || !running_->load()) return std::nullopt;
+  const double now = clock_->now();
+  PiecewisePolynomial committed;
+  Vec3 g;
+  {
+    Inbox::Guard lock = inbox_->lock();
+    committed = lock.committed();
+    g = lock.goal();
+  }
+  const bool late = now - away_since_ > expectedIteration();
+  const double window = late ? std::max(safeWindow(), urgentWindow()) : urgentWindow();
+  const double hit = threatHit(committed, now);
+  if (hit >= now + window) return std::nullopt;
+  return escape(now, committed, g, hit);
+}
+
 Iteration CommitController::step() {
+  std::unique_lock<std::mutex> hold(mu_);
+  const uint64_t commits_before = commits_made_;
   Iteration it;
   double t1 = clock_->now();
   PiecewisePolynomial committed;
@@ -377,6 +415,7 @@ Iteration CommitController::step() {
     if (threat_at >= t1 + safeWindow()) {
       it.idle = true;
       it.next = t1 + 0.05;
+      away_since_ = std::numeric_limits<double>::quiet_NaN();  // resting: step() watches
       return it;
     }
     Inbox::Guard lock = inbox_->lock();
@@ -387,6 +426,7 @@ Iteration CommitController::step() {
     if (agent::committed(e.outcome)) {
       it.stats = e;
       it.next = clock_->now();
+      away_since_ = it.next;
       return it;
     }
     it.has_escape = true;
@@ -414,7 +454,13 @@ Iteration CommitController::step() {
   req.search_budget_s = c_.kappa * delta_t / clock_->rate();
   req.optimizer_budget_s = c_.mu * delta_t / clock_->rate();
   const double w0 = clock_->wallNow(), cpu0 = clock_->cpuNow();
+  // The planner runs without mu_: the watch looks after the committed trajectory meanwhile.
+  away_since_ = clock_->now();
+  hold.unlock();
   const PlanResult res = plan_(req);
+  hold.lock();
+  // An escape the watch committed meanwhile replaced the trajectory the plan starts on.
+  const bool superseded = commits_made_ != commits_before;
   at(Phase::kPlanned);
   IterationStats& st = it.stats;
   st.id = c_.id;
@@ -425,7 +471,11 @@ Iteration CommitController::step() {
   st.outcome = outcomeOf(res.status);
   st.robust = c_.robust;
   double t4 = clock_->now();
-  if (res.status == PlanStatus::kSuccess) {
+  if (res.status == PlanStatus::kSuccess && superseded) {
+    st.outcome = Outcome::kRecheckFailed;
+    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
+    st.total_ms = 1e3 * (clock_->wallNow() - w0);
+  } else if (res.status == PlanStatus::kSuccess) {
     t4 = commit(res.trajectory, c0, threat, dc, w0, cpu0, g, &st);
   } else {
     st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
@@ -463,6 +513,7 @@ Iteration CommitController::step() {
       it.next = std::max(it.next, clock_->now());
     }
   }
+  away_since_ = clock_->now();  // the wait for the next iteration
   return it;
 }
 

@@ -1,6 +1,7 @@
 // The agent's threads: the receiving thread (waits on the transport, hands everything to the
-// Inbox), the state publisher (~100 Hz from the committed trajectory) and the replanning loop
-// (Recovery after a restart, then CommitController iterations, paced). The threads only move
+// Inbox), the state publisher (~100 Hz from the committed trajectory), the replanning loop
+// (Recovery after a restart, then CommitController iterations, paced) and the threat watch
+// (CommitController::watch every 50 ms of simulation time, whatever the planner does). The threads only move
 // data and call the parts: every decision is in Inbox, Outbox, Recovery and CommitController.
 #pragma once
 
@@ -58,7 +59,10 @@ class AgentNode {
  private:
   void receiveLoop(const std::atomic<bool>& running);
   void publishLoop(const std::atomic<bool>& running);
+  void watchLoop(const std::atomic<bool>& running);
   void report(std::ostream& log);
+  // One iteration's statistics out, and counted.
+  void publishStats(const IterationStats& st);
   // The planner wrapped so that it keeps the iteration's first request and result (dumps).
   PlanFunction capturing(PlanFunction plan);
   void dumpIfFailed(const Iteration& it, std::ostream& log);

@@ -8,6 +8,8 @@
 
 #include <atomic>
 #include <functional>
+#include <mutex>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -47,6 +49,21 @@ class CommitController {
 
   // One iteration, from the clock's now.
   Iteration step();
+
+  // The threat watch (docs/safety.md, "The threat watch"), for a thread of its own that calls
+  // it every kWatchPeriod whatever the planner does. It acts only while step() is not deciding
+  // (the planner runs, or the loop waits for the next iteration) and the agent is not resting
+  // at its goal: when an obstacle's prediction meets the committed trajectory within
+  // urgentWindow(), or within safeWindow() while the planner is late (the plan under way, or
+  // the wait for the next iteration, has taken longer than expectedIteration()), it escapes at
+  // once. Returns the escape's statistics, or nothing when it did not try. A plan that comes
+  // back after the watch committed an escape is dropped (kRecheckFailed: the committed
+  // trajectory it starts on is gone).
+  std::optional<IterationStats> watch();
+  static constexpr double kWatchPeriod = 0.05;  // s of simulation time
+  // s: the least warning an escape needs: its computation (4 times the last one's, at least
+  // 50 ms), robust mode's delay check, and 0.75 s to move aside.
+  double urgentWindow() const;
 
   void setHook(std::function<void(Phase)> hook) { hook_ = std::move(hook); }
   // Called with a report of the peers waited for at every missed acknowledgement deadline.
@@ -103,6 +120,13 @@ class CommitController {
   void fillCounters(IterationStats* st);
 
   const AgentConfig& c_;
+  // Held by step() except while the planner runs, and by watch(): the decisions, and all that
+  // they keep below, belong to one thread at a time.
+  std::mutex mu_;
+  // Simulation time since which the planner runs, or since which the loop waits for the next
+  // iteration (step() sets it when it lets go of mu_); NaN while the agent rests at its goal.
+  double away_since_ = 0.0;
+  uint64_t commits_made_ = 0;  // commits by commit(), escapes included
   Inbox* inbox_;
   Clock* clock_;
   PlanFunction plan_;
