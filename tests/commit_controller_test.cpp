@@ -472,6 +472,7 @@ struct WatchFixture : ControllerFixture, ::testing::WithParamInterface<bool> {
     double first_overlap;
     std::vector<agent::IterationStats> watched;
     agent::Iteration first;
+    long watch_escapes = 0;  // as the controller counts them
   };
   // The obstacle passes the start point at `at_a`; the plan takes `plan_s`; the start point of
   // the plan lies delta_t_min ahead (when set).
@@ -499,6 +500,7 @@ struct WatchFixture : ControllerFixture, ::testing::WithParamInterface<bool> {
       }
     };
     r.first = ctl->step();
+    r.watch_escapes = ctl->watchEscapes();
     planner.before = nullptr;
     EXPECT_TRUE(injected);
     r.first_overlap = firstOverlap(obstacle, 4.0);
@@ -514,6 +516,7 @@ TEST_P(WatchFixture, TheWatchEscapesWhileThePlannerIsLate) {
   EXPECT_EQ(r.watched.front().outcome, Outcome::kEscapeCommitted);
   // Before the obstacle came, nothing to do.
   EXPECT_GE(r.watched.front().t, 0.4);
+  EXPECT_EQ(r.watch_escapes, static_cast<long>(r.watched.size()));
   // The late plan is not committed over the escape.
   EXPECT_EQ(r.first.stats.outcome, Outcome::kRecheckFailed);
   const std::vector<dds::TrajectoryMsg> commits = committedBy0();

@@ -182,6 +182,9 @@ void AgentNode::report(std::ostream& log) {
         << dumps_->dir() << " (" << dumps_->summary() << ")\n";
   if (controller_.emergencies() > 0)
     log << "mader-agent " << id << ": emergency commits " << controller_.emergencies() << "\n";
+  if (controller_.watchEscapes() > 0)
+    log << "mader-agent " << id << ": threat watch escapes " << controller_.watchEscapes()
+        << ", committed " << controller_.watchCommits() << "\n";
   if (controller_.detours() > 0)
     log << "mader-agent " << id << ": standoff detours " << controller_.detours() << "\n";
   if (controller_.guide().plans() > 0) {

@@ -376,7 +376,10 @@ std::optional<IterationStats> CommitController::watch() {
   const double window = late ? std::max(safeWindow(), urgentWindow()) : urgentWindow();
   const double hit = threatHit(committed, now);
   if (hit >= now + window) return std::nullopt;
-  return escape(now, committed, g, hit);
+  IterationStats e = escape(now, committed, g, hit);
+  ++watch_escapes_;
+  if (agent::committed(e.outcome)) ++watch_commits_;
+  return e;
 }
 
 Iteration CommitController::step() {

@@ -70,6 +70,9 @@ class CommitController {
   void setAckTrace(std::function<void(const std::string&)> f) { ack_trace_ = std::move(f); }
   long emergencies() const { return emergencies_; }
   long escapes() const { return escapes_; }
+  // Escapes the watch tried, and how many of them it committed.
+  long watchEscapes() const { return watch_escapes_; }
+  long watchCommits() const { return watch_commits_; }
   // s of simulation time: how long an iteration is expected to take (from the last ones), and
   // how far ahead the committed trajectory must be clear of the obstacles when a plan did not
   // commit (docs/safety.md).
@@ -144,6 +147,7 @@ class CommitController {
   std::mt19937_64 backoff_rng_;
   long emergencies_ = 0;
   long escapes_ = 0;
+  long watch_escapes_ = 0, watch_commits_ = 0;
   std::vector<double> durations_;  // s (simulation) of the last iterations, newest last
   double escape_s_ = 0.02;         // s (simulation): the last escape's computation
   // The threat test of the last idle iteration, and what it was made from (store arrivals, the
