@@ -48,6 +48,9 @@ constexpr double kWindowMargin = 0.5;
 constexpr size_t kDurationWindow = 20;
 // s: the time an escape needs, once computed and (robust mode) delay-checked, to move aside.
 constexpr double kMoveAside = 0.75;
+// s: how long the watch keeps a threat test's answer while nothing new arrives (well inside the
+// escape's lookahead, kEscapeLookahead, less the longest window).
+constexpr double kWatchReuse = 0.5;
 
 }  // namespace
 
@@ -365,16 +368,36 @@ std::optional<IterationStats> CommitController::watch() {
   std::unique_lock<std::mutex> hold(mu_, std::try_to_lock);
   if (!hold.owns_lock() || std::isnan(away_since_) || !running_->load()) return std::nullopt;
   const double now = clock_->now();
+  long arrivals = 0;
+  Vec3 span;
+  {
+    Inbox::Guard lock = inbox_->lock();
+    arrivals = lock.store().arrivals();
+    span = Vec3(lock.committed().startTime(), lock.committed().endTime(), 0.0);
+  }
+  const bool late = now - away_since_ > expectedIteration();
+  const double window = late ? std::max(safeWindow(), urgentWindow()) : urgentWindow();
+  // The first hit from t0 is the first from now as long as it lies ahead and the data are the
+  // same; a clear answer covers the lookahead from t0, at most kWatchReuse less than a fresh
+  // test's from now. The test copies every stored trajectory (250 obstacles in the corridor):
+  // run every 50 ms, it would take the planner's CPU.
+  const bool same = arrivals == watch_arrivals_ && span == watch_committed_ &&
+                    now - watch_t0_ < kWatchReuse && watch_hit_ >= now;
+  if (same && watch_hit_ >= now + window) return std::nullopt;
+  // Else tested afresh (a hit within the window is always retested before it is acted on).
   PiecewisePolynomial committed;
   Vec3 g;
   {
     Inbox::Guard lock = inbox_->lock();
     committed = lock.committed();
     g = lock.goal();
+    arrivals = lock.store().arrivals();  // before the test: what arrives during it is news
   }
-  const bool late = now - away_since_ > expectedIteration();
-  const double window = late ? std::max(safeWindow(), urgentWindow()) : urgentWindow();
   const double hit = threatHit(committed, now);
+  watch_arrivals_ = arrivals;
+  watch_committed_ = Vec3(committed.startTime(), committed.endTime(), 0.0);
+  watch_t0_ = now;
+  watch_hit_ = hit;
   if (hit >= now + window) return std::nullopt;
   IterationStats e = escape(now, committed, g, hit);
   ++watch_escapes_;

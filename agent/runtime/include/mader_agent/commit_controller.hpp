@@ -148,6 +148,11 @@ class CommitController {
   long emergencies_ = 0;
   long escapes_ = 0;
   long watch_escapes_ = 0, watch_commits_ = 0;
+  // The watch's last threat test, and what it was made from (as for the idle iteration, and
+  // the time it looked from): kept while nothing new arrived and for at most kWatchReuse.
+  long watch_arrivals_ = -1;
+  Vec3 watch_committed_ = Vec3::Constant(-1.0);
+  double watch_t0_ = 0.0, watch_hit_ = 0.0;
   std::vector<double> durations_;  // s (simulation) of the last iterations, newest last
   double escape_s_ = 0.02;         // s (simulation): the last escape's computation
   // The threat test of the last idle iteration, and what it was made from (store arrivals, the
