@@ -1,8 +1,9 @@
 // The agent's threads: the receiving thread (waits on the transport, hands everything to the
 // Inbox), the state publisher (~100 Hz from the committed trajectory), the replanning loop
 // (Recovery after a restart, then CommitController iterations, paced) and the threat watch
-// (CommitController::watch every 50 ms of simulation time, whatever the planner does). The threads only move
-// data and call the parts: every decision is in Inbox, Outbox, Recovery and CommitController.
+// (CommitController::watch every 50 ms of simulation time, whatever the planner does). The
+// threads only move data and call the parts: every decision is in Inbox, Outbox, Recovery and
+// CommitController.
 #pragma once
 
 #include <atomic>
