@@ -178,6 +178,64 @@ TEST(SimulationClock, CpuTimeIsTheCallingThreadsAndNeverExceedsTheWallTime) {
   EXPECT_LE(clock.cpuNow() - c3, other);
 }
 
+// The threat watch with its thread live: the agent's one plan takes 3 s (a starved process)
+// and, while it runs, a dynamic obstacle's prediction arrives that passes through the point
+// where the agent waits. What the agent committed is checked by dense sampling against the
+// obstacle's motion; the watch's escape is in the log.
+void watchWhileThePlannerHangs(bool robust) {
+  FakeBus bus;
+  std::atomic<bool> running{true};
+  const double epoch = dds::SimClock::realtimeNow() + 0.3;
+  agent::AgentConfig c = agentConfig(0, Vec3(0, 0, 1), Vec3(5, 0, 1), robust);
+  c.epoch = epoch;
+  ASSERT_EQ(c.validate(), "");
+  FakeTransport* transport = bus.join(0);
+  const uint64_t obstacle_writer = bus.foreignWriter();
+  // At the agent's start point at t = 1.5, at 3 m/s along y.
+  const PiecewisePolynomial obstacle = lineTrajectory(Vec3(0, 4.5, 1), 0.0, Vec3(0, -4.5, 1), 3.0);
+  std::ostringstream log;
+  int code = -1;
+  std::atomic<int> plans{0};
+  std::thread agent_thread([&] {
+    agent::SimulationClock clock(epoch, 1.0, 0.0);
+    agent::AgentNode node(c, transport, &clock,
+                          [&](const PlanRequest&) {
+                            if (plans++ == 0) clock.sleepFor(3.0);
+                            PlanResult res;
+                            res.status = PlanStatus::kSearchFailed;
+                            return res;
+                          },
+                          &running);
+    code = node.run(log);
+  });
+  const agent::SimulationClock clock(epoch, 1.0, 0.0);
+  while (clock.now() < 0.4) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  agent::Received<dds::TrajectoryMsg> o = agentMessage(7, 1, true, obstacle, obstacle_writer, 0.3);
+  o.msg.kind = dds::Kind::kDynamicObstacle;
+  transport->inject(o);
+  while (clock.now() < 3.5) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  running = false;
+  agent_thread.join();
+  EXPECT_EQ(code, 0) << log.str();
+  EXPECT_NE(log.str().find("threat watch escapes"), std::string::npos) << log.str();
+  EXPECT_GE(plans.load(), 1);
+  Flown f;
+  for (const auto& m : bus.committedHistory())
+    if (m.id == 0 && (f.commits.empty() || m.seq > f.commits.back().seq)) f.commits.push_back(m);
+  ASSERT_GE(f.commits.size(), 2u) << "nothing but the start hold was committed";
+  for (double t = 0.0; t < 3.5; t += 1e-3) {
+    ASSERT_FALSE(((f.at(t) - obstacle.position(t)).cwiseAbs().array() < 0.45).all())
+        << "hit at t = " << t << "\n" << log.str();
+  }
+}
+
+TEST(AgentNode, TheThreatWatchEscapesWhileThePlannerHangsInMaderMode) {
+  watchWhileThePlannerHangs(false);
+}
+TEST(AgentNode, TheThreatWatchEscapesWhileThePlannerHangsInRobustMode) {
+  watchWhileThePlannerHangs(true);
+}
+
 TEST(AgentNode, ThreeAgentsSwapThroughTheMiddleInMaderMode) { swapThroughTheMiddle(false); }
 TEST(AgentNode, ThreeAgentsSwapThroughTheMiddleInRobustMode) { swapThroughTheMiddle(true); }
 
