@@ -195,6 +195,53 @@ TEST(TrajectoryStore, KeepsACandidateWhoseCommitMayHaveBeenLost) {
   EXPECT_NE(two.find(K, 2, false), nullptr);
 }
 
+// Relays (another agent's trajectory as a third one holds it, for an agent that restarts):
+// kept beside the sender's own messages, never hiding them, and dropped by the sender's own
+// commit of that seq or a later one.
+TEST(TrajectoryStore, RelaysAddConstraintsAndNeverHideTheSendersOwn) {
+  const auto K = OtherTrajectory::Kind::kAgent;
+  auto positions = [](const TrajectoryStore& st) {
+    std::vector<double> xs;
+    for (const OtherTrajectory& o : st.snapshot()) xs.push_back(o.trajectory.position(0.0).x());
+    std::sort(xs.begin(), xs.end());
+    return xs;
+  };
+  TrajectoryStore store(0);
+  EXPECT_EQ(store.insertRelayed(agentAt(0, Vec3(9, 0, 0), 0.0, 3)), TrajectoryStore::Insert::kOwn);
+  ASSERT_EQ(store.insertRelayed(agentAt(1, Vec3(1, 0, 0), 0.0, 3)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(store), (std::vector<double>{1}));
+  EXPECT_EQ(store.find(K, 1, true), nullptr);  // not the sender's own: no peer to wait for
+  // An older or equal relay is stale; a newer one replaces it.
+  EXPECT_EQ(store.insertRelayed(agentAt(1, Vec3(2, 0, 0), 0.0, 3)), TrajectoryStore::Insert::kStale);
+  ASSERT_EQ(store.insertRelayed(agentAt(1, Vec3(2, 0, 0), 0.0, 4)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(store), (std::vector<double>{2}));
+  // The sender's own candidate stands beside the relayed commit (the vehicle flies the commit
+  // until the candidate is committed); its own commit of a later seq drops the relay.
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(5, 0, 0), 0.0, 5, false)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(store), (std::vector<double>{2, 5}));
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(6, 0, 0), 0.0, 6, true)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(store), (std::vector<double>{6}));
+  // A relay no newer than what the sender itself sent adds nothing.
+  EXPECT_EQ(store.insertRelayed(agentAt(1, Vec3(2, 0, 0), 0.0, 6)), TrajectoryStore::Insert::kStale);
+  EXPECT_EQ(store.insertRelayed(agentAt(1, Vec3(2, 0, 0), 0.0, 5, false)), TrajectoryStore::Insert::kStale);
+  // A forged relay with a huge seq: a constraint more, and the sender's own next commits are
+  // still stored and planned around.
+  ASSERT_EQ(store.insertRelayed(agentAt(1, Vec3(8, 0, 0), 0.0, uint64_t{1} << 62)),
+            TrajectoryStore::Insert::kStored);
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(7, 0, 0), 0.0, 7, true)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(store), (std::vector<double>{7, 8}));
+  EXPECT_EQ(store.find(K, 1, true)->seq, 7u);
+  // A relayed candidate goes with the sender's next commit, as the sender's own candidates do.
+  TrajectoryStore two(0);
+  ASSERT_EQ(two.insertRelayed(agentAt(2, Vec3(3, 0, 0), 0.0, 4, false)), TrajectoryStore::Insert::kStored);
+  ASSERT_EQ(two.insert(agentAt(2, Vec3(4, 0, 0), 0.0, 5, true)), TrajectoryStore::Insert::kStored);
+  EXPECT_EQ(positions(two), (std::vector<double>{4}));
+  // Obstacles are not relayed.
+  StoredTrajectory ob = agentAt(3, Vec3::Zero(), 0.0);
+  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  EXPECT_EQ(two.insertRelayed(ob), TrajectoryStore::Insert::kOwn);
+}
+
 TEST(JoinAt, ReproducesTheOldTrajectoryThenThePlanExactly) {
   const PlanResult first = makePlan();
   ASSERT_EQ(first.status, PlanStatus::kSuccess);

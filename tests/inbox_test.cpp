@@ -146,23 +146,30 @@ TEST_F(InboxFixture, ARecoverRequestIsAnsweredWithWhatIsHeldOnTheReplyTopic) {
   t0->inject(agentMessage(1, 5, true, far, t1->trajectoryWriter()));
   in->pump(0.1);
   in->onRecoverRequest(1);
-  in->onRecoverRequest(2);  // nothing held of agent 2: no answer
-  in->onRecoverRequest(0);  // the own id: no answer
   std::vector<dds::TrajectoryMsg> out = t0->writtenRecoverReplies();
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].id, 1);
   EXPECT_EQ(out[0].seq, 5u);
   EXPECT_TRUE(out[0].committed);
+  // Agent 2 is answered with the others' trajectories held (agent 1's: an agent that is down
+  // is heard of only so), though nothing is held of agent 2 itself.
+  in->onRecoverRequest(2);
+  out = t0->writtenRecoverReplies();
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].id, 1);
+  EXPECT_EQ(out[1].seq, 5u);
+  in->onRecoverRequest(0);  // the own id: no answer
+  EXPECT_EQ(t0->writtenRecoverReplies().size(), 2u);
   EXPECT_TRUE(t0->writtenTrajectories().empty());  // nothing relayed on the trajectory topic
   // With a candidate held too, both are answered (the restarted agent resumes above it).
   t0->inject(agentMessage(1, 6, false, far, t1->trajectoryWriter()));
   in->pump(0.2);
   in->onRecoverRequest(1);
   out = t0->writtenRecoverReplies();
-  ASSERT_EQ(out.size(), 3u);
-  EXPECT_TRUE(out[1].committed);
-  EXPECT_FALSE(out[2].committed);
-  EXPECT_EQ(out[2].seq, 6u);
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_TRUE(out[2].committed);
+  EXPECT_FALSE(out[3].committed);
+  EXPECT_EQ(out[3].seq, 6u);
 }
 
 TEST_F(InboxFixture, ThePlanOfACommitThatDidNotArriveStaysAConstraint) {

@@ -216,8 +216,8 @@ TEST_F(RestartFixture, TheRestartedAgentsSeqsGoAboveTheCandidateItsPeersHold) {
 
 TEST_F(RestartFixture, TheVehicleMemoryIsWhereTheVehicleIsWhateverThePeersHold) {
   // Agent 1 holds commit 3 (last_plan) and candidate 4. The memory says the vehicle flies seq 2
-  // (old_plan), as it does if commit 3 was never handed to it: the memory decides, and nobody
-  // is asked.
+  // (old_plan), as it does if commit 3 was never handed to it: the memory decides, whatever
+  // the answers (asked for the others' trajectories while settling) say.
   agent::VehicleMemory m;
   m.committed = agentMessage(2, 2, true, old_plan, 0).msg;
   m.last_seq = 4;
@@ -227,9 +227,52 @@ TEST_F(RestartFixture, TheVehicleMemoryIsWhereTheVehicleIsWhateverThePeersHold) 
   EXPECT_TRUE(in[2]->lock().committed().position(3.5).isApprox(old_plan.position(3.5)));
   EXPECT_FALSE(in[2]->lock().committed().position(3.5).isApprox(last_plan.position(3.5)));
   EXPECT_EQ(in[2]->lock().outbox().seq(), 4u);
-  EXPECT_TRUE(t[0]->writtenRecoverReplies().empty());
-  EXPECT_TRUE(t[1]->writtenRecoverReplies().empty());
+  EXPECT_FALSE(t[1]->writtenRecoverReplies().empty());
 }
+
+// Agent 0 goes down, and agent 2 restarts while it is down: nobody republishes for agent 0,
+// whose vehicle rests where its last plan ended, and the restarted agent hears of it only from
+// agent 1's answers. With the vehicle's memory (nobody asked for the own trajectory) as well.
+struct DownFixture : RestartFixture {
+  // Agent 0 commits a plan that agent 1 holds, and its process dies; then agent 2 restarts.
+  // Returns what the restarted agent holds of agent 0 (relayed, beside its own messages).
+  std::vector<StoredTrajectory> run(const agent::VehicleMemory* memory) {
+    in[0]->lock().outbox().publish(plan0, true, 2.6, 2.6);
+    pumpAll(2.6);
+    EXPECT_EQ(held(1, 0, true)->seq, 2u);
+    bus.leave(t[0]);
+    in[0].reset();
+    EXPECT_TRUE(restart2(memory).has_value());
+    std::vector<StoredTrajectory> of0;
+    for (const StoredTrajectory& s : in[2]->lock().store().arrivedSince(0))
+      if (s.kind == OtherTrajectory::Kind::kAgent && s.id == 0) of0.push_back(s);
+    return of0;
+  }
+  const PiecewisePolynomial plan0 = lineTrajectory(Vec3(0, 5, 1), 2.6, Vec3(2, 3, 1), 4.0);
+};
+
+TEST_F(DownFixture, AnAgentRestartedWhileAnotherIsDownHearsOfThatOnesVehicle) {
+  const std::vector<StoredTrajectory> of0 = run(nullptr);
+  ASSERT_EQ(of0.size(), 1u);
+  EXPECT_TRUE(of0[0].committed);
+  EXPECT_EQ(of0[0].seq, 2u);
+  EXPECT_TRUE(of0[0].traj.position(9.0).isApprox(Vec3(2, 3, 1)));  // where the vehicle rests
+  EXPECT_GE(in[2]->lock().counters().relays_stored, 1u);
+  // The planner's snapshot has it.
+  bool planned_around = false;
+  for (const OtherTrajectory& o : in[2]->lock().store().snapshot()) planned_around |= o.id == 0;
+  EXPECT_TRUE(planned_around);
+}
+
+TEST_F(DownFixture, WithTheVehicleMemoryToo) {
+  agent::VehicleMemory m;
+  m.committed = agentMessage(2, 3, true, last_plan, 0).msg;
+  m.last_seq = 4;
+  const std::vector<StoredTrajectory> of0 = run(&m);
+  ASSERT_EQ(of0.size(), 1u);
+  EXPECT_EQ(of0[0].seq, 2u);
+}
+
 
 TEST_F(RestartFixture, AnAnswerDoesNotOverrideTheVehicleMemory) {
   // An answer claims a newer commit and a huge seq (a forger on the reply topic): the memory,
@@ -245,7 +288,7 @@ TEST_F(RestartFixture, AnAnswerDoesNotOverrideTheVehicleMemory) {
   t[2] = bus.join(2);
   in[2] = std::make_unique<Inbox>(c[2], t[2], clock.now());
   in[2]->lock().recovery().offerMemory(m);
-  in[2]->onRecoverReply(forged);
+  in[2]->onRecoverReply(forged, clock.now());
   EXPECT_EQ(in[2]->lock().recovery().maxSeq(), 4u);
   const auto got = in[2]->lock().recovery().finish();
   ASSERT_TRUE(got.has_value());
@@ -262,14 +305,31 @@ TEST(Recovery, MalformedRelaysAreRejectedAndCounted) {
   agent::Received<dds::TrajectoryMsg> r =
       agentMessage(0, 7, true, lineTrajectory(Vec3(0, 0, 1), 0.0, Vec3(1, 0, 1), 1.0), 5);
   r.reject = dds::Reject::kNonFinite;
-  in.onRecoverReply(r);
+  in.onRecoverReply(r, 0.0);
   EXPECT_EQ(in.lock().counters().rejected, 1u);
   EXPECT_FALSE(in.lock().recovery().found());
-  // Another agent's trajectory on the reply topic is not for this one.
-  r.reject = dds::Reject::kNone;
+  // Another agent's trajectory on the reply topic is not where this one's vehicle is; it is
+  // kept as a constraint (a relay), and a malformed one is rejected like any other.
   r.msg.id = 4;
-  in.onRecoverReply(r);
+  in.onRecoverReply(r, 0.0);
+  EXPECT_EQ(in.lock().counters().rejected, 2u);
+  r.reject = dds::Reject::kNone;
+  in.onRecoverReply(r, 0.0);
   EXPECT_FALSE(in.lock().recovery().found());
+  EXPECT_EQ(in.lock().counters().relays_stored, 1u);
+  EXPECT_EQ(in.lock().store().size(), 1u);
+  // One from far in the future is refused by the timing check.
+  r.msg.seq = 8;
+  r.msg.stamp = 1e3;
+  in.onRecoverReply(r, 0.0);
+  EXPECT_EQ(in.lock().counters().rejected, 3u);
+  // Once the agent has settled, relays are not taken any more.
+  in.lock().recovery().finish();
+  in.lock().recovery().closeRelays();
+  r.msg.stamp = 0.0;
+  r.msg.seq = 9;
+  in.onRecoverReply(r, 0.0);
+  EXPECT_EQ(in.lock().counters().relays_stored, 1u);
 }
 
 TEST(Recovery, NothingToRecoverFromEndsAfterTheTimeout) {

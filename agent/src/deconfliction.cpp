@@ -22,17 +22,39 @@ TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
                           t.kind == OtherTrajectory::Kind::kAgent && t.seq > it->second.seq + 1;
   if ((it == items_.end() || keep_older) && items_.size() >= capacity_) return Insert::kFull;
   if (t.committed) {
-    // Every candidate of the sender up to this seq: committed (this or an earlier commit) or
-    // abandoned.
+    // Every candidate of the sender up to this seq (relayed ones included): committed (this or
+    // an earlier commit) or abandoned.
     for (auto c = items_.lower_bound(Key{kind, t.id, false, 0});
          c != items_.end() && std::get<0>(c->first) == kind && std::get<1>(c->first) == t.id &&
          !std::get<2>(c->first);) {
       c = c->second.seq <= t.seq ? items_.erase(c) : std::next(c);
     }
+    // A relayed commit that this one supersedes.
+    auto relayed = items_.find(Key{kind, t.id, true, kRelayed});
+    if (relayed != items_.end() && relayed->second.seq <= t.seq) items_.erase(relayed);
   } else if (keep_older) {
     const uint64_t s = it->second.seq;
     items_.emplace(Key{kind, t.id, false, s}, std::move(it->second));
   }
+  t.arrival = ++arrivals_;
+  items_[key] = std::move(t);
+  return Insert::kStored;
+}
+
+TrajectoryStore::Insert TrajectoryStore::insertRelayed(StoredTrajectory t) {
+  if (t.kind != OtherTrajectory::Kind::kAgent || t.id == own_id_) return Insert::kOwn;
+  const int kind = static_cast<int>(t.kind);
+  const auto direct = [&](bool committed) { return find(t.kind, t.id, committed); };
+  const StoredTrajectory* own_commit = direct(true);
+  if (own_commit != nullptr && own_commit->seq >= t.seq) return Insert::kStale;
+  if (!t.committed) {
+    const StoredTrajectory* own_candidate = direct(false);
+    if (own_candidate != nullptr && own_candidate->seq >= t.seq) return Insert::kStale;
+  }
+  const Key key{kind, t.id, t.committed, kRelayed};
+  auto it = items_.find(key);
+  if (it != items_.end() && t.seq <= it->second.seq) return Insert::kStale;
+  if (it == items_.end() && items_.size() >= capacity_) return Insert::kFull;
   t.arrival = ++arrivals_;
   items_[key] = std::move(t);
   return Insert::kStored;

@@ -49,6 +49,15 @@ class TrajectoryStore {
   // seq arrives (docs/faults-design.md, "A commit that did not arrive").
   Insert insert(StoredTrajectory t);
 
+  // Another agent's trajectory as a third agent relays it (to an agent that restarts: nobody
+  // republishes for an agent that is down, and its vehicle rests where its last plan ended).
+  // Kept beside the sender's own messages, never in their place, so that a relay cannot hide
+  // what the sender itself published (a forged relay with a huge seq adds a constraint, and
+  // takes none away); the newest relay per (id, committed) is kept until the sender's own
+  // commit of that seq or later arrives, and one no newer than what the sender's own messages
+  // brought is stale. kOwn for the own id and for anything but an agent's trajectory.
+  Insert insertRelayed(StoredTrajectory t);
+
   // The stored trajectory of (kind, id, committed), or nullptr (for candidates: the newest).
   const StoredTrajectory* find(OtherTrajectory::Kind kind, int id, bool committed) const;
 
@@ -62,8 +71,9 @@ class TrajectoryStore {
 
  private:
   // kind, id, committed, and 0 for the newest of each, or the seq of an older candidate kept
-  // until its possible commit is held.
+  // until its possible commit is held, or kRelayed for a relayed one (seqs stay below 2^63).
   using Key = std::tuple<int, int, bool, uint64_t>;
+  static constexpr uint64_t kRelayed = ~uint64_t{0};
   int own_id_;
   size_t capacity_;
   long arrivals_ = 0;

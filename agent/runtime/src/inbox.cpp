@@ -162,30 +162,60 @@ void Inbox::onRecoverRequest(int id) {
   // The committed trajectory held of the agent (where its vehicle is), and its candidate when
   // one is held (so that it resumes its seqs above it), on the reply topic: on the trajectory
   // topic a relay would claim the id for this agent's writer at a receiver that lacks it.
+  // Then every other agent's trajectory held: nobody republishes for an agent that is down,
+  // and the restarted one would know nothing of where that one's vehicle rests.
+  std::vector<StoredTrajectory> relays;
   for (bool committed : {true, false}) {
     const StoredTrajectory* s = store_.find(OtherTrajectory::Kind::kAgent, id, committed);
-    if (s == nullptr) continue;
+    if (s != nullptr) relays.push_back(*s);
+  }
+  for (StoredTrajectory& s : store_.arrivedSince(0))
+    if (s.kind == OtherTrajectory::Kind::kAgent && s.id != id) relays.push_back(std::move(s));
+  for (const StoredTrajectory& s : relays) {
     dds::TrajectoryMsg m;
-    m.id = s->id;
+    m.id = s.id;
     m.kind = dds::Kind::kAgent;
-    m.committed = committed;
-    m.seq = s->seq;
-    m.stamp = s->stamp;
-    m.half_extent = s->half_extent;
-    m.traj = s->traj;
+    m.committed = s.committed;
+    m.seq = s.seq;
+    m.stamp = s.stamp;
+    m.half_extent = s.half_extent;
+    m.traj = s.traj;
     transport_->writeRecoverReply(m);
   }
 }
 
-void Inbox::onRecoverReply(const Received<dds::TrajectoryMsg>& r) {
+void Inbox::onRecoverReply(const Received<dds::TrajectoryMsg>& r, double now) {
   std::lock_guard<std::mutex> lock(mu_);
-  // Only the restarted agent listens, and only while it recovers.
-  if (!recovery_.active() || r.msg.id != c_.id || r.msg.kind != dds::Kind::kAgent) return;
+  // Only the restarted agent listens: to its own trajectories while it recovers, to the others'
+  // until it has settled (Recovery::relaysOpen).
+  if (!recovery_.relaysOpen() || r.msg.kind != dds::Kind::kAgent) return;
+  const bool own = r.msg.id == c_.id;
+  if (own && !recovery_.active()) return;
   if (r.reject != dds::Reject::kNone) {
     rejects_.add(r.reject);
     return;
   }
-  recovery_.offer(r.msg);
+  if (own) {
+    recovery_.offer(r.msg);
+    return;
+  }
+  // Another agent's, as a constraint beside what that agent publishes itself: no writer
+  // binding (the relaying agent does not own the id), no acknowledgement.
+  const dds::Reject rt = dds::checkTiming(r.msg, now);
+  if (rt != dds::Reject::kNone) {
+    rejects_.add(rt);
+    return;
+  }
+  StoredTrajectory s;
+  s.id = r.msg.id;
+  s.kind = OtherTrajectory::Kind::kAgent;
+  s.committed = r.msg.committed;
+  s.seq = r.msg.seq;
+  s.stamp = r.msg.stamp;
+  s.recv = now;
+  s.half_extent = r.msg.half_extent;
+  s.traj = r.msg.traj;
+  if (store_.insertRelayed(std::move(s)) == TrajectoryStore::Insert::kStored) ++relays_stored_;
 }
 
 void Inbox::onGoal(const Received<dds::GoalMsg>& r) {
@@ -219,7 +249,8 @@ void Inbox::pump(double now) {
   release(now);
   transport_->takeAcks([&](const Received<dds::AckMsg>& r) { onAck(r, now); });
   transport_->takeRecoverRequests([&](int id) { onRecoverRequest(id); });
-  transport_->takeRecoverReplies([&](const Received<dds::TrajectoryMsg>& r) { onRecoverReply(r); });
+  transport_->takeRecoverReplies(
+      [&](const Received<dds::TrajectoryMsg>& r) { onRecoverReply(r, now); });
   transport_->takeGoals([&](const Received<dds::GoalMsg>& r) { onGoal(r); });
   transport_->takeMaps([&](const std::vector<uint8_t>& b) { onMap(b); });
 }
@@ -312,6 +343,7 @@ InboxCounters Inbox::Guard::counters() const {
   k.acks_sent = in.acks_sent_;
   k.acks_rejected = in.acks_rejected_;
   k.ack_members = in.acks_.members();
+  k.relays_stored = in.relays_stored_;
   const dds::FaultShim* shims[] = {&in.shim_in_, &in.outbox_.shim(), &in.shim_obst_, &in.shim_ack_};
   for (const dds::FaultShim* f : shims) {
     const dds::FaultCounters& fc = f->counters();

@@ -60,12 +60,24 @@ std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, 
     own_last = g.recovery().finish();
     if (own_last) g.resume(*own_last, seen);
   }
-  if (!own_last || !running) return own_last;
+  if (!own_last || !running) {
+    inbox->lock().recovery().closeRelays();
+    return own_last;
+  }
   // The others take this process's writer as the owner of the id only once the crashed one's
   // lease has expired (SenderBinding): until then the vehicle keeps flying what it had
-  // committed, and nothing new is committed.
+  // committed, and nothing new is committed. The requests go on meanwhile, for the others'
+  // trajectories (an agent that went down before this one came back is heard of only so).
   const double settle_end = clock->wallNow() + timing.settle;
-  while (running && clock->wallNow() < settle_end) clock->sleepForWall(0.02);
+  double next_request = clock->wallNow();
+  while (running && clock->wallNow() < settle_end) {
+    if (clock->wallNow() >= next_request) {
+      transport->writeRecoverRequest(id, ++nonce);
+      next_request = clock->wallNow() + timing.settle_period;
+    }
+    clock->sleepForWall(0.02);
+  }
+  inbox->lock().recovery().closeRelays();
   return own_last;
 }
 

@@ -34,6 +34,7 @@ struct InboxCounters {
   uint64_t cut = 0;        // messages dropped by a partition
   uint64_t acks_sent = 0, acks_rejected = 0;
   size_t ack_members = 0;  // peers known to run the acknowledged commit
+  uint64_t relays_stored = 0;  // other agents' trajectories stored from relays (recovery)
   uint64_t fault_handed = 0, fault_dropped = 0, fault_delayed = 0, fault_duplicated = 0;
 };
 
@@ -54,7 +55,7 @@ class Inbox {
   void onTrajectory(const Received<dds::TrajectoryMsg>& r, double now);
   void onAck(const Received<dds::AckMsg>& r, double now);
   void onRecoverRequest(int id);
-  void onRecoverReply(const Received<dds::TrajectoryMsg>& r);
+  void onRecoverReply(const Received<dds::TrajectoryMsg>& r, double now);
   void onGoal(const Received<dds::GoalMsg>& r);
   void onMap(const std::vector<uint8_t>& bytes);
   void release(double now);
@@ -122,6 +123,7 @@ class Inbox {
   dds::DelayQueue<dds::AckMsg> ack_queue_;
   AckTracker acks_;
   uint64_t late_ = 0, cut_ = 0, acks_sent_ = 0, acks_rejected_ = 0;
+  uint64_t relays_stored_ = 0;  // other agents' trajectories relayed while recovering
   Outbox outbox_;
   Recovery recovery_;
   PiecewisePolynomial committed_;

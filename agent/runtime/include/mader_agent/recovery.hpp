@@ -23,8 +23,12 @@ struct VehicleMemory;
 // it).
 class Recovery {
  public:
-  explicit Recovery(bool active) : active_(active) {}
+  explicit Recovery(bool active) : active_(active), relays_open_(active) {}
   bool active() const { return active_; }
+  // Whether the other agents' trajectories that come with the answers are taken (from the
+  // start of the recovery until closeRelays(), the end of the settling).
+  bool relaysOpen() const { return relays_open_; }
+  void closeRelays() { relays_open_ = false; }
   // One of the own trajectories, relayed. Returns true when it was taken as where the vehicle
   // is (recovering, committed and newer than what was found so far); any seq offered while
   // recovering counts for maxSeq().
@@ -40,6 +44,7 @@ class Recovery {
 
  private:
   bool active_;
+  bool relays_open_;
   std::optional<dds::TrajectoryMsg> found_;
   bool from_memory_ = false;
   uint64_t max_seq_ = 0;
@@ -50,6 +55,7 @@ struct RecoveryTiming {
   double period = 0.2;     // s (wall) between requests
   double linger = 0.2;     // s (wall): once one reply is in, others may still be on their way
   double settle = 2.2;     // s (wall) after recovering, before the first commit
+  double settle_period = 0.5;  // s (wall) between the requests while settling
 };
 
 // The procedure: takes the vehicle's memory when there is one (`memory`, may be null: it is
@@ -58,8 +64,10 @@ struct RecoveryTiming {
 // and waits `linger` for newer replies. Then it installs the trajectory found as the committed
 // one, with the seqs going on above every seq seen (Inbox::resume), and waits
 // `settle` (the others take this process's writer as the owner of the id only once the crashed
-// one's lease has expired). Returns the recovered trajectory, or nothing when none came (or
-// `running` turned false).
+// one's lease has expired), asking every `settle_period` meanwhile, memory or not: the answers
+// carry the other agents' trajectories too (Inbox::onRecoverRequest), among them those of
+// agents that are down, whose vehicles nobody else speaks for. Returns the recovered
+// trajectory, or nothing when none came (or `running` turned false).
 std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, Inbox* inbox,
                                           Transport* transport, Clock* clock,
                                           const std::atomic<bool>& running,
