@@ -170,6 +170,9 @@ void AgentNode::report(std::ostream& log) {
   const std::string rej = g.rejectSummary();
   const int id = c_.id;
   if (!rej.empty()) log << "mader-agent " << id << ": rejected samples: " << rej << "\n";
+  if (k.relays_stored > 0)
+    log << "mader-agent " << id << ": other agents' trajectories stored from the answers to its"
+        << " recover requests: " << k.relays_stored << "\n";
   if (g.outbox().memoryErrors() > 0)
     log << "mader-agent " << id << ": vehicle memory not written " << g.outbox().memoryErrors()
         << " times; first: " << g.outbox().memoryError() << "\n";
