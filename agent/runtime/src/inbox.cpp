@@ -11,6 +11,23 @@
 
 namespace mader::agent {
 
+namespace {
+
+// A received trajectory as the store keeps it.
+StoredTrajectory stored(const dds::TrajectoryMsg& m, OtherTrajectory::Kind kind) {
+  StoredTrajectory s;
+  s.id = m.id;
+  s.kind = kind;
+  s.committed = m.committed;
+  s.seq = m.seq;
+  s.stamp = m.stamp;
+  s.half_extent = m.half_extent;
+  s.traj = m.traj;
+  return s;
+}
+
+}  // namespace
+
 Inbox::Inbox(const AgentConfig& c, Transport* transport, double t0)
     : c_(c),
       transport_(transport),
@@ -84,14 +101,7 @@ void Inbox::onTrajectory(const Received<dds::TrajectoryMsg>& r, double now) {
     ++cut_;
     return;
   }
-  StoredTrajectory s;
-  s.id = m.id;
-  s.kind = kind;
-  s.committed = m.committed;
-  s.seq = m.seq;
-  s.stamp = m.stamp;
-  s.half_extent = m.half_extent;
-  s.traj = m.traj;
+  StoredTrajectory s = stored(m, kind);
   dds::FaultShim& shim = agent ? shim_in_ : shim_obst_;
   if (shim.spec().none()) {
     in_queue_.push(now, std::move(s));
@@ -206,15 +216,8 @@ void Inbox::onRecoverReply(const Received<dds::TrajectoryMsg>& r, double now) {
     rejects_.add(rt);
     return;
   }
-  StoredTrajectory s;
-  s.id = r.msg.id;
-  s.kind = OtherTrajectory::Kind::kAgent;
-  s.committed = r.msg.committed;
-  s.seq = r.msg.seq;
-  s.stamp = r.msg.stamp;
+  StoredTrajectory s = stored(r.msg, OtherTrajectory::Kind::kAgent);
   s.recv = now;
-  s.half_extent = r.msg.half_extent;
-  s.traj = r.msg.traj;
   if (store_.insertRelayed(std::move(s)) == TrajectoryStore::Insert::kStored) ++relays_stored_;
 }
 
