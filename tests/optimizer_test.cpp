@@ -341,6 +341,40 @@ TEST(TrajectoryNlp, ControlPointRowsMatchTheFullConstraints) {
   }
 }
 
+// The sphere rows' affine maps give the sphere rows of constraintsQ, values and Jacobian.
+TEST(TrajectoryNlp, SphereVertexMapsGiveTheSphereRows) {
+  auto rng = makeRng(6);
+  for (const Case& cs : allCases()) {
+    SCOPED_TRACE(label(cs));
+    std::deque<Points3> hulls;
+    const OptimizerProblem p = randomProblem(rng, cs.num_pol, cs.basis, cs.num_pairs, &hulls);
+    const TrajectoryNlp nlp(p, OptimizerOptions());
+    const int nf = nlp.numFreePoints(), nq = 3 * nf, nr = nlp.numQRows();
+    const std::vector<double> x = randomX(rng, nlp);
+    std::vector<double> cq(nr), jq(static_cast<size_t>(nr) * nq);
+    nlp.constraintsQ(x.data(), cq.data(), jq.data());
+    Eigen::MatrixXd coef;
+    std::vector<Vec3> fixed;
+    nlp.sphereVertexMaps(&coef, &fixed);
+    ASSERT_EQ(coef.rows(), 4 * p.num_pol);
+    ASSERT_EQ(coef.cols(), nf);
+    ASSERT_EQ(static_cast<int>(fixed.size()), 4 * p.num_pol);
+    const double r2 = nlp.sphereRadius() * nlp.sphereRadius();
+    for (int k = 0; k < 4 * p.num_pol; ++k) {
+      Vec3 v = fixed[k];
+      for (int b = 0; b < nf; ++b) v += coef(k, b) * Vec3(x[3 * b], x[3 * b + 1], x[3 * b + 2]);
+      const int r = nlp.sphereBeginQ() + k;
+      EXPECT_NEAR((v.squaredNorm() - r2) / r2, cq[r], 1e-12 * std::max(1.0, std::abs(cq[r])))
+          << "row " << k;
+      for (int b = 0; b < nf; ++b)
+        for (int a = 0; a < 3; ++a)
+          EXPECT_NEAR(2.0 * v[a] * coef(k, b) / r2, jq[static_cast<size_t>(r) * nq + 3 * b + a],
+                      1e-12)
+              << "row " << k << " point " << b << " axis " << a;
+    }
+  }
+}
+
 // Dense checks of a result on its spline: start state, end at rest, nominal limits, sphere.
 void expectDenselyFeasible(const OptimizerProblem& p, const OptimizerResult& res) {
   const int n = p.num_pol + 2;
@@ -436,9 +470,12 @@ TEST(TrajectoryNlp, ObjectiveHessianIsTheGradientsChangePerStep) {
 
 // One round of either alternation solves the same convex problem (the control points with the
 // planes of the start fixed): both must end at its minimum, found by two different methods.
-TEST(OptimizeTrajectory, BothAlternationsSolveTheSameConvexStep) {
-  auto rng = makeRng(32);
-  std::vector<double> ratios;
+// One round of each alternation on the same convex step (the planes fixed), with `boxes`
+// obstacle boxes around the way (every interval paired with every box); the ratios of
+// alt-auglag-mma's cost to alt-slsqp's into `ratios`, sorted.
+void sameConvexStepRatios(unsigned seed, int boxes, std::vector<double>* out) {
+  auto rng = makeRng(seed);
+  std::vector<double>& ratios = *out;
   for (int it = 0; it < testCount(40); ++it) {
     SCOPED_TRACE(::testing::Message() << "case " << it);
     OptimizerProblem p;
@@ -453,11 +490,19 @@ TEST(OptimizeTrajectory, BothAlternationsSolveTheSameConvexStep) {
     initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt, &p.q0,
                          &p.q1, &p.q2);
     std::deque<Points3> hulls;
-    Box box;
-    box.center = start + 0.5 * (p.goal - start) + randomVec3(rng, -0.6, 0.6);
-    box.half_extent = randomVec3(rng, 0.1, 0.3);
-    hulls.push_back(boxEnclosure(box, Vec3::Constant(0.1)));
-    for (int j = 0; j < p.num_pol; ++j) p.pairs.push_back({j, &hulls.back()});
+    for (int k = 0; k < boxes; ++k) {
+      Box box;
+      if (k == 0) {  // the first box near the middle of the way
+        box.center = start + 0.5 * (p.goal - start) + randomVec3(rng, -0.6, 0.6);
+      } else {  // the others around the way, clear of the start
+        do {
+          box.center = start + uniform(rng, 0.3, 1.0) * (p.goal - start) + randomVec3(rng, -1.5, 1.5);
+        } while ((box.center - start).norm() < 1.0);
+      }
+      box.half_extent = randomVec3(rng, 0.1, 0.3);
+      hulls.push_back(boxEnclosure(box, Vec3::Constant(0.1)));
+      for (int j = 0; j < p.num_pol; ++j) p.pairs.push_back({j, &hulls.back()});
+    }
     // A feasible start: the slow path that stays at the start (every row holds there when the
     // box is away from it), with planes from the LP.
     std::vector<Vec3> q(p.num_pol + 3, p.q2);
@@ -468,7 +513,7 @@ TEST(OptimizeTrajectory, BothAlternationsSolveTheSameConvexStep) {
     std::vector<Plane> planes(p.pairs.size());
     bool separable = true;
     for (size_t k = 0; k < p.pairs.size(); ++k)
-      separable = separable && lp.separate(hulls.back(), s0.positionControlPoints(p.pairs[k].interval, p.basis), &planes[k]);
+      separable = separable && lp.separate(*p.pairs[k].hull, s0.positionControlPoints(p.pairs[k].interval, p.basis), &planes[k]);
     if (!separable) continue;
     OptimizerOptions o;
     o.alternating_rounds = 1;
@@ -494,13 +539,27 @@ TEST(OptimizeTrajectory, BothAlternationsSolveTheSameConvexStep) {
     ratios.push_back(b.cost / a.cost);
     expectDenselyFeasible(p, b);
   }
-  ASSERT_GE(static_cast<int>(ratios.size()), testCount(40) / 2);
   std::sort(ratios.begin(), ratios.end());
+}
+
+void expectSameConvexStep(unsigned seed, int boxes) {
+  std::vector<double> ratios;
+  sameConvexStepRatios(seed, boxes, &ratios);
+  if (::testing::Test::HasFatalFailure()) return;
+  ASSERT_GE(static_cast<int>(ratios.size()), testCount(40) / 2);
   const double median = ratios[ratios.size() / 2];
   EXPECT_LE(median, 1.03) << "median ratio over " << ratios.size() << " steps";
   EXPECT_LE(ratios[ratios.size() * 9 / 10], 1.2) << "90th percentile over " << ratios.size() << " steps";
-  std::printf("one convex step, alt-auglag-mma / alt-slsqp cost: median %.4f, max %.4f (%zu steps)\n",
-              median, ratios.back(), ratios.size());
+  std::printf("one convex step, %d boxes, alt-auglag-mma / alt-slsqp cost: median %.4f, max %.4f (%zu steps)\n",
+              boxes, median, ratios.back(), ratios.size());
+}
+
+TEST(OptimizeTrajectory, BothAlternationsSolveTheSameConvexStep) { expectSameConvexStep(32, 1); }
+
+// The same with hundreds of rows, most of them far from the answer: the augmented Lagrangian
+// leaves the rows that cannot reach its penalty out of each evaluation.
+TEST(OptimizeTrajectory, BothAlternationsSolveTheSameConvexStepAmongManyBoxes) {
+  expectSameConvexStep(33, 16);
 }
 
 // The trace: off by default; on, one line per outer iteration of each round's augmented

@@ -1,6 +1,7 @@
 #include "mader/optimizer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -290,17 +291,24 @@ void TrajectoryNlp::sphereBlock(const std::vector<Mat34>& P, double* c, double* 
   }
 }
 
-void TrajectoryNlp::sphereRowsQ(const double* x, double* c, double* jac_q) const {
-  std::vector<Vec3> q;
-  controlPoints(x, &q);
-  std::vector<Mat34> P(p_.num_pol);
+void TrajectoryNlp::sphereVertexMaps(Eigen::MatrixXd* coef, std::vector<Vec3>* fixed) const {
+  coef->setZero(4 * p_.num_pol, nfree_);
+  fixed->assign(4 * p_.num_pol, Vec3::Zero());
+  const Vec3 q_fixed[3] = {p_.q0 - p_.center, p_.q1 - p_.center, p_.q2 - p_.center};
+  int row = 0;
   for (int j = 0; j < p_.num_pol; ++j) {
-    Mat34 Q = Mat34::Zero();
-    for (int m = 0; m < 4; ++m) Q.col(m) = q[j + m];
-    P[j] = Q * maps_.pos[j];
+    for (int kk = 0; kk < 4; ++kk, ++row) {  // P[j].col(kk) = sum_m q[j + m] pos[j](m, kk)
+      for (int m = 0; m < 4; ++m) {
+        const int b = var(j + m);
+        const double w = maps_.pos[j](m, kk);
+        if (b < 0) {
+          (*fixed)[row] += w * q_fixed[j + m];
+        } else {
+          (*coef)(row, b) += w;
+        }
+      }
+    }
   }
-  if (jac_q != nullptr) std::fill(jac_q, jac_q + static_cast<size_t>(4 * p_.num_pol) * 3 * nfree_, 0.0);
-  sphereBlock(P, c, jac_q, 3 * nfree_);
 }
 
 double TrajectoryNlp::maxViolation(const double* x) const {
@@ -564,9 +572,16 @@ class AlStep {
     }
     sphere_begin_ = st_->nlp->sphereBeginQ();
     sphere_count_ = 4 * (nf_ + 2);  // 4 num_pol (num_pol = free points + 2)
-    sc_.resize(sphere_count_);
-    sj_.resize(static_cast<size_t>(sphere_count_) * n);
-    sjz_.resize(sj_.size());
+    {
+      // The sphere rows' basis points as affine maps of z: v_k = fixed_k + sum_c alpha(k, c) z_c
+      // per axis (q_b = sum_c w(b, c) z_c).
+      Eigen::MatrixXd coef;
+      st_->nlp->sphereVertexMaps(&coef, &sphere_fixed_);
+      sphere_alpha_ = coef * w_;
+      const double r = st_->nlp->sphereRadius();
+      r2_ = r * r;
+    }
+    sjz_.resize(static_cast<size_t>(sphere_count_) * n);
     tol_ = o.feasibility_tol * 0.1;
     // Affine rows that cannot reach zero anywhere in the ball |z - z0| <= d, which holds the
     // answer, are left out of the penalty: such a row's largest value over the ball is
@@ -592,10 +607,14 @@ class AlStep {
     }
     for (int k = 0; k < sphere_count_; ++k) scale_l_[na_ + k] = scale_[sphere_begin_ + k];
     cl_.resize(nl);
+    gn_.resize(na_);
+    for (int i = 0; i < na_; ++i) gn_[i] = ja_.row(i).norm();
 
     mu_ = Eigen::VectorXd::Zero(nl);
     rho_ = kAlRho0;
     std::vector<double> z = z0_;
+    cl_.head(na_) = ca_;  // the affine rows at z0
+    reference(z.data());
     double icm_prev = HUGE_VAL;
     int code = 0;
     for (int k = 0; k < kAlMaxOuter && st_->evals < o.max_evaluations; ++k) {
@@ -613,7 +632,7 @@ class AlStep {
         code = static_cast<int>(nlopt::ROUNDOFF_LIMITED);
       }
       // Multipliers and penalty, at the subproblem's answer.
-      const double worst = rows(z.data(), false, costAt(z.data()));
+      const double worst = rows(z.data(), false, costAt(z.data()), true);
       double icm = 0.0;
       bool feasible = true;
       for (int i = 0; i < nl; ++i) {
@@ -638,6 +657,7 @@ class AlStep {
       if (feasible && icm <= tol_ && code != static_cast<int>(nlopt::MAXEVAL_REACHED)) break;
       if (icm > 0.5 * icm_prev) rho_ *= 10.0;
       icm_prev = icm;
+      reference(z.data());  // the next subproblem starts at z, every row known there
     }
     return code;
   }
@@ -663,28 +683,114 @@ class AlStep {
         gz[3 * c + a] = acc;
       }
   }
-  // The scaled rows at z into c_ (affine rows from z0, the sphere's exactly; with `gradient`
-  // the sphere's gradients into sjz_); toQ(z) done. Returns the worst unscaled row, and keeps
-  // the point when that is within tolerance.
-  double rows(const double* z, bool gradient, double cost) {
+  // Orders the affine rows for screening within one subproblem (mu_ and rho_ fixed), from z,
+  // where cl_ holds every row: row i can enter the penalty at a point z' only if
+  // cl_i + mu_i / rho_ + |J_i| |z' - z| > 0, i.e. only if |z' - z| exceeds its key
+  // -(cl_i + mu_i / rho_) / |J_i|. The rows go into buckets by key, bucket b >= 1 holding the
+  // keys in [e_b, e_b+1) with e_b = d_ 2^(b - kTop) (the last one the rest), bucket 0 the keys
+  // below e_1; in bucket order, the rows that can be in the penalty within a distance delta of
+  // z are within the prefix of the buckets whose e_b < delta.
+  static constexpr int kBuckets = 24, kTop = 20;
+  double edge(int b) const { return std::ldexp(d_, b - kTop); }
+  void reference(const double* z) {
+    zref_.assign(z, z + st_->nq);
+    bucket_.resize(na_);
+    std::fill(start_.begin(), start_.end(), 0);
+    const double lo = edge(1), hi = edge(kBuckets - 1);
+    for (int i = 0; i < na_; ++i) {
+      const double s = cl_[i] + mu_[i] / rho_;
+      const double key = gn_[i] > 0.0 ? -s / gn_[i] : (s > 0.0 ? -HUGE_VAL : HUGE_VAL);
+      int b = 0;  // also a NaN key: always evaluated
+      if (key >= hi) {
+        b = kBuckets - 1;
+      } else if (key >= lo) {
+        int e = 0;
+        std::frexp(key / d_, &e);  // 2^(e - 1) <= key / d_ < 2^e
+        b = std::clamp(e - 1 + kTop, 1, kBuckets - 2);
+      }
+      bucket_[i] = b;
+      ++start_[b + 1];
+    }
+    for (int b = 0; b < kBuckets; ++b) start_[b + 1] += start_[b];
+    std::array<int, kBuckets + 1> next = start_;
+    order_.resize(na_);
+    for (int i = 0; i < na_; ++i) order_[next[bucket_[i]]++] = i;
+  }
+  // How many of the ordered rows can be in the penalty at z (a prefix of order_).
+  int candidates(const double* z) const {
+    double d2 = 0.0;
+    for (size_t i = 0; i < zref_.size(); ++i) d2 += (z[i] - zref_[i]) * (z[i] - zref_[i]);
+    const double reach = std::sqrt(d2) * (1.0 + 1e-9) + 1e-12;  // rounding of the bound
+    // The first bucket whose lower edge is >= reach, and every bucket from it on, is out.
+    int first = 1;
+    if (reach >= edge(kBuckets - 1)) {
+      first = kBuckets;
+    } else if (reach > edge(1)) {
+      int e = 0;
+      std::frexp(reach / d_, &e);  // reach / d_ < 2^e = e_(e + kTop) / d_
+      first = std::clamp(e + kTop, 1, kBuckets - 1);
+    }
+    return start_[first];
+  }
+  // The scaled rows at z into cl_ (affine rows from z0, the sphere's exactly; with `gradient`
+  // the sphere's gradients into sjz_); toQ(z) done. With `all` every affine row; otherwise only
+  // those that can be in the penalty (order_[0, active_)): the others hold with
+  // c <= -mu / rho <= 0 and their entries of cl_ are stale. Returns the worst unscaled row
+  // (exact when positive, which is all the callers use), and keeps the point when that is
+  // within tolerance.
+  double rows(const double* z, bool gradient, double cost, bool all = false) {
     const int n = st_->nq;
     toQ(z);
-    const Eigen::Map<const Eigen::VectorXd> zz(z, n), z0(z0_.data(), n);
-    const Eigen::VectorXd dz = zz - z0;
-    cl_.head(na_).noalias() = ca_ + ja_ * dz;
-    st_->nlp->sphereRowsQ(st_->full.data(), sc_.data(), gradient ? sj_.data() : nullptr);
-    for (int k = 0; k < sphere_count_; ++k) {
-      const int r = sphere_begin_ + k;
-      cl_[na_ + k] = (sc_[k] - st_->shift[r]) * scale_[r];
-      if (gradient) {
-        whitenRow(&sj_[static_cast<size_t>(k) * n], &sjz_[static_cast<size_t>(k) * n]);
-        for (int i = 0; i < n; ++i) sjz_[static_cast<size_t>(k) * n + i] *= scale_[r];
+    dz_.resize(n);
+    double dz2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+      dz_[i] = z[i] - z0_[i];
+      dz2 += dz_[i] * dz_[i];
+    }
+    ordered_ = false;
+    bool moved = false;
+    double worst = 0.0;
+    if (!all) {
+      active_ = candidates(z);
+      if (2 * active_ > na_ && na_ > 16) {  // too far from the reference: move it here
+        all = moved = true;
+      } else {
+        ordered_ = true;
+        for (int k = 0; k < active_; ++k) {
+          const int r = order_[k];
+          const double* jr = ja_.data() + static_cast<size_t>(r) * n;
+          double c = ca_[r];
+          for (int i = 0; i < n; ++i) c += jr[i] * dz_[i];
+          cl_[r] = c;
+          if (c > 0.0) worst = std::max(worst, c / scale_l_[r]);
+        }
       }
     }
-    const double worst = cl_.size() > 0 ? cl_.cwiseQuotient(scale_l_).maxCoeff() : 0.0;
-    if (dz.norm() <= d_ * (1.0 + 1e-12)) st_->consider(xq_.data(), std::max(0.0, worst), cost);
-    return std::max(0.0, worst);
+    if (all) {
+      cl_.head(na_).noalias() = ca_ + ja_ * dz_;
+      active_ = na_;
+      for (int r = 0; r < na_; ++r)
+        if (cl_[r] > 0.0) worst = std::max(worst, cl_[r] / scale_l_[r]);
+      if (moved) reference(z);
+    }
+    for (int k = 0; k < sphere_count_; ++k) {
+      const int r = sphere_begin_ + k;
+      Vec3 v = sphere_fixed_[k];
+      for (int c = 0; c < nf_; ++c) v += sphere_alpha_(k, c) * Vec3(z[3 * c], z[3 * c + 1], z[3 * c + 2]);
+      cl_[na_ + k] = ((v.squaredNorm() - r2_) / r2_ - st_->shift[r]) * scale_[r];
+      if (gradient) {
+        double* g = &sjz_[static_cast<size_t>(k) * n];
+        const Vec3 dv = (2.0 * scale_[r] / r2_) * v;
+        for (int c = 0; c < nf_; ++c)
+          for (int a = 0; a < 3; ++a) g[3 * c + a] = dv[a] * sphere_alpha_(k, c);
+      }
+    }
+    for (int k = na_; k < na_ + sphere_count_; ++k) worst = std::max(worst, cl_[k] / scale_l_[k]);
+    if (std::sqrt(dz2) <= d_ * (1.0 + 1e-12)) st_->consider(xq_.data(), worst, cost);
+    return worst;
   }
+  // The k-th affine row that rows() evaluated.
+  int row(int k) const { return ordered_ ? order_[k] : k; }
   // The objective, unscaled: exactly f0 + g0.(z - z0) + |z - z0|^2 / 2 in these coordinates.
   double costAt(const double* z) const {
     double f = f0_;
@@ -708,17 +814,29 @@ class AlStep {
     double value = f * st->f_scale;
     const double rho = self->rho_;
     const int na = self->na_;
-    const Eigen::VectorXd t = (self->cl_ + self->mu_ / rho).cwiseMax(0.0);
-    value += 0.5 * rho * t.squaredNorm();
-    if (grad) {
-      Eigen::Map<Eigen::VectorXd> g(grad, n);
-      g.noalias() += rho * (self->ja_.transpose() * t.head(na));
-      for (int k = 0; k < self->sphere_count_; ++k) {
-        if (t[na + k] <= 0.0) continue;
-        const double* jr = &self->sjz_[static_cast<size_t>(k) * n];
-        for (int i = 0; i < n; ++i) grad[i] += rho * t[na + k] * jr[i];
+    // The affine rows rows() evaluated (the others are outside the penalty), then the sphere's.
+    double pen = 0.0;
+    for (int k = 0; k < self->active_; ++k) {
+      const int r = self->row(k);
+      const double t = self->cl_[r] + self->mu_[r] / rho;
+      if (t <= 0.0) continue;
+      pen += t * t;
+      if (grad) {
+        const double w = rho * t;
+        const double* jr = self->ja_.data() + static_cast<size_t>(r) * n;
+        for (int i = 0; i < n; ++i) grad[i] += w * jr[i];
       }
     }
+    for (int k = 0; k < self->sphere_count_; ++k) {
+      const double t = self->cl_[na + k] + self->mu_[na + k] / rho;
+      if (t <= 0.0) continue;
+      pen += t * t;
+      if (grad) {
+        const double* jr = &self->sjz_[static_cast<size_t>(k) * n];
+        for (int i = 0; i < n; ++i) grad[i] += rho * t * jr[i];
+      }
+    }
+    value += 0.5 * rho * pen;
     return value;
   }
 
@@ -726,12 +844,25 @@ class AlStep {
   const Eigen::MatrixXd& w_;   // q_axis = w z_axis, w = L^-T
   const Eigen::MatrixXd& lt_;  // L^T
   int nf_;
-  std::vector<double> z0_, c0_, j0_, scale_, xq_, sc_, sj_, sjz_;
+  std::vector<double> z0_, c0_, j0_, scale_, xq_, sjz_;
+  // The sphere's rows: their basis points' affine maps of z, and r^2.
+  Eigen::MatrixXd sphere_alpha_;
+  std::vector<Vec3> sphere_fixed_;
+  double r2_ = 1.0;
   // The rows in the penalty: na_ affine rows (ja_, ca_: gradient and value at z0), then the
   // sphere's; their values cl_, scales scale_l_, multipliers mu_.
   int na_ = 0;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> ja_;
   Eigen::VectorXd ca_, cl_, scale_l_, mu_;
+  // Screening of the affine rows within a subproblem (reference()): their gradients' norms, the
+  // point the keys were computed at, the keys, the rows by key and the keys in that order; the
+  // rows the last rows() call evaluated (order_[0, active_) when ordered_, else all of them).
+  Eigen::VectorXd gn_, dz_;
+  std::vector<double> zref_;
+  std::vector<int> order_, bucket_;
+  std::array<int, kBuckets + 1> start_{};  // bucket b is order_[start_[b], start_[b + 1])
+  int active_ = 0;
+  bool ordered_ = false;
   double d_ = 0.0;  // radius of the ball that holds the answer
   int sphere_begin_ = 0, sphere_count_ = 0;
   double rho_ = 0.0, tol_ = 0.0;

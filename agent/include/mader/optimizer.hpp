@@ -141,10 +141,13 @@ class TrajectoryNlp {
   int numQRows() const { return 4 * static_cast<int>(p_.pairs.size()) + nc_ - sep_end_; }
   void constraintsQ(const double* x, double* c, double* jac_q) const;
 
-  // Only the sphere rows of constraintsQ (the only ones not linear in the control points):
-  // rows [sphereBeginQ(), sphereBeginQ() + 4 num_pol) of it, same Jacobian layout.
+  // The sphere rows of constraintsQ, rows [sphereBeginQ(), sphereBeginQ() + 4 num_pol) of it
+  // (the only ones not linear in the control points): row k is (|v_k|^2 - r^2) / r^2 with
+  // r = sphereRadius() and v_k, a basis point of an interval in coordinates centred on the
+  // sphere, affine in the free control points: v_k = fixed[k] + sum_b coef(k, b) q_b.
   int sphereBeginQ() const { return 4 * static_cast<int>(p_.pairs.size()); }
-  void sphereRowsQ(const double* x, double* c, double* jac_q) const;
+  double sphereRadius() const { return p_.radius; }
+  void sphereVertexMaps(Eigen::MatrixXd* coef, std::vector<Vec3>* fixed) const;
 
   // Constraint rows come in families, in this order: [0, sepEnd) plane separation,
   // [sepEnd, sphereEnd) sphere, [sphereEnd, velocityEnd) velocity, [velocityEnd,
