@@ -496,7 +496,9 @@ int slsqpStep(QStep* st, std::vector<double> xq, const std::vector<double>& lb,
 //  - every row divided by the norm of its gradient in z (times 1/sqrt(f_scale)): a signed
 //    distance, so the penalty's curvature along a row is rho times the objective's;
 //  - every row but the sphere's is affine in z: it is evaluated from its value and gradient at
-//    the step's first point, and only the rows in the penalty contribute a gradient;
+//    the step's first point, and only the rows in the penalty contribute a gradient; within a
+//    subproblem only the rows that can be in the penalty are evaluated (reference());
+//  - the sphere's rows are quadratic in z through affine maps of their basis points;
 //  - the box z0 +- |z* - z0| contains the answer (the projection of z* onto a convex set that
 //    holds z0 is no farther from z0 than z* is), and half its width is MMA's first move limit.
 // The outer loop is the PHR method with the Birgin-Martinez rules NLopt's AUGLAG uses
