@@ -195,6 +195,39 @@ TEST(TrajectoryStore, KeepsACandidateWhoseCommitMayHaveBeenLost) {
   EXPECT_NE(two.find(K, 2, false), nullptr);
 }
 
+// ofKind gives exactly the stored trajectories of that kind: relays and kept older candidates
+// among the agents', none of the obstacles'.
+TEST(TrajectoryStore, OfKindGivesEveryStoredTrajectoryOfThatKind) {
+  TrajectoryStore store(0);
+  auto obstacle = [](int id, double x) {
+    StoredTrajectory s = agentAt(id, Vec3(x, 0, 0), 0.0);
+    s.kind = OtherTrajectory::Kind::kDynamicObstacle;
+    return s;
+  };
+  ASSERT_EQ(store.insert(obstacle(1, 10)), TrajectoryStore::Insert::kStored);
+  ASSERT_EQ(store.insert(agentAt(3, Vec3(1, 0, 0), 0.0, 2, true)), TrajectoryStore::Insert::kStored);
+  ASSERT_EQ(store.insert(agentAt(3, Vec3(2, 0, 0), 0.0, 3, false)), TrajectoryStore::Insert::kStored);
+  // A candidate after a seq gap: the older one is kept beside it.
+  ASSERT_EQ(store.insert(agentAt(3, Vec3(3, 0, 0), 0.0, 7, false)), TrajectoryStore::Insert::kStored);
+  ASSERT_EQ(store.insertRelayed(agentAt(5, Vec3(4, 0, 0), 0.0, 4)), TrajectoryStore::Insert::kStored);
+  ASSERT_EQ(store.insert(obstacle(2, 20)), TrajectoryStore::Insert::kStored);
+  ASSERT_EQ(store.insert(agentAt(1, Vec3(5, 0, 0), 0.0, 1, true)), TrajectoryStore::Insert::kStored);
+  auto xs = [](const std::vector<StoredTrajectory>& v) {
+    std::vector<double> out;
+    for (const StoredTrajectory& s : v) out.push_back(s.traj.position(0.0).x());
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  for (auto kind : {OtherTrajectory::Kind::kAgent, OtherTrajectory::Kind::kDynamicObstacle}) {
+    std::vector<StoredTrajectory> expected;
+    for (StoredTrajectory& s : store.arrivedSince(0))
+      if (s.kind == kind) expected.push_back(std::move(s));
+    EXPECT_EQ(xs(store.ofKind(kind)), xs(expected));
+  }
+  EXPECT_EQ(xs(store.ofKind(OtherTrajectory::Kind::kAgent)), (std::vector<double>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(xs(store.ofKind(OtherTrajectory::Kind::kDynamicObstacle)), (std::vector<double>{10, 20}));
+}
+
 // Relays (another agent's trajectory as a third one holds it, for an agent that restarts):
 // kept beside the sender's own messages, never hiding them, and dropped by the sender's own
 // commit of that seq or a later one.

@@ -1,6 +1,7 @@
 #include "mader/deconfliction.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "mader/basis.hpp"
 #include "mader/enclosure.hpp"
@@ -77,6 +78,16 @@ std::vector<StoredTrajectory> TrajectoryStore::arrivedSince(long count) const {
   std::vector<StoredTrajectory> out;
   for (const auto& [key, s] : items_)
     if (s.arrival > count) out.push_back(s);
+  return out;
+}
+
+std::vector<StoredTrajectory> TrajectoryStore::ofKind(OtherTrajectory::Kind kind) const {
+  // Keys sort by kind first.
+  const int k = static_cast<int>(kind);
+  std::vector<StoredTrajectory> out;
+  for (auto it = items_.lower_bound(Key{k, std::numeric_limits<int>::min(), false, 0});
+       it != items_.end() && std::get<0>(it->first) == k; ++it)
+    out.push_back(it->second);
   return out;
 }
 

@@ -67,6 +67,8 @@ class TrajectoryStore {
   std::vector<OtherTrajectory> snapshot() const;
   // Trajectories stored after the counter had value `count`.
   std::vector<StoredTrajectory> arrivedSince(long count) const;
+  // Every stored trajectory of one kind (relayed ones and kept older candidates included).
+  std::vector<StoredTrajectory> ofKind(OtherTrajectory::Kind kind) const;
   size_t size() const { return items_.size(); }
 
  private:

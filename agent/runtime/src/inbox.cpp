@@ -179,8 +179,8 @@ void Inbox::onRecoverRequest(int id) {
     const StoredTrajectory* s = store_.find(OtherTrajectory::Kind::kAgent, id, committed);
     if (s != nullptr) relays.push_back(*s);
   }
-  for (StoredTrajectory& s : store_.arrivedSince(0))
-    if (s.kind == OtherTrajectory::Kind::kAgent && s.id != id) relays.push_back(std::move(s));
+  for (StoredTrajectory& s : store_.ofKind(OtherTrajectory::Kind::kAgent))
+    if (s.id != id) relays.push_back(std::move(s));
   for (const StoredTrajectory& s : relays) {
     dds::TrajectoryMsg m;
     m.id = s.id;
