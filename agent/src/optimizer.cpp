@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <nlopt.hpp>
 #include <stdexcept>
@@ -694,6 +695,12 @@ class AlStep {
   // z are within the prefix of the buckets whose e_b < delta.
   static constexpr int kBuckets = 24, kTop = 20;
   double edge(int b) const { return std::ldexp(d_, b - kTop); }
+  // e with 2^(e - 1) <= x < 2^e, for a positive normal x (frexp's exponent, from the bits).
+  static int exponentOf(double x) {
+    uint64_t bits = 0;
+    std::memcpy(&bits, &x, sizeof bits);
+    return static_cast<int>((bits >> 52) & 0x7ff) - 1022;
+  }
   void reference(const double* z) {
     zref_.assign(z, z + st_->nq);
     bucket_.resize(na_);
@@ -706,9 +713,7 @@ class AlStep {
       if (key >= hi) {
         b = kBuckets - 1;
       } else if (key >= lo) {
-        int e = 0;
-        std::frexp(key / d_, &e);  // 2^(e - 1) <= key / d_ < 2^e
-        b = std::clamp(e - 1 + kTop, 1, kBuckets - 2);
+        b = std::clamp(exponentOf(key / d_) - 1 + kTop, 1, kBuckets - 2);
       }
       bucket_[i] = b;
       ++start_[b + 1];
@@ -728,9 +733,8 @@ class AlStep {
     if (reach >= edge(kBuckets - 1)) {
       first = kBuckets;
     } else if (reach > edge(1)) {
-      int e = 0;
-      std::frexp(reach / d_, &e);  // reach / d_ < 2^e = e_(e + kTop) / d_
-      first = std::clamp(e + kTop, 1, kBuckets - 1);
+      // reach / d_ < 2^e = e_(e + kTop) / d_
+      first = std::clamp(exponentOf(reach / d_) + kTop, 1, kBuckets - 1);
     }
     return start_[first];
   }
