@@ -703,11 +703,12 @@ class AlStep {
   }
   void reference(const double* z) {
     zref_.assign(z, z + st_->nq);
+    mr_ = mu_ / rho_;
     bucket_.resize(na_);
     std::fill(start_.begin(), start_.end(), 0);
     const double lo = edge(1), hi = edge(kBuckets - 1);
     for (int i = 0; i < na_; ++i) {
-      const double s = cl_[i] + mu_[i] / rho_;
+      const double s = cl_[i] + mr_[i];
       const double key = gn_[i] > 0.0 ? -s / gn_[i] : (s > 0.0 ? -HUGE_VAL : HUGE_VAL);
       int b = 0;  // also a NaN key: always evaluated
       if (key >= hi) {
@@ -765,8 +766,7 @@ class AlStep {
         for (int k = 0; k < active_; ++k) {
           const int r = order_[k];
           const double* jr = ja_.data() + static_cast<size_t>(r) * n;
-          double c = ca_[r];
-          for (int i = 0; i < n; ++i) c += jr[i] * dz_[i];
+          const double c = ca_[r] + (n == 6 ? dot<6>(jr, dz_.data(), n) : dot<0>(jr, dz_.data(), n));
           cl_[r] = c;
           if (c > 0.0) worst = std::max(worst, c / scale_l_[r]);
         }
@@ -797,6 +797,17 @@ class AlStep {
   }
   // The k-th affine row that rows() evaluated.
   int row(int k) const { return ordered_ ? order_[k] : k; }
+  // a.b over n entries, N of them when N > 0 (the common size, unrolled).
+  template <int N>
+  static double dot(const double* a, const double* b, int n) {
+    double acc = 0.0;
+    for (int i = 0; i < (N > 0 ? N : n); ++i) acc += a[i] * b[i];
+    return acc;
+  }
+  template <int N>
+  static void axpy(double w, const double* x, double* y, int n) {
+    for (int i = 0; i < (N > 0 ? N : n); ++i) y[i] += w * x[i];
+  }
   // The objective, unscaled: exactly f0 + g0.(z - z0) + |z - z0|^2 / 2 in these coordinates.
   double costAt(const double* z) const {
     double f = f0_;
@@ -822,19 +833,23 @@ class AlStep {
     const int na = self->na_;
     // The affine rows rows() evaluated (the others are outside the penalty), then the sphere's.
     double pen = 0.0;
+    const double* mr = self->mr_.data();
     for (int k = 0; k < self->active_; ++k) {
       const int r = self->row(k);
-      const double t = self->cl_[r] + self->mu_[r] / rho;
+      const double t = self->cl_[r] + mr[r];
       if (t <= 0.0) continue;
       pen += t * t;
       if (grad) {
-        const double w = rho * t;
         const double* jr = self->ja_.data() + static_cast<size_t>(r) * n;
-        for (int i = 0; i < n; ++i) grad[i] += w * jr[i];
+        if (n == 6) {
+          axpy<6>(rho * t, jr, grad, n);
+        } else {
+          axpy<0>(rho * t, jr, grad, n);
+        }
       }
     }
     for (int k = 0; k < self->sphere_count_; ++k) {
-      const double t = self->cl_[na + k] + self->mu_[na + k] / rho;
+      const double t = self->cl_[na + k] + mr[na + k];
       if (t <= 0.0) continue;
       pen += t * t;
       if (grad) {
@@ -863,7 +878,7 @@ class AlStep {
   // Screening of the affine rows within a subproblem (reference()): their gradients' norms, the
   // point the keys were computed at, the keys, the rows by key and the keys in that order; the
   // rows the last rows() call evaluated (order_[0, active_) when ordered_, else all of them).
-  Eigen::VectorXd gn_, dz_;
+  Eigen::VectorXd gn_, dz_, mr_;  // mr_ = mu_ / rho_ of the subproblem
   std::vector<double> zref_;
   std::vector<int> order_, bucket_;
   std::array<int, kBuckets + 1> start_{};  // bucket b is order_[start_[b], start_[b + 1])
