@@ -509,6 +509,7 @@ int slsqpStep(QStep* st, std::vector<double> xq, const std::vector<double>& lb,
 // its evaluation cap; or at kAlMaxOuter outer iterations, or max_evaluations in all.
 constexpr double kAlRho0 = 1e3;
 constexpr int kAlMaxOuter = 50;
+constexpr double kAlSteady = 1e-5;
 
 class AlStep {
  public:
@@ -619,6 +620,7 @@ class AlStep {
     cl_.head(na_) = ca_;  // the affine rows at z0
     reference(z.data());
     double icm_prev = HUGE_VAL;
+    double cost_prev = HUGE_VAL, worst_prev = HUGE_VAL;
     int code = 0;
     for (int k = 0; k < kAlMaxOuter && st_->evals < o.max_evaluations; ++k) {
       nlopt::opt local(nlopt::LD_MMA, n);
@@ -658,6 +660,14 @@ class AlStep {
       }
       // Converged: feasible, complementary, and the subproblem solved (not cut at its cap).
       if (feasible && icm <= tol_ && code != static_cast<int>(nlopt::MAXEVAL_REACHED)) break;
+      // Steady: two outer iterates in a row acceptable (kept as feasible points) whose costs
+      // differ by less than kAlSteady; the later outer iterations only tighten the rows.
+      const double cost = costAt(z.data());
+      if (worst <= st_->tol && worst_prev <= st_->tol &&
+          std::abs(cost - cost_prev) <= kAlSteady * std::abs(cost_prev))
+        break;
+      cost_prev = cost;
+      worst_prev = worst;
       if (icm > 0.5 * icm_prev) rho_ *= 10.0;
       icm_prev = icm;
       reference(z.data());  // the next subproblem starts at z, every row known there
