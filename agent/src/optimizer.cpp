@@ -637,7 +637,8 @@ class AlStep {
         code = static_cast<int>(nlopt::ROUNDOFF_LIMITED);
       }
       // Multipliers and penalty, at the subproblem's answer.
-      const double worst = rows(z.data(), false, costAt(z.data()), true);
+      const double cost = costAt(z.data());
+      const double worst = rows(z.data(), false, cost, true);
       double icm = 0.0;
       bool feasible = true;
       for (int i = 0; i < nl; ++i) {
@@ -651,7 +652,7 @@ class AlStep {
         line.round = round;
         line.outer = k + 1;
         line.evaluations = st_->evals;
-        line.cost = costAt(z.data());
+        line.cost = cost;
         line.max_violation = worst;
         line.rho = rho_;
         line.max_multiplier = mu_max;
@@ -662,7 +663,6 @@ class AlStep {
       if (feasible && icm <= tol_ && code != static_cast<int>(nlopt::MAXEVAL_REACHED)) break;
       // Steady: two outer iterates in a row acceptable (kept as feasible points) whose costs
       // differ by less than kAlSteady; the later outer iterations only tighten the rows.
-      const double cost = costAt(z.data());
       if (worst <= st_->tol && worst_prev <= st_->tol &&
           std::abs(cost - cost_prev) <= kAlSteady * std::abs(cost_prev))
         break;

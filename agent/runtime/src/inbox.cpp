@@ -26,6 +26,19 @@ StoredTrajectory stored(const dds::TrajectoryMsg& m, OtherTrajectory::Kind kind)
   return s;
 }
 
+// A stored agent trajectory as a message again (the answers to recover requests).
+dds::TrajectoryMsg message(const StoredTrajectory& s) {
+  dds::TrajectoryMsg m;
+  m.id = s.id;
+  m.kind = dds::Kind::kAgent;
+  m.committed = s.committed;
+  m.seq = s.seq;
+  m.stamp = s.stamp;
+  m.half_extent = s.half_extent;
+  m.traj = s.traj;
+  return m;
+}
+
 }  // namespace
 
 Inbox::Inbox(const AgentConfig& c, Transport* transport, double t0)
@@ -174,24 +187,12 @@ void Inbox::onRecoverRequest(int id) {
   // topic a relay would claim the id for this agent's writer at a receiver that lacks it.
   // Then every other agent's trajectory held: nobody republishes for an agent that is down,
   // and the restarted one would know nothing of where that one's vehicle rests.
-  std::vector<StoredTrajectory> relays;
   for (bool committed : {true, false}) {
     const StoredTrajectory* s = store_.find(OtherTrajectory::Kind::kAgent, id, committed);
-    if (s != nullptr) relays.push_back(*s);
+    if (s != nullptr) transport_->writeRecoverReply(message(*s));
   }
-  for (StoredTrajectory& s : store_.ofKind(OtherTrajectory::Kind::kAgent))
-    if (s.id != id) relays.push_back(std::move(s));
-  for (const StoredTrajectory& s : relays) {
-    dds::TrajectoryMsg m;
-    m.id = s.id;
-    m.kind = dds::Kind::kAgent;
-    m.committed = s.committed;
-    m.seq = s.seq;
-    m.stamp = s.stamp;
-    m.half_extent = s.half_extent;
-    m.traj = s.traj;
-    transport_->writeRecoverReply(m);
-  }
+  for (const StoredTrajectory& s : store_.ofKind(OtherTrajectory::Kind::kAgent))
+    if (s.id != id) transport_->writeRecoverReply(message(s));
 }
 
 void Inbox::onRecoverReply(const Received<dds::TrajectoryMsg>& r, double now) {
