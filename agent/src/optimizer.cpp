@@ -504,12 +504,16 @@ int slsqpStep(QStep* st, std::vector<double> xq, const std::vector<double>& lb,
 //    holds z0 is no farther from z0 than z* is), and half its width is MMA's first move limit.
 // The outer loop is the PHR method with the Birgin-Martinez rules NLopt's AUGLAG uses
 // (mu <- max(0, mu + rho c); rho *= 10 when the infeasibility-complementarity measure did not
-// halve), from rho0 = kAlRho0 (relative to the objective's curvature) and mu = 0; it ends when
-// every row is within its tolerance, the measure is too, and the last subproblem ended before
-// its evaluation cap; or at kAlMaxOuter outer iterations, or max_evaluations in all.
+// halve), from rho0 = kAlRho0 (relative to the objective's curvature) and the multipliers the
+// previous alternation round ended with (0 in the first round, and after a round whose penalty
+// grew past kAlWarmRho: such multipliers come from an ill-conditioned step and can be far off);
+// it ends when every row is within its tolerance, the measure is too, and the last subproblem
+// ended before its evaluation cap; or on two acceptable iterates in a row whose costs agree to
+// kAlSteady; or at kAlMaxOuter outer iterations, or max_evaluations in all.
 constexpr double kAlRho0 = 1e3;
 constexpr int kAlMaxOuter = 50;
-constexpr double kAlSteady = 1e-5;
+constexpr double kAlSteady = 1e-3;
+constexpr double kAlWarmRho = 1e5;
 
 class AlStep {
  public:
@@ -517,9 +521,11 @@ class AlStep {
   AlStep(QStep* st, const Eigen::MatrixXd& w, const Eigen::MatrixXd& lt)
       : st_(st), w_(w), lt_(lt), nf_(st->nq / 3) {}
 
+  // lambda: a multiplier per row of constraintsQ (in the rows' own units), the previous
+  // step's on entry (zeros for none) and this step's on return.
   int solve(const std::vector<double>& xq, const std::vector<double>& lb,
             const std::vector<double>& ub, const OptimizerOptions& o, int round,
-            std::vector<OptimizerTraceLine>* trace) {
+            std::vector<double>* lambda, std::vector<OptimizerTraceLine>* trace) {
     const int n = st_->nq;
     const int m = static_cast<int>(st_->shift.size());
     // First point and its box in z.
@@ -561,6 +567,7 @@ class AlStep {
     for (int r = 0; r < m; ++r) worst0 = std::max(worst0, c0_[r] - st_->shift[r]);
     if (!(d > 1e-12)) {  // z0 is the unconstrained minimum, hence the answer if it is feasible
       st_->consider(xq.data(), worst0, f0_);
+      std::fill(lambda->begin(), lambda->end(), 0.0);
       return 0;
     }
     j0_.resize(static_cast<size_t>(m) * n);
@@ -614,7 +621,12 @@ class AlStep {
     gn_.resize(na_);
     for (int i = 0; i < na_; ++i) gn_[i] = ja_.row(i).norm();
 
+    // Multipliers from the previous step's, the screened-out rows' at 0 (they hold strictly
+    // at the answer, so theirs is 0).
     mu_ = Eigen::VectorXd::Zero(nl);
+    for (int i = 0; i < na_; ++i) mu_[i] = (*lambda)[aff[i]] / scale_l_[i];
+    for (int k = 0; k < sphere_count_; ++k)
+      mu_[na_ + k] = (*lambda)[sphere_begin_ + k] / scale_l_[na_ + k];
     rho_ = kAlRho0;
     std::vector<double> z = z0_;
     cl_.head(na_) = ca_;  // the affine rows at z0
@@ -672,6 +684,11 @@ class AlStep {
       icm_prev = icm;
       reference(z.data());  // the next subproblem starts at z, every row known there
     }
+    std::fill(lambda->begin(), lambda->end(), 0.0);
+    if (rho_ > kAlWarmRho) return code;  // an ill-conditioned step: its multipliers are not kept
+    for (int i = 0; i < na_; ++i) (*lambda)[aff[i]] = mu_[i] * scale_l_[i];
+    for (int k = 0; k < sphere_count_; ++k)
+      (*lambda)[sphere_begin_ + k] = mu_[na_ + k] * scale_l_[na_ + k];
     return code;
   }
 
@@ -973,6 +990,7 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
     w = llt.matrixU().solve(Eigen::MatrixXd::Identity(nq / 3, nq / 3));  // U = L^T, w = U^-1
   }
   int evals = 0;
+  std::vector<double> lambda(shift.size(), 0.0);  // AUGLAG + MMA: multipliers, round to round
   res.message = "converged";
   for (int round = 0; round < o.alternating_rounds; ++round) {
     if (Clock::now() > deadline) {
@@ -1004,7 +1022,7 @@ OptimizerResult optimizeAlternating(const OptimizerProblem& p, const std::vector
     try {
       if (whiten) {
         AlStep step(&st, w, lt);
-        res.nlopt_code = step.solve(xq, lb, ub, o, round, o.trace ? &res.trace : nullptr);
+        res.nlopt_code = step.solve(xq, lb, ub, o, round, &lambda, o.trace ? &res.trace : nullptr);
       } else {
         res.nlopt_code = slsqpStep(&st, xq, lb, ub, o);
         if (o.trace) {
