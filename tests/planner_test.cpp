@@ -62,7 +62,7 @@ INSTANTIATE_TEST_SUITE_P(
                        ::testing::Values(Basis::kMinvo, Basis::kBernstein)));
 
 TEST(Planner, EveryOptimizerGivesCheckedPlans) {
-  for (OptimizerKind k : {OptimizerKind::kAlternating, OptimizerKind::kAuglagMma}) {
+  for (OptimizerKind k : allOptimizers()) {
     PlannerOptions o;
     o.optimizer.kind = k;
     Planner planner(o);

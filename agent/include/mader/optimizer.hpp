@@ -60,7 +60,7 @@ struct OptimizerProblem {
 };
 
 struct OptimizerOptions {
-  OptimizerKind kind = OptimizerKind::kAlternating;
+  OptimizerKind kind = OptimizerKind::kAlternatingAuglagMma;  // docs/planner.md, decisions 4 and 13
   // Largest constraint violation accepted as feasible, on the normalized constraints
   // (separation rows have margin 1; limits are divided by the limit; sphere by r^2).
   // 1e-3 keeps every accepted iterate strictly separated (margin >= 0.999 of the nominal 1).
