@@ -188,6 +188,9 @@ void AgentNode::report(std::ostream& log) {
   if (controller_.watchEscapes() > 0)
     log << "mader-agent " << id << ": threat watch escapes " << controller_.watchEscapes()
         << ", committed " << controller_.watchCommits() << "\n";
+  if (controller_.lateEscapes() > 0)
+    log << "mader-agent " << id << ": escapes published after their start point "
+        << controller_.lateEscapes() << "\n";
   if (controller_.detours() > 0)
     log << "mader-agent " << id << ": standoff detours " << controller_.detours() << "\n";
   if (controller_.guide().plans() > 0) {

@@ -315,8 +315,8 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   st.iteration = ++iteration_;
   st.robust = c_.robust;
   const double w0 = clock_->wallNow(), cpu0 = clock_->cpuNow();
-  // The start point leaves time for the escape's own computation (a few times the last one's)
-  // and, in robust mode, for the delay check.
+  // The start point leaves time for the escape's own computation (a few times the last one's,
+  // from t1 to its publication) and, in robust mode, for the delay check.
   const double allowance = std::max(0.05, 4.0 * escape_s_);
   const double t_a = t1 + allowance + (c_.robust ? c_.delta_dc : 0.0);
   st.delta_t = allowance;
@@ -339,7 +339,11 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   eo.lookahead = kEscapeLookahead;
   const EscapeResult res = planEscape(er, eo);
   st.search_ms = res.ms;
-  escape_s_ = std::max(1e-3, clock_->rate() * 1e-3 * (1e3 * (clock_->wallNow() - w0)));
+  // The span counts from t1, the threat test that called for the escape included: with
+  // hundreds of predictions that test, and the commit's own tests below, take longer than the
+  // escape's search, and an allowance for the search alone had nearly every escape in the
+  // 250-obstacle corridor published after its start point (over budget, not committed).
+  escape_s_ = std::max(1e-3, clock_->now() - t1);
   at(Phase::kPlanned);
   // Only a plan that stays clear longer than the committed one is worth committing (any plan
   // found is clear of every agent, so it always is when the threat is a racing agent).
@@ -350,12 +354,14 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
   } else {
     const EscapeBar bar{committed, res.horizon};
-    commit(res.trajectory, c0, /*threat=*/true, c_.robust ? c_.delta_dc : 0.0, w0, cpu0, g, &st,
-           &bar);
+    const double t_pub = commit(res.trajectory, c0, /*threat=*/true,
+                                c_.robust ? c_.delta_dc : 0.0, w0, cpu0, g, &st, &bar);
+    escape_s_ = std::max(escape_s_, t_pub - t1);
     if (agent::committed(st.outcome)) {
       st.outcome = Outcome::kEscapeCommitted;
       ++escapes_;
     } else {
+      if (st.outcome == Outcome::kOverBudget) ++escapes_late_;
       st.outcome = Outcome::kEscapeRejected;
     }
   }

@@ -72,6 +72,8 @@ class CommitController {
   long escapes() const { return escapes_; }
   // Escapes the watch tried, and how many of them it committed.
   long watchEscapes() const { return watch_escapes_; }
+  // Escapes found but published after their start point (rejected as over budget).
+  long lateEscapes() const { return escapes_late_; }
   long watchCommits() const { return watch_commits_; }
   // s of simulation time: how long an iteration is expected to take (from the last ones), and
   // how far ahead the committed trajectory must be clear of the obstacles when a plan did not
@@ -148,13 +150,14 @@ class CommitController {
   long emergencies_ = 0;
   long escapes_ = 0;
   long watch_escapes_ = 0, watch_commits_ = 0;
+  long escapes_late_ = 0;
   // The watch's last threat test, and what it was made from (as for the idle iteration, and
   // the time it looked from): kept while nothing new arrived and for at most kWatchReuse.
   long watch_arrivals_ = -1;
   Vec3 watch_committed_ = Vec3::Constant(-1.0);
   double watch_t0_ = 0.0, watch_hit_ = 0.0;
   std::vector<double> durations_;  // s (simulation) of the last iterations, newest last
-  double escape_s_ = 0.02;         // s (simulation): the last escape's computation
+  double escape_s_ = 0.02;         // s (simulation): the last escape's span, t1 to publication
   // The threat test of the last idle iteration, and what it was made from (store arrivals, the
   // committed trajectory's start and end times).
   long idle_arrivals_ = -1;
