@@ -341,8 +341,9 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
   st.search_ms = res.ms;
   // The span counts from t1, the threat test that called for the escape included: with
   // hundreds of predictions that test, and the commit's own tests below, take longer than the
-  // escape's search, and an allowance for the search alone had nearly every escape in the
-  // 250-obstacle corridor published after its start point (over budget, not committed).
+  // escape's search: with an allowance for the search alone, 5 to 25 escapes a run in the
+  // 250-obstacle corridor were published after their start point (over budget, not committed;
+  // docs/safety.md, "The escape's allowance").
   escape_s_ = std::max(1e-3, clock_->now() - t1);
   at(Phase::kPlanned);
   // Only a plan that stays clear longer than the committed one is worth committing (any plan
