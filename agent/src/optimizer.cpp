@@ -599,24 +599,25 @@ class AlStep {
     // c0 + |J| d. The sphere's rows are always kept. An iterate counts as a feasible point only
     // inside the ball, where the rows left out hold.
     d_ = d;
-    std::vector<int> aff;
+    // The penalty's rows (the affine ones kept, then the sphere's) by their row of constraintsQ.
+    std::vector<int> qrow;
     for (int r = 0; r < m; ++r) {
       if (isSphere(r)) continue;
       double g2 = 0.0;
       for (int i = 0; i < n; ++i) g2 += j0_[static_cast<size_t>(r) * n + i] * j0_[static_cast<size_t>(r) * n + i];
-      if (c0_[r] + std::sqrt(g2) * d > -tol_ * scale_[r]) aff.push_back(r);
+      if (c0_[r] + std::sqrt(g2) * d > -tol_ * scale_[r]) qrow.push_back(r);
     }
-    na_ = static_cast<int>(aff.size());
+    na_ = static_cast<int>(qrow.size());
+    for (int k = 0; k < sphere_count_; ++k) qrow.push_back(sphere_begin_ + k);
     const int nl = na_ + sphere_count_;
     ja_.resize(na_, n);
     ca_.resize(na_);
     scale_l_.resize(nl);
     for (int i = 0; i < na_; ++i) {
-      for (int k = 0; k < n; ++k) ja_(i, k) = j0_[static_cast<size_t>(aff[i]) * n + k];
-      ca_[i] = c0_[aff[i]];
-      scale_l_[i] = scale_[aff[i]];
+      for (int k = 0; k < n; ++k) ja_(i, k) = j0_[static_cast<size_t>(qrow[i]) * n + k];
+      ca_[i] = c0_[qrow[i]];
     }
-    for (int k = 0; k < sphere_count_; ++k) scale_l_[na_ + k] = scale_[sphere_begin_ + k];
+    for (int i = 0; i < nl; ++i) scale_l_[i] = scale_[qrow[i]];
     cl_.resize(nl);
     gn_.resize(na_);
     for (int i = 0; i < na_; ++i) gn_[i] = ja_.row(i).norm();
@@ -624,9 +625,7 @@ class AlStep {
     // Multipliers from the previous step's, the screened-out rows' at 0 (they hold strictly
     // at the answer, so theirs is 0).
     mu_ = Eigen::VectorXd::Zero(nl);
-    for (int i = 0; i < na_; ++i) mu_[i] = (*lambda)[aff[i]] / scale_l_[i];
-    for (int k = 0; k < sphere_count_; ++k)
-      mu_[na_ + k] = (*lambda)[sphere_begin_ + k] / scale_l_[na_ + k];
+    for (int i = 0; i < nl; ++i) mu_[i] = (*lambda)[qrow[i]] / scale_l_[i];
     rho_ = kAlRho0;
     std::vector<double> z = z0_;
     cl_.head(na_) = ca_;  // the affine rows at z0
@@ -686,9 +685,7 @@ class AlStep {
     }
     std::fill(lambda->begin(), lambda->end(), 0.0);
     if (rho_ > kAlWarmRho) return code;  // an ill-conditioned step: its multipliers are not kept
-    for (int i = 0; i < na_; ++i) (*lambda)[aff[i]] = mu_[i] * scale_l_[i];
-    for (int k = 0; k < sphere_count_; ++k)
-      (*lambda)[sphere_begin_ + k] = mu_[na_ + k] * scale_l_[na_ + k];
+    for (int i = 0; i < nl; ++i) (*lambda)[qrow[i]] = mu_[i] * scale_l_[i];
     return code;
   }
 
