@@ -93,6 +93,43 @@ TEST(Escape, SampledWorldNeverCallsATouchingPairClear) {
   EXPECT_GT(hit, 20);
 }
 
+// The closer look at a flagged sample: two boxes that stay 2 cm apart (by dense sampling) are
+// declared clear, although the grid's inflation alone (closing speed times half a 0.05 s step,
+// several cm here) would have called many of them touching.
+TEST(Escape, SampledWorldCallsAPairThatStaysApartClear) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int near = 0, apart = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const PiecewisePolynomial own = randomPiecewise(&rng, 0.0, 3, 1.0);
+    const PiecewisePolynomial other = randomPiecewise(&rng, 0.0, 3, 1.0);
+    const Vec3 he = Vec3::Constant(0.15), ho = Vec3::Constant(0.2 + 0.2 * std::abs(u(rng)));
+    OtherTrajectory o;
+    o.kind = trial % 2 ? OtherTrajectory::Kind::kAgent : OtherTrajectory::Kind::kDynamicObstacle;
+    o.trajectory = other;
+    o.half_extent = ho;
+    const double t1 = 2.0;
+    const Vec3 gap = Vec3::Constant(0.02);
+    if (denseFirstOverlap(own, he + gap, other, ho, 0.0, t1) <
+        std::numeric_limits<double>::infinity()) {
+      continue;  // not 2 cm apart throughout
+    }
+    ++apart;
+    // Within the inflation of the grid somewhere: the unrefined test would have flagged it.
+    if (denseFirstOverlap(own, he + Vec3::Constant(0.1), other, ho, 0.0, t1) <
+        std::numeric_limits<double>::infinity()) {
+      ++near;
+    }
+    const SampledWorld w({o}, {}, 0.0, t1, 0.05);
+    const SampledWorld::Hit h = w.firstHit(own, he, Workspace::unbounded());
+    EXPECT_EQ(o.kind == OtherTrajectory::Kind::kAgent ? h.agent : h.obstacle,
+              std::numeric_limits<double>::infinity())
+        << "trial " << trial;
+  }
+  EXPECT_GT(apart, 50);
+  EXPECT_GT(near, 20);
+}
+
 TEST(Escape, StaticBoxesAndTheWorkspaceAreChecked) {
   const PiecewisePolynomial down = lineTrajectory(Vec3(0, 0, 1), 0.0, Vec3(0, 0, -1), 2.0);
   Workspace floor;

@@ -74,6 +74,7 @@ SampledWorld::SampledWorld(const std::vector<OtherTrajectory>& others,
     } else {
       ob.at.resize(3, samples_);
       ob.speed.resize(3, samples_);
+      ob.trajectory = o.trajectory;
       for (int s = 0; s < samples_; ++s) {
         const double t = t0_ + s * step_;
         ob.at.col(s) = o.trajectory.position(t);
@@ -94,6 +95,24 @@ SampledWorld::SampledWorld(const std::vector<OtherTrajectory>& others,
     ob.at = b.center;
     objects_.push_back(std::move(ob));
   }
+}
+
+double SampledWorld::refine(const PiecewisePolynomial& traj, const Vec3& he, const Object& ob,
+                            double a, double b, int depth) {
+  const double m = 0.5 * (a + b), w = 0.5 * (b - a);
+  const bool moves = ob.trajectory.numSegments() > 0;
+  const Vec3 growth = (maxAxisSpeed(traj, a, b) +
+                       (moves ? maxAxisSpeed(ob.trajectory, a, b) : Vec3(Vec3::Zero()))) * w;
+  const Vec3 size = he + ob.half_extent;
+  const Vec3 d = (traj.position(m) - (moves ? ob.trajectory.position(m) : Vec3(ob.at.col(0))))
+                     .cwiseAbs();
+  if ((d.array() >= (size + growth).array()).any()) return kInf;  // clear over [a, b]
+  // Overlapping at m, or as close as the tolerance: a possible contact from a on.
+  if ((d.array() < size.array()).all() || growth.maxCoeff() <= kRefineTolerance || depth >= 16) {
+    return a;
+  }
+  const double left = refine(traj, he, ob, a, m, depth + 1);
+  return left < kInf ? left : refine(traj, he, ob, m, b, depth + 1);
 }
 
 SampledWorld::Hit SampledWorld::firstHit(const PiecewisePolynomial& traj, const Vec3& he,
@@ -128,8 +147,12 @@ SampledWorld::Hit SampledWorld::firstHit(const PiecewisePolynomial& traj, const 
       if (t >= *first) break;  // an earlier hit of this kind is already known
       const Vec3 d = own.col(s) - ob.at.col(fixed ? 0 : s);
       if ((d.cwiseAbs().array() < reach.array()).all()) {
-        *first = t;
-        break;
+        const double t_end = std::min(t1_, t0_ + (s + 0.5) * step_);
+        const double at = t_end > t ? refine(traj, he, ob, t, t_end, 0) : t;
+        if (at < kInf) {
+          *first = at;
+          break;
+        }
       }
     }
   }

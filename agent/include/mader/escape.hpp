@@ -27,7 +27,12 @@ Vec3 maxAxisAcceleration(const PiecewisePolynomial& traj);
 // either side of it (per axis, from exact speed bounds of both over that span, so an agent at
 // rest next to a pillar is not taken to touch it), so that a trajectory declared clear over the
 // grid does not overlap the object at any time in [t0, t1]; one that is not clear may still
-// have been. Trajectories are taken to be continuous (every flown or predicted one is): the
+// have been. A sample whose inflated boxes meet is looked at closer before it counts: its span
+// is halved, each half tested the same way with its own (smaller) inflation, until a half is
+// clear, the boxes overlap at a half's midpoint, or the inflation is below `kRefineTolerance`
+// on every axis; so two boxes that stay that far apart are declared clear, while the inflation
+// of the grid (at 5 m/s against 4.5 m/s and a 0.02 s step, 9.5 cm) would have declared them
+// touching. Trajectories are taken to be continuous (every flown or predicted one is): the
 // speed bounds say nothing of a jump between pieces.
 class SampledWorld {
  public:
@@ -45,6 +50,10 @@ class SampledWorld {
   // +inf when clear throughout. `workspace`: the box the agent's box must stay in.
   Hit firstHit(const PiecewisePolynomial& traj, const Vec3& he, const Workspace& workspace) const;
 
+  // m: how far apart two boxes may be and still be declared possibly touching (the inflation
+  // at which a sample's span is no longer halved).
+  static constexpr double kRefineTolerance = 1e-3;
+
   double t0() const { return t0_; }
   double t1() const { return t1_; }
   double step() const { return step_; }
@@ -59,7 +68,12 @@ class SampledWorld {
     Vec3 half_extent;
     Points3 speed;  // per-axis speed bounds over each sample's span (one column when still)
     Points3 at;     // positions at the samples (one column when it does not move)
+    PiecewisePolynomial trajectory;  // for a closer look (empty when it does not move)
   };
+  // The first time in [a, b] at which the box `he` on `traj` may touch `ob` (the start of the
+  // first part of the span not shown clear), +inf when the whole span is shown clear.
+  static double refine(const PiecewisePolynomial& traj, const Vec3& he, const Object& ob,
+                       double a, double b, int depth);
   double t0_, t1_, step_;
   int samples_;
   double prediction_end_ = std::numeric_limits<double>::infinity();
