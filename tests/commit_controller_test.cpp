@@ -672,8 +672,9 @@ TEST_F(ControllerFixture, NoEscapeWithoutAThreat) {
   EXPECT_EQ(committedBy0().size(), 1u);
 }
 
-// The terminal hold: the configured 1.5 s until iterations have been measured, then the safe
-// window once that is shorter; exactly the configured value when the configuration sets it.
+// The terminal hold: the time the next plan takes to commit at the earliest (two expected
+// iterations and δt_min, δt_max the expected one until iterations have been measured), at
+// most the configured 1.5 s; exactly the configured value when the configuration sets it.
 TEST_F(ControllerFixture, TheTerminalHoldFollowsTheSafeWindowUnlessConfigured) {
   for (bool configured : {false, true}) {
     make(false);
@@ -688,13 +689,16 @@ TEST_F(ControllerFixture, TheTerminalHoldFollowsTheSafeWindowUnlessConfigured) {
       if (first < 0) first = last_request.terminal_hold_s;
       clock.set(std::max(it.next, clock.now()));
     }
-    EXPECT_DOUBLE_EQ(first, 1.5) << "the first iteration has no measured ones before it";
+    // The first iteration has no measured ones before it: δt_max is the expected iteration.
+    EXPECT_DOUBLE_EQ(first, configured ? 1.5
+                                       : std::min(1.5, 2.0 * a0.c.delta_t_max + a0.c.delta_t_min))
+        << "configured " << configured;
     if (configured) {
       EXPECT_DOUBLE_EQ(last_request.terminal_hold_s, 1.5);
     } else {
-      // Fast iterations: the window is 2 x 0.08 + 0.08 + 0.5 s.
-      EXPECT_LT(last_request.terminal_hold_s, 1.0);
-      EXPECT_DOUBLE_EQ(last_request.terminal_hold_s, std::min(1.5, ctl->safeWindow()));
+      // Fast iterations: the window is 2 x 0.08 + 0.08 + 0.5 s, the hold that less its margin.
+      EXPECT_LT(last_request.terminal_hold_s, 0.5);
+      EXPECT_DOUBLE_EQ(last_request.terminal_hold_s, std::min(1.5, ctl->safeWindow() - 0.5));
     }
   }
 }

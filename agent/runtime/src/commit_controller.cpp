@@ -71,13 +71,17 @@ double CommitController::urgentWindow() const {
 }
 
 double CommitController::terminalHold() const {
-  // Configured: as configured. Else as long as the next plan may take to commit (the safe
-  // window), at most the configured value: beyond that, the escape looks after the rest point.
+  // Configured: as configured. Else as long as the next plan takes to commit, at the earliest
+  // (the next iteration and δt_min), at most the configured value: beyond that, the escape
+  // looks after the rest point.
   // Robust mode keeps its hold: commits there wait for acknowledgements, and an emergency
   // commit (without them) follows an obstacle's threat, so a shorter hold means more commits
   // that peers across a partition never see (an agent met another in the partition run).
+  // The margin of the safe window is left out: iteration times that vary more than the last
+  // ones show are the threat watch's to cover, which escapes when a hit on the rest comes
+  // within its urgent window whatever the planner does (docs/safety.md, "The terminal hold").
   if (c_.hold_configured || c_.robust) return c_.planner.terminal_hold_s;
-  return std::min(c_.planner.terminal_hold_s, safeWindow());
+  return std::min(c_.planner.terminal_hold_s, safeWindow() - kWindowMargin);
 }
 
 double CommitController::threatHit(const PiecewisePolynomial& traj, double t0) {
