@@ -59,12 +59,15 @@ declare -A t3=(
   [minvo250]="8.1 ± 3.45 | 27.78 ± 3.83"
 )
 declare -A vx=([minvo]="4.15" [bernstein]="3.23" [bspline]="2.79")
+# The corridor cells fly each basis with the agent's 4 intervals (MADER's num_pol) and, as
+# corridorN-BASIS6, with 6 (docs/paper.md, "Six intervals"); both beside the paper's row.
 cells=()
 for n in 50 100 150 200 250; do
   for b in "${bases[@]}"; do
     v="-"
     ((n == 100)) && v="${vx[$b]}"
     cells+=("corridor$n-$b;corridor;$paper_dir/paper_corridor$n.yaml;1;$b;${t3[$b$n]} | $v")
+    cells+=("corridor$n-${b}6;corridor;$paper_dir/paper_corridor$n.yaml;1;${b}6;${t3[$b$n]} | $v")
   done
 done
 # Fig. 14/15: stops per agent (Sec. VI-B). The circle figures are two in the text (0.188 and 1.5,
@@ -172,6 +175,7 @@ out_arg="$out"  # as given, for the commands in the document
 out="$(cd "$out" && pwd)"
 for b in "${bases[@]}"; do
   printf 'basis: %s\nradius: 4\n' "$b" > "$out/config/$b.yaml"
+  printf 'basis: %s\nradius: 4\nnum_pol: 6\n' "$b" > "$out/config/${b}6.yaml"
 done
 
 
