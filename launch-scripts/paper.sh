@@ -358,5 +358,7 @@ exit 0
 # a_max (20, 20, 9.6) m/s², planning sphere r = 4 m, 50–250 obstacles), the forest of the
 # multi-agent figures (Fig. 14: 25 pillars and 25 moving boxes; Fig. 15: 18 and 52), the square of
 # Table IV (square8.yaml: 8 agents, no obstacles), and demo.yaml. The bases of Table III are the
-# agent setting `basis` (with `radius: 4`), through `swap.sh --config`.
+# agent setting `basis` (with `radius: 4`), through `swap.sh --config`; a cell whose name ends in
+# 6 (`corridor100-minvo6`) also sets `num_pol: 6`, six intervals per plan instead of the agent's
+# (and MADER's) four ("Six intervals in the corridor", below).
 #DOC-END
