@@ -63,23 +63,41 @@ TEST(Escape, AxisBoundsMatchDenseSampling) {
   }
 }
 
+// A random own trajectory (a box of half-extent 0.15) and a random other object, an agent on
+// odd trials and a dynamic obstacle on even ones.
+struct RandomPair {
+  PiecewisePolynomial own;
+  Vec3 he = Vec3::Constant(0.15);
+  OtherTrajectory other;
+};
+
+RandomPair randomPair(std::mt19937_64* rng, int trial) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  RandomPair p;
+  p.own = randomPiecewise(rng, 0.0, 3, 1.0);
+  p.other.trajectory = randomPiecewise(rng, 0.0, 3, 1.0);
+  p.other.half_extent = Vec3::Constant(0.2 + 0.2 * std::abs(u(*rng)));
+  p.other.kind = trial % 2 ? OtherTrajectory::Kind::kAgent : OtherTrajectory::Kind::kDynamicObstacle;
+  return p;
+}
+
+// The first hit `firstHit` reports for the other object of a pair, over [0, t1], by the coarse
+// step 0.05 s (the margins, and the closer look, must cover it).
+double sampledFirstHit(const RandomPair& p, double t1) {
+  const SampledWorld w({p.other}, {}, 0.0, t1, 0.05);
+  const SampledWorld::Hit h = w.firstHit(p.own, p.he, Workspace::unbounded());
+  return p.other.kind == OtherTrajectory::Kind::kAgent ? h.agent : h.obstacle;
+}
+
 TEST(Escape, SampledWorldNeverCallsATouchingPairClear) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   int clear = 0, hit = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    PiecewisePolynomial own = randomPiecewise(&rng, 0.0, 3, 1.0);
-    PiecewisePolynomial other = randomPiecewise(&rng, 0.0, 3, 1.0);
-    const Vec3 he = Vec3::Constant(0.15), ho = Vec3::Constant(0.2 + 0.2 * std::abs(u(rng)));
-    OtherTrajectory o;
-    o.kind = trial % 2 ? OtherTrajectory::Kind::kAgent : OtherTrajectory::Kind::kDynamicObstacle;
-    o.trajectory = other;
-    o.half_extent = ho;
+    const RandomPair p = randomPair(&rng, trial);
     const double t1 = 2.0;
-    const SampledWorld w({o}, {}, 0.0, t1, 0.05);  // a coarse step: the margins must cover it
-    const SampledWorld::Hit h = w.firstHit(own, he, Workspace::unbounded());
-    const double first = o.kind == OtherTrajectory::Kind::kAgent ? h.agent : h.obstacle;
-    const double dense = denseFirstOverlap(own, he, other, ho, 0.0, t1);
+    const double first = sampledFirstHit(p, t1);
+    const double dense =
+        denseFirstOverlap(p.own, p.he, p.other.trajectory, p.other.half_extent, 0.0, t1);
     if (dense < std::numeric_limits<double>::infinity()) {
       ++hit;
       // A hit is reported no later than the true first contact (to within one step).
@@ -98,33 +116,21 @@ TEST(Escape, SampledWorldNeverCallsATouchingPairClear) {
 // several cm here) would have called many of them touching.
 TEST(Escape, SampledWorldCallsAPairThatStaysApartClear) {
   std::mt19937_64 rng(12);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   int near = 0, apart = 0;
   for (int trial = 0; trial < 600; ++trial) {
-    const PiecewisePolynomial own = randomPiecewise(&rng, 0.0, 3, 1.0);
-    const PiecewisePolynomial other = randomPiecewise(&rng, 0.0, 3, 1.0);
-    const Vec3 he = Vec3::Constant(0.15), ho = Vec3::Constant(0.2 + 0.2 * std::abs(u(rng)));
-    OtherTrajectory o;
-    o.kind = trial % 2 ? OtherTrajectory::Kind::kAgent : OtherTrajectory::Kind::kDynamicObstacle;
-    o.trajectory = other;
-    o.half_extent = ho;
+    const RandomPair p = randomPair(&rng, trial);
     const double t1 = 2.0;
-    const Vec3 gap = Vec3::Constant(0.02);
-    if (denseFirstOverlap(own, he + gap, other, ho, 0.0, t1) <
-        std::numeric_limits<double>::infinity()) {
-      continue;  // not 2 cm apart throughout
-    }
+    // The first time the own box, grown by `grow`, overlaps the other's (dense sampling).
+    auto dense = [&](double grow) {
+      return denseFirstOverlap(p.own, p.he + Vec3::Constant(grow), p.other.trajectory,
+                               p.other.half_extent, 0.0, t1);
+    };
+    const double kInf = std::numeric_limits<double>::infinity();
+    if (dense(0.02) < kInf) continue;  // not 2 cm apart throughout
     ++apart;
     // Within the inflation of the grid somewhere: the unrefined test would have flagged it.
-    if (denseFirstOverlap(own, he + Vec3::Constant(0.1), other, ho, 0.0, t1) <
-        std::numeric_limits<double>::infinity()) {
-      ++near;
-    }
-    const SampledWorld w({o}, {}, 0.0, t1, 0.05);
-    const SampledWorld::Hit h = w.firstHit(own, he, Workspace::unbounded());
-    EXPECT_EQ(o.kind == OtherTrajectory::Kind::kAgent ? h.agent : h.obstacle,
-              std::numeric_limits<double>::infinity())
-        << "trial " << trial;
+    if (dense(0.1) < kInf) ++near;
+    EXPECT_EQ(sampledFirstHit(p, t1), kInf) << "trial " << trial;
   }
   EXPECT_GT(apart, 50);
   EXPECT_GT(near, 20);
