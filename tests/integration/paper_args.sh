@@ -13,19 +13,22 @@ mkdir -p "$dir"
 fails=0
 fail() { echo "paper_args.sh: FAILED: $*" >&2; fails=$((fails + 1)); }
 
-# --list: 15 corridor cells, 6 forest swaps, square8 and demo-seeds.
+# --list: 30 corridor cells (15 with four intervals, 15 with six), 6 forest swaps, square8 and
+# demo-seeds.
 list="$(bash "$paper" --list)" || fail "--list exited $?"
-[[ "$(wc -l <<<"$list")" == 23 ]] || fail "--list has $(wc -l <<<"$list") cells"
+[[ "$(wc -l <<<"$list")" == 38 ]] || fail "--list has $(wc -l <<<"$list") cells"
 for c in corridor50-minvo corridor250-bspline corridor150-bernstein circle8 sphere32 square8 demo-seeds; do
   grep -q "^$c: swap.sh --scenario " <<<"$list" || fail "--list lacks $c"
 done
 grep -q "^corridor100-bernstein: .*paper_corridor100.yaml --seed {seed} --config .*/config/bernstein.yaml" <<<"$list" ||
   fail "corridor100-bernstein: $(grep corridor100-bernstein <<<"$list")"
+grep -q "^corridor100-bernstein6: .*paper_corridor100.yaml --seed {seed} --config .*/config/bernstein6.yaml" <<<"$list" ||
+  fail "corridor100-bernstein6: $(grep corridor100-bernstein6 <<<"$list")"
 grep -q "^square8: swap.sh --scenario launch-scripts/scenarios/square8.yaml$" <<<"$list" || fail "square8: $(grep square8 <<<"$list")"
 # Missing scenario files are flagged; present ones are not.
 mkdir -p "$dir/worlds"
 list="$(bash "$paper" --list --scenario-dir "$dir/worlds")"
-[[ "$(grep -c "(missing: " <<<"$list")" == 21 ]] || fail "missing flags: $(grep -c "(missing: " <<<"$list")"
+[[ "$(grep -c "(missing: " <<<"$list")" == 36 ]] || fail "missing flags: $(grep -c "(missing: " <<<"$list")"
 : > "$dir/worlds/paper_sphere8.yaml"
 list="$(bash "$paper" --list --scenario-dir "$dir/worlds")"
 grep -q "^sphere8: .*missing" <<<"$list" && fail "sphere8 is there but flagged"
