@@ -59,12 +59,13 @@ double CommitController::expectedIteration() const {
   return std::max(c_.delta_t_min, quantile(durations_, 0.9));
 }
 
-double CommitController::safeWindow() const {
+double CommitController::nextCommit() const {
   // The next plan commits, at the earliest, once the next iteration has run; robust mode adds
   // its delay check and the wait for acknowledgements (the commit horizon).
-  return 2.0 * expectedIteration() + c_.delta_t_min + kWindowMargin +
-         (c_.robust ? horizon_.value() : 0.0);
+  return 2.0 * expectedIteration() + c_.delta_t_min + (c_.robust ? horizon_.value() : 0.0);
 }
+
+double CommitController::safeWindow() const { return nextCommit() + kWindowMargin; }
 
 double CommitController::urgentWindow() const {
   return std::max(0.05, 4.0 * escape_s_) + (c_.robust ? c_.delta_dc : 0.0) + kMoveAside;
@@ -81,7 +82,7 @@ double CommitController::terminalHold() const {
   // ones show are the threat watch's to cover, which escapes when a hit on the rest comes
   // within its urgent window whatever the planner does (docs/safety.md, "The terminal hold").
   if (c_.hold_configured || c_.robust) return c_.planner.terminal_hold_s;
-  return std::min(c_.planner.terminal_hold_s, safeWindow() - kWindowMargin);
+  return std::min(c_.planner.terminal_hold_s, nextCommit());
 }
 
 double CommitController::threatHit(const PiecewisePolynomial& traj, double t0) {

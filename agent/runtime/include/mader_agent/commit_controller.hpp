@@ -79,10 +79,13 @@ class CommitController {
   // how far ahead the committed trajectory must be clear of the obstacles when a plan did not
   // commit (docs/safety.md).
   double expectedIteration() const;
+  // s: the earliest the next plan can commit (two expected iterations and δt_min, and in robust
+  // mode the commit horizon); the safe window is that and a margin.
+  double nextCommit() const;
   double safeWindow() const;
   // s: how long the next plan's rest point is kept clear of the obstacles' predictions
-  // (docs/safety.md, "The terminal hold"): the safe window, at most the configured hold, in
-  // MADER mode; the configured hold in robust mode or when the configuration sets it.
+  // (docs/safety.md, "The terminal hold"): nextCommit(), at most the configured hold, in MADER
+  // mode; the configured hold in robust mode or when the configuration sets it.
   double terminalHold() const;
   long detours() const { return standoff_.detours(); }
   // The global guide: how often it was planned, and the last one.
