@@ -192,3 +192,10 @@ set_tests_properties(plots_integration PROPERTIES TIMEOUT 300)
 
 # The committed converged reference and failure dumps are read from the source tree.
 target_compile_definitions(bench_reference_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The launcher's unit tests (launcher/tests: the rate rule, the fault schedule, sweep files,
+# resume, aggregation), with the Python of the machine's Debian packages.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME launcher_unit
+         COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${PROJECT_SOURCE_DIR}/launcher/tests
+                 -t ${PROJECT_SOURCE_DIR}/launcher -v)
