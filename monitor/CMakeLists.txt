@@ -21,9 +21,6 @@ target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(mader_monitor_core PUBLIC mader_core mader_obstacle_models mader_scenario
                       nlohmann_json::nlohmann_json)
 
-add_executable(mader-summary node/summary_main.cpp)
-target_link_libraries(mader-summary PRIVATE mader_core nlohmann_json::nlohmann_json mader_cli)
-
 # mader-replay OUT/: OUT/run.jsonl to the self-contained page OUT/replay.html (docs/replay.md).
 add_executable(mader-replay node/replay_main.cpp)
 target_link_libraries(mader-replay PRIVATE mader_monitor_core mader_cli)

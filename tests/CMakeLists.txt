@@ -102,7 +102,6 @@ foreach(spec
     "mader-obstacles|--rate"
     "mader-scenario"
     "mader-monitor|--timeout"
-    "mader-summary"
     "mader-replay|--step"
     "mader-plots|--step"
     "mader-bench|--problems")
@@ -130,13 +129,6 @@ foreach(world ${MADER_PAPER_WORLDS})
   set_tests_properties(check_${name} PROPERTIES TIMEOUT 60)
 endforeach()
 
-# mader-summary --paper: the rows of the paper's figures from hand-written report.json files
-# (known means, sample sds, minima, runs without a report), its header and its errors.
-add_test(NAME summary_paper
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/summary_paper.sh
-                 $<TARGET_FILE:mader-summary> ${CMAKE_BINARY_DIR}/summary_paper)
-set_tests_properties(summary_paper PROPERTIES TIMEOUT 60)
-
 # swap.sh --scenario FILE --seed S: the run's copy of the scenario (launch-scripts/seed-scenario.sh)
 # has the seed, the original's agents and the seed's own obstacles (mader-scenario --obstacles).
 add_test(NAME scenario_seed
@@ -144,20 +136,11 @@ add_test(NAME scenario_seed
                  $<TARGET_FILE:mader-scenario> ${CMAKE_BINARY_DIR}/scenario_seed)
 set_tests_properties(scenario_seed PROPERTIES TIMEOUT 60)
 
-# paper.sh without a swap: --list, the argument errors, and a resumed cell (every run has a
-# report: nothing runs, the row and docs/paper.md come from the reports).
-add_test(NAME paper_args
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/paper_args.sh ${CMAKE_BINARY_DIR}/paper_args)
-set_tests_properties(paper_args PROPERTIES TIMEOUT 180)
-
-# chaos.sh without a swap: --list is deterministic for a seed, 1000 draws stay within the
-# sweep's bounds, bad arguments exit 2 with a message, and a resumed sweep runs nothing and
-# writes docs/chaos.md's table from hand-written reports (dead-agent collisions apart); the
-# monitor refuses a kill and restart schedule that cannot be.
-add_test(NAME chaos_args
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/chaos_args.sh ${CMAKE_BINARY_DIR}/chaos_args
-                 $<TARGET_FILE:mader-monitor>)
-set_tests_properties(chaos_args PROPERTIES TIMEOUT 120)
+# mader-monitor refuses a kill and restart schedule that cannot be (exit 2, nothing written).
+add_test(NAME monitor_schedule
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/monitor_schedule.sh
+                 $<TARGET_FILE:mader-monitor> ${CMAKE_BINARY_DIR}/monitor_schedule)
+set_tests_properties(monitor_schedule PROPERTIES TIMEOUT 60)
 
 # swap.sh gives each run a DDS domain no other running run holds (a lock per domain).
 add_test(NAME domain_lock

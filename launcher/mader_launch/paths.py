@@ -13,7 +13,6 @@ _PROGRAM_DIRS = {
     "mader-bench": "bench",
     "mader-hostile": "broker-free", "mader-netq": "broker-free", "mader-rtt": "broker-free",
     "mader-monitor": "monitor", "mader-plots": "monitor", "mader-replay": "monitor",
-    "mader-summary": "monitor",
     "mader-obstacles": "obstacles",
     "mader-scenario": "scenario",
 }

@@ -315,10 +315,15 @@ def _main(args, say):
         _plots(sweep, out, say)
     dest = os.path.abspath(args.results or paths.RESULTS)
     md, js = writer.write(plan, dest, command_line(args, path), say)
-    say(f"wrote {os.path.relpath(md)} and {os.path.relpath(js)}")
+    say(f"wrote {_shown(md)} and {_shown(js)}")
     if failed:
         say(f"mader sweep: {failed} runs left no report (run again to retry them)")
     return 1 if failed else 0
+
+
+def _shown(path):
+    rel = os.path.relpath(path)
+    return path if rel.startswith("..") else rel
 
 
 def command_line(args, path):
