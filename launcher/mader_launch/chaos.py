@@ -140,14 +140,17 @@ class Generator:
         return a
 
     def cells(self, seed, runs):
-        """The sweep's cells as (name, swap flags, needs): mix1..mixK, then their worlds."""
-        mixes, worlds = [], {}
+        """The sweep's cells as (name, swap flags, needs): mix1..mixK, each after its world
+        when that world is new (the order they run in)."""
+        out, worlds = [], set()
         for k in range(1, runs + 1):
             m = self.draw(seed, k)
             w = world_cell(m)
-            worlds.setdefault(w, self.world_args(m))
-            mixes.append((f"mix{k}", self.swap_args(m), [w]))
-        return mixes + [(w, a, []) for w, a in worlds.items()]
+            if w not in worlds:
+                worlds.add(w)
+                out.append((w, self.world_args(m), []))
+            out.append((f"mix{k}", self.swap_args(m), [w]))
+        return out
 
 
 class Draws:

@@ -340,8 +340,12 @@ def command_line(args, path):
 
 
 def _plots(sweep, out, say):
-    """The sweep's figures: launch-scripts/plots.sh FLAGS OUT (docs/plots.md)."""
+    """The sweep's figures: launch-scripts/plots.sh FLAGS OUT (docs/plots.md), when OUT has
+    files that match the file's pattern (runs of the cells the figures are of)."""
+    import glob
+    if not glob.glob(os.path.join(out, sweep.plots["when"])):
+        return
     rc = subprocess.run(["bash", os.path.join(paths.ROOT, "launch-scripts", "plots.sh"),
-                         *sweep.plots, out], stdout=sys.stderr).returncode
+                         *sweep.plots["flags"], out], stdout=sys.stderr).returncode
     if rc:
         say(f"mader sweep: the figures failed (plots.sh exit {rc})")

@@ -210,7 +210,12 @@ def parse(path, data):
     if trees not in (["this"], ["other", "this"]):
         _fail(path, "trees", "must be [this] or [other, this] (two checkouts, --other DIR)")
     if "plots" in data:
-        d["plots"] = _words(path, "plots", data["plots"])
+        pl = data["plots"]
+        if not isinstance(pl, dict) or set(pl) - {"flags", "when"} or "flags" not in pl:
+            _fail(path, "plots", "must be a mapping with flags (launch-scripts/plots.sh's) and "
+                  "when (a pattern of files in OUT)")
+        d["plots"] = {"flags": _words(path, "plots.flags", pl["flags"]),
+                      "when": _string(path, "plots.when", pl.get("when", "*"))}
     has_tables = "tables" in data
     has_cells = "cells" in data or "columns" in data
     has_gen = "generator" in data

@@ -17,7 +17,7 @@ notes: |
   Anchors (RMADER, 10 agents, 10 m circle, delays 0-300 ms): 100% collision-free trajectories
   for RMADER against 77-97% for MADER and 38-53% for EGO-Swarm.
 # The collision-free runs against delay per mode, OUT/plots/faults_delay.png (docs/plots.md).
-plots: --faults
+plots: {flags: --faults, when: "delay*-*/run*/report.json"}
 vars:
   base: --agents 10 --formation circle --radius 10 --seed {run} --timeout 60 --rate 1
   clock: >-

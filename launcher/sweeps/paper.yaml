@@ -17,7 +17,7 @@ about: |
   are over the runs in which every agent reached its goal; `starved runs` counts the runs whose
   agents did not get the CPU they needed (docs/runtime.md, "Compute share").
 # The corridor's speed profile, OUT/plots/corridor_speed_<cell>.png (docs/plots.md).
-plots: --corridor
+plots: {flags: --corridor, when: "corridor*-*/run*/run.jsonl"}
 files:
   config/minvo.yaml: "basis: minvo\nradius: 4\n"
   config/minvo6.yaml: "basis: minvo\nradius: 4\nnum_pol: 6\n"

@@ -71,6 +71,8 @@ class ParseTest(unittest.TestCase):
                          "cells[0].name")
         self.assertError("sweep: x\ncolumns: swap\ncells: []\n", "cells.cells: must be a non-empty")
         self.assertError("sweep: x\n", "tables: give exactly one of")
+        self.assertError("sweep: x\nplots: --faults\ncolumns: swap\ncells: [{name: a, args: x}]\n",
+                         "plots: must be a mapping")
         self.assertError("sweep: x\ntables:\n  - columns: swap\n    extra_columns: [p]\n"
                          "    cells: [{name: a, args: x}]\n",
                          "tables[0].cells[0] (a).extra: must be a list of 1")
@@ -135,13 +137,16 @@ class CommittedSweepsTest(unittest.TestCase):
     def test_chaos_cells(self):
         _, cells = self.cells("chaos", runs=20, seed=7)
         names = [c.name for c in cells]
-        self.assertEqual(names[:20], [f"mix{k}" for k in range(1, 21)])
-        self.assertTrue(all(n.startswith("world-w") for n in names[20:]))
+        mixes = [n for n in names if n.startswith("mix")]
+        worlds = [n for n in names if n.startswith("world-w")]
+        self.assertEqual(mixes, [f"mix{k}" for k in range(1, 21)])
+        self.assertEqual(len(mixes) + len(worlds), len(names))
         self.assertEqual(len(set(names)), len(names))
-        for c in cells[:20]:
+        for c in cells:
             self.assertEqual(c.runs, 1)
-            self.assertEqual(len(c.needs), 1)
-            self.assertIn(c.needs[0], names[20:])
+            if c.name.startswith("mix"):  # after its world
+                self.assertEqual(len(c.needs), 1)
+                self.assertLess(names.index(c.needs[0]), names.index(c.name))
 
 
 class FakePlan:
@@ -165,9 +170,9 @@ class SelectTest(unittest.TestCase):
         self.assertIn("no cell 'nope' in faults", str(cm.exception))
         chaos = self.plan("chaos", runs=5)
         names = [c.name for c in chaos.select("mix4,mix2")]
-        self.assertEqual(names[:2], ["mix2", "mix4"])
+        self.assertEqual([n for n in names if n.startswith("mix")], ["mix2", "mix4"])
         want_worlds = sorted({c.needs[0] for c in chaos.cells if c.name in ("mix2", "mix4")})
-        self.assertEqual(sorted(names[2:]), want_worlds)
+        self.assertEqual(sorted(n for n in names if n.startswith("world-")), want_worlds)
 
     def test_jobs_and_their_folders(self):
         p = self.plan("safety", runs=2)
