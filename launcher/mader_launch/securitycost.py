@@ -70,7 +70,11 @@ def run_rtt(flags, out_dir, log_path):
         except BlockingIOError:
             log.write(f"domain {DOMAIN} is in use by another round-trip run\n")
             return 2
-        sec = [] if protection == "plain" else ["--security", credentials(protection, log)]
+        try:
+            sec = [] if protection == "plain" else ["--security", credentials(protection, log)]
+        except (subprocess.CalledProcessError, RuntimeError, OSError) as e:
+            log.write(f"no credentials for {protection}: {e}\n")
+            return 1
         common = ["--domain", str(DOMAIN), *sec]
         pong = subprocess.Popen([rtt, "--role", "pong", *common], stdout=log,
                                 stderr=subprocess.STDOUT, env=env)
