@@ -94,9 +94,15 @@ def _commands(plan):
     f = plan.sweep.path if rel.startswith("..") else rel
     lines = []
     for c in plan.cells:
-        if any(done_runs(plan, c, t)[0] for t in plan.trees):
-            lines.append(f"launcher/mader sweep {f} --out {out} --only {c.name}   "
-                         f"# {c.program}: {' '.join(c.args)}")
+        if not any(done_runs(plan, c, t)[0] for t in plan.trees):
+            continue
+        flags = f" --runs {plan.runs}" if plan.sweep.generator is not None else ""
+        if plan.sweep.generator is not None or any("{seed}" in a for a in c.args):
+            flags += f" --seed {plan.seed}"  # the cells and flags depend on it
+        if plan.other:
+            flags += f" --other {plan.other}"
+        lines.append(f"launcher/mader sweep {f}{flags} --out {out} --only {c.name}   "
+                     f"# {c.program}: {' '.join(c.args)}")
     return lines
 
 

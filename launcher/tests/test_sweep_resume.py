@@ -211,7 +211,9 @@ class SweepCommandTest(unittest.TestCase):
             md = f.read()
         self.assertIn("| a | 2 | 2 | 100.0 | 2 | 11.50 | 1.50 | 0.0 | 0.0 | 0.0 | 0 | 1.100 |", md)
         self.assertIn(js["commit"], md)
-        self.assertIn(f"--only b   # swap: --agents 2 --seed {{seed}} --mode robust", md)
+        self.assertIn(f"--seed 1 --out {self.out} --only b   # swap: --agents 2 --seed {{seed}} "
+                      "--mode robust", md)
+        self.assertIn(f"tiny.yaml --out {self.out} --only a   # swap: --agents 2 --seed {{run}}", md)
         # A run not done (its report gone) is counted apart.
         os.remove(os.path.join(self.out, "a", "run2", "report.json"))
         rc, _, _ = self.mader(self.file, "--out", self.out, "--results", self.results,
