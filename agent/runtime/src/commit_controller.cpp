@@ -154,59 +154,83 @@ long CommitController::snapshot(const PiecewisePolynomial& committed, double t_a
   return c0;
 }
 
-double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc,
-                                double w0, double cpu0, const Vec3& g, IterationStats* st,
-                                const EscapeBar* bar) {
-  const Vec3& he = c_.planner.half_extent;
-  const double gamma = c_.planner.gamma;
-  const double t_a = plan.startTime();
-  const Vec3 plan_start = plan.position(t_a);
-  const Vec3 plan_end = plan.position(plan.endTime());
+namespace {
+
+// The trajectories of `v` but the dynamic obstacles'.
+std::vector<StoredTrajectory> withoutObstacles(std::vector<StoredTrajectory> v) {
+  v.erase(std::remove_if(v.begin(), v.end(),
+                         [](const StoredTrajectory& s) {
+                           return s.kind == OtherTrajectory::Kind::kDynamicObstacle;
+                         }),
+          v.end());
+  return v;
+}
+
+std::vector<StoredTrajectory> everything(std::vector<StoredTrajectory> v) { return v; }
+
+}  // namespace
+
+double CommitController::commit(const Attempt& a, IterationStats* st) {
+  return c_.robust ? commitRobust(a, st) : commitMader(a, st);
+}
+
+bool CommitController::checkAndRecheckPlan(
+    const Attempt& a,
+    const std::function<std::vector<StoredTrajectory>(std::vector<StoredTrajectory>)>& relevant,
+    IterationStats* st, long* c_seen) {
   st->outcome = Outcome::kCommitted;
-  auto arrivals = [&] { return inbox_->lock().store().arrivals(); };
+  // Check everything stored since the snapshot against the new plan, then recheck.
+  const double wc = clock_->wallNow();
+  const CommitDecision d = checkAndRecheck(
+      a.c0, a.plan, c_.planner.half_extent, c_.planner.gamma, &check_lp_,
+      [&] {
+        *c_seen = inbox_->lock().store().arrivals();
+        return *c_seen;
+      },
+      [&](long c) { return relevant(inbox_->lock().store().arrivedSince(c)); });
+  st->check_ms = 1e3 * (clock_->wallNow() - wc);
+  if (d == CommitDecision::kCheckFailed) st->outcome = Outcome::kCheckFailed;
+  if (d == CommitDecision::kRecheckFailed) st->outcome = Outcome::kRecheckFailed;
+  return d == CommitDecision::kCommit;
+}
+
+bool CommitController::stillBetter(const Attempt& a) {
+  const double now = clock_->now();
+  return threatHit(joinAt(a.bar->committed, now, a.plan), now) >
+         std::min(threatHit(a.bar->committed, now), a.bar->horizon);
+}
+
+double CommitController::publication(const Attempt& a, bool* ok, IterationStats* st) {
+  const double t_pub = clock_->now();
+  st->cpu_ms = 1e3 * (clock_->cpuNow() - a.cpu0);  // read inside the wall span
+  st->total_ms = 1e3 * (clock_->wallNow() - a.w0);
+  if (*ok && t_pub + a.dc >= a.plan.startTime()) {
+    *ok = false;
+    st->outcome = Outcome::kOverBudget;
+  }
+  return t_pub;
+}
+
+void CommitController::commitAt(Inbox::Guard& lock, double t, const PiecewisePolynomial& plan,
+                                const Vec3& g) {
+  lock.setCommitted(joinAt(lock.committed(), t, plan));
+  lock.outbox().publish(lock.committed(), true, t, t);
+  standoff_.committed(t, plan.position(plan.startTime()), plan.position(plan.endTime()), g);
+  ++commits_made_;
+}
+
+double CommitController::commitMader(const Attempt& a, IterationStats* st) {
   // An escape is checked against the agents only: MADER's guarantee between agents must hold
   // for it as for any plan. Against the obstacles it is a best effort (it need not be clear,
   // only clear for longer than the committed trajectory), and the obstacles' refreshed
   // predictions arriving meanwhile would reject nearly every escape in a dense world; it is
   // held to still being the better one against the newest predictions instead (below).
-  // MADER mode only: in robust mode an escape that passes its delay check may be committed in
-  // an emergency, without the acknowledgements, and across a partition that let escapes
-  // through that an agent on the other side never saw (two agents met in a partition run).
-  const bool best_effort = bar != nullptr && !c_.robust;
-  auto relevant = [&](std::vector<StoredTrajectory> v) {
-    if (best_effort) {
-      v.erase(std::remove_if(v.begin(), v.end(),
-                             [](const StoredTrajectory& s) {
-                               return s.kind == OtherTrajectory::Kind::kDynamicObstacle;
-                             }),
-              v.end());
-    }
-    return v;
-  };
-  auto storedSince = [&](long c) { return relevant(inbox_->lock().store().arrivedSince(c)); };
-  // Whether the escape still stays clear longer than the committed trajectory, against what is
-  // held now (takes the inbox's lock: call without it).
-  auto stillBetter = [&] {
-    if (!best_effort) return true;
-    const double now = clock_->now();
-    return threatHit(joinAt(bar->committed, now, plan), now) >
-           std::min(threatHit(bar->committed, now), bar->horizon);
-  };
-  // Check everything stored since the snapshot against the new plan, then recheck.
-  const double wc = clock_->wallNow();
+  // (Robust mode checks an escape against everything: commitRobust.)
+  const bool best_effort = a.bar != nullptr;
+  const auto relevant = best_effort ? withoutObstacles : everything;
   long c_seen = 0;  // the counter the recheck compared against
-  const CommitDecision d = checkAndRecheck(
-      c0, plan, he, gamma, &check_lp_,
-      [&] {
-        c_seen = arrivals();
-        return c_seen;
-      },
-      storedSince);
-  st->check_ms = 1e3 * (clock_->wallNow() - wc);
-  bool ok = d == CommitDecision::kCommit;
-  if (d == CommitDecision::kCheckFailed) st->outcome = Outcome::kCheckFailed;
-  if (d == CommitDecision::kRecheckFailed) st->outcome = Outcome::kRecheckFailed;
-  if (ok && !c_.robust && !stillBetter()) {
+  bool ok = checkAndRecheckPlan(a, relevant, st, &c_seen);
+  if (ok && best_effort && !stillBetter(a)) {
     ok = false;
     st->outcome = Outcome::kRecheckFailed;
   }
@@ -219,98 +243,105 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
     ok = false;
     st->outcome = Outcome::kRecheckFailed;
   }
-  const double t_pub = clock_->now();
-  st->cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
-  st->total_ms = 1e3 * (clock_->wallNow() - w0);
-  if (ok && t_pub + dc >= t_a) {
+  const double t_pub = publication(a, &ok, st);
+  if (ok) commitAt(lock, t_pub, a.plan, a.goal);
+  return t_pub;
+}
+
+double CommitController::commitRobust(const Attempt& a, IterationStats* st) {
+  // An escape is checked against everything, as any plan: one that passes its delay check may
+  // be committed in an emergency, without the acknowledgements, and across a partition that
+  // let escapes through that an agent on the other side never saw (two agents met in a
+  // partition run).
+  long c_seen = 0;  // the counter the recheck compared against
+  bool ok = checkAndRecheckPlan(a, everything, st, &c_seen);
+  at(Phase::kChecked);
+  Inbox::Guard lock = inbox_->lock();
+  // Publishing happens under the receiver's lock: a trajectory that arrived between the
+  // recheck and here is caught as well (the window of the paper's recheck is closed).
+  if (ok && lock.store().arrivals() != c_seen) {
+    ok = false;
+    st->outcome = Outcome::kRecheckFailed;
+  }
+  const double t_pub = publication(a, &ok, st);
+  if (!ok) return t_pub;
+  // Publish the candidate, check it against everything that arrives for delta_DC and until
+  // every live peer has acknowledged it, and commit only then.
+  const uint64_t cand_seq =
+      lock.outbox().publish(joinAt(lock.committed(), t_pub, a.plan), false, t_pub, t_pub);
+  {
+    Inbox::Guard released = std::move(lock);  // the delay check runs without the lock
+  }
+  at(Phase::kPublished);
+  settleCandidate(a, cand_seq, t_pub, c_seen, st);
+  return t_pub;
+}
+
+void CommitController::settleCandidate(const Attempt& a, uint64_t cand_seq, double t_pub,
+                                       long c_seen, IterationStats* st) {
+  const PiecewisePolynomial& plan = a.plan;
+  const Vec3& he = c_.planner.half_extent;
+  const double gamma = c_.planner.gamma;
+  const double t_a = plan.startTime();
+  double t_acked = -1.0;  // when the last acknowledgement was in
+  auto ready = [&] {
+    if (!c_.acks) return true;
+    const bool all = inbox_->lock().acknowledged(cand_seq);
+    if (all && t_acked < 0) t_acked = clock_->now();
+    return all;
+  };
+  auto arrivals = [&] { return inbox_->lock().store().arrivals(); };
+  auto storedSince = [&](long c) { return inbox_->lock().store().arrivedSince(c); };
+  long c_last = c_seen;
+  // The commit must come before t_A, where the candidate leaves the committed path (a
+  // commit later than that is over budget, below).
+  const double t_deadline = std::max(t_a - 0.01, t_pub + c_.delta_dc);
+  const CommitDecision dd = delayCheck(
+      c_seen, plan, he, gamma, &check_lp_, t_pub + c_.delta_dc, t_deadline, ready,
+      [&] { return clock_->now(); }, [&](double s) { clock_->sleepFor(s); }, arrivals,
+      storedSince, &c_last);
+  // The wait can be long (the commit horizon grows while acknowledgements go missing), and
+  // the watch does not act meanwhile: a threat that came up during it counts as one from
+  // the start.
+  bool threat = a.threat;
+  if (dd == CommitDecision::kAckMissing && !threat) {
+    const double now = clock_->now();
+    const PiecewisePolynomial flying = inbox_->lock().committed();
+    threat = threatHit(flying, now) < now + safeWindow();
+  }
+  Inbox::Guard relock = inbox_->lock();
+  bool ok = true, emergency = false;
+  if (dd == CommitDecision::kAckMissing) {
+    if (ack_trace_) {
+      ack_trace_("t=" + std::to_string(clock_->now()) + " candidate seq " +
+                 std::to_string(cand_seq) + " published at " + std::to_string(t_pub) +
+                 ", deadline " + std::to_string(t_deadline) + ": missing\n" +
+                 relock.ackWaitReport(cand_seq));
+    }
+    horizon_.missed();
+    // Nothing in conflict arrived: with an obstacle about to hit, commit anyway.
+    emergency = threat && delayCheckTail(plan, he, gamma, &check_lp_,
+                                         relock.store().arrivedSince(c_last));
+    ok = emergency;
+    st->outcome = emergency ? Outcome::kEmergencyCommit : Outcome::kAckMissing;
+  } else if (dd != CommitDecision::kCommit ||
+             !delayCheckTail(plan, he, gamma, &check_lp_, relock.store().arrivedSince(c_last))) {
+    ok = false;
+    st->outcome = Outcome::kDelayCheckFailed;
+  }
+  const double t_c = clock_->now();
+  if (ok && t_c >= t_a) {
     ok = false;
     st->outcome = Outcome::kOverBudget;
   }
-  if (ok && !c_.robust) {
-    lock.setCommitted(joinAt(lock.committed(), t_pub, plan));
-    lock.outbox().publish(lock.committed(), true, t_pub, t_pub);
-    standoff_.committed(t_pub, plan_start, plan_end, g);
-    ++commits_made_;
-  } else if (ok) {
-    // Robust mode: publish the candidate, check it against everything that arrives for
-    // delta_DC and until every live peer has acknowledged it, and commit only then.
-    const uint64_t cand_seq =
-        lock.outbox().publish(joinAt(lock.committed(), t_pub, plan), false, t_pub, t_pub);
-    {
-      Inbox::Guard released = std::move(lock);  // the delay check runs without the lock
-    }
-    at(Phase::kPublished);
-    double t_acked = -1.0;  // when the last acknowledgement was in
-    auto ready = [&] {
-      if (!c_.acks) return true;
-      const bool all = inbox_->lock().acknowledged(cand_seq);
-      if (all && t_acked < 0) t_acked = clock_->now();
-      return all;
-    };
-    long c_last = c_seen;
-    // The commit must come before t_A, where the candidate leaves the committed path (a
-    // commit later than that is over budget, below).
-    const double t_deadline = std::max(t_a - 0.01, t_pub + c_.delta_dc);
-    const CommitDecision dd = delayCheck(
-        c_seen, plan, he, gamma, &check_lp_, t_pub + c_.delta_dc, t_deadline, ready,
-        [&] { return clock_->now(); }, [&](double s) { clock_->sleepFor(s); }, arrivals,
-        storedSince, &c_last);
-    const bool better = dd != CommitDecision::kCommit && dd != CommitDecision::kAckMissing
-                            ? true
-                            : stillBetter();
-    // The wait can be long (the commit horizon grows while acknowledgements go missing), and
-    // the watch does not act meanwhile: a threat that came up during it counts as one from
-    // the start.
-    if (dd == CommitDecision::kAckMissing && !threat) {
-      const double now = clock_->now();
-      const PiecewisePolynomial flying = inbox_->lock().committed();
-      threat = threatHit(flying, now) < now + safeWindow();
-    }
-    Inbox::Guard relock = inbox_->lock();
-    bool emergency = false;
-    if (dd == CommitDecision::kAckMissing) {
-      if (ack_trace_) {
-        ack_trace_("t=" + std::to_string(clock_->now()) + " candidate seq " +
-                   std::to_string(cand_seq) + " published at " + std::to_string(t_pub) +
-                   ", deadline " + std::to_string(t_deadline) + ": missing\n" +
-                   relock.ackWaitReport(cand_seq));
-      }
-      horizon_.missed();
-      // Nothing in conflict arrived: with an obstacle about to hit, commit anyway.
-      emergency = threat && better &&
-                  delayCheckTail(plan, he, gamma, &check_lp_,
-                                 relevant(relock.store().arrivedSince(c_last)));
-      ok = emergency;
-      st->outcome = emergency ? Outcome::kEmergencyCommit : Outcome::kAckMissing;
-    } else if (dd != CommitDecision::kCommit || !better ||
-               !delayCheckTail(plan, he, gamma, &check_lp_,
-                               relevant(relock.store().arrivedSince(c_last)))) {
-      ok = false;
-      st->outcome = Outcome::kDelayCheckFailed;
-    }
-    const double t_c = clock_->now();
-    if (ok && t_c >= t_a) {
-      ok = false;
-      st->outcome = Outcome::kOverBudget;
-    }
-    if (ok && emergency) ++emergencies_;
-    if (ok && c_.acks && !emergency) {
-      horizon_.committed(t_acked - t_pub);
-      ack_waits_.push_back(t_acked - t_pub);
-    }
-    if (!ok) relock.outbox().dropCandidate();
-    if (ok && !running_->load()) {
-      // Shutting down: nothing new is committed.
-      ok = false;
-    }
-    if (ok) {
-      relock.setCommitted(joinAt(relock.committed(), t_c, plan));
-      relock.outbox().publish(relock.committed(), true, t_c, t_c);
-      standoff_.committed(t_c, plan_start, plan_end, g);
-      ++commits_made_;
-    }
+  if (ok && emergency) ++emergencies_;
+  if (ok && c_.acks && !emergency) {
+    horizon_.committed(t_acked - t_pub);
+    ack_waits_.push_back(t_acked - t_pub);
   }
-  return t_pub;
+  if (!ok) relock.outbox().dropCandidate();
+  // Shutting down: nothing new is committed.
+  if (ok && running_->load()) commitAt(relock, t_c, plan, a.goal);
 }
 
 IterationStats CommitController::escape(double t1, const PiecewisePolynomial& committed,
@@ -360,8 +391,9 @@ IterationStats CommitController::escape(double t1, const PiecewisePolynomial& co
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
   } else {
     const EscapeBar bar{committed, res.horizon};
-    const double t_pub = commit(res.trajectory, c0, /*threat=*/true,
-                                c_.robust ? c_.delta_dc : 0.0, w0, cpu0, g, &st, &bar);
+    const double t_pub = commit(Attempt{res.trajectory, c0, /*threat=*/true,
+                                        c_.robust ? c_.delta_dc : 0.0, g, w0, cpu0, &bar},
+                                &st);
     escape_s_ = std::max(escape_s_, t_pub - t1);
     if (agent::committed(st.outcome)) {
       st.outcome = Outcome::kEscapeCommitted;
@@ -417,39 +449,56 @@ std::optional<IterationStats> CommitController::watch() {
   return e;
 }
 
+struct CommitController::Observed {
+  uint64_t commits = 0;  // commits_made_ when the iteration started
+  PiecewisePolynomial committed;
+  Vec3 goal = Vec3::Zero();
+  long arrivals = 0;
+  bool arrived = false;  // the committed plan ends on the goal, or the agent is at it
+  Vec3 span() const { return Vec3(committed.startTime(), committed.endTime(), 0.0); }
+};
+
+CommitController::Observed CommitController::observe(double t1) {
+  Observed o;
+  o.commits = commits_made_;
+  Inbox::Guard lock = inbox_->lock();
+  o.goal = lock.goal();
+  o.committed = lock.committed();
+  o.arrivals = lock.store().arrivals();
+  // Arrived: the committed plan ends on the goal; stop replanning, and once it is flown the
+  // agent is at its goal.
+  const bool arriving =
+      (o.committed.position(o.committed.endTime()) - o.goal).norm() < c_.goal_tolerance;
+  if (arriving && t1 >= o.committed.endTime()) lock.setStatus(Status::kGoal);
+  o.arrived = arriving || lock.status() == Status::kGoal;
+  return o;
+}
+
+double CommitController::threatAt(const Observed& o, double t1) {
+  // While nothing new has arrived and the committed trajectory is the same, the last idle
+  // iteration's answer stands.
+  const bool same = o.arrived && idle_arrivals_ == o.arrivals && idle_committed_ == o.span();
+  const double threat_at = !c_.escape ? kInf : same ? idle_hit_ : threatHit(o.committed, t1);
+  if (o.arrived) {
+    idle_arrivals_ = o.arrivals;
+    idle_committed_ = o.span();
+    idle_hit_ = threat_at;
+  }
+  return threat_at;
+}
+
 Iteration CommitController::step() {
   std::unique_lock<std::mutex> hold(mu_);
-  const uint64_t commits_before = commits_made_;
   Iteration it;
   double t1 = clock_->now();
-  PiecewisePolynomial committed;
-  Vec3 g;
-  bool arrived = false;
-  long arrivals = 0;
-  {
-    Inbox::Guard lock = inbox_->lock();
-    g = lock.goal();
-    committed = lock.committed();
-    arrivals = lock.store().arrivals();
-    // Arrived: the committed plan ends on the goal; stop replanning, and once it is flown the
-    // agent is at its goal.
-    const bool arriving = (committed.position(committed.endTime()) - g).norm() < c_.goal_tolerance;
-    if (arriving && t1 >= committed.endTime()) lock.setStatus(Status::kGoal);
-    arrived = arriving || lock.status() == Status::kGoal;
-  }
+  const Observed o = observe(t1);
   // Safety does not wait for the planner (docs/safety.md): when an obstacle's prediction meets
   // the committed trajectory sooner than a plan can be expected, escape first.
   // When it finds nothing better, the plan is tried all the same.
   // An agent on its way to its goal, or at it, rests until an obstacle's prediction comes
-  // within the safe window; then it plans and escapes like a flying agent. While nothing new
-  // has arrived and the committed trajectory is the same, the last answer stands.
-  const bool same = arrived && idle_arrivals_ == arrivals &&
-                    idle_committed_ == Vec3(committed.startTime(), committed.endTime(), 0.0);
-  const double threat_at = !c_.escape ? kInf : same ? idle_hit_ : threatHit(committed, t1);
-  if (arrived) {
-    idle_arrivals_ = arrivals;
-    idle_committed_ = Vec3(committed.startTime(), committed.endTime(), 0.0);
-    idle_hit_ = threat_at;
+  // within the safe window; then it plans and escapes like a flying agent.
+  const double threat_at = threatAt(o, t1);
+  if (o.arrived) {
     if (threat_at >= t1 + safeWindow()) {
       it.idle = true;
       it.next = t1 + 0.05;
@@ -460,7 +509,7 @@ Iteration CommitController::step() {
     if (lock.status() == Status::kGoal) lock.setStatus(Status::kFlying);
   }
   if (threat_at < t1 + 1.5 * expectedIteration() + c_.delta_t_min) {
-    IterationStats e = escape(t1, committed, g, threat_at);
+    IterationStats e = escape(t1, o.committed, o.goal, threat_at);
     if (agent::committed(e.outcome)) {
       it.stats = e;
       it.next = clock_->now();
@@ -471,8 +520,19 @@ Iteration CommitController::step() {
     it.escape = e;
     t1 = clock_->now();  // the plan starts from here
   }
-  const Vec3& he = c_.planner.half_extent;
-  const double gamma = c_.planner.gamma;
+  const double t4 = planAndCommit(hold, o, t1, &it);
+  pace(t1, t4, &it);
+  // The plan did not commit: if the committed trajectory meets an obstacle before the next one
+  // can be expected, escape now rather than after another iteration.
+  if (c_.escape && !it.has_escape && !agent::committed(it.stats.outcome) && running_->load()) {
+    escapeAfterFailure(o.goal, &it);
+  }
+  away_since_ = clock_->now();  // the wait for the next iteration
+  return it;
+}
+
+double CommitController::planAndCommit(std::unique_lock<std::mutex>& hold, const Observed& o,
+                                       double t1, Iteration* it) {
   const double delta_t = std::clamp(c_.alpha * last_iteration_, c_.delta_t_min, c_.delta_t_max);
   // Robust mode: a dynamic obstacle predicted to hit the committed trajectory soon makes this
   // iteration an emergency one: its start point lies only delta_DC ahead, and its candidate is
@@ -481,14 +541,14 @@ Iteration CommitController::step() {
   bool threat = false;
   if (c_.robust && c_.acks) {
     const std::vector<StoredTrajectory> held = inbox_->lock().store().arrivedSince(0);
-    threat = !clearOfObstacles(committed, he, held, t1,
-                               t1 + delta_t + c_.delta_dc + c_.planner.terminal_hold_s, gamma,
-                               &check_lp_);
+    threat = !clearOfObstacles(o.committed, c_.planner.half_extent, held, t1,
+                               t1 + delta_t + c_.delta_dc + c_.planner.terminal_hold_s,
+                               c_.planner.gamma, &check_lp_);
   }
   const double dc = c_.robust ? (threat ? c_.delta_dc : horizon_.value()) : 0.0;
   const double t_a = t1 + delta_t + dc;
   PlanRequest req;
-  const long c0 = snapshot(committed, t_a, g, &req);
+  const long c0 = snapshot(o.committed, t_a, o.goal, &req);
   req.search_budget_s = c_.kappa * delta_t / clock_->rate();
   req.optimizer_budget_s = c_.mu * delta_t / clock_->rate();
   const double w0 = clock_->wallNow(), cpu0 = clock_->cpuNow();
@@ -498,9 +558,9 @@ Iteration CommitController::step() {
   const PlanResult res = plan_(req);
   hold.lock();
   // An escape the watch committed meanwhile replaced the trajectory the plan starts on.
-  const bool superseded = commits_made_ != commits_before;
+  const bool superseded = commits_made_ != o.commits;
   at(Phase::kPlanned);
-  IterationStats& st = it.stats;
+  IterationStats& st = it->stats;
   st.id = c_.id;
   st.iteration = ++iteration_;
   st.search_ms = res.search_ms;
@@ -509,50 +569,49 @@ Iteration CommitController::step() {
   st.outcome = outcomeOf(res.status);
   st.robust = c_.robust;
   double t4 = clock_->now();
-  if (res.status == PlanStatus::kSuccess && superseded) {
-    st.outcome = Outcome::kRecheckFailed;
-    st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
-    st.total_ms = 1e3 * (clock_->wallNow() - w0);
-  } else if (res.status == PlanStatus::kSuccess) {
-    t4 = commit(res.trajectory, c0, threat, dc, w0, cpu0, g, &st);
+  if (res.status == PlanStatus::kSuccess && !superseded) {
+    t4 = commit(Attempt{res.trajectory, c0, threat, dc, o.goal, w0, cpu0}, &st);
   } else {
+    if (res.status == PlanStatus::kSuccess) st.outcome = Outcome::kRecheckFailed;
     st.cpu_ms = 1e3 * (clock_->cpuNow() - cpu0);  // read inside the wall span
     st.total_ms = 1e3 * (clock_->wallNow() - w0);
   }
   // Computation of the iteration: search, optimization and check (robust mode's wait for
   // delta_DC is not computation).
   fillCounters(&st);
+  return t4;
+}
+
+void CommitController::pace(double t1, double t4, Iteration* it) {
   // delta t follows the planning and checking time (t4 - t1), not the delay check's wait.
   last_iteration_ = std::max(t4 - t1, 1e-3);
   durations_.push_back(clock_->now() - t1);
   if (durations_.size() > kDurationWindow) durations_.erase(durations_.begin());
   // Pace: at most one iteration per delta_t_min of simulation time, so that many agents share
   // the cores.
-  it.next = t1 + c_.delta_t_min;
+  it->next = t1 + c_.delta_t_min;
   // Robust mode: a candidate abandoned for a conflict that arrived during the delay check backs
   // off for a random while (conflictBackoff), so that two agents stuck face to face do not
   // abandon their candidates against each other forever.
-  if (st.outcome == Outcome::kDelayCheckFailed) {
+  if (it->stats.outcome == Outcome::kDelayCheckFailed) {
     ++conflicts_in_a_row_;
-    it.next = std::max(it.next, clock_->now() + conflictBackoff(conflicts_in_a_row_, horizon_.value(),
-                                                                dds::uniform01(backoff_rng_)));
-  } else if (agent::committed(st.outcome)) {
+    it->next = std::max(it->next, clock_->now() + conflictBackoff(conflicts_in_a_row_,
+                                                                  horizon_.value(),
+                                                                  dds::uniform01(backoff_rng_)));
+  } else if (agent::committed(it->stats.outcome)) {
     conflicts_in_a_row_ = 0;
   }
-  // The plan did not commit: if the committed trajectory meets an obstacle before the next one
-  // can be expected, escape now rather than after another iteration.
-  if (c_.escape && !it.has_escape && !agent::committed(st.outcome) && running_->load()) {
-    const double now = clock_->now();
-    const PiecewisePolynomial flying = inbox_->lock().committed();
-    const double hit = threatHit(flying, now);
-    if (hit < now + safeWindow()) {
-      it.has_escape = true;
-      it.escape = escape(now, flying, g, hit);
-      it.next = std::max(it.next, clock_->now());
-    }
+}
+
+void CommitController::escapeAfterFailure(const Vec3& g, Iteration* it) {
+  const double now = clock_->now();
+  const PiecewisePolynomial flying = inbox_->lock().committed();
+  const double hit = threatHit(flying, now);
+  if (hit < now + safeWindow()) {
+    it->has_escape = true;
+    it->escape = escape(now, flying, g, hit);
+    it->next = std::max(it->next, clock_->now());
   }
-  away_since_ = clock_->now();  // the wait for the next iteration
-  return it;
 }
 
 }  // namespace mader::agent

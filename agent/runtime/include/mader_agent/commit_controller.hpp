@@ -98,14 +98,6 @@ class CommitController {
   void at(Phase p) {
     if (hook_) hook_(p);
   }
-  // Check (and in robust mode publish, delay-check and acknowledge) `plan`, which starts at its
-  // startTime() on the committed trajectory, and commit it. `c0`: the arrival counter of the
-  // snapshot the plan was made against; `threat`: an obstacle is about to hit (robust mode
-  // commits at the deadline without every acknowledgement); `dc`: robust mode's time between
-  // the publication and the start point. Sets st->outcome (kCommitted, kEmergencyCommit or
-  // why not), check_ms, total_ms and cpu_ms (from the wall time w0 and the thread's CPU time
-  // cpu0); returns the time the publication
-  // happened (the end of the iteration's computation).
   // `bar`: the plan is an escape, which must stay clear longer than bar->committed (up to
   // bar->horizon) against the obstacles' newest predictions; it is checked against the agents
   // only (docs/safety.md).
@@ -113,8 +105,63 @@ class CommitController {
     const PiecewisePolynomial& committed;
     double horizon;
   };
-  double commit(const PiecewisePolynomial& plan, long c0, bool threat, double dc, double w0,
-                double cpu0, const Vec3& g, IterationStats* st, const EscapeBar* bar = nullptr);
+  // What one commit attempt carries: the plan, which starts at its startTime() on the
+  // committed trajectory, and what it was made from.
+  struct Attempt {
+    const PiecewisePolynomial& plan;
+    long c0 = 0;          // the arrival counter of the snapshot the plan was made against
+    bool threat = false;  // an obstacle is about to hit (robust mode commits at the deadline
+                          // without every acknowledgement)
+    double dc = 0.0;      // robust mode's time between the publication and the start point
+    Vec3 goal = Vec3::Zero();
+    double w0 = 0.0, cpu0 = 0.0;  // the iteration's start: wall time and the thread's CPU time
+    const EscapeBar* bar = nullptr;
+  };
+  // Check `a.plan` and commit it: commitMader, or commitRobust in robust mode. Sets
+  // st->outcome (kCommitted, kEmergencyCommit or why not), check_ms, total_ms and cpu_ms (from
+  // a.w0 and a.cpu0); returns the time the publication happened (the end of the iteration's
+  // computation).
+  double commit(const Attempt& a, IterationStats* st);
+  // MADER: check and recheck, then publish the commit under the inbox's lock.
+  double commitMader(const Attempt& a, IterationStats* st);
+  // Robust mode: check and recheck, publish the candidate, then the delay check and the
+  // acknowledged (or emergency) commit.
+  double commitRobust(const Attempt& a, IterationStats* st);
+  // Robust mode, after the candidate `cand_seq` went out at t_pub (checked up to arrival
+  // counter c_seen): the delay check, the wait for acknowledgements, and the commit.
+  void settleCandidate(const Attempt& a, uint64_t cand_seq, double t_pub, long c_seen,
+                       IterationStats* st);
+  // The check of everything stored since a.c0, then the recheck; `relevant` filters what is
+  // checked. Sets st->outcome (kCheckFailed, kRecheckFailed) and check_ms, and *c_seen to the
+  // counter the recheck compared against; true when both passed.
+  bool checkAndRecheckPlan(
+      const Attempt& a,
+      const std::function<std::vector<StoredTrajectory>(std::vector<StoredTrajectory>)>& relevant,
+      IterationStats* st, long* c_seen);
+  // The publication time (now), with st's cpu_ms and total_ms read at it; *ok turns false
+  // (kOverBudget) when the start point is no longer ahead of it by a.dc.
+  double publication(const Attempt& a, bool* ok, IterationStats* st);
+  // Commits `plan` at t (the committed trajectory up to its start point, then the plan) and
+  // publishes it, under `lock`.
+  void commitAt(Inbox::Guard& lock, double t, const PiecewisePolynomial& plan, const Vec3& g);
+  // Whether the escape of `a` still stays clear longer than the committed trajectory, against
+  // what is held now (takes the inbox's lock: call without it).
+  bool stillBetter(const Attempt& a);
+  // What step() starts from: the committed trajectory, the goal, the store's arrivals, whether
+  // the agent is arriving, and the commits made so far.
+  struct Observed;
+  Observed observe(double t1);
+  // The first predicted hit on the committed trajectory from t1 (+inf without escapes); the
+  // answer of the last idle iteration while nothing changed.
+  double threatAt(const Observed& o, double t1);
+  // The plan from t1 and its commit, into it->stats; returns t4, the end of its computation.
+  double planAndCommit(std::unique_lock<std::mutex>& hold, const Observed& o, double t1,
+                       Iteration* it);
+  // The pacing of the next iteration (it->next), and robust mode's backoff after a conflict.
+  void pace(double t1, double t4, Iteration* it);
+  // The plan did not commit: an escape when the committed trajectory meets an obstacle within
+  // the safe window.
+  void escapeAfterFailure(const Vec3& g, Iteration* it);
   // The start point A = committed(t_a), the snapshot of the store and the static map around A,
   // the goal and the workspace, into *req; returns the store's arrival counter at the snapshot.
   long snapshot(const PiecewisePolynomial& committed, double t_a, const Vec3& g, PlanRequest* req);
