@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <system_error>
@@ -274,19 +275,25 @@ std::string checkObstacle(const ObstacleSpec& ob) {
   return e.empty() ? ob.model.validate() : e;
 }
 
-std::string validateImpl(const Scenario& s, const Origins* o) {
-  const auto agentLabel = [&](size_t i) {
+// The labels of a scenario's items in its messages: "agents[2] (id 7, line 12)".
+struct Labels {
+  const Scenario& s;
+  const Origins* o;
+  std::string agent(size_t i) const {
     return itemLabel("agents", i, s.agents[i].id, o ? &o->agents : nullptr);
-  };
-  const auto dynLabel = [&](size_t i) {
+  }
+  std::string dynamic(size_t i) const {
     return itemLabel("obstacles.dynamic", i, s.dynamic_obstacles[i].id,
                      o ? &o->dynamic_obstacles : nullptr);
-  };
-  const auto statLabel = [&](size_t i) {
+  }
+  std::string fixed(size_t i) const {
     return itemLabel("obstacles.static", i, s.static_obstacles[i].id,
                      o ? &o->static_obstacles : nullptr);
-  };
+  }
+};
 
+// The top-level settings and the sizes of the lists.
+std::string checkTop(const Scenario& s) {
   if (std::string e = check(topTable(), s); !e.empty()) return e;
   if (std::string e = check(mapTable(), s); !e.empty()) return "obstacles." + e;
   if (s.agents.empty()) return "agents: at least one agent is required";
@@ -299,84 +306,105 @@ std::string validateImpl(const Scenario& s, const Origins* o) {
     return "obstacles: at most " + std::to_string(kMaxObstacles) +
            " obstacles, dynamic and static together (got " + std::to_string(num_obstacles) + ")";
   }
+  return s.workspace.validate();
+}
 
-  if (std::string e = s.workspace.validate(); !e.empty()) return e;
+// Each agent's values, its start and goal inside the workspace, and its id unique.
+std::string checkAgents(const Scenario& s, const Labels& l) {
   std::map<int, size_t> agent_ids;
   for (size_t i = 0; i < s.agents.size(); ++i) {
     const AgentSpec& a = s.agents[i];
-    if (std::string e = check(agentTable(), a); !e.empty()) return agentLabel(i) + ": " + e;
-    if (std::string e = check(limitsTable(), a); !e.empty()) return agentLabel(i) + ": " + e;
+    if (std::string e = check(agentTable(), a); !e.empty()) return l.agent(i) + ": " + e;
+    if (std::string e = check(limitsTable(), a); !e.empty()) return l.agent(i) + ": " + e;
     for (const auto& [what, p] : {std::pair<const char*, Vec3>{"start", a.start}, {"goal", a.goal}}) {
       int face = -1;
       const double depth = s.workspace.depthOutside(p, a.half_extent, &face);
       if (depth > 0.0) {
-        return agentLabel(i) + ": " + what + " " + fmt(p) + " is outside the workspace (its box " +
+        return l.agent(i) + ": " + what + " " + fmt(p) + " is outside the workspace (its box " +
                "passes the " + workspaceFaceName(face) + " face by " + fmt(depth) + " m; workspace " +
                fmt(s.workspace.min) + " to " + fmt(s.workspace.max) + ")";
       }
     }
     if (auto [it, fresh] = agent_ids.emplace(a.id, i); !fresh) {
-      return agentLabel(i) + ": duplicate id (also " + agentLabel(it->second) + ")";
+      return l.agent(i) + ": duplicate id (also " + l.agent(it->second) + ")";
     }
   }
+  return {};
+}
 
+// Each obstacle of `list` (the dynamic ones, or the static ones): its values, its id unique
+// among all obstacles (*ids: the ids seen so far), and whether it moves.
+std::string checkObstacleList(const std::vector<ObstacleSpec>& list, bool dynamic,
+                              const std::function<std::string(size_t)>& label,
+                              std::map<int, std::string>* ids) {
+  const Table<ObstacleSpec>& id_table = dynamic ? dynamicIdTable() : staticIdTable();
+  for (size_t i = 0; i < list.size(); ++i) {
+    const ObstacleSpec& ob = list[i];
+    if (std::string e = check(id_table, ob); !e.empty()) return label(i) + ": " + e;
+    if (auto [it, fresh] = ids->emplace(ob.id, label(i)); !fresh) {
+      return label(i) + ": duplicate id (also " + it->second + ")";
+    }
+    const bool is_static = std::holds_alternative<Static>(ob.model.motion);
+    if (dynamic && is_static) {
+      return label(i) +
+             ": a dynamic obstacle must move (trefoil or updown); put fixed boxes "
+             "in obstacles.static";
+    }
+    if (!dynamic && !is_static) return label(i) + ": a static obstacle must not move";
+    if (std::string e = checkObstacle(ob); !e.empty()) return label(i) + ": " + e;
+  }
+  return {};
+}
+
+// Agent i's start and goal against the earlier agents' and the obstacles'.
+std::string checkOverlaps(const Scenario& s, const Labels& l, size_t i) {
+  const AgentSpec& a = s.agents[i];
+  for (size_t j = 0; j < i; ++j) {
+    const AgentSpec& b = s.agents[j];
+    if (boxesOverlap(a.start, a.half_extent, b.start, b.half_extent)) {
+      return l.agent(i) + ": start " + fmt(a.start) + " overlaps the start of " + l.agent(j) +
+             " " + fmt(b.start);
+    }
+    if (boxesOverlap(a.goal, a.half_extent, b.goal, b.half_extent)) {
+      return l.agent(i) + ": goal " + fmt(a.goal) + " overlaps the goal of " + l.agent(j) + " " +
+             fmt(b.goal);
+    }
+  }
+  for (size_t k = 0; k < s.dynamic_obstacles.size(); ++k) {
+    const Model& m = s.dynamic_obstacles[k].model;
+    if (boxesOverlap(a.start, a.half_extent, m.position(0.0), m.half_extent)) {
+      return l.agent(i) + ": start " + fmt(a.start) + " overlaps " + l.dynamic(k) + " at t = 0";
+    }
+  }
+  for (size_t k = 0; k < s.static_obstacles.size(); ++k) {
+    const Model& m = s.static_obstacles[k].model;
+    if (boxesOverlap(a.start, a.half_extent, m.position(0.0), m.half_extent)) {
+      return l.agent(i) + ": start " + fmt(a.start) + " overlaps " + l.fixed(k);
+    }
+    if (boxesOverlap(a.goal, a.half_extent, m.position(0.0), m.half_extent)) {
+      return l.agent(i) + ": goal " + fmt(a.goal) + " overlaps " + l.fixed(k);
+    }
+  }
+  return {};
+}
+
+std::string validateImpl(const Scenario& s, const Origins* o) {
+  const Labels l{s, o};
+  if (std::string e = checkTop(s); !e.empty()) return e;
+  if (std::string e = checkAgents(s, l); !e.empty()) return e;
   std::map<int, std::string> obstacle_ids;
-  const auto checkObstacles = [&](const std::vector<ObstacleSpec>& list, bool dynamic,
-                                  const auto& label, const Table<ObstacleSpec>& ids) {
-    for (size_t i = 0; i < list.size(); ++i) {
-      const ObstacleSpec& ob = list[i];
-      if (std::string e = check(ids, ob); !e.empty()) return label(i) + ": " + e;
-      if (auto [it, fresh] = obstacle_ids.emplace(ob.id, label(i)); !fresh) {
-        return label(i) + ": duplicate id (also " + it->second + ")";
-      }
-      const bool is_static = std::holds_alternative<Static>(ob.model.motion);
-      if (dynamic && is_static) {
-        return label(i) +
-               ": a dynamic obstacle must move (trefoil or updown); put fixed boxes "
-               "in obstacles.static";
-      }
-      if (!dynamic && !is_static) return label(i) + ": a static obstacle must not move";
-      if (std::string e = checkObstacle(ob); !e.empty()) return label(i) + ": " + e;
-    }
-    return std::string();
-  };
-  if (std::string e = checkObstacles(s.dynamic_obstacles, true, dynLabel, dynamicIdTable());
+  if (std::string e = checkObstacleList(s.dynamic_obstacles, true,
+                                        [&](size_t i) { return l.dynamic(i); }, &obstacle_ids);
       !e.empty()) {
     return e;
   }
-  if (std::string e = checkObstacles(s.static_obstacles, false, statLabel, staticIdTable());
+  if (std::string e = checkObstacleList(s.static_obstacles, false,
+                                        [&](size_t i) { return l.fixed(i); }, &obstacle_ids);
       !e.empty()) {
     return e;
   }
-
   for (size_t i = 0; i < s.agents.size(); ++i) {
-    const AgentSpec& a = s.agents[i];
-    for (size_t j = 0; j < i; ++j) {
-      const AgentSpec& b = s.agents[j];
-      if (boxesOverlap(a.start, a.half_extent, b.start, b.half_extent)) {
-        return agentLabel(i) + ": start " + fmt(a.start) + " overlaps the start of " +
-               agentLabel(j) + " " + fmt(b.start);
-      }
-      if (boxesOverlap(a.goal, a.half_extent, b.goal, b.half_extent)) {
-        return agentLabel(i) + ": goal " + fmt(a.goal) + " overlaps the goal of " + agentLabel(j) +
-               " " + fmt(b.goal);
-      }
-    }
-    for (size_t k = 0; k < s.dynamic_obstacles.size(); ++k) {
-      const Model& m = s.dynamic_obstacles[k].model;
-      if (boxesOverlap(a.start, a.half_extent, m.position(0.0), m.half_extent)) {
-        return agentLabel(i) + ": start " + fmt(a.start) + " overlaps " + dynLabel(k) + " at t = 0";
-      }
-    }
-    for (size_t k = 0; k < s.static_obstacles.size(); ++k) {
-      const Model& m = s.static_obstacles[k].model;
-      if (boxesOverlap(a.start, a.half_extent, m.position(0.0), m.half_extent)) {
-        return agentLabel(i) + ": start " + fmt(a.start) + " overlaps " + statLabel(k);
-      }
-      if (boxesOverlap(a.goal, a.half_extent, m.position(0.0), m.half_extent)) {
-        return agentLabel(i) + ": goal " + fmt(a.goal) + " overlaps " + statLabel(k);
-      }
-    }
+    if (std::string e = checkOverlaps(s, l, i); !e.empty()) return e;
   }
   return {};
 }
@@ -639,13 +667,10 @@ bool readObstacles(Reader& r, const Value& v, const std::filesystem::path* base_
   return random == nullptr || readRandom(r, *random, s, origins);
 }
 
-// base_dir: the scenario file's folder (null for text), for `octomap`; *has_name: whether the
-// text sets `name`.
-std::string parseImpl(const std::string& text, const std::filesystem::path* base_dir, Scenario* out,
-                      bool* has_name) {
-  YAML::Node root;
+// The text as YAML into *root; the error ("YAML syntax error at line 3, column 5: ...") or "".
+std::string loadYaml(const std::string& text, YAML::Node* root) {
   try {
-    root = YAML::Load(text);
+    *root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     return "YAML syntax error" +
            (e.mark.line >= 0 ? " at line " + std::to_string(e.mark.line + 1) + ", column " +
@@ -653,20 +678,12 @@ std::string parseImpl(const std::string& text, const std::filesystem::path* base
                              : std::string()) +
            ": " + e.msg;
   }
-  if (!root.IsDefined() || root.IsNull()) return "scenario is empty (expected a map of settings)";
+  if (!root->IsDefined() || root->IsNull()) return "scenario is empty (expected a map of settings)";
+  return {};
+}
 
-  Reader r;
-  Scenario s;
-  Origins origins;
-  Map top;
-  std::vector<std::string> keys = keysOf(topTable());
-  keys.insert(keys.end(), kSections.begin(), kSections.end());
-  if (!top.open(r, Value{root, lineOf(root), ""}) || !top.allow(r, keys) ||
-      !read(r, top, topTable(), &s)) {
-    return r.error;
-  }
-  *has_name = top.get("name") != nullptr;
-
+// The agents: a formation or an explicit list (exactly one of them), with `defaults`.
+std::string readAgents(Reader& r, const Map& top, Scenario* s, Origins* origins) {
   AgentSpec defaults;
   if (const Value* v = top.get("defaults")) {
     Map m;
@@ -675,8 +692,6 @@ std::string parseImpl(const std::string& text, const std::filesystem::path* base
       return r.error;
     }
   }
-
-  // Agents: a formation or an explicit list.
   const Value* formation = top.get("formation");
   const Value* agents = top.get("agents");
   if (formation != nullptr && agents != nullptr) {
@@ -695,19 +710,42 @@ std::string parseImpl(const std::string& text, const std::filesystem::path* base
         !read(r, m, formationTable(), &f)) {
       return r.error;
     }
-    if (std::string e = makeFormation(f.type, f.agents, f.radius, f.z, defaults, &s.agents);
+    if (std::string e = makeFormation(f.type, f.agents, f.radius, f.z, defaults, &s->agents);
         !e.empty()) {
       return e + at(formation->line);
     }
-    origins.agents.assign(s.agents.size(), describeLine("formation", formation->line));
+    origins->agents.assign(s->agents.size(), describeLine("formation", formation->line));
   } else if (!readList(
                  r, *agents, kMaxAgents, "agents",
                  [&](const Value& e, int i, AgentSpec* a) {
                    return readAgent(r, e, defaults, i, a);
                  },
-                 &s.agents, &origins.agents)) {
+                 &s->agents, &origins->agents)) {
     return r.error;
   }
+  return {};
+}
+
+// base_dir: the scenario file's folder (null for text), for `octomap`; *has_name: whether the
+// text sets `name`.
+std::string parseImpl(const std::string& text, const std::filesystem::path* base_dir, Scenario* out,
+                      bool* has_name) {
+  YAML::Node root;
+  if (std::string e = loadYaml(text, &root); !e.empty()) return e;
+
+  Reader r;
+  Scenario s;
+  Origins origins;
+  Map top;
+  std::vector<std::string> keys = keysOf(topTable());
+  keys.insert(keys.end(), kSections.begin(), kSections.end());
+  if (!top.open(r, Value{root, lineOf(root), ""}) || !top.allow(r, keys) ||
+      !read(r, top, topTable(), &s)) {
+    return r.error;
+  }
+  *has_name = top.get("name") != nullptr;
+
+  if (std::string e = readAgents(r, top, &s, &origins); !e.empty()) return e;
 
   if (const Value* obs = top.get("obstacles");
       obs != nullptr && !readObstacles(r, *obs, base_dir, &s, &origins)) {
