@@ -4,12 +4,11 @@
 add_library(mader_scenario
   src/generate.cpp
   src/scenario.cpp
-  src/schema.cpp
   src/static_map.cpp
 )
 add_library(mader::scenario ALIAS mader_scenario)
 target_include_directories(mader_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(mader_scenario PUBLIC mader_obstacle_models mader_planner ${OCTOMAP_LIBRARIES} PRIVATE yaml-cpp)
+target_link_libraries(mader_scenario PUBLIC mader_obstacle_models mader_planner ${OCTOMAP_LIBRARIES} PRIVATE yaml-cpp mader_cli)
 
 # Validates a scenario file and prints what the launch scripts need.
 add_executable(mader-scenario node/scenario_main.cpp)

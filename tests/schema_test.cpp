@@ -171,5 +171,103 @@ TEST(SchemaDescribe, OneRowPerField) {
       << over;
 }
 
+// The same table as settings given as text (flags, a program's configuration keys): typed
+// fields by the strict parsers, a field of its own parser (TextSlot), and YAML values as text.
+struct Knobs {
+  int count = 1;
+  unsigned seed = 0;
+  double size = 0.0;
+  Vec3 where = Vec3::Zero();
+  std::vector<std::string> tags;
+};
+
+const Table<Knobs>& knobTable() {
+  static const Table<Knobs> t = {
+      field("count", &Knobs::count, "", "how many"),
+      field("seed", &Knobs::seed, "", "random seed"),
+      field("size", &Knobs::size, "m", "edge"),
+      field("where", &Knobs::where, "m", "centre"),
+      textField<Knobs>(
+          "tag_name", "a tag (repeatable)",
+          [](const std::string& x, Knobs* k) -> std::string {
+            if (x.empty()) return "expected a tag";
+            k->tags.push_back(x);
+            return {};
+          },
+          "TAG", Form::kRepeated),
+  };
+  return t;
+}
+
+TEST(SchemaText, SetsTypedAndOwnParsedFieldsFromText) {
+  Knobs k;
+  const Table<Knobs>& t = knobTable();
+  EXPECT_EQ(setText(*find(t, "count"), "7", &k), "");
+  EXPECT_EQ(setText(*find(t, "seed"), "4294967295", &k), "");
+  EXPECT_EQ(setText(*find(t, "size"), "0.25", &k), "");
+  EXPECT_EQ(setText(*find(t, "where"), "1,2,3", &k), "");
+  EXPECT_EQ(setText(*find(t, "tag_name"), "a", &k), "");
+  EXPECT_EQ(k.count, 7);
+  EXPECT_EQ(k.seed, 4294967295u);
+  EXPECT_EQ(k.size, 0.25);
+  EXPECT_EQ(k.where, Vec3(1, 2, 3));
+  EXPECT_EQ(k.tags, std::vector<std::string>{"a"});
+  // Errors leave the value untouched.
+  EXPECT_NE(setText(*find(t, "count"), "3abc", &k), "");
+  EXPECT_NE(setText(*find(t, "seed"), "-1", &k), "");
+  EXPECT_NE(setText(*find(t, "size"), "nan", &k), "");
+  EXPECT_NE(setText(*find(t, "where"), "1,2", &k), "");
+  EXPECT_EQ(setText(*find(t, "tag_name"), "", &k), "expected a tag");
+  EXPECT_EQ(k.count, 7);
+  EXPECT_EQ(k.seed, 4294967295u);
+  EXPECT_EQ(k.size, 0.25);
+  EXPECT_EQ(k.where, Vec3(1, 2, 3));
+  EXPECT_EQ(find(t, "nothing"), nullptr);
+}
+
+TEST(SchemaText, FlagsAndTheirTypes) {
+  const Table<Knobs>& t = knobTable();
+  EXPECT_EQ(flagOf(*find(t, "tag_name")), "--tag-name");
+  EXPECT_EQ(flagTypeOf(*find(t, "count")), "INT");
+  EXPECT_EQ(flagTypeOf(*find(t, "seed")), "INT");
+  EXPECT_EQ(flagTypeOf(*find(t, "size")), "NUMBER");
+  EXPECT_EQ(flagTypeOf(*find(t, "where")), "X,Y,Z");
+  EXPECT_EQ(flagTypeOf(*find(t, "tag_name")), "TAG");
+  CLI::App app{"knobs", "knobs"};
+  std::vector<std::vector<std::string>> given;
+  addFlags(app, t, &given);
+  const char* argv[] = {"knobs", "--count", "1", "--count", "2", "--tag-name", "a", "--tag-name", "b"};
+  app.parse(9, argv);
+  ASSERT_EQ(given.size(), t.size());
+  EXPECT_EQ(given[0], std::vector<std::string>{"2"});  // a value flag keeps its last
+  EXPECT_EQ(given[4], (std::vector<std::string>{"a", "b"}));  // a repeated one all
+  EXPECT_TRUE(given[1].empty());
+}
+
+TEST(SchemaText, YamlValuesAsText) {
+  std::vector<std::string> texts;
+  EXPECT_EQ(yamlTexts(YAML::Load("[1, 2, 3]"), Form::kValue, &texts), "");
+  EXPECT_EQ(texts, std::vector<std::string>{"1,2,3"});
+  EXPECT_EQ(yamlTexts(YAML::Load("[a, b]"), Form::kRepeated, &texts), "");
+  EXPECT_EQ(texts, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(yamlTexts(YAML::Load("x"), Form::kValue, &texts), "");
+  EXPECT_EQ(texts, std::vector<std::string>{"x"});
+  EXPECT_EQ(yamlTexts(YAML::Load("{x: 1}"), Form::kValue, &texts),
+            "expected a value or a list of values");
+  EXPECT_EQ(yamlTexts(YAML::Load("[[1]]"), Form::kValue, &texts), "expected a list of plain values");
+  // In a YAML map, a field of its own parser reads the same texts, errors at the key's line.
+  Knobs k;
+  Reader r;
+  Map m;
+  ASSERT_TRUE(m.open(r, Value{YAML::Load("tag_name: [a, b]\n"), 1, "knobs"}));
+  ASSERT_TRUE(read(r, m, knobTable(), &k)) << r.error;
+  EXPECT_EQ(k.tags, (std::vector<std::string>{"a", "b"}));
+  Reader bad;
+  Map m2;
+  ASSERT_TRUE(m2.open(bad, Value{YAML::Load("count: 1\ntag_name: \"\"\n"), 1, "knobs"}));
+  EXPECT_FALSE(read(bad, m2, knobTable(), &k));
+  EXPECT_EQ(bad.error, "knobs.tag_name (line 2): expected a tag");
+}
+
 }  // namespace
 }  // namespace mader::scenario::schema

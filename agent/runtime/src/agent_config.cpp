@@ -12,6 +12,7 @@
 
 #include "mader/optimizer.hpp"
 #include "mader_cli/cli.hpp"
+#include "mader_cli/schema.hpp"
 #include "mader_dds/clock.hpp"
 #include "mader_dds/wire.hpp"
 
@@ -53,212 +54,207 @@ std::string AgentConfig::validate() const {
 
 namespace {
 
-// One setting of the agent: its key in the configuration file, its flag (--key with '-' for
-// '_'), its help, and how it is read from text (the same strict parsers for both: a YAML
-// scalar is its text, a sequence its items joined by commas). Returns an error or empty.
-struct Setting {
-  std::string key;
-  std::string help;
-  std::function<std::string(const std::string&, AgentConfig*)> set;
-  enum class Form { kValue, kSwitch, kRepeated } form = Form::kValue;
-  std::string type = "TEXT";  // for --help
-  std::string flag() const {
-    std::string f = "--" + key;
-    std::replace(f.begin(), f.end(), '_', '-');
-    return f;
-  }
-};
+// The agent's settings: a table of mader_cli/schema.hpp. Every setting is a flag (--key with
+// '-' for '_') and a key of the configuration file, read from text by the same strict parsers
+// for both (a YAML scalar is its text, a sequence its items joined by commas). Plain members
+// are fields of their own; the others are set by a parser of their own (TextSlot).
+using A = AgentConfig;
+using Setting = cli::schema::Field<A>;
+using cli::schema::Form;
+using cli::schema::field;
+using cli::schema::textField;
 
-using Ref = std::function<double&(AgentConfig*)>;
+using Ref = std::function<double&(A*)>;
 Setting number(std::string key, Ref ref, std::string help, double scale = 1.0) {
-  Setting s{std::move(key), std::move(help), [ref, scale](const std::string& t, AgentConfig* a) {
-              double x = 0;
-              const std::string e = cli::parseNumber(t, &x);
-              if (e.empty()) ref(a) = x * scale;
-              return e;
-            }};
-  s.type = "NUMBER";
-  return s;
+  return textField<A>(
+      std::move(key), std::move(help),
+      [ref, scale](const std::string& t, A* a) {
+        double x = 0;
+        const std::string e = cli::parseNumber(t, &x);
+        if (e.empty()) ref(a) = x * scale;
+        return e;
+      },
+      "NUMBER");
 }
-Setting vec3(std::string key, std::function<Vec3&(AgentConfig*)> ref, std::string help) {
-  Setting s{std::move(key), std::move(help), [ref](const std::string& t, AgentConfig* a) {
-              return cli::parseVec3(t, &ref(a));
-            }};
-  s.type = "X,Y,Z";
-  return s;
+Setting vec3(std::string key, std::function<Vec3&(A*)> ref, std::string help) {
+  return textField<A>(
+      std::move(key), std::move(help),
+      [ref](const std::string& t, A* a) { return cli::parseVec3(t, &ref(a)); },
+      "X,Y,Z");
 }
-template <typename I>
-Setting integer(std::string key, std::function<I&(AgentConfig*)> ref, std::string help) {
-  Setting s{std::move(key), std::move(help), [ref](const std::string& t, AgentConfig* a) {
-            if constexpr (std::is_signed_v<I>) {
-              long long x = 0;
-              const std::string e = cli::parseInteger(t, std::numeric_limits<I>::min(),
-                                                      std::numeric_limits<I>::max(), &x);
-              if (e.empty()) ref(a) = static_cast<I>(x);
-              return e;
-            } else {
-              std::uint64_t x = 0;
-              const std::string e = cli::parseUnsigned(t, std::numeric_limits<I>::max(), &x);
-              if (e.empty()) ref(a) = static_cast<I>(x);
-              return e;
-            }
-          }};
-  s.type = "INT";
-  return s;
+Setting integer(std::string key, std::function<int&(A*)> ref, std::string help) {
+  return textField<A>(
+      std::move(key), std::move(help),
+      [ref](const std::string& t, A* a) { return cli::schema::parseText(t, &ref(a)); }, "INT");
 }
-Setting fault(std::string key, std::function<dds::FaultSpec&(AgentConfig*)> ref, std::string help) {
-  return {std::move(key), std::move(help), [ref](const std::string& t, AgentConfig* a) {
-            return dds::parseFaultSpec(t, &ref(a));
-          }};
+Setting unsigned64(std::string key, std::function<uint64_t&(A*)> ref, std::string help) {
+  return textField<A>(
+      std::move(key), std::move(help),
+      [ref](const std::string& t, A* a) {
+        std::uint64_t x = 0;
+        const std::string e = cli::parseUnsigned(t, std::numeric_limits<uint64_t>::max(), &x);
+        if (e.empty()) ref(a) = x;
+        return e;
+      },
+      "INT");
 }
-Setting boolean(std::string key, std::function<bool&(AgentConfig*)> ref, std::string help,
+Setting fault(std::string key, std::function<dds::FaultSpec&(A*)> ref, std::string help) {
+  return textField<A>(std::move(key), std::move(help), [ref](const std::string& t, A* a) {
+    return dds::parseFaultSpec(t, &ref(a));
+  });
+}
+Setting boolean(std::string key, std::function<bool&(A*)> ref, std::string help,
                 bool when_given = true) {
-  Setting s{std::move(key), std::move(help),
-            [ref, when_given](const std::string& t, AgentConfig* a) -> std::string {
-              if (t == "true" || t.empty()) ref(a) = when_given;
-              else if (t == "false") ref(a) = !when_given;
-              else return "expected true or false, got '" + t + "'";
-              return {};
-            }};
-  s.form = Setting::Form::kSwitch;
-  return s;
+  return textField<A>(
+      std::move(key), std::move(help),
+      [ref, when_given](const std::string& t, A* a) -> std::string {
+        if (t == "true" || t.empty()) ref(a) = when_given;
+        else if (t == "false") ref(a) = !when_given;
+        else return "expected true or false, got '" + t + "'";
+        return {};
+      },
+      "", Form::kSwitch);
+}
+// A text that must not be empty (`what` names it in the error), into a string of the config.
+Setting nonEmptyText(std::string key, std::string help, std::string A::*member, std::string what) {
+  return textField<A>(std::move(key), std::move(help),
+                      [member, what](const std::string& x, A* a) -> std::string {
+                        if (x.empty()) return "expected " + what;
+                        a->*member = x;
+                        return {};
+                      });
 }
 
-const std::vector<Setting>& settings() {
-  using A = AgentConfig;
-  static const std::vector<Setting> table = [] {
-    std::vector<Setting> t = {
-        integer<int>("id", [](A* a) -> int& { return a->id; }, "agent id, in [0, 1000000)"),
-        vec3("start", [](A* a) -> Vec3& { a->has_start = true; return a->start; }, "start position x,y,z (m)"),
-        vec3("goal", [](A* a) -> Vec3& { a->has_goal = true; return a->goal; }, "goal position x,y,z (m)"),
-        integer<uint32_t>("domain", [](A* a) -> uint32_t& { return a->domain; }, "DDS domain, in [0, 230]"),
-        {"security", "DDS Security: folder of the credentials (launch-scripts/security.sh); the agent is identity agent<id>",
-         [](const std::string& x, A* a) -> std::string {
-           if (x.empty()) return "expected a folder";
-           a->security_dir = x;
-           return {};
-         }},
-        number("epoch", [](A* a) -> double& { return a->epoch; },
-               "wall time (s since 1970) of simulation time 0; 0 = now"),
-        number("rate", [](A* a) -> double& { return a->rate; }, "simulation seconds per wall second, in (0, 100]"),
-        number("clock_offset", [](A* a) -> double& { return a->clock_offset; }, "offset of this process's clock (s)"),
-        // The planner.
-        integer<int>("num_pol", [](A* a) -> int& { return a->planner.num_pol; }, "intervals of the B-spline"),
-        number("radius", [](A* a) -> double& { return a->planner.radius; }, "radius of the planning sphere (m)"),
-        vec3("half_extent", [](A* a) -> Vec3& { return a->planner.half_extent; }, "own box half-size x,y,z (m)"),
-        vec3("v_max", [](A* a) -> Vec3& { return a->planner.v_max; }, "velocity limit per axis x,y,z (m/s)"),
-        vec3("a_max", [](A* a) -> Vec3& { return a->planner.a_max; }, "acceleration limit per axis x,y,z (m/s^2)"),
-        {"workspace", "box to stay in: xmin,ymin,zmin,xmax,ymax,zmax (m; -inf/inf: unbounded)",
-         [](const std::string& x, A* a) { return cli::parseWorkspace(x, &a->workspace); }},
-        number("gamma", [](A* a) -> double& { return a->planner.gamma; }, "sampling step of obstacle predictions (s)"),
-        number("alloc_factor", [](A* a) -> double& { return a->planner.alloc_factor; },
-               "plan duration over the per-axis minimum time"),
-        number("omega", [](A* a) -> double& { return a->planner.omega; }, "weight of the final-position term"),
-        {"terminal_hold_s", "the plan's rest point is kept clear of dynamic obstacles this long (s)",
-         [](const std::string& x, A* a) {
-           a->hold_configured = true;
-           return cli::parseNumber(x, &a->planner.terminal_hold_s);
-         }},
-        {"basis", "enclosure basis: minvo, bernstein or bspline",
-         [](const std::string& x, A* a) -> std::string {
-           if (!parseBasis(x, &a->planner.basis)) return "unknown basis '" + x + "'";
-           return {};
-         }},
-        {"optimizer", "optimizer: " + optimizerNames(),
-         [](const std::string& x, A* a) -> std::string {
-           if (!parseOptimizer(x, &a->planner.optimizer.kind)) return "unknown optimizer '" + x + "'";
-           return {};
-         }},
-        boolean("no_escape", [](A* a) -> bool& { return a->escape; },
-                "never fall back on the escape plan when planning fails or runs late", false),
-        boolean("no_guide", [](A* a) -> bool& { return a->guide; },
-                "local goals by the straight projection of the goal, not along a path through the static map", false),
-        number("guide_resolution", [](A* a) -> double& { return a->guide_options.resolution; },
-               "grid spacing of the global guide (m)"),
-        number("guide_clearance", [](A* a) -> double& { return a->guide_options.clearance; },
-               "clearance of the global guide from static boxes, beyond contact (m)"),
-        // The iteration.
-        number("alpha", [](A* a) -> double& { return a->alpha; }, "delta t = alpha (t4 - t1) of the last iteration"),
-        number("kappa", [](A* a) -> double& { return a->kappa; }, "search budget, fraction of delta t"),
-        number("mu", [](A* a) -> double& { return a->mu; }, "optimizer budget, fraction of delta t"),
-        number("delta_t_min", [](A* a) -> double& { return a->delta_t_min; }, "shortest delta t (s)"),
-        number("delta_t_max", [](A* a) -> double& { return a->delta_t_max; }, "longest delta t (s)"),
-        number("goal_tolerance", [](A* a) -> double& { return a->goal_tolerance; },
-               "a plan ending this close to the goal has arrived (m)"),
-        // Deconfliction and faults.
-        {"mode", "deconfliction: mader (check/recheck) or robust",
-         [](const std::string& x, A* a) -> std::string {
-           if (x != "mader" && x != "robust") return "expected mader or robust, got '" + x + "'";
-           a->robust = x == "robust";
-           return {};
-         }},
-        number("delta_dc_ms", [](A* a) -> double& { return a->delta_dc; }, "robust mode's delay-check period (ms)", 1e-3),
-        boolean("no_ack", [](A* a) -> bool& { return a->acks; },
-                "robust mode: the delay check alone, no acknowledged commit", false),
-        {"peers", "the swarm's other agent ids, e.g. 0,1,2",
-         [](const std::string& x, A* a) { return cli::parseIdList(x, &a->peers); }},
-        fault("fault", [](A* a) -> dds::FaultSpec& { return a->fault_in; },
-              "faults on received agent messages, e.g. delay=100ms,jitter=uniform:20ms,loss=0.1,"
-              "dup=0.05,reorder=0.1:30ms"),
-        fault("fault_obstacles", [](A* a) -> dds::FaultSpec& { return a->fault_obstacles; },
-              "faults on received obstacle predictions"),
-        fault("fault_out", [](A* a) -> dds::FaultSpec& { return a->fault_out; },
-              "faults on the own messages, before they are written"),
-        integer<uint64_t>("fault_seed", [](A* a) -> uint64_t& { return a->fault_seed; }, "seed of the fault shims"),
-        {"partition", "IDS@T0-T1: no messages across this group (repeatable)",
-         [](const std::string& x, A* a) {
-           dds::Partition p;
-           const std::string e = dds::parsePartition(x, &p);
-           if (e.empty()) a->partitions.push_back(p);
-           return e;
-         },
-         Setting::Form::kRepeated},
-        number("republish_ms", [](A* a) -> double& { return a->republish; },
-               "period of republishing the own messages (ms; 0 = off)", 1e-3),
-        boolean("recover", [](A* a) -> bool& { return a->recover; },
-                "restarted: resume from the own last committed trajectory"),
-        number("recover_timeout", [](A* a) -> double& { return a->recover_timeout; }, "s (wall) to wait for it"),
-        {"vehicle_file", "the vehicle's memory: the last committed trajectory and seq are kept "
-                         "in FILE at every publication, and --recover reads them from it first",
-         [](const std::string& x, A* a) -> std::string {
-           if (x.empty()) return "expected a file name";
-           a->vehicle_file = x;
-           return {};
-         }},
-        // Diagnostics.
-        {"dump_failures", "write the planning request of iterations that do not commit to DIR (JSON)",
-         [](const std::string& x, A* a) -> std::string {
-           if (x.empty()) return "expected a directory";
-           a->dump_failures = x;
-           return {};
-         }},
-        integer<int>("dump_cap", [](A* a) -> int& { return a->dump_cap; },
-                     "dumps per outcome at most (default 10)"),
-        boolean("trace_acks", [](A* a) -> bool& { return a->trace_acks; },
-                "robust mode: log each missed acknowledgement deadline, with what is held of "
-                "every peer waited for"),
-    };
+// The process: identity, DDS and the clock.
+std::vector<Setting> processSettings() {
+  return {
+      field("id", &A::id, "", "agent id, in [0, 1000000)"),
+      vec3("start", [](A* a) -> Vec3& { a->has_start = true; return a->start; }, "start position x,y,z (m)"),
+      vec3("goal", [](A* a) -> Vec3& { a->has_goal = true; return a->goal; }, "goal position x,y,z (m)"),
+      field("domain", &A::domain, "", "DDS domain, in [0, 230]"),
+      nonEmptyText("security",
+                   "DDS Security: folder of the credentials (launch-scripts/security.sh); the agent is identity agent<id>",
+                   &A::security_dir, "a folder"),
+      field("epoch", &A::epoch, "", "wall time (s since 1970) of simulation time 0; 0 = now"),
+      field("rate", &A::rate, "", "simulation seconds per wall second, in (0, 100]"),
+      field("clock_offset", &A::clock_offset, "", "offset of this process's clock (s)"),
+  };
+}
+
+std::vector<Setting> plannerSettings() {
+  return {
+      integer("num_pol", [](A* a) -> int& { return a->planner.num_pol; }, "intervals of the B-spline"),
+      number("radius", [](A* a) -> double& { return a->planner.radius; }, "radius of the planning sphere (m)"),
+      vec3("half_extent", [](A* a) -> Vec3& { return a->planner.half_extent; }, "own box half-size x,y,z (m)"),
+      vec3("v_max", [](A* a) -> Vec3& { return a->planner.v_max; }, "velocity limit per axis x,y,z (m/s)"),
+      vec3("a_max", [](A* a) -> Vec3& { return a->planner.a_max; }, "acceleration limit per axis x,y,z (m/s^2)"),
+      textField<A>("workspace", "box to stay in: xmin,ymin,zmin,xmax,ymax,zmax (m; -inf/inf: unbounded)",
+                   [](const std::string& x, A* a) { return cli::parseWorkspace(x, &a->workspace); }),
+      number("gamma", [](A* a) -> double& { return a->planner.gamma; }, "sampling step of obstacle predictions (s)"),
+      number("alloc_factor", [](A* a) -> double& { return a->planner.alloc_factor; },
+             "plan duration over the per-axis minimum time"),
+      number("omega", [](A* a) -> double& { return a->planner.omega; }, "weight of the final-position term"),
+      textField<A>("terminal_hold_s", "the plan's rest point is kept clear of dynamic obstacles this long (s)",
+                   [](const std::string& x, A* a) {
+                     a->hold_configured = true;
+                     return cli::parseNumber(x, &a->planner.terminal_hold_s);
+                   }),
+      textField<A>("basis", "enclosure basis: minvo, bernstein or bspline",
+                   [](const std::string& x, A* a) -> std::string {
+                     if (!parseBasis(x, &a->planner.basis)) return "unknown basis '" + x + "'";
+                     return {};
+                   }),
+      textField<A>("optimizer", "optimizer: " + optimizerNames(),
+                   [](const std::string& x, A* a) -> std::string {
+                     if (!parseOptimizer(x, &a->planner.optimizer.kind)) return "unknown optimizer '" + x + "'";
+                     return {};
+                   }),
+      boolean("no_escape", [](A* a) -> bool& { return a->escape; },
+              "never fall back on the escape plan when planning fails or runs late", false),
+      boolean("no_guide", [](A* a) -> bool& { return a->guide; },
+              "local goals by the straight projection of the goal, not along a path through the static map", false),
+      number("guide_resolution", [](A* a) -> double& { return a->guide_options.resolution; },
+             "grid spacing of the global guide (m)"),
+      number("guide_clearance", [](A* a) -> double& { return a->guide_options.clearance; },
+             "clearance of the global guide from static boxes, beyond contact (m)"),
+  };
+}
+
+// The iteration.
+std::vector<Setting> iterationSettings() {
+  return {
+      field("alpha", &A::alpha, "", "delta t = alpha (t4 - t1) of the last iteration"),
+      field("kappa", &A::kappa, "", "search budget, fraction of delta t"),
+      field("mu", &A::mu, "", "optimizer budget, fraction of delta t"),
+      field("delta_t_min", &A::delta_t_min, "", "shortest delta t (s)"),
+      field("delta_t_max", &A::delta_t_max, "", "longest delta t (s)"),
+      field("goal_tolerance", &A::goal_tolerance, "", "a plan ending this close to the goal has arrived (m)"),
+  };
+}
+
+// Deconfliction and faults.
+std::vector<Setting> deconflictionSettings() {
+  return {
+      textField<A>("mode", "deconfliction: mader (check/recheck) or robust",
+                   [](const std::string& x, A* a) -> std::string {
+                     if (x != "mader" && x != "robust") return "expected mader or robust, got '" + x + "'";
+                     a->robust = x == "robust";
+                     return {};
+                   }),
+      number("delta_dc_ms", [](A* a) -> double& { return a->delta_dc; }, "robust mode's delay-check period (ms)", 1e-3),
+      boolean("no_ack", [](A* a) -> bool& { return a->acks; },
+              "robust mode: the delay check alone, no acknowledged commit", false),
+      textField<A>("peers", "the swarm's other agent ids, e.g. 0,1,2",
+                   [](const std::string& x, A* a) { return cli::parseIdList(x, &a->peers); }),
+      fault("fault", [](A* a) -> dds::FaultSpec& { return a->fault_in; },
+            "faults on received agent messages, e.g. delay=100ms,jitter=uniform:20ms,loss=0.1,"
+            "dup=0.05,reorder=0.1:30ms"),
+      fault("fault_obstacles", [](A* a) -> dds::FaultSpec& { return a->fault_obstacles; },
+            "faults on received obstacle predictions"),
+      fault("fault_out", [](A* a) -> dds::FaultSpec& { return a->fault_out; },
+            "faults on the own messages, before they are written"),
+      unsigned64("fault_seed", [](A* a) -> uint64_t& { return a->fault_seed; }, "seed of the fault shims"),
+      textField<A>("partition", "IDS@T0-T1: no messages across this group (repeatable)",
+                   [](const std::string& x, A* a) {
+                     dds::Partition p;
+                     const std::string e = dds::parsePartition(x, &p);
+                     if (e.empty()) a->partitions.push_back(p);
+                     return e;
+                   },
+                   "TEXT", Form::kRepeated),
+      number("republish_ms", [](A* a) -> double& { return a->republish; },
+             "period of republishing the own messages (ms; 0 = off)", 1e-3),
+      boolean("recover", [](A* a) -> bool& { return a->recover; },
+              "restarted: resume from the own last committed trajectory"),
+      field("recover_timeout", &A::recover_timeout, "", "s (wall) to wait for it"),
+      nonEmptyText("vehicle_file",
+                   "the vehicle's memory: the last committed trajectory and seq are kept "
+                   "in FILE at every publication, and --recover reads them from it first",
+                   &A::vehicle_file, "a file name"),
+  };
+}
+
+std::vector<Setting> diagnosticsSettings() {
+  return {
+      nonEmptyText("dump_failures", "write the planning request of iterations that do not commit to DIR (JSON)",
+                   &A::dump_failures, "a directory"),
+      field("dump_cap", &A::dump_cap, "", "dumps per outcome at most (default 10)"),
+      boolean("trace_acks", [](A* a) -> bool& { return a->trace_acks; },
+              "robust mode: log each missed acknowledgement deadline, with what is held of "
+              "every peer waited for"),
+  };
+}
+
+const cli::schema::Table<A>& settings() {
+  static const cli::schema::Table<A> table = [] {
+    cli::schema::Table<A> t;
+    for (auto part : {processSettings, plannerSettings, iterationSettings, deconflictionSettings,
+                      diagnosticsSettings}) {
+      for (Setting& s : part()) t.push_back(std::move(s));
+    }
     return t;
   }();
   return table;
-}
-
-// The text of a YAML value for Setting::set: a scalar's text, a sequence's items joined by
-// commas (x, y, z; ids), or for a repeated setting each item on its own.
-std::vector<std::string> yamlTexts(const YAML::Node& v, const Setting& s) {
-  if (v.IsScalar()) return {v.Scalar()};
-  if (v.IsSequence()) {
-    std::vector<std::string> items;
-    for (const YAML::Node& i : v) {
-      if (!i.IsScalar()) throw std::runtime_error("expected a list of plain values");
-      items.push_back(i.Scalar());
-    }
-    if (s.form == Setting::Form::kRepeated) return items;
-    std::string joined;
-    for (const std::string& i : items) joined += (joined.empty() ? "" : ",") + i;
-    return {joined};
-  }
-  throw std::runtime_error("expected a value or a list of values");
 }
 
 void applyYaml(const YAML::Node& root, const std::string& name, AgentConfig* a) {
@@ -269,18 +265,12 @@ void applyYaml(const YAML::Node& root, const std::string& name, AgentConfig* a) 
   if (!root.IsMap()) throw std::runtime_error(where(root) + "expected a mapping of keys to values");
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
-    const Setting* entry = nullptr;
-    for (const Setting& s : settings())
-      if (k == s.key) entry = &s;
+    const Setting* entry = cli::schema::find(settings(), k);
     if (entry == nullptr) throw std::runtime_error(where(kv.first) + "unknown key '" + k + "'");
-    try {
-      for (const std::string& text : yamlTexts(kv.second, *entry)) {
-        const std::string e = entry->set(text, a);
-        if (!e.empty()) throw std::runtime_error(e);
-      }
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(where(kv.second) + k + ": " + e.what());
-    }
+    std::vector<std::string> texts;
+    std::string e = cli::schema::yamlTexts(kv.second, entry->form, &texts);
+    for (size_t i = 0; e.empty() && i < texts.size(); ++i) e = cli::schema::setText(*entry, texts[i], a);
+    if (!e.empty()) throw std::runtime_error(where(kv.second) + k + ": " + e);
   }
 }
 
@@ -316,20 +306,8 @@ ParseOutcome parseAgentCommandLine(int argc, const char* const* argv, AgentConfi
                "mader-agent"};
   app.add_option("--config", a->config_file, "YAML file of settings (keys as the flags)");
   // The texts given on the command line, per setting, applied after the file.
-  std::vector<std::vector<std::string>> given(settings().size());
-  for (size_t i = 0; i < settings().size(); ++i) {
-    const Setting& s = settings()[i];
-    if (s.form == Setting::Form::kSwitch) {
-      app.add_flag_callback(s.flag(), [&given, i] { given[i].push_back(""); }, s.help);
-    } else {
-      // One value per occurrence; a setting given twice keeps the last, a repeated one all.
-      app.add_option(s.flag(), given[i], s.help)
-          ->type_name(s.type)
-          ->expected(1)
-          ->multi_option_policy(s.form == Setting::Form::kRepeated ? CLI::MultiOptionPolicy::TakeAll
-                                                                  : CLI::MultiOptionPolicy::TakeLast);
-    }
-  }
+  std::vector<std::vector<std::string>> given;
+  cli::schema::addFlags(app, settings(), &given);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
@@ -354,8 +332,8 @@ ParseOutcome parseAgentCommandLine(int argc, const char* const* argv, AgentConfi
   for (size_t i = 0; i < settings().size(); ++i) {
     const Setting& s = settings()[i];
     for (const std::string& text : given[i]) {
-      const std::string e = s.set(text, a);
-      if (!e.empty()) return fail(s.flag() + ": " + e);
+      const std::string e = cli::schema::setText(s, text, a);
+      if (!e.empty()) return fail(cli::schema::flagOf(s) + ": " + e);
     }
   }
   if (a->robust && !a->hold_configured) a->planner.terminal_hold_s = kRobustTerminalHold;

@@ -1,4 +1,4 @@
-#include "schema.hpp"
+#include "mader_cli/schema.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -6,7 +6,9 @@
 #include <cmath>
 #include <system_error>
 
-namespace mader::scenario::schema {
+#include "mader_cli/cli.hpp"
+
+namespace mader::cli::schema {
 
 // ---------------------------------------------------------------------------------------------
 // Nodes
@@ -347,4 +349,64 @@ std::string typeText(const FieldSpec& f, const unsigned*) { return withUnit("int
 std::string typeText(const FieldSpec& f, const double*) { return withUnit("number", f); }
 std::string typeText(const FieldSpec& f, const Vec3*) { return withUnit("[x, y, z]", f); }
 
-}  // namespace mader::scenario::schema
+// ---------------------------------------------------------------------------------------------
+// Text: flags, and the YAML keys of a program's configuration file
+
+std::string flagOf(const FieldSpec& f) {
+  std::string flag = "--" + f.key;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
+
+std::string parseText(const std::string& text, std::string* out) {
+  *out = text;
+  return {};
+}
+
+std::string parseText(const std::string& text, int* out) {
+  long long x = 0;
+  std::string e = parseInteger(text, std::numeric_limits<int>::min(),
+                               std::numeric_limits<int>::max(), &x);
+  if (e.empty()) *out = static_cast<int>(x);
+  return e;
+}
+
+std::string parseText(const std::string& text, unsigned* out) {
+  std::uint64_t x = 0;
+  std::string e = parseUnsigned(text, std::numeric_limits<unsigned>::max(), &x);
+  if (e.empty()) *out = static_cast<unsigned>(x);
+  return e;
+}
+
+std::string parseText(const std::string& text, double* out) { return parseNumber(text, out); }
+std::string parseText(const std::string& text, Vec3* out) { return parseVec3(text, out); }
+
+const char* flagType(const std::string*) { return "TEXT"; }
+const char* flagType(const int*) { return "INT"; }
+const char* flagType(const unsigned*) { return "INT"; }
+const char* flagType(const double*) { return "NUMBER"; }
+const char* flagType(const Vec3*) { return "X,Y,Z"; }
+
+std::string yamlTexts(const YAML::Node& v, Form form, std::vector<std::string>* texts) {
+  texts->clear();
+  if (v.IsScalar()) {
+    texts->push_back(v.Scalar());
+    return {};
+  }
+  if (!v.IsSequence()) return "expected a value or a list of values";
+  std::vector<std::string> items;
+  for (const YAML::Node& i : v) {
+    if (!i.IsScalar()) return "expected a list of plain values";
+    items.push_back(i.Scalar());
+  }
+  if (form == Form::kRepeated) {
+    *texts = std::move(items);
+    return {};
+  }
+  std::string joined;
+  for (const std::string& i : items) joined += (joined.empty() ? "" : ",") + i;
+  texts->push_back(joined);
+  return {};
+}
+
+}  // namespace mader::cli::schema
