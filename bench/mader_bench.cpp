@@ -246,6 +246,57 @@ PlanRequest dumpRequest(const ReplayOptions& ro, const io::PlanDump& dump) {
   return req;
 }
 
+// The figures of one group of replayed dumps: its table row printed, its rejections (replayed
+// and as dumped) appended, its JSON returned.
+json replayGroup(const std::string& name, const std::vector<size_t>& idx,
+                 const std::vector<io::PlanDump>& dumps, const std::vector<PlanResult>& results,
+                 std::vector<SearchRejections>* replayed, std::vector<SearchRejections>* dumped) {
+  std::vector<double> tot, srch, opt, cost;
+  int ok = 0, same = 0;
+  std::map<std::string, int> fails;
+  SearchRejections rr, rd;
+  for (size_t i : idx) {
+    const PlanResult& r = results[i];
+    tot.push_back(r.total_ms);
+    srch.push_back(r.search_ms);
+    opt.push_back(r.opt_ms);
+    if (r.status == PlanStatus::kSuccess) {
+      ++ok;
+      cost.push_back(r.cost);
+    } else {
+      ++fails[toString(r.status)];
+    }
+    if (dumps[i].status == toString(r.status)) ++same;
+    rr += r.search.rejections;
+    rd += dumps[i].rejections;
+  }
+  const int n = static_cast<int>(idx.size());
+  const Stats st = stats(tot), ss = stats(srch), so = stats(opt), sc = stats(cost);
+  std::ostringstream fail;
+  for (const auto& [k, v] : fails) fail << k << "=" << v << " ";
+  std::printf("%-20s %5d %7.1f%% %5.1f%% | %8.2f %8.2f %8.2f | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n",
+              name.c_str(), n, 100.0 * ok / n, 100.0 * same / n, st.median, st.p95, st.max,
+              ss.median, ss.p95, so.median, so.p95, sc.median, fail.str().c_str());
+  replayed->push_back(rr);
+  dumped->push_back(rd);
+  json rj = json::object(), dj = json::object();
+  for (size_t k = 0; k < static_cast<size_t>(Rejection::kCount); ++k) {
+    rj[toString(static_cast<Rejection>(k))] = rr.n[k];
+    dj[toString(static_cast<Rejection>(k))] = rd.n[k];
+  }
+  return {{"dumped_outcome", name},
+          {"problems", n},
+          {"success_rate", static_cast<double>(ok) / n},
+          {"same_status_rate", static_cast<double>(same) / n},
+          {"total_ms", toJson(st)},
+          {"search_ms", toJson(ss)},
+          {"opt_ms", toJson(so)},
+          {"cost", {{"median", sc.median}}},
+          {"failures", fails},
+          {"rejections_replayed", rj},
+          {"rejections_dumped", dj}};
+}
+
 // --problems-from: the dumps replayed, grouped by their dumped outcome.
 int replay(const ReplayOptions& ro) {
   std::vector<std::string> files;
@@ -282,51 +333,8 @@ int replay(const ReplayOptions& ro) {
   std::vector<std::string> labels;
   std::vector<SearchRejections> replayed, dumped;
   for (const auto& [name, idx] : rows) {
-    std::vector<double> tot, srch, opt, cost;
-    int ok = 0, same = 0;
-    std::map<std::string, int> fails;
-    SearchRejections rr, rd;
-    for (size_t i : idx) {
-      const PlanResult& r = results[i];
-      tot.push_back(r.total_ms);
-      srch.push_back(r.search_ms);
-      opt.push_back(r.opt_ms);
-      if (r.status == PlanStatus::kSuccess) {
-        ++ok;
-        cost.push_back(r.cost);
-      } else {
-        ++fails[toString(r.status)];
-      }
-      if (dumps[i].status == toString(r.status)) ++same;
-      rr += r.search.rejections;
-      rd += dumps[i].rejections;
-    }
-    const int n = static_cast<int>(idx.size());
-    const Stats st = stats(tot), ss = stats(srch), so = stats(opt), sc = stats(cost);
-    std::ostringstream fail;
-    for (const auto& [k, v] : fails) fail << k << "=" << v << " ";
-    std::printf("%-20s %5d %7.1f%% %5.1f%% | %8.2f %8.2f %8.2f | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n",
-                name.c_str(), n, 100.0 * ok / n, 100.0 * same / n, st.median, st.p95, st.max,
-                ss.median, ss.p95, so.median, so.p95, sc.median, fail.str().c_str());
     labels.push_back(name);
-    replayed.push_back(rr);
-    dumped.push_back(rd);
-    json rj = json::object(), dj = json::object();
-    for (size_t k = 0; k < static_cast<size_t>(Rejection::kCount); ++k) {
-      rj[toString(static_cast<Rejection>(k))] = rr.n[k];
-      dj[toString(static_cast<Rejection>(k))] = rd.n[k];
-    }
-    js["groups"].push_back({{"dumped_outcome", name},
-                            {"problems", n},
-                            {"success_rate", static_cast<double>(ok) / n},
-                            {"same_status_rate", static_cast<double>(same) / n},
-                            {"total_ms", toJson(st)},
-                            {"search_ms", toJson(ss)},
-                            {"opt_ms", toJson(so)},
-                            {"cost", {{"median", sc.median}}},
-                            {"failures", fails},
-                            {"rejections_replayed", rj},
-                            {"rejections_dumped", dj}});
+    js["groups"].push_back(replayGroup(name, idx, dumps, results, &replayed, &dumped));
   }
   std::fflush(stdout);
   std::printf("\nreplayed:");
@@ -336,6 +344,85 @@ int replay(const ReplayOptions& ro) {
   return writeJson(ro.json_path, js);
 }
 
+// The dumps of a folder, keyed for the reference (files by their names, the folder's key).
+struct DumpFolder {
+  std::vector<std::string> files;
+  std::vector<io::PlanDump> dumps;
+  std::string name, key;
+};
+
+bool readDumpsForReference(const std::string& dir, DumpFolder* d) {
+  namespace fs = std::filesystem;
+  if (!readDumpFolder(dir, &d->files, &d->dumps)) return false;
+  for (std::string& f : d->files) f = fs::path(f).filename().string();  // the reference's keys
+  fs::path folder = fs::path(dir).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();  // "DIR/"
+  d->name = folder.filename().string();
+  d->key = bench::dumpsKey(d->name);
+  return true;
+}
+
+// --problems-from with --make-reference: the long runs of every dump, merged into the file.
+int makeDumpsReference(const DumpFolder& d, const RefOptions& rf, bench::Reference* reference) {
+  bench::ReferenceEntry entry;
+  std::map<std::string, int> by;
+  for (size_t i = 0; i < d.dumps.size(); ++i) {
+    const auto [cost, who] = bestLongRun(d.dumps[i].request, d.dumps[i].options, rf,
+                                         [](const PlanResult&, const PlannerOptions&) { return true; });
+    entry.cost.push_back(cost);
+    entry.by.push_back(who);
+    entry.files.push_back(d.files[i]);
+    ++by[who.empty() ? "none" : who];
+  }
+  reference->settings["dumps " + d.name] = referenceSettings(rf);
+  bench::mergeReference(d.key, entry, reference);
+  if (const std::string e = bench::saveReference(rf.make_path, *reference); !e.empty()) {
+    std::cerr << "mader-bench: " << e << "\n";
+    return 1;
+  }
+  std::printf("reference %s: %zu dumps, best by", d.key.c_str(), d.dumps.size());
+  for (const auto& [k, v] : by) std::printf(" %s %d", k.c_str(), v);
+  std::printf("\n");
+  return 0;
+}
+
+// The dumps planned with the optimizer `kind` (as dumped without one): the table row printed,
+// the cost ratios to ref_of (the reference's cost per file) returned.
+RatioRow dumpsRatioRow(const DumpFolder& d, const ReplayOptions& ro,
+                       const std::optional<OptimizerKind>& kind,
+                       const std::map<std::string, double>& ref_of) {
+  RatioRow row{d.key, kind ? toString(*kind) : "as dumped", {}};
+  std::vector<double> tot, opt, cost;
+  std::map<std::string, int> fails;
+  int ok = 0;
+  for (size_t i = 0; i < d.dumps.size(); ++i) {
+    PlannerOptions o = d.dumps[i].options;
+    if (kind) o.optimizer.kind = *kind;
+    Planner planner(o);
+    const PlanResult r = planner.plan(dumpRequest(ro, d.dumps[i]));
+    tot.push_back(r.total_ms);
+    opt.push_back(r.opt_ms);
+    const bool success = r.status == PlanStatus::kSuccess;
+    if (success) {
+      ++ok;
+      cost.push_back(r.cost);
+    } else {
+      ++fails[toString(r.status)];
+    }
+    const auto ri = ref_of.find(d.files[i]);
+    row.ratios.push_back(bench::costRatio(success, r.cost, ri == ref_of.end()
+                                                               ? std::numeric_limits<double>::quiet_NaN()
+                                                               : ri->second));
+  }
+  const Stats st = stats(tot), so = stats(opt), sc = stats(cost);
+  std::ostringstream fail;
+  for (const auto& [k, v] : fails) fail << k << "=" << v << " ";
+  std::printf("%-14s %5zu %7.1f%% | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n", row.optimizer.c_str(),
+              d.dumps.size(), 100.0 * ok / d.dumps.size(), st.median, st.p95, so.median, so.p95,
+              sc.median, fail.str().c_str());
+  return row;
+}
+
 // --problems-from with --make-reference or --reference: the dumps as one more suite. Each dump
 // is planned with its own options (the optimizer replaced by each of `kinds`, or as dumped when
 // empty) and the command line's budgets; a success is the planner's own (a dump holds no true
@@ -343,94 +430,36 @@ int replay(const ReplayOptions& ro) {
 int dumpsAgainstReference(const ReplayOptions& ro, const RefOptions& rf,
                           const std::vector<OptimizerKind>& kinds, bench::Reference* reference,
                           const std::string& json_path) {
-  namespace fs = std::filesystem;
-  std::vector<std::string> files;
-  std::vector<io::PlanDump> dumps;
-  if (!readDumpFolder(ro.dir, &files, &dumps)) return 2;
-  for (std::string& f : files) f = fs::path(f).filename().string();  // the reference's keys
-  fs::path folder = fs::path(ro.dir).lexically_normal();
-  if (folder.filename().empty()) folder = folder.parent_path();  // "DIR/"
-  const std::string key = bench::dumpsKey(folder.filename().string());
-  if (!rf.make_path.empty()) {
-    bench::ReferenceEntry entry;
-    std::map<std::string, int> by;
-    for (size_t i = 0; i < dumps.size(); ++i) {
-      const auto [cost, who] = bestLongRun(dumps[i].request, dumps[i].options, rf,
-                                           [](const PlanResult&, const PlannerOptions&) { return true; });
-      entry.cost.push_back(cost);
-      entry.by.push_back(who);
-      entry.files.push_back(files[i]);
-      ++by[who.empty() ? "none" : who];
-    }
-    reference->settings["dumps " + folder.filename().string()] = referenceSettings(rf);
-    bench::mergeReference(key, entry, reference);
-    if (const std::string e = bench::saveReference(rf.make_path, *reference); !e.empty()) {
-      std::cerr << "mader-bench: " << e << "\n";
-      return 1;
-    }
-    std::printf("reference %s: %zu dumps, best by", key.c_str(), dumps.size());
-    for (const auto& [k, v] : by) std::printf(" %s %d", k.c_str(), v);
-    std::printf("\n");
-    return 0;
-  }
-  const auto it = reference->entries.find(key);
+  DumpFolder d;
+  if (!readDumpsForReference(ro.dir, &d)) return 2;
+  if (!rf.make_path.empty()) return makeDumpsReference(d, rf, reference);
+  const auto it = reference->entries.find(d.key);
   if (it == reference->entries.end()) {
-    std::cerr << "mader-bench: --reference: no entry " << key << " in " << rf.read_path << "\n";
+    std::cerr << "mader-bench: --reference: no entry " << d.key << " in " << rf.read_path << "\n";
     return 2;
   }
   std::map<std::string, double> ref_of;
   for (size_t i = 0; i < it->second.files.size(); ++i) ref_of[it->second.files[i]] = it->second.cost[i];
   std::vector<RatioRow> rows;
-  std::printf("%zu dumps from %s, budgets: %s\n", dumps.size(), ro.dir.c_str(),
+  std::printf("%zu dumps from %s, budgets: %s\n", d.dumps.size(), ro.dir.c_str(),
               ro.dumped_budgets ? "as dumped" : "command line");
   std::printf("%-14s %5s %8s | %8s %8s | %8s %8s | %9s  %s\n", "optimizer", "N", "success", "tot_med",
               "tot_p95", "opt_med", "opt_p95", "cost_med", "failures");
   const std::vector<std::optional<OptimizerKind>> runs =
       kinds.empty() ? std::vector<std::optional<OptimizerKind>>{std::nullopt}
                     : std::vector<std::optional<OptimizerKind>>(kinds.begin(), kinds.end());
-  for (const std::optional<OptimizerKind>& kind : runs) {
-    RatioRow row{key, kind ? toString(*kind) : "as dumped", {}};
-    std::vector<double> tot, opt, cost;
-    std::map<std::string, int> fails;
-    int ok = 0;
-    for (size_t i = 0; i < dumps.size(); ++i) {
-      PlannerOptions o = dumps[i].options;
-      if (kind) o.optimizer.kind = *kind;
-      Planner planner(o);
-      const PlanResult r = planner.plan(dumpRequest(ro, dumps[i]));
-      tot.push_back(r.total_ms);
-      opt.push_back(r.opt_ms);
-      const bool success = r.status == PlanStatus::kSuccess;
-      if (success) {
-        ++ok;
-        cost.push_back(r.cost);
-      } else {
-        ++fails[toString(r.status)];
-      }
-      const auto ri = ref_of.find(files[i]);
-      row.ratios.push_back(bench::costRatio(success, r.cost, ri == ref_of.end()
-                                                                 ? std::numeric_limits<double>::quiet_NaN()
-                                                                 : ri->second));
-    }
-    const Stats st = stats(tot), so = stats(opt), sc = stats(cost);
-    std::ostringstream fail;
-    for (const auto& [k, v] : fails) fail << k << "=" << v << " ";
-    std::printf("%-14s %5zu %7.1f%% | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n", row.optimizer.c_str(),
-                dumps.size(), 100.0 * ok / dumps.size(), st.median, st.p95, so.median, so.p95,
-                sc.median, fail.str().c_str());
-    rows.push_back(row);
-  }
+  for (const std::optional<OptimizerKind>& kind : runs) rows.push_back(dumpsRatioRow(d, ro, kind, ref_of));
   json js = {{"problems_from", ro.dir}, {"reference", rf.read_path}, {"ratios", json::array()}};
   printRatios(rf.read_path, rows, &js["ratios"]);
   return writeJson(json_path, js);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// Everything on the command line.
+struct BenchOptions {
   std::vector<bench::Suite> suites = bench::allSuites();
   std::vector<Basis> bases = {Basis::kMinvo, Basis::kBernstein, Basis::kBSpline};
   std::vector<OptimizerKind> optimizers = {OptimizerKind::kAlternating, OptimizerKind::kAuglagMma};
+  bool optimizers_given = false;  // --optimizers was on the command line
   int problems = 100;
   unsigned seed = 1;
   double search_ms = 30, opt_ms = 50;
@@ -442,50 +471,56 @@ int main(int argc, char** argv) {
   int trace = 0;
   ReplayOptions ro;
   RefOptions rf;
-  CLI::App app{
-      "Fixed-seed suites of single-iteration planning problems, run for each basis and\n"
-      "optimizer configuration.",
-      "mader-bench"};
+};
+
+// The options of the suites' runs.
+void addRunOptions(CLI::App& app, BenchOptions* b) {
   cli::addNameList(
       app, "--suites",
-      [&](const std::vector<std::string>& items) -> std::string {
-        suites.clear();
+      [b](const std::vector<std::string>& items) -> std::string {
+        b->suites.clear();
         for (const std::string& s : items) {
           bench::Suite x;
           if (!bench::parseSuite(s, &x)) return "unknown suite '" + s + "'";
-          suites.push_back(x);
+          b->suites.push_back(x);
         }
         return {};
       },
       "empty,static,dynamic,agents,mixed,crowd", "the problem suites");
   cli::addNameList(
       app, "--bases",
-      [&](const std::vector<std::string>& items) -> std::string {
-        bases.clear();
+      [b](const std::vector<std::string>& items) -> std::string {
+        b->bases.clear();
         for (const std::string& s : items) {
-          Basis b;
-          if (!parseBasis(s, &b)) return "unknown basis '" + s + "'";
-          bases.push_back(b);
+          Basis x;
+          if (!parseBasis(s, &x)) return "unknown basis '" + s + "'";
+          b->bases.push_back(x);
         }
         return {};
       },
       "minvo,bernstein,bspline", "the bases");
   cli::addNameList(
       app, "--optimizers",
-      optimizerList(&optimizers),
+      optimizerList(&b->optimizers),
       "alt-slsqp,alt-auglag-mma", "the optimizers: " + optimizerNames());
-  cli::addInteger(app, "--problems", &problems, "problems per suite, in [1, 100000]");
-  cli::addInteger(app, "--seed", &seed, "the problems' seed");
-  cli::addNumber(app, "--search-budget-ms", &search_ms, "the search's budget per problem, > 0");
-  cli::addNumber(app, "--opt-budget-ms", &opt_ms, "the optimizer's budget per problem, > 0");
-  cli::addInteger(app, "--num-pol", &num_pol, "intervals of the trajectory");
-  cli::addNumber(app, "--alloc-factor", &alloc_factor, "time allocation factor");
-  cli::addNumber(app, "--terminal-hold", &terminal_hold, "s of terminal hold (the agent uses 1.5)");
-  app.add_option("--json", json_path, "write the figures to FILE as JSON")->type_name("FILE");
-  app.add_flag("--verbose", verbose, "print every failure to stderr");
-  cli::addInteger(app, "--trace", &trace,
+  cli::addInteger(app, "--problems", &b->problems, "problems per suite, in [1, 100000]");
+  cli::addInteger(app, "--seed", &b->seed, "the problems' seed");
+  cli::addNumber(app, "--search-budget-ms", &b->search_ms, "the search's budget per problem, > 0");
+  cli::addNumber(app, "--opt-budget-ms", &b->opt_ms, "the optimizer's budget per problem, > 0");
+  cli::addInteger(app, "--num-pol", &b->num_pol, "intervals of the trajectory");
+  cli::addNumber(app, "--alloc-factor", &b->alloc_factor, "time allocation factor");
+  cli::addNumber(app, "--terminal-hold", &b->terminal_hold, "s of terminal hold (the agent uses 1.5)");
+  app.add_option("--json", b->json_path, "write the figures to FILE as JSON")->type_name("FILE");
+  app.add_flag("--verbose", b->verbose, "print every failure to stderr");
+  cli::addInteger(app, "--trace", &b->trace,
                   "print the optimizer's trace (per round and AUGLAG outer iteration) of the first "
                   "N problems of each configuration");
+}
+
+// The options of the reference and of the replay of dumps.
+void addReferenceOptions(CLI::App& app, BenchOptions* b) {
+  RefOptions& rf = b->rf;
+  ReplayOptions& ro = b->ro;
   app.add_option("--make-reference", rf.make_path,
                  "compute the converged reference of these problems (the best cost of long runs of "
                  "--reference-optimizers) and merge it into FILE, instead of the runs")
@@ -507,192 +542,249 @@ int main(int argc, char** argv) {
                "--problems-from: the budgets of the dumps, not --search-budget-ms / --opt-budget-ms");
   cli::addNumber(app, "--budget-scale", &ro.budget_scale,
                  "--problems-from: multiply the budgets by this, > 0");
-  if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (problems < 1 || problems > 100000)
+}
+
+// The checks after parsing: -1 when the options go together, else the exit status (2).
+int checkOptions(const CLI::App& app, const BenchOptions& b) {
+  if (b.problems < 1 || b.problems > 100000)
     return cli::usageError(app, "--problems must be in [1, 100000]");
-  if (!(search_ms > 0) || !(opt_ms > 0)) return cli::usageError(app, "budgets must be > 0");
-  if (!(ro.budget_scale > 0) || !std::isfinite(ro.budget_scale))
+  if (!(b.search_ms > 0) || !(b.opt_ms > 0)) return cli::usageError(app, "budgets must be > 0");
+  if (!(b.ro.budget_scale > 0) || !std::isfinite(b.ro.budget_scale))
     return cli::usageError(app, "--budget-scale must be > 0");
-  if (ro.dir.empty() && (ro.dumped_budgets || ro.budget_scale != 1.0))
+  if (b.ro.dir.empty() && (b.ro.dumped_budgets || b.ro.budget_scale != 1.0))
     return cli::usageError(app, "--dumped-budgets and --budget-scale need --problems-from");
-  if (!rf.make_path.empty() && !rf.read_path.empty())
+  if (!b.rf.make_path.empty() && !b.rf.read_path.empty())
     return cli::usageError(app, "--make-reference and --reference are separate runs");
-  if (!(rf.budget_ms >= 2000) || !std::isfinite(rf.budget_ms))
+  if (!(b.rf.budget_ms >= 2000) || !std::isfinite(b.rf.budget_ms))
     return cli::usageError(app, "--reference-budget-ms must be >= 2000");
-  bench::Reference reference;
+  return -1;
+}
+
+// The reference to compare with (--reference), or to merge into (--make-reference, when the
+// file exists); false (and a message) when it cannot be read.
+bool loadReferences(const RefOptions& rf, bench::Reference* reference) {
   if (!rf.read_path.empty()) {
-    if (const std::string e = bench::loadReference(rf.read_path, &reference); !e.empty()) {
+    if (const std::string e = bench::loadReference(rf.read_path, reference); !e.empty()) {
       std::cerr << "mader-bench: --reference: " << e << "\n";
-      return 2;
+      return false;
     }
   }
   if (!rf.make_path.empty()) {
     std::error_code ec;
     if (std::filesystem::exists(rf.make_path, ec)) {
-      if (const std::string e = bench::loadReference(rf.make_path, &reference); !e.empty()) {
+      if (const std::string e = bench::loadReference(rf.make_path, reference); !e.empty()) {
         std::cerr << "mader-bench: --make-reference: " << e << "\n";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+// --problems-from: the dumps replayed, or against the reference.
+int dumpsMode(BenchOptions b, bench::Reference* reference) {
+  b.ro.search_ms = b.search_ms;
+  b.ro.opt_ms = b.opt_ms;
+  b.ro.verbose = b.verbose;
+  b.ro.json_path = b.json_path;
+  if (b.rf.make_path.empty() && b.rf.read_path.empty()) return replay(b.ro);
+  std::vector<OptimizerKind> kinds;
+  if (b.optimizers_given) kinds = b.optimizers;
+  return dumpsAgainstReference(b.ro, b.rf, kinds, reference, b.json_path);
+}
+
+// The planner options of a suite's configuration: the command line's, with `basis`.
+PlannerOptions suiteOptions(const BenchOptions& b, Basis basis) {
+  PlannerOptions o;
+  o.basis = basis;
+  o.num_pol = b.num_pol;
+  o.alloc_factor = b.alloc_factor;
+  o.terminal_hold_s = b.terminal_hold;
+  return o;
+}
+
+// --make-reference without --problems-from: the long runs of every suite's problems, per
+// basis, merged into the file.
+int makeSuitesReference(const BenchOptions& b, bench::Reference* reference) {
+  const RefOptions& rf = b.rf;
+  reference->settings["suites " + std::to_string(b.problems) + " problems"] = referenceSettings(rf);
+  for (bench::Suite suite : b.suites) {
+    for (Basis basis : b.bases) {
+      const PlannerOptions o = suiteOptions(b, basis);
+      if (std::string e = o.validate(); !e.empty()) {
+        std::cerr << "mader-bench: " << e << "\n";
         return 2;
       }
-    }
-  }
-  rf.search_ms = search_ms;
-  if (!ro.dir.empty()) {
-    ro.search_ms = search_ms;
-    ro.opt_ms = opt_ms;
-    ro.verbose = verbose;
-    ro.json_path = json_path;
-    if (rf.make_path.empty() && rf.read_path.empty()) return replay(ro);
-    std::vector<OptimizerKind> kinds;
-    if (app.count("--optimizers") > 0) kinds = optimizers;
-    return dumpsAgainstReference(ro, rf, kinds, &reference, json_path);
-  }
-  if (!rf.make_path.empty()) {
-    PlannerOptions base;
-    base.num_pol = num_pol;
-    base.alloc_factor = alloc_factor;
-    base.terminal_hold_s = terminal_hold;
-    reference.settings["suites " + std::to_string(problems) + " problems"] = referenceSettings(rf);
-    for (bench::Suite suite : suites) {
-      for (Basis basis : bases) {
-        PlannerOptions o = base;
-        o.basis = basis;
-        if (std::string e = o.validate(); !e.empty()) {
-          std::cerr << "mader-bench: " << e << "\n";
-          return 2;
-        }
-        const std::string key = bench::suiteKey(bench::toString(suite), toString(basis), terminal_hold, seed);
-        bench::ReferenceEntry entry;
-        std::map<std::string, int> by;
-        for (int i = 0; i < problems; ++i) {
-          const bench::Problem pb = bench::makeProblem(suite, seed, i, o);
-          const auto [cost, who] = bestLongRun(pb.request, o, rf, [&](const PlanResult& r, const PlannerOptions& lo) {
-            return bench::checkPlan(pb, r, lo).ok;
-          });
-          entry.cost.push_back(cost);
-          entry.by.push_back(who);
-          ++by[who.empty() ? "none" : who];
-        }
-        bench::mergeReference(key, entry, &reference);
-        if (const std::string e = bench::saveReference(rf.make_path, reference); !e.empty()) {
-          std::cerr << "mader-bench: " << e << "\n";
-          return 1;
-        }
-        std::printf("reference %s: %d problems, best by", key.c_str(), problems);
-        for (const auto& [k, v] : by) std::printf(" %s %d", k.c_str(), v);
-        std::printf("\n");
-        std::fflush(stdout);
+      const std::string key = bench::suiteKey(bench::toString(suite), toString(basis), b.terminal_hold, b.seed);
+      bench::ReferenceEntry entry;
+      std::map<std::string, int> by;
+      for (int i = 0; i < b.problems; ++i) {
+        const bench::Problem pb = bench::makeProblem(suite, b.seed, i, o);
+        const auto [cost, who] = bestLongRun(pb.request, o, rf, [&](const PlanResult& r, const PlannerOptions& lo) {
+          return bench::checkPlan(pb, r, lo).ok;
+        });
+        entry.cost.push_back(cost);
+        entry.by.push_back(who);
+        ++by[who.empty() ? "none" : who];
       }
+      bench::mergeReference(key, entry, reference);
+      if (const std::string e = bench::saveReference(rf.make_path, *reference); !e.empty()) {
+        std::cerr << "mader-bench: " << e << "\n";
+        return 1;
+      }
+      std::printf("reference %s: %d problems, best by", key.c_str(), b.problems);
+      for (const auto& [k, v] : by) std::printf(" %s %d", k.c_str(), v);
+      std::printf("\n");
+      std::fflush(stdout);
     }
-    return 0;
   }
-  std::vector<RatioRow> ratio_rows;
+  return 0;
+}
 
+// What the problems of one configuration gave.
+struct ConfigRun {
+  std::vector<double> tot, srch, opt, cost;
+  int ok = 0;
+  std::vector<int> reasons = std::vector<int>(6, 0);  // statuses + check failures
+  SearchRejections rej;
+};
+
+// Problem i of `suite` planned and checked into *run; its cost ratio to the reference (when
+// there is one) appended to *row.
+void runProblem(const BenchOptions& b, bench::Suite suite, int i, const PlannerOptions& o,
+                Planner* planner, const bench::ReferenceEntry* ref, ConfigRun* run, RatioRow* row) {
+  bench::Problem pb = bench::makeProblem(suite, b.seed, i, o);
+  pb.request.search_budget_s = b.search_ms * 1e-3;
+  pb.request.optimizer_budget_s = b.opt_ms * 1e-3;
+  const PlanResult r = planner->plan(pb.request);
+  if (i < b.trace) printTrace(bench::toString(suite), i, r);
+  run->rej += r.search.rejections;
+  run->tot.push_back(r.total_ms);
+  run->srch.push_back(r.search_ms);
+  run->opt.push_back(r.opt_ms);
+  bool flown = false;
+  if (r.status == PlanStatus::kSuccess) {
+    const bench::CheckResult c = bench::checkPlan(pb, r, o);
+    if (c.ok) {
+      ++run->ok;
+      run->cost.push_back(r.cost);
+      flown = true;
+    } else {
+      ++run->reasons[5];
+      if (b.verbose) std::fprintf(stderr, "  %s #%d check failed: %s\n", bench::toString(suite), i, c.why.c_str());
+    }
+  } else {
+    ++run->reasons[static_cast<int>(r.status)];
+    if (b.verbose) std::fprintf(stderr, "  %s #%d %s: %s\n", bench::toString(suite), i, toString(r.status), r.message.c_str());
+  }
+  if (ref != nullptr) {
+    const std::vector<double>& rc = ref->cost;
+    row->ratios.push_back(bench::costRatio(
+        flown, r.cost, i < static_cast<int>(rc.size()) ? rc[i] : std::numeric_limits<double>::quiet_NaN()));
+    if (b.verbose && row->ratios.back() < 1.0 - 1e-3)
+      std::fprintf(stderr, "  %s #%d %s: cost %.6g, below the reference %.6g (%s)\n",
+                   bench::toString(suite), i, row->optimizer.c_str(), r.cost, rc[i],
+                   ref->by[i].c_str());
+  }
+}
+
+// The table row of one configuration, printed; its JSON returned.
+json printConfigRun(const BenchOptions& b, bench::Suite suite, Basis basis, OptimizerKind kind,
+                    const ConfigRun& run) {
+  const Stats st = stats(run.tot), ss = stats(run.srch), so = stats(run.opt), sc = stats(run.cost);
+  std::ostringstream fail;
+  const char* names[6] = {"", "invalid", "search", "infeasible", "deadline", "check"};
+  for (int k = 1; k < 6; ++k)
+    if (run.reasons[k]) fail << names[k] << "=" << run.reasons[k] << " ";
+  std::printf("%-8s %-10s %-14s %5d %7.1f%% | %8.2f %8.2f %8.2f | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n",
+              bench::toString(suite), toString(basis), toString(kind), b.problems,
+              100.0 * run.ok / b.problems, st.median, st.p95, st.max, ss.median, ss.p95,
+              so.median, so.p95, sc.median, fail.str().c_str());
+  std::fflush(stdout);
+  return {{"name", bench::toString(suite)},
+          {"basis", toString(basis)},
+          {"optimizer", toString(kind)},
+          {"problems", b.problems},
+          {"success_rate", static_cast<double>(run.ok) / b.problems},
+          {"total_ms", toJson(st)},
+          {"search_ms", toJson(ss)},
+          {"opt_ms", toJson(so)},
+          {"cost", {{"median", sc.median}}},
+          {"failures",
+           {{"search", run.reasons[2]},
+            {"infeasible", run.reasons[3]},
+            {"deadline", run.reasons[4]},
+            {"check", run.reasons[5]}}}};
+}
+
+// The suites' runs: every suite, basis and optimizer; with --reference, the cost ratios.
+int runSuites(const BenchOptions& b, const bench::Reference& reference) {
+  std::vector<RatioRow> ratio_rows;
   // Keys in the order they were always written.
-  json js = {{"problems_per_suite", problems},   {"seed", seed},
-             {"search_budget_ms", search_ms},    {"opt_budget_ms", opt_ms},
-             {"terminal_hold_s", terminal_hold}, {"suites", json::array()}};
+  json js = {{"problems_per_suite", b.problems},   {"seed", b.seed},
+             {"search_budget_ms", b.search_ms},    {"opt_budget_ms", b.opt_ms},
+             {"terminal_hold_s", b.terminal_hold}, {"suites", json::array()}};
   std::printf("%-8s %-10s %-14s %5s %8s | %8s %8s %8s | %8s %8s | %8s %8s | %9s  %s\n", "suite",
               "basis", "optimizer", "N", "success", "tot_med", "tot_p95", "tot_max", "srch_med",
               "srch_p95", "opt_med", "opt_p95", "cost_med", "failures");
   std::vector<std::string> labels;
   std::vector<SearchRejections> rejections;
-  for (bench::Suite suite : suites) {
-    for (Basis basis : bases) {
-      for (OptimizerKind kind : optimizers) {
-        PlannerOptions o;
-        o.basis = basis;
+  for (bench::Suite suite : b.suites) {
+    for (Basis basis : b.bases) {
+      for (OptimizerKind kind : b.optimizers) {
+        PlannerOptions o = suiteOptions(b, basis);
         o.optimizer.kind = kind;
-        o.num_pol = num_pol;
-        o.alloc_factor = alloc_factor;
-        o.terminal_hold_s = terminal_hold;
-        o.optimizer.trace = trace > 0;
+        o.optimizer.trace = b.trace > 0;
         if (std::string e = o.validate(); !e.empty()) {
           std::cerr << "mader-bench: " << e << "\n";
           return 2;
         }
         Planner planner(o);
-        std::vector<double> tot, srch, opt, cost;
-        int ok = 0;
-        std::vector<int> reasons(6, 0);  // statuses + check failures
-        SearchRejections rej;
-        const std::string key = bench::suiteKey(bench::toString(suite), toString(basis), terminal_hold, seed);
+        ConfigRun run;
+        const std::string key = bench::suiteKey(bench::toString(suite), toString(basis), b.terminal_hold, b.seed);
         const auto ref_it = reference.entries.find(key);
+        const bench::ReferenceEntry* ref = ref_it != reference.entries.end() ? &ref_it->second : nullptr;
         RatioRow ratio_row{key, toString(kind), {}};
-        for (int i = 0; i < problems; ++i) {
-          bench::Problem pb = bench::makeProblem(suite, seed, i, o);
-          pb.request.search_budget_s = search_ms * 1e-3;
-          pb.request.optimizer_budget_s = opt_ms * 1e-3;
-          const PlanResult r = planner.plan(pb.request);
-          if (i < trace) printTrace(bench::toString(suite), i, r);
-          rej += r.search.rejections;
-          tot.push_back(r.total_ms);
-          srch.push_back(r.search_ms);
-          opt.push_back(r.opt_ms);
-          bool flown = false;
-          if (r.status == PlanStatus::kSuccess) {
-            const bench::CheckResult c = bench::checkPlan(pb, r, o);
-            if (c.ok) {
-              ++ok;
-              cost.push_back(r.cost);
-              flown = true;
-            } else {
-              ++reasons[5];
-              if (verbose) std::fprintf(stderr, "  %s #%d check failed: %s\n", bench::toString(suite), i, c.why.c_str());
-            }
-          } else {
-            ++reasons[static_cast<int>(r.status)];
-            if (verbose) std::fprintf(stderr, "  %s #%d %s: %s\n", bench::toString(suite), i, toString(r.status), r.message.c_str());
-          }
-          if (ref_it != reference.entries.end()) {
-            const std::vector<double>& rc = ref_it->second.cost;
-            ratio_row.ratios.push_back(bench::costRatio(
-                flown, r.cost, i < static_cast<int>(rc.size()) ? rc[i] : std::numeric_limits<double>::quiet_NaN()));
-            if (verbose && ratio_row.ratios.back() < 1.0 - 1e-3)
-              std::fprintf(stderr, "  %s #%d %s: cost %.6g, below the reference %.6g (%s)\n",
-                           bench::toString(suite), i, toString(kind), r.cost, rc[i],
-                           ref_it->second.by[i].c_str());
-          }
-        }
-        if (ref_it != reference.entries.end()) {
+        for (int i = 0; i < b.problems; ++i) runProblem(b, suite, i, o, &planner, ref, &run, &ratio_row);
+        if (ref != nullptr) {
           ratio_rows.push_back(ratio_row);
-        } else if (!rf.read_path.empty()) {
+        } else if (!b.rf.read_path.empty()) {
           std::fprintf(stderr, "mader-bench: --reference: no entry %s in %s\n", key.c_str(),
-                       rf.read_path.c_str());
+                       b.rf.read_path.c_str());
         }
-        const Stats st = stats(tot), ss = stats(srch), so = stats(opt), sc = stats(cost);
-        std::ostringstream fail;
-        const char* names[6] = {"", "invalid", "search", "infeasible", "deadline", "check"};
-        for (int k = 1; k < 6; ++k)
-          if (reasons[k]) fail << names[k] << "=" << reasons[k] << " ";
-        std::printf("%-8s %-10s %-14s %5d %7.1f%% | %8.2f %8.2f %8.2f | %8.2f %8.2f | %8.2f %8.2f | %9.3g  %s\n",
-                    bench::toString(suite), toString(basis), toString(kind), problems,
-                    100.0 * ok / problems, st.median, st.p95, st.max, ss.median, ss.p95,
-                    so.median, so.p95, sc.median, fail.str().c_str());
-        std::fflush(stdout);
+        js["suites"].push_back(printConfigRun(b, suite, basis, kind, run));
         labels.push_back(std::string(bench::toString(suite)) + "/" + toString(basis) + "/" + toString(kind));
-        rejections.push_back(rej);
-        js["suites"].push_back({{"name", bench::toString(suite)},
-                                {"basis", toString(basis)},
-                                {"optimizer", toString(kind)},
-                                {"problems", problems},
-                                {"success_rate", static_cast<double>(ok) / problems},
-                                {"total_ms", toJson(st)},
-                                {"search_ms", toJson(ss)},
-                                {"opt_ms", toJson(so)},
-                                {"cost", {{"median", sc.median}}},
-                                {"failures",
-                                 {{"search", reasons[2]},
-                                  {"infeasible", reasons[3]},
-                                  {"deadline", reasons[4]},
-                                  {"check", reasons[5]}}}});
+        rejections.push_back(run.rej);
       }
     }
   }
   printRejections(labels, rejections);
-  if (!rf.read_path.empty()) {
-    js["reference"] = rf.read_path;
+  if (!b.rf.read_path.empty()) {
+    js["reference"] = b.rf.read_path;
     js["ratios"] = json::array();
-    printRatios(rf.read_path, ratio_rows, &js["ratios"]);
+    printRatios(b.rf.read_path, ratio_rows, &js["ratios"]);
   }
-  return writeJson(json_path, js);
+  return writeJson(b.json_path, js);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  BenchOptions b;
+  CLI::App app{
+      "Fixed-seed suites of single-iteration planning problems, run for each basis and\n"
+      "optimizer configuration.",
+      "mader-bench"};
+  addRunOptions(app, &b);
+  addReferenceOptions(app, &b);
+  if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (const int rc = checkOptions(app, b); rc >= 0) return rc;
+  b.optimizers_given = app.count("--optimizers") > 0;
+  bench::Reference reference;
+  if (!loadReferences(b.rf, &reference)) return 2;
+  b.rf.search_ms = b.search_ms;
+  // Three modes: the dumps of a folder, the reference of the suites, or the suites' runs.
+  if (!b.ro.dir.empty()) return dumpsMode(b, &reference);
+  if (!b.rf.make_path.empty()) return makeSuitesReference(b, &reference);
+  return runSuites(b, reference);
 }
