@@ -57,6 +57,47 @@ double horizontalGap(const Box& a, const Box& b) {
   return std::max(sep.x(), sep.y());
 }
 
+// What the reads along the agents' lines gave.
+struct Audit {
+  std::vector<double> counts, horizontal, vertical;
+  long queries = 0, empty = 0, coarse = 0;
+};
+
+// The narrowest positive horizontal gap between two of the boxes (+inf when none).
+double narrowestGap(const std::vector<Box>& truth) {
+  double narrowest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < truth.size(); ++i)
+    for (size_t j = i + 1; j < truth.size(); ++j) {
+      const double g = horizontalGap(truth[i], truth[j]);
+      if (g > 0) narrowest = std::min(narrowest, g);
+    }
+  return narrowest;
+}
+
+// One read around p, as an agent reads the map, into *audit.
+void readAt(const octomap::OcTree& tree, const Vec3& p, double reach, int max_boxes,
+            const std::vector<Box>& truth, Audit* audit) {
+  unsigned up = 0;
+  const std::vector<Box> boxes =
+      mader::node::boxesNear(tree, p, reach, static_cast<size_t>(max_boxes), &up);
+  ++audit->queries;
+  audit->counts.push_back(static_cast<double>(boxes.size()));
+  Vec3 worst = Vec3::Zero();
+  if (!truth.empty())
+    for (const Box& b : boxes) worst = worst.cwiseMax(overhang(b, truth));
+  if (boxes.empty() && !truth.empty()) {
+    // Empty although a static box is within reach: the read gave up.
+    for (const Box& t : truth)
+      if (distanceTo(p, t) <= reach) {
+        ++audit->empty;
+        break;
+      }
+  }
+  audit->coarse += up > 0 ? 1 : 0;
+  audit->horizontal.push_back(std::max(worst.x(), worst.y()));
+  audit->vertical.push_back(worst.z());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,49 +128,27 @@ int main(int argc, char** argv) {
   }
   std::vector<Box> truth;
   for (const auto& o : sc.static_obstacles) truth.push_back(o.model.boxAt(0.0));
-  double narrowest = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < truth.size(); ++i)
-    for (size_t j = i + 1; j < truth.size(); ++j) {
-      const double g = horizontalGap(truth[i], truth[j]);
-      if (g > 0) narrowest = std::min(narrowest, g);
-    }
-  std::vector<double> counts, horizontal, vertical;
-  long queries = 0, empty = 0, coarse = 0;
+  const double narrowest = narrowestGap(truth);
+  Audit audit;
   const double res = tree->getResolution();
   for (const auto& a : sc.agents) {
     const Vec3 d = a.goal - a.start;
     const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
     for (int k = 0; k <= n; ++k) {
-      const Vec3 p = a.start + d * (static_cast<double>(k) / n);
-      unsigned up = 0;
-      const std::vector<Box> boxes =
-          mader::node::boxesNear(*tree, p, reach, static_cast<size_t>(max_boxes), &up);
-      ++queries;
-      counts.push_back(static_cast<double>(boxes.size()));
-      Vec3 worst = Vec3::Zero();
-      if (!truth.empty())
-        for (const Box& b : boxes) worst = worst.cwiseMax(overhang(b, truth));
-      if (boxes.empty() && !truth.empty()) {
-        // Empty although a static box is within reach: the read gave up.
-        for (const Box& t : truth)
-          if (distanceTo(p, t) <= reach) {
-            ++empty;
-            break;
-          }
-      }
-      coarse += up > 0 ? 1 : 0;
-      horizontal.push_back(std::max(worst.x(), worst.y()));
-      vertical.push_back(worst.z());
+      readAt(*tree, a.start + d * (static_cast<double>(k) / n), reach, max_boxes, truth, &audit);
     }
   }
+  const std::vector<double>& counts = audit.counts;
+  const std::vector<double>& horizontal = audit.horizontal;
+  const std::vector<double>& vertical = audit.vertical;
   std::cout << std::fixed << std::setprecision(3);
   std::cout << "scenario " << sc.name << ": " << truth.size() << " static boxes, map resolution " << res
             << " m, " << tree->getNumLeafNodes() << " leaves\n";
-  if (queries == 0) return 0;
-  std::cout << "reads " << queries << " (reach " << reach << " m, at most " << max_boxes << " boxes)"
+  if (audit.queries == 0) return 0;
+  std::cout << "reads " << audit.queries << " (reach " << reach << " m, at most " << max_boxes << " boxes)"
             << ": boxes median " << mader::quantile(counts, 0.5) << ", p95 " << mader::quantile(counts, 0.95)
-            << ", max " << *std::max_element(counts.begin(), counts.end()) << "; reads that gave up " << empty
-            << "; reads with a box from a coarser depth " << coarse << "\n";
+            << ", max " << *std::max_element(counts.begin(), counts.end()) << "; reads that gave up " << audit.empty
+            << "; reads with a box from a coarser depth " << audit.coarse << "\n";
   if (truth.empty()) return 0;
   const double oh = *std::max_element(horizontal.begin(), horizontal.end());
   std::cout << "boxes beyond the static boxes: horizontally median " << mader::quantile(horizontal, 0.5)

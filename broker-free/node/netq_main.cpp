@@ -82,42 +82,47 @@ int onPacket(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   return 0;
 }
 
-}  // namespace
+namespace dds = mader::dds;
 
-int main(int argc, char** argv) {
-  namespace dds = mader::dds;
+struct Options {
   int queue = -1;
   dds::FaultSpec spec;
   uint64_t seed = 1;
   double epoch = 0.0, rate = 1.0;
-  Context ctx;
+  int own_id = -1;
+  std::vector<dds::Partition> partitions;
+  uint32_t subnet = 0;  // A.B.C as the top 24 bits
+};
+
+// -1 when the program goes on, else its exit status (0 after --help, 2 after a bad command line).
+int parseOptions(int argc, char** argv, Options* o) {
   std::string subnet = "10.201.1";
   std::vector<std::string> partitions;
   CLI::App app{
       "Holds, drops or passes the packets an NFQUEUE rule hands it (OS-level faults in a\n"
       "network namespace; run inside it, as root).",
       "mader-netq"};
-  mader::cli::addInteger(app, "--queue", &queue, "NFQUEUE number, in [0, 65535]")
+  mader::cli::addInteger(app, "--queue", &o->queue, "NFQUEUE number, in [0, 65535]")
       ->required()
       ->default_str("");
   std::string fault;
   app.add_option("--fault", fault, "the fault shim's spec (delay, jitter, loss ...)")
       ->type_name("SPEC")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-  mader::cli::addInteger(app, "--seed", &seed, "random seed");
-  mader::cli::addInteger(app, "--id", &ctx.own_id, "this namespace's agent id");
+  mader::cli::addInteger(app, "--seed", &o->seed, "random seed");
+  mader::cli::addInteger(app, "--id", &o->own_id, "this namespace's agent id");
   app.add_option("--partition", partitions,
                  "IDS@T0-T1: cut IDS off from the others in [T0, T1] s (repeatable)")
       ->type_name("IDS@T0-T1")
       ->allow_extra_args(false);  // one value per --partition
-  mader::cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
-  mader::cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
+  mader::cli::addNumber(app, "--epoch", &o->epoch, "simulation time 0 (unix s; 0: now)");
+  mader::cli::addNumber(app, "--rate", &o->rate, "simulation seconds per second");
   app.add_option("--subnet", subnet, "the agents' addresses are A.B.C.(id + 1)")
       ->type_name("A.B.C")
       ->capture_default_str()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (const std::string e = dds::parseFaultSpec(fault, &spec); !e.empty()) {
+  if (const std::string e = dds::parseFaultSpec(fault, &o->spec); !e.empty()) {
     return mader::cli::usageError(app, "--fault: " + e);
   }
   for (const std::string& text : partitions) {
@@ -125,39 +130,25 @@ int main(int argc, char** argv) {
     if (const std::string e = dds::parsePartition(text, &p); !e.empty()) {
       return mader::cli::usageError(app, "--partition: " + e);
     }
-    ctx.partitions.push_back(p);
+    o->partitions.push_back(p);
   }
-  if (queue < 0 || queue > 65535)
+  if (o->queue < 0 || o->queue > 65535)
     return mader::cli::usageError(app, "--queue must be in [0, 65535]");
   in_addr a{};
   if (inet_pton(AF_INET, (subnet + ".0").c_str(), &a) != 1) {
     return mader::cli::usageError(app, "--subnet: expected A.B.C, got '" + subnet + "'");
   }
-  ctx.subnet = ntohl(a.s_addr) >> 8;
-  if (const std::string e = dds::resolveClock(&epoch, rate); !e.empty()) {
+  o->subnet = ntohl(a.s_addr) >> 8;
+  if (const std::string e = dds::resolveClock(&o->epoch, o->rate); !e.empty()) {
     return mader::cli::usageError(app, e);
   }
-  signal(SIGINT, onSignal);
-  signal(SIGTERM, onSignal);
-  const dds::SimClock clock(epoch, rate);
-  dds::FaultShim shim(spec, dds::deriveSeed(seed, static_cast<uint64_t>(ctx.own_id + 1), 7));
-  dds::DelayQueue<uint32_t> held;
-  ctx.shim = &shim;
-  ctx.held = &held;
-  ctx.clock = &clock;
+  return -1;
+}
 
-  nfq_handle* h = nfq_open();
-  if (h == nullptr) {
-    std::cerr << "mader-netq: nfq_open failed (root and the nfnetlink_queue module are needed)\n";
-    return 1;
-  }
-  nfq_q_handle* qh = nfq_create_queue(h, static_cast<uint16_t>(queue), &onPacket, &ctx);
-  if (qh == nullptr || nfq_set_mode(qh, NFQNL_COPY_PACKET, 64) < 0) {
-    std::cerr << "mader-netq: cannot bind queue " << queue << ": " << std::strerror(errno) << "\n";
-    nfq_close(h);
-    return 1;
-  }
-  nfq_set_queue_maxlen(qh, 20000);
+// The verdicts until stopped: held packets released when due, new ones handed to onPacket;
+// returns the count of kernel overruns. Whatever is still held at the end goes through.
+long serve(nfq_handle* h, nfq_q_handle* qh, const dds::SimClock& clock, double rate,
+           dds::DelayQueue<uint32_t>* held) {
   const int fd = nfq_fd(h);
   int rcvbuf = 8 << 20;
   setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof(rcvbuf));
@@ -166,8 +157,8 @@ int main(int argc, char** argv) {
   long overruns = 0;
   while (g_running) {
     const double now = clock.now();
-    held.popReady(now, [&](uint32_t id) { nfq_set_verdict(qh, id, NF_ACCEPT, 0, nullptr); });
-    const double wait_s = std::min(0.05, (held.nextRelease() - clock.now()) / rate);
+    held->popReady(now, [&](uint32_t id) { nfq_set_verdict(qh, id, NF_ACCEPT, 0, nullptr); });
+    const double wait_s = std::min(0.05, (held->nextRelease() - clock.now()) / rate);
     pollfd p{fd, POLLIN, 0};
     const int n = poll(&p, 1, std::max(0, static_cast<int>(std::ceil(wait_s * 1000.0))));
     if (n <= 0) continue;
@@ -179,7 +170,41 @@ int main(int argc, char** argv) {
     nfq_handle_packet(h, buf.data(), static_cast<int>(rv));
   }
   // Whatever is still held goes through now: the namespace is being torn down anyway.
-  held.popReady(INFINITY, [&](uint32_t id) { nfq_set_verdict(qh, id, NF_ACCEPT, 0, nullptr); });
+  held->popReady(INFINITY, [&](uint32_t id) { nfq_set_verdict(qh, id, NF_ACCEPT, 0, nullptr); });
+  return overruns;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int rc = parseOptions(argc, argv, &o); rc >= 0) return rc;
+  signal(SIGINT, onSignal);
+  signal(SIGTERM, onSignal);
+  const dds::SimClock clock(o.epoch, o.rate);
+  dds::FaultShim shim(o.spec, dds::deriveSeed(o.seed, static_cast<uint64_t>(o.own_id + 1), 7));
+  dds::DelayQueue<uint32_t> held;
+  Context ctx;
+  ctx.shim = &shim;
+  ctx.held = &held;
+  ctx.clock = &clock;
+  ctx.partitions = o.partitions;
+  ctx.own_id = o.own_id;
+  ctx.subnet = o.subnet;
+
+  nfq_handle* h = nfq_open();
+  if (h == nullptr) {
+    std::cerr << "mader-netq: nfq_open failed (root and the nfnetlink_queue module are needed)\n";
+    return 1;
+  }
+  nfq_q_handle* qh = nfq_create_queue(h, static_cast<uint16_t>(o.queue), &onPacket, &ctx);
+  if (qh == nullptr || nfq_set_mode(qh, NFQNL_COPY_PACKET, 64) < 0) {
+    std::cerr << "mader-netq: cannot bind queue " << o.queue << ": " << std::strerror(errno) << "\n";
+    nfq_close(h);
+    return 1;
+  }
+  nfq_set_queue_maxlen(qh, 20000);
+  const long overruns = serve(h, qh, clock, o.rate, &held);
   nfq_destroy_queue(qh);
   nfq_close(h);
   std::cerr << "mader-netq " << ctx.own_id << ": accepted_now=" << ctx.accepted_now
