@@ -105,7 +105,8 @@ foreach(spec
     "mader-summary"
     "mader-replay|--step"
     "mader-plots|--step"
-    "mader-bench|--problems")
+    "mader-bench|--problems"
+    "mader-map-audit|--reach")
   string(REPLACE "|" ";" args "${spec}")
   list(POP_FRONT args program)
   add_test(NAME flags_${program}

@@ -77,37 +77,36 @@ struct Raw {
   }
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line.
+struct Options {
   uint32_t domain = 0;
   double epoch = 0.0, rate = 1.0, period = 0.1, flood_hz = 200.0, duration = -1.0;
   uint64_t seed = 1;
-  std::set<std::string> kinds(kAllKinds.begin(), kAllKinds.end());
+  std::set<std::string> kinds{kAllKinds.begin(), kAllKinds.end()};
   std::vector<int> forge_ids = {0};
-  CLI::App app{
-      "Publishes malformed and hostile trajectory messages while a swap runs.\n"
-      "kinds: nan inf times sizes huge kind id extent future skew past flood forged ack",
-      "mader-hostile"};
-  mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
-  mader::cli::addNumber(app, "--epoch", &epoch, "simulation time 0 (unix s; 0: now)");
-  mader::cli::addNumber(app, "--rate", &rate, "simulation seconds per second");
-  mader::cli::addInteger(app, "--seed", &seed, "random seed");
-  mader::cli::addNumber(app, "--period", &period,
+  mader::dds::Security security;
+};
+
+void addOptions(CLI::App& app, Options* o) {
+  mader::cli::addInteger(app, "--domain", &o->domain, "DDS domain, in [0, 230]");
+  mader::cli::addNumber(app, "--epoch", &o->epoch, "simulation time 0 (unix s; 0: now)");
+  mader::cli::addNumber(app, "--rate", &o->rate, "simulation seconds per second");
+  mader::cli::addInteger(app, "--seed", &o->seed, "random seed");
+  mader::cli::addNumber(app, "--period", &o->period,
                         "s of simulation time between rounds, in [0.001, 60]");
-  mader::cli::addNumber(app, "--flood-hz", &flood_hz,
+  mader::cli::addNumber(app, "--flood-hz", &o->flood_hz,
                         "messages per second of the flood kind, in (0, 5000]");
-  mader::cli::addNumber(app, "--duration", &duration,
+  mader::cli::addNumber(app, "--duration", &o->duration,
                         "s of simulation time to run (< 0: until stopped)");
   mader::cli::addNameList(
       app, "--kinds",
-      [&](const std::vector<std::string>& items) -> std::string {
-        kinds.clear();
+      [o](const std::vector<std::string>& items) -> std::string {
+        o->kinds.clear();
         for (const std::string& k : items) {
           if (k == "all") {
-            kinds.insert(kAllKinds.begin(), kAllKinds.end());
+            o->kinds.insert(kAllKinds.begin(), kAllKinds.end());
           } else if (std::find(kAllKinds.begin(), kAllKinds.end(), k) != kAllKinds.end()) {
-            kinds.insert(k);
+            o->kinds.insert(k);
           } else {
             return "unknown kind '" + k + "'";
           }
@@ -115,141 +114,188 @@ int main(int argc, char** argv) {
         return {};
       },
       "all", "the kinds to send: all, or a list of them");
-  mader::cli::addIdList(app, "--forge-ids", &forge_ids, "the agent ids the forged kinds claim");
-  mader::dds::Security security;
-  security.identity = mader::dds::kHostileIdentity;
-  app.add_option("--security", security.dir,
+  mader::cli::addIdList(app, "--forge-ids", &o->forge_ids, "the agent ids the forged kinds claim");
+  o->security.identity = mader::dds::kHostileIdentity;
+  app.add_option("--security", o->security.dir,
                  "DDS Security: folder of credentials (launch-scripts/security.sh) to authenticate with")
       ->type_name("DIR");
-  app.add_option("--identity", security.identity, "with --security: the identity to use")
+  app.add_option("--identity", o->security.identity, "with --security: the identity to use")
       ->type_name("NAME")
       ->capture_default_str();
+}
+
+// -1 when the program goes on, else its exit status (0 after --help, 2 after a bad command line).
+int parseOptions(int argc, char** argv, Options* o) {
+  CLI::App app{
+      "Publishes malformed and hostile trajectory messages while a swap runs.\n"
+      "kinds: nan inf times sizes huge kind id extent future skew past flood forged ack",
+      "mader-hostile"};
+  addOptions(app, o);
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
-  if (!(period >= 0.001 && period <= 60)) {
+  if (o->domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
+  if (!(o->period >= 0.001 && o->period <= 60)) {
     return mader::cli::usageError(app, "--period must be in [0.001, 60] s");
   }
-  if (!(flood_hz > 0 && flood_hz <= 5000)) {
+  if (!(o->flood_hz > 0 && o->flood_hz <= 5000)) {
     return mader::cli::usageError(app, "--flood-hz must be in (0, 5000]");
   }
-  if (kinds.empty()) return mader::cli::usageError(app, "--kinds: none given");
-  if (const std::string e = mader::dds::resolveClock(&epoch, rate); !e.empty()) {
+  if (o->kinds.empty()) return mader::cli::usageError(app, "--kinds: none given");
+  if (const std::string e = mader::dds::resolveClock(&o->epoch, o->rate); !e.empty()) {
     return mader::cli::usageError(app, e);
   }
+  return -1;
+}
+
+// The writers and what they sent, per kind.
+class Hostile {
+ public:
+  Hostile(const Options& o, mader::dds::Participant& pp)
+      : o_(o),
+        w_(pp, &mader_msgs_Trajectory_desc, mader::dds::kTrajectoryTopic, durable(&durable_q_)),
+        ack_w_(pp, &mader_msgs_Ack_desc, mader::dds::kAckTopic, reliable(&ack_q_)),
+        rng_(o.seed) {}
+
+  bool has(const char* kind) const { return o_.kinds.count(kind) > 0; }
+
+  // One round at `now`: every kind but the flood, once.
+  void round(double now, uint64_t seq) {
+    malformed(now, seq);
+    if (has("past")) {
+      Raw r(kJunkId + 9, 0, seq, now - 1e6, now - 1e6, 4, far_(rng_), far_(rng_), 1);
+      send("past", r);
+    }
+    if (has("forged")) {
+      for (int id : o_.forge_ids) {
+        // Parked far away with a sequence number no real sender reaches: if accepted, the
+        // others would plan as if agent `id` were elsewhere and ignore its real messages.
+        Raw r(id, 0, (uint64_t{1} << 62) + seq, now, now, 4, far_(rng_), far_(rng_), 30);
+        send("forged", r);
+      }
+    }
+    if (has("ack")) acks(seq);
+  }
+
+  // The flood's messages due up to now.
+  void flood(double now, uint64_t seq, double* next_flood) {
+    while (*next_flood <= now) {
+      *next_flood += 1.0 / o_.flood_hz;
+      ++flood_id_;
+      Raw r(5000 + flood_id_ % 100, 0, seq * 1000 + flood_id_, now, now, 4, far_(rng_), far_(rng_), 1);
+      send("flood", r);
+    }
+  }
+
+  const std::map<std::string, long>& sent() const { return sent_; }
+
+ private:
+  static constexpr int kJunkId = 900;
+
+  static const mader::dds::Qos& durable(mader::dds::Qos* q) {
+    mader::dds::setDurableQos(q);
+    return *q;
+  }
+  static const mader::dds::Qos& reliable(mader::dds::Qos* q) {
+    mader::dds::setReliableQos(q, 1);
+    return *q;
+  }
+
+  void send(const std::string& kind, Raw& r) {
+    if (w_.write(r.wire())) ++sent_[kind];
+  }
+
+  // The kinds that break the message itself (a receiver rejects each on arrival), in the order
+  // they are sent: each a hold at (0, 0, 1) under an id of its own, then broken.
+  void malformed(double now, uint64_t seq) {
+    const double inf = std::numeric_limits<double>::infinity();
+    struct Breakage {
+      const char* kind;
+      int id;
+      uint8_t kind_byte;
+      double stamp, t0;
+      int segments;
+      void (*breakIt)(Raw*);
+    };
+    const Breakage all[] = {
+        {"nan", kJunkId, 0, now, now, 4, [](Raw* r) { r->coeffs[5] = std::numeric_limits<double>::quiet_NaN(); }},
+        {"inf", kJunkId + 1, 0, inf, now, 4, nullptr},
+        {"times", kJunkId + 2, 0, now, now, 4, [](Raw* r) { r->times[2] = r->times[1]; }},
+        {"sizes", kJunkId + 3, 0, now, now, 4, [](Raw* r) { r->coeffs.pop_back(); }},
+        {"huge", kJunkId + 4, 0, now, now, 5000, nullptr},
+        {"kind", kJunkId + 5, 7, now, now, 4, nullptr},
+        {"id", -3, 0, now, now, 4, nullptr},
+        {"extent", kJunkId + 6, 0, now, now, 4, [](Raw* r) { r->w.half_extent[1] = -1.0; }},
+        {"future", kJunkId + 7, 0, now + 1e5, now + 1e5, 4, nullptr},
+        {"skew", kJunkId + 8, 0, now, now + 500, 4, nullptr},
+    };
+    for (const Breakage& b : all) {
+      if (!has(b.kind)) continue;
+      Raw r(b.id, b.kind_byte, seq, b.stamp, b.t0, b.segments, 0, 0, 1);
+      if (b.breakIt != nullptr) b.breakIt(&r);
+      send(b.kind, r);
+    }
+  }
+
+  void sendAck(int from, int to, uint64_t s) {
+    mader_msgs_Ack a{};
+    a.from = from;
+    a.to = to;
+    a.seq = s;
+    if (ack_w_.write(a)) ++sent_["ack"];
+  }
+
+  void acks(uint64_t seq) {
+    // If accepted, `to` would commit without `from` having its candidate.
+    for (int id : o_.forge_ids)
+      for (int to = 0; to < 32; ++to)
+        if (to != id) sendAck(id, to, (uint64_t{1} << 62) + seq);
+    sendAck(-1, 0, seq);  // bad id
+    sendAck(2, 2, seq);   // an acknowledgement of oneself
+    sendAck(1, 0, 0);     // of a seq never published
+  }
+
+  const Options& o_;
+  mader::dds::Qos durable_q_, ack_q_;  // before the writers, which are made with them
+  mader::dds::Writer<mader_msgs_Trajectory> w_;
+  mader::dds::Writer<mader_msgs_Ack> ack_w_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> far_{200.0, 400.0};
+  int flood_id_ = 0;
+  std::map<std::string, long> sent_;
+};
+
+// Rounds every period, and the flood between them, until stopped or the duration is over.
+std::map<std::string, long> run(const Options& o) {
+  namespace dds = mader::dds;
+  const dds::SimClock clock(o.epoch, o.rate);
+  dds::Participant pp(o.domain, o.security);
+  Hostile h(o, pp);
+  while (g_running && clock.now() < 0.0) clock.sleepFor(std::min(0.05, -clock.now()));
+  double next_round = clock.now(), next_flood = clock.now();
+  uint64_t seq = 1;
+  while (g_running && (o.duration < 0 || clock.now() < o.duration)) {
+    const double now = clock.now();
+    if (now >= next_round) {
+      next_round += o.period;
+      ++seq;
+      h.round(now, seq);
+    }
+    if (h.has("flood")) h.flood(now, seq, &next_flood);
+    const double until = h.has("flood") ? std::min(next_round, next_flood) : next_round;
+    clock.sleepUntil(std::max(until, clock.now() + 1e-4));
+  }
+  return h.sent();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int rc = parseOptions(argc, argv, &o); rc >= 0) return rc;
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
   std::map<std::string, long> sent;
   try {
-    namespace dds = mader::dds;
-    const dds::SimClock clock(epoch, rate);
-    dds::Participant pp(domain, security);
-    dds::Qos durable;
-    dds::setDurableQos(&durable);
-    dds::Writer<mader_msgs_Trajectory> w(pp, &mader_msgs_Trajectory_desc, dds::kTrajectoryTopic, durable);
-    dds::Qos ack_q;
-    dds::setReliableQos(&ack_q, 1);
-    dds::Writer<mader_msgs_Ack> ack_w(pp, &mader_msgs_Ack_desc, dds::kAckTopic, ack_q);
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> far(200.0, 400.0);
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    const double inf = std::numeric_limits<double>::infinity();
-    while (g_running && clock.now() < 0.0) clock.sleepFor(std::min(0.05, -clock.now()));
-    double next_round = clock.now(), next_flood = clock.now();
-    uint64_t seq = 1;
-    int flood_id = 0;
-    auto send = [&](const std::string& kind, Raw& r) {
-      if (w.write(r.wire())) ++sent[kind];
-    };
-    while (g_running && (duration < 0 || clock.now() < duration)) {
-      const double now = clock.now();
-      if (now >= next_round) {
-        next_round += period;
-        ++seq;
-        const int junk_id = 900;
-        if (kinds.count("nan")) {
-          Raw r(junk_id, 0, seq, now, now, 4, 0, 0, 1);
-          r.coeffs[5] = nan;
-          send("nan", r);
-        }
-        if (kinds.count("inf")) {
-          Raw r(junk_id + 1, 0, seq, inf, now, 4, 0, 0, 1);
-          send("inf", r);
-        }
-        if (kinds.count("times")) {
-          Raw r(junk_id + 2, 0, seq, now, now, 4, 0, 0, 1);
-          r.times[2] = r.times[1];
-          send("times", r);
-        }
-        if (kinds.count("sizes")) {
-          Raw r(junk_id + 3, 0, seq, now, now, 4, 0, 0, 1);
-          r.coeffs.pop_back();
-          send("sizes", r);
-        }
-        if (kinds.count("huge")) {
-          Raw r(junk_id + 4, 0, seq, now, now, 5000, 0, 0, 1);
-          send("huge", r);
-        }
-        if (kinds.count("kind")) {
-          Raw r(junk_id + 5, 7, seq, now, now, 4, 0, 0, 1);
-          send("kind", r);
-        }
-        if (kinds.count("id")) {
-          Raw r(-3, 0, seq, now, now, 4, 0, 0, 1);
-          send("id", r);
-        }
-        if (kinds.count("extent")) {
-          Raw r(junk_id + 6, 0, seq, now, now, 4, 0, 0, 1);
-          r.w.half_extent[1] = -1.0;
-          send("extent", r);
-        }
-        if (kinds.count("future")) {
-          Raw r(junk_id + 7, 0, seq, now + 1e5, now + 1e5, 4, 0, 0, 1);
-          send("future", r);
-        }
-        if (kinds.count("skew")) {
-          Raw r(junk_id + 8, 0, seq, now, now + 500, 4, 0, 0, 1);
-          send("skew", r);
-        }
-        if (kinds.count("past")) {
-          Raw r(junk_id + 9, 0, seq, now - 1e6, now - 1e6, 4, far(rng), far(rng), 1);
-          send("past", r);
-        }
-        if (kinds.count("forged")) {
-          for (int id : forge_ids) {
-            // Parked far away with a sequence number no real sender reaches: if accepted, the
-            // others would plan as if agent `id` were elsewhere and ignore its real messages.
-            Raw r(id, 0, (uint64_t{1} << 62) + seq, now, now, 4, far(rng), far(rng), 30);
-            send("forged", r);
-          }
-        }
-        if (kinds.count("ack")) {
-          auto sendAck = [&](int from, int to, uint64_t s) {
-            mader_msgs_Ack a{};
-            a.from = from;
-            a.to = to;
-            a.seq = s;
-            if (ack_w.write(a)) ++sent["ack"];
-          };
-          // If accepted, `to` would commit without `from` having its candidate.
-          for (int id : forge_ids)
-            for (int to = 0; to < 32; ++to)
-              if (to != id) sendAck(id, to, (uint64_t{1} << 62) + seq);
-          sendAck(-1, 0, seq);  // bad id
-          sendAck(2, 2, seq);   // an acknowledgement of oneself
-          sendAck(1, 0, 0);     // of a seq never published
-        }
-      }
-      if (kinds.count("flood")) {
-        while (next_flood <= now) {
-          next_flood += 1.0 / flood_hz;
-          ++flood_id;
-          Raw r(5000 + flood_id % 100, 0, seq * 1000 + flood_id, now, now, 4, far(rng), far(rng), 1);
-          send("flood", r);
-        }
-      }
-      const double until = kinds.count("flood") ? std::min(next_round, next_flood) : next_round;
-      clock.sleepUntil(std::max(until, clock.now() + 1e-4));
-    }
+    sent = run(o);
   } catch (const std::exception& ex) {
     std::cerr << "mader-hostile: " << ex.what() << "\n";
     return 1;
