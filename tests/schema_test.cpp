@@ -199,29 +199,28 @@ const Table<Knobs>& knobTable() {
   return t;
 }
 
+// The values of the typed fields, as set below.
+void expectKnobs(const Knobs& k) {
+  EXPECT_EQ(k.count, 7);
+  EXPECT_EQ(k.seed, 4294967295u);
+  EXPECT_EQ(k.size, 0.25);
+  EXPECT_EQ(k.where, Vec3(1, 2, 3));
+}
+
 TEST(SchemaText, SetsTypedAndOwnParsedFieldsFromText) {
   Knobs k;
   const Table<Knobs>& t = knobTable();
-  EXPECT_EQ(setText(*find(t, "count"), "7", &k), "");
-  EXPECT_EQ(setText(*find(t, "seed"), "4294967295", &k), "");
-  EXPECT_EQ(setText(*find(t, "size"), "0.25", &k), "");
-  EXPECT_EQ(setText(*find(t, "where"), "1,2,3", &k), "");
-  EXPECT_EQ(setText(*find(t, "tag_name"), "a", &k), "");
-  EXPECT_EQ(k.count, 7);
-  EXPECT_EQ(k.seed, 4294967295u);
-  EXPECT_EQ(k.size, 0.25);
-  EXPECT_EQ(k.where, Vec3(1, 2, 3));
+  const std::vector<std::pair<const char*, const char*>> good = {
+      {"count", "7"}, {"seed", "4294967295"}, {"size", "0.25"}, {"where", "1,2,3"}, {"tag_name", "a"}};
+  for (const auto& [key, text] : good) EXPECT_EQ(setText(*find(t, key), text, &k), "") << key;
+  expectKnobs(k);
   EXPECT_EQ(k.tags, std::vector<std::string>{"a"});
   // Errors leave the value untouched.
-  EXPECT_NE(setText(*find(t, "count"), "3abc", &k), "");
-  EXPECT_NE(setText(*find(t, "seed"), "-1", &k), "");
-  EXPECT_NE(setText(*find(t, "size"), "nan", &k), "");
-  EXPECT_NE(setText(*find(t, "where"), "1,2", &k), "");
+  const std::vector<std::pair<const char*, const char*>> bad = {
+      {"count", "3abc"}, {"seed", "-1"}, {"size", "nan"}, {"where", "1,2"}};
+  for (const auto& [key, text] : bad) EXPECT_NE(setText(*find(t, key), text, &k), "") << key;
   EXPECT_EQ(setText(*find(t, "tag_name"), "", &k), "expected a tag");
-  EXPECT_EQ(k.count, 7);
-  EXPECT_EQ(k.seed, 4294967295u);
-  EXPECT_EQ(k.size, 0.25);
-  EXPECT_EQ(k.where, Vec3(1, 2, 3));
+  expectKnobs(k);
   EXPECT_EQ(find(t, "nothing"), nullptr);
 }
 
