@@ -29,6 +29,7 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 add_library(mader_plan_json io/src/plan_json.cpp)
 target_include_directories(mader_plan_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include)
 target_link_libraries(mader_plan_json PUBLIC mader_planner nlohmann_json::nlohmann_json)
+target_link_libraries(mader_plan_json PRIVATE mader_strict_json)
 
 # The agent's parts (configuration, inbox, outbox, recovery, commit controller, threads): no
 # DDS in them; the transport and the clock are injected (agent/runtime/include/mader_agent).

@@ -15,3 +15,9 @@ target_include_directories(mader_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_S
 target_link_libraries(mader_core PUBLIC Eigen3::Eigen)
 install(TARGETS mader_core EXPORT mader_ddsTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# Strict JSON reading (mader/strict_json.hpp): the one reader of the run log and of the
+# planning dumps. Apart from mader_core, which does not depend on nlohmann_json.
+add_library(mader_strict_json src/strict_json.cpp)
+add_library(mader::strict_json ALIAS mader_strict_json)
+target_link_libraries(mader_strict_json PUBLIC mader_core nlohmann_json::nlohmann_json)

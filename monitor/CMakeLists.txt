@@ -20,6 +20,7 @@ add_library(mader::monitor_core ALIAS mader_monitor_core)
 target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mader_monitor_core PUBLIC mader_core mader_obstacle_models mader_scenario
                       nlohmann_json::nlohmann_json)
+target_link_libraries(mader_monitor_core PRIVATE mader_strict_json)
 
 add_executable(mader-summary node/summary_main.cpp)
 target_link_libraries(mader-summary PRIVATE mader_core nlohmann_json::nlohmann_json mader_cli)

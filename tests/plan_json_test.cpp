@@ -196,19 +196,23 @@ TEST(PlanJson, UnknownMissingAndMistypedFieldsAreRefused) {
               "request.bogus: unknown field");
   expectError(edited([](json& j) { j["request"]["workspace"].erase("min"); }),
               "request.workspace.min: missing");
+  expectError(edited([](json& j) { j["request"]["workspace"]["note"] = 1; }),
+              "request.workspace.note: unknown field");
+  expectError(edited([](json& j) { j["request"]["workspace"]["min"][0] = "x"; }),
+              "request.workspace.min[0]: expected a number, got string");
   expectError(edited([](json& j) { j["request"]["workspace"]["max"][2] = -5.0; }),
               "request.workspace: workspace");
   expectError(edited([](json& j) { j["options"]["search"].erase("max_nodes"); }),
               "options.search.max_nodes: missing");
   expectError(edited([](json& j) { j.erase("outcome"); }), "outcome: missing");
   expectError(edited([](json& j) { j["request"]["others"][0]["kind"] = "robot"; }),
-              "request.others[0].kind: expected one of agent, dynamic_obstacle");
+              "request.others[0].kind: expected one of \"agent\", \"dynamic_obstacle\", got \"robot\"");
   expectError(edited([](json& j) { j["options"]["basis"] = 3; }), "options.basis");
   expectError(edited([](json& j) { j["options"]["num_pol"] = 4.5; }),
               "options.num_pol: expected an integer");
   expectError(edited([](json& j) { j["iteration"] = -1; }), "iteration: out of range");
   expectError(edited([](json& j) { j["request"]["p"] = json::array({1, 2}); }),
-              "request.p: expected 3 numbers");
+              "request.p: expected 3 finite numbers, got an array of 2");
   expectError(edited([](json& j) { j["rejections"].erase("voxel"); }), "rejections.voxel: missing");
   expectError(edited([](json& j) { j["schema"] = "something-else"; }), "schema");
   expectError(edited([](json& j) { j["version"] = 99; }), "version 99");

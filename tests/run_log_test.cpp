@@ -480,7 +480,7 @@ TEST(RunLog, MalformedLinesAreSkippedWithTheirLineAndTheField) {
       {without(good, "stamp"), "stamp: missing"},
       {without(good, "seq"), "seq: missing"},
       {with(good, "/stamp", "NaN"), "stamp: expected a number, got string"},
-      {with(good, "/stamp", nullptr), "stamp: expected a number, got null"},
+      {with(good, "/stamp", nullptr), "stamp: not a finite number (null: NaN or an infinity"},
       {withText(good, "/recv", "1e999"), "not valid JSON: number overflow parsing '1e999'"},
       {with(good, "/coeffs", J("[[[1,2,3,4],[1,2,3,4]],[[1,2,3,4],[1,2,3,4]]]")),
        "coeffs[0]: expected 3 axes of [a, b, c, d], got an array of 2"},
@@ -499,7 +499,7 @@ TEST(RunLog, MalformedLinesAreSkippedWithTheirLineAndTheField) {
       {withText(good, "/id", "1e400"), "not valid JSON: number overflow"},
       {with(good, "/half_extent", {1, 2}), "half_extent: expected 3 finite numbers"},
       {with(state, "/p", {1, 2}), "state: p: expected 3 finite numbers"},
-      {with(state, "/p", J("[1,2,null]")), "p[2]: expected a number, got null"},
+      {with(state, "/p", J("[1,2,null]")), "p[2]: not a finite number (null"},
       {with(state, "/status", 1),
        "status: expected one of \"waiting\", \"flying\", \"goal\", \"stopped\", got number"},
       {with(state, "/status", "at_goal"), "got \"at_goal\""},
@@ -608,6 +608,12 @@ TEST(RunLog, ScenarioErrorsNameThePath) {
             "static_obstacles[0].center[2]: expected a number, got string");
   EXPECT_EQ(reason("/yaml", 1), "yaml: expected a string, got number");
   EXPECT_EQ(reason("/name", "other"), "accepted");
+  // The workspace: null for an unbounded face; a key the log does not know is not read.
+  EXPECT_EQ(reason("/workspace/min/1", nullptr), "accepted");
+  EXPECT_EQ(reason("/workspace/note", "x"), "accepted");
+  EXPECT_EQ(reason("/workspace/min/1", "x"), "workspace.min[1]: expected a number, got string");
+  EXPECT_EQ(reason("/workspace/max", {1, 2}),
+            "workspace.max: expected 3 numbers or nulls, got an array of 2");
 }
 
 // One spelling per enum: the scenario file's, the wire's names, and nothing else.

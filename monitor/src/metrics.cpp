@@ -135,6 +135,8 @@ struct Grid {
     if (j >= n) return t1;
     return t0 + (t1 - t0) * (static_cast<double>(j) / static_cast<double>(n));
   }
+  // Between samples (0 when there is one).
+  double spacing() const { return n > 0 ? (t1 - t0) / static_cast<double>(n) : 0.0; }
 };
 
 bool overlaps(const Vec3& pa, const Vec3& pb, const Vec3& sum) {
@@ -225,179 +227,236 @@ struct Run {
   double min_ratio_time = kNaN;
 };
 
+// The edge of an overlap run of a pair, between the grid times `outside` (no overlap) and
+// `inside` (overlap), to kEventTimeTol by bisection.
+template <class OverlapAt>
+double runEdge(double outside, double inside, OverlapAt&& overlapAt) {
+  double& l = outside < inside ? outside : inside;
+  double& h = outside < inside ? inside : outside;
+  const bool rising = &h == &inside;  // the run starts at the edge
+  while (h - l > kEventTimeTol) {
+    const double m = 0.5 * (l + h);
+    if (!(m > l && m < h)) break;
+    if (rising) {
+      (overlapAt(m) ? h : l) = m;
+    } else {
+      (overlapAt(m) ? l : h) = m;
+    }
+  }
+  return inside;
+}
+
 // Pairs are (a, b) with a an agent and b > a any object. Cost: O(pairs * windows) for the
 // bounds, plus the samples of the pairs that are not pruned; memory O(objects * window).
-CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agents,
-                                const Grid& grid, long long samples_per_window) {
-  CollisionResult res;
-  res.agent_min.assign(num_agents, SafetyMin{});
-  res.agent_events.assign(num_agents, 0);
-  const int num_objects = static_cast<int>(objects.size());
-  for (int a = 0; a < num_agents; ++a) res.pairs += num_objects - 1 - a;
-  if (res.pairs == 0) return res;
+class CollisionCheck {
+ public:
+  CollisionCheck(const std::vector<Object>& objects, int num_agents, const Grid& grid,
+                 long long samples_per_window)
+      : objects_(objects), num_agents_(num_agents),
+        num_objects_(static_cast<int>(objects.size())), grid_(grid), K_(samples_per_window) {
+    res_.agent_min.assign(num_agents, SafetyMin{});
+    res_.agent_events.assign(num_agents, 0);
+    for (int a = 0; a < num_agents; ++a) res_.pairs += num_objects_ - 1 - a;
+  }
 
-  const long long K = samples_per_window;
-  const long long num_windows = grid.n / K + 1;
-  std::vector<Vec3> pos(num_objects);
-  // An agent's size for the Euclidean ratio: its largest half-extent.
-  std::vector<double> size(num_agents);
-  for (int a = 0; a < num_agents; ++a) size[a] = objects[a].half.maxCoeff();
+  CollisionResult run() {
+    if (res_.pairs == 0) return std::move(res_);
+    num_windows_ = grid_.n / K_ + 1;
+    pos_.resize(num_objects_);
+    // An agent's size for the Euclidean ratio: its largest half-extent.
+    size_.resize(num_agents_);
+    for (int a = 0; a < num_agents_; ++a) size_[a] = objects_[a].half.maxCoeff();
+    upperBounds();
+    lo_.resize(num_objects_);
+    hi_.resize(num_objects_);
+    cache_.assign(num_objects_, std::vector<Vec3>(K_));
+    cache_window_.assign(num_objects_, -1);
+    for (long long w = 0; w < num_windows_; ++w) checkWindow(w);
+    for (const auto& [key, run] : runs_) closeRun(key, run);
+    auto order = [](const CollisionEvent& x, const CollisionEvent& y) {
+      auto k = [](const CollisionEvent& e) {
+        return std::make_tuple(e.start, static_cast<int>(e.a.kind), e.a.id,
+                               static_cast<int>(e.b.kind), e.b.id);
+      };
+      return k(x) < k(y);
+    };
+    std::sort(res_.events.begin(), res_.events.end(), order);
+    return std::move(res_);
+  }
 
+ private:
   // Pass 1: upper bounds of the minima, from the first sample of every window.
-  double thr_aa = kInf, thr_ao = kInf, thr_e = kInf;
-  std::vector<double> thr_agent(num_agents, kInf);
-  for (long long w = 0; w < num_windows; ++w) {
-    const double t = grid.time(w * K);
-    for (int o = 0; o < num_objects; ++o) pos[o] = objects[o].position(t);
-    for (int a = 0; a < num_agents; ++a) {
-      for (int b = a + 1; b < num_objects; ++b) {
-        const Vec3 sum = objects[a].half + objects[b].half;
-        const double r = (pos[a] - pos[b]).cwiseAbs().cwiseQuotient(sum).maxCoeff();
-        thr_agent[a] = std::min(thr_agent[a], r);
-        if (b < num_agents) {
-          thr_aa = std::min(thr_aa, r);
-          thr_agent[b] = std::min(thr_agent[b], r);
-          thr_e = std::min(thr_e, (pos[a] - pos[b]).norm() / (size[a] + size[b]));
-        } else {
-          thr_ao = std::min(thr_ao, r);
+  void upperBounds() {
+    thr_agent_.assign(num_agents_, kInf);
+    for (long long w = 0; w < num_windows_; ++w) {
+      const double t = grid_.time(w * K_);
+      for (int o = 0; o < num_objects_; ++o) pos_[o] = objects_[o].position(t);
+      for (int a = 0; a < num_agents_; ++a) {
+        for (int b = a + 1; b < num_objects_; ++b) {
+          const Vec3 sum = objects_[a].half + objects_[b].half;
+          const double r = (pos_[a] - pos_[b]).cwiseAbs().cwiseQuotient(sum).maxCoeff();
+          thr_agent_[a] = std::min(thr_agent_[a], r);
+          if (b < num_agents_) {
+            thr_aa_ = std::min(thr_aa_, r);
+            thr_agent_[b] = std::min(thr_agent_[b], r);
+            thr_e_ = std::min(thr_e_, (pos_[a] - pos_[b]).norm() / (size_[a] + size_[b]));
+          } else {
+            thr_ao_ = std::min(thr_ao_, r);
+          }
         }
       }
     }
   }
 
-  // Pass 2: per window, skip a pair when a lower bound on its ratio over the whole window is
+  // Pass 2, window w: skip a pair when a lower bound on its ratio over the whole window is
   // >= 1 (no overlap) and above every minimum it could lower; check every sample otherwise.
-  std::unordered_map<long long, Run> runs;  // by a * num_objects + b
-  std::vector<Vec3> lo(num_objects), hi(num_objects);
-  std::vector<std::vector<Vec3>> cache(num_objects, std::vector<Vec3>(K));
-  std::vector<long long> cache_window(num_objects, -1);
+  void checkWindow(long long w) {
+    jA_ = w * K_;
+    jB_ = std::min(jA_ + K_ - 1, grid_.n);
+    ta_ = grid_.time(jA_);
+    tb_ = grid_.time(jB_);
+    for (int o = 0; o < num_objects_; ++o) boxOf(o);
+    for (int a = 0; a < num_agents_; ++a) {
+      for (int b = a + 1; b < num_objects_; ++b) {
+        if (pruned(a, b)) continue;
+        fill(a, w);
+        fill(b, w);
+        samplePair(a, b);
+        res_.pair_samples += jB_ - jA_ + 1;
+      }
+    }
+  }
 
-  auto closeRun = [&](long long key, const Run& run) {
-    const int a = static_cast<int>(key / num_objects), b = static_cast<int>(key % num_objects);
-    const Object& A = objects[a];
-    const Object& B = objects[b];
+  // The box that holds object o over the window [ta, tb], with a margin.
+  void boxOf(int o) {
+    const Object& ob = objects_[o];
+    if (ob.path != nullptr) {
+      ob.path->boundingBox(ta_, tb_, &lo_[o], &hi_[o]);
+    } else {
+      const Vec3 c = ob.model->position(0.5 * (ta_ + tb_));
+      const Vec3 r = ob.speed_bound * (0.5 * (tb_ - ta_));
+      lo_[o] = c - r;
+      hi_[o] = c + r;
+    }
+    const double m =
+        kBoxMargin * (1.0 + std::max(lo_[o].cwiseAbs().maxCoeff(), hi_[o].cwiseAbs().maxCoeff()));
+    lo_[o].array() -= m;
+    hi_[o].array() += m;
+  }
+
+  bool pruned(int a, int b) const {
+    const bool agent_agent = b < num_agents_;
+    const Vec3 sum = objects_[a].half + objects_[b].half;
+    const Vec3 sep = (lo_[b] - hi_[a]).cwiseMax(lo_[a] - hi_[b]).cwiseMax(0.0);
+    const double lb = sep.cwiseQuotient(sum).maxCoeff();
+    double thr = std::max(agent_agent ? thr_aa_ : thr_ao_, thr_agent_[a]);
+    if (agent_agent) thr = std::max(thr, thr_agent_[b]);
+    // The Euclidean ratio of an agent pair is bounded below by the separation of the boxes.
+    const bool euclid_far = !agent_agent || sep.norm() / (size_[a] + size_[b]) > thr_e_;
+    return lb >= 1.0 && lb > thr && euclid_far;
+  }
+
+  // Object o's positions at the window's samples (once per window).
+  void fill(int o, long long w) {
+    if (cache_window_[o] == w) return;
+    cache_window_[o] = w;
+    const Object& ob = objects_[o];
+    if (ob.path != nullptr) {
+      const auto& pieces = ob.path->pieces();
+      int i = ob.path->pieceAt(ta_);
+      for (long long j = jA_; j <= jB_; ++j) {
+        const double t = grid_.time(j);
+        while (i + 1 < static_cast<int>(pieces.size()) && pieces[i + 1].begin <= t) ++i;
+        cache_[o][j - jA_] = ob.path->evalPiece(i, t, 0);
+      }
+    } else {
+      for (long long j = jA_; j <= jB_; ++j) cache_[o][j - jA_] = ob.model->position(grid_.time(j));
+    }
+  }
+
+  // Every sample of the window for the pair: the minima and the overlap runs.
+  void samplePair(int a, int b) {
+    const bool agent_agent = b < num_agents_;
+    const Vec3 sum = objects_[a].half + objects_[b].half;
+    const ObjectRef& ra = objects_[a].ref;
+    const ObjectRef& rb = objects_[b].ref;
+    const long long key = static_cast<long long>(a) * num_objects_ + b;
+    for (long long j = jA_; j <= jB_; ++j) {
+      const Vec3 d = (cache_[a][j - jA_] - cache_[b][j - jA_]).cwiseAbs();
+      const double r = d.cwiseQuotient(sum).maxCoeff();
+      const double t = grid_.time(j);
+      updateMin(&res_.all, r, t, ra, rb);
+      updateMin(agent_agent ? &res_.aa : &res_.ao, r, t, ra, rb);
+      updateMin(&res_.agent_min[a], r, t, ra, rb);
+      if (agent_agent) {
+        updateMin(&res_.agent_min[b], r, t, ra, rb);
+        updateMin(&res_.aa_euclidean, d.norm() / (size_[a] + size_[b]), t, ra, rb);
+      }
+      if (!(d.array() < sum.array()).all()) continue;
+      extendRun(key, j, r, t);
+    }
+  }
+
+  // Sample j (time t, ratio r) of the pair `key` overlaps.
+  void extendRun(long long key, long long j, double r, double t) {
+    auto [it, fresh] = runs_.try_emplace(key, Run{j, j});
+    Run& run = it->second;
+    if (!fresh && run.last != j - 1) {  // a new run of the same pair
+      closeRun(key, run);
+      run = Run{j, j};
+    }
+    run.last = j;
+    if (r < run.min_ratio) {
+      run.min_ratio = r;
+      run.min_ratio_time = t;
+    }
+  }
+
+  // The event of a finished run, its start and end refined between the grid's samples.
+  void closeRun(long long key, const Run& run) {
+    const int a = static_cast<int>(key / num_objects_), b = static_cast<int>(key % num_objects_);
+    const Object& A = objects_[a];
+    const Object& B = objects_[b];
     const Vec3 sum = A.half + B.half;
     auto overlapAt = [&](double t) { return overlaps(A.position(t), B.position(t), sum); };
     CollisionEvent e;
     e.a = A.ref;
     e.b = B.ref;
-    if (run.first == 0) {
-      e.start = grid.time(0);
-    } else {
-      double l = grid.time(run.first - 1), h = grid.time(run.first);
-      while (h - l > kEventTimeTol) {
-        const double m = 0.5 * (l + h);
-        if (!(m > l && m < h)) break;
-        (overlapAt(m) ? h : l) = m;
-      }
-      e.start = h;
-    }
-    if (run.last == grid.n) {
-      e.end = grid.time(grid.n);
-    } else {
-      double l = grid.time(run.last), h = grid.time(run.last + 1);
-      while (h - l > kEventTimeTol) {
-        const double m = 0.5 * (l + h);
-        if (!(m > l && m < h)) break;
-        (overlapAt(m) ? l : h) = m;
-      }
-      e.end = l;
-    }
+    e.start = run.first == 0
+                  ? grid_.time(0)
+                  : runEdge(grid_.time(run.first - 1), grid_.time(run.first), overlapAt);
+    e.end = run.last == grid_.n
+                ? grid_.time(grid_.n)
+                : runEdge(grid_.time(run.last + 1), grid_.time(run.last), overlapAt);
     e.min_ratio = run.min_ratio;
     e.min_ratio_time = run.min_ratio_time;
-    res.events.push_back(e);
-    ++res.agent_events[a];
-    if (b < num_agents) ++res.agent_events[b];
-  };
-
-  for (long long w = 0; w < num_windows; ++w) {
-    const long long jA = w * K, jB = std::min(jA + K - 1, grid.n);
-    const double ta = grid.time(jA), tb = grid.time(jB);
-    for (int o = 0; o < num_objects; ++o) {
-      const Object& ob = objects[o];
-      if (ob.path != nullptr) {
-        ob.path->boundingBox(ta, tb, &lo[o], &hi[o]);
-      } else {
-        const Vec3 c = ob.model->position(0.5 * (ta + tb));
-        const Vec3 r = ob.speed_bound * (0.5 * (tb - ta));
-        lo[o] = c - r;
-        hi[o] = c + r;
-      }
-      const double m =
-          kBoxMargin * (1.0 + std::max(lo[o].cwiseAbs().maxCoeff(), hi[o].cwiseAbs().maxCoeff()));
-      lo[o].array() -= m;
-      hi[o].array() += m;
-    }
-    auto fill = [&](int o) {
-      if (cache_window[o] == w) return;
-      cache_window[o] = w;
-      const Object& ob = objects[o];
-      if (ob.path != nullptr) {
-        const auto& pieces = ob.path->pieces();
-        int i = ob.path->pieceAt(ta);
-        for (long long j = jA; j <= jB; ++j) {
-          const double t = grid.time(j);
-          while (i + 1 < static_cast<int>(pieces.size()) && pieces[i + 1].begin <= t) ++i;
-          cache[o][j - jA] = ob.path->evalPiece(i, t, 0);
-        }
-      } else {
-        for (long long j = jA; j <= jB; ++j) cache[o][j - jA] = ob.model->position(grid.time(j));
-      }
-    };
-    for (int a = 0; a < num_agents; ++a) {
-      for (int b = a + 1; b < num_objects; ++b) {
-        const bool agent_agent = b < num_agents;
-        const Vec3 sum = objects[a].half + objects[b].half;
-        const Vec3 sep = (lo[b] - hi[a]).cwiseMax(lo[a] - hi[b]).cwiseMax(0.0);
-        const double lb = sep.cwiseQuotient(sum).maxCoeff();
-        double thr = std::max(agent_agent ? thr_aa : thr_ao, thr_agent[a]);
-        if (agent_agent) thr = std::max(thr, thr_agent[b]);
-        // The Euclidean ratio of an agent pair is bounded below by the separation of the boxes.
-        const bool euclid_far = !agent_agent || sep.norm() / (size[a] + size[b]) > thr_e;
-        if (lb >= 1.0 && lb > thr && euclid_far) continue;
-        fill(a);
-        fill(b);
-        const ObjectRef& ra = objects[a].ref;
-        const ObjectRef& rb = objects[b].ref;
-        const long long key = static_cast<long long>(a) * num_objects + b;
-        for (long long j = jA; j <= jB; ++j) {
-          const Vec3 d = (cache[a][j - jA] - cache[b][j - jA]).cwiseAbs();
-          const double r = d.cwiseQuotient(sum).maxCoeff();
-          const double t = grid.time(j);
-          updateMin(&res.all, r, t, ra, rb);
-          updateMin(agent_agent ? &res.aa : &res.ao, r, t, ra, rb);
-          updateMin(&res.agent_min[a], r, t, ra, rb);
-          if (agent_agent) {
-            updateMin(&res.agent_min[b], r, t, ra, rb);
-            updateMin(&res.aa_euclidean, d.norm() / (size[a] + size[b]), t, ra, rb);
-          }
-          if (!(d.array() < sum.array()).all()) continue;
-          auto [it, fresh] = runs.try_emplace(key, Run{j, j});
-          Run& run = it->second;
-          if (!fresh && run.last != j - 1) {  // a new run of the same pair
-            closeRun(key, run);
-            run = Run{j, j};
-          }
-          run.last = j;
-          if (r < run.min_ratio) {
-            run.min_ratio = r;
-            run.min_ratio_time = t;
-          }
-        }
-        res.pair_samples += jB - jA + 1;
-      }
-    }
+    res_.events.push_back(e);
+    ++res_.agent_events[a];
+    if (b < num_agents_) ++res_.agent_events[b];
   }
-  for (const auto& [key, run] : runs) closeRun(key, run);
-  auto order = [](const CollisionEvent& x, const CollisionEvent& y) {
-    auto k = [](const CollisionEvent& e) {
-      return std::make_tuple(e.start, static_cast<int>(e.a.kind), e.a.id,
-                             static_cast<int>(e.b.kind), e.b.id);
-    };
-    return k(x) < k(y);
-  };
-  std::sort(res.events.begin(), res.events.end(), order);
-  return res;
+
+  const std::vector<Object>& objects_;
+  const int num_agents_, num_objects_;
+  const Grid& grid_;
+  const long long K_;
+  long long num_windows_ = 0;
+  CollisionResult res_;
+  std::vector<Vec3> pos_;
+  std::vector<double> size_;
+  double thr_aa_ = kInf, thr_ao_ = kInf, thr_e_ = kInf;
+  std::vector<double> thr_agent_;
+  std::unordered_map<long long, Run> runs_;  // by a * num_objects + b
+  std::vector<Vec3> lo_, hi_;
+  std::vector<std::vector<Vec3>> cache_;
+  std::vector<long long> cache_window_;
+  // The window being checked: samples jA..jB, times ta..tb.
+  long long jA_ = 0, jB_ = 0;
+  double ta_ = 0.0, tb_ = 0.0;
+};
+
+CollisionResult checkCollisions(const std::vector<Object>& objects, int num_agents,
+                                const Grid& grid, long long samples_per_window) {
+  return CollisionCheck(objects, num_agents, grid, samples_per_window).run();
 }
 
 // ---------------------------------------------------------------- per agent
@@ -731,137 +790,141 @@ ComputeStats computeStats(const std::vector<IterationStats>& iterations) {
   return c;
 }
 
-Report computeMetrics(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
-                      double t_start, double t_end, const MetricsOptions& options,
-                      const std::vector<IterationStats>& iterations) {
-  Report r;
-  auto fail = [&r](std::string e) {
-    Report bad;
-    bad.error = std::move(e);
-    return bad;
-  };
-  if (std::string e = options.validate(); !e.empty()) return fail("options: " + e);
-  const int N = static_cast<int>(scenario.agents.size());
-  std::vector<Object> objects;
-  if (std::string e = checkInputs(scenario, agents, t_start, t_end, &objects); !e.empty()) {
-    return fail(e);
-  }
+namespace {
 
-  Grid grid;
-  grid.t0 = t_start;
-  grid.t1 = t_end;
-  const double intervals = std::ceil((t_end - t_start) / options.step);
-  if (!(intervals + 1.0 <= static_cast<double>(options.max_samples))) {
+// The sample grid of [t_start, t_end] for `step`; empty when it has at most max_samples
+// samples, else what is wrong (`what` needs them: "the check", "the series").
+std::string makeGrid(double t_start, double t_end, double step, long long max_samples,
+                     const char* what, Grid* grid) {
+  grid->t0 = t_start;
+  grid->t1 = t_end;
+  const double intervals = std::ceil((t_end - t_start) / step);
+  if (!(intervals + 1.0 <= static_cast<double>(max_samples))) {
     std::ostringstream os;
-    os << "the check needs more than " << options.max_samples << " samples; use a larger step";
-    return fail(os.str());
+    os << what << " needs more than " << max_samples << " samples; use a larger step";
+    return os.str();
   }
-  grid.n = static_cast<long long>(intervals);
-  const double spacing = grid.n > 0 ? (t_end - t_start) / static_cast<double>(grid.n) : 0.0;
-  const long long K =
-      spacing > 0.0 ? std::max(1LL, static_cast<long long>(options.window / spacing)) : 1;
+  grid->n = static_cast<long long>(intervals);
+  return {};
+}
 
-  r.t_start = t_start;
-  r.t_end = t_end;
-  r.step = spacing;
-  r.num_samples = grid.n + 1;
-
-  CollisionResult col = checkCollisions(objects, N, grid, K);
-  r.pairs = col.pairs;
-  r.pair_samples_checked = col.pair_samples;
-  r.safety = col.all;
-  r.safety_agent_agent = col.aa;
-  r.safety_agent_obstacle = col.ao;
-  r.safety_agent_agent_euclidean = col.aa_euclidean;
-  r.collision_events = static_cast<int>(col.events.size());
-  r.dead = options.dead;
-  for (CollisionEvent& e : col.events) {
+// The collision check's results in the report (the events marked and counted, then cut to
+// options.max_events).
+void reportCollisions(CollisionResult* col, const MetricsOptions& options, Report* r) {
+  r->pairs = col->pairs;
+  r->pair_samples_checked = col->pair_samples;
+  r->safety = col->all;
+  r->safety_agent_agent = col->aa;
+  r->safety_agent_obstacle = col->ao;
+  r->safety_agent_agent_euclidean = col->aa_euclidean;
+  r->collision_events = static_cast<int>(col->events.size());
+  r->dead = options.dead;
+  for (CollisionEvent& e : col->events) {
     e.dead_agent = involvesDeadAgent(e, options.dead);
-    r.dead_agent_events += e.dead_agent ? 1 : 0;
+    r->dead_agent_events += e.dead_agent ? 1 : 0;
     if (e.b.kind == ObjectKind::kAgent) {
-      ++r.agent_agent_events;
+      ++r->agent_agent_events;
     } else {
-      ++r.agent_obstacle_events;
+      ++r->agent_obstacle_events;
     }
   }
-  col.events.resize(std::min(col.events.size(), static_cast<size_t>(options.max_events)));
-  r.events = std::move(col.events);
+  col->events.resize(std::min(col->events.size(), static_cast<size_t>(options.max_events)));
+  r->events = std::move(col->events);
+}
 
-  // The workspace, on the same grid as the collision check: every sample of every agent.
-  std::vector<int> ws_count(N, 0);
-  std::vector<double> min_z(N, kNaN), max_z(N, kNaN);
-  for (int i = 0; i < N; ++i) {
-    const Vec3 half = scenario.agents[i].half_extent;
-    WorkspaceViolation cur;
-    bool in_run = false;
-    for (long long k = 0; k <= grid.n; ++k) {
-      const double t = k == grid.n ? t_end : t_start + spacing * static_cast<double>(k);
-      const Vec3 p = agents[i].position(t);
-      if (k == 0 || p.z() < min_z[i]) min_z[i] = p.z();
-      if (k == 0 || p.z() > max_z[i]) max_z[i] = p.z();
-      int face = -1;
-      const double depth = scenario.workspace.depthOutside(p, half, &face);
-      if (depth > 0.0) {
-        if (!in_run) {
-          cur = WorkspaceViolation{};
-          cur.agent_id = scenario.agents[i].id;
-          cur.start = t;
-          cur.depth = -1.0;
-          in_run = true;
-        }
-        cur.end = t;
-        if (depth > cur.depth) {
-          cur.depth = depth;
-          cur.depth_time = t;
-          cur.face = face;
-        }
+// One agent against the workspace on the grid of the collision check.
+struct WorkspaceCheck {
+  int violations = 0;
+  double min_z = kNaN, max_z = kNaN;  // over the samples
+};
+
+// Agent i at every sample of the grid: its runs outside the workspace go to r->workspace_events.
+WorkspaceCheck checkWorkspace(const scenario::Scenario& scenario, int i, const FlownPath& path,
+                              const Grid& grid, double spacing, Report* r) {
+  WorkspaceCheck out;
+  const Vec3 half = scenario.agents[i].half_extent;
+  WorkspaceViolation cur;
+  bool in_run = false;
+  for (long long k = 0; k <= grid.n; ++k) {
+    const double t = k == grid.n ? grid.t1 : grid.t0 + spacing * static_cast<double>(k);
+    const Vec3 p = path.position(t);
+    if (k == 0 || p.z() < out.min_z) out.min_z = p.z();
+    if (k == 0 || p.z() > out.max_z) out.max_z = p.z();
+    int face = -1;
+    const double depth = scenario.workspace.depthOutside(p, half, &face);
+    if (depth > 0.0) {
+      if (!in_run) {
+        cur = WorkspaceViolation{};
+        cur.agent_id = scenario.agents[i].id;
+        cur.start = t;
+        cur.depth = -1.0;
+        in_run = true;
       }
-      if (in_run && (depth <= 0.0 || k == grid.n)) {
-        ++ws_count[i];
-        ++r.workspace_violations;
-        r.workspace_events.push_back(cur);
-        in_run = false;
+      cur.end = t;
+      if (depth > cur.depth) {
+        cur.depth = depth;
+        cur.depth_time = t;
+        cur.face = face;
       }
     }
+    if (in_run && (depth <= 0.0 || k == grid.n)) {
+      ++out.violations;
+      ++r->workspace_violations;
+      r->workspace_events.push_back(cur);
+      in_run = false;
+    }
   }
-  std::stable_sort(r.workspace_events.begin(), r.workspace_events.end(),
+  return out;
+}
+
+// Every agent against the workspace; the events by start, cut to options.max_events.
+std::vector<WorkspaceCheck> checkWorkspace(const scenario::Scenario& scenario,
+                                           const std::vector<FlownPath>& agents, const Grid& grid,
+                                           double spacing, const MetricsOptions& options,
+                                           Report* r) {
+  std::vector<WorkspaceCheck> out;
+  for (size_t i = 0; i < agents.size(); ++i) {
+    out.push_back(checkWorkspace(scenario, static_cast<int>(i), agents[i], grid, spacing, r));
+  }
+  std::stable_sort(r->workspace_events.begin(), r->workspace_events.end(),
                    [](const WorkspaceViolation& a, const WorkspaceViolation& b) {
                      return a.start < b.start;
                    });
-  r.workspace_events.resize(
-      std::min(r.workspace_events.size(), static_cast<size_t>(options.max_events)));
+  r->workspace_events.resize(
+      std::min(r->workspace_events.size(), static_cast<size_t>(options.max_events)));
+  return out;
+}
 
-  int free_agents = 0;
-  for (int i = 0; i < N; ++i) {
-    const scenario::AgentSpec& spec = scenario.agents[i];
-    AgentMetrics m;
-    m.id = spec.id;
-    m.messages = static_cast<int>(agents[i].messages().size());
-    agentMotion(agents[i], t_start, t_end, options, &m);
-    agentArrival(agents[i], spec, scenario.goal_radius, t_start, t_end, options, &m);
-    m.velocity_ratio = m.max_velocity.cwiseQuotient(spec.v_max).maxCoeff();
-    m.acceleration_ratio = m.max_acceleration.cwiseQuotient(spec.a_max).maxCoeff();
-    for (int k = 0; k < 3; ++k) {
-      m.lower_bound_time =
-          std::max(m.lower_bound_time,
-                   minimumTime1D(spec.start[k], 0.0, spec.goal[k], spec.v_max[k], spec.a_max[k]));
-    }
-    if (m.reached && m.lower_bound_time > 0.0) {
-      m.time_efficiency = m.completion_time / m.lower_bound_time;
-    }
-    m.collision_events = col.agent_events[i];
-    m.safety = col.agent_min[i];
-    m.workspace_violations = ws_count[i];
-    m.min_z = min_z[i];
-    m.max_z = max_z[i];
-    free_agents += m.collision_events == 0 ? 1 : 0;
-    r.agents.push_back(std::move(m));
+// Agent i's motion, arrival and bounds (the collision and workspace figures are added by the
+// caller).
+AgentMetrics agentMetrics(const scenario::Scenario& scenario, int i, const FlownPath& path,
+                          double t_start, double t_end, const MetricsOptions& options) {
+  const scenario::AgentSpec& spec = scenario.agents[i];
+  AgentMetrics m;
+  m.id = spec.id;
+  m.messages = static_cast<int>(path.messages().size());
+  agentMotion(path, t_start, t_end, options, &m);
+  agentArrival(path, spec, scenario.goal_radius, t_start, t_end, options, &m);
+  m.velocity_ratio = m.max_velocity.cwiseQuotient(spec.v_max).maxCoeff();
+  m.acceleration_ratio = m.max_acceleration.cwiseQuotient(spec.a_max).maxCoeff();
+  for (int k = 0; k < 3; ++k) {
+    m.lower_bound_time =
+        std::max(m.lower_bound_time,
+                 minimumTime1D(spec.start[k], 0.0, spec.goal[k], spec.v_max[k], spec.a_max[k]));
   }
+  if (m.reached && m.lower_bound_time > 0.0) {
+    m.time_efficiency = m.completion_time / m.lower_bound_time;
+  }
+  return m;
+}
 
-  SwarmMetrics& s = r.swarm;
+// The swarm's figures, from the agents'.
+SwarmMetrics swarmMetrics(const std::vector<AgentMetrics>& agents, double t_start) {
+  SwarmMetrics s;
   s.all_reached = true;
   double completion = 0.0;
-  for (const AgentMetrics& m : r.agents) {
+  int free_agents = 0;
+  for (const AgentMetrics& m : agents) {
     s.all_reached = s.all_reached && m.reached;
     if (m.reached) completion = std::max(completion, m.completion_time);
     s.total_distance += m.distance;
@@ -873,12 +936,59 @@ Report computeMetrics(const scenario::Scenario& scenario, const std::vector<Flow
       if (!(d <= s.last_departure)) s.last_departure = d;
     }
     if (m.reached && !(m.completion_time >= s.first_arrival)) s.first_arrival = m.completion_time;
+    free_agents += m.collision_events == 0 ? 1 : 0;
   }
   if (s.all_reached) {
     s.completion_time = completion;
     if (s.lower_bound_time > 0.0) s.time_efficiency = completion / s.lower_bound_time;
   }
-  s.collision_free_percent = 100.0 * free_agents / N;
+  s.collision_free_percent = 100.0 * free_agents / static_cast<int>(agents.size());
+  return s;
+}
+
+}  // namespace
+
+Report computeMetrics(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
+                      double t_start, double t_end, const MetricsOptions& options,
+                      const std::vector<IterationStats>& iterations) {
+  auto fail = [](std::string e) {
+    Report bad;
+    bad.error = std::move(e);
+    return bad;
+  };
+  if (std::string e = options.validate(); !e.empty()) return fail("options: " + e);
+  const int N = static_cast<int>(scenario.agents.size());
+  std::vector<Object> objects;
+  if (std::string e = checkInputs(scenario, agents, t_start, t_end, &objects); !e.empty()) {
+    return fail(e);
+  }
+  Grid grid;
+  if (std::string e = makeGrid(t_start, t_end, options.step, options.max_samples, "the check", &grid);
+      !e.empty()) {
+    return fail(e);
+  }
+  const double spacing = grid.spacing();
+  const long long K =
+      spacing > 0.0 ? std::max(1LL, static_cast<long long>(options.window / spacing)) : 1;
+  Report r;
+  r.t_start = t_start;
+  r.t_end = t_end;
+  r.step = spacing;
+  r.num_samples = grid.n + 1;
+
+  CollisionResult col = checkCollisions(objects, N, grid, K);
+  reportCollisions(&col, options, &r);
+  const std::vector<WorkspaceCheck> ws = checkWorkspace(scenario, agents, grid, spacing, options, &r);
+  for (int i = 0; i < N; ++i) {
+    AgentMetrics m = agentMetrics(scenario, i, agents[i], t_start, t_end, options);
+    m.collision_events = col.agent_events[i];
+    m.safety = col.agent_min[i];
+    m.workspace_violations = ws[i].violations;
+    m.min_z = ws[i].min_z;
+    m.max_z = ws[i].max_z;
+    r.agents.push_back(std::move(m));
+  }
+  r.swarm = swarmMetrics(r.agents, t_start);
   r.compute = computeStats(iterations);
   return r;
 }
@@ -922,27 +1032,22 @@ nlohmann::json toJson(const ComputeStats& c) {
           {"share", toJson(c.share)}};
 }
 
-nlohmann::json toJson(const Report& r) {
-  nlohmann::json j;
-  if (!r.ok()) {
-    j["error"] = r.error;
-    return j;
-  }
-  j["window"] = {{"t_start", num(r.t_start)},
-                 {"t_end", num(r.t_end)},
-                 {"step", num(r.step)},
-                 {"num_samples", r.num_samples}};
-  const SwarmMetrics& s = r.swarm;
-  j["swarm"] = {{"all_reached", s.all_reached},
-                {"completion_time", num(s.completion_time)},
-                {"total_distance", num(s.total_distance)},
-                {"total_stops", s.total_stops},
-                {"lower_bound_time", num(s.lower_bound_time)},
-                {"time_efficiency", num(s.time_efficiency)},
-                {"collision_free_percent", num(s.collision_free_percent)},
-                {"first_departure", num(s.first_departure)},
-                {"last_departure", num(s.last_departure)},
-                {"first_arrival", num(s.first_arrival)}};
+namespace {
+
+nlohmann::json swarmJson(const SwarmMetrics& s) {
+  return {{"all_reached", s.all_reached},
+          {"completion_time", num(s.completion_time)},
+          {"total_distance", num(s.total_distance)},
+          {"total_stops", s.total_stops},
+          {"lower_bound_time", num(s.lower_bound_time)},
+          {"time_efficiency", num(s.time_efficiency)},
+          {"collision_free_percent", num(s.collision_free_percent)},
+          {"first_departure", num(s.first_departure)},
+          {"last_departure", num(s.last_departure)},
+          {"first_arrival", num(s.first_arrival)}};
+}
+
+nlohmann::json safetyJson(const Report& r) {
   nlohmann::json events = nlohmann::json::array();
   for (const CollisionEvent& e : r.events) {
     events.push_back({{"a", ref(e.a)},
@@ -957,19 +1062,22 @@ nlohmann::json toJson(const Report& r) {
   for (const DeadWindow& w : r.dead) {
     dead.push_back({{"agent", w.agent_id}, {"start", num(w.start)}, {"end", num(w.end)}});
   }
-  j["safety"] = {{"min", toJson(r.safety)},
-                 {"agent_agent", toJson(r.safety_agent_agent)},
-                 {"agent_obstacle", toJson(r.safety_agent_obstacle)},
-                 {"agent_agent_euclidean", toJson(r.safety_agent_agent_euclidean)},
-                 {"collision_events", r.collision_events},
-                 {"agent_agent_events", r.agent_agent_events},
-                 {"agent_obstacle_events", r.agent_obstacle_events},
-                 {"dead_agent_events", r.dead_agent_events},
-                 {"live_events", r.collision_events - r.dead_agent_events},
-                 {"dead_windows", dead},
-                 {"events", events},
-                 {"pairs", r.pairs},
-                 {"pair_samples_checked", r.pair_samples_checked}};
+  return {{"min", toJson(r.safety)},
+          {"agent_agent", toJson(r.safety_agent_agent)},
+          {"agent_obstacle", toJson(r.safety_agent_obstacle)},
+          {"agent_agent_euclidean", toJson(r.safety_agent_agent_euclidean)},
+          {"collision_events", r.collision_events},
+          {"agent_agent_events", r.agent_agent_events},
+          {"agent_obstacle_events", r.agent_obstacle_events},
+          {"dead_agent_events", r.dead_agent_events},
+          {"live_events", r.collision_events - r.dead_agent_events},
+          {"dead_windows", dead},
+          {"events", events},
+          {"pairs", r.pairs},
+          {"pair_samples_checked", r.pair_samples_checked}};
+}
+
+nlohmann::json workspaceReportJson(const Report& r) {
   nlohmann::json ws_events = nlohmann::json::array();
   for (const WorkspaceViolation& e : r.workspace_events) {
     ws_events.push_back({{"agent", e.agent_id},
@@ -979,35 +1087,54 @@ nlohmann::json toJson(const Report& r) {
                          {"depth_time", num(e.depth_time)},
                          {"face", workspaceFaceName(e.face)}});
   }
-  j["workspace"] = {{"violations", r.workspace_violations}, {"events", ws_events}};
-  nlohmann::json agents = nlohmann::json::array();
-  for (const AgentMetrics& m : r.agents) {
-    nlohmann::json stops = nlohmann::json::array();
-    for (double t : m.stop_times) stops.push_back(num(t));
-    agents.push_back({{"id", m.id},
-                      {"messages", m.messages},
-                      {"reached", m.reached},
-                      {"arrival_time", num(m.arrival_time)},
-                      {"completion_time", num(m.completion_time)},
-                      {"distance", num(m.distance)},
-                      {"stops", m.stops},
-                      {"stop_times", stops},
-                      {"departure_time", num(m.departure_time)},
-                      {"mean_velocity", vec(m.mean_velocity)},
-                      {"max_velocity", vec(m.max_velocity)},
-                      {"max_acceleration", vec(m.max_acceleration)},
-                      {"velocity_ratio", num(m.velocity_ratio)},
-                      {"acceleration_ratio", num(m.acceleration_ratio)},
-                      {"max_position_jump", num(m.max_position_jump)},
-                      {"max_velocity_jump", num(m.max_velocity_jump)},
-                      {"lower_bound_time", num(m.lower_bound_time)},
-                      {"time_efficiency", num(m.time_efficiency)},
-                      {"collision_events", m.collision_events},
-                      {"workspace_violations", m.workspace_violations},
-                      {"min_z", num(m.min_z)},
-                      {"max_z", num(m.max_z)},
-                      {"safety", toJson(m.safety)}});
+  return {{"violations", r.workspace_violations}, {"events", ws_events}};
+}
+
+nlohmann::json agentJson(const AgentMetrics& m) {
+  nlohmann::json stops = nlohmann::json::array();
+  for (double t : m.stop_times) stops.push_back(num(t));
+  return {{"id", m.id},
+          {"messages", m.messages},
+          {"reached", m.reached},
+          {"arrival_time", num(m.arrival_time)},
+          {"completion_time", num(m.completion_time)},
+          {"distance", num(m.distance)},
+          {"stops", m.stops},
+          {"stop_times", stops},
+          {"departure_time", num(m.departure_time)},
+          {"mean_velocity", vec(m.mean_velocity)},
+          {"max_velocity", vec(m.max_velocity)},
+          {"max_acceleration", vec(m.max_acceleration)},
+          {"velocity_ratio", num(m.velocity_ratio)},
+          {"acceleration_ratio", num(m.acceleration_ratio)},
+          {"max_position_jump", num(m.max_position_jump)},
+          {"max_velocity_jump", num(m.max_velocity_jump)},
+          {"lower_bound_time", num(m.lower_bound_time)},
+          {"time_efficiency", num(m.time_efficiency)},
+          {"collision_events", m.collision_events},
+          {"workspace_violations", m.workspace_violations},
+          {"min_z", num(m.min_z)},
+          {"max_z", num(m.max_z)},
+          {"safety", toJson(m.safety)}};
+}
+
+}  // namespace
+
+nlohmann::json toJson(const Report& r) {
+  nlohmann::json j;
+  if (!r.ok()) {
+    j["error"] = r.error;
+    return j;
   }
+  j["window"] = {{"t_start", num(r.t_start)},
+                 {"t_end", num(r.t_end)},
+                 {"step", num(r.step)},
+                 {"num_samples", r.num_samples}};
+  j["swarm"] = swarmJson(r.swarm);
+  j["safety"] = safetyJson(r);
+  j["workspace"] = workspaceReportJson(r);
+  nlohmann::json agents = nlohmann::json::array();
+  for (const AgentMetrics& m : r.agents) agents.push_back(agentJson(m));
   j["agents"] = agents;
   j["compute"] = toJson(r.compute);
   // Top level, for people and scripts: whether the figures of the run are those of starved
@@ -1017,9 +1144,16 @@ nlohmann::json toJson(const Report& r) {
   return j;
 }
 
-std::string toTable(const Report& r) {
-  if (!r.ok()) return "error: " + r.error + "\n";
-  std::ostringstream os;
+namespace {
+
+std::string minText(const SafetyMin& m) {
+  if (!std::isfinite(m.ratio)) return std::string("-");
+  return fmt("%.3f", m.ratio) + " at t = " + fmt("%.3f", m.time) + " s (" + refText(m.a) + ", " +
+         refText(m.b) + ")";
+}
+
+// The window, swarm and safety lines of the table.
+void tableSummary(const Report& r, std::ostream& os) {
   char line[256];
   std::snprintf(line, sizeof line, "window   t = [%.3f, %.3f] s, %lld samples every %.3f ms\n",
                 r.t_start, r.t_end, r.num_samples, r.step * 1e3);
@@ -1031,11 +1165,6 @@ std::string toTable(const Report& r) {
      << fmt("%.3f", s.completion_time) << " s (lower bound " << fmt("%.3f", s.lower_bound_time)
      << " s, efficiency " << fmt("%.3f", s.time_efficiency) << "), distance "
      << fmt("%.2f", s.total_distance) << " m, stops " << s.total_stops << "\n";
-  auto minText = [](const SafetyMin& m) {
-    if (!std::isfinite(m.ratio)) return std::string("-");
-    return fmt("%.3f", m.ratio) + " at t = " + fmt("%.3f", m.time) + " s (" + refText(m.a) + ", " +
-           refText(m.b) + ")";
-  };
   os << "safety   min ratio " << minText(r.safety) << "\n";
   os << "         agent-agent " << minText(r.safety_agent_agent) << "\n";
   os << "         agent-obstacle " << minText(r.safety_agent_obstacle) << "\n";
@@ -1044,6 +1173,10 @@ std::string toTable(const Report& r) {
      << r.dead_agent_events << "), collision-free agents "
      << fmt("%.1f", s.collision_free_percent) << "%\n";
   os << "         workspace violations " << r.workspace_violations << "\n";
+}
+
+// The first ten workspace violations and collision events.
+void tableEvents(const Report& r, std::ostream& os) {
   for (size_t i = 0; i < std::min<size_t>(r.workspace_events.size(), 10); ++i) {
     const WorkspaceViolation& e = r.workspace_events[i];
     os << "           agent " << e.agent_id << " " << fmt("%.3f", e.start) << "-"
@@ -1060,6 +1193,11 @@ std::string toTable(const Report& r) {
   if (r.collision_events > static_cast<int>(shown)) {
     os << "         ... " << (r.collision_events - static_cast<int>(shown)) << " more\n";
   }
+}
+
+// One row per agent.
+void tableAgents(const Report& r, std::ostream& os) {
+  char line[256];
   std::snprintf(line, sizeof line, "%6s %7s %10s %9s %7s %9s %5s %6s %6s %9s %6s %5s\n", "agent",
                 "reached", "complete_s", "bound_s", "effic", "dist_m", "stops", "v/vmax", "a/amax",
                 "min_ratio", "events", "msgs");
@@ -1073,45 +1211,65 @@ std::string toTable(const Report& r) {
                   m.collision_events, m.messages);
     os << line;
   }
+}
+
+// The stage times and the outcomes of the iterations.
+void tableStages(const ComputeStats& c, std::ostream& os) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%9s %7s %10s %10s %10s\n", "ms", "count", "median", "p95",
+                "max");
+  os << line;
+  for (const auto& [name, t] : {std::pair<const char*, const TimeSummary&>{"search", c.search_ms},
+                                {"opt", c.opt_ms},
+                                {"check", c.check_ms},
+                                {"total", c.total_ms}}) {
+    std::snprintf(line, sizeof line, "%9s %7d %10s %10s %10s\n", name, t.count,
+                  fmt("%.3f", t.median).c_str(), fmt("%.3f", t.p95).c_str(),
+                  fmt("%.3f", t.max).c_str());
+    os << line;
+  }
+  os << "outcomes";
+  for (const auto& [name, count] : c.outcomes) os << " " << (name.empty() ? "?" : name) << "=" << count;
+  os << "\n";
+}
+
+// The compute share: wall and CPU time of the iterations, how much of a core they got, their
+// wall budget and how many ran out of it; per agent, then all.
+void tableShare(const ComputeStats& c, std::ostream& os) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%6s %6s %8s %8s %8s %8s %6s %6s %6s %9s %7s %7s\n", "share",
+                "iters", "wall_med", "wall_p95", "cpu_med", "cpu_p95", "share", "sh_p5", "sh_tot",
+                "budget_ms", "overb%", "dline%");
+  os << line;
+  auto row = [&](const std::string& who, const ComputeShare& a) {
+    std::snprintf(line, sizeof line, "%6s %6d %8s %8s %8s %8s %6s %6s %6s %9s %7s %7s\n",
+                  who.c_str(), a.iterations, fmt("%.1f", a.wall_ms.median).c_str(),
+                  fmt("%.1f", a.wall_ms.p95).c_str(), fmt("%.1f", a.cpu_ms.median).c_str(),
+                  fmt("%.1f", a.cpu_ms.p95).c_str(), fmt("%.2f", a.share_median).c_str(),
+                  fmt("%.2f", a.share_p5).c_str(), fmt("%.2f", a.share_total).c_str(),
+                  fmt("%.0f", a.budget_ms.median).c_str(),
+                  fmt("%.1f", 100.0 * a.over_budget_fraction).c_str(),
+                  fmt("%.1f", 100.0 * a.deadline_fraction).c_str());
+    os << line;
+  };
+  for (const auto& [id, a] : c.per_agent) row(std::to_string(id), a.share);
+  row("all", c.share);
+}
+
+}  // namespace
+
+std::string toTable(const Report& r) {
+  if (!r.ok()) return "error: " + r.error + "\n";
+  std::ostringstream os;
+  tableSummary(r, os);
+  tableEvents(r, os);
+  tableAgents(r, os);
   const ComputeStats& c = r.compute;
   os << "compute  " << c.iterations << " iterations, " << c.committed << " committed (rate "
      << fmt("%.3f", c.commit_rate) << ")\n";
   if (c.iterations > 0) {
-    std::snprintf(line, sizeof line, "%9s %7s %10s %10s %10s\n", "ms", "count", "median", "p95",
-                  "max");
-    os << line;
-    for (const auto& [name, t] : {std::pair<const char*, const TimeSummary&>{"search", c.search_ms},
-                                  {"opt", c.opt_ms},
-                                  {"check", c.check_ms},
-                                  {"total", c.total_ms}}) {
-      std::snprintf(line, sizeof line, "%9s %7d %10s %10s %10s\n", name, t.count,
-                    fmt("%.3f", t.median).c_str(), fmt("%.3f", t.p95).c_str(),
-                    fmt("%.3f", t.max).c_str());
-      os << line;
-    }
-    os << "outcomes";
-    for (const auto& [name, count] : c.outcomes)
-      os << " " << (name.empty() ? "?" : name) << "=" << count;
-    os << "\n";
-    // The compute share: wall and CPU time of the iterations, how much of a core they got,
-    // their wall budget and how many ran out of it.
-    std::snprintf(line, sizeof line, "%6s %6s %8s %8s %8s %8s %6s %6s %6s %9s %7s %7s\n", "share",
-                  "iters", "wall_med", "wall_p95", "cpu_med", "cpu_p95", "share", "sh_p5",
-                  "sh_tot", "budget_ms", "overb%", "dline%");
-    os << line;
-    auto row = [&](const std::string& who, const ComputeShare& a) {
-      std::snprintf(line, sizeof line, "%6s %6d %8s %8s %8s %8s %6s %6s %6s %9s %7s %7s\n",
-                    who.c_str(), a.iterations, fmt("%.1f", a.wall_ms.median).c_str(),
-                    fmt("%.1f", a.wall_ms.p95).c_str(), fmt("%.1f", a.cpu_ms.median).c_str(),
-                    fmt("%.1f", a.cpu_ms.p95).c_str(), fmt("%.2f", a.share_median).c_str(),
-                    fmt("%.2f", a.share_p5).c_str(), fmt("%.2f", a.share_total).c_str(),
-                    fmt("%.0f", a.budget_ms.median).c_str(),
-                    fmt("%.1f", 100.0 * a.over_budget_fraction).c_str(),
-                    fmt("%.1f", 100.0 * a.deadline_fraction).c_str());
-      os << line;
-    };
-    for (const auto& [id, a] : c.per_agent) row(std::to_string(id), a.share);
-    row("all", c.share);
+    tableStages(c, os);
+    tableShare(c, os);
   }
   os << (c.starvation.starved ? "STARVED: the agents were starved of CPU: "
                               : "not starved: ")
@@ -1127,10 +1285,91 @@ std::string SeriesOptions::validate() const {
   return {};
 }
 
+namespace {
+
+// The series of the grid's samples, sized, with what does not change along them.
+void seriesOutline(const scenario::Scenario& scenario, const Grid& grid, RunSeries* out) {
+  const size_t samples = static_cast<size_t>(grid.n + 1);
+  out->t.resize(samples);
+  out->agent_agent.assign(samples, kInf);
+  out->agent_dynamic.assign(samples, kInf);
+  out->agent_static.assign(samples, kInf);
+  for (const scenario::AgentSpec& a : scenario.agents) {
+    AgentSeries as;
+    as.id = a.id;
+    as.half_extent = a.half_extent;
+    as.v_max = a.v_max;
+    as.start = a.start;
+    as.goal = a.goal;
+    as.p.resize(samples);
+    as.v.resize(samples);
+    out->agents.push_back(std::move(as));
+  }
+  for (const scenario::ObstacleSpec& o : scenario.dynamic_obstacles) {
+    out->dynamic_obstacles.push_back({o.id, o.model.half_extent, {}});
+    out->dynamic_obstacles.back().p.resize(samples);
+  }
+  for (const scenario::ObstacleSpec& o : scenario.static_obstacles) {
+    out->static_obstacles.push_back({o.id, o.model.half_extent, {o.model.position(grid.t0)}});
+  }
+}
+
+// Sample j: the positions, the agents' velocities, and the smallest ratio of each kind of pair.
+void seriesSample(const std::vector<Object>& objects, const std::vector<FlownPath>& agents,
+                  const Grid& grid, long long j, std::vector<Vec3>* pos, RunSeries* out) {
+  const int N = static_cast<int>(agents.size());
+  const int num_objects = static_cast<int>(objects.size());
+  const double t = grid.time(j);
+  out->t[j] = t;
+  for (int o = 0; o < num_objects; ++o) (*pos)[o] = objects[o].position(t);
+  for (int a = 0; a < N; ++a) {
+    out->agents[a].p[j] = (*pos)[a];
+    out->agents[a].v[j] = agents[a].velocity(t);
+  }
+  for (size_t d = 0; d < out->dynamic_obstacles.size(); ++d) {
+    out->dynamic_obstacles[d].p[j] = (*pos)[N + d];
+  }
+  for (int a = 0; a < N; ++a) {
+    for (int b = a + 1; b < num_objects; ++b) {
+      const Vec3 sum = objects[a].half + objects[b].half;
+      const double r = ((*pos)[a] - (*pos)[b]).cwiseAbs().cwiseQuotient(sum).maxCoeff();
+      double* m = nullptr;
+      switch (objects[b].ref.kind) {
+        case ObjectKind::kAgent:
+          m = &out->agent_agent[j];
+          break;
+        case ObjectKind::kDynamicObstacle:
+          m = &out->agent_dynamic[j];
+          break;
+        case ObjectKind::kStaticObstacle:
+          m = &out->agent_static[j];
+          break;
+      }
+      *m = std::min(*m, r);
+    }
+  }
+}
+
+// The iterations per agent, by time; those without a time are only counted.
+void seriesIterations(const std::vector<IterationStats>& iterations, RunSeries* out) {
+  for (const IterationStats& s : iterations) {
+    if (!std::isfinite(s.t)) {
+      ++out->iterations_without_time;
+      continue;
+    }
+    out->iterations[s.agent_id].push_back(s);
+  }
+  for (auto& [id, its] : out->iterations) {
+    std::stable_sort(its.begin(), its.end(),
+                     [](const IterationStats& x, const IterationStats& y) { return x.t < y.t; });
+  }
+}
+
+}  // namespace
+
 RunSeries computeSeries(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
                         double t_start, double t_end, const SeriesOptions& options,
                         const std::vector<IterationStats>& iterations) {
-  RunSeries out;
   auto fail = [](std::string e) {
     RunSeries bad;
     bad.error = std::move(e);
@@ -1142,91 +1381,20 @@ RunSeries computeSeries(const scenario::Scenario& scenario, const std::vector<Fl
     return fail(e);
   }
   // The grid of computeMetrics for the same step.
-  const double intervals = std::ceil((t_end - t_start) / options.step);
-  if (!(intervals + 1.0 <= static_cast<double>(options.max_samples))) {
-    std::ostringstream os;
-    os << "the series needs more than " << options.max_samples << " samples; use a larger step";
-    return fail(os.str());
-  }
   Grid grid;
-  grid.t0 = t_start;
-  grid.t1 = t_end;
-  grid.n = static_cast<long long>(intervals);
+  if (std::string e =
+          makeGrid(t_start, t_end, options.step, options.max_samples, "the series", &grid);
+      !e.empty()) {
+    return fail(e);
+  }
+  RunSeries out;
   out.t_start = t_start;
   out.t_end = t_end;
-  out.step = grid.n > 0 ? (t_end - t_start) / static_cast<double>(grid.n) : 0.0;
-
-  const int N = static_cast<int>(scenario.agents.size());
-  const int num_objects = static_cast<int>(objects.size());
-  const size_t samples = static_cast<size_t>(grid.n + 1);
-  out.t.resize(samples);
-  out.agent_agent.assign(samples, kInf);
-  out.agent_dynamic.assign(samples, kInf);
-  out.agent_static.assign(samples, kInf);
-  for (int i = 0; i < N; ++i) {
-    const scenario::AgentSpec& a = scenario.agents[i];
-    AgentSeries as;
-    as.id = a.id;
-    as.half_extent = a.half_extent;
-    as.v_max = a.v_max;
-    as.start = a.start;
-    as.goal = a.goal;
-    as.p.resize(samples);
-    as.v.resize(samples);
-    out.agents.push_back(std::move(as));
-  }
-  for (const scenario::ObstacleSpec& o : scenario.dynamic_obstacles) {
-    out.dynamic_obstacles.push_back({o.id, o.model.half_extent, {}});
-    out.dynamic_obstacles.back().p.resize(samples);
-  }
-  for (const scenario::ObstacleSpec& o : scenario.static_obstacles) {
-    out.static_obstacles.push_back({o.id, o.model.half_extent, {o.model.position(t_start)}});
-  }
-
-  std::vector<Vec3> pos(num_objects);
-  for (long long j = 0; j <= grid.n; ++j) {
-    const double t = grid.time(j);
-    out.t[j] = t;
-    for (int o = 0; o < num_objects; ++o) pos[o] = objects[o].position(t);
-    for (int a = 0; a < N; ++a) {
-      out.agents[a].p[j] = pos[a];
-      out.agents[a].v[j] = agents[a].velocity(t);
-    }
-    for (size_t d = 0; d < out.dynamic_obstacles.size(); ++d) {
-      out.dynamic_obstacles[d].p[j] = pos[N + d];
-    }
-    for (int a = 0; a < N; ++a) {
-      for (int b = a + 1; b < num_objects; ++b) {
-        const Vec3 sum = objects[a].half + objects[b].half;
-        const double r = (pos[a] - pos[b]).cwiseAbs().cwiseQuotient(sum).maxCoeff();
-        double* m = nullptr;
-        switch (objects[b].ref.kind) {
-          case ObjectKind::kAgent:
-            m = &out.agent_agent[j];
-            break;
-          case ObjectKind::kDynamicObstacle:
-            m = &out.agent_dynamic[j];
-            break;
-          case ObjectKind::kStaticObstacle:
-            m = &out.agent_static[j];
-            break;
-        }
-        *m = std::min(*m, r);
-      }
-    }
-  }
-
-  for (const IterationStats& s : iterations) {
-    if (!std::isfinite(s.t)) {
-      ++out.iterations_without_time;
-      continue;
-    }
-    out.iterations[s.agent_id].push_back(s);
-  }
-  for (auto& [id, its] : out.iterations) {
-    std::stable_sort(its.begin(), its.end(),
-                     [](const IterationStats& x, const IterationStats& y) { return x.t < y.t; });
-  }
+  out.step = grid.spacing();
+  seriesOutline(scenario, grid, &out);
+  std::vector<Vec3> pos(objects.size());
+  for (long long j = 0; j <= grid.n; ++j) seriesSample(objects, agents, grid, j, &pos, &out);
+  seriesIterations(iterations, &out);
   return out;
 }
 

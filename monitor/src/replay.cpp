@@ -117,83 +117,72 @@ long long ReplayData::points() const {
   return n;
 }
 
-ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
-  ReplayData d;
-  if (std::string e = options.validate(); !e.empty()) {
-    d.error = "options: " + e;
-    return d;
-  }
-  if (!log.has_scenario) {
-    d.error = "the log has no scenario record";
-    return d;
-  }
+namespace {
+
+// What the replay needs of the log; empty when it has it, else what is missing.
+std::string checkLog(const RunLog& log) {
+  if (!log.has_scenario) return "the log has no scenario record";
   const scenario::Scenario& sc = log.scenario;
-  if (sc.agents.empty()) {
-    d.error = "the log's scenario has no agents";
-    return d;
-  }
+  if (sc.agents.empty()) return "the log's scenario has no agents";
   if (log.agents.size() != sc.agents.size()) {
-    d.error = "the log holds " + std::to_string(log.agents.size()) + " flown paths for " +
-              std::to_string(sc.agents.size()) + " agents";
-    return d;
+    return "the log holds " + std::to_string(log.agents.size()) + " flown paths for " +
+           std::to_string(sc.agents.size()) + " agents";
   }
-  d.scenario = sc;
-  d.has_end = log.has_end;
+  return "";
+}
+
+// The window: the end record's, or [0, the last time] without one. Empty when it is finite
+// and increasing, else what is wrong.
+std::string setWindow(const RunLog& log, ReplayData* d) {
+  d->has_end = log.has_end;
   if (log.has_end) {
-    d.t_start = log.end.t_start;
-    d.t_end = log.end.t;
+    d->t_start = log.end.t_start;
+    d->t_end = log.end.t;
   } else {
-    d.t_start = 0.0;
-    d.t_end = log.t_max;
+    d->t_start = 0.0;
+    d->t_end = log.t_max;
   }
-  if (!std::isfinite(d.t_start) || !std::isfinite(d.t_end) || d.t_end < d.t_start) {
-    d.error = "the window [" + num(d.t_start) + ", " + num(d.t_end) + "] s is not finite and " +
-              "increasing" + (log.has_end ? "" : " (a log without an end record: [0, last time])");
-    return d;
+  if (!std::isfinite(d->t_start) || !std::isfinite(d->t_end) || d->t_end < d->t_start) {
+    return "the window [" + num(d->t_start) + ", " + num(d->t_end) + "] s is not finite and " +
+           "increasing" + (log.has_end ? "" : " (a log without an end record: [0, last time])");
   }
+  return "";
+}
 
-  // Robust mode: candidates logged, or an iteration that says so.
-  for (const TrajectoryRecord& r : log.trajectories) d.robust |= !r.committed;
-  for (const StatsRecord& s : log.stats) d.robust |= s.mode == PlannerMode::kRobust;
-
+// Robust mode (candidates logged, or an iteration that says so), and the sample times: the
+// smallest multiple of the step whose samples fit in options.max_points. Empty when two
+// samples fit, else why not.
+std::string setSamples(const RunLog& log, const ReplayOptions& options, ReplayData* d) {
+  const scenario::Scenario& sc = log.scenario;
+  for (const TrajectoryRecord& r : log.trajectories) d->robust |= !r.committed;
+  for (const StatsRecord& s : log.stats) d->robust |= s.mode == PlannerMode::kRobust;
   const long long n_agents = static_cast<long long>(sc.agents.size());
   const long long per_sample =
-      n_agents * (1 + static_cast<long long>(options.ahead_points) * (d.robust ? 2 : 1)) +
+      n_agents * (1 + static_cast<long long>(options.ahead_points) * (d->robust ? 2 : 1)) +
       static_cast<long long>(sc.dynamic_obstacles.size());
-  d.step_asked = options.step;
-  d.ahead_points = options.ahead_points;
-  // The smallest multiple of the step whose samples fit: samples <= max_points / per_sample.
+  d->step_asked = options.step;
+  d->ahead_points = options.ahead_points;
+  // samples <= max_points / per_sample.
   if (per_sample * 2 > options.max_points) {
-    d.error = "options: max_points " + std::to_string(options.max_points) +
-              " cannot hold two samples of " + std::to_string(per_sample) + " points";
-    return d;
+    return "options: max_points " + std::to_string(options.max_points) +
+           " cannot hold two samples of " + std::to_string(per_sample) + " points";
   }
   const long long max_samples = options.max_points / per_sample;
-  const double span = d.t_end - d.t_start;
+  const double span = d->t_end - d->t_start;
   long long m =
       std::max(1LL, static_cast<long long>(std::floor(span / (options.step * (max_samples - 1)))));
   for (;; ++m) {
-    d.step = options.step * static_cast<double>(m);
-    d.times = sampleTimes(d.t_start, d.t_end, d.step);
-    if (static_cast<long long>(d.times.size()) <= max_samples) break;
+    d->step = options.step * static_cast<double>(m);
+    d->times = sampleTimes(d->t_start, d->t_end, d->step);
+    if (static_cast<long long>(d->times.size()) <= max_samples) break;
   }
+  return "";
+}
 
-  MetricsOptions metrics_options;
-  if (std::string e = deadWindowsOf(log, &metrics_options.dead); !e.empty()) {
-    d.error = "the kill and restart events: " + e;
-    return d;
-  }
-  d.report =
-      computeMetrics(sc, log.agents, d.t_start, d.t_end, metrics_options, iterationStats(log));
-  if (!d.report.ok()) {
-    d.error = "metrics: " + d.report.error;
-    return d;
-  }
-
-  // Candidates per agent, by (stamp, seq).
-  std::map<int, size_t> agent_index;
-  for (size_t i = 0; i < sc.agents.size(); ++i) agent_index[sc.agents[i].id] = i;
-  std::vector<std::vector<const TrajectoryRecord*>> candidates(sc.agents.size());
+// Candidates per agent (by scenario index), by (stamp, seq).
+std::vector<std::vector<const TrajectoryRecord*>> candidatesOf(
+    const RunLog& log, const std::map<int, size_t>& agent_index) {
+  std::vector<std::vector<const TrajectoryRecord*>> candidates(log.scenario.agents.size());
   for (const TrajectoryRecord& r : log.trajectories) {
     auto it = agent_index.find(r.id);
     if (r.committed || r.kind != TrajectoryKind::kAgent || it == agent_index.end()) continue;
@@ -204,65 +193,87 @@ ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
       return newer(y->stamp, y->seq, x->stamp, x->seq);
     });
   }
+  return candidates;
+}
 
-  const size_t ns = d.times.size();
-  d.agent_positions.assign(sc.agents.size(), {});
-  d.committed_ahead.assign(sc.agents.size(), {});
-  if (d.robust) d.candidate_ahead.assign(sc.agents.size(), {});
-  for (size_t i = 0; i < sc.agents.size(); ++i) {
-    const FlownPath& path = log.agents[i];
-    d.agent_positions[i].reserve(ns);
-    d.committed_ahead[i].reserve(ns);
-    size_t next_candidate = 0;  // candidates[i][0, next_candidate) have stamp <= t
-    for (const double t : d.times) {
-      d.agent_positions[i].push_back(path.position(t));
-      const CommittedTrajectory* active = path.activeAt(t);
-      d.committed_ahead[i].push_back(
-          active != nullptr ? ahead(active->traj, t, options.ahead_points) : std::vector<Vec3>{});
-      if (!d.robust) continue;
-      const auto& cs = candidates[i];
-      while (next_candidate < cs.size() && cs[next_candidate]->stamp <= t) ++next_candidate;
-      const TrajectoryRecord* c = next_candidate > 0 ? cs[next_candidate - 1] : nullptr;
-      const bool pending =
-          c != nullptr && (active == nullptr || newer(c->stamp, c->seq, active->stamp,
-                                                      static_cast<std::uint64_t>(active->seq)));
-      d.candidate_ahead[i].push_back(pending ? ahead(c->traj, t, options.ahead_points)
-                                             : std::vector<Vec3>{});
-    }
+// Agent i at every sample time: where it is, what it committed to ahead, and (robust mode)
+// the candidate it had not committed yet.
+void sampleAgent(const RunLog& log, size_t i, const std::vector<const TrajectoryRecord*>& cs,
+                 const ReplayOptions& options, ReplayData* d) {
+  const FlownPath& path = log.agents[i];
+  d->agent_positions[i].reserve(d->times.size());
+  d->committed_ahead[i].reserve(d->times.size());
+  size_t next_candidate = 0;  // cs[0, next_candidate) have stamp <= t
+  for (const double t : d->times) {
+    d->agent_positions[i].push_back(path.position(t));
+    const CommittedTrajectory* active = path.activeAt(t);
+    d->committed_ahead[i].push_back(
+        active != nullptr ? ahead(active->traj, t, options.ahead_points) : std::vector<Vec3>{});
+    if (!d->robust) continue;
+    while (next_candidate < cs.size() && cs[next_candidate]->stamp <= t) ++next_candidate;
+    const TrajectoryRecord* c = next_candidate > 0 ? cs[next_candidate - 1] : nullptr;
+    const bool pending =
+        c != nullptr && (active == nullptr || newer(c->stamp, c->seq, active->stamp,
+                                                    static_cast<std::uint64_t>(active->seq)));
+    d->candidate_ahead[i].push_back(pending ? ahead(c->traj, t, options.ahead_points)
+                                            : std::vector<Vec3>{});
   }
-  d.obstacle_positions.assign(sc.dynamic_obstacles.size(), {});
+}
+
+void sampleMotion(const RunLog& log, const std::map<int, size_t>& agent_index,
+                  const ReplayOptions& options, ReplayData* d) {
+  const scenario::Scenario& sc = log.scenario;
+  const auto candidates = candidatesOf(log, agent_index);
+  d->agent_positions.assign(sc.agents.size(), {});
+  d->committed_ahead.assign(sc.agents.size(), {});
+  if (d->robust) d->candidate_ahead.assign(sc.agents.size(), {});
+  for (size_t i = 0; i < sc.agents.size(); ++i) sampleAgent(log, i, candidates[i], options, d);
+  d->obstacle_positions.assign(sc.dynamic_obstacles.size(), {});
   for (size_t o = 0; o < sc.dynamic_obstacles.size(); ++o) {
-    d.obstacle_positions[o].reserve(ns);
-    for (const double t : d.times) {
-      d.obstacle_positions[o].push_back(sc.dynamic_obstacles[o].model.position(t));
+    d->obstacle_positions[o].reserve(d->times.size());
+    for (const double t : d->times) {
+      d->obstacle_positions[o].push_back(sc.dynamic_obstacles[o].model.position(t));
     }
   }
+}
 
-  // Where an object of the run is at t.
-  std::map<int, const scenario::ObstacleSpec*> dynamic, fixed;
-  for (const auto& o : sc.dynamic_obstacles) dynamic[o.id] = &o;
-  for (const auto& o : sc.static_obstacles) fixed[o.id] = &o;
-  auto where = [&](const ObjectRef& r, double t) -> Vec3 {
+// Where an object of the run is at t (NaN for an object the run does not have).
+class Locator {
+ public:
+  Locator(const RunLog& log, const std::map<int, size_t>& agent_index)
+      : log_(log), agent_index_(agent_index) {
+    for (const auto& o : log.scenario.dynamic_obstacles) dynamic_[o.id] = &o;
+    for (const auto& o : log.scenario.static_obstacles) fixed_[o.id] = &o;
+  }
+  Vec3 operator()(const ObjectRef& r, double t) const {
     switch (r.kind) {
       case ObjectKind::kAgent: {
-        auto it = agent_index.find(r.id);
-        if (it != agent_index.end()) return log.agents[it->second].position(t);
+        auto it = agent_index_.find(r.id);
+        if (it != agent_index_.end()) return log_.agents[it->second].position(t);
         break;
       }
-      case ObjectKind::kDynamicObstacle: {
-        auto it = dynamic.find(r.id);
-        if (it != dynamic.end()) return it->second->model.position(t);
-        break;
-      }
-      case ObjectKind::kStaticObstacle: {
-        auto it = fixed.find(r.id);
-        if (it != fixed.end()) return it->second->model.position(t);
-        break;
-      }
+      case ObjectKind::kDynamicObstacle:
+        return obstacleAt(dynamic_, r.id, t);
+      case ObjectKind::kStaticObstacle:
+        return obstacleAt(fixed_, r.id, t);
     }
     return Vec3::Constant(kNaN);
-  };
-  for (const CollisionEvent& e : d.report.events) {
+  }
+
+ private:
+  using Obstacles = std::map<int, const scenario::ObstacleSpec*>;
+  static Vec3 obstacleAt(const Obstacles& obstacles, int id, double t) {
+    auto it = obstacles.find(id);
+    return it != obstacles.end() ? it->second->model.position(t) : Vec3::Constant(kNaN);
+  }
+  const RunLog& log_;
+  const std::map<int, size_t>& agent_index_;
+  Obstacles dynamic_, fixed_;
+};
+
+// The marks: every collision event, and the closest approaches of the report.
+void setMarks(const Locator& where, ReplayData* d) {
+  for (const CollisionEvent& e : d->report.events) {
     ReplayMark k;
     k.a = e.a;
     k.b = e.b;
@@ -272,7 +283,7 @@ ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
     k.time = std::isfinite(e.min_ratio_time) ? e.min_ratio_time : e.start;
     k.pa = where(k.a, k.time);
     k.pb = where(k.b, k.time);
-    d.collisions.push_back(k);
+    d->collisions.push_back(k);
   }
   auto closest = [&](const SafetyMin& s, bool* has, ReplayMark* k) {
     *has = std::isfinite(s.ratio) && std::isfinite(s.time);
@@ -284,9 +295,37 @@ ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
     k->pa = where(s.a, s.time);
     k->pb = where(s.b, s.time);
   };
-  closest(d.report.safety, &d.has_closest, &d.closest);
-  closest(d.report.safety_agent_agent, &d.has_closest_agent_agent, &d.closest_agent_agent);
-  closest(d.report.safety_agent_obstacle, &d.has_closest_agent_obstacle, &d.closest_agent_obstacle);
+  closest(d->report.safety, &d->has_closest, &d->closest);
+  closest(d->report.safety_agent_agent, &d->has_closest_agent_agent, &d->closest_agent_agent);
+  closest(d->report.safety_agent_obstacle, &d->has_closest_agent_obstacle,
+          &d->closest_agent_obstacle);
+}
+
+}  // namespace
+
+ReplayData buildReplay(const RunLog& log, const ReplayOptions& options) {
+  ReplayData d;
+  auto fail = [&d](std::string e) {
+    d.error = std::move(e);
+    return d;
+  };
+  if (std::string e = options.validate(); !e.empty()) return fail("options: " + e);
+  if (std::string e = checkLog(log); !e.empty()) return fail(e);
+  const scenario::Scenario& sc = log.scenario;
+  d.scenario = sc;
+  if (std::string e = setWindow(log, &d); !e.empty()) return fail(e);
+  if (std::string e = setSamples(log, options, &d); !e.empty()) return fail(e);
+  MetricsOptions metrics_options;
+  if (std::string e = deadWindowsOf(log, &metrics_options.dead); !e.empty()) {
+    return fail("the kill and restart events: " + e);
+  }
+  d.report =
+      computeMetrics(sc, log.agents, d.t_start, d.t_end, metrics_options, iterationStats(log));
+  if (!d.report.ok()) return fail("metrics: " + d.report.error);
+  std::map<int, size_t> agent_index;
+  for (size_t i = 0; i < sc.agents.size(); ++i) agent_index[sc.agents[i].id] = i;
+  sampleMotion(log, agent_index, options, &d);
+  setMarks(Locator(log, agent_index), &d);
   return d;
 }
 

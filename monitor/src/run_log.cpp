@@ -11,46 +11,18 @@
 #include <utility>
 #include <variant>
 
+#include "mader/strict_json.hpp"
+
 namespace mader::monitor {
 namespace {
 
 using json = nlohmann::json;
 
-// A RunLogError that knows where in the record it happened: "agents[2].start: expected ...".
-class FieldError : public RunLogError {
- public:
-  FieldError(std::string path, std::string message)
-      : RunLogError(message), path_(std::move(path)), message_(std::move(message)) {
-    update();
-  }
-  const char* what() const noexcept override { return text_.c_str(); }
-  void prependKey(const std::string& key) {
-    path_ = path_.empty() ? key : (path_[0] == '[' ? key + path_ : key + "." + path_);
-    update();
-  }
-  void prependIndex(size_t i) {
-    const std::string index = "[" + std::to_string(i) + "]";
-    path_ = path_.empty() || path_[0] == '[' ? index + path_ : index + "." + path_;
-    update();
-  }
-
- private:
-  void update() { text_ = path_.empty() ? message_ : path_ + ": " + message_; }
-  std::string path_, message_, text_;
-};
-
-[[noreturn]] void fail(const std::string& message) { throw FieldError("", message); }
-
-std::string got(const json& v) {
-  if (v.is_array()) return ", got an array of " + std::to_string(v.size());
-  return std::string(", got ") + v.type_name();
-}
-
-std::string quotedList(const std::vector<std::string>& names) {
-  std::string s;
-  for (const std::string& n : names) s += (s.empty() ? "\"" : ", \"") + n + "\"";
-  return s;
-}
+using strict_json::Error;
+using strict_json::fail;
+using strict_json::field;
+using strict_json::got;
+using strict_json::requireObject;
 
 // --- enums -------------------------------------------------------------------------------------
 
@@ -91,49 +63,18 @@ const char* enumName(E e) {
 }
 
 template <class E>
-std::vector<std::string> enumNames() {
-  std::vector<std::string> out;
-  for (const auto& entry : Names<E>::list) out.emplace_back(entry.second);
+std::vector<E> enumValues() {
+  std::vector<E> out;
+  for (const auto& entry : Names<E>::list) out.push_back(entry.first);
   return out;
 }
 
-std::string expectedOneOf(const std::vector<std::string>& names, const json& v) {
-  return "expected one of " + quotedList(names) +
-         (v.is_string() ? ", got \"" + v.get<std::string>() + "\"" : got(v));
-}
+template <class E>
+struct EnumReader {
+  static void read(const json& v, E& out) { strict_json::readName(v, enumValues<E>(), enumName<E>, out); }
+};
 
-// --- values: strict types, finite numbers, and the path of what is wrong -----------------------
-
-template <class T>
-struct IsVector : std::false_type {};
-template <class T>
-struct IsVector<std::vector<T>> : std::true_type {};
-template <class T>
-struct IsStringMap : std::false_type {};
-template <class T>
-struct IsStringMap<std::map<std::string, T>> : std::true_type {};
-
-template <class T>
-void readValue(const json& v, T& out);
-void readValue(const json& v, Vec3& out);
-void readValue(const json& v, Mat34& out);
-void readValue(const json& v, scenario::AgentSpec& out);
-void readValue(const json& v, scenario::ObstacleSpec& out);
-
-// Field `key` of object j (required).
-template <class T>
-void field(const json& j, const char* key, T& out) {
-  auto it = j.find(key);
-  if (it == j.end()) throw FieldError(key, "missing");
-  try {
-    readValue(*it, out);
-  } catch (FieldError& e) {
-    e.prependKey(key);
-    throw;
-  } catch (const RunLogError& e) {
-    throw FieldError(key, e.what());
-  }
-}
+using strict_json::expectedOneOf;
 
 // A number, or null for "not measured" (NaN). The field itself is required.
 void numberOrNull(const json& j, const char* key, double& out) {
@@ -143,107 +84,6 @@ void numberOrNull(const json& j, const char* key, double& out) {
     return;
   }
   field(j, key, out);
-}
-
-void requireObject(const json& v) {
-  if (!v.is_object()) fail("expected an object" + got(v));
-}
-
-template <class T>
-void readValue(const json& v, T& out) {
-  if constexpr (std::is_same_v<T, bool>) {
-    if (!v.is_boolean()) fail("expected true or false" + got(v));
-    out = v.get<bool>();
-  } else if constexpr (std::is_enum_v<T>) {
-    if (v.is_string()) {
-      const std::string s = v.get<std::string>();
-      for (const auto& [value, name] : Names<T>::list) {
-        if (s == name) {
-          out = value;
-          return;
-        }
-      }
-    }
-    fail(expectedOneOf(enumNames<T>(), v));
-  } else if constexpr (std::is_integral_v<T>) {
-    if (!v.is_number_integer()) {
-      fail(v.is_number() ? "expected an integer, got a fraction" : "expected an integer" + got(v));
-    }
-    using Limits = std::numeric_limits<T>;
-    if (v.is_number_unsigned()) {
-      const auto u = v.get<std::uint64_t>();
-      if (u > static_cast<std::uint64_t>(Limits::max())) fail("out of range");
-      out = static_cast<T>(u);
-    } else {
-      const auto s = v.get<std::int64_t>();
-      if constexpr (std::is_signed_v<T>) {
-        if (s < static_cast<std::int64_t>(Limits::min()) ||
-            s > static_cast<std::int64_t>(Limits::max())) {
-          fail("out of range");
-        }
-      } else {
-        if (s < 0 || static_cast<std::uint64_t>(s) > static_cast<std::uint64_t>(Limits::max())) {
-          fail("out of range");
-        }
-      }
-      out = static_cast<T>(s);
-    }
-  } else if constexpr (std::is_floating_point_v<T>) {
-    if (!v.is_number()) fail("expected a number" + got(v));
-    const T x = v.get<T>();
-    if (!std::isfinite(x)) fail("not a finite number");
-    out = x;
-  } else if constexpr (std::is_same_v<T, std::string>) {
-    if (!v.is_string()) fail("expected a string" + got(v));
-    out = v.get<std::string>();
-  } else if constexpr (IsVector<T>::value) {
-    if (!v.is_array()) fail("expected an array" + got(v));
-    out.clear();
-    out.reserve(v.size());
-    for (size_t i = 0; i < v.size(); ++i) {
-      try {
-        readValue(v[i], out.emplace_back());
-      } catch (FieldError& e) {
-        e.prependIndex(i);
-        throw;
-      }
-    }
-  } else if constexpr (IsStringMap<T>::value) {
-    requireObject(v);
-    out.clear();
-    for (auto it = v.begin(); it != v.end(); ++it) {
-      try {
-        readValue(it.value(), out[it.key()]);
-      } catch (FieldError& e) {
-        e.prependKey(it.key());
-        throw;
-      }
-    }
-  } else {
-    v.get_to(out);  // a record: its from_json (ADL)
-  }
-}
-
-void readValue(const json& v, Vec3& out) {
-  if (!v.is_array() || v.size() != 3) fail("expected 3 finite numbers" + got(v));
-  std::vector<double> x;
-  readValue(v, x);
-  out = Vec3(x[0], x[1], x[2]);
-}
-
-void readValue(const json& v, Mat34& out) {
-  if (!v.is_array() || v.size() != 3) fail("expected 3 axes of [a, b, c, d]" + got(v));
-  for (int k = 0; k < 3; ++k) {
-    if (!v[k].is_array() || v[k].size() != 4) {
-      throw FieldError("[" + std::to_string(k) + "]",
-                       "expected 4 numbers [a, b, c, d]" + got(v[k]));
-    }
-  }
-  std::vector<std::vector<double>> rows;
-  readValue(v, rows);
-  for (int k = 0; k < 3; ++k) {
-    for (int l = 0; l < 4; ++l) out(k, l) = rows[k][l];
-  }
 }
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -292,7 +132,7 @@ json obstacleJson(const scenario::ObstacleSpec& o) {
   return j;
 }
 
-void readValue(const json& v, scenario::ObstacleSpec& out) {
+void readObstacle(const json& v, scenario::ObstacleSpec& out) {
   requireObject(v);
   scenario::ObstacleSpec o;
   field(v, "id", o.id);
@@ -317,7 +157,7 @@ void readValue(const json& v, scenario::ObstacleSpec& out) {
     field(v, "phase", s.phase);
     o.model.motion = s;
   } else {
-    throw FieldError("type", expectedOneOf({kStatic, kTrefoil, kUpDown}, v["type"]));
+    throw Error("type", expectedOneOf({kStatic, kTrefoil, kUpDown}, v["type"]));
   }
   field(v, "half_extent", o.model.half_extent);
   if (std::string e = o.model.validate(); !e.empty()) fail(e);
@@ -333,7 +173,7 @@ json agentJson(const scenario::AgentSpec& a) {
           {"a_max", vec(a.a_max)}};
 }
 
-void readValue(const json& v, scenario::AgentSpec& out) {
+void readAgent(const json& v, scenario::AgentSpec& out) {
   requireObject(v);
   scenario::AgentSpec a;
   field(v, "id", a.id);
@@ -342,11 +182,37 @@ void readValue(const json& v, scenario::AgentSpec& out) {
   field(v, "half_extent", a.half_extent);
   field(v, "v_max", a.v_max);
   field(v, "a_max", a.a_max);
-  if ((a.half_extent.array() < 0.0).any()) throw FieldError("half_extent", "must be >= 0");
-  if (!(a.v_max.array() > 0.0).all()) throw FieldError("v_max", "must be > 0");
-  if (!(a.a_max.array() > 0.0).all()) throw FieldError("a_max", "must be > 0");
+  if ((a.half_extent.array() < 0.0).any()) throw Error("half_extent", "must be >= 0");
+  if (!(a.v_max.array() > 0.0).all()) throw Error("v_max", "must be > 0");
+  if (!(a.a_max.array() > 0.0).all()) throw Error("a_max", "must be > 0");
   out = a;
 }
+
+}  // namespace
+}  // namespace mader::monitor
+
+// How the strict reader reads the log's enums and the scenario's agents and obstacles.
+namespace mader::strict_json {
+template <>
+struct Reader<monitor::TrajectoryKind> : monitor::EnumReader<monitor::TrajectoryKind> {};
+template <>
+struct Reader<monitor::AgentStatus> : monitor::EnumReader<monitor::AgentStatus> {};
+template <>
+struct Reader<monitor::PlannerMode> : monitor::EnumReader<monitor::PlannerMode> {};
+template <>
+struct Reader<monitor::EndReason> : monitor::EnumReader<monitor::EndReason> {};
+template <>
+struct Reader<scenario::AgentSpec> {
+  static void read(const json& v, scenario::AgentSpec& out) { monitor::readAgent(v, out); }
+};
+template <>
+struct Reader<scenario::ObstacleSpec> {
+  static void read(const json& v, scenario::ObstacleSpec& out) { monitor::readObstacle(v, out); }
+};
+}  // namespace mader::strict_json
+
+namespace mader::monitor {
+namespace {
 
 void updateRange(RunLog* log, double t) {
   if (!std::isfinite(t)) return;
@@ -436,29 +302,7 @@ json workspaceJson(const Workspace& w) {
 // Optional (logs written before the workspace existed have none: unbounded).
 void readWorkspace(const json& j, Workspace& out) {
   out = Workspace::unbounded();
-  auto it = j.find("workspace");
-  if (it == j.end()) return;
-  if (!it->is_object()) throw FieldError("workspace", "expected an object" + got(*it));
-  for (const bool is_min : {true, false}) {
-    const char* key = is_min ? "min" : "max";
-    auto b = it->find(key);
-    if (b == it->end()) throw FieldError(std::string("workspace.") + key, "missing");
-    if (!b->is_array() || b->size() != 3) {
-      throw FieldError(std::string("workspace.") + key, "expected [x, y, z]" + got(*b));
-    }
-    for (int k = 0; k < 3; ++k) {
-      const json& x = (*b)[k];
-      double& dst = is_min ? out.min[k] : out.max[k];
-      if (x.is_null()) {
-        dst = (is_min ? -1.0 : 1.0) * std::numeric_limits<double>::infinity();
-      } else if (x.is_number() && std::isfinite(x.get<double>())) {
-        dst = x.get<double>();
-      } else {
-        throw FieldError(std::string("workspace.") + key, "expected numbers or null" + got(x));
-      }
-    }
-  }
-  if (const std::string e = out.validate(); !e.empty()) throw FieldError("workspace", e);
+  if (j.contains("workspace")) field(j, "workspace", out);
 }
 
 // --- to json ---------------------------------------------------------------------------------
@@ -558,7 +402,9 @@ void to_json(json& j, const EndRecord& r) {
 
 // --- from json -------------------------------------------------------------------------------
 
-void from_json(const json& j, HeaderRecord& r) {
+namespace {
+
+void readRecord(const json& j, HeaderRecord& r) {
   requireObject(j);
   HeaderRecord h;
   field(j, "schema", h.schema);
@@ -568,11 +414,11 @@ void from_json(const json& j, HeaderRecord& r) {
   field(j, "timeout", h.timeout);
   field(j, "epoch", h.epoch);
   field(j, "domain", h.domain);
-  if (!(h.rate > 0.0)) throw FieldError("rate", "must be > 0");
+  if (!(h.rate > 0.0)) throw Error("rate", "must be > 0");
   r = std::move(h);
 }
 
-void from_json(const json& j, ScenarioRecord& r) {
+void readRecord(const json& j, ScenarioRecord& r) {
   requireObject(j);
   ScenarioRecord out;
   scenario::Scenario& s = out.scenario;
@@ -587,18 +433,18 @@ void from_json(const json& j, ScenarioRecord& r) {
   field(j, "octomap_resolution", s.octomap_resolution);
   field(j, "yaml", out.yaml);
   readWorkspace(j, s.workspace);
-  if (!(s.goal_radius > 0.0)) throw FieldError("goal_radius", "must be > 0");
+  if (!(s.goal_radius > 0.0)) throw Error("goal_radius", "must be > 0");
   std::set<int> ids;
   for (size_t i = 0; i < s.agents.size(); ++i) {
     if (!ids.insert(s.agents[i].id).second) {
-      throw FieldError("agents[" + std::to_string(i) + "].id",
+      throw Error("agents[" + std::to_string(i) + "].id",
                        "duplicate agent id " + std::to_string(s.agents[i].id));
     }
   }
   r = std::move(out);
 }
 
-void from_json(const json& j, TrajectoryRecord& r) {
+void readRecord(const json& j, TrajectoryRecord& r) {
   requireObject(j);
   TrajectoryRecord t;
   field(j, "id", t.id);
@@ -610,15 +456,11 @@ void from_json(const json& j, TrajectoryRecord& r) {
   field(j, "half_extent", t.half_extent);
   field(j, "times", t.traj.times);
   field(j, "coeffs", t.traj.coeffs);
-  if (t.traj.times.size() != t.traj.coeffs.size() + 1) {
-    throw FieldError("coeffs", std::to_string(t.traj.coeffs.size()) + " intervals for " +
-                                   std::to_string(t.traj.times.size()) + " breakpoints");
-  }
-  if (std::string e = t.traj.validate(); !e.empty()) fail(e);
+  strict_json::checkPiecewise(t.traj);
   r = std::move(t);
 }
 
-void from_json(const json& j, StateRecord& r) {
+void readRecord(const json& j, StateRecord& r) {
   requireObject(j);
   StateRecord s;
   field(j, "id", s.id);
@@ -631,7 +473,7 @@ void from_json(const json& j, StateRecord& r) {
   r = s;
 }
 
-void from_json(const json& j, ObstacleTruthRecord& r) {
+void readRecord(const json& j, ObstacleTruthRecord& r) {
   requireObject(j);
   ObstacleTruthRecord o;
   field(j, "id", o.id);
@@ -641,7 +483,7 @@ void from_json(const json& j, ObstacleTruthRecord& r) {
   r = o;
 }
 
-void from_json(const json& j, StatsRecord& r) {
+void readRecord(const json& j, StatsRecord& r) {
   requireObject(j);
   StatsRecord s;
   field(j, "id", s.id);
@@ -657,7 +499,7 @@ void from_json(const json& j, StatsRecord& r) {
   field(j, "outcome", s.outcome);
   const auto& names = outcomeNames();
   if (std::find(names.begin(), names.end(), s.outcome) == names.end()) {
-    throw FieldError("outcome", expectedOneOf(names, j["outcome"]));
+    throw Error("outcome", expectedOneOf(names, j["outcome"]));
   }
   field(j, "rejected", s.rejected);
   field(j, "late", s.late);
@@ -669,7 +511,7 @@ void from_json(const json& j, StatsRecord& r) {
   r = std::move(s);
 }
 
-void from_json(const json& j, EventRecord& r) {
+void readRecord(const json& j, EventRecord& r) {
   requireObject(j);
   EventRecord e;
   field(j, "event", e.event);
@@ -679,7 +521,7 @@ void from_json(const json& j, EventRecord& r) {
   r = std::move(e);
 }
 
-void from_json(const json& j, EndRecord& r) {
+void readRecord(const json& j, EndRecord& r) {
   requireObject(j);
   EndRecord e;
   field(j, "t_start", e.t_start);
@@ -691,6 +533,27 @@ void from_json(const json& j, EndRecord& r) {
   field(j, "rejected", e.rejected);
   r = std::move(e);
 }
+
+}  // namespace
+
+// What the strict reader throws is a RunLogError for the callers of from_json.
+template <class Record>
+void readOrThrow(const json& j, Record& r) {
+  try {
+    readRecord(j, r);
+  } catch (const Error& e) {
+    throw RunLogError(e.what());
+  }
+}
+
+void from_json(const json& j, HeaderRecord& r) { readOrThrow(j, r); }
+void from_json(const json& j, ScenarioRecord& r) { readOrThrow(j, r); }
+void from_json(const json& j, TrajectoryRecord& r) { readOrThrow(j, r); }
+void from_json(const json& j, StateRecord& r) { readOrThrow(j, r); }
+void from_json(const json& j, ObstacleTruthRecord& r) { readOrThrow(j, r); }
+void from_json(const json& j, StatsRecord& r) { readOrThrow(j, r); }
+void from_json(const json& j, EventRecord& r) { readOrThrow(j, r); }
+void from_json(const json& j, EndRecord& r) { readOrThrow(j, r); }
 
 // --- writer ----------------------------------------------------------------------------------
 
@@ -721,17 +584,9 @@ namespace {
 // One line as JSON; empty on success, else "not valid JSON: column 23: syntax error ...".
 std::string parseLine(const std::string& text, json* out) {
   try {
-    *out = json::parse(text);
-  } catch (const json::exception& e) {
-    // Without nlohmann's "[json.exception.parse_error.101] parse error at line 1, ": the line
-    // number that matters is the log's.
-    std::string why = e.what();
-    if (auto k = why.find("] "); why.rfind("[json.exception.", 0) == 0 && k != std::string::npos) {
-      why = why.substr(k + 2);
-    }
-    const std::string at = "parse error at line 1, ";
-    if (why.rfind(at, 0) == 0) why = why.substr(at.size());
-    return "not valid JSON: " + why;
+    *out = strict_json::parse(text);
+  } catch (const Error& e) {
+    return e.what();
   }
   return {};
 }
@@ -769,6 +624,174 @@ std::string readHeader(const std::string& text, HeaderRecord* out) {
 
 }  // namespace
 
+namespace {
+
+// The lines after the header, into a log: each record kept or skipped with its reason, then
+// the committed agent trajectories placed on the scenario's agents' flown paths.
+class LogReader {
+ public:
+  LogReader(RunLog* log, const ReadOptions& options) : log_(*log), options_(options) {}
+
+  void readLine(long long lineno, const std::string& text) {
+    try {
+      json j;
+      if (std::string e = parseLine(text, &j); !e.empty()) {
+        skip(lineno, std::move(e));
+        return;
+      }
+      if (!j.is_object()) {
+        skip(lineno, "not a JSON object");
+        return;
+      }
+      auto type_it = j.find("type");
+      if (type_it == j.end() || !type_it->is_string()) {
+        skip(lineno, "no \"type\" string");
+        return;
+      }
+      readRecord(j, type_it->get<std::string>(), lineno);
+    } catch (const std::exception& ex) {
+      skip(lineno, std::string("unreadable line: ") + ex.what());
+    }
+  }
+
+  // Without a scenario, every committed agent trajectory is skipped; with one, those of
+  // agents it does not have and those the flown paths refuse.
+  void placeTrajectories() {
+    if (!log_.has_scenario) {
+      for (const Pending& p : pending_) {
+        skip(p.line, "trajectory: no scenario line to place agent " + std::to_string(p.id));
+        --log_.counts["trajectory"];
+      }
+      return;
+    }
+    std::map<int, int> index;
+    for (size_t i = 0; i < log_.scenario.agents.size(); ++i) {
+      index[log_.scenario.agents[i].id] = static_cast<int>(i);
+      log_.agents.emplace_back(log_.scenario.agents[i].start);
+    }
+    std::vector<std::vector<CommittedTrajectory>> msgs(log_.agents.size());
+    std::vector<std::vector<long long>> lines(log_.agents.size());
+    for (Pending& p : pending_) {
+      auto it = index.find(p.id);
+      if (it == index.end()) {
+        skip(p.line, "trajectory: agent " + std::to_string(p.id) + " is not in the scenario");
+        --log_.counts["trajectory"];
+        continue;
+      }
+      msgs[it->second].push_back(std::move(p.msg));
+      lines[it->second].push_back(p.line);
+    }
+    for (size_t i = 0; i < log_.agents.size(); ++i) {
+      std::vector<std::string> errors;
+      log_.agents[i].addAll(std::move(msgs[i]), &errors);
+      for (size_t k = 0; k < errors.size(); ++k) {
+        if (errors[k].empty()) continue;
+        skip(lines[i][k], "trajectory: " + errors[k]);
+        --log_.counts["trajectory"];
+      }
+    }
+  }
+
+ private:
+  struct Pending {
+    long long line;
+    int id;
+    CommittedTrajectory msg;
+  };
+
+  void skip(long long line, std::string reason) {
+    ++log_.skipped;
+    if (static_cast<long long>(log_.skipped_lines.size()) < options_.max_reasons) {
+      log_.skipped_lines.push_back({line, std::move(reason)});
+    }
+  }
+
+  // Reads the record; false (and the line skipped) when it is not usable.
+  template <class Record>
+  bool parse(const json& j, const std::string& type, long long lineno, Record& record) {
+    try {
+      from_json(j, record);
+      ++log_.counts[type];
+      return true;
+    } catch (const std::exception& ex) {
+      skip(lineno, type + ": " + ex.what());
+      return false;
+    }
+  }
+
+  // Keeps a usable record of one of the scenario's single ones, or skips a second one.
+  template <class Record>
+  bool parseOnce(const json& j, const std::string& type, long long lineno, bool* has,
+                 const char* second, Record& record) {
+    if (*has) {
+      skip(lineno, second);
+      return false;
+    }
+    return parse(j, type, lineno, record);
+  }
+
+  // A record of one of the times the log's range covers: kept in *list when `keep`.
+  template <class Record>
+  void parseTimed(const json& j, const std::string& type, long long lineno, bool keep,
+                  std::vector<Record>* list) {
+    Record r;
+    if (!parse(j, type, lineno, r)) return;
+    updateRange(&log_, r.t);
+    if (keep) list->push_back(std::move(r));
+  }
+
+  void readRecord(const json& j, const std::string& type, long long lineno) {
+    if (type == "header") {
+      skip(lineno, "a second header");
+    } else if (type == "scenario") {
+      ScenarioRecord r;
+      if (parseOnce(j, type, lineno, &log_.has_scenario, "a second scenario", r)) {
+        log_.scenario = std::move(r.scenario);
+        log_.scenario_yaml = std::move(r.yaml);
+        log_.has_scenario = true;
+      }
+    } else if (type == "trajectory") {
+      readTrajectory(j, type, lineno);
+    } else if (type == "state") {
+      parseTimed(j, type, lineno, options_.keep_states, &log_.states);
+    } else if (type == "obstacle_truth") {
+      parseTimed(j, type, lineno, options_.keep_obstacle_truth, &log_.obstacle_truth);
+    } else if (type == "stats") {
+      parseTimed(j, type, lineno, true, &log_.stats);
+    } else if (type == "event") {
+      parseTimed(j, type, lineno, true, &log_.events);
+    } else if (type == "end") {
+      EndRecord r;
+      if (parseOnce(j, type, lineno, &log_.has_end, "a second end record", r)) {
+        updateRange(&log_, r.t);
+        log_.end = std::move(r);
+        log_.has_end = true;
+      }
+    } else {
+      ++log_.unknown_types[type];  // a record type added after this reader: not an error
+    }
+  }
+
+  void readTrajectory(const json& j, const std::string& type, long long lineno) {
+    TrajectoryRecord r;
+    if (!parse(j, type, lineno, r)) return;
+    updateRange(&log_, r.stamp);
+    updateRange(&log_, r.recv);
+    if (r.kind == TrajectoryKind::kAgent && r.committed) {
+      // As the monitor does with the wire's unsigned sequence numbers.
+      pending_.push_back(
+          {lineno, r.id, CommittedTrajectory{static_cast<std::int64_t>(r.seq), r.stamp, r.traj}});
+    }
+    if (options_.keep_trajectories) log_.trajectories.push_back(std::move(r));
+  }
+
+  RunLog& log_;
+  const ReadOptions& options_;
+  std::vector<Pending> pending_;
+};
+
+}  // namespace
+
 std::string readRunLog(std::istream& in, RunLog* out, const ReadOptions& options) {
   *out = RunLog{};
   RunLog& log = *out;
@@ -779,151 +802,16 @@ std::string readRunLog(std::istream& in, RunLog* out, const ReadOptions& options
   if (std::string e = readHeader(text, &log.header); !e.empty()) return e;
   log.lines = 1;
   log.counts["header"] = 1;
-
-  auto skip = [&](long long line, std::string reason) {
-    ++log.skipped;
-    if (static_cast<long long>(log.skipped_lines.size()) < options.max_reasons) {
-      log.skipped_lines.push_back({line, std::move(reason)});
-    }
-  };
-  struct Pending {
-    long long line;
-    int id;
-    CommittedTrajectory msg;
-  };
-  std::vector<Pending> pending;
-
+  LogReader reader(&log, options);
   long long lineno = 1;
   while (std::getline(in, text)) {
     ++lineno;
     if (text.find_first_not_of(" \t\r\n") == std::string::npos) continue;
     ++log.lines;
-    try {
-      json j;
-      if (std::string e = parseLine(text, &j); !e.empty()) {
-        skip(lineno, std::move(e));
-        continue;
-      }
-      if (!j.is_object()) {
-        skip(lineno, "not a JSON object");
-        continue;
-      }
-      auto type_it = j.find("type");
-      if (type_it == j.end() || !type_it->is_string()) {
-        skip(lineno, "no \"type\" string");
-        continue;
-      }
-      const std::string type = type_it->get<std::string>();
-      // Reads the record; false (and the line skipped) when it is not usable.
-      auto parse = [&](auto& record) {
-        try {
-          from_json(j, record);
-          ++log.counts[type];
-          return true;
-        } catch (const std::exception& ex) {
-          skip(lineno, type + ": " + ex.what());
-          return false;
-        }
-      };
-      if (type == "header") {
-        skip(lineno, "a second header");
-      } else if (type == "scenario") {
-        ScenarioRecord r;
-        if (log.has_scenario) {
-          skip(lineno, "a second scenario");
-        } else if (parse(r)) {
-          log.scenario = std::move(r.scenario);
-          log.scenario_yaml = std::move(r.yaml);
-          log.has_scenario = true;
-        }
-      } else if (type == "trajectory") {
-        TrajectoryRecord r;
-        if (parse(r)) {
-          updateRange(&log, r.stamp);
-          updateRange(&log, r.recv);
-          if (r.kind == TrajectoryKind::kAgent && r.committed) {
-            // As the monitor does with the wire's unsigned sequence numbers.
-            pending.push_back(
-                {lineno, r.id,
-                 CommittedTrajectory{static_cast<std::int64_t>(r.seq), r.stamp, r.traj}});
-          }
-          if (options.keep_trajectories) log.trajectories.push_back(std::move(r));
-        }
-      } else if (type == "state") {
-        StateRecord r;
-        if (parse(r)) {
-          updateRange(&log, r.t);
-          if (options.keep_states) log.states.push_back(r);
-        }
-      } else if (type == "obstacle_truth") {
-        ObstacleTruthRecord r;
-        if (parse(r)) {
-          updateRange(&log, r.t);
-          if (options.keep_obstacle_truth) log.obstacle_truth.push_back(r);
-        }
-      } else if (type == "stats") {
-        StatsRecord r;
-        if (parse(r)) {
-          updateRange(&log, r.t);
-          log.stats.push_back(std::move(r));
-        }
-      } else if (type == "event") {
-        EventRecord r;
-        if (parse(r)) {
-          updateRange(&log, r.t);
-          log.events.push_back(std::move(r));
-        }
-      } else if (type == "end") {
-        EndRecord r;
-        if (log.has_end) {
-          skip(lineno, "a second end record");
-        } else if (parse(r)) {
-          updateRange(&log, r.t);
-          log.end = std::move(r);
-          log.has_end = true;
-        }
-      } else {
-        ++log.unknown_types[type];  // a record type added after this reader: not an error
-      }
-    } catch (const std::exception& ex) {
-      skip(lineno, std::string("unreadable line: ") + ex.what());
-    }
+    reader.readLine(lineno, text);
   }
   const bool failed = in.bad();
-
-  if (!log.has_scenario) {
-    for (const Pending& p : pending) {
-      skip(p.line, "trajectory: no scenario line to place agent " + std::to_string(p.id));
-      --log.counts["trajectory"];
-    }
-  } else {
-    std::map<int, int> index;
-    for (size_t i = 0; i < log.scenario.agents.size(); ++i) {
-      index[log.scenario.agents[i].id] = static_cast<int>(i);
-      log.agents.emplace_back(log.scenario.agents[i].start);
-    }
-    std::vector<std::vector<CommittedTrajectory>> msgs(log.agents.size());
-    std::vector<std::vector<long long>> lines(log.agents.size());
-    for (Pending& p : pending) {
-      auto it = index.find(p.id);
-      if (it == index.end()) {
-        skip(p.line, "trajectory: agent " + std::to_string(p.id) + " is not in the scenario");
-        --log.counts["trajectory"];
-        continue;
-      }
-      msgs[it->second].push_back(std::move(p.msg));
-      lines[it->second].push_back(p.line);
-    }
-    for (size_t i = 0; i < log.agents.size(); ++i) {
-      std::vector<std::string> errors;
-      log.agents[i].addAll(std::move(msgs[i]), &errors);
-      for (size_t k = 0; k < errors.size(); ++k) {
-        if (errors[k].empty()) continue;
-        skip(lines[i][k], "trajectory: " + errors[k]);
-        --log.counts["trajectory"];
-      }
-    }
-  }
+  reader.placeTrajectories();
   std::stable_sort(log.skipped_lines.begin(), log.skipped_lines.end(),
                    [](const SkippedLine& a, const SkippedLine& b) { return a.line < b.line; });
   if (failed) return "the stream failed while reading line " + std::to_string(lineno + 1);

@@ -51,6 +51,15 @@ json agentColor(int i, double a) {
   return color(c[0], c[1], c[2], a);
 }
 
+// An obstacle at t: one cube, its id after `prefix`, its kind in the metadata.
+json obstacleEntity(const scenario::ObstacleSpec& o, double t, const char* prefix, const json& c,
+                    const char* kind) {
+  json e = entity(prefix + std::to_string(o.id), t);
+  e["cubes"].push_back(cube(o.model.position(t), o.model.half_extent, c));
+  e["metadata"].push_back({{"key", "kind"}, {"value", kind}});
+  return e;
+}
+
 std::string windowError(double t0, double t1) {
   if (!std::isfinite(t0) || !std::isfinite(t1)) return "time window is not finite";
   if (t1 < t0) return "time window ends before it begins";
@@ -88,82 +97,103 @@ std::uint64_t simTimeNs(double t) {
   return static_cast<std::uint64_t>(std::llround(t * 1e9));
 }
 
+namespace {
+
+// JSON Schema of the pieces of foxglove.SceneUpdate these messages carry.
+struct SchemaParts {
+  json num = {{"type", "number"}};
+  json xyz = {{"type", "object"},
+              {"properties", {{"x", num}, {"y", num}, {"z", num}}},
+              {"required", {"x", "y", "z"}}};
+  json quat = {{"type", "object"},
+               {"properties", {{"x", num}, {"y", num}, {"z", num}, {"w", num}}},
+               {"required", {"x", "y", "z", "w"}}};
+  json time = {{"type", "object"},
+               {"properties",
+                {{"sec", {{"type", "integer"}, {"minimum", 0}}},
+                 {"nsec", {{"type", "integer"}, {"minimum", 0}, {"maximum", 999999999}}}}},
+               {"required", {"sec", "nsec"}}};
+  json rgba = {{"type", "object"},
+               {"properties", {{"r", num}, {"g", num}, {"b", num}, {"a", num}}},
+               {"required", {"r", "g", "b", "a"}}};
+  json pose = {{"type", "object"},
+               {"properties", {{"position", xyz}, {"orientation", quat}}},
+               {"required", {"position", "orientation"}}};
+};
+
+json cubeSchema(const SchemaParts& p) {
+  return {{"title", "foxglove.CubePrimitive"},
+          {"type", "object"},
+          {"properties", {{"pose", p.pose}, {"size", p.xyz}, {"color", p.rgba}}},
+          {"required", {"pose", "size", "color"}}};
+}
+
+json lineSchema(const SchemaParts& p) {
+  return {
+      {"title", "foxglove.LinePrimitive"},
+      {"type", "object"},
+      {"properties",
+       {{"type", {{"type", "integer"}, {"enum", {0, 1, 2}}}},  // LINE_STRIP, LINE_LOOP, LINE_LIST
+        {"pose", p.pose},
+        {"thickness", p.num},
+        {"scale_invariant", {{"type", "boolean"}}},
+        {"points", {{"type", "array"}, {"items", p.xyz}}},
+        {"color", p.rgba},
+        {"colors", {{"type", "array"}, {"items", p.rgba}}},
+        {"indices", {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 0}}}}}}},
+      {"required", {"type", "pose", "thickness", "scale_invariant", "points", "color"}}};
+}
+
+json entitySchema(const SchemaParts& p) {
+  const json any_list = {{"type", "array"}};
+  const json kv = {
+      {"type", "object"},
+      {"properties", {{"key", {{"type", "string"}}}, {"value", {{"type", "string"}}}}},
+      {"required", {"key", "value"}}};
+  return {{"title", "foxglove.SceneEntity"},
+          {"type", "object"},
+          {"properties",
+           {{"timestamp", p.time},
+            {"frame_id", {{"type", "string"}}},
+            {"id", {{"type", "string"}}},
+            {"lifetime", p.time},
+            {"frame_locked", {{"type", "boolean"}}},
+            {"metadata", {{"type", "array"}, {"items", kv}}},
+            {"arrows", any_list},
+            {"cubes", {{"type", "array"}, {"items", cubeSchema(p)}}},
+            {"spheres", any_list},
+            {"cylinders", any_list},
+            {"lines", {{"type", "array"}, {"items", lineSchema(p)}}},
+            {"triangles", any_list},
+            {"texts", any_list},
+            {"models", any_list}}},
+          {"required", {"timestamp", "frame_id", "id", "lifetime", "frame_locked"}}};
+}
+
+json deletionSchema(const SchemaParts& p) {
+  return {{"title", "foxglove.SceneEntityDeletion"},
+          {"type", "object"},
+          {"properties",
+           {{"timestamp", p.time},
+            {"type", {{"type", "integer"}, {"enum", {0, 1}}}},  // MATCHING_ID, ALL
+            {"id", {{"type", "string"}}}}},
+          {"required", {"timestamp", "type", "id"}}};
+}
+
+}  // namespace
+
 const std::string& sceneUpdateJsonSchema() {
   // Written for the fields these messages carry; names and types as in Foxglove's
   // foxglove.SceneUpdate (time as {sec, nsec}, enums as integers).
   static const std::string schema = [] {
-    const json num = {{"type", "number"}};
-    const json xyz = {{"type", "object"},
-                      {"properties", {{"x", num}, {"y", num}, {"z", num}}},
-                      {"required", {"x", "y", "z"}}};
-    const json quat = {{"type", "object"},
-                       {"properties", {{"x", num}, {"y", num}, {"z", num}, {"w", num}}},
-                       {"required", {"x", "y", "z", "w"}}};
-    const json time = {{"type", "object"},
-                       {"properties",
-                        {{"sec", {{"type", "integer"}, {"minimum", 0}}},
-                         {"nsec", {{"type", "integer"}, {"minimum", 0}, {"maximum", 999999999}}}}},
-                       {"required", {"sec", "nsec"}}};
-    const json rgba = {{"type", "object"},
-                       {"properties", {{"r", num}, {"g", num}, {"b", num}, {"a", num}}},
-                       {"required", {"r", "g", "b", "a"}}};
-    const json pose = {{"type", "object"},
-                       {"properties", {{"position", xyz}, {"orientation", quat}}},
-                       {"required", {"position", "orientation"}}};
-    const json cube = {{"title", "foxglove.CubePrimitive"},
-                       {"type", "object"},
-                       {"properties", {{"pose", pose}, {"size", xyz}, {"color", rgba}}},
-                       {"required", {"pose", "size", "color"}}};
-    const json line = {
-        {"title", "foxglove.LinePrimitive"},
-        {"type", "object"},
-        {"properties",
-         {{"type", {{"type", "integer"}, {"enum", {0, 1, 2}}}},  // LINE_STRIP, LINE_LOOP, LINE_LIST
-          {"pose", pose},
-          {"thickness", num},
-          {"scale_invariant", {{"type", "boolean"}}},
-          {"points", {{"type", "array"}, {"items", xyz}}},
-          {"color", rgba},
-          {"colors", {{"type", "array"}, {"items", rgba}}},
-          {"indices", {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 0}}}}}}},
-        {"required", {"type", "pose", "thickness", "scale_invariant", "points", "color"}}};
-    const json any_list = {{"type", "array"}};
-    const json kv = {
-        {"type", "object"},
-        {"properties", {{"key", {{"type", "string"}}}, {"value", {{"type", "string"}}}}},
-        {"required", {"key", "value"}}};
-    const json entity = {{"title", "foxglove.SceneEntity"},
-                         {"type", "object"},
-                         {"properties",
-                          {{"timestamp", time},
-                           {"frame_id", {{"type", "string"}}},
-                           {"id", {{"type", "string"}}},
-                           {"lifetime", time},
-                           {"frame_locked", {{"type", "boolean"}}},
-                           {"metadata", {{"type", "array"}, {"items", kv}}},
-                           {"arrows", any_list},
-                           {"cubes", {{"type", "array"}, {"items", cube}}},
-                           {"spheres", any_list},
-                           {"cylinders", any_list},
-                           {"lines", {{"type", "array"}, {"items", line}}},
-                           {"triangles", any_list},
-                           {"texts", any_list},
-                           {"models", any_list}}},
-                         {"required", {"timestamp", "frame_id", "id", "lifetime", "frame_locked"}}};
-    const json deletion = {{"title", "foxglove.SceneEntityDeletion"},
-                           {"type", "object"},
-                           {"properties",
-                            {{"timestamp", time},
-                             {"type", {{"type", "integer"}, {"enum", {0, 1}}}},  // MATCHING_ID, ALL
-                             {"id", {{"type", "string"}}}}},
-                           {"required", {"timestamp", "type", "id"}}};
+    const SchemaParts p;
     const json s = {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
                     {"title", "foxglove.SceneUpdate"},
                     {"description", "An update to the entities displayed in a 3D scene"},
                     {"type", "object"},
                     {"properties",
-                     {{"deletions", {{"type", "array"}, {"items", deletion}}},
-                      {"entities", {{"type", "array"}, {"items", entity}}}}},
+                     {{"deletions", {{"type", "array"}, {"items", deletionSchema(p)}}},
+                      {"entities", {{"type", "array"}, {"items", entitySchema(p)}}}}},
                     {"required", {"deletions", "entities"}}};
     return s.dump();
   }();
@@ -200,11 +230,8 @@ json sceneAt(const scenario::Scenario& scenario, const std::vector<FlownPath>& a
     entities.push_back(std::move(e));
   }
   for (const scenario::ObstacleSpec& o : scenario.dynamic_obstacles) {
-    json e = entity("obstacle/" + std::to_string(o.id), t);
-    e["cubes"].push_back(
-        cube(o.model.position(t), o.model.half_extent, color(0.9, 0.2, 0.15, 0.7)));
-    e["metadata"].push_back({{"key", "kind"}, {"value", "dynamic_obstacle"}});
-    entities.push_back(std::move(e));
+    entities.push_back(obstacleEntity(o, t, "obstacle/", color(0.9, 0.2, 0.15, 0.7),
+                                      "dynamic_obstacle"));
   }
   return {{"deletions", json::array()}, {"entities", entities}};
 }
@@ -212,11 +239,8 @@ json sceneAt(const scenario::Scenario& scenario, const std::vector<FlownPath>& a
 json staticSceneAt(const scenario::Scenario& scenario, double t) {
   json entities = json::array();
   for (const scenario::ObstacleSpec& o : scenario.static_obstacles) {
-    json e = entity("static/" + std::to_string(o.id), t);
-    e["cubes"].push_back(
-        cube(o.model.position(t), o.model.half_extent, color(0.5, 0.5, 0.55, 0.6)));
-    e["metadata"].push_back({{"key", "kind"}, {"value", "static_obstacle"}});
-    entities.push_back(std::move(e));
+    entities.push_back(obstacleEntity(o, t, "static/", color(0.5, 0.5, 0.55, 0.6),
+                                      "static_obstacle"));
   }
   return {{"deletions", json::array()}, {"entities", entities}};
 }

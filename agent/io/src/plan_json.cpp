@@ -8,6 +8,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "mader/strict_json.hpp"
+
 namespace mader::io {
 
 using json = nlohmann::json;
@@ -206,174 +208,116 @@ json write(const T& x) {
   return out;
 }
 
-// --- reading ----------------------------------------------------------------------------------
-
-[[noreturn]] void fail(const std::string& path, const std::string& what) {
-  throw PlanJsonError((path.empty() ? std::string() : path + ": ") + what);
-}
-
-std::string got(const json& v) {
-  if (v.is_null()) return ", got null";
-  if (v.is_object()) return ", got an object";
-  if (v.is_array()) return ", got an array";
-  if (v.is_string()) return ", got a string";
-  if (v.is_boolean()) return ", got a boolean";
-  return ", got " + v.dump();
-}
-
-template <class T>
-void read(const json& v, T& x, const std::string& path);  // a struct, by its fields (below)
-
-void read(const json& v, double& x, const std::string& path) {
-  if (v.is_null()) fail(path, "not a finite number (null: NaN or an infinity was written)");
-  if (!v.is_number()) fail(path, "expected a number" + got(v));
-  x = v.get<double>();
-  if (!std::isfinite(x)) fail(path, "not a finite number");
-}
-template <class I>
-void readInteger(const json& v, I& x, const std::string& path) {
-  if (!v.is_number_integer()) {
-    fail(path, v.is_number() ? "expected an integer, got " + v.dump() : "expected an integer" + got(v));
-  }
-  using L = std::numeric_limits<I>;
-  if (v.is_number_unsigned()) {
-    const auto u = v.get<std::uint64_t>();
-    if (u > static_cast<std::uint64_t>(L::max())) fail(path, "out of range");
-    x = static_cast<I>(u);
-    return;
-  }
-  const auto s = v.get<std::int64_t>();
-  if (s < 0 && !L::is_signed) fail(path, "out of range");
-  if constexpr (L::is_signed) {
-    if (s < static_cast<std::int64_t>(L::min()) || s > static_cast<std::int64_t>(L::max()))
-      fail(path, "out of range");
-  }
-  x = static_cast<I>(s);
-}
-void read(const json& v, int& x, const std::string& path) { readInteger(v, x, path); }
-void read(const json& v, long& x, const std::string& path) { readInteger(v, x, path); }
-void read(const json& v, unsigned long& x, const std::string& path) { readInteger(v, x, path); }
-void read(const json& v, bool& x, const std::string& path) {
-  if (!v.is_boolean()) fail(path, "expected true or false" + got(v));
-  x = v.get<bool>();
-}
-void read(const json& v, std::string& x, const std::string& path) {
-  if (!v.is_string()) fail(path, "expected a string" + got(v));
-  x = v.get<std::string>();
-}
-void read(const json& v, Vec3& x, const std::string& path) {
-  if (!v.is_array() || v.size() != 3) fail(path, "expected 3 numbers" + got(v));
-  for (int k = 0; k < 3; ++k) read(v[k], x[k], path + "[" + std::to_string(k) + "]");
-}
-void read(const json& v, Workspace& w, const std::string& path) {
-  if (!v.is_object()) fail(path, "expected an object with min and max");
-  for (const auto& [key, value] : v.items()) {
-    if (key != "min" && key != "max") fail(path + "." + key, "unknown field");
-  }
-  for (const char* side : {"min", "max"}) {
-    const std::string p = path + "." + side;
-    if (!v.contains(side)) fail(p, "missing");
-    const json& a = v[side];
-    if (!a.is_array() || a.size() != 3) fail(p, "expected 3 numbers or nulls");
-    Vec3& x = side[1] == 'i' ? w.min : w.max;
-    const double open = side[1] == 'i' ? -std::numeric_limits<double>::infinity()
-                                        : std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 3; ++k) {
-      if (a[k].is_null()) x[k] = open;
-      else read(a[k], x[k], p + "[" + std::to_string(k) + "]");
-    }
-  }
-  const std::string e = w.validate();
-  if (!e.empty()) fail(path, e);
-}
-void read(const json& v, Mat34& c, const std::string& path) {
-  if (!v.is_array() || v.size() != 3) fail(path, "expected 3 axes of [a, b, c, d]" + got(v));
-  for (int k = 0; k < 3; ++k) {
-    const std::string pk = path + "[" + std::to_string(k) + "]";
-    if (!v[k].is_array() || v[k].size() != 4) fail(pk, "expected 4 numbers [a, b, c, d]" + got(v[k]));
-    for (int l = 0; l < 4; ++l) read(v[k][l], c(k, l), pk + "[" + std::to_string(l) + "]");
-  }
-}
-std::string expectedName(const json& v, const std::string& names) {
-  return "expected one of " + names + (v.is_string() ? ", got \"" + v.get<std::string>() + "\"" : got(v));
-}
-void read(const json& v, Basis& x, const std::string& path) {
-  if (!v.is_string() || !parseBasis(v.get<std::string>(), &x))
-    fail(path, expectedName(v, "minvo, bernstein, bspline"));
-}
-void read(const json& v, OptimizerKind& x, const std::string& path) {
-  if (!v.is_string() || !parseOptimizer(v.get<std::string>(), &x))
-    fail(path, expectedName(v, optimizerNames()));
-}
-void read(const json& v, OtherTrajectory::Kind& x, const std::string& path) {
-  for (auto k : {OtherTrajectory::Kind::kAgent, OtherTrajectory::Kind::kDynamicObstacle}) {
-    if (v.is_string() && v.get<std::string>() == kindName(k)) {
-      x = k;
-      return;
-    }
-  }
-  fail(path, expectedName(v, "agent, dynamic_obstacle"));
-}
-template <size_t N>
-void read(const json& v, int (&a)[N], const std::string& path) {
-  if (!v.is_array() || v.size() != N) fail(path, "expected " + std::to_string(N) + " integers" + got(v));
-  for (size_t i = 0; i < N; ++i) read(v[i], a[i], path + "[" + std::to_string(i) + "]");
-}
-template <class T>
-void read(const json& v, std::vector<T>& xs, const std::string& path) {
-  if (!v.is_array()) fail(path, "expected an array" + got(v));
-  xs.clear();
-  xs.reserve(v.size());
-  for (size_t i = 0; i < v.size(); ++i) read(v[i], xs.emplace_back(), path + "[" + std::to_string(i) + "]");
-}
+// --- reading: strict (mader/strict_json.hpp), and every field a struct lists, nothing else --
 
 // What a struct must satisfy beyond its fields' types.
 template <class T>
-void check(const T&, const std::string&) {}
-void check(const PiecewisePolynomial& p, const std::string& path) {
-  if (p.times.size() != p.coeffs.size() + 1) {
-    fail(path, std::to_string(p.coeffs.size()) + " intervals for " + std::to_string(p.times.size()) +
-                   " breakpoints");
+void check(const T&) {}
+void check(const PiecewisePolynomial& p) { strict_json::checkPiecewise(p); }
+void check(const PlanDump& d) {
+  if (d.schema != kDumpSchema) {
+    strict_json::fail("schema is \"" + d.schema + "\", not \"" + kDumpSchema + "\"");
   }
-  if (const std::string e = p.validate(); !e.empty()) fail(path, e);
+  if (d.version != kDumpVersion) {
+    strict_json::fail("version " + std::to_string(d.version) + " (this reader reads version " +
+                      std::to_string(kDumpVersion) + ")");
+  }
 }
-void check(const PlanDump& d, const std::string& path) {
-  if (d.schema != kDumpSchema) fail(path, "schema is \"" + d.schema + "\", not \"" + kDumpSchema + "\"");
-  if (d.version != kDumpVersion)
-    fail(path, "version " + std::to_string(d.version) + " (this reader reads version " +
-                   std::to_string(kDumpVersion) + ")");
+
+// A workspace (under `key` of v) has min and max and nothing else.
+void onlyWorkspaceFields(const json& v, const char* key) {
+  auto it = v.find(key);
+  if (it == v.end() || !it->is_object()) return;
+  try {
+    strict_json::onlyFields(*it, {"min", "max"});
+  } catch (strict_json::Error& e) {
+    e.prependKey(key);
+    throw;
+  }
 }
 
 // A struct: every field it lists must be there, and nothing else.
 template <class T>
-void read(const json& v, T& x, const std::string& path) {
-  if (!v.is_object()) fail(path, "expected an object" + got(v));
-  std::vector<std::string> known;
-  auto take = [&](const char* key, auto& value) {
-    const std::string p = path.empty() ? std::string(key) : path + "." + key;
-    known.emplace_back(key);
-    auto it = v.find(key);
-    if (it == v.end()) fail(p, "missing");
-    read(*it, value, p);
-  };
-  T out;
-  Fields<T>::of(take, out);
-  for (auto it = v.begin(); it != v.end(); ++it) {
-    if (std::find(known.begin(), known.end(), it.key()) == known.end())
-      fail(path.empty() ? it.key() : path + "." + it.key(), "unknown field");
+struct FieldsReader {
+  static void read(const json& v, T& x) {
+    strict_json::requireObject(v);
+    std::vector<std::string> known;
+    auto take = [&](const char* key, auto& value) {
+      known.emplace_back(key);
+      if constexpr (std::is_same_v<std::decay_t<decltype(value)>, Workspace>) {
+        onlyWorkspaceFields(v, key);
+      }
+      strict_json::field(v, key, value);
+    };
+    T out;
+    Fields<T>::of(take, out);
+    strict_json::onlyFields(v, known);
+    check(out);
+    x = std::move(out);
   }
-  check(out, path);
-  x = std::move(out);
-}
+};
+
+template <class E>
+struct NameReader {
+  static void read(const json& v, E& x) {
+    if constexpr (std::is_same_v<E, Basis>) {
+      strict_json::readName(v, std::initializer_list<Basis>{Basis::kMinvo, Basis::kBernstein, Basis::kBSpline},
+                            [](Basis b) { return toString(b); }, x);
+    } else if constexpr (std::is_same_v<E, OptimizerKind>) {
+      strict_json::readName(v, allOptimizers(), [](OptimizerKind k) { return toString(k); }, x);
+    } else {
+      strict_json::readName(
+          v,
+          std::initializer_list<OtherTrajectory::Kind>{OtherTrajectory::Kind::kAgent,
+                                                       OtherTrajectory::Kind::kDynamicObstacle},
+          kindName, x);
+    }
+  }
+};
 
 template <class T>
 T readTop(const json& j) {
   T out;
-  read(j, out, "");
+  try {
+    strict_json::read(j, out);
+  } catch (const strict_json::Error& e) {
+    throw PlanJsonError(e.what());
+  }
   return out;
 }
 
 }  // namespace
+}  // namespace mader::io
+
+// How the strict reader reads the planning structs and their enums.
+namespace mader::strict_json {
+template <>
+struct Reader<SearchOptions> : io::FieldsReader<SearchOptions> {};
+template <>
+struct Reader<OptimizerOptions> : io::FieldsReader<OptimizerOptions> {};
+template <>
+struct Reader<PlannerOptions> : io::FieldsReader<PlannerOptions> {};
+template <>
+struct Reader<PiecewisePolynomial> : io::FieldsReader<PiecewisePolynomial> {};
+template <>
+struct Reader<OtherTrajectory> : io::FieldsReader<OtherTrajectory> {};
+template <>
+struct Reader<Box> : io::FieldsReader<Box> {};
+template <>
+struct Reader<PlanRequest> : io::FieldsReader<PlanRequest> {};
+template <>
+struct Reader<SearchRejections> : io::FieldsReader<SearchRejections> {};
+template <>
+struct Reader<io::PlanDump> : io::FieldsReader<io::PlanDump> {};
+template <>
+struct Reader<Basis> : io::NameReader<Basis> {};
+template <>
+struct Reader<OptimizerKind> : io::NameReader<OptimizerKind> {};
+template <>
+struct Reader<OtherTrajectory::Kind> : io::NameReader<OtherTrajectory::Kind> {};
+}  // namespace mader::strict_json
+
+namespace mader::io {
 
 json toJson(const PlannerOptions& o) { return write(o); }
 json toJson(const PlanRequest& r) { return write(r); }
@@ -389,9 +333,9 @@ std::string writePlanDump(const PlanDump& d) { return toJson(d).dump() + "\n"; }
 PlanDump readPlanDump(const std::string& text) {
   json j;
   try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw PlanJsonError(std::string("not valid JSON: ") + e.what());
+    j = strict_json::parse(text);
+  } catch (const strict_json::Error& e) {
+    throw PlanJsonError(e.what());
   }
   return planDumpFromJson(j);
 }
