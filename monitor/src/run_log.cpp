@@ -299,216 +299,256 @@ json workspaceJson(const Workspace& w) {
   return {{"min", side(w.min)}, {"max", side(w.max)}};
 }
 
-// Optional (logs written before the workspace existed have none: unbounded).
-void readWorkspace(const json& j, Workspace& out) {
-  out = Workspace::unbounded();
-  if (j.contains("workspace")) field(j, "workspace", out);
-}
-
-// --- to json ---------------------------------------------------------------------------------
-
-void to_json(json& j, const HeaderRecord& r) {
-  j = {{"type", "header"}, {"schema", r.schema},   {"version", r.version}, {"writer", r.writer},
-       {"rate", r.rate},   {"timeout", r.timeout}, {"epoch", r.epoch},     {"domain", r.domain}};
-}
-
-void to_json(json& j, const ScenarioRecord& r) {
-  const scenario::Scenario& s = r.scenario;
-  json agents = json::array(), dynamic = json::array(), fixed = json::array();
-  for (const scenario::AgentSpec& a : s.agents) agents.push_back(agentJson(a));
-  for (const scenario::ObstacleSpec& o : s.dynamic_obstacles) dynamic.push_back(obstacleJson(o));
-  for (const scenario::ObstacleSpec& o : s.static_obstacles) fixed.push_back(obstacleJson(o));
-  j = {{"type", "scenario"},
-       {"name", s.name},
-       {"seed", s.seed},
-       {"goal_radius", s.goal_radius},
-       {"timeout", s.timeout},
-       {"agents", std::move(agents)},
-       {"dynamic_obstacles", std::move(dynamic)},
-       {"static_obstacles", std::move(fixed)},
-       {"octomap_file", s.octomap_file},
-       {"octomap_resolution", s.octomap_resolution},
-       {"workspace", workspaceJson(s.workspace)},
-       {"yaml", r.yaml}};
-}
-
-void to_json(json& j, const TrajectoryRecord& r) {
-  json coeffs = json::array();
-  for (const Mat34& c : r.traj.coeffs) coeffs.push_back(mat(c));
-  j = {{"type", "trajectory"},     {"id", r.id},
-       {"kind", toString(r.kind)}, {"seq", r.seq},
-       {"stamp", r.stamp},         {"recv", r.recv},
-       {"committed", r.committed}, {"half_extent", vec(r.half_extent)},
-       {"times", r.traj.times},    {"coeffs", std::move(coeffs)}};
-}
-
-void to_json(json& j, const StateRecord& r) {
-  j = {{"type", "state"},
-       {"id", r.id},
-       {"t", r.t},
-       {"p", vec(r.p)},
-       {"v", vec(r.v)},
-       {"a", vec(r.a)},
-       {"goal", vec(r.goal)},
-       {"status", toString(r.status)}};
-}
-
-void to_json(json& j, const ObstacleTruthRecord& r) {
-  j = {{"type", "obstacle_truth"},
-       {"id", r.id},
-       {"t", r.t},
-       {"p", vec(r.p)},
-       {"half_extent", vec(r.half_extent)}};
-}
-
-void to_json(json& j, const StatsRecord& r) {
-  j = {{"type", "stats"},
-       {"id", r.id},
-       {"iteration", r.iteration},
-       {"t", r.t},
-       {"search_ms", r.search_ms},
-       {"opt_ms", r.opt_ms},
-       {"check_ms", r.check_ms},
-       {"total_ms", r.total_ms},
-       {"cpu_ms", r.cpu_ms},
-       {"delta_t", r.delta_t},
-       {"outcome", r.outcome},
-       {"rejected", r.rejected},
-       {"late", r.late},
-       {"mode", toString(r.mode)},
-       {"fault_handed", r.fault_handed},
-       {"fault_dropped", r.fault_dropped},
-       {"fault_delayed", r.fault_delayed},
-       {"fault_duplicated", r.fault_duplicated}};
-}
-
-void to_json(json& j, const EventRecord& r) {
-  j = r.fields.is_object() ? r.fields : json::object();
-  j["type"] = "event";
-  j["event"] = r.event;
-  j["t"] = r.t;
-}
-
-void to_json(json& j, const EndRecord& r) {
-  j = {{"type", "end"},
-       {"t_start", r.t_start},
-       {"t", r.t},
-       {"reason", toString(r.reason)},
-       {"agent_trajectories", r.agent_trajectories},
-       {"obstacle_messages", r.obstacle_messages},
-       {"unknown_agent_ids", r.unknown_agent_ids},
-       {"rejected", r.rejected}};
-}
-
-// --- from json -------------------------------------------------------------------------------
+// --- the fields of each record, once for both directions -------------------------------------
 
 namespace {
 
-void readRecord(const json& j, HeaderRecord& r) {
-  requireObject(j);
-  HeaderRecord h;
-  field(j, "schema", h.schema);
-  field(j, "version", h.version);
-  field(j, "writer", h.writer);
-  field(j, "rate", h.rate);
-  field(j, "timeout", h.timeout);
-  field(j, "epoch", h.epoch);
-  field(j, "domain", h.domain);
-  if (!(h.rate > 0.0)) throw Error("rate", "must be > 0");
-  r = std::move(h);
+// A number that may be null: NaN, "not measured" (written as null, as every non-finite one).
+template <class D>
+struct OrNull {
+  D& x;
+};
+template <class D>
+OrNull<D> orNull(D& x) {
+  return {x};
+}
+// A field that logs written before it existed lack: it keeps its default then.
+template <class W>
+struct Optional {
+  W w;
+};
+template <class W>
+Optional<W> optional(W&& w) {
+  return {std::forward<W>(w)};
+}
+// One of outcomeNames().
+template <class S>
+struct Outcome {
+  S& x;
+};
+template <class S>
+Outcome<S> outcome(S& x) {
+  return {x};
 }
 
-void readRecord(const json& j, ScenarioRecord& r) {
-  requireObject(j);
-  ScenarioRecord out;
-  scenario::Scenario& s = out.scenario;
-  field(j, "name", s.name);
-  field(j, "seed", s.seed);
-  field(j, "goal_radius", s.goal_radius);
-  field(j, "timeout", s.timeout);
-  field(j, "agents", s.agents);
-  field(j, "dynamic_obstacles", s.dynamic_obstacles);
-  field(j, "static_obstacles", s.static_obstacles);
-  field(j, "octomap_file", s.octomap_file);
-  field(j, "octomap_resolution", s.octomap_resolution);
-  field(j, "yaml", out.yaml);
-  readWorkspace(j, s.workspace);
+// Each record's "type" and fields, in the order they are read (the first wrong one is the one
+// reported). Every record but the event's, whose fields are free-form.
+template <class R>
+struct Fields;
+
+template <>
+struct Fields<HeaderRecord> {
+  static constexpr const char* kType = "header";
+  template <class V, class R>
+  static void of(V& v, R& r) {
+    v("schema", r.schema);
+    v("version", r.version);
+    v("writer", r.writer);
+    v("rate", r.rate);
+    v("timeout", r.timeout);
+    v("epoch", r.epoch);
+    v("domain", r.domain);
+  }
+};
+
+template <>
+struct Fields<ScenarioRecord> {
+  static constexpr const char* kType = "scenario";
+  template <class V, class R>
+  static void of(V& v, R& r) {
+    auto& s = r.scenario;
+    v("name", s.name);
+    v("seed", s.seed);
+    v("goal_radius", s.goal_radius);
+    v("timeout", s.timeout);
+    v("agents", s.agents);
+    v("dynamic_obstacles", s.dynamic_obstacles);
+    v("static_obstacles", s.static_obstacles);
+    v("octomap_file", s.octomap_file);
+    v("octomap_resolution", s.octomap_resolution);
+    v("yaml", r.yaml);
+    // Logs written before the workspace existed have none: unbounded.
+    v("workspace", optional(s.workspace));
+  }
+};
+
+template <>
+struct Fields<TrajectoryRecord> {
+  static constexpr const char* kType = "trajectory";
+  template <class V, class R>
+  static void of(V& v, R& r) {
+    v("id", r.id);
+    v("kind", r.kind);
+    v("seq", r.seq);
+    v("stamp", r.stamp);
+    v("recv", r.recv);
+    v("committed", r.committed);
+    v("half_extent", r.half_extent);
+    v("times", r.traj.times);
+    v("coeffs", r.traj.coeffs);
+  }
+};
+
+template <>
+struct Fields<StateRecord> {
+  static constexpr const char* kType = "state";
+  template <class V, class R>
+  static void of(V& v, R& r) {
+    v("id", r.id);
+    v("t", r.t);
+    v("p", r.p);
+    v("v", r.v);
+    v("a", r.a);
+    v("goal", r.goal);
+    v("status", r.status);
+  }
+};
+
+template <>
+struct Fields<ObstacleTruthRecord> {
+  static constexpr const char* kType = "obstacle_truth";
+  template <class V, class R>
+  static void of(V& v, R& r) {
+    v("id", r.id);
+    v("t", r.t);
+    v("p", r.p);
+    v("half_extent", r.half_extent);
+  }
+};
+
+template <>
+struct Fields<StatsRecord> {
+  static constexpr const char* kType = "stats";
+  template <class V, class R>
+  static void of(V& v, R& r) {
+    v("id", r.id);
+    v("iteration", r.iteration);
+    v("t", r.t);
+    v("search_ms", orNull(r.search_ms));
+    v("opt_ms", orNull(r.opt_ms));
+    v("check_ms", orNull(r.check_ms));
+    v("total_ms", orNull(r.total_ms));
+    // Added after version 1 began: logs without it read as not measured.
+    v("cpu_ms", optional(orNull(r.cpu_ms)));
+    v("delta_t", r.delta_t);
+    v("outcome", outcome(r.outcome));
+    v("rejected", r.rejected);
+    v("late", r.late);
+    v("mode", r.mode);
+    v("fault_handed", r.fault_handed);
+    v("fault_dropped", r.fault_dropped);
+    v("fault_delayed", r.fault_delayed);
+    v("fault_duplicated", r.fault_duplicated);
+  }
+};
+
+template <>
+struct Fields<EndRecord> {
+  static constexpr const char* kType = "end";
+  template <class V, class R>
+  static void of(V& v, R& r) {
+    v("t_start", r.t_start);
+    v("t", r.t);
+    v("reason", r.reason);
+    v("agent_trajectories", r.agent_trajectories);
+    v("obstacle_messages", r.obstacle_messages);
+    v("unknown_agent_ids", r.unknown_agent_ids);
+    v("rejected", r.rejected);
+  }
+};
+
+// --- writing: each field as the log spells it -------------------------------------------------
+
+template <class T>
+json value(const T& x);
+json value(const Vec3& v) { return vec(v); }
+json value(const Mat34& c) { return mat(c); }
+json value(const Workspace& w) { return workspaceJson(w); }
+json value(const scenario::AgentSpec& a) { return agentJson(a); }
+json value(const scenario::ObstacleSpec& o) { return obstacleJson(o); }
+template <class D>
+json value(const OrNull<D>& n) {
+  return n.x;  // null when not finite
+}
+template <class W>
+json value(const Optional<W>& o) {
+  return value(o.w);
+}
+template <class S>
+json value(const Outcome<S>& o) {
+  return o.x;
+}
+template <class T>
+json value(const std::vector<T>& xs) {
+  json a = json::array();
+  for (const T& x : xs) a.push_back(value(x));
+  return a;
+}
+template <class T>
+json value(const T& x) {
+  if constexpr (std::is_enum_v<T>) {
+    return toString(x);
+  } else {
+    return x;
+  }
+}
+
+template <class R>
+void writeRecord(json& j, const R& r) {
+  j = json::object();
+  j["type"] = Fields<R>::kType;
+  auto put = [&j](const char* key, const auto& x) { j[key] = value(x); };
+  Fields<R>::of(put, r);
+}
+
+// --- reading: each field strictly (strict_json), then what the record must satisfy ----------
+
+struct FieldReader {
+  const json& j;
+  template <class T>
+  void operator()(const char* key, T& x) const {
+    field(j, key, x);
+  }
+  void operator()(const char* key, OrNull<double> n) const { numberOrNull(j, key, n.x); }
+  template <class W>
+  void operator()(const char* key, Optional<W> o) const {
+    if (j.contains(key)) (*this)(key, o.w);
+  }
+  void operator()(const char* key, Outcome<std::string> o) const {
+    field(j, key, o.x);
+    const auto& names = outcomeNames();
+    if (std::find(names.begin(), names.end(), o.x) == names.end()) {
+      throw Error(key, expectedOneOf(names, j[key]));
+    }
+  }
+};
+
+void check(const HeaderRecord& h) {
+  if (!(h.rate > 0.0)) throw Error("rate", "must be > 0");
+}
+void check(const ScenarioRecord& r) {
+  const scenario::Scenario& s = r.scenario;
   if (!(s.goal_radius > 0.0)) throw Error("goal_radius", "must be > 0");
   std::set<int> ids;
   for (size_t i = 0; i < s.agents.size(); ++i) {
     if (!ids.insert(s.agents[i].id).second) {
       throw Error("agents[" + std::to_string(i) + "].id",
-                       "duplicate agent id " + std::to_string(s.agents[i].id));
+                  "duplicate agent id " + std::to_string(s.agents[i].id));
     }
   }
+}
+void check(const TrajectoryRecord& t) { strict_json::checkPiecewise(t.traj); }
+template <class R>
+void check(const R&) {}
+
+template <class R>
+void readRecord(const json& j, R& r) {
+  requireObject(j);
+  R out;
+  FieldReader read{j};
+  Fields<R>::of(read, out);
+  check(out);
   r = std::move(out);
-}
-
-void readRecord(const json& j, TrajectoryRecord& r) {
-  requireObject(j);
-  TrajectoryRecord t;
-  field(j, "id", t.id);
-  field(j, "kind", t.kind);
-  field(j, "seq", t.seq);
-  field(j, "stamp", t.stamp);
-  field(j, "recv", t.recv);
-  field(j, "committed", t.committed);
-  field(j, "half_extent", t.half_extent);
-  field(j, "times", t.traj.times);
-  field(j, "coeffs", t.traj.coeffs);
-  strict_json::checkPiecewise(t.traj);
-  r = std::move(t);
-}
-
-void readRecord(const json& j, StateRecord& r) {
-  requireObject(j);
-  StateRecord s;
-  field(j, "id", s.id);
-  field(j, "t", s.t);
-  field(j, "p", s.p);
-  field(j, "v", s.v);
-  field(j, "a", s.a);
-  field(j, "goal", s.goal);
-  field(j, "status", s.status);
-  r = s;
-}
-
-void readRecord(const json& j, ObstacleTruthRecord& r) {
-  requireObject(j);
-  ObstacleTruthRecord o;
-  field(j, "id", o.id);
-  field(j, "t", o.t);
-  field(j, "p", o.p);
-  field(j, "half_extent", o.half_extent);
-  r = o;
-}
-
-void readRecord(const json& j, StatsRecord& r) {
-  requireObject(j);
-  StatsRecord s;
-  field(j, "id", s.id);
-  field(j, "iteration", s.iteration);
-  field(j, "t", s.t);
-  numberOrNull(j, "search_ms", s.search_ms);
-  numberOrNull(j, "opt_ms", s.opt_ms);
-  numberOrNull(j, "check_ms", s.check_ms);
-  numberOrNull(j, "total_ms", s.total_ms);
-  // Added after version 1 began: logs without it read as not measured.
-  if (j.contains("cpu_ms")) numberOrNull(j, "cpu_ms", s.cpu_ms);
-  field(j, "delta_t", s.delta_t);
-  field(j, "outcome", s.outcome);
-  const auto& names = outcomeNames();
-  if (std::find(names.begin(), names.end(), s.outcome) == names.end()) {
-    throw Error("outcome", expectedOneOf(names, j["outcome"]));
-  }
-  field(j, "rejected", s.rejected);
-  field(j, "late", s.late);
-  field(j, "mode", s.mode);
-  field(j, "fault_handed", s.fault_handed);
-  field(j, "fault_dropped", s.fault_dropped);
-  field(j, "fault_delayed", s.fault_delayed);
-  field(j, "fault_duplicated", s.fault_duplicated);
-  r = std::move(s);
 }
 
 void readRecord(const json& j, EventRecord& r) {
@@ -521,29 +561,30 @@ void readRecord(const json& j, EventRecord& r) {
   r = std::move(e);
 }
 
-void readRecord(const json& j, EndRecord& r) {
-  requireObject(j);
-  EndRecord e;
-  field(j, "t_start", e.t_start);
-  field(j, "t", e.t);
-  field(j, "reason", e.reason);
-  field(j, "agent_trajectories", e.agent_trajectories);
-  field(j, "obstacle_messages", e.obstacle_messages);
-  field(j, "unknown_agent_ids", e.unknown_agent_ids);
-  field(j, "rejected", e.rejected);
-  r = std::move(e);
-}
-
-}  // namespace
-
 // What the strict reader throws is a RunLogError for the callers of from_json.
-template <class Record>
-void readOrThrow(const json& j, Record& r) {
+template <class R>
+void readOrThrow(const json& j, R& r) {
   try {
     readRecord(j, r);
   } catch (const Error& e) {
     throw RunLogError(e.what());
   }
+}
+
+}  // namespace
+
+void to_json(json& j, const HeaderRecord& r) { writeRecord(j, r); }
+void to_json(json& j, const ScenarioRecord& r) { writeRecord(j, r); }
+void to_json(json& j, const TrajectoryRecord& r) { writeRecord(j, r); }
+void to_json(json& j, const StateRecord& r) { writeRecord(j, r); }
+void to_json(json& j, const ObstacleTruthRecord& r) { writeRecord(j, r); }
+void to_json(json& j, const StatsRecord& r) { writeRecord(j, r); }
+void to_json(json& j, const EndRecord& r) { writeRecord(j, r); }
+void to_json(json& j, const EventRecord& r) {
+  j = r.fields.is_object() ? r.fields : json::object();
+  j["type"] = "event";
+  j["event"] = r.event;
+  j["t"] = r.t;
 }
 
 void from_json(const json& j, HeaderRecord& r) { readOrThrow(j, r); }
