@@ -207,6 +207,23 @@ std::string checkInputs(const scenario::Scenario& scenario, const std::vector<Fl
   return {};
 }
 
+// A result (Report, RunSeries) that is only its error.
+template <class Result>
+Result failed(std::string e) {
+  Result bad;
+  bad.error = std::move(e);
+  return bad;
+}
+
+// The options' and the inputs' checks (checkInputs) of computeMetrics and computeSeries.
+template <class Options>
+std::string checkAll(const Options& options, const scenario::Scenario& scenario,
+                     const std::vector<FlownPath>& agents, double t_start, double t_end,
+                     std::vector<Object>* objects) {
+  if (std::string e = options.validate(); !e.empty()) return "options: " + e;
+  return checkInputs(scenario, agents, t_start, t_end, objects);
+}
+
 // ---------------------------------------------------------------- collisions
 
 struct CollisionResult {
@@ -951,17 +968,12 @@ SwarmMetrics swarmMetrics(const std::vector<AgentMetrics>& agents, double t_star
 Report computeMetrics(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
                       double t_start, double t_end, const MetricsOptions& options,
                       const std::vector<IterationStats>& iterations) {
-  auto fail = [](std::string e) {
-    Report bad;
-    bad.error = std::move(e);
-    return bad;
-  };
-  if (std::string e = options.validate(); !e.empty()) return fail("options: " + e);
-  const int N = static_cast<int>(scenario.agents.size());
+  auto fail = [](std::string e) { return failed<Report>(std::move(e)); };
   std::vector<Object> objects;
-  if (std::string e = checkInputs(scenario, agents, t_start, t_end, &objects); !e.empty()) {
+  if (std::string e = checkAll(options, scenario, agents, t_start, t_end, &objects); !e.empty()) {
     return fail(e);
   }
+  const int N = static_cast<int>(scenario.agents.size());
   Grid grid;
   if (std::string e = makeGrid(t_start, t_end, options.step, options.max_samples, "the check", &grid);
       !e.empty()) {
@@ -1370,14 +1382,9 @@ void seriesIterations(const std::vector<IterationStats>& iterations, RunSeries* 
 RunSeries computeSeries(const scenario::Scenario& scenario, const std::vector<FlownPath>& agents,
                         double t_start, double t_end, const SeriesOptions& options,
                         const std::vector<IterationStats>& iterations) {
-  auto fail = [](std::string e) {
-    RunSeries bad;
-    bad.error = std::move(e);
-    return bad;
-  };
-  if (std::string e = options.validate(); !e.empty()) return fail("options: " + e);
+  auto fail = [](std::string e) { return failed<RunSeries>(std::move(e)); };
   std::vector<Object> objects;
-  if (std::string e = checkInputs(scenario, agents, t_start, t_end, &objects); !e.empty()) {
+  if (std::string e = checkAll(options, scenario, agents, t_start, t_end, &objects); !e.empty()) {
     return fail(e);
   }
   // The grid of computeMetrics for the same step.
