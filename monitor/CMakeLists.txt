@@ -20,6 +20,7 @@ add_library(mader::monitor_core ALIAS mader_monitor_core)
 target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mader_monitor_core PUBLIC mader_core mader_obstacle_models mader_scenario
                       nlohmann_json::nlohmann_json)
+target_link_libraries(mader_monitor_core PRIVATE mader_strict_json)
 
 # mader-replay OUT/: OUT/run.jsonl to the self-contained page OUT/replay.html (docs/replay.md).
 add_executable(mader-replay node/replay_main.cpp)
