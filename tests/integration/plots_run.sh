@@ -2,17 +2,18 @@
 # The figures and run.mcap end to end, on synthetic runs (ctest plots_integration):
 #   plots_run.sh PLOTS_FIXTURE MADER_PLOTS WORK_DIR
 # 1. a run: plots_fixture writes WORK/run/run.jsonl (2 agents crossing, a trefoil, a static box,
-#    window [0, 3] s); launch-scripts/plots.sh makes series.json, the 4 PNGs and run.mcap; the
+#    window [0, 3] s); `launcher/mader plots` makes series.json, the 4 PNGs and run.mcap; the
 #    series is checked (samples, the crossing below the collision line, an event), and run.mcap
 #    is read back with @mcap/core (tests/mcap/check_mcap.mjs: 61 /scene frames at 20 Hz from
 #    t = 0, 4 /static_obstacles messages, 2 agents);
-# 2. a faults.sh folder of hand-written report.json files: faults_delay.json's counts and its PNG;
-# 3. a paper.sh folder with one corridor run: corridor_speed.json and its PNG;
+# 2. a faults sweep's folder of hand-written report.json files: faults_delay.json's counts and its PNG;
+# 3. a paper sweep's folder with one corridor run: corridor_speed.json and its PNG;
 # 4. bad input: a folder without run.jsonl fails with a message.
 set -uo pipefail
 fixture="${1:?plots_fixture}" plots="${2:?mader-plots}" work="${3:?work dir}"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 py=/usr/bin/python3
+mader=("$py" "$root/launcher/mader" plots)
 fails=0
 fail() { echo "plots_run.sh: FAILED: $*" >&2; fails=$((fails + 1)); }
 die() { echo "plots_run.sh: FAILED: $*" >&2; exit 1; }
@@ -27,7 +28,7 @@ is_png() { [[ -s "$1" && "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" == "895
 
 # 1. A run.
 "$fixture" "$work/run" || die "plots_fixture failed"
-bash "$root/launch-scripts/plots.sh" "$work/run" > "$work/run.log" 2>&1 || fail "plots.sh on the run: $(cat "$work/run.log")"
+"${mader[@]}" "$work/run" > "$work/run.log" 2>&1 || fail "mader plots on the run: $(cat "$work/run.log")"
 for f in topview separation speed compute; do
   is_png "$work/run/plots/$f.png" || fail "no PNG $work/run/plots/$f.png"
 done
@@ -62,7 +63,7 @@ cp "$root/tests/mcap/package.json" "$root/tests/mcap/package-lock.json" "$root/t
   die "npm ci of @mcap/core failed: $(tail -5 "$work/npm.log")"
 node "$work/mcap-reader/check_mcap.mjs" "$work/run/run.mcap" 61 0 20 4 2 || fail "check_mcap.mjs"
 
-# 2. A faults.sh folder: delay0-mader 2/2 clean, delay100-mader 1/2 (and one broken report, not
+# 2. A faults sweep's folder: delay0-mader 2/2 clean, delay100-mader 1/2 (and one broken report, not
 # counted), delay0-robust 2/2; loss10-mader is not a delay cell.
 report() {  # DIR EVENTS PERCENT
   mkdir -p "$1"
@@ -77,7 +78,7 @@ mkdir -p "$f/delay100-mader/run3" && echo '{"broken' > "$f/delay100-mader/run3/r
 report "$f/delay0-robust/run1" 0 100
 report "$f/delay0-robust/run2" 0 100
 report "$f/loss10-mader/run1" 5 50
-bash "$root/launch-scripts/plots.sh" --faults "$f" > "$work/faults.log" 2>&1 || fail "plots.sh --faults: $(cat "$work/faults.log")"
+"${mader[@]}" --faults "$f" > "$work/faults.log" 2>&1 || fail "mader plots --faults: $(cat "$work/faults.log")"
 is_png "$f/plots/faults_delay.png" || fail "no faults_delay.png"
 "$py" - "$f/plots/faults_delay.json" <<'PY' || fail "faults_delay.json"
 import json, sys
@@ -90,11 +91,11 @@ if got != want:
     print("faults_delay.json:", got, "expected", want, file=sys.stderr); sys.exit(1)
 PY
 
-# 3. A paper.sh folder with one corridor run (the fixture's log).
+# 3. A paper sweep's folder with one corridor run (the fixture's log).
 p="$work/paper"
 mkdir -p "$p/corridor100-minvo/run1" "$p/square8/run1"
 cp "$work/run/run.jsonl" "$p/corridor100-minvo/run1/"
-bash "$root/launch-scripts/plots.sh" --corridor "$p" > "$work/corridor.log" 2>&1 || fail "plots.sh --corridor: $(cat "$work/corridor.log")"
+"${mader[@]}" --corridor "$p" > "$work/corridor.log" 2>&1 || fail "mader plots --corridor: $(cat "$work/corridor.log")"
 is_png "$p/plots/corridor_speed_corridor100-minvo.png" || fail "no corridor_speed_corridor100-minvo.png"
 "$py" - "$p/plots/corridor_speed.json" <<'PY' || fail "corridor_speed.json"
 import json, sys
@@ -110,7 +111,7 @@ PY
 mkdir -p "$work/empty"
 err="$("$plots" "$work/empty" 2>&1)" && fail "mader-plots on a folder without run.jsonl exited 0"
 [[ "$err" == *"run.jsonl"* ]] || fail "the message does not name run.jsonl: $err"
-bash "$root/launch-scripts/plots.sh" "$work/empty" >/dev/null 2>&1 && fail "plots.sh on a folder without run.jsonl exited 0"
+"${mader[@]}" "$work/empty" >/dev/null 2>&1 && fail "mader plots on a folder without run.jsonl exited 0"
 "$plots" --faults-sweep "$work/empty" >/dev/null 2>&1 && fail "--faults-sweep on an empty folder exited 0"
 "$plots" "$work/run" --faults-sweep "$work/faults" >/dev/null 2>&1; [[ $? -eq 2 ]] || fail "two modes did not exit 2"
 echo '{"type": "header"' > "$work/empty/run.jsonl"

@@ -1,12 +1,12 @@
 #!/usr/bin/python3
 """Draws the figures of a run or a sweep (docs/plots.md) from the JSON that mader-plots writes.
 
-Every number comes from that JSON (the C++ side); this script only draws. Run it with Debian's
-/usr/bin/python3 and python3-matplotlib (launch-scripts/deps.sh installs it).
+Every number comes from that JSON (the C++ side); this file only draws. `mader plots` runs it
+with Debian's /usr/bin/python3 and python3-matplotlib (launch-scripts/deps.sh installs it):
 
-  plots.py run SERIES_JSON OUTDIR      -> topview.png, separation.png, speed.png, compute.png
-  plots.py faults FAULTS_JSON OUTDIR   -> faults_delay.png
-  plots.py corridor CORRIDOR_JSON OUTDIR -> corridor_speed_<cell>.png, one per cell
+  draw.py run SERIES_JSON OUTDIR      -> topview.png, separation.png, speed.png, compute.png
+  draw.py faults FAULTS_JSON OUTDIR   -> faults_delay.png
+  draw.py corridor CORRIDOR_JSON OUTDIR -> corridor_speed_<cell>.png, one per cell
 """
 import json
 import math
@@ -36,7 +36,7 @@ def save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    print(f"plots.py: {path}")
+    print(f"draw.py: {path}")
 
 
 def shade_events(ax, events):
@@ -175,7 +175,7 @@ def draw_faults(data, outdir):
     ax.set_ylim(-5, 108)
     ax.set_xlabel("delay on the messages between agents (ms)")
     ax.set_ylabel("collision-free runs (%)")
-    ax.set_title("Collision-free runs against delay (faults.sh: 10 agents, circle of 10 m)")
+    ax.set_title("Collision-free runs against delay (the faults sweep: 10 agents, circle of 10 m)")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left")
     save(fig, os.path.join(outdir, "faults_delay.png"))
@@ -209,16 +209,16 @@ def main(argv):
         with open(src, encoding="utf-8") as f:
             data = json.load(f)
     except (OSError, ValueError) as e:
-        print(f"plots.py: {src}: {e}", file=sys.stderr)
+        print(f"draw.py: {src}: {e}", file=sys.stderr)
         return 1
     if "error" in data:
-        print(f"plots.py: {src}: {data['error']}", file=sys.stderr)
+        print(f"draw.py: {src}: {data['error']}", file=sys.stderr)
         return 1
     os.makedirs(outdir, exist_ok=True)
     try:
         {"run": draw_run, "faults": draw_faults, "corridor": draw_corridor}[kind](data, outdir)
     except (KeyError, TypeError, ValueError, IndexError) as e:
-        print(f"plots.py: {src}: not a {kind} series ({type(e).__name__}: {e})", file=sys.stderr)
+        print(f"draw.py: {src}: not a {kind} series ({type(e).__name__}: {e})", file=sys.stderr)
         return 1
     return 0
 
