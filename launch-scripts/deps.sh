@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the project builds with, when run as root and something is
-# missing. Sourced or run by test.sh and demo.sh. python3-matplotlib draws the plots
-# (launch-scripts/plots.py); nodejs and npm read run.mcap back in the plots test.
+# missing. Run by build.sh (and so by test.sh and demo.sh). The launcher (launcher/mader) is
+# Debian's Python with python3-yaml and python3-matplotlib (mader plots).
 set -euo pipefail
 
 MADER_PACKAGES=(
@@ -10,9 +10,10 @@ MADER_PACKAGES=(
   libeigen3-dev libnlopt-cxx-dev libnlopt-dev libglpk-dev liboctomap-dev libqhull-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
   libnetfilter-queue-dev iptables iproute2
-  openssl  # the credentials of secure runs (launch-scripts/security.sh, docs/security.md)
+  openssl  # the credentials of secure runs (mader credentials, docs/security.md)
   chromium  # the replay page's browser test (tests/integration/replay_browser.sh)
-  python3-matplotlib nodejs  # the figures (launch-scripts/plots.py) and run.mcap's read-back test
+  python3 python3-yaml python3-matplotlib  # the launcher (docs/launcher.md) and its figures
+  nodejs  # run.mcap's read-back test (tests/mcap)
 )
 
 missing=()

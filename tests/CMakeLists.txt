@@ -8,7 +8,7 @@ foreach(src ${MADER_TEST_SOURCES})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
-# dds_test makes credentials with launch-scripts/security.sh.
+# dds_test makes credentials with `launcher/mader credentials`.
 target_compile_definitions(dds_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The installed package: `cmake --install` into a scratch prefix, then tests/consumer (a project
@@ -137,13 +137,6 @@ add_test(NAME summary_paper
                  $<TARGET_FILE:mader-summary> ${CMAKE_BINARY_DIR}/summary_paper)
 set_tests_properties(summary_paper PROPERTIES TIMEOUT 60)
 
-# swap.sh --scenario FILE --seed S: the run's copy of the scenario (launch-scripts/seed-scenario.sh)
-# has the seed, the original's agents and the seed's own obstacles (mader-scenario --obstacles).
-add_test(NAME scenario_seed
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scenario_seed.sh
-                 $<TARGET_FILE:mader-scenario> ${CMAKE_BINARY_DIR}/scenario_seed)
-set_tests_properties(scenario_seed PROPERTIES TIMEOUT 60)
-
 # paper.sh without a swap: --list, the argument errors, and a resumed cell (every run has a
 # report: nothing runs, the row and docs/paper.md come from the reports).
 add_test(NAME paper_args
@@ -193,9 +186,12 @@ set_tests_properties(plots_integration PROPERTIES TIMEOUT 300)
 # The committed converged reference and failure dumps are read from the source tree.
 target_compile_definitions(bench_reference_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The launcher's unit tests (launcher/tests: the rate rule, the fault schedule, sweep files,
-# resume, aggregation), with the Python of the machine's Debian packages.
+# The launcher's unit tests (launcher/tests: the rate rule, the fault schedule, the fault spec,
+# the argument errors, the domain lock, the processes' cleanup, the run's copy of a scenario with
+# its seed (read back with this build's mader-scenario), sweep files, resume, aggregation), with
+# the Python of the machine's Debian packages.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME launcher_unit
          COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${PROJECT_SOURCE_DIR}/launcher/tests
                  -t ${PROJECT_SOURCE_DIR}/launcher -v)
+set_tests_properties(launcher_unit PROPERTIES ENVIRONMENT "MADER_BUILD_DIR=${CMAKE_BINARY_DIR}")

@@ -79,7 +79,7 @@ TEST(Dds, MissingCredentialsAreAClearErrorNotACrash) {
   std::system(("rm -rf " + dir).c_str());
 }
 
-// The permissions launch-scripts/security.sh writes: an identity may publish in the partition
+// The permissions `launcher/mader credentials` writes: an identity may publish in the partition
 // named after it and in no other (so it cannot claim to write for agent 0), and subscribe
 // everywhere. Checked by Cyclone's access control plugin when the writer is made.
 TEST(Dds, AnIdentityMayPublishInItsOwnPartitionOnly) {
@@ -87,7 +87,8 @@ TEST(Dds, AnIdentityMayPublishInItsOwnPartitionOnly) {
   ASSERT_NE(mkdtemp(tmpl), nullptr);
   const std::string dir = tmpl;
   const std::string cmd =
-      "bash " MADER_SOURCE_DIR "/launch-scripts/security.sh " + dir + " --agents 1 >/dev/null";
+      "/usr/bin/python3 " MADER_SOURCE_DIR "/launcher/mader credentials " + dir +
+      " --agents 1 >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   setenv("CYCLONEDDS_URI",
          "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"

@@ -1,6 +1,5 @@
 """`mader bench ARGS...`: builds the project and runs the planning benchmark, mader-bench, with
-ARGS (`mader bench --help` is the launcher's; `mader bench -- --help` is mader-bench's;
-docs/bench.md)."""
+ARGS (every one is mader-bench's: `mader bench --help` prints mader-bench's flags; docs/bench.md)."""
 import argparse
 import os
 import subprocess
@@ -9,10 +8,11 @@ from . import paths
 
 
 def register(sub):
+    # Every argument is mader-bench's (its --help too): this parser takes none of its own.
     p = sub.add_parser("bench", help="the planning benchmark (mader-bench)", description=__doc__,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("bench_args", nargs=argparse.REMAINDER, metavar="ARGS",
-                   help="arguments of mader-bench")
+                       formatter_class=argparse.RawDescriptionHelpFormatter, prefix_chars="+",
+                       add_help=False)
+    p.add_argument("bench_args", nargs="*", metavar="ARGS", help="arguments of mader-bench")
     p.set_defaults(func=main)
 
 
@@ -26,6 +26,5 @@ def main(args):
     rc = build()
     if rc != 0:
         return rc
-    argv = args.bench_args[1:] if args.bench_args[:1] == ["--"] else args.bench_args
     bench = paths.program("mader-bench")
-    os.execv(bench, [bench, *argv])
+    os.execv(bench, [bench, *args.bench_args])

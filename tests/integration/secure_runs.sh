@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end runs with DDS Security (swap.sh --secure, docs/security.md), 3 agents on a circle:
+# End-to-end runs with DDS Security (mader run --secure, docs/security.md), 3 agents on a circle:
 #   secure_runs.sh swap OUT     every goal reached with no collision, every process authenticated
 #   secure_runs.sh plain OUT    robust mode, mader-hostile without credentials writing forged,
 #                               phantom, past and NaN trajectories and forged acknowledgements:
@@ -7,7 +7,7 @@
 #                               or stores anything of it), every goal reached
 #   secure_runs.sh auth OUT     authentication itself, with mader-rtt between two processes: the
 #                               same CA's identities match and complete round trips; an identity
-#                               of another CA (its own security.sh folder) and a plain participant
+#                               of another CA (its own `mader credentials` folder) and a plain participant
 #                               are never matched with a secure one
 #   secure_runs.sh forged OUT   robust mode, mader-hostile with an identity of its own ("hostile")
 #                               writing the same: its samples arrive and every one claiming an
@@ -24,7 +24,8 @@ fail() { echo "secure_runs.sh $what: FAILED: $*" >&2; exit 1; }
 first_of() { grep -o "\"$1\": [-0-9.e+]*" "$out/report.json" | head -1 | awk '{ print $2 + 0 }'; }
 # The count of kind KIND that mader-hostile says it sent ({"sent":{"ack":N,...}}).
 sent_of() { grep -o "\"$1\":[0-9]*" "$out/hostile.out" | head -1 | cut -d: -f2; }
-swap=(bash "$root/launch-scripts/swap.sh" --agents 3 --formation circle --radius 3 --seed 1 --rate 1
+mader=(/usr/bin/python3 "$root/launcher/mader")
+swap=("${mader[@]}" run --agents 3 --formation circle --radius 3 --seed 1 --rate 1
       --timeout 40 --secure --out "$out")
 kinds="forged,ack,flood,past,nan"
 case "$what" in
@@ -46,14 +47,14 @@ case "$what" in
       set -e
       ((rc == 1)) && [[ "$err" == *"cannot read $out/none/ca.pem"* ]] || fail "$p with no credentials exited $rc: $err"
     done
-    "${swap[@]}" || fail "swap.sh exited $?"
+    "${swap[@]}" || fail "mader run exited $?"
     for i in 0 1 2; do
       grep -q "rejected samples" "$out/agent$i.err" && fail "agent $i rejected samples: $(grep 'rejected samples' "$out/agent$i.err")"
     done
     echo "swap: 3 secure agents reached their goals with no collision"
     ;;
   plain)
-    "${swap[@]}" --mode robust --hostile "$kinds" || fail "swap.sh exited $?"
+    "${swap[@]}" --mode robust --hostile "$kinds" || fail "mader run exited $?"
     for k in forged ack flood; do
       n=$(sent_of "$k")
       ((${n:-0} > 0)) || fail "mader-hostile sent no $k sample: $(cat "$out/hostile.out" "$out/hostile.err")"
@@ -72,12 +73,20 @@ case "$what" in
   auth)
     bin="$root/build/broker-free/mader-rtt"
     creds="${MADER_SECURITY_DIR:-$root/build/security}"
-    bash "$root/launch-scripts/security.sh" "$creds" --agents 2
-    bash "$root/launch-scripts/security.sh" "$out/other-ca" --agents 2
+    "${mader[@]}" credentials "$creds" --agents 2
+    "${mader[@]}" credentials "$out/other-ca" --agents 2
     export CYCLONEDDS_URI="file://$root/broker-free/config/loopback.xml"
-    # A domain of this run's own, held (an flock) as swap.sh holds its own.
-    . "$root/launch-scripts/domain-lock.sh"
-    take_domain || fail "no DDS domain in [10, 229] is free"
+    # A domain of this run's own, held by an flock on its lock file as `mader run` holds its own
+    # (docs/launcher.md, "The DDS domain").
+    locks="${MADER_DOMAIN_LOCKS:-${TMPDIR:-/tmp}/mader-dds-domains}" domain=""
+    mkdir -p "$locks"
+    for ((k = 0; k < 220; ++k)); do
+      d=$(( ($$ + k) % 220 + 10 ))
+      exec {domain_fd}>>"$locks/$d.lock"
+      if flock -n "$domain_fd"; then domain=$d; break; fi
+      exec {domain_fd}>&-
+    done
+    [[ -n "$domain" ]] || fail "no DDS domain in [10, 229] is free"
     pong=""
     trap '[[ -n "$pong" ]] && kill "$pong" 2>/dev/null; wait 2>/dev/null || true' EXIT
     # rtt NAME PING_CREDS PONG_CREDS: the ping's exit status ("" = plain).
@@ -108,7 +117,7 @@ case "$what" in
     echo "auth: the same CA's identities matched ($(cat "$out/same.json")); another CA's and plain participants were never matched"
     ;;
   forged)
-    "${swap[@]}" --mode robust --hostile "$kinds" --hostile-auth || fail "swap.sh exited $?"
+    "${swap[@]}" --mode robust --hostile "$kinds" --hostile-auth || fail "mader run exited $?"
     for i in 0 1 2; do
       line=$(grep "rejected samples" "$out/agent$i.err" || true)
       forged=$(grep -o 'forged=[0-9]*' <<<"$line" | cut -d= -f2)
