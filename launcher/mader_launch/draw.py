@@ -47,14 +47,21 @@ def shade_events(ax, events):
                    label="collision event" if k == 0 else None)
 
 
-def draw_run(series, outdir):
-    t = nums(series["t"])
+def run_context(series):
+    """(t, agents, their colours, the run's name, its collision events) of a run's series."""
     agents = series["agents"]
-    colors = agent_colors(len(agents))
-    name = series.get("run", {}).get("name", "")
-    events = series.get("events", [])
+    return (nums(series["t"]), agents, agent_colors(len(agents)), series.get("run", {}).get("name", ""),
+            series.get("events", []))
 
-    # Top view: flown paths, the dynamic obstacles' true paths, static boxes.
+
+def draw_run(series, outdir):
+    for draw in (draw_topview, draw_separation, draw_speed, draw_compute):
+        draw(series, outdir)
+
+
+def draw_topview(series, outdir):
+    """Top view: flown paths, the dynamic obstacles' true paths, static boxes."""
+    t, agents, colors, name, events = run_context(series)
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
     for o in series["static_obstacles"]:
         (x,), (y,) = o["p"][0], o["p"][1]
@@ -82,7 +89,10 @@ def draw_run(series, outdir):
     ax.legend(fontsize=7, loc="best")
     save(fig, os.path.join(outdir, "topview.png"))
 
-    # Minimum separation over time, with the collision line.
+
+def draw_separation(series, outdir):
+    """Minimum separation over time, with the collision line."""
+    t, agents, colors, name, events = run_context(series)
     sep = series["separation"]
     fig, ax = plt.subplots(figsize=(9, 4.5))
     shown = []
@@ -106,7 +116,10 @@ def draw_run(series, outdir):
     ax.legend(fontsize=8, loc="upper right")
     save(fig, os.path.join(outdir, "separation.png"))
 
-    # Speed against v_max: the norm, and each axis against its own limit.
+
+def draw_speed(series, outdir):
+    """Speed against v_max: the norm, and each axis against its own limit."""
+    t, agents, colors, name, events = run_context(series)
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for i, a in enumerate(agents):
         vx, vy, vz = (nums(c) for c in a["v"])
@@ -130,7 +143,10 @@ def draw_run(series, outdir):
     axes[-1].set_xlabel("simulation time (s)")
     save(fig, os.path.join(outdir, "speed.png"))
 
-    # Compute per iteration, with the budget.
+
+def draw_compute(series, outdir):
+    """Compute per iteration, with the budget."""
+    t, agents, colors, name, events = run_context(series)
     fig, ax = plt.subplots(figsize=(9, 4.5))
     ids = [a["id"] for a in agents]
     for c in series["compute"]:
@@ -152,6 +168,7 @@ def draw_run(series, outdir):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper right", ncol=2)
     save(fig, os.path.join(outdir, "compute.png"))
+
 
 
 def draw_faults(data, outdir):

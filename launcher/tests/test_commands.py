@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import tempfile
 import unittest
+from unittest import mock
 
 from mader_launch import bench, credentials, plots, tsan
 
@@ -81,18 +82,11 @@ class CredentialsTest(unittest.TestCase):
             self.assertEqual(before, after)
             self.assertEqual([f for f in os.listdir(d) if f.endswith(".tmp")], [])
 
+    @mock.patch.dict(os.environ, {"MADER_DATA_PROTECTION": "NONE"})
     def test_a_bad_protection(self):
-        old = os.environ.get("MADER_DATA_PROTECTION")
-        os.environ["MADER_DATA_PROTECTION"] = "NONE"
-        try:
-            with tempfile.TemporaryDirectory() as d, contextlib.redirect_stderr(io.StringIO()) as err:
-                self.assertEqual(credentials.make(d, 1), 2)
-            self.assertIn("SIGN or ENCRYPT", err.getvalue())
-        finally:
-            if old is None:
-                del os.environ["MADER_DATA_PROTECTION"]
-            else:
-                os.environ["MADER_DATA_PROTECTION"] = old
+        with tempfile.TemporaryDirectory() as d, contextlib.redirect_stderr(io.StringIO()) as err:
+            self.assertEqual(credentials.make(d, 1), 2)
+        self.assertIn("SIGN or ENCRYPT", err.getvalue())
 
 
 if __name__ == "__main__":

@@ -1,9 +1,9 @@
 """The DDS domain lock: two holders get different domains; with every domain held, none."""
 import os
 import subprocess
-import sys
 import tempfile
 import unittest
+from unittest import mock
 
 from mader_launch import domain
 from mader_launch.domain import Domain, DomainError
@@ -58,15 +58,11 @@ class DomainTest(unittest.TestCase):
             h.release()
 
     def test_the_folder_from_the_environment(self):
-        old = os.environ.get("MADER_DOMAIN_LOCKS")
-        os.environ["MADER_DOMAIN_LOCKS"] = self.folder
-        try:
+        with mock.patch.dict(os.environ, {"MADER_DOMAIN_LOCKS": self.folder}):
             self.assertEqual(domain.lock_dir(), self.folder)
-        finally:
-            if old is None:
-                del os.environ["MADER_DOMAIN_LOCKS"]
-            else:
-                os.environ["MADER_DOMAIN_LOCKS"] = old
+        with mock.patch.dict(os.environ, {"TMPDIR": self.folder}):
+            os.environ.pop("MADER_DOMAIN_LOCKS", None)
+            self.assertEqual(domain.lock_dir(), os.path.join(self.folder, "mader-dds-domains"))
 
 
 if __name__ == "__main__":

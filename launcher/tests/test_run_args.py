@@ -6,6 +6,7 @@ import io
 import os
 import tempfile
 import unittest
+from unittest import mock
 
 from mader_launch import run
 
@@ -27,15 +28,10 @@ def mader_run(*argv):
 class RunArgsTest(unittest.TestCase):
     def setUp(self):
         self.locks = tempfile.TemporaryDirectory()
-        self.old = os.environ.get("MADER_DOMAIN_LOCKS")
-        os.environ["MADER_DOMAIN_LOCKS"] = self.locks.name
-
-    def tearDown(self):
-        if self.old is None:
-            os.environ.pop("MADER_DOMAIN_LOCKS", None)
-        else:
-            os.environ["MADER_DOMAIN_LOCKS"] = self.old
-        self.locks.cleanup()
+        env = mock.patch.dict(os.environ, {"MADER_DOMAIN_LOCKS": self.locks.name})
+        env.start()
+        self.addCleanup(env.stop)
+        self.addCleanup(self.locks.cleanup)
 
     def test_help(self):
         code, out, _ = mader_run("--help")
