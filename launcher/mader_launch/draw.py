@@ -47,6 +47,16 @@ def shade_events(ax, events):
                    label="collision event" if k == 0 else None)
 
 
+def finish(fig, ax, path, xlabel, ylabel, title, **legend):
+    """The axes' labels, title, grid and legend; the figure saved to path."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(**legend)
+    save(fig, path)
+
+
 def run_context(series):
     """(t, agents, their colours, the run's name, its collision events) of a run's series."""
     agents = series["agents"]
@@ -82,12 +92,8 @@ def draw_topview(series, outdir):
     if series["static_obstacles"]:
         ax.plot([], [], "s", color="0.55", alpha=0.6, label="static boxes")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(f"{name}: flown paths, top view (o start, x goal, box at the end)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    save(fig, os.path.join(outdir, "topview.png"))
+    finish(fig, ax, os.path.join(outdir, "topview.png"), "x (m)", "y (m)",
+           f"{name}: flown paths, top view (o start, x goal, box at the end)", fontsize=7, loc="best")
 
 
 def draw_separation(series, outdir):
@@ -108,13 +114,11 @@ def draw_separation(series, outdir):
     shade_events(ax, events)
     top = min(max(shown + [2.0]) * 1.05, 6.0)
     ax.set_ylim(0, top)
-    ax.set_xlabel("simulation time (s)")
-    ax.set_ylabel("min box ratio max_k |Δ_k| / (h_a,k + h_b,k)")
     events_n = series.get("collision_events", 0)
-    ax.set_title(f"{name}: minimum separation ({events_n} collision events; clipped at {top:.1f})")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
-    save(fig, os.path.join(outdir, "separation.png"))
+    finish(fig, ax, os.path.join(outdir, "separation.png"), "simulation time (s)",
+           "min box ratio max_k |Δ_k| / (h_a,k + h_b,k)",
+           f"{name}: minimum separation ({events_n} collision events; clipped at {top:.1f})",
+           fontsize=8, loc="upper right")
 
 
 def draw_speed(series, outdir):
@@ -162,12 +166,9 @@ def draw_compute(series, outdir):
         for k, b in enumerate(sorted(set(budgets))):
             ax.axhline(b, color="k", ls="--", lw=1, label="budget δt / rate" if k == 0 else None)
     ax.plot([], [], "x", color="k", label="not committed")
-    ax.set_xlabel("simulation time (s)")
-    ax.set_ylabel("total_ms (wall ms per iteration)")
-    ax.set_title(f"{name}: compute per iteration")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper right", ncol=2)
-    save(fig, os.path.join(outdir, "compute.png"))
+    finish(fig, ax, os.path.join(outdir, "compute.png"), "simulation time (s)",
+           "total_ms (wall ms per iteration)", f"{name}: compute per iteration",
+           fontsize=7, loc="upper right", ncol=2)
 
 
 
