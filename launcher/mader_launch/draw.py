@@ -193,7 +193,7 @@ def draw_faults(data, outdir):
     ax.set_ylim(-5, 108)
     ax.set_xlabel("delay on the messages between agents (ms)")
     ax.set_ylabel("collision-free runs (%)")
-    ax.set_title("Collision-free runs against delay (the faults sweep: 10 agents, circle of 10 m)")
+    ax.set_title("Collision-free runs against delay (faults.sh: 10 agents, circle of 10 m)")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left")
     save(fig, os.path.join(outdir, "faults_delay.png"))
