@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# swap.sh's DDS domains: with every domain but one held by another process, a run gets that one;
-# with all of them held, it stops with an error instead of sharing one.
+# The DDS domains of swap.sh (mader run): with every domain but one held by another process, a
+# run gets that one; with all of them held, it stops with an error instead of sharing one.
 #   domain_lock.sh SWAP_SH WORK_DIR
 set -euo pipefail
 swap="$1" work="$2"
@@ -14,7 +14,8 @@ hold() {  # holds the locks of the given domains until killed
   bash -c 'for d in "$@"; do exec {fd}>>"$MADER_DOMAIN_LOCKS/$d.lock"; flock -n "$fd" || exit 1; done
            echo ready; exec sleep 600' hold "$@" > "$work/ready" &
   holder=$!
-  for _ in $(seq 100); do [[ -s "$work/ready" ]] && return 0; sleep 0.05; done
+  # 220 flocks from bash take seconds on a loaded machine: up to 30 s.
+  for _ in $(seq 600); do [[ -s "$work/ready" ]] && return 0; sleep 0.05; done
   echo "FAIL: the holder did not take its locks" >&2; exit 1
 }
 all=(); for d in $(seq 10 229); do ((d == 57)) || all+=("$d"); done
