@@ -83,8 +83,12 @@ class CredentialsError(RuntimeError):
 
 
 def register(sub):
-    p = sub.add_parser("credentials", help="the credentials of secure runs (openssl)",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "credentials",
+        help="the credentials of secure runs (openssl)",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("dir", metavar="DIR")
     p.add_argument("--agents", required=True, type=_count, metavar="N")
     p.add_argument("--extra", action="append", default=[], type=_extra, metavar="NAME")
@@ -113,12 +117,16 @@ def _openssl(*args, stdin=None):
 def make(folder, agents, extras=()):
     """Makes what is missing in `folder`; 0 when done, 2 on bad use, 1 when something failed."""
     if not shutil.which("openssl"):
-        print("mader credentials: needs openssl (launch-scripts/deps.sh installs it)", file=sys.stderr)
+        print(
+            "mader credentials: needs openssl (launch-scripts/deps.sh installs it)", file=sys.stderr
+        )
         return 2
     protection = os.environ.get("MADER_DATA_PROTECTION") or "ENCRYPT"
     if protection not in ("SIGN", "ENCRYPT"):
-        print(f"mader credentials: MADER_DATA_PROTECTION must be SIGN or ENCRYPT, got '{protection}'",
-              file=sys.stderr)
+        print(
+            f"mader credentials: MADER_DATA_PROTECTION must be SIGN or ENCRYPT, got '{protection}'",
+            file=sys.stderr,
+        )
         return 2
     os.makedirs(folder, exist_ok=True)
     folder = os.path.abspath(folder)
@@ -133,7 +141,10 @@ def make(folder, agents, extras=()):
                 for f in [pool.submit(_identity, folder, n) for n in names]:
                     f.result()
         except CredentialsError as e:
-            print(f"mader credentials: could not make every identity in {folder}: {e}", file=sys.stderr)
+            print(
+                f"mader credentials: could not make every identity in {folder}: {e}",
+                file=sys.stderr,
+            )
             return 1
     return 0
 
@@ -153,7 +164,9 @@ def _ca_pair_ok(folder):
     if not _nonempty(pem, key):
         return False
     try:
-        return _openssl("x509", "-in", pem, "-noout", "-pubkey") == _openssl("pkey", "-in", key, "-pubout")
+        return _openssl("x509", "-in", pem, "-noout", "-pubkey") == _openssl(
+            "pkey", "-in", key, "-pubout"
+        )
     except CredentialsError:
         return False
 
@@ -166,8 +179,20 @@ def _make_ca(folder):
             shutil.rmtree(path) if os.path.isdir(path) else os.remove(path)
     key, pem = os.path.join(folder, "ca.key"), os.path.join(folder, "ca.pem")
     _openssl("ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", key + ".tmp")
-    _openssl("req", "-x509", "-new", "-key", key + ".tmp", "-sha256", "-days", "3650",
-             "-subj", f"/O={ORG}/CN={ORG} CA", "-out", pem + ".tmp")
+    _openssl(
+        "req",
+        "-x509",
+        "-new",
+        "-key",
+        key + ".tmp",
+        "-sha256",
+        "-days",
+        "3650",
+        "-subj",
+        f"/O={ORG}/CN={ORG} CA",
+        "-out",
+        pem + ".tmp",
+    )
     os.chmod(key + ".tmp", 0o600)
     _commit(key)
     _commit(pem)
@@ -178,8 +203,19 @@ def _make_ca(folder):
 
 def _sign(folder, src, dst):
     """S/MIME (clear text, as the DDS Security plugins read it), signed by the CA."""
-    _openssl("smime", "-sign", "-in", src, "-text", "-out", dst + ".tmp",
-             "-signer", os.path.join(folder, "ca.pem"), "-inkey", os.path.join(folder, "ca.key"))
+    _openssl(
+        "smime",
+        "-sign",
+        "-in",
+        src,
+        "-text",
+        "-out",
+        dst + ".tmp",
+        "-signer",
+        os.path.join(folder, "ca.pem"),
+        "-inkey",
+        os.path.join(folder, "ca.key"),
+    )
     _commit(dst)
 
 
@@ -207,9 +243,23 @@ def _identity(folder, name):
     csr = os.path.join(d, "req.csr")
     _openssl("req", "-new", "-key", key + ".tmp", "-subj", f"/O={ORG}/CN={name}", "-out", csr)
     serial = "0x" + os.urandom(8).hex()
-    _openssl("x509", "-req", "-in", csr, "-CA", os.path.join(folder, "ca.pem"),
-             "-CAkey", os.path.join(folder, "ca.key"), "-set_serial", serial, "-days", "3650",
-             "-sha256", "-out", cert + ".tmp")
+    _openssl(
+        "x509",
+        "-req",
+        "-in",
+        csr,
+        "-CA",
+        os.path.join(folder, "ca.pem"),
+        "-CAkey",
+        os.path.join(folder, "ca.key"),
+        "-set_serial",
+        serial,
+        "-days",
+        "3650",
+        "-sha256",
+        "-out",
+        cert + ".tmp",
+    )
     os.remove(csr)
     _commit(key)
     _commit(cert)

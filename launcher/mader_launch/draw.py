@@ -43,8 +43,14 @@ def shade_events(ax, events):
     for k, e in enumerate(events):
         if e.get("start") is None or e.get("end") is None:
             continue
-        ax.axvspan(e["start"], max(e["end"], e["start"]), color="red", alpha=0.15, lw=0,
-                   label="collision event" if k == 0 else None)
+        ax.axvspan(
+            e["start"],
+            max(e["end"], e["start"]),
+            color="red",
+            alpha=0.15,
+            lw=0,
+            label="collision event" if k == 0 else None,
+        )
 
 
 def finish(fig, ax, path, xlabel, ylabel, title, **legend):
@@ -60,8 +66,13 @@ def finish(fig, ax, path, xlabel, ylabel, title, **legend):
 def run_context(series):
     """(t, agents, their colours, the run's name, its collision events) of a run's series."""
     agents = series["agents"]
-    return (nums(series["t"]), agents, agent_colors(len(agents)), series.get("run", {}).get("name", ""),
-            series.get("events", []))
+    return (
+        nums(series["t"]),
+        agents,
+        agent_colors(len(agents)),
+        series.get("run", {}).get("name", ""),
+        series.get("events", []),
+    )
 
 
 def draw_run(series, outdir):
@@ -78,8 +89,14 @@ def draw_topview(series, outdir):
         hx, hy = o["half_extent"][0], o["half_extent"][1]
         ax.add_patch(Rectangle((x - hx, y - hy), 2 * hx, 2 * hy, color="0.55", alpha=0.6, lw=0))
     for k, o in enumerate(series["dynamic_obstacles"]):
-        ax.plot(nums(o["p"][0]), nums(o["p"][1]), color="tab:red", lw=0.8, alpha=0.6,
-                label="dynamic obstacles (true path)" if k == 0 else None)
+        ax.plot(
+            nums(o["p"][0]),
+            nums(o["p"][1]),
+            color="tab:red",
+            lw=0.8,
+            alpha=0.6,
+            label="dynamic obstacles (true path)" if k == 0 else None,
+        )
     for i, a in enumerate(agents):
         x, y = nums(a["p"][0]), nums(a["p"][1])
         label = f"agent {a['id']}" if i < LEGEND_MAX else None
@@ -87,13 +104,22 @@ def draw_topview(series, outdir):
         ax.plot(a["start"][0], a["start"][1], "o", color=colors[i], ms=5)
         ax.plot(a["goal"][0], a["goal"][1], "x", color=colors[i], ms=7)
         hx, hy = a["half_extent"][0], a["half_extent"][1]
-        ax.add_patch(Rectangle((x[-1] - hx, y[-1] - hy), 2 * hx, 2 * hy, fill=False,
-                               ec=colors[i], lw=0.8))
+        ax.add_patch(
+            Rectangle((x[-1] - hx, y[-1] - hy), 2 * hx, 2 * hy, fill=False, ec=colors[i], lw=0.8)
+        )
     if series["static_obstacles"]:
         ax.plot([], [], "s", color="0.55", alpha=0.6, label="static boxes")
     ax.set_aspect("equal", adjustable="datalim")
-    finish(fig, ax, os.path.join(outdir, "topview.png"), "x (m)", "y (m)",
-           f"{name}: flown paths, top view (o start, x goal, box at the end)", fontsize=7, loc="best")
+    finish(
+        fig,
+        ax,
+        os.path.join(outdir, "topview.png"),
+        "x (m)",
+        "y (m)",
+        f"{name}: flown paths, top view (o start, x goal, box at the end)",
+        fontsize=7,
+        loc="best",
+    )
 
 
 def draw_separation(series, outdir):
@@ -102,9 +128,11 @@ def draw_separation(series, outdir):
     sep = series["separation"]
     fig, ax = plt.subplots(figsize=(9, 4.5))
     shown = []
-    for key, label, color in (("agent_agent", "agent-agent", "tab:blue"),
-                              ("agent_dynamic", "agent-dynamic obstacle", "tab:red"),
-                              ("agent_static", "agent-static obstacle", "0.4")):
+    for key, label, color in (
+        ("agent_agent", "agent-agent", "tab:blue"),
+        ("agent_dynamic", "agent-dynamic obstacle", "tab:red"),
+        ("agent_static", "agent-static obstacle", "0.4"),
+    ):
         v = nums(sep[key])
         if all(math.isnan(x) for x in v):
             continue
@@ -115,10 +143,16 @@ def draw_separation(series, outdir):
     top = min(max(shown + [2.0]) * 1.05, 6.0)
     ax.set_ylim(0, top)
     events_n = series.get("collision_events", 0)
-    finish(fig, ax, os.path.join(outdir, "separation.png"), "simulation time (s)",
-           "min box ratio max_k |Δ_k| / (h_a,k + h_b,k)",
-           f"{name}: minimum separation ({events_n} collision events; clipped at {top:.1f})",
-           fontsize=8, loc="upper right")
+    finish(
+        fig,
+        ax,
+        os.path.join(outdir, "separation.png"),
+        "simulation time (s)",
+        "min box ratio max_k |Δ_k| / (h_a,k + h_b,k)",
+        f"{name}: minimum separation ({events_n} collision events; clipped at {top:.1f})",
+        fontsize=8,
+        loc="upper right",
+    )
 
 
 def draw_speed(series, outdir):
@@ -134,8 +168,13 @@ def draw_speed(series, outdir):
             axes[k + 1].plot(t, [abs(x) for x in comp], color=colors[i], lw=1)
     vmaxes = sorted({tuple(a["v_max"]) for a in agents})
     for n, vm in enumerate(vmaxes):
-        axes[0].axhline(math.sqrt(sum(x * x for x in vm)), color="k", ls=":", lw=1,
-                        label="|v_max| (all axes at their limit)" if n == 0 else None)
+        axes[0].axhline(
+            math.sqrt(sum(x * x for x in vm)),
+            color="k",
+            ls=":",
+            lw=1,
+            label="|v_max| (all axes at their limit)" if n == 0 else None,
+        )
         for k in range(3):
             axes[k + 1].axhline(vm[k], color="k", ls="--", lw=1, label="v_max" if n == 0 else None)
     for k, lab in enumerate(("‖v‖ (m/s)", "|v_x| (m/s)", "|v_y| (m/s)", "|v_z| (m/s)")):
@@ -166,10 +205,17 @@ def draw_compute(series, outdir):
         for k, b in enumerate(sorted(set(budgets))):
             ax.axhline(b, color="k", ls="--", lw=1, label="budget δt / rate" if k == 0 else None)
     ax.plot([], [], "x", color="k", label="not committed")
-    finish(fig, ax, os.path.join(outdir, "compute.png"), "simulation time (s)",
-           "total_ms (wall ms per iteration)", f"{name}: compute per iteration",
-           fontsize=7, loc="upper right", ncol=2)
-
+    finish(
+        fig,
+        ax,
+        os.path.join(outdir, "compute.png"),
+        "simulation time (s)",
+        "total_ms (wall ms per iteration)",
+        f"{name}: compute per iteration",
+        fontsize=7,
+        loc="upper right",
+        ncol=2,
+    )
 
 
 def draw_faults(data, outdir):
@@ -182,13 +228,24 @@ def draw_faults(data, outdir):
             continue
         x = [c["delay_ms"] for c in cells]
         y = [c["collision_free_percent"] for c in cells]
-        ax.plot(x, y, style, color=color, mfc="none" if mode == "mader" else color,
-                ms=11 if mode == "mader" else 6,
-                label=f"{mode} mode")
+        ax.plot(
+            x,
+            y,
+            style,
+            color=color,
+            mfc="none" if mode == "mader" else color,
+            ms=11 if mode == "mader" else 6,
+            label=f"{mode} mode",
+        )
         for c in cells:
-            ax.annotate(f"{c['collision_free_runs']}/{c['runs']}",
-                        (c["delay_ms"], c["collision_free_percent"]), textcoords="offset points",
-                        xytext=offset, fontsize=7, color=color)
+            ax.annotate(
+                f"{c['collision_free_runs']}/{c['runs']}",
+                (c["delay_ms"], c["collision_free_percent"]),
+                textcoords="offset points",
+                xytext=offset,
+                fontsize=7,
+                color=color,
+            )
     ax.set_xlim(min(delays) - 25, max(delays) + 25)
     ax.set_ylim(-5, 108)
     ax.set_xlabel("delay on the messages between agents (ms)")
@@ -213,8 +270,10 @@ def draw_corridor(data, outdir):
             ax.set_ylabel("v_x (m/s)")
             ax.grid(alpha=0.3)
         axes[0].legend(fontsize=7, loc="lower right")
-        fig.suptitle(f"{cell['label']}: speed profile along the corridor "
-                     f"({cell['obstacles']} obstacles, {cell['basis']})")
+        fig.suptitle(
+            f"{cell['label']}: speed profile along the corridor "
+            f"({cell['obstacles']} obstacles, {cell['basis']})"
+        )
         save(fig, os.path.join(outdir, f"corridor_speed_{cell['label']}.png"))
 
 

@@ -42,7 +42,9 @@ class Namespaces:
         """A namespace joined to the bridge by a veth pair (PORT on the switch side, eth0 in it)."""
         sw = f"{self.tag}-sw"
         self.add(name)
-        self._ip("-n", sw, "link", "add", port, "type", "veth", "peer", "name", "eth0", "netns", name)
+        self._ip(
+            "-n", sw, "link", "add", port, "type", "veth", "peer", "name", "eth0", "netns", name
+        )
         self._ip("-n", sw, "link", "set", port, "master", "br0", "up")
         self._ip("-n", name, "link", "set", "lo", "up")
         self._ip("-n", name, "addr", "add", f"{address}/16", "dev", "eth0")
@@ -50,10 +52,30 @@ class Namespaces:
         self._ip("-n", name, "route", "add", "224.0.0.0/4", "dev", "eth0")
 
     def queue_agent_input(self, name):
-        """Packets from the other agents go through NFQUEUE 0 (mader-netq: delay, loss, partition)."""
-        r = subprocess.run(["ip", "netns", "exec", name, "iptables-legacy", "-A", "INPUT", "-p", "udp",
-                            "-s", "10.201.1.0/24", "-j", "NFQUEUE", "--queue-num", "0",
-                            "--queue-bypass"], capture_output=True, text=True)
+        """Packets from the other agents go through NFQUEUE 0 (mader-netq: delay, loss,
+        partition)."""
+        r = subprocess.run(
+            [
+                "ip",
+                "netns",
+                "exec",
+                name,
+                "iptables-legacy",
+                "-A",
+                "INPUT",
+                "-p",
+                "udp",
+                "-s",
+                "10.201.1.0/24",
+                "-j",
+                "NFQUEUE",
+                "--queue-num",
+                "0",
+                "--queue-bypass",
+            ],
+            capture_output=True,
+            text=True,
+        )
         if r.returncode != 0:
             raise NetnsError(f"iptables-legacy in {name}: {r.stderr.strip()}")
 

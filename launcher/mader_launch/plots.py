@@ -19,13 +19,20 @@ from . import paths
 PYTHON = "/usr/bin/python3"  # Debian's, with python3-matplotlib (not one that PATH may find first)
 DRAW = os.path.join(os.path.dirname(os.path.abspath(__file__)), "draw.py")
 # kind -> (mader-plots flag, the JSON it writes under DIR/plots)
-KINDS = {"run": ([], "series.json"), "faults": (["--faults-sweep"], "faults_delay.json"),
-         "corridor": (["--corridor-sweep"], "corridor_speed.json")}
+KINDS = {
+    "run": ([], "series.json"),
+    "faults": (["--faults-sweep"], "faults_delay.json"),
+    "corridor": (["--corridor-sweep"], "corridor_speed.json"),
+}
 
 
 def register(sub):
-    p = sub.add_parser("plots", help="the figures of a run or a sweep", description=__doc__,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "plots",
+        help="the figures of a run or a sweep",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("out", nargs="?", metavar="OUT", help="a run's folder")
     g.add_argument("--faults", metavar="DIR", help="a faults sweep's folder")
@@ -34,8 +41,11 @@ def register(sub):
 
 
 def main(args):
-    kind, folder = next((k, d) for k, d in (("faults", args.faults), ("corridor", args.corridor),
-                                             ("run", args.out)) if d)
+    kind, folder = next(
+        (k, d)
+        for k, d in (("faults", args.faults), ("corridor", args.corridor), ("run", args.out))
+        if d
+    )
     return draw(kind, folder)
 
 
@@ -49,13 +59,20 @@ def draw(kind, folder):
         if not os.path.isfile(os.path.join(paths.BUILD, "CMakeCache.txt")):
             print(f"mader plots: no {plots} (build the project first)", file=sys.stderr)
             return 1
-        r = subprocess.run(["cmake", "--build", paths.BUILD, "--target", "mader-plots"],
-                           stdout=subprocess.DEVNULL)
+        r = subprocess.run(
+            ["cmake", "--build", paths.BUILD, "--target", "mader-plots"], stdout=subprocess.DEVNULL
+        )
         if r.returncode != 0:
             return 1
-    if subprocess.run([PYTHON, "-c", "import matplotlib"], stderr=subprocess.DEVNULL).returncode != 0:
-        print(f"mader plots: {PYTHON} has no matplotlib (apt-get install python3-matplotlib; "
-              "launch-scripts/deps.sh)", file=sys.stderr)
+    if (
+        subprocess.run([PYTHON, "-c", "import matplotlib"], stderr=subprocess.DEVNULL).returncode
+        != 0
+    ):
+        print(
+            f"mader plots: {PYTHON} has no matplotlib (apt-get install python3-matplotlib; "
+            "launch-scripts/deps.sh)",
+            file=sys.stderr,
+        )
         return 1
     flag, json_name = KINDS[kind]
     rc = subprocess.run([plots, *flag, folder]).returncode

@@ -21,8 +21,13 @@ class Procs:
         old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
         try:
             # The child starts with the signals unblocked (a mask is inherited across exec).
-            p = subprocess.Popen(argv, stdout=files[0], stderr=files[1], env=env,
-                                 preexec_fn=lambda: signal.pthread_sigmask(signal.SIG_SETMASK, old))
+            p = subprocess.Popen(
+                argv,
+                stdout=files[0],
+                stderr=files[1],
+                env=env,
+                preexec_fn=lambda: signal.pthread_sigmask(signal.SIG_SETMASK, old),
+            )
             self.started.append(p)
         finally:
             for f in files:

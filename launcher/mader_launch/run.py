@@ -7,13 +7,14 @@ import argparse
 import atexit
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
 import tempfile
 import time
 
-from . import paths, procs, rate, report, schedule, spec
+from . import credentials, paths, procs, rate, report, schedule, spec
 from .domain import Domain, DomainError
 from .netns import HUB_ADDRESS, Namespaces, NetnsError, agent_address, exec_in
 from .scenario import ScenarioError, counts, from_flags, seed_of, seeded_copy
@@ -40,37 +41,89 @@ class RunExit(Exception):
 
 
 def register(sub):
-    p = sub.add_parser("run", help="one swap (launch-scripts/swap.sh)", description=__doc__,
-                       epilog=EPILOG, allow_abbrev=False, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "run",
+        help="one swap (launch-scripts/swap.sh)",
+        description=__doc__,
+        epilog=EPILOG,
+        allow_abbrev=False,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     s = p.add_argument_group("the scenario")
     for flag, default, what in (
-            ("--agents", "", "N agents in a formation"), ("--formation", "circle", "circle|square|sphere"),
-            ("--radius", "", "R of the formation"), ("--obstacles", "0", "K dynamic obstacles"),
-            ("--static", "0", "K static pillars"), ("--seed", "", "S: the world's seed (with --scenario: the run's copy OUT/scenario.yaml has seed S)"),
-            ("--scenario", "", "FILE instead of the formation flags"), ("--timeout", "", "S (simulation seconds)"),
-            ("--config", "", "agent.yaml"), ("--out", "", "DIR of the run's files")):
+        ("--agents", "", "N agents in a formation"),
+        ("--formation", "circle", "circle|square|sphere"),
+        ("--radius", "", "R of the formation"),
+        ("--obstacles", "0", "K dynamic obstacles"),
+        ("--static", "0", "K static pillars"),
+        (
+            "--seed",
+            "",
+            "S: the world's seed (with --scenario: the run's copy OUT/scenario.yaml has seed S)",
+        ),
+        ("--scenario", "", "FILE instead of the formation flags"),
+        ("--timeout", "", "S (simulation seconds)"),
+        ("--config", "", "agent.yaml"),
+        ("--out", "", "DIR of the run's files"),
+    ):
         s.add_argument(flag, default=default, metavar=flag[2:].upper(), help=what)
     r = p.add_argument_group("rate and domain")
     r.add_argument("--rate", default="", help="simulation seconds per wall second, in (0, 100]")
     r.add_argument("--cores", default="", help="the cores the rate rule counts (default: nproc)")
     r.add_argument("--print-rate", action="store_true", help="print the rate and why, and exit")
-    r.add_argument("--print-domain", action="store_true", help="print the DDS domain this run would get, and exit")
+    r.add_argument(
+        "--print-domain",
+        action="store_true",
+        help="print the DDS domain this run would get, and exit",
+    )
     f = p.add_argument_group("deconfliction and faults (docs/faults.md)")
     f.add_argument("--mode", default="mader", help="mader|robust")
-    for flag, default in (("--delta-dc-ms", ""), ("--delay-ms", "0"), ("--jitter-ms", "0"), ("--loss", "0"),
-                          ("--dup", "0"), ("--reorder", "0"), ("--fault", ""), ("--fault-out", ""),
-                          ("--fault-obstacles", ""), ("--fault-seed", ""), ("--republish-ms", "100")):
+    for flag, default in (
+        ("--delta-dc-ms", ""),
+        ("--delay-ms", "0"),
+        ("--jitter-ms", "0"),
+        ("--loss", "0"),
+        ("--dup", "0"),
+        ("--reorder", "0"),
+        ("--fault", ""),
+        ("--fault-out", ""),
+        ("--fault-obstacles", ""),
+        ("--fault-seed", ""),
+        ("--republish-ms", "100"),
+    ):
         f.add_argument(flag, default=default)
     f.add_argument("--no-ack", action="store_true")
-    for flag, meta in (("--partition", "IDS@T0-T1"), ("--clock-offset-ms", "ID=MS"),
-                       ("--kill", "ID@T"), ("--restart", "ID@T")):
+    for flag, meta in (
+        ("--partition", "IDS@T0-T1"),
+        ("--clock-offset-ms", "ID=MS"),
+        ("--kill", "ID@T"),
+        ("--restart", "ID@T"),
+    ):
         f.add_argument(flag, action="append", default=[], metavar=meta, help="repeatable")
-    f.add_argument("--hostile", nargs="?", const="all", default="", metavar="KINDS",
-                   help="run mader-hostile (all kinds without KINDS)")
-    f.add_argument("--hostile-auth", action="store_true", help="mader-hostile with its own identity (needs --secure)")
-    f.add_argument("--secure", action="store_true",
-                   help="DDS Security: credentials (`mader credentials`) in $MADER_SECURITY_DIR, default build/security")
-    f.add_argument("--netns", action="store_true", help="every process in a network namespace of its own (root)")
+    f.add_argument(
+        "--hostile",
+        nargs="?",
+        const="all",
+        default="",
+        metavar="KINDS",
+        help="run mader-hostile (all kinds without KINDS)",
+    )
+    f.add_argument(
+        "--hostile-auth",
+        action="store_true",
+        help="mader-hostile with its own identity (needs --secure)",
+    )
+    f.add_argument(
+        "--secure",
+        action="store_true",
+        help="DDS Security: credentials (`mader credentials`) in $MADER_SECURITY_DIR "
+        "(default build/security)",
+    )
+    f.add_argument(
+        "--netns",
+        action="store_true",
+        help="every process in a network namespace of its own (root)",
+    )
     f.add_argument("--dump-failures", default="", metavar="DIR")
     f.add_argument("--dump-cap", default="", metavar="N")
     p.set_defaults(func=main)
@@ -106,7 +159,9 @@ def validate(a):
         raise RunExit(2, "--cores must be a positive integer")
     if a.mode not in ("mader", "robust"):
         raise RunExit(2, "--mode must be mader or robust")
-    for v in (a.delay_ms, a.jitter_ms, a.loss, a.dup, a.reorder, a.republish_ms) + ((a.delta_dc_ms,) if a.delta_dc_ms else ()):
+    for v in (a.delay_ms, a.jitter_ms, a.loss, a.dup, a.reorder, a.republish_ms) + (
+        (a.delta_dc_ms,) if a.delta_dc_ms else ()
+    ):
         if not NUM.match(v):
             raise RunExit(2, f"'{v}' is not a non-negative number")
     if a.fault_seed and not re.fullmatch(r"[0-9]+", a.fault_seed):
@@ -137,12 +192,15 @@ class Run:
         try:
             self.domain = Domain()
         except DomainError:
-            raise RunExit(2, "every DDS domain in [10, 229] is taken by another run "
-                             "(or the lock folder cannot be made)") from None
+            raise RunExit(
+                2,
+                "every DDS domain in [10, 229] is taken by another run "
+                "(or the lock folder cannot be made)",
+            ) from None
         if a.print_domain:
             print(self.domain.domain)
             return 0
-        a.cores = a.cores or str(os.cpu_count() or 1)
+        a.cores = a.cores or str(nproc())
         validate(a)
         self.spec = spec.fault_spec(a.delay_ms, a.jitter_ms, a.loss, a.dup, a.reorder, a.fault)
         self.delta_dc = a.delta_dc_ms or spec.delta_dc_ms(a.delay_ms)
@@ -175,8 +233,10 @@ class Run:
             return
         if all(os.access(paths.program(p), os.X_OK) for p in NEEDED):
             return
-        r = subprocess.run(["bash", os.path.join(paths.ROOT, "launch-scripts", "build.sh")],
-                           stdout=subprocess.DEVNULL)
+        r = subprocess.run(
+            ["bash", os.path.join(paths.ROOT, "launch-scripts", "build.sh")],
+            stdout=subprocess.DEVNULL,
+        )
         if r.returncode != 0:
             raise RunExit(r.returncode, "the build failed")
         missing = [p for p in NEEDED if not os.access(paths.program(p), os.X_OK)]
@@ -191,7 +251,9 @@ class Run:
             seed = a.seed or "1"
             if not all(re.fullmatch(r"[0-9]+", x) for x in (a.obstacles, a.static, seed)):
                 raise RunExit(2, "--obstacles, --static, --seed must be integers")
-            text = from_flags(a.formation, a.agents, a.radius, seed, a.timeout, a.obstacles, a.static)
+            text = from_flags(
+                a.formation, a.agents, a.radius, seed, a.timeout, a.obstacles, a.static
+            )
             if a.print_rate:
                 fd, path = tempfile.mkstemp(prefix="swap-rate.", suffix=".yaml")
                 os.close(fd)
@@ -212,8 +274,11 @@ class Run:
         return a.scenario
 
     def scenario_tool(self, flag):
-        r = subprocess.run([paths.program("mader-scenario"), flag, self.scenario],
-                           stdout=subprocess.PIPE, text=True)
+        r = subprocess.run(
+            [paths.program("mader-scenario"), flag, self.scenario],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
         if r.returncode != 0:
             raise RunExit(r.returncode)
         return r.stdout.rstrip("\n")
@@ -237,8 +302,12 @@ class Run:
         uri = "netns.xml" if a.netns else "loopback.xml"
         if a.netns:
             self.check_netns()
-        os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(paths.ROOT, "broker-free", "config", uri)
-        self.agent_lines = [line for line in self.scenario_tool("--agents").split("\n") if line.strip()]
+        os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(
+            paths.ROOT, "broker-free", "config", uri
+        )
+        self.agent_lines = [
+            line for line in self.scenario_tool("--agents").split("\n") if line.strip()
+        ]
         self.ids = [line.split()[0] for line in self.agent_lines]
         self.lines = dict(zip(self.ids, self.agent_lines))
         try:
@@ -255,7 +324,6 @@ class Run:
     def check_netns(self):
         if os.geteuid() != 0:
             raise RunExit(77, "--netns needs root (network namespaces, iptables NFQUEUE)")
-        import shutil
         for t in ("ip", "iptables-legacy"):
             if not shutil.which(t):
                 raise RunExit(2, f"--netns needs {t} (launch-scripts/deps.sh installs it)")
@@ -263,7 +331,6 @@ class Run:
             raise RunExit(2, f"--netns needs {paths.program('mader-netq')}")
 
     def make_credentials(self):
-        from . import credentials
         if self.a.netns:
             raise RunExit(2, "--secure and --netns together are not supported")
         sec_dir = os.environ.get("MADER_SECURITY_DIR") or os.path.join(paths.BUILD, "security")
@@ -285,10 +352,26 @@ class Run:
         hub = None
         if a.netns:
             hub = self.setup_netns()
-        self.procs.start(exec_in(hub) + [paths.program("mader-obstacles"), "--scenario", self.scenario,
-                                         *self.common(), *self.sec], stderr=self.out("obstacles.err"))
-        mon = [paths.program("mader-monitor"), "--scenario", self.scenario, "--out", a.out,
-               *self.common(), *self.sec]
+        self.procs.start(
+            exec_in(hub)
+            + [
+                paths.program("mader-obstacles"),
+                "--scenario",
+                self.scenario,
+                *self.common(),
+                *self.sec,
+            ],
+            stderr=self.out("obstacles.err"),
+        )
+        mon = [
+            paths.program("mader-monitor"),
+            "--scenario",
+            self.scenario,
+            "--out",
+            a.out,
+            *self.common(),
+            *self.sec,
+        ]
         if a.timeout:
             mon += ["--timeout", a.timeout]
         # The monitor knows when agents are dead: collisions involving a dead agent are counted
@@ -301,18 +384,34 @@ class Run:
         for ident in self.ids:
             self.start_agent(ident)
         if a.hostile:
-            h = [paths.program("mader-hostile"), *self.common(), "--kinds", a.hostile,
-                 "--seed", self.fault_seed]
+            h = [
+                paths.program("mader-hostile"),
+                *self.common(),
+                "--kinds",
+                a.hostile,
+                "--seed",
+                self.fault_seed,
+            ]
             if a.hostile_auth:
                 h += self.sec
-            self.procs.start(exec_in(hub) + h, stdout=self.out("hostile.out"), stderr=self.out("hostile.err"))
+            self.procs.start(
+                exec_in(hub) + h, stdout=self.out("hostile.out"), stderr=self.out("hostile.err")
+            )
         print(self.header(), flush=True)
-        schedule.run(self.events, self.epoch, self.rate,
-                     lambda t: procs.wait_until(self.monitor, t), self.do_event)
+        schedule.run(
+            self.events,
+            self.epoch,
+            self.rate,
+            lambda t: procs.wait_until(self.monitor, t),
+            self.do_event,
+        )
         rc = _exit_code(self.monitor.wait())
         if rc == 2:
-            print(f"mader run: the monitor refused its arguments: {_tail(self.out('monitor.err'), 2)}",
-                  file=sys.stderr)
+            print(
+                "mader run: the monitor refused its arguments: "
+                + _tail(self.out('monitor.err'), 2),
+                file=sys.stderr,
+            )
         self.cleanup()
         self.replay_page()
         self.starved_warning()
@@ -323,17 +422,46 @@ class Run:
         a = self.a
         fault = f", fault {self.spec}" if self.spec else ""
         secure = ", secure" if a.secure else ""
-        return (f"swap: {len(self.ids)} agents, domain {self.domain.domain}, rate {self.rate} "
-                f"({self.rate_why}), mode {a.mode}{fault}{secure}, scenario {self.scenario}, out {a.out}")
+        return (
+            f"swap: {len(self.ids)} agents, domain {self.domain.domain}, rate {self.rate} "
+            f"({self.rate_why}), mode {a.mode}{fault}{secure}, scenario {self.scenario}, "
+            f"out {a.out}"
+        )
 
     def agent_args(self, ident):
         a = self.a
         _, start, goal, he, vmax, amax, ws = self.lines[ident].split()[:7]
-        args = [paths.program("mader-agent"), "--id", ident, "--start", start, "--goal", goal,
-                "--half-extent", he, "--v-max", vmax, "--a-max", amax, "--workspace", ws,
-                *self.common(), "--mode", a.mode, "--delta-dc-ms", self.delta_dc,
-                "--fault-seed", self.fault_seed, "--republish-ms", a.republish_ms,
-                "--peers", ",".join(self.ids), *self.sec, "--vehicle-file", self.out(f"vehicle{ident}.json")]
+        args = [
+            paths.program("mader-agent"),
+            "--id",
+            ident,
+            "--start",
+            start,
+            "--goal",
+            goal,
+            "--half-extent",
+            he,
+            "--v-max",
+            vmax,
+            "--a-max",
+            amax,
+            "--workspace",
+            ws,
+            *self.common(),
+            "--mode",
+            a.mode,
+            "--delta-dc-ms",
+            self.delta_dc,
+            "--fault-seed",
+            self.fault_seed,
+            "--republish-ms",
+            a.republish_ms,
+            "--peers",
+            ",".join(self.ids),
+            *self.sec,
+            "--vehicle-file",
+            self.out(f"vehicle{ident}.json"),
+        ]
         if a.config:
             args += ["--config", a.config]
         if a.no_ack:
@@ -384,8 +512,11 @@ class Run:
         except NetnsError as e:
             with open(self.out("netns.err"), "w", encoding="utf-8") as f:
                 f.write(str(e) + "\n")
-            raise RunExit(77, f"--netns: cannot create a network namespace here ({e}); needs root "
-                              "with CAP_SYS_ADMIN and CAP_NET_ADMIN") from None
+            raise RunExit(
+                77,
+                f"--netns: cannot create a network namespace here ({e}); needs root "
+                "with CAP_SYS_ADMIN and CAP_NET_ADMIN",
+            ) from None
         try:
             self.ns.make(f"{tag}-hub", "hub", HUB_ADDRESS)
             for ident in self.ids:
@@ -395,14 +526,28 @@ class Run:
                 self.ns.make(name, f"a{ident}", agent_address(ident))
                 self.in_ns[ident] = name
                 self.ns.queue_agent_input(name)
-                nq = [paths.program("mader-netq"), "--queue", "0", "--id", ident, "--seed", self.fault_seed,
-                      "--epoch", self.epoch, "--rate", self.rate]
+                nq = [
+                    paths.program("mader-netq"),
+                    "--queue",
+                    "0",
+                    "--id",
+                    ident,
+                    "--seed",
+                    self.fault_seed,
+                    "--epoch",
+                    self.epoch,
+                    "--rate",
+                    self.rate,
+                ]
                 if self.spec:
                     nq += ["--fault", self.spec]
                 for p in self.a.partition:
                     nq += ["--partition", p]
-                self.procs.start(exec_in(name) + nq, stdout=self.out(f"netq{ident}.out"),
-                                 stderr=self.out(f"netq{ident}.err"))
+                self.procs.start(
+                    exec_in(name) + nq,
+                    stdout=self.out(f"netq{ident}.out"),
+                    stderr=self.out(f"netq{ident}.err"),
+                )
         except NetnsError as e:
             raise RunExit(1, f"--netns: {e}") from None
         for ident in self.ids:
@@ -416,7 +561,9 @@ class Run:
                 return
             time.sleep(0.05)
         if not _contains(path, "ready"):
-            raise RunExit(1, f"mader-netq {ident} did not start: {_tail(self.out(f'netq{ident}.err'), 100)}")
+            raise RunExit(
+                1, f"mader-netq {ident} did not start: {_tail(self.out(f'netq{ident}.err'), 100)}"
+            )
 
     # --- after the run ------------------------------------------------------------------------
 
@@ -427,13 +574,21 @@ class Run:
         if not (os.path.isfile(log) and os.path.getsize(log) > 0):
             print(f"swap: no replay page: the monitor wrote no {log}", file=sys.stderr)
         elif not os.access(replay, os.X_OK):
-            print(f"swap: no replay page: {replay} is not built (cmake --build build --target mader-replay)",
-                  file=sys.stderr)
-        elif subprocess.run([replay, out], stdout=open(self.out("replay.out"), "wb"),
-                            stderr=open(self.out("replay.err"), "wb")).returncode == 0:
-            print(f"swap: replay {self.out('replay.html')}", flush=True)
+            print(
+                f"swap: no replay page: {replay} is not built "
+                "(cmake --build build --target mader-replay)",
+                file=sys.stderr,
+            )
         else:
-            print(f"swap: the replay page was not written: {_tail(self.out('replay.err'), 3)}", file=sys.stderr)
+            with open(self.out("replay.out"), "wb") as o, open(self.out("replay.err"), "wb") as e:
+                rc = subprocess.run([replay, out], stdout=o, stderr=e).returncode
+            if rc == 0:
+                print(f"swap: replay {self.out('replay.html')}", flush=True)
+            else:
+                print(
+                    f"swap: the replay page was not written: {_tail(self.out('replay.err'), 3)}",
+                    file=sys.stderr,
+                )
 
     def starved_warning(self):
         """Starved agents (docs/runtime.md, "Compute share"): their figures are the machine's."""
@@ -442,25 +597,43 @@ class Run:
         except report.ReportError:
             return
         if r.get("starved") is True:
-            print(f"swap: WARNING: the agents were starved of CPU at rate {self.rate} on "
-                  f"{os.cpu_count()} cores ({r.get('starved_reason', '')}).")
-            print("swap: WARNING: their compute figures, over-budget plans and deadlines are the "
-                  "machine's, not the planner's; a lower --rate gives each agent more CPU per "
-                  "simulated second.", flush=True)
+            print(
+                f"swap: WARNING: the agents were starved of CPU at rate {self.rate} on "
+                f"{nproc()} cores ({r.get('starved_reason', '')})."
+            )
+            print(
+                "swap: WARNING: their compute figures, over-budget plans and deadlines are the "
+                "machine's, not the planner's; a lower --rate gives each agent more CPU per "
+                "simulated second.",
+                flush=True,
+            )
 
     def plots(self):
         """OUT/plots/*.png and OUT/run.mcap (`mader plots OUT`); a failure is printed only."""
         log = self.out("plots.log")
         with open(log, "wb") as f:
-            rc = subprocess.run([sys.executable, os.path.join(paths.ROOT, "launcher", "mader"), "plots",
-                                 self.a.out], stdout=f, stderr=subprocess.STDOUT).returncode
+            rc = subprocess.run(
+                [
+                    sys.executable,
+                    os.path.join(paths.ROOT, "launcher", "mader"),
+                    "plots",
+                    self.a.out,
+                ],
+                stdout=f,
+                stderr=subprocess.STDOUT,
+            ).returncode
         if rc != 0:
-            print(f"swap: plots failed, the run's status is unchanged ({log}: {_tail(log, 1)})", file=sys.stderr)
+            print(
+                f"swap: plots failed, the run's status is unchanged ({log}: {_tail(log, 1)})",
+                file=sys.stderr,
+            )
 
     def cleanup(self):
         """Every process started: TERM, then KILL after about 2 s; every namespace deleted. Signals
         wait until it is done."""
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, (signal.SIGINT, signal.SIGTERM, signal.SIGHUP))
+        old = signal.pthread_sigmask(
+            signal.SIG_BLOCK, (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+        )
         try:
             self.procs.stop_all()
             if self.ns:
@@ -470,6 +643,11 @@ class Run:
                 os.remove(path)
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def nproc():
+    """The cores this process may run on, as nproc(1) counts them."""
+    return len(os.sched_getaffinity(0))
 
 
 def _exit_code(returncode):

@@ -25,7 +25,10 @@ def from_flags(formation, agents, radius, seed, timeout, dynamic, pillars, z=1):
         lines.append(f"timeout: {timeout}")
     lines.append(f"formation: {{type: {formation}, agents: {agents}, radius: {radius}, z: {z}}}")
     if int(dynamic) > 0 or int(pillars) > 0:
-        lines += ["obstacles:", f"  random: {{dynamic: {dynamic}, pillars: {pillars}, radius: {radius}}}"]
+        lines += [
+            "obstacles:",
+            f"  random: {{dynamic: {dynamic}, pillars: {pillars}, radius: {radius}}}",
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -39,7 +42,9 @@ def with_seed(text, seed, stem, src_dir):
             line, seeded = f"seed: {seed}", True
         elif line.startswith("name:"):
             named = True
-        out.append(_OCTOMAP.sub(lambda m: f"{m.group(1)}{m.group(2)}{src_dir}/{m.group(3)}", line, 1))
+        out.append(
+            _OCTOMAP.sub(lambda m: f"{m.group(1)}{m.group(2)}{src_dir}/{m.group(3)}", line, 1)
+        )
     if not seeded:
         out.append(f"seed: {seed}")
     if not named:
@@ -71,8 +76,10 @@ def seeded_copy(src, seed, dst):
         with open(tmp, "w", encoding="utf-8") as f:
             f.write(text)
         checker = paths.program("mader-scenario")
-        if os.access(checker, os.X_OK) and subprocess.run(
-                [checker, "--check", tmp], stdout=subprocess.DEVNULL).returncode != 0:
+        if (
+            os.access(checker, os.X_OK)
+            and subprocess.run([checker, "--check", tmp], stdout=subprocess.DEVNULL).returncode != 0
+        ):
             raise ScenarioError(f"the copy of '{src}' with seed {seed} is not a valid scenario", 1)
         os.replace(tmp, dst)
     finally:

@@ -5,8 +5,13 @@ RMADER's delta_DC default, the start-up time and the clock offsets (docs/faults.
 def fault_spec(delay_ms="0", jitter_ms="0", loss="0", dup="0", reorder="0", fault=""):
     """The simple options first (those > 0, as written), then --fault's items."""
     items = []
-    for value, item in ((delay_ms, f"delay={delay_ms}ms"), (jitter_ms, f"jitter=uniform:{jitter_ms}ms"),
-                        (loss, f"loss={loss}"), (dup, f"dup={dup}"), (reorder, f"reorder={reorder}")):
+    for value, item in (
+        (delay_ms, f"delay={delay_ms}ms"),
+        (jitter_ms, f"jitter=uniform:{jitter_ms}ms"),
+        (loss, f"loss={loss}"),
+        (dup, f"dup={dup}"),
+        (reorder, f"reorder={reorder}"),
+    ):
         if float(value) > 0:
             items.append(item)
     if fault:

@@ -29,12 +29,14 @@ def mader(*argv):
 
 class ArgsTest(unittest.TestCase):
     def test_bad_usage_exits_2(self):
-        for argv, needle in ((("credentials", "D"), "--agents"),
-                             (("credentials", "D", "--agents", "x"), "an integer is required"),
-                             (("credentials", "D", "--agents", "2", "--extra", "Bad"), "lower-case"),
-                             (("plots",), "one of the arguments"),
-                             (("plots", "OUT", "--faults", "D"), "not allowed with"),
-                             (("tsan", "a", "b"), "unrecognized")):
+        for argv, needle in (
+            (("credentials", "D"), "--agents"),
+            (("credentials", "D", "--agents", "x"), "an integer is required"),
+            (("credentials", "D", "--agents", "2", "--extra", "Bad"), "lower-case"),
+            (("plots",), "one of the arguments"),
+            (("plots", "OUT", "--faults", "D"), "not allowed with"),
+            (("tsan", "a", "b"), "unrecognized"),
+        ):
             with self.subTest(argv=argv):
                 code, _, err = mader(*argv)
                 self.assertEqual(code, 2)
@@ -66,11 +68,17 @@ class CredentialsTest(unittest.TestCase):
                 self.assertEqual(os.stat(os.path.join(d, n, "key.pem")).st_mode & 0o777, 0o600)
             self.assertFalse(os.path.exists(os.path.join(d, "agent2")))
             cert = os.path.join(d, "agent1", "cert.pem")
-            r = subprocess.run(["openssl", "verify", "-CAfile", os.path.join(d, "ca.pem"), cert],
-                               capture_output=True, text=True)
+            r = subprocess.run(
+                ["openssl", "verify", "-CAfile", os.path.join(d, "ca.pem"), cert],
+                capture_output=True,
+                text=True,
+            )
             self.assertEqual(r.returncode, 0, r.stderr)
-            subject = subprocess.run(["openssl", "x509", "-in", cert, "-noout", "-subject"],
-                                     capture_output=True, text=True).stdout
+            subject = subprocess.run(
+                ["openssl", "x509", "-in", cert, "-noout", "-subject"],
+                capture_output=True,
+                text=True,
+            ).stdout
             self.assertIn("CN = agent1", subject)
             with open(os.path.join(d, "agent1", "permissions.xml")) as f:
                 self.assertIn("<partitions><partition>agent1</partition></partitions>", f.read())

@@ -30,7 +30,9 @@ class DomainTest(unittest.TestCase):
 
     def test_a_holder_in_another_process(self):
         # flock(1) as the scripts take it: the same lock as fcntl.flock.
-        holder = subprocess.Popen(["flock", "-n", os.path.join(self.folder, "20.lock"), "sleep", "30"])
+        holder = subprocess.Popen(
+            ["flock", "-n", os.path.join(self.folder, "20.lock"), "sleep", "30"]
+        )
         try:
             for _ in range(100):
                 if os.path.exists(os.path.join(self.folder, "20.lock")):

@@ -1,4 +1,5 @@
-"""The processes of a run: every one stopped (TERM, then KILL), and the timed wait on the monitor."""
+"""The processes of a run: every one stopped (TERM, then KILL), and the timed wait on the
+monitor."""
 import os
 import signal
 import subprocess
@@ -30,9 +31,15 @@ class ProcsTest(unittest.TestCase):
         group = procs.Procs()
         polite = group.start(["sleep", "30"])
         ready = os.path.join(self.dir, "ready")
-        stubborn = group.start([sys.executable, "-c",
-                                "import signal, sys, time; signal.signal(signal.SIGTERM, signal.SIG_IGN); "
-                                "open(sys.argv[1], 'w').close(); time.sleep(30)", ready])
+        stubborn = group.start(
+            [
+                sys.executable,
+                "-c",
+                "import signal, sys, time; signal.signal(signal.SIGTERM, signal.SIG_IGN); "
+                "open(sys.argv[1], 'w').close(); time.sleep(30)",
+                ready,
+            ]
+        )
         for _ in range(200):  # until TERM is ignored
             if os.path.exists(ready):
                 break

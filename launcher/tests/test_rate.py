@@ -15,14 +15,18 @@ class RateRuleTest(unittest.TestCase):
         self.assertGreater(len(rows), 400)
         for cores, agents, dynamic, want_rate, want_why in rows:
             with self.subTest(cores=cores, agents=agents, dynamic=dynamic):
-                self.assertEqual(rate.rate_rule(int(cores), int(agents), int(dynamic)), (want_rate, want_why))
+                self.assertEqual(
+                    rate.rate_rule(int(cores), int(agents), int(dynamic)), (want_rate, want_why)
+                )
 
     def test_a_few_cases_by_hand(self):
         self.assertEqual(rate.rate_rule(2, 8, 0)[0], "1")
         self.assertEqual(rate.rate_rule(2, 9, 0)[0], "0.5")
         self.assertEqual(rate.rate_rule(2, 8, 12)[0], "0.5")
-        self.assertEqual(rate.rate_rule(2, 12, 3),
-                         ("0.25", "12 agents among 3 dynamic obstacles on 2 cores: agents x rate <= 2 per core"))
+        self.assertEqual(
+            rate.rate_rule(2, 12, 3),
+            ("0.25", "12 agents among 3 dynamic obstacles on 2 cores: agents x rate <= 2 per core"),
+        )
         r, why = rate.rate_rule(1, 1000, 0)
         self.assertEqual(r, "0.015625")
         self.assertTrue(why.endswith(" not reached at the lowest rate, 1/64"))

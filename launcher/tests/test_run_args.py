@@ -36,21 +36,43 @@ class RunArgsTest(unittest.TestCase):
     def test_help(self):
         code, out, _ = mader_run("--help")
         self.assertEqual(code, 0)
-        for flag in ("--scenario", "--netns", "--kill", "--print-rate", "--hostile-auth", "--dump-cap"):
+        for flag in (
+            "--scenario",
+            "--netns",
+            "--kill",
+            "--print-rate",
+            "--hostile-auth",
+            "--dump-cap",
+        ):
             self.assertIn(flag, out)
 
     def test_bad_usage_exits_2_with_the_reason(self):
         cases = [
             (("--agents", "4", "--radius", "4"), "--out DIR is required"),
-            (("--print-rate", "--agents", "4", "--rate", "0"), "--rate must be a number in (0, 100]"),
+            (
+                ("--print-rate", "--agents", "4", "--rate", "0"),
+                "--rate must be a number in (0, 100]",
+            ),
             (("--print-rate", "--agents", "4", "--rate", "abc"), "--rate must be"),
             (("--print-rate", "--agents", "4", "--rate", "101"), "--rate must be"),
-            (("--print-rate", "--agents", "4", "--cores", "0"), "--cores must be a positive integer"),
+            (
+                ("--print-rate", "--agents", "4", "--cores", "0"),
+                "--cores must be a positive integer",
+            ),
             (("--print-rate", "--agents", "4", "--cores", "x"), "--cores must be"),
             (("--print-rate", "--agents", "4", "--mode", "fast"), "--mode must be mader or robust"),
-            (("--print-rate", "--agents", "4", "--loss", "-0.1"), "'-0.1' is not a non-negative number"),
-            (("--print-rate", "--agents", "4", "--delta-dc-ms", "x"), "'x' is not a non-negative number"),
-            (("--print-rate", "--agents", "4", "--fault-seed", "1.5"), "--fault-seed must be an integer"),
+            (
+                ("--print-rate", "--agents", "4", "--loss", "-0.1"),
+                "'-0.1' is not a non-negative number",
+            ),
+            (
+                ("--print-rate", "--agents", "4", "--delta-dc-ms", "x"),
+                "'x' is not a non-negative number",
+            ),
+            (
+                ("--print-rate", "--agents", "4", "--fault-seed", "1.5"),
+                "--fault-seed must be an integer",
+            ),
             (("--print-rate", "--agents", "4", "--kill", "1@x"), "'1@x': expected ID@T"),
             (("--print-rate", "--agents", "4", "--restart", "1"), "'1': expected ID@T"),
             (("--print-rate", "--agents", "4", "--clock-offset-ms", "1:5"), "expected ID=MS"),
@@ -71,15 +93,33 @@ class RunArgsTest(unittest.TestCase):
         self.assertIn("--agent", err)
 
     def test_print_rate(self):
-        self.assertEqual(mader_run("--print-rate", "--cores", "2", "--agents", "12", "--radius", "4",
-                                   "--obstacles", "3")[:2],
-                         (0, "rate 0.25 (default rule: 12 agents among 3 dynamic obstacles on 2 cores: "
-                             "agents x rate <= 2 per core)\n"))
-        self.assertEqual(mader_run("--print-rate", "--agents", "12", "--rate", "0.3")[:2],
-                         (0, "rate 0.3 (given by --rate)\n"))
+        self.assertEqual(
+            mader_run(
+                "--print-rate",
+                "--cores",
+                "2",
+                "--agents",
+                "12",
+                "--radius",
+                "4",
+                "--obstacles",
+                "3",
+            )[:2],
+            (
+                0,
+                "rate 0.25 (default rule: 12 agents among 3 dynamic obstacles on 2 cores: "
+                "agents x rate <= 2 per core)\n",
+            ),
+        )
+        self.assertEqual(
+            mader_run("--print-rate", "--agents", "12", "--rate", "0.3")[:2],
+            (0, "rate 0.3 (given by --rate)\n"),
+        )
         # Static pillars do not count.
-        self.assertEqual(mader_run("--print-rate", "--cores", "2", "--agents", "8", "--static", "20")[1],
-                         "rate 1 (default rule: 8 agents on 2 cores: agents x rate <= 4 per core)\n")
+        self.assertEqual(
+            mader_run("--print-rate", "--cores", "2", "--agents", "8", "--static", "20")[1],
+            "rate 1 (default rule: 8 agents on 2 cores: agents x rate <= 4 per core)\n",
+        )
 
     def test_print_domain_takes_a_free_one(self):
         code, out, _ = mader_run("--print-domain")
@@ -88,6 +128,7 @@ class RunArgsTest(unittest.TestCase):
 
     def test_print_domain_with_every_domain_held(self):
         from mader_launch.domain import COUNT, Domain
+
         held = [Domain(start=0) for _ in range(COUNT)]
         try:
             code, out, err = mader_run("--print-domain")

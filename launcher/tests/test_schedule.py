@@ -25,10 +25,20 @@ class FakeClock:
 
 class BuildTest(unittest.TestCase):
     def test_time_order_then_the_text_as_sort_g_had_it(self):
-        events = schedule.build(["1@4", "2@1", "3@1.0", "10@1"], ["1@6", "2@3.5"], {"1", "2", "3", "10"})
-        self.assertEqual(events, [Event("1", "kill", "10"), Event("1", "kill", "2"),
-                                  Event("1.0", "kill", "3"), Event("3.5", "restart", "2"),
-                                  Event("4", "kill", "1"), Event("6", "restart", "1")])
+        events = schedule.build(
+            ["1@4", "2@1", "3@1.0", "10@1"], ["1@6", "2@3.5"], {"1", "2", "3", "10"}
+        )
+        self.assertEqual(
+            events,
+            [
+                Event("1", "kill", "10"),
+                Event("1", "kill", "2"),
+                Event("1.0", "kill", "3"),
+                Event("3.5", "restart", "2"),
+                Event("4", "kill", "1"),
+                Event("6", "restart", "1"),
+            ],
+        )
 
     def test_a_kill_before_a_restart_at_the_same_time(self):
         events = schedule.build(["1@2"], ["1@2"], {"1"})

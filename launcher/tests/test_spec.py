@@ -10,8 +10,10 @@ class SpecTest(unittest.TestCase):
         self.assertEqual(spec.fault_spec("0", "0.0", "0", "0", "0", ""), "")
 
     def test_the_simple_flags_in_order_then_fault(self):
-        self.assertEqual(spec.fault_spec("100", "5", "0.1", "0.05", "0.02", "drop=agent:1"),
-                         "delay=100ms,jitter=uniform:5ms,loss=0.1,dup=0.05,reorder=0.02,drop=agent:1")
+        self.assertEqual(
+            spec.fault_spec("100", "5", "0.1", "0.05", "0.02", "drop=agent:1"),
+            "delay=100ms,jitter=uniform:5ms,loss=0.1,dup=0.05,reorder=0.02,drop=agent:1",
+        )
         self.assertEqual(spec.fault_spec(loss="0.10"), "loss=0.10")
         self.assertEqual(spec.fault_spec(delay_ms="0", reorder="0.3"), "reorder=0.3")
         self.assertEqual(spec.fault_spec(fault="loss=0.2"), "loss=0.2")
