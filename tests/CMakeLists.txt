@@ -78,6 +78,18 @@ add_test(NAME netns_integration
                  --out ${CMAKE_BINARY_DIR}/netns_integration --timeout 60 --rate 1)
 set_tests_properties(netns_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
+# An interrupted run leaves nothing behind: SIGINT once the 4 agents run, then the launcher must
+# exit 130 with none of its processes and (with --netns, as root; skipped otherwise) none of its
+# network namespaces left.
+add_test(NAME interrupt_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/interrupt_run.sh
+                 ${CMAKE_BINARY_DIR}/interrupt_integration)
+add_test(NAME interrupt_netns_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/interrupt_run.sh
+                 ${CMAKE_BINARY_DIR}/interrupt_netns_integration --netns)
+set_tests_properties(interrupt_integration interrupt_netns_integration PROPERTIES
+                     TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
 # The run log of a real run: a 3-agent swap (tests/integration/run_log_swap.yaml), whose
 # run.jsonl run_log_check reads with readRunLog and checks against report.json
 # (docs/run-log.md).
