@@ -49,7 +49,13 @@ def register(sub):
         allow_abbrev=False,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    s = p.add_argument_group("the scenario")
+    _scenario_flags(p.add_argument_group("the scenario"))
+    _rate_flags(p.add_argument_group("rate and domain"))
+    _fault_flags(p.add_argument_group("deconfliction and faults (docs/faults.md)"))
+    p.set_defaults(func=main)
+
+
+def _scenario_flags(s):
     for flag, default, what in (
         ("--agents", "", "N agents in a formation"),
         ("--formation", "circle", "circle|square|sphere"),
@@ -67,7 +73,9 @@ def register(sub):
         ("--out", "", "DIR of the run's files"),
     ):
         s.add_argument(flag, default=default, metavar=flag[2:].upper(), help=what)
-    r = p.add_argument_group("rate and domain")
+
+
+def _rate_flags(r):
     r.add_argument("--rate", default="", help="simulation seconds per wall second, in (0, 100]")
     r.add_argument("--cores", default="", help="the cores the rate rule counts (default: nproc)")
     r.add_argument("--print-rate", action="store_true", help="print the rate and why, and exit")
@@ -76,7 +84,9 @@ def register(sub):
         action="store_true",
         help="print the DDS domain this run would get, and exit",
     )
-    f = p.add_argument_group("deconfliction and faults (docs/faults.md)")
+
+
+def _fault_flags(f):
     f.add_argument("--mode", default="mader", help="mader|robust")
     for flag, default in (
         ("--delta-dc-ms", ""),
@@ -126,7 +136,6 @@ def register(sub):
     )
     f.add_argument("--dump-failures", default="", metavar="DIR")
     f.add_argument("--dump-cap", default="", metavar="N")
-    p.set_defaults(func=main)
 
 
 def main(args):
@@ -348,75 +357,53 @@ class Run:
         return os.path.join(self.a.out, name)
 
     def launch(self):
-        a = self.a
-        hub = None
-        if a.netns:
-            hub = self.setup_netns()
+        hub = self.setup_netns() if self.a.netns else None
+        obstacles = [paths.program("mader-obstacles"), "--scenario", self.scenario]
         self.procs.start(
-            exec_in(hub)
-            + [
-                paths.program("mader-obstacles"),
-                "--scenario",
-                self.scenario,
-                *self.common(),
-                *self.sec,
-            ],
-            stderr=self.out("obstacles.err"),
+            exec_in(hub) + obstacles + self.common() + self.sec, stderr=self.out("obstacles.err")
         )
-        mon = [
-            paths.program("mader-monitor"),
-            "--scenario",
-            self.scenario,
-            "--out",
-            a.out,
-            *self.common(),
-            *self.sec,
-        ]
-        if a.timeout:
-            mon += ["--timeout", a.timeout]
-        # The monitor knows when agents are dead: collisions involving a dead agent are counted
-        # apart in report.json (safety.dead_agent_events).
-        for e in a.kill:
-            mon += ["--kill", e]
-        for e in a.restart:
-            mon += ["--restart", e]
-        self.monitor = self.procs.start(exec_in(hub) + mon, stderr=self.out("monitor.err"))
+        self.monitor = self.procs.start(
+            exec_in(hub) + self.monitor_args(), stderr=self.out("monitor.err")
+        )
         for ident in self.ids:
             self.start_agent(ident)
-        if a.hostile:
-            h = [
-                paths.program("mader-hostile"),
-                *self.common(),
-                "--kinds",
-                a.hostile,
-                "--seed",
-                self.fault_seed,
-            ]
-            if a.hostile_auth:
-                h += self.sec
+        if self.a.hostile:
             self.procs.start(
-                exec_in(hub) + h, stdout=self.out("hostile.out"), stderr=self.out("hostile.err")
+                exec_in(hub) + self.hostile_args(),
+                stdout=self.out("hostile.out"),
+                stderr=self.out("hostile.err"),
             )
         print(self.header(), flush=True)
-        schedule.run(
-            self.events,
-            self.epoch,
-            self.rate,
-            lambda t: procs.wait_until(self.monitor, t),
-            self.do_event,
-        )
+        wait = lambda t: procs.wait_until(self.monitor, t)  # noqa: E731
+        schedule.run(self.events, self.epoch, self.rate, wait, self.do_event)
         rc = _exit_code(self.monitor.wait())
         if rc == 2:
-            print(
-                "mader run: the monitor refused its arguments: "
-                + _tail(self.out('monitor.err'), 2),
-                file=sys.stderr,
-            )
+            refused = _tail(self.out("monitor.err"), 2)
+            print(f"mader run: the monitor refused its arguments: {refused}", file=sys.stderr)
         self.cleanup()
         self.replay_page()
         self.starved_warning()
         self.plots()
         return rc
+
+    def monitor_args(self):
+        a = self.a
+        args = [paths.program("mader-monitor"), "--scenario", self.scenario, "--out", a.out]
+        args += self.common() + self.sec
+        if a.timeout:
+            args += ["--timeout", a.timeout]
+        # The monitor knows when agents are dead: collisions involving a dead agent are counted
+        # apart in report.json (safety.dead_agent_events).
+        for e in a.kill:
+            args += ["--kill", e]
+        for e in a.restart:
+            args += ["--restart", e]
+        return args
+
+    def hostile_args(self):
+        args = [paths.program("mader-hostile"), *self.common(), "--kinds", self.a.hostile]
+        args += ["--seed", self.fault_seed]
+        return args + (self.sec if self.a.hostile_auth else [])
 
     def header(self):
         a = self.a
@@ -431,54 +418,20 @@ class Run:
     def agent_args(self, ident):
         a = self.a
         _, start, goal, he, vmax, amax, ws = self.lines[ident].split()[:7]
-        args = [
-            paths.program("mader-agent"),
-            "--id",
-            ident,
-            "--start",
-            start,
-            "--goal",
-            goal,
-            "--half-extent",
-            he,
-            "--v-max",
-            vmax,
-            "--a-max",
-            amax,
-            "--workspace",
-            ws,
-            *self.common(),
-            "--mode",
-            a.mode,
-            "--delta-dc-ms",
-            self.delta_dc,
-            "--fault-seed",
-            self.fault_seed,
-            "--republish-ms",
-            a.republish_ms,
-            "--peers",
-            ",".join(self.ids),
-            *self.sec,
-            "--vehicle-file",
-            self.out(f"vehicle{ident}.json"),
-        ]
-        if a.config:
-            args += ["--config", a.config]
-        if a.no_ack:
-            args.append("--no-ack")
-        for flag, value in (("--dump-failures", a.dump_failures), ("--dump-cap", a.dump_cap)):
-            if value:
-                args += [flag, value]
+        args = [paths.program("mader-agent"), "--id", ident, "--start", start, "--goal", goal]
+        args += _pairs(("--half-extent", he), ("--v-max", vmax), ("--a-max", amax))
+        args += ["--workspace", ws, *self.common(), "--mode", a.mode]
+        args += _pairs(("--delta-dc-ms", self.delta_dc), ("--fault-seed", self.fault_seed))
+        args += _pairs(("--republish-ms", a.republish_ms), ("--peers", ",".join(self.ids)))
+        args += self.sec + ["--vehicle-file", self.out(f"vehicle{ident}.json")]
+        args += _pairs(("--config", a.config))
+        args += ["--no-ack"] if a.no_ack else []
+        args += _pairs(("--dump-failures", a.dump_failures), ("--dump-cap", a.dump_cap))
         # In namespaces the kernel path applies the inter-agent faults; otherwise the shim does.
-        if not a.netns and self.spec:
-            args += ["--fault", self.spec]
-        if a.fault_out:
-            args += ["--fault-out", a.fault_out]
-        if a.fault_obstacles:
-            args += ["--fault-obstacles", a.fault_obstacles]
-        if not a.netns:
-            for p in a.partition:
-                args += ["--partition", p]
+        args += _pairs(("--fault", "" if a.netns else self.spec))
+        args += _pairs(("--fault-out", a.fault_out), ("--fault-obstacles", a.fault_obstacles))
+        for p in [] if a.netns else a.partition:
+            args += ["--partition", p]
         for o in a.clock_offset_ms:
             oid, ms = o.split("=", 1)
             if oid == ident:
@@ -522,29 +475,11 @@ class Run:
             for ident in self.ids:
                 if int(ident) > 250:
                     raise RunExit(2, "--netns addresses agents 0..250 only")
-                name = f"{tag}-a{ident}"
+                name = self.in_ns[ident] = f"{tag}-a{ident}"
                 self.ns.make(name, f"a{ident}", agent_address(ident))
-                self.in_ns[ident] = name
                 self.ns.queue_agent_input(name)
-                nq = [
-                    paths.program("mader-netq"),
-                    "--queue",
-                    "0",
-                    "--id",
-                    ident,
-                    "--seed",
-                    self.fault_seed,
-                    "--epoch",
-                    self.epoch,
-                    "--rate",
-                    self.rate,
-                ]
-                if self.spec:
-                    nq += ["--fault", self.spec]
-                for p in self.a.partition:
-                    nq += ["--partition", p]
                 self.procs.start(
-                    exec_in(name) + nq,
+                    exec_in(name) + self.netq_args(ident),
                     stdout=self.out(f"netq{ident}.out"),
                     stderr=self.out(f"netq{ident}.err"),
                 )
@@ -553,6 +488,15 @@ class Run:
         for ident in self.ids:
             self.wait_netq_ready(ident)
         return f"{tag}-hub"
+
+    def netq_args(self, ident):
+        """mader-netq of agent `ident`: the packets from the other agents (delay, loss, cuts)."""
+        args = [paths.program("mader-netq"), "--queue", "0", "--id", ident]
+        args += _pairs(("--seed", self.fault_seed), ("--epoch", self.epoch), ("--rate", self.rate))
+        args += _pairs(("--fault", self.spec))
+        for p in self.a.partition:
+            args += ["--partition", p]
+        return args
 
     def wait_netq_ready(self, ident):
         path = self.out(f"netq{ident}.out")
@@ -643,6 +587,11 @@ class Run:
                 os.remove(path)
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _pairs(*pairs):
+    """[flag, value, ...] for the pairs whose value is not empty."""
+    return [x for flag, value in pairs if value for x in (flag, value)]
 
 
 def nproc():
