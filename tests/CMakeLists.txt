@@ -8,7 +8,7 @@ foreach(src ${MADER_TEST_SOURCES})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
-# dds_test makes credentials with launch-scripts/security.sh.
+# dds_test makes credentials with `launcher/mader credentials`.
 target_compile_definitions(dds_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The installed package: `cmake --install` into a scratch prefix, then tests/consumer (a project
@@ -78,6 +78,18 @@ add_test(NAME netns_integration
                  --out ${CMAKE_BINARY_DIR}/netns_integration --timeout 60 --rate 1)
 set_tests_properties(netns_integration PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 
+# An interrupted run leaves nothing behind: SIGINT once the 4 agents run, then the launcher must
+# exit 130 with none of its processes and (with --netns, as root; skipped otherwise) none of its
+# network namespaces left.
+add_test(NAME interrupt_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/interrupt_run.sh
+                 ${CMAKE_BINARY_DIR}/interrupt_integration)
+add_test(NAME interrupt_netns_integration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/interrupt_run.sh
+                 ${CMAKE_BINARY_DIR}/interrupt_netns_integration --netns)
+set_tests_properties(interrupt_integration interrupt_netns_integration PROPERTIES
+                     TIMEOUT 120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
 # The run log of a real run: a 3-agent swap (tests/integration/run_log_swap.yaml), whose
 # run.jsonl run_log_check reads with readRunLog and checks against report.json
 # (docs/run-log.md).
@@ -130,13 +142,6 @@ foreach(world ${MADER_PAPER_WORLDS})
   set_tests_properties(check_${name} PROPERTIES TIMEOUT 60)
 endforeach()
 
-# swap.sh --scenario FILE --seed S: the run's copy of the scenario (launch-scripts/seed-scenario.sh)
-# has the seed, the original's agents and the seed's own obstacles (mader-scenario --obstacles).
-add_test(NAME scenario_seed
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scenario_seed.sh
-                 $<TARGET_FILE:mader-scenario> ${CMAKE_BINARY_DIR}/scenario_seed)
-set_tests_properties(scenario_seed PROPERTIES TIMEOUT 60)
-
 # mader-monitor refuses a kill and restart schedule that cannot be (exit 2, nothing written).
 add_test(NAME monitor_schedule
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/monitor_schedule.sh
@@ -177,9 +182,12 @@ set_tests_properties(plots_integration PROPERTIES TIMEOUT 300)
 # The committed converged reference and failure dumps are read from the source tree.
 target_compile_definitions(bench_reference_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The launcher's unit tests (launcher/tests: the rate rule, the fault schedule, sweep files,
-# resume, aggregation), with the Python of the machine's Debian packages.
+# The launcher's unit tests (launcher/tests: the rate rule, the fault schedule, the fault spec,
+# the argument errors, the domain lock, the processes' cleanup, the run's copy of a scenario with
+# its seed (read back with this build's mader-scenario), sweep files, resume, aggregation), with
+# the Python of the machine's Debian packages.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME launcher_unit
          COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${PROJECT_SOURCE_DIR}/launcher/tests
                  -t ${PROJECT_SOURCE_DIR}/launcher -v)
+set_tests_properties(launcher_unit PROPERTIES ENVIRONMENT "MADER_BUILD_DIR=${CMAKE_BINARY_DIR}")

@@ -8,6 +8,7 @@ import fcntl
 import json
 import os
 import subprocess
+import sys
 
 from . import paths, report
 from .results import Value, get, mean, num, v_num, v_runs, raw
@@ -36,7 +37,7 @@ def parse_flags(flags):
 
 
 def credentials(protection, log):
-    """The credentials folder of a protection kind (made once by launch-scripts/security.sh):
+    """The credentials folder of a protection kind (made once by `mader credentials`):
     ENCRYPT's is swap.sh's ($MADER_SECURITY_DIR, default build/security), SIGN's its own."""
     if protection == "encrypt":
         d, env, agents = os.environ.get("MADER_SECURITY_DIR",
@@ -44,7 +45,7 @@ def credentials(protection, log):
     else:
         d, agents = os.path.join(paths.BUILD, "security-sign"), "2"
         env = dict(os.environ, MADER_DATA_PROTECTION="SIGN")
-    subprocess.run(["bash", os.path.join(paths.ROOT, "launch-scripts", "security.sh"), d,
+    subprocess.run([sys.executable, os.path.join(paths.ROOT, "launcher", "mader"), "credentials", d,
                     "--agents", agents], check=True, stdout=log, stderr=subprocess.STDOUT, env=env)
     want = "ENCRYPT" if protection == "encrypt" else "SIGN"
     with open(os.path.join(d, "governance.xml"), encoding="utf-8") as f:

@@ -340,12 +340,12 @@ def command_line(args, path):
 
 
 def _plots(sweep, out, say):
-    """The sweep's figures: launch-scripts/plots.sh FLAGS OUT (docs/plots.md), when OUT has
+    """The sweep's figures: `mader plots FLAGS OUT` (docs/plots.md), when OUT has
     files that match the file's pattern (runs of the cells the figures are of)."""
     import glob
     if not glob.glob(os.path.join(out, sweep.plots["when"])):
         return
-    rc = subprocess.run(["bash", os.path.join(paths.ROOT, "launch-scripts", "plots.sh"),
+    rc = subprocess.run([sys.executable, os.path.join(paths.ROOT, "launcher", "mader"), "plots",
                          *sweep.plots["flags"], out], stdout=sys.stderr).returncode
     if rc:
-        say(f"mader sweep: the figures failed (plots.sh exit {rc})")
+        say(f"mader sweep: the figures failed (mader plots exit {rc})")

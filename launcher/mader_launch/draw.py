@@ -1,12 +1,12 @@
 #!/usr/bin/python3
 """Draws the figures of a run or a sweep (docs/plots.md) from the JSON that mader-plots writes.
 
-Every number comes from that JSON (the C++ side); this script only draws. Run it with Debian's
-/usr/bin/python3 and python3-matplotlib (launch-scripts/deps.sh installs it).
+Every number comes from that JSON (the C++ side); this file only draws. `mader plots` runs it
+with Debian's /usr/bin/python3 and python3-matplotlib (launch-scripts/deps.sh installs it):
 
-  plots.py run SERIES_JSON OUTDIR      -> topview.png, separation.png, speed.png, compute.png
-  plots.py faults FAULTS_JSON OUTDIR   -> faults_delay.png
-  plots.py corridor CORRIDOR_JSON OUTDIR -> corridor_speed_<cell>.png, one per cell
+  draw.py run SERIES_JSON OUTDIR      -> topview.png, separation.png, speed.png, compute.png
+  draw.py faults FAULTS_JSON OUTDIR   -> faults_delay.png
+  draw.py corridor CORRIDOR_JSON OUTDIR -> corridor_speed_<cell>.png, one per cell
 """
 import json
 import math
@@ -36,33 +36,67 @@ def save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    print(f"plots.py: {path}")
+    print(f"draw.py: {path}")
 
 
 def shade_events(ax, events):
     for k, e in enumerate(events):
         if e.get("start") is None or e.get("end") is None:
             continue
-        ax.axvspan(e["start"], max(e["end"], e["start"]), color="red", alpha=0.15, lw=0,
-                   label="collision event" if k == 0 else None)
+        ax.axvspan(
+            e["start"],
+            max(e["end"], e["start"]),
+            color="red",
+            alpha=0.15,
+            lw=0,
+            label="collision event" if k == 0 else None,
+        )
+
+
+def finish(fig, ax, path, xlabel, ylabel, title, **legend):
+    """The axes' labels, title, grid and legend; the figure saved to path."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(**legend)
+    save(fig, path)
+
+
+def run_context(series):
+    """(t, agents, their colours, the run's name, its collision events) of a run's series."""
+    agents = series["agents"]
+    return (
+        nums(series["t"]),
+        agents,
+        agent_colors(len(agents)),
+        series.get("run", {}).get("name", ""),
+        series.get("events", []),
+    )
 
 
 def draw_run(series, outdir):
-    t = nums(series["t"])
-    agents = series["agents"]
-    colors = agent_colors(len(agents))
-    name = series.get("run", {}).get("name", "")
-    events = series.get("events", [])
+    for draw in (draw_topview, draw_separation, draw_speed, draw_compute):
+        draw(series, outdir)
 
-    # Top view: flown paths, the dynamic obstacles' true paths, static boxes.
+
+def draw_topview(series, outdir):
+    """Top view: flown paths, the dynamic obstacles' true paths, static boxes."""
+    t, agents, colors, name, events = run_context(series)
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
     for o in series["static_obstacles"]:
         (x,), (y,) = o["p"][0], o["p"][1]
         hx, hy = o["half_extent"][0], o["half_extent"][1]
         ax.add_patch(Rectangle((x - hx, y - hy), 2 * hx, 2 * hy, color="0.55", alpha=0.6, lw=0))
     for k, o in enumerate(series["dynamic_obstacles"]):
-        ax.plot(nums(o["p"][0]), nums(o["p"][1]), color="tab:red", lw=0.8, alpha=0.6,
-                label="dynamic obstacles (true path)" if k == 0 else None)
+        ax.plot(
+            nums(o["p"][0]),
+            nums(o["p"][1]),
+            color="tab:red",
+            lw=0.8,
+            alpha=0.6,
+            label="dynamic obstacles (true path)" if k == 0 else None,
+        )
     for i, a in enumerate(agents):
         x, y = nums(a["p"][0]), nums(a["p"][1])
         label = f"agent {a['id']}" if i < LEGEND_MAX else None
@@ -70,25 +104,35 @@ def draw_run(series, outdir):
         ax.plot(a["start"][0], a["start"][1], "o", color=colors[i], ms=5)
         ax.plot(a["goal"][0], a["goal"][1], "x", color=colors[i], ms=7)
         hx, hy = a["half_extent"][0], a["half_extent"][1]
-        ax.add_patch(Rectangle((x[-1] - hx, y[-1] - hy), 2 * hx, 2 * hy, fill=False,
-                               ec=colors[i], lw=0.8))
+        ax.add_patch(
+            Rectangle((x[-1] - hx, y[-1] - hy), 2 * hx, 2 * hy, fill=False, ec=colors[i], lw=0.8)
+        )
     if series["static_obstacles"]:
         ax.plot([], [], "s", color="0.55", alpha=0.6, label="static boxes")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(f"{name}: flown paths, top view (o start, x goal, box at the end)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    save(fig, os.path.join(outdir, "topview.png"))
+    finish(
+        fig,
+        ax,
+        os.path.join(outdir, "topview.png"),
+        "x (m)",
+        "y (m)",
+        f"{name}: flown paths, top view (o start, x goal, box at the end)",
+        fontsize=7,
+        loc="best",
+    )
 
-    # Minimum separation over time, with the collision line.
+
+def draw_separation(series, outdir):
+    """Minimum separation over time, with the collision line."""
+    t, agents, colors, name, events = run_context(series)
     sep = series["separation"]
     fig, ax = plt.subplots(figsize=(9, 4.5))
     shown = []
-    for key, label, color in (("agent_agent", "agent-agent", "tab:blue"),
-                              ("agent_dynamic", "agent-dynamic obstacle", "tab:red"),
-                              ("agent_static", "agent-static obstacle", "0.4")):
+    for key, label, color in (
+        ("agent_agent", "agent-agent", "tab:blue"),
+        ("agent_dynamic", "agent-dynamic obstacle", "tab:red"),
+        ("agent_static", "agent-static obstacle", "0.4"),
+    ):
         v = nums(sep[key])
         if all(math.isnan(x) for x in v):
             continue
@@ -98,15 +142,22 @@ def draw_run(series, outdir):
     shade_events(ax, events)
     top = min(max(shown + [2.0]) * 1.05, 6.0)
     ax.set_ylim(0, top)
-    ax.set_xlabel("simulation time (s)")
-    ax.set_ylabel("min box ratio max_k |Δ_k| / (h_a,k + h_b,k)")
     events_n = series.get("collision_events", 0)
-    ax.set_title(f"{name}: minimum separation ({events_n} collision events; clipped at {top:.1f})")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
-    save(fig, os.path.join(outdir, "separation.png"))
+    finish(
+        fig,
+        ax,
+        os.path.join(outdir, "separation.png"),
+        "simulation time (s)",
+        "min box ratio max_k |Δ_k| / (h_a,k + h_b,k)",
+        f"{name}: minimum separation ({events_n} collision events; clipped at {top:.1f})",
+        fontsize=8,
+        loc="upper right",
+    )
 
-    # Speed against v_max: the norm, and each axis against its own limit.
+
+def draw_speed(series, outdir):
+    """Speed against v_max: the norm, and each axis against its own limit."""
+    t, agents, colors, name, events = run_context(series)
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for i, a in enumerate(agents):
         vx, vy, vz = (nums(c) for c in a["v"])
@@ -117,8 +168,13 @@ def draw_run(series, outdir):
             axes[k + 1].plot(t, [abs(x) for x in comp], color=colors[i], lw=1)
     vmaxes = sorted({tuple(a["v_max"]) for a in agents})
     for n, vm in enumerate(vmaxes):
-        axes[0].axhline(math.sqrt(sum(x * x for x in vm)), color="k", ls=":", lw=1,
-                        label="|v_max| (all axes at their limit)" if n == 0 else None)
+        axes[0].axhline(
+            math.sqrt(sum(x * x for x in vm)),
+            color="k",
+            ls=":",
+            lw=1,
+            label="|v_max| (all axes at their limit)" if n == 0 else None,
+        )
         for k in range(3):
             axes[k + 1].axhline(vm[k], color="k", ls="--", lw=1, label="v_max" if n == 0 else None)
     for k, lab in enumerate(("‖v‖ (m/s)", "|v_x| (m/s)", "|v_y| (m/s)", "|v_z| (m/s)")):
@@ -130,7 +186,10 @@ def draw_run(series, outdir):
     axes[-1].set_xlabel("simulation time (s)")
     save(fig, os.path.join(outdir, "speed.png"))
 
-    # Compute per iteration, with the budget.
+
+def draw_compute(series, outdir):
+    """Compute per iteration, with the budget."""
+    t, agents, colors, name, events = run_context(series)
     fig, ax = plt.subplots(figsize=(9, 4.5))
     ids = [a["id"] for a in agents]
     for c in series["compute"]:
@@ -146,12 +205,17 @@ def draw_run(series, outdir):
         for k, b in enumerate(sorted(set(budgets))):
             ax.axhline(b, color="k", ls="--", lw=1, label="budget δt / rate" if k == 0 else None)
     ax.plot([], [], "x", color="k", label="not committed")
-    ax.set_xlabel("simulation time (s)")
-    ax.set_ylabel("total_ms (wall ms per iteration)")
-    ax.set_title(f"{name}: compute per iteration")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper right", ncol=2)
-    save(fig, os.path.join(outdir, "compute.png"))
+    finish(
+        fig,
+        ax,
+        os.path.join(outdir, "compute.png"),
+        "simulation time (s)",
+        "total_ms (wall ms per iteration)",
+        f"{name}: compute per iteration",
+        fontsize=7,
+        loc="upper right",
+        ncol=2,
+    )
 
 
 def draw_faults(data, outdir):
@@ -164,18 +228,29 @@ def draw_faults(data, outdir):
             continue
         x = [c["delay_ms"] for c in cells]
         y = [c["collision_free_percent"] for c in cells]
-        ax.plot(x, y, style, color=color, mfc="none" if mode == "mader" else color,
-                ms=11 if mode == "mader" else 6,
-                label=f"{mode} mode")
+        ax.plot(
+            x,
+            y,
+            style,
+            color=color,
+            mfc="none" if mode == "mader" else color,
+            ms=11 if mode == "mader" else 6,
+            label=f"{mode} mode",
+        )
         for c in cells:
-            ax.annotate(f"{c['collision_free_runs']}/{c['runs']}",
-                        (c["delay_ms"], c["collision_free_percent"]), textcoords="offset points",
-                        xytext=offset, fontsize=7, color=color)
+            ax.annotate(
+                f"{c['collision_free_runs']}/{c['runs']}",
+                (c["delay_ms"], c["collision_free_percent"]),
+                textcoords="offset points",
+                xytext=offset,
+                fontsize=7,
+                color=color,
+            )
     ax.set_xlim(min(delays) - 25, max(delays) + 25)
     ax.set_ylim(-5, 108)
     ax.set_xlabel("delay on the messages between agents (ms)")
     ax.set_ylabel("collision-free runs (%)")
-    ax.set_title("Collision-free runs against delay (faults.sh: 10 agents, circle of 10 m)")
+    ax.set_title("Collision-free runs against delay (faults sweep: 10 agents, circle of 10 m)")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left")
     save(fig, os.path.join(outdir, "faults_delay.png"))
@@ -195,8 +270,10 @@ def draw_corridor(data, outdir):
             ax.set_ylabel("v_x (m/s)")
             ax.grid(alpha=0.3)
         axes[0].legend(fontsize=7, loc="lower right")
-        fig.suptitle(f"{cell['label']}: speed profile along the corridor "
-                     f"({cell['obstacles']} obstacles, {cell['basis']})")
+        fig.suptitle(
+            f"{cell['label']}: speed profile along the corridor "
+            f"({cell['obstacles']} obstacles, {cell['basis']})"
+        )
         save(fig, os.path.join(outdir, f"corridor_speed_{cell['label']}.png"))
 
 
@@ -209,16 +286,16 @@ def main(argv):
         with open(src, encoding="utf-8") as f:
             data = json.load(f)
     except (OSError, ValueError) as e:
-        print(f"plots.py: {src}: {e}", file=sys.stderr)
+        print(f"draw.py: {src}: {e}", file=sys.stderr)
         return 1
     if "error" in data:
-        print(f"plots.py: {src}: {data['error']}", file=sys.stderr)
+        print(f"draw.py: {src}: {data['error']}", file=sys.stderr)
         return 1
     os.makedirs(outdir, exist_ok=True)
     try:
         {"run": draw_run, "faults": draw_faults, "corridor": draw_corridor}[kind](data, outdir)
     except (KeyError, TypeError, ValueError, IndexError) as e:
-        print(f"plots.py: {src}: not a {kind} series ({type(e).__name__}: {e})", file=sys.stderr)
+        print(f"draw.py: {src}: not a {kind} series ({type(e).__name__}: {e})", file=sys.stderr)
         return 1
     return 0
 
