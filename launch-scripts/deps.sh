@@ -13,7 +13,7 @@ MADER_PACKAGES=(
   openssl  # the credentials of secure runs (mader credentials, docs/security.md)
   chromium  # the replay page's browser test (tests/integration/replay_browser.sh)
   python3 python3-yaml python3-matplotlib  # the launcher (docs/launcher.md) and its figures
-  nodejs  # run.mcap's read-back test (tests/mcap)
+  nodejs universal-ctags  # run.mcap's read-back test (tests/mcap); function lengths (tests/style)
 )
 
 missing=()
@@ -22,8 +22,7 @@ for p in "${MADER_PACKAGES[@]}"; do
     missing+=("$p")
   fi
 done
-# npm (the MCAP reader of the plots test, tests/mcap): Debian's package, unless a nodejs that
-# brings its own npm is there.
+# npm (tests/mcap's MCAP reader): Debian's, unless a nodejs that brings its own npm is there.
 command -v npm >/dev/null 2>&1 || missing+=(npm)
 
 if ((${#missing[@]} > 0)); then
