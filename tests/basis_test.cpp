@@ -10,15 +10,11 @@
 #include <vector>
 
 #include "mader/bspline.hpp"
+#include "spline_util.hpp"
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::makeRng;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 constexpr int kDenseSamples = 2001;
 
@@ -89,7 +85,7 @@ TEST(Basis, IntervalMatrixMatchesCoxDeBoorOnRandomKnots) {
       k[i] = t;
       if (uniform(rng, 0.0, 1.0) < 0.7) t += uniform(rng, 0.2, 2.0);  // else a repeated knot
     }
-    test::ReferenceSpline ref;
+    ReferenceSpline ref;
     ref.degree = degree;
     ref.knots = k;
     for (int span = degree; span + degree + 1 < num_knots; ++span) {
@@ -116,6 +112,9 @@ TEST(Basis, IntervalMatrixMatchesCoxDeBoorOnRandomKnots) {
 
 class ClampedMatrices : public ::testing::TestWithParam<int> {};
 
+// The interval-matrix tests' splines: t_in in [-5, 5], dt in [0.1, 2], q in [-q_range, q_range].
+SplineRanges intervalRanges(double q_range) { return {5.0, 0.1, 2.0, q_range}; }
+
 TEST_P(ClampedMatrices, PositionMatricesArePartitionsOfUnity) {
   const int num_pol = GetParam();
   for (int j = 0; j < num_pol; ++j) {
@@ -130,25 +129,18 @@ TEST_P(ClampedMatrices, PositionMatricesArePartitionsOfUnity) {
 // every interval (the first two and the last two differ from the uniform matrix).
 TEST_P(ClampedMatrices, PositionMatrixAgreesWithDirectEvaluation) {
   const int num_pol = GetParam();
-  auto rng = makeRng(100 + num_pol);
-  const int count = testCount(5);
-  for (int it = 0; it < count; ++it) {
-    const double t_in = uniform(rng, -5.0, 5.0), dt = uniform(rng, 0.1, 2.0);
-    std::vector<Vec3> q(num_pol + 3);
-    for (Vec3& p : q) p = randomVec3(rng, -10.0, 10.0);
-    const ClampedBSpline s(t_in, dt, q);
-    const test::ReferenceSpline ref = test::referenceClamped(t_in, dt, q);
+  for (const RandomSpline& r : randomSplines(100 + num_pol, num_pol, 5, intervalRanges(10.0))) {
     for (int j = 0; j < num_pol; ++j) {
       Mat34 Q;
-      for (int m = 0; m < 4; ++m) Q.col(m) = q[j + m];
+      for (int m = 0; m < 4; ++m) Q.col(m) = r.q[j + m];
       const Mat4& A = clampedPositionMatrix(num_pol, j);
       for (int k = 0; k <= 200; ++k) {
         const double u = k / 200.0;
-        const double t = t_in + (j + u) * dt;
+        const double t = r.t_in + (j + u) * r.dt;
         const Vec3 p = Q * A * powers3(u);
-        EXPECT_LT((p - ref.eval(t)).cwiseAbs().maxCoeff(), 1e-10)
+        EXPECT_LT((p - r.ref.eval(t)).cwiseAbs().maxCoeff(), 1e-10)
             << "num_pol " << num_pol << " j " << j << " u " << u;
-        EXPECT_LT((p - s.evalDeBoor(t)).cwiseAbs().maxCoeff(), 1e-10)
+        EXPECT_LT((p - r.s.evalDeBoor(t)).cwiseAbs().maxCoeff(), 1e-10)
             << "num_pol " << num_pol << " j " << j << " u " << u;
       }
     }
@@ -159,30 +151,23 @@ TEST_P(ClampedMatrices, PositionMatrixAgreesWithDirectEvaluation) {
 // evalDeBoor(t, 1), with v_k = 3 (q_{k+1} - q_k) / (t_{k+4} - t_{k+1}) from the definition.
 TEST_P(ClampedMatrices, VelocityMatrixAgreesWithDerivative) {
   const int num_pol = GetParam();
-  auto rng = makeRng(200 + num_pol);
-  const int count = testCount(5);
-  for (int it = 0; it < count; ++it) {
-    const double t_in = uniform(rng, -5.0, 5.0), dt = uniform(rng, 0.1, 2.0);
-    std::vector<Vec3> q(num_pol + 3);
-    for (Vec3& p : q) p = randomVec3(rng, -10.0, 10.0);
-    const ClampedBSpline s(t_in, dt, q);
-    const test::ReferenceSpline ref = test::referenceClamped(t_in, dt, q);
-    const std::vector<double> K = test::clampedKnots(t_in, dt, num_pol);
-    std::vector<Vec3> v(q.size() - 1);
-    for (size_t k = 0; k + 1 < q.size(); ++k)
-      v[k] = 3.0 * (q[k + 1] - q[k]) / (K[k + 4] - K[k + 1]);
+  for (const RandomSpline& r : randomSplines(200 + num_pol, num_pol, 5, intervalRanges(10.0))) {
+    const std::vector<double> K = clampedKnots(r.t_in, r.dt, num_pol);
+    std::vector<Vec3> v(r.q.size() - 1);
+    for (size_t k = 0; k + 1 < r.q.size(); ++k)
+      v[k] = 3.0 * (r.q[k + 1] - r.q[k]) / (K[k + 4] - K[k + 1]);
     for (int j = 0; j < num_pol; ++j) {
       Mat33 V;
       for (int m = 0; m < 3; ++m) V.col(m) = v[j + m];
       const Mat3& A = clampedVelocityMatrix(num_pol, j);
       for (int k = 0; k <= 200; ++k) {
         const double u = k / 200.0;
-        const double t = t_in + (j + u) * dt;
+        const double t = r.t_in + (j + u) * r.dt;
         const Vec3 vel = V * A * powers2(u);
-        const double tol = 1e-10 * (1.0 + 1.0 / dt);
-        EXPECT_LT((vel - ref.eval(t, 1)).cwiseAbs().maxCoeff(), tol)
+        const double tol = 1e-10 * (1.0 + 1.0 / r.dt);
+        EXPECT_LT((vel - r.ref.eval(t, 1)).cwiseAbs().maxCoeff(), tol)
             << "num_pol " << num_pol << " j " << j << " u " << u;
-        EXPECT_LT((vel - s.evalDeBoor(t, 1)).cwiseAbs().maxCoeff(), tol)
+        EXPECT_LT((vel - r.s.evalDeBoor(t, 1)).cwiseAbs().maxCoeff(), tol)
             << "num_pol " << num_pol << " j " << j << " u " << u;
       }
     }
@@ -222,17 +207,10 @@ TEST_P(ClampedMatrices, InteriorMatricesAreTheUniformOnes) {
 // Bernstein points: barycentric coordinates (4x4 solve) of densely sampled points >= 0.
 TEST_P(ClampedMatrices, IntervalCurveIsInsideMinvoAndBernsteinTetrahedra) {
   const int num_pol = GetParam();
-  auto rng = makeRng(300 + num_pol);
-  const int count = testCount(5);
-  for (int it = 0; it < count; ++it) {
-    const double t_in = uniform(rng, -5.0, 5.0), dt = uniform(rng, 0.1, 2.0);
-    std::vector<Vec3> q(num_pol + 3);
-    for (Vec3& p : q) p = randomVec3(rng, -3.0, 3.0);
-    const ClampedBSpline s(t_in, dt, q);
-    const test::ReferenceSpline ref = test::referenceClamped(t_in, dt, q);
+  for (const RandomSpline& r : randomSplines(300 + num_pol, num_pol, 5, intervalRanges(3.0))) {
     for (Basis b : {Basis::kMinvo, Basis::kBernstein, Basis::kBSpline}) {
       for (int j = 0; j < num_pol; ++j) {
-        const Mat34 P = s.positionControlPoints(j, b);
+        const Mat34 P = r.s.positionControlPoints(j, b);
         Mat4 M;
         M.topRows<3>() = P;
         M.row(3).setOnes();
@@ -242,7 +220,7 @@ TEST_P(ClampedMatrices, IntervalCurveIsInsideMinvoAndBernsteinTetrahedra) {
         for (int k = 0; k <= 400; ++k) {
           const double u = k / 400.0;
           Eigen::Vector4d rhs;
-          rhs << ref.eval(t_in + (j + u) * dt), 1.0;
+          rhs << r.ref.eval(r.t_in + (j + u) * r.dt), 1.0;
           const Eigen::Vector4d lambda = lu.solve(rhs);
           EXPECT_LT((M * lambda - rhs).norm(), 1e-9);
           worst = std::min(worst, lambda.minCoeff());
@@ -305,7 +283,7 @@ TEST(Basis, CubicControlPointsRoundTrip) {
     const Mat34 Ps = cubicControlPoints(C, Basis::kBSpline);
     for (int k = 0; k <= 100; ++k) {
       const double u = k / 100.0, w = 1.0 - u;
-      const Vec3 p = test::cubicAt(C, u);
+      const Vec3 p = cubicAt(C, u);
       // MINVO: the documented matrix (its invariants are tested above).
       EXPECT_LT((Pm * minvoMatrix3() * powers3(u) - p).cwiseAbs().maxCoeff(), 1e-10);
       // Bernstein: de Casteljau.
@@ -349,4 +327,4 @@ TEST(Basis, ConversionsAgreeWithPowerCoefficients) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

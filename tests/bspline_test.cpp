@@ -10,27 +10,11 @@
 #include <vector>
 
 #include "mader/basis.hpp"
+#include "spline_util.hpp"
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::makeRng;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
-
-struct RandomSpline {
-  ClampedBSpline s;
-  test::ReferenceSpline ref;
-};
-
-RandomSpline randomSpline(std::mt19937& rng, int num_pol, double range = 5.0) {
-  const double t_in = uniform(rng, -10.0, 10.0), dt = uniform(rng, 0.1, 1.5);
-  std::vector<Vec3> q(num_pol + 3);
-  for (Vec3& p : q) p = randomVec3(rng, -range, range);
-  return {ClampedBSpline(t_in, dt, q), test::referenceClamped(t_in, dt, q)};
-}
 
 // Scale of the k-th derivative of a spline with control points in [-range, range].
 double derivScale(const ClampedBSpline& s, int k) {
@@ -62,7 +46,7 @@ TEST_P(SplineByNumPol, KnotsFollowTheClampedDefinition) {
   ASSERT_TRUE(r.s.isValid());
   EXPECT_EQ(r.s.numIntervals(), num_pol);
   EXPECT_EQ(r.s.numControlPoints(), num_pol + 3);
-  const std::vector<double> K = test::clampedKnots(r.s.startTime(), r.s.dt(), num_pol);
+  const std::vector<double> K = clampedKnots(r.s.startTime(), r.s.dt(), num_pol);
   ASSERT_EQ(static_cast<int>(K.size()), num_pol + 7);
   for (int i = 0; i < num_pol + 7; ++i) EXPECT_NEAR(r.s.knot(i), K[i], 1e-12) << "knot " << i;
   EXPECT_NEAR(r.s.endTime(), r.s.startTime() + num_pol * r.s.dt(), 1e-12);
@@ -71,10 +55,7 @@ TEST_P(SplineByNumPol, KnotsFollowTheClampedDefinition) {
 // eval (interval matrices) and evalDeBoor against the reference, derivatives 0..3.
 TEST_P(SplineByNumPol, EvalAgreesWithDeBoorAndReference) {
   const int num_pol = GetParam();
-  auto rng = makeRng(20 + num_pol);
-  const int count = testCount(5);
-  for (int it = 0; it < count; ++it) {
-    const RandomSpline r = randomSpline(rng, num_pol);
+  for (const RandomSpline& r : randomSplines(20 + num_pol, num_pol, 5)) {
     for (int deriv = 0; deriv <= 3; ++deriv) {
       const double tol = 1e-11 * derivScale(r.s, deriv);
       for (double t : denseTimes(r.s, 60, deriv < 3)) {
@@ -92,10 +73,7 @@ TEST_P(SplineByNumPol, EvalAgreesWithDeBoorAndReference) {
 // acceleration against the second difference of position.
 TEST_P(SplineByNumPol, DerivativesMatchCentralDifferences) {
   const int num_pol = GetParam();
-  auto rng = makeRng(30 + num_pol);
-  const int count = testCount(5);
-  for (int it = 0; it < count; ++it) {
-    const RandomSpline r = randomSpline(rng, num_pol);
+  for (const RandomSpline& r : randomSplines(30 + num_pol, num_pol, 5)) {
     const double h = 1e-5 * r.s.dt();
     for (double t : denseTimes(r.s, 25, false)) {
       // Stay away from the knots by more than h, so that the differences see one polynomial.
@@ -130,13 +108,10 @@ TEST_P(SplineByNumPol, DerivativesMatchCentralDifferences) {
 // control points of the derivative curves (degree 2 on t_1..t_{n+3}, degree 1 on t_2..t_{n+2}).
 TEST_P(SplineByNumPol, DerivativeControlPointsDefineTheDerivativeCurves) {
   const int num_pol = GetParam();
-  auto rng = makeRng(40 + num_pol);
-  const int count = testCount(5);
-  for (int it = 0; it < count; ++it) {
-    const RandomSpline r = randomSpline(rng, num_pol);
+  for (const RandomSpline& r : randomSplines(40 + num_pol, num_pol, 5)) {
     const std::vector<Vec3>& q = r.s.controlPoints();
     const int n = num_pol + 2;
-    const std::vector<double> K = test::clampedKnots(r.s.startTime(), r.s.dt(), num_pol);
+    const std::vector<double> K = clampedKnots(r.s.startTime(), r.s.dt(), num_pol);
     const std::vector<Vec3> v = r.s.velocityControlPoints();
     const std::vector<Vec3> a = r.s.accelerationControlPoints();
     ASSERT_EQ(static_cast<int>(v.size()), n);
@@ -149,11 +124,11 @@ TEST_P(SplineByNumPol, DerivativeControlPointsDefineTheDerivativeCurves) {
       const Vec3 expect = 2.0 * (v[k + 1] - v[k]) / (K[k + 4] - K[k + 2]);
       EXPECT_LT((a[k] - expect).cwiseAbs().maxCoeff(), 1e-12 * derivScale(r.s, 2)) << k;
     }
-    test::ReferenceSpline vel;
+    ReferenceSpline vel;
     vel.degree = 2;
     vel.knots.assign(K.begin() + 1, K.end() - 1);
     vel.ctrl = v;
-    test::ReferenceSpline acc;
+    ReferenceSpline acc;
     acc.degree = 1;
     acc.knots.assign(K.begin() + 2, K.end() - 2);
     acc.ctrl = a;
@@ -182,10 +157,7 @@ TEST_P(SplineByNumPol, DerivativeControlPointsDefineTheDerivativeCurves) {
 // MINVO and Bernstein velocity points (including the last interval).
 TEST_P(SplineByNumPol, BasisControlPointsReproduceTheIntervals) {
   const int num_pol = GetParam();
-  auto rng = makeRng(50 + num_pol);
-  const int count = testCount(3);
-  for (int it = 0; it < count; ++it) {
-    const RandomSpline r = randomSpline(rng, num_pol);
+  for (const RandomSpline& r : randomSplines(50 + num_pol, num_pol, 3)) {
     for (Basis b : {Basis::kMinvo, Basis::kBernstein, Basis::kBSpline}) {
       const Mat4 A3 = b == Basis::kMinvo ? minvoMatrix3() : bernsteinMatrix3();
       const Mat3 A2 = b == Basis::kMinvo ? minvoMatrix2() : bernsteinMatrix2();
@@ -238,7 +210,7 @@ TEST_P(SplineByNumPol, InitialControlPointsGiveTheStartState) {
     for (Vec3& x : q) x = randomVec3(rng, -10.0, 10.0);
     initialControlPoints(p, v, a, dt, &q[0], &q[1], &q[2]);
     const ClampedBSpline s(t_in, dt, q);
-    const test::ReferenceSpline ref = test::referenceClamped(t_in, dt, q);
+    const ReferenceSpline ref = referenceClamped(t_in, dt, q);
     EXPECT_LT((s.evalDeBoor(t_in, 0) - p).cwiseAbs().maxCoeff(), 1e-9);
     EXPECT_LT((s.evalDeBoor(t_in, 1) - v).cwiseAbs().maxCoeff(), 1e-9);
     EXPECT_LT((s.evalDeBoor(t_in, 2) - a).cwiseAbs().maxCoeff(), 1e-9);
@@ -255,10 +227,7 @@ TEST_P(SplineByNumPol, InitialControlPointsGiveTheStartState) {
 // q_{n-2} = q_{n-1} = q_n: the plan ends at rest at q_n.
 TEST_P(SplineByNumPol, RepeatedLastControlPointsEndAtRest) {
   const int num_pol = GetParam();
-  auto rng = makeRng(70 + num_pol);
-  const int count = testCount(10);
-  for (int it = 0; it < count; ++it) {
-    RandomSpline r = randomSpline(rng, num_pol);
+  for (const RandomSpline& r : randomSplines(70 + num_pol, num_pol, 10)) {
     std::vector<Vec3> q = r.s.controlPoints();
     const int n = num_pol + 2;
     q[n - 1] = q[n - 2];
@@ -269,8 +238,7 @@ TEST_P(SplineByNumPol, RepeatedLastControlPointsEndAtRest) {
     for (int d = 1; d <= 2; ++d) {
       EXPECT_LT(s.evalDeBoor(tf, d).cwiseAbs().maxCoeff(), 1e-9) << "deriv " << d;
       EXPECT_LT(s.eval(tf, d).cwiseAbs().maxCoeff(), 1e-9) << "deriv " << d;
-      EXPECT_LT(test::referenceClamped(s.startTime(), s.dt(), q).eval(tf, d).cwiseAbs().maxCoeff(),
-                1e-9)
+      EXPECT_LT(referenceClamped(s.startTime(), s.dt(), q).eval(tf, d).cwiseAbs().maxCoeff(), 1e-9)
           << "deriv " << d;
     }
     const std::vector<Vec3> v = s.velocityControlPoints();
@@ -284,10 +252,7 @@ TEST_P(SplineByNumPol, RepeatedLastControlPointsEndAtRest) {
 // every interval (the first two and last two included) and holding after the end.
 TEST_P(SplineByNumPol, ToPiecewiseReproducesTheSpline) {
   const int num_pol = GetParam();
-  auto rng = makeRng(80 + num_pol);
-  const int count = testCount(5);
-  for (int it = 0; it < count; ++it) {
-    const RandomSpline r = randomSpline(rng, num_pol);
+  for (const RandomSpline& r : randomSplines(80 + num_pol, num_pol, 5)) {
     const PiecewisePolynomial pp = r.s.toPiecewise();
     ASSERT_EQ(pp.validate(), "");
     ASSERT_EQ(pp.numSegments(), num_pol);
@@ -299,7 +264,7 @@ TEST_P(SplineByNumPol, ToPiecewiseReproducesTheSpline) {
       for (int k = 0; k <= 200; ++k) {
         const double u = k / 200.0, t = pp.times[j] + u * h;
         // The segment's own cubic, evaluated directly from its coefficients.
-        EXPECT_LT((test::cubicAt(pp.coeffs[j], u) - r.s.evalDeBoor(t)).cwiseAbs().maxCoeff(), 1e-9)
+        EXPECT_LT((cubicAt(pp.coeffs[j], u) - r.s.evalDeBoor(t)).cwiseAbs().maxCoeff(), 1e-9)
             << "num_pol " << num_pol << " segment " << j << " u " << u;
         EXPECT_LT((pp.eval(t) - r.ref.eval(t)).cwiseAbs().maxCoeff(), 1e-9)
             << "num_pol " << num_pol << " segment " << j << " u " << u;
@@ -340,4 +305,4 @@ TEST(ClampedBSpline, IsValidRejectsBadInput) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

@@ -12,15 +12,8 @@
 #include "mader/separator.hpp"
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::HullOracle;
-using test::makeRng;
-using test::randomPoints;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 double minkowskiExcess(const Points3& C, const Mat34& V) {
   Points3 M(3, C.cols() * 4);
@@ -152,4 +145,4 @@ TEST(PlaneKeepsBelow, ALpPlaneProvesSeparationOfTheQuadsItKeepsBelow) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

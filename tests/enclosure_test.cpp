@@ -14,14 +14,8 @@
 #include "mader/bspline.hpp"
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::HullOracle;
-using test::makeRng;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 constexpr double kDenseStep = 1e-4;  // s
 
@@ -31,12 +25,12 @@ Vec3 truePosition(const PiecewisePolynomial& pp, double t, int deriv = 0) {
     return deriv == 0 ? Vec3(pp.coeffs.front().col(3)) : Vec3(Vec3::Zero());
   }
   if (t > pp.times.back()) {
-    return deriv == 0 ? test::cubicAt(pp.coeffs.back(), 1.0) : Vec3(Vec3::Zero());
+    return deriv == 0 ? cubicAt(pp.coeffs.back(), 1.0) : Vec3(Vec3::Zero());
   }
   int i = 0;
   while (i + 1 < pp.numSegments() && t >= pp.times[i + 1]) ++i;
   const double h = pp.times[i + 1] - pp.times[i];
-  return test::cubicAt(pp.coeffs[i], (t - pp.times[i]) / h, deriv) / std::pow(h, deriv);
+  return cubicAt(pp.coeffs[i], (t - pp.times[i]) / h, deriv) / std::pow(h, deriv);
 }
 
 std::vector<double> denseTimes(double ta, double tb) {
@@ -83,7 +77,7 @@ void expectEncloses(const PiecewisePolynomial& pp, const Vec3& inflate, double t
 PiecewisePolynomial randomTrajectory(std::mt19937& rng, int kind) {
   switch (kind % 4) {
     case 0:
-      return test::randomHermite(rng, 1 + static_cast<int>(rng() % 5), uniform(rng, -3, 3));
+      return randomHermite(rng, 1 + static_cast<int>(rng() % 5), uniform(rng, -3, 3));
     case 1: {
       const int num_pol = 1 + static_cast<int>(rng() % 7);
       std::vector<Vec3> q(num_pol + 3);
@@ -172,7 +166,7 @@ TEST(SampledEnclosure, ContainsTheInflatedTrajectory) {
 // A window shorter than gamma and windows that are exact multiples of gamma.
 TEST(SampledEnclosure, ShortAndExactWindows) {
   auto rng = makeRng(2);
-  const PiecewisePolynomial pp = test::randomHermite(rng, 4, 0.0);
+  const PiecewisePolynomial pp = randomHermite(rng, 4, 0.0);
   const Vec3 inflate(0.1, 0.2, 0.3);
   for (auto [ta, tb, gamma] : {std::tuple<double, double, double>{0.05, 0.08, 0.1},
                                {0.0, 0.3, 0.1},
@@ -200,9 +194,9 @@ TEST(MinvoEnclosure, ContainsTheInflatedTrajectory) {
 // Wholly before the start or after the end: the held point, inflated, i.e. one box.
 TEST(MinvoEnclosure, HoldWindowsGiveTheBoxAroundTheHeldPoint) {
   auto rng = makeRng(4);
-  const PiecewisePolynomial pp = test::randomHermite(rng, 3, 1.0);
+  const PiecewisePolynomial pp = randomHermite(rng, 3, 1.0);
   const Vec3 inflate(0.3, 0.1, 0.2);
-  const Vec3 p0 = pp.coeffs.front().col(3), pm = test::cubicAt(pp.coeffs.back(), 1.0);
+  const Vec3 p0 = pp.coeffs.front().col(3), pm = cubicAt(pp.coeffs.back(), 1.0);
   for (auto [ta, tb, p] : {std::tuple<double, double, Vec3>{-2.0, 0.5, p0},
                            {pp.endTime() + 0.1, pp.endTime() + 3.0, pm},
                            {pp.endTime(), pp.endTime() + 1.0, pm}}) {
@@ -226,7 +220,7 @@ TEST(MinvoEnclosure, SinglePieceIsTighterThanBernstein) {
   const int count = testCount(30);
   int tighter = 0;
   for (int it = 0; it < count; ++it) {
-    const PiecewisePolynomial pp = test::randomHermite(rng, 2, 0.0);
+    const PiecewisePolynomial pp = randomHermite(rng, 2, 0.0);
     const double ta = uniform(rng, pp.times[0], pp.times[1]);
     const double tb = uniform(rng, ta, pp.times[1]);
     if (tb - ta < 1e-2) continue;
@@ -256,7 +250,7 @@ TEST(TrajectoryBounds, ContainDenseSamplesAndTheSampledSets) {
   auto rng = makeRng(41);
   const int count = testCount(60);
   for (int t = 0; t < count; ++t) {
-    const PiecewisePolynomial pp = test::randomHermite(rng, 1 + t % 12, 3.0);
+    const PiecewisePolynomial pp = randomHermite(rng, 1 + t % 12, 3.0);
     // Windows inside, across either end and wholly outside the breakpoints (holds).
     const double ta = uniform(rng, 2.0, pp.endTime()), tb = ta + uniform(rng, 0.0, 3.0);
     Vec3 lo, hi, acc;
@@ -292,7 +286,7 @@ TEST(TrajectoryBounds, ContainDenseSamplesAndTheSampledSets) {
 
 TEST(TrajectoryBounds, AHeldPointGivesThePoint) {
   auto rng = makeRng(42);
-  const PiecewisePolynomial pp = test::randomHermite(rng, 3, 0.0);
+  const PiecewisePolynomial pp = randomHermite(rng, 3, 0.0);
   Vec3 lo, hi, acc;
   trajectoryBounds(pp, pp.endTime() + 1.0, pp.endTime() + 2.0, &lo, &hi, &acc);
   const Vec3 end = truePosition(pp, pp.endTime());
@@ -329,4 +323,4 @@ TEST(BoxEnclosure, CornersOfTheInflatedBox) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

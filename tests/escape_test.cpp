@@ -11,7 +11,7 @@
 #include "agent_test_util.hpp"
 #include "mader/bspline.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
 
 PiecewisePolynomial randomPiecewise(std::mt19937_64* rng, double t0, int segments, double scale) {
@@ -29,8 +29,6 @@ PiecewisePolynomial randomPiecewise(std::mt19937_64* rng, double t0, int segment
   }
   return p;
 }
-
-using test::lineTrajectory;
 
 bool overlap(const Vec3& a, const Vec3& ha, const Vec3& b, const Vec3& hb) {
   return ((a - b).cwiseAbs().array() < (ha + hb).array()).all();
@@ -181,21 +179,34 @@ Check fly(const EscapeResult& r, const EscapeOptions& o, const std::vector<Other
   return c;
 }
 
+// An escape from p at time t_in, preferring goal, above the floor z = 0.
+EscapeRequest requestAboveTheFloor(double t_in, const Vec3& p, const Vec3& goal) {
+  EscapeRequest r;
+  r.t_in = t_in;
+  r.p = p;
+  r.goal = goal;
+  r.workspace.min.z() = 0.0;
+  return r;
+}
+
+// Another object of `kind`, a cube of half-extent `half`, flying `trajectory`.
+OtherTrajectory otherCube(OtherTrajectory::Kind kind, double half,
+                          const PiecewisePolynomial& trajectory) {
+  OtherTrajectory o;
+  o.kind = kind;
+  o.half_extent = Vec3::Constant(half);
+  o.trajectory = trajectory;
+  return o;
+}
+
 TEST(Escape, GetsOutOfTheWayOfAnObstacleComingThroughTheRestPoint) {
   // The agent moves at 1 m/s along x; an obstacle comes down the same line at 3 m/s and passes
   // through where the agent would stop, 1 s from now.
   EscapeOptions o;
-  EscapeRequest r;
-  r.t_in = 10.0;
-  r.p = Vec3(0, 0, 1);
+  EscapeRequest r = requestAboveTheFloor(10.0, Vec3(0, 0, 1), Vec3(8, 0, 1));
   r.v = Vec3(1, 0, 0);
-  r.goal = Vec3(8, 0, 1);
-  r.workspace.min.z() = 0.0;
-  OtherTrajectory ob;
-  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
-  ob.half_extent = Vec3::Constant(0.3);
-  ob.trajectory = lineTrajectory(Vec3(3.3, 0, 1), 10.0, Vec3(-14.7, 0, 1), 16.0);
-  r.others = {ob};
+  r.others = {otherCube(OtherTrajectory::Kind::kDynamicObstacle, 0.3,
+                        lineTrajectory(Vec3(3.3, 0, 1), 10.0, Vec3(-14.7, 0, 1), 16.0))};
   const EscapeResult res = planEscape(r, o);
   ASSERT_TRUE(res.found) << res.message;
   EXPECT_NEAR(res.horizon, 16.0, 1e-9);
@@ -212,16 +223,11 @@ TEST(Escape, GetsOutOfTheWayOfAnObstacleComingThroughTheRestPoint) {
 
 TEST(Escape, StaysClearOfAgentsAndBoxesAndPrefersTheGoal) {
   EscapeOptions o;
-  EscapeRequest r;
-  r.t_in = 0.0;
-  r.p = Vec3(0, 0, 1);
-  r.goal = Vec3(0, 5, 1);
-  r.workspace.min.z() = 0.0;
+  EscapeRequest r = requestAboveTheFloor(0.0, Vec3(0, 0, 1), Vec3(0, 5, 1));
   // Another agent parked 0.6 m towards the goal, a pillar to the side.
-  OtherTrajectory agent;
-  agent.kind = OtherTrajectory::Kind::kAgent;
-  agent.half_extent = Vec3::Constant(0.15);
-  agent.trajectory = lineTrajectory(Vec3(0, 0.6, 1), 0.0, Vec3(0, 0.6, 1), 1.0);
+  const OtherTrajectory agent =
+      otherCube(OtherTrajectory::Kind::kAgent, 0.15,
+                lineTrajectory(Vec3(0, 0.6, 1), 0.0, Vec3(0, 0.6, 1), 1.0));
   r.others = {agent};
   Box pillar;
   pillar.center = Vec3(0.8, 0, 2);
@@ -251,10 +257,9 @@ TEST(Escape, AnAgentAtRestRightNextToAPillarCanLeave) {
   pillar.half_extent = Vec3(0.2, 0.2, 2);
   pillar.center = Vec3(0.15 + 0.2 + 0.002, 0, 2);  // 2 mm between the boxes
   r.static_boxes = {pillar};
-  OtherTrajectory ob;  // an obstacle on its way to the agent
-  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
-  ob.half_extent = Vec3::Constant(0.3);
-  ob.trajectory = lineTrajectory(Vec3(0, 4, 1), 0.0, Vec3(0, -8, 1), 6.0);
+  // An obstacle on its way to the agent.
+  const OtherTrajectory ob = otherCube(OtherTrajectory::Kind::kDynamicObstacle, 0.3,
+                                       lineTrajectory(Vec3(0, 4, 1), 0.0, Vec3(0, -8, 1), 6.0));
   r.others = {ob};
   const EscapeResult res = planEscape(r, o);
   ASSERT_TRUE(res.found) << res.message;
@@ -283,4 +288,4 @@ TEST(Escape, RejectsBadInput) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

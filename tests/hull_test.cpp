@@ -13,14 +13,8 @@
 
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::HullOracle;
-using test::makeRng;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 // Every output column is one of the input columns (bit for bit).
 void expectSubset(const Points3& out, const Points3& in) {
@@ -59,7 +53,7 @@ TEST(ConvexHull, RandomCloudsAreContainedAndOutputIsExtreme) {
       if (i > 0 && kind < 0.1) {
         P.col(i) = P.col(static_cast<int>(rng() % i));
       } else if (kind < 0.4) {
-        P.col(i) = centre + test::randomUnitVec3(rng).cwiseProduct(size);
+        P.col(i) = centre + randomUnitVec3(rng).cwiseProduct(size);
       } else {
         P.col(i) = centre + randomVec3(rng).cwiseProduct(size);
       }
@@ -72,7 +66,7 @@ TEST(ConvexHull, RandomCloudsAreContainedAndOutputIsExtreme) {
     expectSubset(H, P);
     expectContainsAll(H, P);
     // A flat set (duplicates can leave too few distinct points) is returned as given.
-    if (test::affineDimension(P) < 3) {
+    if (affineDimension(P) < 3) {
       EXPECT_EQ(H, P);
       continue;
     }
@@ -118,7 +112,7 @@ TEST(ConvexHull, CubeCornersWithInteriorPointsGiveTheCorners) {
 TEST(ConvexHull, SmallSetsAreReturnedAsGiven) {
   auto rng = makeRng(3);
   for (int n = 0; n <= 4; ++n) {
-    const Points3 P = test::randomPoints(rng, n);
+    const Points3 P = randomPoints(rng, n);
     const Points3 H = convexHullVertices(P);
     ASSERT_EQ(H.cols(), n);
     EXPECT_EQ(H, P);
@@ -132,8 +126,8 @@ TEST(ConvexHull, DegenerateInputsStillContainEverything) {
   const int count = testCount(20);
   for (int it = 0; it < count; ++it) {
     const Vec3 o = randomVec3(rng, -10.0, 10.0);
-    const Vec3 e1 = test::randomUnitVec3(rng);
-    const Vec3 e2 = e1.cross(test::randomUnitVec3(rng)).normalized();
+    const Vec3 e1 = randomUnitVec3(rng);
+    const Vec3 e2 = e1.cross(randomUnitVec3(rng)).normalized();
     const Vec3 e3 = e1.cross(e2);
     const int n = 5 + static_cast<int>(rng() % 30);
     for (int kind = 0; kind < 5; ++kind) {
@@ -194,7 +188,7 @@ TEST(InflateByBox, CountAndExtents) {
   const int count = testCount(20);
   for (int it = 0; it < count; ++it) {
     const int n = static_cast<int>(rng() % 10);
-    const Points3 P = test::randomPoints(rng, n, -5.0, 5.0);
+    const Points3 P = randomPoints(rng, n, -5.0, 5.0);
     const Vec3 h = randomVec3(rng, 0.0, 2.0);
     const Points3 B = inflateByBox(P, h);
     ASSERT_EQ(B.cols(), 8 * n);
@@ -239,7 +233,7 @@ void expectCandidatesDescribeTheSum(const Points3& P, const Vec3& h, const std::
   EXPECT_LE(worst, 1e-9 * scale);
   // ... and every vertex of the sum (from Qhull, when the sum is full-dimensional) is kept.
   const Points3 V = convexHullVertices(all);
-  if (test::affineDimension(all) == 3 && V.cols() < all.cols()) {
+  if (affineDimension(all) == 3 && V.cols() < all.cols()) {
     for (Eigen::Index i = 0; i < V.cols(); ++i) {
       double best = 1e300;
       for (Eigen::Index k = 0; k < cand.cols(); ++k) {
@@ -257,7 +251,7 @@ TEST(InflatedCandidates, DescribeTheSameSetAsAllCorners) {
     const int n = static_cast<int>(rng() % 13);
     const Vec3 h = rng() % 5 == 0 ? Vec3(0.0, uniform(rng, 0, 1), 0.0) : randomVec3(rng, 0.0, 1.0);
     // A random cloud, with exact and rounding-level duplicates.
-    Points3 P = test::randomPoints(rng, n, -3.0, 3.0);
+    Points3 P = randomPoints(rng, n, -3.0, 3.0);
     for (int i = 1; i < n; ++i) {
       const double r = uniform(rng, 0.0, 1.0);
       if (r < 0.1)
@@ -294,4 +288,4 @@ TEST(InflatedCandidates, FewPointsAlongAxisMotion) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

@@ -10,12 +10,8 @@
 
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::makeRng;
-using test::testCount;
-using test::uniform;
 
 TEST(MinimumTime1D, KnownProfiles) {
   // Rest to rest, long distance: d / v + v / a.
@@ -67,4 +63,4 @@ TEST(MinimumTime1D, SymmetricInvariantAndNoSlowerThanBruteForce) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

@@ -15,14 +15,8 @@
 #include "mader/separator.hpp"
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::makeRng;
-using test::randomPoints;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 // Half the gap a normal achieves: (min over C of n.c - max over Q of n.q) / 2.
 double halfGap(const Vec3& n, const Points3& C, const Points3& Q) {
@@ -291,4 +285,4 @@ TEST(SeparatingPlane, SameVerdictAsTheMaximumMarginAndAValidPlane) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

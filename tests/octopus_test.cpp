@@ -6,8 +6,9 @@
 #include "mader/octopus.hpp"
 #include "mader/planner.hpp"
 #include "mader/separator.hpp"
+#include "plan_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
 
 long total(const SearchRejections& r) {
@@ -79,15 +80,7 @@ TEST(OctopusRejections, NodeCapIsCounted) {
   EXPECT_GT(r.rejections[Rejection::kNodeCap], 0);
 }
 
-PlanRequest request() {
-  PlanRequest r;
-  r.t_in = 10.0;
-  r.p = Vec3(0, 0, 1);
-  r.terminal_goal = Vec3(8, 0, 1);
-  r.search_budget_s = 10.0;
-  r.optimizer_budget_s = 10.0;
-  return r;
-}
+PlanRequest request() { return restRequest(10.0, Vec3(0, 0, 1), Vec3(8, 0, 1), 10.0); }
 
 // An object at rest as a trajectory of one piece.
 OtherTrajectory atRest(const Vec3& c, const Vec3& half, OtherTrajectory::Kind kind) {
@@ -190,4 +183,4 @@ TEST(OctopusRejections, HullsWithoutAKindCountAsUnknownAndNamesAreDistinct) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

@@ -19,13 +19,8 @@
 #include "mader/separator.hpp"
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::makeRng;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
@@ -41,7 +36,7 @@ OptimizerProblem randomProblem(std::mt19937& rng, int num_pol, Basis basis, int 
   const Vec3 start = p.center + randomVec3(rng, -0.5, 0.5);
   initialControlPoints(start, randomVec3(rng, -1.0, 1.0), randomVec3(rng, -2.0, 2.0), p.dt, &p.q0,
                        &p.q1, &p.q2);
-  p.goal = p.center + 0.5 * p.radius * test::randomUnitVec3(rng);
+  p.goal = p.center + 0.5 * p.radius * randomUnitVec3(rng);
   p.v_max = randomVec3(rng, 1.0, 4.0);
   p.a_max = randomVec3(rng, 2.0, 20.0);
   p.basis = basis;
@@ -485,7 +480,7 @@ void sameConvexStepRatios(unsigned seed, int boxes, std::vector<double>* out) {
     const Vec3 start = randomVec3(rng, -5.0, 5.0);
     p.center = start;
     p.radius = 4.0;
-    p.goal = start + uniform(rng, 2.0, 3.5) * test::randomUnitVec3(rng);
+    p.goal = start + uniform(rng, 2.0, 3.5) * randomUnitVec3(rng);
     p.dt = ((p.goal - start).norm() / p.v_max.minCoeff() + 0.3) / p.num_pol;
     initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt, &p.q0,
                          &p.q1, &p.q2);
@@ -681,7 +676,7 @@ TEST(OptimizeTrajectory, FeasibleResultsHoldDensely) {
       const Vec3 start = randomVec3(rng, -5.0, 5.0);
       p.center = start;
       p.radius = 4.0;
-      p.goal = start + uniform(rng, 1.5, 3.0) * test::randomUnitVec3(rng);
+      p.goal = start + uniform(rng, 1.5, 3.0) * randomUnitVec3(rng);
       const double T = 2.0 * (p.goal - start).norm() / p.v_max.minCoeff() + 0.5;
       p.dt = T / p.num_pol;
       initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt,
@@ -735,4 +730,4 @@ TEST(OptimizeTrajectory, FeasibleResultsHoldDensely) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

@@ -11,14 +11,8 @@
 
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::cubicAt;
-using test::makeRng;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 // Direct evaluation with a linear scan over the segments, holding outside [t_0, t_m].
 Vec3 directEval(const PiecewisePolynomial& pp, double t, int deriv = 0) {
@@ -89,7 +83,7 @@ TEST(Piecewise, EvalMatchesDirectEvaluationAndFiniteDifferences) {
   const int count = testCount(20);
   for (int it = 0; it < count; ++it) {
     const PiecewisePolynomial pp =
-        test::randomHermite(rng, 1 + static_cast<int>(rng() % 6), uniform(rng, -20.0, 20.0));
+        randomHermite(rng, 1 + static_cast<int>(rng() % 6), uniform(rng, -20.0, 20.0));
     ASSERT_EQ(pp.validate(), "");
     for (int k = 0; k <= 500; ++k) {
       const double t = pp.startTime() + (pp.endTime() - pp.startTime()) * k / 500.0;
@@ -125,7 +119,7 @@ TEST(Piecewise, HoldsOutsideTheBreakpointsWithZeroDerivatives) {
   auto rng = makeRng(2);
   const int count = testCount(20);
   for (int it = 0; it < count; ++it) {
-    const PiecewisePolynomial pp = test::randomHermite(rng, 1 + static_cast<int>(rng() % 5), 3.0);
+    const PiecewisePolynomial pp = randomHermite(rng, 1 + static_cast<int>(rng() % 5), 3.0);
     const Vec3 p0 = cubicAt(pp.coeffs.front(), 0.0), pm = cubicAt(pp.coeffs.back(), 1.0);
     EXPECT_LT((pp.position(pp.startTime()) - p0).norm(), 1e-12);
     EXPECT_LT((pp.position(pp.endTime()) - pm).norm(), 1e-12);
@@ -170,7 +164,7 @@ TEST(PiecewiseRestricted, ReproducesTheOriginalOnRandomWindows) {
   const int count = testCount(30);
   for (int it = 0; it < count; ++it) {
     const PiecewisePolynomial pp =
-        test::randomHermite(rng, 1 + static_cast<int>(rng() % 6), uniform(rng, -5.0, 5.0));
+        randomHermite(rng, 1 + static_cast<int>(rng() % 6), uniform(rng, -5.0, 5.0));
     const double t0 = pp.startTime(), tm = pp.endTime(), len = tm - t0;
     const int s = static_cast<int>(rng() % pp.numSegments());
     const double s0 = pp.times[s], s1 = pp.times[s + 1];
@@ -199,7 +193,7 @@ TEST(PiecewiseRestricted, ReproducesTheOriginalOnRandomWindows) {
 
 TEST(PiecewiseRestricted, HoldSegmentsAreConstant) {
   auto rng = makeRng(4);
-  const PiecewisePolynomial pp = test::randomHermite(rng, 3, 0.0);
+  const PiecewisePolynomial pp = randomHermite(rng, 3, 0.0);
   const PiecewisePolynomial before = pp.restricted(-2.0, -1.0);
   ASSERT_EQ(before.numSegments(), 1);
   EXPECT_EQ(before.coeffs[0].leftCols<3>(), Eigen::Matrix3d::Zero());
@@ -252,4 +246,4 @@ TEST(Piecewise, ReparametrizeCubicMatchesDirectEvaluation) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

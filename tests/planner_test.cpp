@@ -9,21 +9,14 @@
 #include <limits>
 
 #include "mader/planner.hpp"
+#include "plan_util.hpp"
 #include "problems.hpp"
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
 
-PlanRequest simpleRequest() {
-  PlanRequest r;
-  r.t_in = 10.0;
-  r.p = Vec3(0, 0, 1);
-  r.terminal_goal = Vec3(6, 1, 1);
-  r.search_budget_s = 0.5;
-  r.optimizer_budget_s = 0.5;
-  return r;
-}
+PlanRequest simpleRequest() { return restRequest(10.0, Vec3(0, 0, 1), Vec3(6, 1, 1), 0.5); }
 
 class PlannerSuites : public ::testing::TestWithParam<std::tuple<bench::Suite, Basis>> {};
 
@@ -32,10 +25,10 @@ TEST_P(PlannerSuites, SuccessfulPlansPassTheIndependentCheck) {
   PlannerOptions o;
   o.basis = basis;
   Planner planner(o);
-  const int count = test::testCount(12);
+  const int count = testCount(12);
   int successes = 0;
   for (int i = 0; i < count; ++i) {
-    bench::Problem pb = bench::makeProblem(suite, test::testSeed(), i, o);
+    bench::Problem pb = bench::makeProblem(suite, testSeed(), i, o);
     pb.request.search_budget_s = 1.0;
     pb.request.optimizer_budget_s = 1.0;
     const PlanResult r = planner.plan(pb.request);
@@ -67,7 +60,7 @@ TEST(Planner, EveryOptimizerGivesCheckedPlans) {
     o.optimizer.kind = k;
     Planner planner(o);
     for (int i = 0; i < 4; ++i) {
-      bench::Problem pb = bench::makeProblem(bench::Suite::kMixed, test::testSeed(), i, o);
+      bench::Problem pb = bench::makeProblem(bench::Suite::kMixed, testSeed(), i, o);
       pb.request.search_budget_s = 1.0;
       pb.request.optimizer_budget_s = 1.0;
       const PlanResult r = planner.plan(pb.request);
@@ -342,4 +335,4 @@ TEST(Planner, SearchGoesOnPastAPathThatStaysPut) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

@@ -12,12 +12,8 @@
 
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::makeRng;
-using test::testCount;
-using test::uniform;
 
 // scale * prod_i (x - roots[i]).
 Polynomial fromRoots(const std::vector<double>& roots, double scale) {
@@ -152,4 +148,4 @@ TEST(SignChanges, EvenRootsZeroAndLinearCases) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

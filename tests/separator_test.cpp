@@ -14,15 +14,8 @@
 
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::HullOracle;
-using test::makeRng;
-using test::randomPoints;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 // Feasibility tolerance on the margin-1 inequalities (GLPK's primal bound tolerance).
 constexpr double kMarginTol = 1e-7;
@@ -97,7 +90,7 @@ double minkowskiExcess(const Points3& C, const Points3& Q) {
 // Two clusters on either side of a random plane, with a gap.
 void separableByConstruction(std::mt19937& rng, int nc, int nq, Points3* C, Points3* Q,
                              Vec3* normal) {
-  const Vec3 n = test::randomUnitVec3(rng);
+  const Vec3 n = randomUnitVec3(rng);
   const Vec3 o = randomVec3(rng, -20.0, 20.0);
   const double gap = uniform(rng, 0.01, 1.0);
   C->resize(3, nc);
@@ -461,4 +454,4 @@ TEST(SeparatorMaxMargin, RejectsEmptyAndNonFinite) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

@@ -12,12 +12,8 @@
 
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::makeRng;
-using test::testCount;
-using test::uniform;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -120,4 +116,4 @@ TEST(Summary, CarriesCountMeanQuantilesAndMax) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

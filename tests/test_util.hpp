@@ -1,7 +1,8 @@
 // Shared helpers for the planner tests: seed and count of randomized cases (from the
 // environment), random vectors, a brute-force inside-convex-hull oracle, a reference
 // Cox-de Boor B-spline evaluator and random piecewise cubics. Everything here is
-// written from the definitions, independently of the library's implementation.
+// written from the definitions, independently of the library's implementation. A test file
+// that uses these helpers can put its tests in namespace mader::test to name them unqualified.
 #pragma once
 
 #include <Eigen/Dense>
