@@ -79,12 +79,22 @@ RandomPair randomPair(std::mt19937_64* rng, int trial) {
   return p;
 }
 
-// The first hit `firstHit` reports for the other object of a pair, over [0, t1], by the coarse
-// step 0.05 s (the margins, and the closer look, must cover it).
-double sampledFirstHit(const RandomPair& p, double t1) {
-  const SampledWorld w({p.other}, {}, 0.0, t1, 0.05);
+// The span [0, kPairSpan] (s) over which a pair is checked.
+constexpr double kPairSpan = 2.0;
+
+// The first hit `firstHit` reports for the other object of a pair, over [0, kPairSpan], by the
+// coarse step 0.05 s (the margins, and the closer look, must cover it).
+double sampledFirstHit(const RandomPair& p) {
+  const SampledWorld w({p.other}, {}, 0.0, kPairSpan, 0.05);
   const SampledWorld::Hit h = w.firstHit(p.own, p.he, Workspace::unbounded());
   return p.other.kind == OtherTrajectory::Kind::kAgent ? h.agent : h.obstacle;
+}
+
+// The first time the pair's boxes, the own one grown by `grow`, overlap over [0, kPairSpan]
+// (dense sampling).
+double denseFirstHit(const RandomPair& p, double grow = 0.0) {
+  return denseFirstOverlap(p.own, p.he + Vec3::Constant(grow), p.other.trajectory,
+                           p.other.half_extent, 0.0, kPairSpan);
 }
 
 TEST(Escape, SampledWorldNeverCallsATouchingPairClear) {
@@ -92,10 +102,8 @@ TEST(Escape, SampledWorldNeverCallsATouchingPairClear) {
   int clear = 0, hit = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const RandomPair p = randomPair(&rng, trial);
-    const double t1 = 2.0;
-    const double first = sampledFirstHit(p, t1);
-    const double dense =
-        denseFirstOverlap(p.own, p.he, p.other.trajectory, p.other.half_extent, 0.0, t1);
+    const double first = sampledFirstHit(p);
+    const double dense = denseFirstHit(p);
     if (dense < std::numeric_limits<double>::infinity()) {
       ++hit;
       // A hit is reported no later than the true first contact (to within one step).
@@ -117,18 +125,12 @@ TEST(Escape, SampledWorldCallsAPairThatStaysApartClear) {
   int near = 0, apart = 0;
   for (int trial = 0; trial < 600; ++trial) {
     const RandomPair p = randomPair(&rng, trial);
-    const double t1 = 2.0;
-    // The first time the own box, grown by `grow`, overlaps the other's (dense sampling).
-    auto dense = [&](double grow) {
-      return denseFirstOverlap(p.own, p.he + Vec3::Constant(grow), p.other.trajectory,
-                               p.other.half_extent, 0.0, t1);
-    };
     const double kInf = std::numeric_limits<double>::infinity();
-    if (dense(0.02) < kInf) continue;  // not 2 cm apart throughout
+    if (denseFirstHit(p, 0.02) < kInf) continue;  // not 2 cm apart throughout
     ++apart;
     // Within the inflation of the grid somewhere: the unrefined test would have flagged it.
-    if (dense(0.1) < kInf) ++near;
-    EXPECT_EQ(sampledFirstHit(p, t1), kInf) << "trial " << trial;
+    if (denseFirstHit(p, 0.1) < kInf) ++near;
+    EXPECT_EQ(sampledFirstHit(p), kInf) << "trial " << trial;
   }
   EXPECT_GT(apart, 50);
   EXPECT_GT(near, 20);

@@ -26,28 +26,40 @@ double halfGap(const Vec3& n, const Points3& C, const Points3& Q) {
   return 0.5 * (cmin - qmax);
 }
 
-// The returned plane in margin-1 form, tight on both sides, with its normal (times t) in the
-// unit box.
-void expectMarginOnePlane(const Plane& pl, double t, const Points3& C, const Points3& Q) {
-  ASSERT_TRUE(pl.n.allFinite() && std::isfinite(pl.d));
+// The plane is in margin-1 form and tight on both sides: n.c + d >= 1 on C with equality at
+// some point, n.q + d <= -1 on Q likewise.
+void expectTightMarginOne(const Plane& pl, const Points3& C, const Points3& Q) {
   double lo = HUGE_VAL, hi = -HUGE_VAL;
   for (Eigen::Index i = 0; i < C.cols(); ++i) lo = std::min(lo, pl.n.dot(C.col(i)) + pl.d);
   for (Eigen::Index i = 0; i < Q.cols(); ++i) hi = std::max(hi, pl.n.dot(Q.col(i)) + pl.d);
   const double size = 1.0 + pl.n.norm() * (C.cwiseAbs().maxCoeff() + Q.cwiseAbs().maxCoeff());
   EXPECT_NEAR(lo, 1.0, 1e-9 * size);
   EXPECT_NEAR(hi, -1.0, 1e-9 * size);
+}
+
+// The returned plane in margin-1 form, tight on both sides, with its normal (times t) in the
+// unit box.
+void expectMarginOnePlane(const Plane& pl, double t, const Points3& C, const Points3& Q) {
+  ASSERT_TRUE(pl.n.allFinite() && std::isfinite(pl.d));
+  expectTightMarginOne(pl, C, Q);
   EXPECT_LE((pl.n * t).cwiseAbs().maxCoeff(), 1.0 + 1e-9);
 }
 
 // Sets shaped like the optimizer's: a hull of 4-40 points (an obstacle's or agent's set) and 4
 // own points a random distance away, sometimes overlapping.
-void randomPair(std::mt19937& rng, Points3* C, Points3* Q) {
+struct PointSets {
+  Points3 C, Q;
+};
+
+PointSets randomPair(std::mt19937& rng) {
   const int nc = 1 + static_cast<int>(rng() % 40);
   const Vec3 o = randomVec3(rng, -30.0, 30.0);
-  *C = randomPoints(rng, nc, -1.0, 1.0);
-  C->colwise() += o;
-  *Q = randomPoints(rng, 4, -0.5, 0.5);
-  Q->colwise() += o + randomVec3(rng, -3.0, 3.0);
+  PointSets p;
+  p.C = randomPoints(rng, nc, -1.0, 1.0);
+  p.C.colwise() += o;
+  p.Q = randomPoints(rng, 4, -0.5, 0.5);
+  p.Q.colwise() += o + randomVec3(rng, -3.0, 3.0);
+  return p;
 }
 
 TEST(MaxMarginPlane, AgreesWithGlpk) {
@@ -56,8 +68,7 @@ TEST(MaxMarginPlane, AgreesWithGlpk) {
   const int count = testCount(2000);
   int separated = 0, inseparable = 0;
   for (int it = 0; it < count; ++it) {
-    Points3 C, Q;
-    randomPair(rng, &C, &Q);
+    auto [C, Q] = randomPair(rng);
     SCOPED_TRACE(::testing::Message() << "case " << it);
     Plane pg, pm;
     double tg = -1.0, tm = -1.0;
@@ -90,8 +101,7 @@ TEST(MaxMarginPlane, DualityBracketAndSampledDirections) {
   auto rng = makeRng(22);
   const int count = testCount(300);
   for (int it = 0; it < count; ++it) {
-    Points3 C, Q;
-    randomPair(rng, &C, &Q);
+    auto [C, Q] = randomPair(rng);
     Plane pl;
     double t = 0.0;
     if (maxMarginPlane(C, Q, &pl, &t) != MaxMarginStatus::kSeparated) continue;
@@ -157,8 +167,7 @@ TEST(MaxMarginPlane, DegenerateSetsAgreeWithGlpk) {
   SeparatorLP glpk;
   const int count = testCount(500);
   for (int it = 0; it < count; ++it) {
-    Points3 C, Q;
-    randomPair(rng, &C, &Q);
+    auto [C, Q] = randomPair(rng);
     switch (it % 4) {
       case 0: Q = Points3(Q.col(0).replicate(1, 4)); break;            // one point, four times
       case 1: C.row(2).setConstant(C(2, 0)); break;           // C in a horizontal plane
@@ -186,8 +195,7 @@ TEST(MaxMarginPlane, WarmStartsGiveTheColdAnswer) {
   const int count = testCount(200);
   int warm_reused = 0;
   for (int it = 0; it < count; ++it) {
-    Points3 C, Q;
-    randomPair(rng, &C, &Q);
+    auto [C, Q] = randomPair(rng);
     MaxMarginBasis basis;
     for (int round = 0; round < 6; ++round) {
       SCOPED_TRACE(::testing::Message() << "case " << it << " round " << round);
@@ -210,8 +218,7 @@ TEST(MaxMarginPlane, WarmStartsGiveTheColdAnswer) {
   }
   EXPECT_GT(warm_reused, 0);
 
-  Points3 C, Q;
-  randomPair(rng, &C, &Q);
+  auto [C, Q] = randomPair(rng);
   double t_ref = 0.0;
   ASSERT_NE(maxMarginPlane(C, Q, nullptr, &t_ref), MaxMarginStatus::kFailed);
   const int N = static_cast<int>(C.cols() + Q.cols()) + 6;
@@ -234,8 +241,7 @@ TEST(MaxMarginPlane, WarmStartsGiveTheColdAnswer) {
 
 TEST(MaxMarginPlane, RejectsEmptyAndNonFinite) {
   auto rng = makeRng(25);
-  Points3 C, Q;
-  randomPair(rng, &C, &Q);
+  auto [C, Q] = randomPair(rng);
   MaxMarginBasis basis;
   basis.valid = true;
   Plane pl;
@@ -256,8 +262,7 @@ TEST(SeparatingPlane, SameVerdictAsTheMaximumMarginAndAValidPlane) {
   const int count = testCount(2000);
   int separated = 0;
   for (int it = 0; it < count; ++it) {
-    Points3 C, Q;
-    randomPair(rng, &C, &Q);
+    auto [C, Q] = randomPair(rng);
     if (it % 3 == 0) Q = Points3(Q.col(0).replicate(1, 4));
     SCOPED_TRACE(::testing::Message() << "case " << it);
     double t = 0.0;
@@ -270,12 +275,7 @@ TEST(SeparatingPlane, SameVerdictAsTheMaximumMarginAndAValidPlane) {
     }
     if (sf != MaxMarginStatus::kSeparated) continue;
     ++separated;
-    double lo = HUGE_VAL, hi = -HUGE_VAL;
-    for (Eigen::Index i = 0; i < C.cols(); ++i) lo = std::min(lo, pl.n.dot(C.col(i)) + pl.d);
-    for (Eigen::Index i = 0; i < Q.cols(); ++i) hi = std::max(hi, pl.n.dot(Q.col(i)) + pl.d);
-    const double size = 1.0 + pl.n.norm() * (C.cwiseAbs().maxCoeff() + Q.cwiseAbs().maxCoeff());
-    EXPECT_NEAR(lo, 1.0, 1e-9 * size);
-    EXPECT_NEAR(hi, -1.0, 1e-9 * size);
+    expectTightMarginOne(pl, C, Q);
   }
   EXPECT_GT(separated, count / 2);
   Points3 empty(3, 0), one(3, 1);

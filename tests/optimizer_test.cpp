@@ -411,19 +411,26 @@ std::vector<Vec3> straightGuess(const OptimizerProblem& p) {
 
 const std::vector<OptimizerKind>& kKinds = allOptimizers();
 
-// From (0, 0, 1) at 0.5 m/s along x, the goal 3.5 m ahead, 5 intervals of 0.6 s.
-OptimizerProblem movingStartProblem() {
+// num_pol intervals of dt from `start` at velocity v0 (no acceleration) to the goal
+// start + ahead, inside the sphere of radius 4 about the start, with limits v_max and a_max.
+OptimizerProblem straightAheadProblem(int num_pol, double dt, const Vec3& start, const Vec3& v0,
+                                      const Vec3& ahead, const Vec3& v_max, const Vec3& a_max) {
   OptimizerProblem p;
-  p.num_pol = 5;
-  p.dt = 0.6;
-  const Vec3 start(0.0, 0.0, 1.0);
-  initialControlPoints(start, Vec3(0.5, 0.0, 0.0), Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
-  p.goal = start + Vec3(3.5, 0.0, 0.0);
+  p.num_pol = num_pol;
+  p.dt = dt;
+  initialControlPoints(start, v0, Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
+  p.goal = start + ahead;
   p.center = start;
   p.radius = 4.0;
-  p.v_max = Vec3(3.0, 3.0, 3.0);
-  p.a_max = Vec3(10.0, 10.0, 10.0);
+  p.v_max = v_max;
+  p.a_max = a_max;
   return p;
+}
+
+// From (0, 0, 1) at 0.5 m/s along x, the goal 3.5 m ahead, 5 intervals of 0.6 s.
+OptimizerProblem movingStartProblem() {
+  return straightAheadProblem(5, 0.6, Vec3(0.0, 0.0, 1.0), Vec3(0.5, 0.0, 0.0), Vec3(3.5, 0.0, 0.0),
+                              Vec3(3.0, 3.0, 3.0), Vec3(10.0, 10.0, 10.0));
 }
 
 // The objective is quadratic in the free control points, the same on every axis: its Hessian is
@@ -592,16 +599,9 @@ TEST(OptimizeTrajectory, FreeSpaceReachesTheGoal) {
   for (OptimizerKind kind : kKinds) {
     for (int num_pol : {4, 6}) {
       SCOPED_TRACE(::testing::Message() << toString(kind) << " num_pol " << num_pol);
-      OptimizerProblem p;
-      p.num_pol = num_pol;
-      p.dt = 2.5 / num_pol;
-      const Vec3 start(1.0, -2.0, 1.0);
-      initialControlPoints(start, Vec3::Zero(), Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
-      p.goal = start + Vec3(3.0, 0.0, 0.0);
-      p.center = start;
-      p.radius = 4.0;
-      p.v_max = Vec3(3.5, 3.5, 3.5);
-      p.a_max = Vec3(20.0, 20.0, 9.6);
+      const OptimizerProblem p =
+          straightAheadProblem(num_pol, 2.5 / num_pol, Vec3(1.0, -2.0, 1.0), Vec3::Zero(),
+                               Vec3(3.0, 0.0, 0.0), Vec3(3.5, 3.5, 3.5), Vec3(20.0, 20.0, 9.6));
       OptimizerOptions o;
       o.kind = kind;
       const OptimizerResult res = optimizeTrajectory(p, straightGuess(p), {}, o, 2.0);

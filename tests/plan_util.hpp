@@ -12,8 +12,7 @@ inline PlanRequest restRequest(double t_in, const Vec3& p, const Vec3& goal, dou
   r.t_in = t_in;
   r.p = p;
   r.terminal_goal = goal;
-  r.search_budget_s = budget_s;
-  r.optimizer_budget_s = budget_s;
+  r.search_budget_s = r.optimizer_budget_s = budget_s;
   return r;
 }
 

@@ -17,57 +17,49 @@
 #include <vector>
 
 #include "mader_scenario/scenario.hpp"
+#include "scenario_util.hpp"
 #include "test_util.hpp"
 
 namespace mader::scenario {
 namespace {
 
-namespace fs = std::filesystem;
-using obstacles::Model;
 using obstacles::Static;
 using obstacles::Trefoil;
 using obstacles::UpDown;
-
-constexpr double kPi = 3.141592653589793238462643383280;
-
+using test::boxesOverlap;
+using test::expectError;
+using test::kPi;
+using test::scenarioFolder;
 using test::testCount;
 using test::testSeed;
-
-bool overlap(const Vec3& ca, const Vec3& ha, const Vec3& cb, const Vec3& hb) {
-  return ((ca - cb).cwiseAbs().array() < (ha + hb).array()).all();
-}
 
 bool inRegion(const Vec3& c, const RandomGroup& g) {
   return (c.array() >= g.region_min.array()).all() && (c.array() <= g.region_max.array()).all();
 }
 
-RandomGroup trefoilGroup(int count) {
+// `count` obstacles of `kind` with half-extent `half`, centred in [lo, hi].
+RandomGroup group(RandomKind kind, int count, const Vec3& lo, const Vec3& hi, const Vec3& half) {
   RandomGroup g;
-  g.kind = RandomKind::kTrefoil;
+  g.kind = kind;
   g.count = count;
-  g.region_min = Vec3(-6, -6, 1);
-  g.region_max = Vec3(6, 6, 13);
-  g.half_extent = Vec3::Constant(0.3);
+  g.region_min = lo;
+  g.region_max = hi;
+  g.half_extent = half;
+  return g;
+}
+RandomGroup trefoilGroup(int count) {
+  RandomGroup g =
+      group(RandomKind::kTrefoil, count, Vec3(-6, -6, 1), Vec3(6, 6, 13), Vec3::Constant(0.3));
   g.scale = 1.0;
   g.slower = 1.2;
   return g;
 }
 RandomGroup pillarGroup(int count) {
-  RandomGroup g;
-  g.kind = RandomKind::kPillar;
-  g.count = count;
-  g.region_min = Vec3(-7, -7, 1);
-  g.region_max = Vec3(7, 7, 13);
-  g.half_extent = Vec3(0.2, 0.2, 3.0);
-  return g;
+  return group(RandomKind::kPillar, count, Vec3(-7, -7, 1), Vec3(7, 7, 13), Vec3(0.2, 0.2, 3.0));
 }
 RandomGroup barGroup(int count) {
-  RandomGroup g;
-  g.kind = RandomKind::kUpDown;
-  g.count = count;
-  g.region_min = Vec3(-7, -7, 4);
-  g.region_max = Vec3(7, 7, 10);
-  g.half_extent = Vec3(0.2, 2.0, 0.2);
+  RandomGroup g =
+      group(RandomKind::kUpDown, count, Vec3(-7, -7, 4), Vec3(7, 7, 10), Vec3(0.2, 2.0, 0.2));
   g.amplitude = 2.0;
   g.slower = 1.0;
   return g;
@@ -83,9 +75,9 @@ void expectClearOverMotion(const Scenario& s, double clearance) {
       const Vec3 p = o.model.position(t);
       for (const AgentSpec& a : s.agents) {
         const Vec3 h = a.half_extent + Vec3::Constant(clearance - 1e-9);
-        ASSERT_FALSE(overlap(p, o.model.half_extent, a.start, h))
+        ASSERT_FALSE(boxesOverlap(p, o.model.half_extent, a.start, h))
             << "obstacle " << o.id << " at t = " << t << " near the start of agent " << a.id;
-        ASSERT_FALSE(overlap(p, o.model.half_extent, a.goal, h))
+        ASSERT_FALSE(boxesOverlap(p, o.model.half_extent, a.goal, h))
             << "obstacle " << o.id << " at t = " << t << " near the goal of agent " << a.id;
       }
     }
@@ -257,9 +249,9 @@ TEST(RandomGroups, ADegenerateAxisIsFixed) {
 TEST(RandomGroups, IdsSkipTakenOnes) {
   Scenario s;
   s.dynamic_obstacles.push_back(
-      ObstacleSpec{1, Model{UpDown{Vec3(20, 0, 1), 1, 4, 0}, Vec3::Constant(0.2)}});
+      ObstacleSpec{1, obstacles::Model{UpDown{Vec3(20, 0, 1), 1, 4, 0}, Vec3::Constant(0.2)}});
   s.static_obstacles.push_back(
-      ObstacleSpec{1000, Model{Static{Vec3(20, 5, 2)}, Vec3::Constant(0.2)}});
+      ObstacleSpec{1000, obstacles::Model{Static{Vec3(20, 5, 2)}, Vec3::Constant(0.2)}});
   ASSERT_EQ(addRandomGroups({trefoilGroup(2), pillarGroup(2)}, 1, &s), (std::vector<int>{2, 2}));
   ASSERT_EQ(s.dynamic_obstacles.size(), 3u);
   EXPECT_EQ(s.dynamic_obstacles[1].id, 0);
@@ -331,16 +323,6 @@ TEST(RandomGroups, InvalidGroupsAreNamedAndPlaceNothing) {
 // The YAML section
 
 const char* kAgents = "formation: {type: circle, agents: 4, radius: 14, z: 7}\n";
-
-void expectError(const std::string& text, std::initializer_list<const char*> needles) {
-  Scenario s;
-  std::string e;
-  EXPECT_NO_THROW(e = parseScenario(text, &s));
-  ASSERT_FALSE(e.empty()) << "accepted:\n" << text;
-  for (const char* n : needles) {
-    EXPECT_NE(e.find(n), std::string::npos) << "message: " << e << "\nexpected to contain: " << n;
-  }
-}
 
 TEST(RandomGroupsYaml, ParsedGroupsUseTheSeed) {
   const std::string text = std::string("seed: 7\n") + kAgents +
@@ -479,11 +461,6 @@ TEST(RandomGroupsYaml, ErrorsNameTheKeyAndLine) {
 // ------------------------------------------------------------------------------------------
 // The paper's worlds
 
-fs::path scenarioFolder() {
-  return fs::path(std::string(__FILE__)).parent_path().parent_path() / "launch-scripts" /
-         "scenarios";
-}
-
 Scenario load(const std::string& name) {
   Scenario s;
   EXPECT_EQ(loadScenario((scenarioFolder() / (name + ".yaml")).string(), &s), "") << name;
@@ -506,8 +483,8 @@ void expectEveryAgentClearOf(const Scenario& s, const std::vector<RandomGroup>& 
     const Box b = support(g);
     for (const AgentSpec& a : s.agents) {
       const Vec3 h = a.half_extent + Vec3::Constant(g.clearance);
-      EXPECT_FALSE(overlap(b.center, b.half_extent, a.start, h)) << a.id;
-      EXPECT_FALSE(overlap(b.center, b.half_extent, a.goal, h)) << a.id;
+      EXPECT_FALSE(boxesOverlap(b.center, b.half_extent, a.start, h)) << a.id;
+      EXPECT_FALSE(boxesOverlap(b.center, b.half_extent, a.goal, h)) << a.id;
     }
   }
 }

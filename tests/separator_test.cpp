@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 #include "test_util.hpp"
@@ -87,25 +88,24 @@ double minkowskiExcess(const Points3& C, const Points3& Q) {
   return HullOracle(minkowskiDifference(C, Q)).excess(Vec3::Zero());
 }
 
-// Two clusters on either side of a random plane, with a gap.
-void separableByConstruction(std::mt19937& rng, int nc, int nq, Points3* C, Points3* Q,
-                             Vec3* normal) {
+// Two clusters C (nc points) and Q (nq points) on either side of a random plane with normal
+// n, with a gap: (C, Q, n).
+std::tuple<Points3, Points3, Vec3> separableByConstruction(std::mt19937& rng, int nc, int nq) {
   const Vec3 n = randomUnitVec3(rng);
   const Vec3 o = randomVec3(rng, -20.0, 20.0);
   const double gap = uniform(rng, 0.01, 1.0);
-  C->resize(3, nc);
-  Q->resize(3, nq);
+  Points3 C(3, nc), Q(3, nq);
   for (int i = 0; i < nc; ++i) {
     Vec3 p = o + randomVec3(rng, -3.0, 3.0);
     p += (gap - n.dot(p - o) + std::abs(n.dot(p - o))) * n;  // n.(p - o) >= gap
-    C->col(i) = p;
+    C.col(i) = p;
   }
   for (int i = 0; i < nq; ++i) {
     Vec3 p = o + randomVec3(rng, -3.0, 3.0);
     p -= (gap + n.dot(p - o) + std::abs(n.dot(p - o))) * n;  // n.(p - o) <= -gap
-    Q->col(i) = p;
+    Q.col(i) = p;
   }
-  *normal = n;
+  return {C, Q, n};
 }
 
 TEST(SeparatorLP, SeparableByConstructionReturnsAValidPlane) {
@@ -114,9 +114,7 @@ TEST(SeparatorLP, SeparableByConstructionReturnsAValidPlane) {
   const int count = testCount(300);
   for (int it = 0; it < count; ++it) {
     const int nc = 1 + static_cast<int>(rng() % 16), nq = 1 + static_cast<int>(rng() % 8);
-    Points3 C, Q;
-    Vec3 n;
-    separableByConstruction(rng, nc, nq, &C, &Q, &n);
+    auto [C, Q, n] = separableByConstruction(rng, nc, nq);
     Plane pl;
     ASSERT_TRUE(lp.separate(C, Q, &pl)) << "case " << it;
     expectSeparates(pl, C, Q);
@@ -224,10 +222,8 @@ TEST(SeparatorLP, DegenerateConfigurations) {
   ASSERT_TRUE(lp.separate(p, r, &pl));
   expectSeparates(pl, p, r);
   // Far from the origin.
-  Points3 Cf, Qf;
   auto rng = makeRng(5);
-  Vec3 n;
-  separableByConstruction(rng, 8, 4, &Cf, &Qf, &n);
+  auto [Cf, Qf, n] = separableByConstruction(rng, 8, 4);
   Cf.colwise() += Vec3(1e3, -2e3, 5e2);
   Qf.colwise() += Vec3(1e3, -2e3, 5e2);
   ASSERT_TRUE(lp.separate(Cf, Qf, &pl));
@@ -273,9 +269,7 @@ TEST(SeparatorLP, RepeatedPointsAgreeWithTheOracle) {
 TEST(SeparatorLP, NonFiniteInputIsRejected) {
   auto rng = makeRng(6);
   SeparatorLP lp;
-  Points3 C, Q;
-  Vec3 n;
-  separableByConstruction(rng, 6, 4, &C, &Q, &n);
+  auto [C, Q, n] = separableByConstruction(rng, 6, 4);
   ASSERT_TRUE(lp.separate(C, Q, nullptr));
   for (double bad :
        {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
@@ -313,9 +307,7 @@ TEST(SeparatorLP, ReuseAcrossSizes) {
   long solves_before = reused.numSolves();
   for (int it = 0; it < count; ++it) {
     const int nc = 1 + static_cast<int>(rng() % 40), nq = 1 + static_cast<int>(rng() % 10);
-    Points3 C, Q;
-    Vec3 n;
-    separableByConstruction(rng, nc, nq, &C, &Q, &n);
+    auto [C, Q, n] = separableByConstruction(rng, nc, nq);
     const bool make_inseparable = rng() % 2 == 0;
     if (make_inseparable) Q.col(0) = C.rowwise().mean();
     Plane pl;
@@ -328,9 +320,7 @@ TEST(SeparatorLP, ReuseAcrossSizes) {
   }
   EXPECT_GE(reused.numSolves() - solves_before, count);
   // The Mat34 overload.
-  Points3 C, Q;
-  Vec3 n;
-  separableByConstruction(rng, 5, 4, &C, &Q, &n);
+  auto [C, Q, n] = separableByConstruction(rng, 5, 4);
   const Mat34 Q4 = Q;
   Plane pl;
   ASSERT_TRUE(reused.separate(C, Q4, &pl));
@@ -392,9 +382,7 @@ TEST(SeparatorMaxMargin, OptimalOnSeparableSets) {
   const int count = testCount(200);
   for (int it = 0; it < count; ++it) {
     const int nc = 1 + static_cast<int>(rng() % 5), nq = 1 + static_cast<int>(rng() % 4);
-    Points3 C, Q;
-    Vec3 n;
-    separableByConstruction(rng, nc, nq, &C, &Q, &n);
+    auto [C, Q, n] = separableByConstruction(rng, nc, nq);
     SCOPED_TRACE(::testing::Message() << "case " << it);
     expectMaxMargin(lp, C, Q, rng);
   }
@@ -430,9 +418,7 @@ TEST(SeparatorMaxMargin, AgreesWithTheFeasibilityLp) {
 TEST(SeparatorMaxMargin, RejectsEmptyAndNonFinite) {
   auto rng = makeRng(11);
   SeparatorLP lp;
-  Points3 C, Q;
-  Vec3 n;
-  separableByConstruction(rng, 5, 3, &C, &Q, &n);
+  auto [C, Q, n] = separableByConstruction(rng, 5, 3);
   Plane pl;
   EXPECT_FALSE(lp.separateMaxMargin(Points3(3, 0), Q, &pl, nullptr));
   EXPECT_FALSE(lp.separateMaxMargin(C, Points3(3, 0), &pl, nullptr));
@@ -444,7 +430,7 @@ TEST(SeparatorMaxMargin, RejectsEmptyAndNonFinite) {
   EXPECT_FALSE(lp.separateMaxMargin(C, Qb, &pl, nullptr));
   // Interleaved with the feasibility LP on the same object, with varying sizes.
   for (int it = 0; it < 50; ++it) {
-    separableByConstruction(rng, 1 + it % 13, 1 + it % 5, &C, &Q, &n);
+    std::tie(C, Q, n) = separableByConstruction(rng, 1 + it % 13, 1 + it % 5);
     ASSERT_TRUE(lp.separate(C, Q, &pl));
     expectSeparates(pl, C, Q);
     double t = 0.0;

@@ -15,8 +15,7 @@ namespace mader::test {
 // [dt_min, dt_max] (s), control points in [-q_range, q_range]^3.
 struct SplineRanges {
   double t_range = 10.0;
-  double dt_min = 0.1;
-  double dt_max = 1.5;
+  double dt_min = 0.1, dt_max = 1.5;
   double q_range = 5.0;
 };
 
