@@ -247,8 +247,7 @@ TEST(Basis, MinvoTetrahedronIsSmallerThanBernsteinAndBSpline) {
   int smaller_be = 0, smaller_bs = 0, used = 0;
   double sum_be = 0.0, sum_bs = 0.0;
   for (int it = 0; it < count; ++it) {
-    Mat34 C;
-    for (int k = 0; k < 4; ++k) C.col(k) = randomVec3(rng, -5.0, 5.0);
+    const Mat34 C = randomCubic(rng, -5.0, 5.0);
     const double vm = tetraVolume(cubicControlPoints(C, Basis::kMinvo));
     const double vb = tetraVolume(cubicControlPoints(C, Basis::kBernstein));
     const double vs = tetraVolume(cubicControlPoints(C, Basis::kBSpline));
@@ -276,8 +275,7 @@ TEST(Basis, CubicControlPointsRoundTrip) {
   auto rng = makeRng(500);
   const int count = testCount(50);
   for (int it = 0; it < count; ++it) {
-    Mat34 C;
-    for (int k = 0; k < 4; ++k) C.col(k) = randomVec3(rng, -5.0, 5.0);
+    const Mat34 C = randomCubic(rng, -5.0, 5.0);
     const Mat34 Pm = cubicControlPoints(C, Basis::kMinvo);
     const Mat34 Pb = cubicControlPoints(C, Basis::kBernstein);
     const Mat34 Ps = cubicControlPoints(C, Basis::kBSpline);

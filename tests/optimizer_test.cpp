@@ -470,6 +470,25 @@ TEST(TrajectoryNlp, ObjectiveHessianIsTheGradientsChangePerStep) {
   }
 }
 
+// A random problem with num_pol intervals and no pairs, drawn in this order: v_max, a_max, the
+// start (the sphere's centre, radius 4), a goal at a distance in [d_min, d_max] (m), and the start
+// velocity and acceleration; dt gives the plan slack * distance / min(v_max) + extra_s seconds.
+OptimizerProblem randomReachProblem(std::mt19937& rng, int num_pol, double d_min, double d_max,
+                                    double slack, double extra_s) {
+  OptimizerProblem p;
+  p.num_pol = num_pol;
+  p.v_max = randomVec3(rng, 1.5, 4.0);
+  p.a_max = randomVec3(rng, 3.0, 20.0);
+  const Vec3 start = randomVec3(rng, -5.0, 5.0);
+  p.center = start;
+  p.radius = 4.0;
+  p.goal = start + uniform(rng, d_min, d_max) * randomUnitVec3(rng);
+  p.dt = (slack * (p.goal - start).norm() / p.v_max.minCoeff() + extra_s) / p.num_pol;
+  initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt, &p.q0,
+                       &p.q1, &p.q2);
+  return p;
+}
+
 // One round of either alternation solves the same convex problem (the control points with the
 // planes of the start fixed): both must end at its minimum, found by two different methods.
 // One round of each alternation on the same convex step (the planes fixed), with `boxes`
@@ -480,17 +499,9 @@ void sameConvexStepRatios(unsigned seed, int boxes, std::vector<double>* out) {
   std::vector<double>& ratios = *out;
   for (int it = 0; it < testCount(40); ++it) {
     SCOPED_TRACE(::testing::Message() << "case " << it);
-    OptimizerProblem p;
-    p.num_pol = 4 + static_cast<int>(rng() % 3);
-    p.v_max = randomVec3(rng, 1.5, 4.0);
-    p.a_max = randomVec3(rng, 3.0, 20.0);
-    const Vec3 start = randomVec3(rng, -5.0, 5.0);
-    p.center = start;
-    p.radius = 4.0;
-    p.goal = start + uniform(rng, 2.0, 3.5) * randomUnitVec3(rng);
-    p.dt = ((p.goal - start).norm() / p.v_max.minCoeff() + 0.3) / p.num_pol;
-    initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt, &p.q0,
-                         &p.q1, &p.q2);
+    const int num_pol = 4 + static_cast<int>(rng() % 3);
+    OptimizerProblem p = randomReachProblem(rng, num_pol, 2.0, 3.5, 1.0, 0.3);
+    const Vec3 start = p.center;
     std::deque<Points3> hulls;
     for (int k = 0; k < boxes; ++k) {
       Box box;
@@ -668,19 +679,10 @@ TEST(OptimizeTrajectory, FeasibleResultsHoldDensely) {
   for (int it = 0; it < count; ++it) {
     for (OptimizerKind kind : kKinds) {
       SCOPED_TRACE(::testing::Message() << "case " << it << " " << toString(kind));
-      OptimizerProblem p;
-      p.num_pol = 3 + static_cast<int>(rng() % 4);
+      const int num_pol = 3 + static_cast<int>(rng() % 4);
+      OptimizerProblem p = randomReachProblem(rng, num_pol, 1.5, 3.0, 2.0, 0.5);
       p.basis = it % 3 == 0 ? Basis::kMinvo : it % 3 == 1 ? Basis::kBernstein : Basis::kBSpline;
-      p.v_max = randomVec3(rng, 1.5, 4.0);
-      p.a_max = randomVec3(rng, 3.0, 20.0);
-      const Vec3 start = randomVec3(rng, -5.0, 5.0);
-      p.center = start;
-      p.radius = 4.0;
-      p.goal = start + uniform(rng, 1.5, 3.0) * randomUnitVec3(rng);
-      const double T = 2.0 * (p.goal - start).norm() / p.v_max.minCoeff() + 0.5;
-      p.dt = T / p.num_pol;
-      initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt,
-                           &p.q0, &p.q1, &p.q2);
+      const Vec3 start = p.center;
       std::deque<Points3> hulls;
       const int boxes = static_cast<int>(rng() % 3);
       for (int b = 0; b < boxes; ++b) {

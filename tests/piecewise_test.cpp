@@ -227,8 +227,7 @@ TEST(Piecewise, ReparametrizeCubicMatchesDirectEvaluation) {
   auto rng = makeRng(5);
   const int count = testCount(200);
   for (int it = 0; it < count; ++it) {
-    Mat34 C;
-    for (int k = 0; k < 4; ++k) C.col(k) = randomVec3(rng, -10.0, 10.0);
+    const Mat34 C = randomCubic(rng, -10.0, 10.0);
     // Sub-intervals, reversed intervals and intervals beyond [0, 1].
     const double u0 = uniform(rng, -1.0, 2.0), u1 = uniform(rng, -1.0, 2.0);
     const Mat34 R = reparametrizeCubic(C, u0, u1);
@@ -240,8 +239,7 @@ TEST(Piecewise, ReparametrizeCubicMatchesDirectEvaluation) {
       EXPECT_LT((cubicAt(R, s, 1) - (u1 - u0) * cubicAt(C, u, 1)).cwiseAbs().maxCoeff(), 1e-10);
     }
   }
-  Mat34 C;
-  for (int k = 0; k < 4; ++k) C.col(k) = randomVec3(rng, -10.0, 10.0);
+  const Mat34 C = randomCubic(rng, -10.0, 10.0);
   EXPECT_LT((reparametrizeCubic(C, 0.0, 1.0) - C).cwiseAbs().maxCoeff(), 1e-14);
 }
 

@@ -578,20 +578,12 @@ TEST(PaperWorlds, Corridor) {
     const int dynamic = static_cast<int>(0.65 * n), rest = n - dynamic;
     int vertical = 0;
     for (int i = 0; i < rest; ++i) vertical += i < 0.35 * rest;
-    RandomGroup t;
-    t.kind = RandomKind::kTrefoil;
-    t.count = dynamic;
-    t.region_min = Vec3(2, -3, 1);
-    t.region_max = Vec3(75, 3, 2);
-    t.half_extent = Vec3::Constant(0.4);
+    RandomGroup t =
+        group(RandomKind::kTrefoil, dynamic, Vec3(2, -3, 1), Vec3(75, 3, 2), Vec3::Constant(0.4));
     t.scale = 1.0;
     t.slower = 1.1;
-    RandomGroup v;
-    v.kind = RandomKind::kUpDown;
-    v.count = vertical;
-    v.region_min = Vec3(1, -4, 2);
-    v.region_max = Vec3(76, 4, 2);
-    v.half_extent = Vec3(0.2, 0.2, 2.0);
+    RandomGroup v =
+        group(RandomKind::kUpDown, vertical, Vec3(1, -4, 2), Vec3(76, 4, 2), Vec3(0.2, 0.2, 2.0));
     v.amplitude = 1.0;
     v.slower = 1.0;
     RandomGroup h = v;

@@ -57,6 +57,14 @@ inline Points3 randomPoints(std::mt19937& rng, int count, double lo = -1.0, doub
   return p;
 }
 
+// A cubic in power form (columns a, b, c, d) with every coefficient in [lo, hi], drawn column
+// by column.
+inline Mat34 randomCubic(std::mt19937& rng, double lo, double hi) {
+  Mat34 C;
+  for (int k = 0; k < 4; ++k) C.col(k) = randomVec3(rng, lo, hi);
+  return C;
+}
+
 // Affine dimension (0..3) of a point set: the principal directions along which the points
 // spread by more than 1e-9 of their size.
 inline int affineDimension(const Points3& V) {
