@@ -27,9 +27,11 @@ using obstacles::Static;
 using obstacles::Trefoil;
 using obstacles::UpDown;
 using test::boxesOverlap;
+using test::expectAddedIdsSkipTheTakenOnes;
 using test::expectError;
 using test::kPi;
 using test::scenarioFolder;
+using test::takeObstacleIds1And1000;
 using test::testCount;
 using test::testSeed;
 
@@ -248,17 +250,9 @@ TEST(RandomGroups, ADegenerateAxisIsFixed) {
 
 TEST(RandomGroups, IdsSkipTakenOnes) {
   Scenario s;
-  s.dynamic_obstacles.push_back(
-      ObstacleSpec{1, obstacles::Model{UpDown{Vec3(20, 0, 1), 1, 4, 0}, Vec3::Constant(0.2)}});
-  s.static_obstacles.push_back(
-      ObstacleSpec{1000, obstacles::Model{Static{Vec3(20, 5, 2)}, Vec3::Constant(0.2)}});
+  takeObstacleIds1And1000(&s);
   ASSERT_EQ(addRandomGroups({trefoilGroup(2), pillarGroup(2)}, 1, &s), (std::vector<int>{2, 2}));
-  ASSERT_EQ(s.dynamic_obstacles.size(), 3u);
-  EXPECT_EQ(s.dynamic_obstacles[1].id, 0);
-  EXPECT_EQ(s.dynamic_obstacles[2].id, 2);
-  ASSERT_EQ(s.static_obstacles.size(), 3u);
-  EXPECT_EQ(s.static_obstacles[1].id, 1001);
-  EXPECT_EQ(s.static_obstacles[2].id, 1002);
+  expectAddedIdsSkipTheTakenOnes(s);
 }
 
 // An agent in the middle of a region that every candidate covers: the draws run out, the

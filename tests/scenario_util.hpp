@@ -1,5 +1,5 @@
 // Shared by the scenario tests: pi, the boxes' overlap test, the folder of the shipped
-// scenario files and the check of a parse error's message.
+// scenario files, the check of a parse error's message and of the ids of added obstacles.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -36,6 +36,26 @@ inline void expectError(const std::string& text, std::initializer_list<const cha
   for (const char* n : needles) {
     EXPECT_NE(e.find(n), std::string::npos) << "message: " << e << "\nexpected to contain: " << n;
   }
+}
+
+// Takes the obstacle ids 1 (an up-down bar) and 1000 (a pillar) in s, both out of the way at
+// x = 20.
+inline void takeObstacleIds1And1000(scenario::Scenario* s) {
+  s->dynamic_obstacles.push_back(scenario::ObstacleSpec{
+      1, obstacles::Model{obstacles::UpDown{Vec3(20, 0, 1), 1, 4, 0}, Vec3::Constant(0.2)}});
+  s->static_obstacles.push_back(scenario::ObstacleSpec{
+      1000, obstacles::Model{obstacles::Static{Vec3(20, 5, 2)}, Vec3::Constant(0.2)}});
+}
+
+// After two dynamic and two static obstacles were added to the scenario of
+// takeObstacleIds1And1000: the new ones skipped the taken ids (0, 2 and 1001, 1002).
+inline void expectAddedIdsSkipTheTakenOnes(const scenario::Scenario& s) {
+  ASSERT_EQ(s.dynamic_obstacles.size(), 3u);
+  EXPECT_EQ(s.dynamic_obstacles[1].id, 0);
+  EXPECT_EQ(s.dynamic_obstacles[2].id, 2);
+  ASSERT_EQ(s.static_obstacles.size(), 3u);
+  EXPECT_EQ(s.static_obstacles[1].id, 1001);
+  EXPECT_EQ(s.static_obstacles[2].id, 1002);
 }
 
 }  // namespace mader::test
