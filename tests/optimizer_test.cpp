@@ -19,13 +19,8 @@
 #include "mader/separator.hpp"
 #include "test_util.hpp"
 
-namespace mader {
+namespace mader::test {
 namespace {
-
-using test::makeRng;
-using test::randomVec3;
-using test::testCount;
-using test::uniform;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
@@ -41,7 +36,7 @@ OptimizerProblem randomProblem(std::mt19937& rng, int num_pol, Basis basis, int 
   const Vec3 start = p.center + randomVec3(rng, -0.5, 0.5);
   initialControlPoints(start, randomVec3(rng, -1.0, 1.0), randomVec3(rng, -2.0, 2.0), p.dt, &p.q0,
                        &p.q1, &p.q2);
-  p.goal = p.center + 0.5 * p.radius * test::randomUnitVec3(rng);
+  p.goal = p.center + 0.5 * p.radius * randomUnitVec3(rng);
   p.v_max = randomVec3(rng, 1.0, 4.0);
   p.a_max = randomVec3(rng, 2.0, 20.0);
   p.basis = basis;
@@ -416,19 +411,26 @@ std::vector<Vec3> straightGuess(const OptimizerProblem& p) {
 
 const std::vector<OptimizerKind>& kKinds = allOptimizers();
 
-// From (0, 0, 1) at 0.5 m/s along x, the goal 3.5 m ahead, 5 intervals of 0.6 s.
-OptimizerProblem movingStartProblem() {
+// num_pol intervals of dt from `start` at velocity v0 (no acceleration) to the goal
+// start + ahead, inside the sphere of radius 4 about the start, with limits v_max and a_max.
+OptimizerProblem straightAheadProblem(int num_pol, double dt, const Vec3& start, const Vec3& v0,
+                                      const Vec3& ahead, const Vec3& v_max, const Vec3& a_max) {
   OptimizerProblem p;
-  p.num_pol = 5;
-  p.dt = 0.6;
-  const Vec3 start(0.0, 0.0, 1.0);
-  initialControlPoints(start, Vec3(0.5, 0.0, 0.0), Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
-  p.goal = start + Vec3(3.5, 0.0, 0.0);
+  p.num_pol = num_pol;
+  p.dt = dt;
+  initialControlPoints(start, v0, Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
+  p.goal = start + ahead;
   p.center = start;
   p.radius = 4.0;
-  p.v_max = Vec3(3.0, 3.0, 3.0);
-  p.a_max = Vec3(10.0, 10.0, 10.0);
+  p.v_max = v_max;
+  p.a_max = a_max;
   return p;
+}
+
+// From (0, 0, 1) at 0.5 m/s along x, the goal 3.5 m ahead, 5 intervals of 0.6 s.
+OptimizerProblem movingStartProblem() {
+  return straightAheadProblem(5, 0.6, Vec3(0.0, 0.0, 1.0), Vec3(0.5, 0.0, 0.0), Vec3(3.5, 0.0, 0.0),
+                              Vec3(3.0, 3.0, 3.0), Vec3(10.0, 10.0, 10.0));
 }
 
 // The objective is quadratic in the free control points, the same on every axis: its Hessian is
@@ -468,6 +470,25 @@ TEST(TrajectoryNlp, ObjectiveHessianIsTheGradientsChangePerStep) {
   }
 }
 
+// A random problem with num_pol intervals and no pairs, drawn in this order: v_max, a_max, the
+// start (the sphere's centre, radius 4), a goal at a distance in [d_min, d_max] (m), and the start
+// velocity and acceleration; dt gives the plan slack * distance / min(v_max) + extra_s seconds.
+OptimizerProblem randomReachProblem(std::mt19937& rng, int num_pol, double d_min, double d_max,
+                                    double slack, double extra_s) {
+  OptimizerProblem p;
+  p.num_pol = num_pol;
+  p.v_max = randomVec3(rng, 1.5, 4.0);
+  p.a_max = randomVec3(rng, 3.0, 20.0);
+  const Vec3 start = randomVec3(rng, -5.0, 5.0);
+  p.center = start;
+  p.radius = 4.0;
+  p.goal = start + uniform(rng, d_min, d_max) * randomUnitVec3(rng);
+  p.dt = (slack * (p.goal - start).norm() / p.v_max.minCoeff() + extra_s) / p.num_pol;
+  initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt, &p.q0,
+                       &p.q1, &p.q2);
+  return p;
+}
+
 // One round of either alternation solves the same convex problem (the control points with the
 // planes of the start fixed): both must end at its minimum, found by two different methods.
 // One round of each alternation on the same convex step (the planes fixed), with `boxes`
@@ -478,17 +499,9 @@ void sameConvexStepRatios(unsigned seed, int boxes, std::vector<double>* out) {
   std::vector<double>& ratios = *out;
   for (int it = 0; it < testCount(40); ++it) {
     SCOPED_TRACE(::testing::Message() << "case " << it);
-    OptimizerProblem p;
-    p.num_pol = 4 + static_cast<int>(rng() % 3);
-    p.v_max = randomVec3(rng, 1.5, 4.0);
-    p.a_max = randomVec3(rng, 3.0, 20.0);
-    const Vec3 start = randomVec3(rng, -5.0, 5.0);
-    p.center = start;
-    p.radius = 4.0;
-    p.goal = start + uniform(rng, 2.0, 3.5) * test::randomUnitVec3(rng);
-    p.dt = ((p.goal - start).norm() / p.v_max.minCoeff() + 0.3) / p.num_pol;
-    initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt, &p.q0,
-                         &p.q1, &p.q2);
+    const int num_pol = 4 + static_cast<int>(rng() % 3);
+    OptimizerProblem p = randomReachProblem(rng, num_pol, 2.0, 3.5, 1.0, 0.3);
+    const Vec3 start = p.center;
     std::deque<Points3> hulls;
     for (int k = 0; k < boxes; ++k) {
       Box box;
@@ -597,16 +610,9 @@ TEST(OptimizeTrajectory, FreeSpaceReachesTheGoal) {
   for (OptimizerKind kind : kKinds) {
     for (int num_pol : {4, 6}) {
       SCOPED_TRACE(::testing::Message() << toString(kind) << " num_pol " << num_pol);
-      OptimizerProblem p;
-      p.num_pol = num_pol;
-      p.dt = 2.5 / num_pol;
-      const Vec3 start(1.0, -2.0, 1.0);
-      initialControlPoints(start, Vec3::Zero(), Vec3::Zero(), p.dt, &p.q0, &p.q1, &p.q2);
-      p.goal = start + Vec3(3.0, 0.0, 0.0);
-      p.center = start;
-      p.radius = 4.0;
-      p.v_max = Vec3(3.5, 3.5, 3.5);
-      p.a_max = Vec3(20.0, 20.0, 9.6);
+      const OptimizerProblem p =
+          straightAheadProblem(num_pol, 2.5 / num_pol, Vec3(1.0, -2.0, 1.0), Vec3::Zero(),
+                               Vec3(3.0, 0.0, 0.0), Vec3(3.5, 3.5, 3.5), Vec3(20.0, 20.0, 9.6));
       OptimizerOptions o;
       o.kind = kind;
       const OptimizerResult res = optimizeTrajectory(p, straightGuess(p), {}, o, 2.0);
@@ -673,19 +679,10 @@ TEST(OptimizeTrajectory, FeasibleResultsHoldDensely) {
   for (int it = 0; it < count; ++it) {
     for (OptimizerKind kind : kKinds) {
       SCOPED_TRACE(::testing::Message() << "case " << it << " " << toString(kind));
-      OptimizerProblem p;
-      p.num_pol = 3 + static_cast<int>(rng() % 4);
+      const int num_pol = 3 + static_cast<int>(rng() % 4);
+      OptimizerProblem p = randomReachProblem(rng, num_pol, 1.5, 3.0, 2.0, 0.5);
       p.basis = it % 3 == 0 ? Basis::kMinvo : it % 3 == 1 ? Basis::kBernstein : Basis::kBSpline;
-      p.v_max = randomVec3(rng, 1.5, 4.0);
-      p.a_max = randomVec3(rng, 3.0, 20.0);
-      const Vec3 start = randomVec3(rng, -5.0, 5.0);
-      p.center = start;
-      p.radius = 4.0;
-      p.goal = start + uniform(rng, 1.5, 3.0) * test::randomUnitVec3(rng);
-      const double T = 2.0 * (p.goal - start).norm() / p.v_max.minCoeff() + 0.5;
-      p.dt = T / p.num_pol;
-      initialControlPoints(start, randomVec3(rng, -0.5, 0.5), randomVec3(rng, -1.0, 1.0), p.dt,
-                           &p.q0, &p.q1, &p.q2);
+      const Vec3 start = p.center;
       std::deque<Points3> hulls;
       const int boxes = static_cast<int>(rng() % 3);
       for (int b = 0; b < boxes; ++b) {
@@ -735,4 +732,4 @@ TEST(OptimizeTrajectory, FeasibleResultsHoldDensely) {
 }
 
 }  // namespace
-}  // namespace mader
+}  // namespace mader::test

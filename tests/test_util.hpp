@@ -1,7 +1,8 @@
 // Shared helpers for the planner tests: seed and count of randomized cases (from the
 // environment), random vectors, a brute-force inside-convex-hull oracle, a reference
 // Cox-de Boor B-spline evaluator and random piecewise cubics. Everything here is
-// written from the definitions, independently of the library's implementation.
+// written from the definitions, independently of the library's implementation. A test file
+// that uses these helpers can put its tests in namespace mader::test to name them unqualified.
 #pragma once
 
 #include <Eigen/Dense>
@@ -54,6 +55,14 @@ inline Points3 randomPoints(std::mt19937& rng, int count, double lo = -1.0, doub
   Points3 p(3, count);
   for (int i = 0; i < count; ++i) p.col(i) = randomVec3(rng, lo, hi);
   return p;
+}
+
+// A cubic in power form (columns a, b, c, d) with every coefficient in [lo, hi], drawn column
+// by column.
+inline Mat34 randomCubic(std::mt19937& rng, double lo, double hi) {
+  Mat34 C;
+  for (int k = 0; k < 4; ++k) C.col(k) = randomVec3(rng, lo, hi);
+  return C;
 }
 
 // Affine dimension (0..3) of a point set: the principal directions along which the points
