@@ -46,6 +46,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(sim)
 add_subdirectory(cli)
 add_subdirectory(broker-free)
 add_subdirectory(agent)
@@ -58,7 +59,7 @@ add_subdirectory(bench)
 
 # --- the installed package -------------------------------------------------------------------
 # `cmake --install build --prefix P`, then find_package(mader_dds) with P on CMAKE_PREFIX_PATH
-# gives mader::core, mader::planner and mader::dds (tests/consumer/ is a project that does so).
+# gives mader::core, mader::sim, mader::planner and mader::dds (tests/consumer/ is a project that does so).
 include(CMakePackageConfigHelpers)
 set(MADER_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mader_dds)
 get_filename_component(GLPK_LIBRARY_DIR "${GLPK_LIBRARY}" DIRECTORY)

@@ -31,12 +31,14 @@ target_include_directories(mader_plan_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io
 target_link_libraries(mader_plan_json PUBLIC mader_planner nlohmann_json::nlohmann_json)
 
 # The agent's parts (configuration, inbox, outbox, recovery, commit controller, threads): no
-# DDS in them; the transport and the clock are injected (agent/runtime/include/mader_agent).
+# DDS in them (they do not link mader_dds); the transport and the clock are injected
+# (agent/runtime/include/mader_agent), and they speak in core types (mader/samples.hpp).
 find_package(Threads REQUIRED)
 add_library(mader_agent_runtime
   runtime/src/agent_config.cpp
   runtime/src/agent_node.cpp
   runtime/src/commit_controller.cpp
+  runtime/src/delay_check.cpp
   runtime/src/failure_dumps.cpp
   runtime/src/inbox.cpp
   runtime/src/map_boxes.cpp
@@ -47,16 +49,17 @@ add_library(mader_agent_runtime
 add_library(mader::agent_runtime ALIAS mader_agent_runtime)
 target_include_directories(mader_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/include
                            ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(mader_agent_runtime PUBLIC mader_planner mader_dds Threads::Threads
-                      PRIVATE ${OCTOMAP_LIBRARIES} yaml-cpp mader_cli mader_plan_json)
+target_link_libraries(mader_agent_runtime PUBLIC mader_planner mader_sim Threads::Threads
+                      PRIVATE ${OCTOMAP_LIBRARIES} yaml-cpp mader_cli mader_plan_json
+                              nlohmann_json::nlohmann_json)
 
 # The agent process: the DDS transport and main().
 add_executable(mader-agent node/agent_main.cpp node/dds_transport.cpp)
 target_include_directories(mader-agent PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/node)
-target_link_libraries(mader-agent PRIVATE mader_agent_runtime mader_dds)
+target_link_libraries(mader-agent PRIVATE mader_agent_runtime mader_planner mader_sim mader_dds)
 add_executable(mader-goal node/goal_main.cpp)
 target_link_libraries(mader-goal PRIVATE mader_dds mader_cli)
 
 # What the agents of a scenario get of its static map (box counts, overhang, free width).
 add_executable(mader-map-audit node/map_audit_main.cpp)
-target_link_libraries(mader-map-audit PRIVATE mader_agent_runtime mader_scenario mader_cli ${OCTOMAP_LIBRARIES})
+target_link_libraries(mader-map-audit PRIVATE mader_agent_runtime mader_planner mader_scenario mader_cli ${OCTOMAP_LIBRARIES})

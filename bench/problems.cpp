@@ -78,8 +78,8 @@ struct Builder {
   void addTrefoils(int count, double spread) {
     int added = 0;
     for (int attempt = 0; added < count && attempt < 200 * count; ++attempt) {
-      obstacles::Model m;
-      obstacles::Trefoil tr;
+      sim::Model m;
+      sim::Trefoil tr;
       tr.scale = uniform(rng, 0.5, 1.2);
       tr.slower = uniform(rng, 1.0, 2.5) * (uniform(rng, 0, 1) < 0.5 ? -1.0 : 1.0);
       tr.phi = uniform(rng, 0.0, 2.0 * M_PI);

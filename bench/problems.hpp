@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "mader/planner.hpp"
-#include "mader_obstacles/models.hpp"
+#include "mader_sim/models.hpp"
 #include "mader_obstacles/verify.hpp"
 
 namespace mader::bench {

@@ -4,4 +4,4 @@
 add_library(mader_cli src/cli.cpp)
 add_library(mader::cli ALIAS mader_cli)
 target_include_directories(mader_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_cli PUBLIC CLI11::CLI11 mader_planner PRIVATE mader_dds)
+target_link_libraries(mader_cli PUBLIC CLI11::CLI11 mader_core PRIVATE mader_sim)

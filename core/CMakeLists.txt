@@ -3,8 +3,10 @@
 # layer, the obstacles and the monitor build on it; only the planner pulls in NLopt and GLPK.
 add_library(mader_core
   src/kinematics.cpp
+  src/parse.cpp
   src/piecewise.cpp
   src/polynomial.cpp
+  src/samples.cpp
   src/statistics.cpp
   src/types.cpp
 )

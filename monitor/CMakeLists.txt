@@ -18,8 +18,7 @@ add_library(mader_monitor_core
 )
 add_library(mader::monitor_core ALIAS mader_monitor_core)
 target_include_directories(mader_monitor_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_monitor_core PUBLIC mader_core mader_obstacle_models mader_scenario
-                      nlohmann_json::nlohmann_json)
+target_link_libraries(mader_monitor_core PUBLIC mader_core mader_scenario nlohmann_json::nlohmann_json)
 
 add_executable(mader-summary node/summary_main.cpp)
 target_link_libraries(mader-summary PRIVATE mader_core nlohmann_json::nlohmann_json mader_cli)
@@ -31,8 +30,8 @@ target_link_libraries(mader-replay PRIVATE mader_monitor_core mader_cli)
 # The monitor process: subscribes to everything, writes run.jsonl and report.json.
 find_package(Threads REQUIRED)
 add_executable(mader-monitor node/monitor_main.cpp)
-target_link_libraries(mader-monitor PRIVATE mader_monitor_core mader_dds mader_scenario mader_cli
-                      Threads::Threads)
+target_link_libraries(mader-monitor PRIVATE mader_monitor_core mader_dds mader_sim mader_scenario
+                      mader_cli Threads::Threads)
 
 # Offline, from a run's folder or a sweep's: the series behind the plots (launch-scripts/plots.py
 # draws them) and the run's scene as run.mcap (docs/plots.md).

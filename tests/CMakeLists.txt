@@ -1,19 +1,90 @@
+# What each test links: the libraries whose headers it includes (theirs come with them).
+set(MADER_TEST_LINKS
+  "agent_config_test:mader_agent_runtime mader_cli"
+  "agent_node_test:mader_agent_runtime"
+  "basis_test:mader_planner"
+  "bench_reference_test:mader_bench_reference mader_plan_json"
+  "bench_replay_test:mader_bench_problems mader_plan_json"
+  "bspline_test:mader_planner"
+  "cheap_separation_test:mader_planner"
+  "cli_test:mader_cli"
+  "commit_controller_test:mader_agent_runtime"
+  "dds_test:mader_dds"
+  "deconfliction_test:mader_planner"
+  "delay_check_test:mader_agent_runtime"
+  "enclosure_test:mader_planner"
+  "escape_test:mader_agent_runtime"
+  "failure_dumps_test:mader_agent_runtime mader_plan_json"
+  "fault_shim_test:mader_sim"
+  "fit_test:mader_obstacle_models"
+  "guide_test:mader_planner"
+  "hull_test:mader_planner"
+  "inbox_test:mader_agent_runtime"
+  "kinematics_test:mader_core"
+  "map_boxes_test:mader_agent_runtime"
+  "max_margin_test:mader_planner"
+  "mcap_test:mader_monitor_core"
+  "models_test:mader_sim"
+  "monitor_metrics_test:mader_monitor_core mader_obstacle_models"
+  "octopus_test:mader_planner"
+  "optimizer_gradient_test:mader_planner"
+  "optimizer_test:mader_planner"
+  "outbox_test:mader_agent_runtime"
+  "parse_test:mader_core"
+  "piecewise_test:mader_core"
+  "plan_json_test:mader_bench_problems mader_plan_json"
+  "planner_test:mader_bench_problems"
+  "polynomial_test:mader_core"
+  "random_groups_test:mader_scenario"
+  "recovery_test:mader_agent_runtime"
+  "replay_test:mader_monitor_core"
+  "run_log_test:mader_monitor_core mader_dds"
+  "scenario_test:mader_scenario"
+  "scene_test:mader_monitor_core"
+  "schema_test:mader_scenario yaml-cpp"
+  "separator_test:mader_planner"
+  "standoff_test:mader_planner mader_obstacle_models"
+  "statistics_test:mader_core"
+  "vehicle_memory_test:mader_agent_runtime"
+  "verify_test:mader_obstacle_models"
+  "wire_test:mader_dds mader_planner"
+  "workspace_test:mader_core")
+
 # One test executable per *_test.cpp file in this folder (one test file per source file).
 file(GLOB MADER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${MADER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE mader_planner mader_obstacle_models mader_scenario mader_bench_problems mader_bench_reference mader_monitor_core mader_dds mader_agent_runtime mader_plan_json mader_cli GTest::gtest_main)
+  set(links "")
+  foreach(row ${MADER_TEST_LINKS})
+    if(row MATCHES "^${name}:(.*)$")
+      string(REPLACE " " ";" links "${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  if(NOT links)
+    message(FATAL_ERROR "tests/${name}.cpp has no row in MADER_TEST_LINKS (tests/CMakeLists.txt)")
+  endif()
+  target_link_libraries(${name} PRIVATE ${links} GTest::gtest_main)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The layers (docs/layers.md): every include and link a room makes is one the table allows, and
+# the checker fails on trees with forbidden includes, calls and links.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check.py
+                               ${PROJECT_SOURCE_DIR})
+add_test(NAME layering_check_test
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_test.py)
+set_tests_properties(layering layering_check_test PROPERTIES TIMEOUT 60)
+
 # dds_test makes credentials with launch-scripts/security.sh.
 target_compile_definitions(dds_test PRIVATE MADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The installed package: `cmake --install` into a scratch prefix, then tests/consumer (a project
 # of its own) is configured, built and run against that prefix: find_package(mader_dds),
-# mader::planner and mader::dds.
+# mader::planner, mader::dds and mader::sim.
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
                  -DWORK_DIR=${CMAKE_BINARY_DIR}/install_consumer

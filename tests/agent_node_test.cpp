@@ -16,15 +16,15 @@
 #include <thread>
 
 #include "agent_test_util.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 
 namespace mader::test {
 namespace {
 
 struct Flown {
-  std::vector<dds::TrajectoryMsg> commits;  // in the order written (stamps increase)
+  std::vector<TrajectorySample> commits;  // in the order written (stamps increase)
   Vec3 at(double t) const {
-    const dds::TrajectoryMsg* cur = &commits.front();
+    const TrajectorySample* cur = &commits.front();
     for (const auto& m : commits)
       if (m.stamp <= t) cur = &m;
     return cur->traj.position(t);
@@ -36,7 +36,7 @@ void swapThroughTheMiddle(bool robust) {
   const int n = 3;
   const double radius = 2.5;
   std::atomic<bool> running{true};
-  const double epoch = dds::SimClock::realtimeNow() + 0.5;
+  const double epoch = sim::SimClock::realtimeNow() + 0.5;
   std::vector<agent::AgentConfig> configs;
   for (int i = 0; i < n; ++i) {
     const double a = 2.0 * M_PI * i / n;
@@ -154,7 +154,7 @@ void swapThroughTheMiddle(bool robust) {
 // The CPU clock is the calling thread's: work advances it, and it never runs ahead of the wall
 // clock over the same span (one thread uses at most one core), sleeping included.
 TEST(SimulationClock, CpuTimeIsTheCallingThreadsAndNeverExceedsTheWallTime) {
-  agent::SimulationClock clock(dds::SimClock::realtimeNow(), 1.0, 0.0);
+  agent::SimulationClock clock(sim::SimClock::realtimeNow(), 1.0, 0.0);
   const double w0 = clock.wallNow(), c0 = clock.cpuNow();
   volatile double x = 0.0;
   for (int i = 0; i < 2000000; ++i) x = x + std::sqrt(static_cast<double>(i));
@@ -185,7 +185,7 @@ TEST(SimulationClock, CpuTimeIsTheCallingThreadsAndNeverExceedsTheWallTime) {
 void watchWhileThePlannerHangs(bool robust) {
   FakeBus bus;
   std::atomic<bool> running{true};
-  const double epoch = dds::SimClock::realtimeNow() + 0.3;
+  const double epoch = sim::SimClock::realtimeNow() + 0.3;
   agent::AgentConfig c = agentConfig(0, Vec3(0, 0, 1), Vec3(5, 0, 1), robust);
   c.epoch = epoch;
   ASSERT_EQ(c.validate(), "");
@@ -210,8 +210,8 @@ void watchWhileThePlannerHangs(bool robust) {
   });
   const agent::SimulationClock clock(epoch, 1.0, 0.0);
   while (clock.now() < 0.4) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  agent::Received<dds::TrajectoryMsg> o = agentMessage(7, 1, true, obstacle, obstacle_writer, 0.3);
-  o.msg.kind = dds::Kind::kDynamicObstacle;
+  agent::Received<TrajectorySample> o = agentMessage(7, 1, true, obstacle, obstacle_writer, 0.3);
+  o.msg.kind = TrajectoryKind::kDynamicObstacle;
   transport->inject(o);
   while (clock.now() < 3.5) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   running = false;

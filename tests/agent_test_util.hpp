@@ -57,12 +57,12 @@ struct FakePlanner {
 };
 
 // A message of agent `id` as it would be received.
-inline agent::Received<dds::TrajectoryMsg> agentMessage(int id, uint64_t seq, bool committed,
+inline agent::Received<TrajectorySample> agentMessage(int id, uint64_t seq, bool committed,
                                                         const PiecewisePolynomial& traj,
                                                         uint64_t writer, double half = 0.15) {
-  agent::Received<dds::TrajectoryMsg> r;
+  agent::Received<TrajectorySample> r;
   r.msg.id = id;
-  r.msg.kind = dds::Kind::kAgent;
+  r.msg.kind = TrajectoryKind::kAgent;
   r.msg.committed = committed;
   r.msg.seq = seq;
   r.msg.stamp = traj.startTime();

@@ -66,21 +66,21 @@ struct ControllerFixture : ::testing::Test {
         &running);
   }
   // What agent 0 wrote, one per seq (republished copies left out).
-  std::vector<dds::TrajectoryMsg> writtenBy0(bool committed) {
-    std::vector<dds::TrajectoryMsg> out;
+  std::vector<TrajectorySample> writtenBy0(bool committed) {
+    std::vector<TrajectorySample> out;
     for (const auto& m : a0.t->writtenTrajectories())
       if (m.committed == committed && (out.empty() || m.seq > out.back().seq)) out.push_back(m);
     return out;
   }
-  std::vector<dds::TrajectoryMsg> committedBy0() { return writtenBy0(true); }
+  std::vector<TrajectorySample> committedBy0() { return writtenBy0(true); }
   // The first time, on a 1 ms grid over [0, t_end), at which what agent 0 flew (from each
   // commit's stamp on, the trajectory it committed) overlaps `obstacle` (boxes of half-extents
   // 0.15 and 0.3), or +inf.
   double firstOverlap(const PiecewisePolynomial& obstacle, double t_end) {
-    const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+    const std::vector<TrajectorySample> commits = committedBy0();
     double first = std::numeric_limits<double>::infinity();
     for (double t = 0.0; t < t_end; t += 1e-3) {
-      const dds::TrajectoryMsg* m = &commits.front();
+      const TrajectorySample* m = &commits.front();
       for (const auto& c : commits)
         if (c.stamp <= t) m = &c;
       const Vec3 p = m->traj.position(t);
@@ -89,13 +89,13 @@ struct ControllerFixture : ::testing::Test {
     }
     return first;
   }
-  std::vector<dds::TrajectoryMsg> candidatesBy0() { return writtenBy0(false); }
+  std::vector<TrajectorySample> candidatesBy0() { return writtenBy0(false); }
   // A trajectory of agent 2 (or obstacle 2) that rests where a0's plan goes.
   void deliverBlocker(FakeTransport* to, Inbox* in, bool obstacle = false) {
     auto r = agentMessage(2, 1, true, lineTrajectory(Vec3(0.5, 0, 1), clock.now(), Vec3(0.5, 0, 1.01),
                                                      clock.now() + 5.0),
                           obstacle ? obstacle_writer : agent2_writer);
-    if (obstacle) r.msg.kind = dds::Kind::kDynamicObstacle;
+    if (obstacle) r.msg.kind = TrajectoryKind::kDynamicObstacle;
     to->inject(r);
     in->pump(clock.now());
   }
@@ -262,8 +262,8 @@ TEST_F(ControllerFixture, RobustModeDoesNotCommitWithoutTheAcknowledgementAndWid
 TEST_F(ControllerFixture, RobustModeCountsNoAcknowledgementThatComesAfterTheDeadline) {
   // The acknowledgements reach agent 0 300 ms late (its incoming shim delays them), past the
   // deadline of the candidate they acknowledge (t_A - 10 ms, about 150 ms after publication).
-  dds::FaultSpec late;
-  ASSERT_EQ(dds::parseFaultSpec("delay=300ms", &late), "");
+  sim::FaultSpec late;
+  ASSERT_EQ(sim::parseFaultSpec("delay=300ms", &late), "");
   make(true);
   a0.c.fault_in = late;
   a0.in = std::make_unique<Inbox>(a0.c, a0.t, 0.0);
@@ -362,8 +362,8 @@ TEST_F(ControllerFixture, CommitsResumeWhenAPartitionEnds) {
 }
 
 TEST_F(ControllerFixture, DuplicatedAndReorderedAcknowledgementsDoNotStopTheCommits) {
-  dds::FaultSpec f;
-  ASSERT_EQ(dds::parseFaultSpec("dup=0.5,reorder=0.5:30ms", &f), "");
+  sim::FaultSpec f;
+  ASSERT_EQ(sim::parseFaultSpec("dup=0.5,reorder=0.5:30ms", &f), "");
   make(true);
   a0.c.fault_in = f;
   a0.in = std::make_unique<Inbox>(a0.c, a0.t, 0.0);
@@ -407,9 +407,9 @@ TEST_F(ControllerFixture, RobustModeCommitsInAnEmergencyWhenAnObstacleIsAboutToH
     return !(t == FakeBus::Topic::kAck && from == 1 && to == 0);
   });
   // A dynamic obstacle that comes through the start point in 0.5 s.
-  agent::Received<dds::TrajectoryMsg> o =
+  agent::Received<TrajectorySample> o =
       agentMessage(7, 1, true, lineTrajectory(Vec3(0, 3, 1), 0.0, Vec3(0, -3, 1), 1.0), obstacle_writer, 0.3);
-  o.msg.kind = dds::Kind::kDynamicObstacle;
+  o.msg.kind = TrajectoryKind::kDynamicObstacle;
   a0.t->inject(o);
   a0.in->pump(0.0);
   // The plan heads away along x (the obstacle crosses behind it). The escape, which would
@@ -449,9 +449,9 @@ TEST_F(ControllerFixture, AThreatThatComesUpDuringTheWaitMakesTheCommitAnEmergen
   ctl->setHook([&](Phase p) {
     if (p != Phase::kPublished || injected) return;
     injected = true;
-    agent::Received<dds::TrajectoryMsg> o = agentMessage(
+    agent::Received<TrajectorySample> o = agentMessage(
         7, 1, true, lineTrajectory(Vec3(0, 4.5, 1), 0.0, Vec3(0, -4.5, 1), 3.0), obstacle_writer, 0.3);
-    o.msg.kind = dds::Kind::kDynamicObstacle;
+    o.msg.kind = TrajectoryKind::kDynamicObstacle;
     a0.t->inject(o);
     a0.in->pump(clock.now());
   });
@@ -489,9 +489,9 @@ struct WatchFixture : ControllerFixture, ::testing::WithParamInterface<bool> {
         clock.sleepFor(CommitController::kWatchPeriod);
         if (!injected && clock.now() >= 0.4) {
           injected = true;
-          agent::Received<dds::TrajectoryMsg> o =
+          agent::Received<TrajectorySample> o =
               agentMessage(7, 1, true, obstacle, obstacle_writer, 0.3);
-          o.msg.kind = dds::Kind::kDynamicObstacle;
+          o.msg.kind = TrajectoryKind::kDynamicObstacle;
           a0.t->inject(o);
           a0.in->pump(clock.now());
         }
@@ -519,7 +519,7 @@ TEST_P(WatchFixture, TheWatchEscapesWhileThePlannerIsLate) {
   EXPECT_EQ(r.watch_escapes, static_cast<long>(r.watched.size()));
   // The late plan is not committed over the escape.
   EXPECT_EQ(r.first.stats.outcome, Outcome::kRecheckFailed);
-  const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+  const std::vector<TrajectorySample> commits = committedBy0();
   EXPECT_LT(commits.back().stamp, 3.0);
 }
 
@@ -539,7 +539,7 @@ TEST_P(WatchFixture, APlanThatComesBackAfterTheWatchEscapedIsDropped) {
   ASSERT_FALSE(r.watched.empty());
   EXPECT_EQ(r.watched.front().outcome, Outcome::kEscapeCommitted);
   EXPECT_EQ(r.first.stats.outcome, Outcome::kRecheckFailed);
-  const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+  const std::vector<TrajectorySample> commits = committedBy0();
   ASSERT_EQ(commits.size(), 2u);  // the start hold, the escape
   EXPECT_LT(commits.back().stamp, 0.6);
 }
@@ -581,8 +581,8 @@ struct EscapeFixture : ControllerFixture, ::testing::WithParamInterface<std::tup
     a0.c.escape = escape;
     // The obstacle comes along the agent's line at 3 m/s and passes its rest point at t = 1.
     obstacle = lineTrajectory(Vec3(3, 0, 1), 0.0, Vec3(-6, 0, 1), 3.0);
-    agent::Received<dds::TrajectoryMsg> o = agentMessage(7, 1, true, obstacle, obstacle_writer, 0.3);
-    o.msg.kind = dds::Kind::kDynamicObstacle;
+    agent::Received<TrajectorySample> o = agentMessage(7, 1, true, obstacle, obstacle_writer, 0.3);
+    o.msg.kind = TrajectoryKind::kDynamicObstacle;
     a0.t->inject(o);
     a0.in->pump(0.0);
     // Each plan takes 0.4 s of simulation time; it fails, or comes back too late to commit.
@@ -649,9 +649,9 @@ TEST_F(ControllerFixture, TheLaterOfTwoRacingCommitsEscapes) {
     if (it.next > clock.now()) clock.sleepFor(it.next - clock.now());
   }
   EXPECT_GE(ctl->escapes(), 1);
-  const std::vector<dds::TrajectoryMsg> commits = committedBy0();
+  const std::vector<TrajectorySample> commits = committedBy0();
   for (double t = 0.0; t < 3.0; t += 1e-3) {
-    const dds::TrajectoryMsg* m = &commits.front();
+    const TrajectorySample* m = &commits.front();
     for (const auto& c : commits)
       if (c.stamp <= t) m = &c;
     EXPECT_FALSE(((m->traj.position(t) - other.position(t)).cwiseAbs().array() < 0.3).all()) << t;
@@ -727,8 +727,8 @@ TEST_F(ControllerFixture, AnEscapeThatStaysBetterIsNotRejectedByAnObstacleRefres
   planner.status = PlanStatus::kSearchFailed;
   planner.before = [this] { clock.sleepFor(0.4); };
   const PiecewisePolynomial incoming = lineTrajectory(Vec3(3, 0, 1), 0.0, Vec3(-6, 0, 1), 3.0);
-  agent::Received<dds::TrajectoryMsg> o = agentMessage(7, 1, true, incoming, obstacle_writer, 0.3);
-  o.msg.kind = dds::Kind::kDynamicObstacle;
+  agent::Received<TrajectorySample> o = agentMessage(7, 1, true, incoming, obstacle_writer, 0.3);
+  o.msg.kind = TrajectoryKind::kDynamicObstacle;
   a0.t->inject(o);
   a0.in->pump(0.0);
   auto ctl = controller();
@@ -738,8 +738,8 @@ TEST_F(ControllerFixture, AnEscapeThatStaysBetterIsNotRejectedByAnObstacleRefres
     delivered = true;
     // Obstacle 8: a 6 m box from 30 m away, over the whole scene from t = 2 s on.
     PiecewisePolynomial later = lineTrajectory(Vec3(0, 30, 1), 0.0, Vec3(0, 0, 1), 2.0);
-    agent::Received<dds::TrajectoryMsg> b = agentMessage(8, 1, true, later, obstacle_writer, 6.0);
-    b.msg.kind = dds::Kind::kDynamicObstacle;
+    agent::Received<TrajectorySample> b = agentMessage(8, 1, true, later, obstacle_writer, 6.0);
+    b.msg.kind = TrajectoryKind::kDynamicObstacle;
     a0.t->inject(b);
     a0.in->pump(clock.now());
   });

@@ -14,7 +14,7 @@
 
 #include "agent_test_util.hpp"
 #include "mader_agent/agent_node.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 #include "mader_io/plan_json.hpp"
 
 namespace mader::test {
@@ -143,7 +143,7 @@ TEST(FailureDumps, AgentNodeDumpsTheFirstPlanOfFailedIterationsUpToTheCap) {
   FakeBus bus;
   std::atomic<bool> running{true};
   agent::AgentConfig c = agentConfig(2, Vec3(0, 0, 1), Vec3(5, 0, 1));
-  c.epoch = dds::SimClock::realtimeNow() + 0.2;
+  c.epoch = sim::SimClock::realtimeNow() + 0.2;
   c.dump_failures = dir.string();
   c.dump_cap = 3;
   ASSERT_EQ(c.validate(), "");

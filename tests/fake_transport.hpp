@@ -28,12 +28,12 @@ class FakeTransport : public agent::Transport {
   FakeTransport(FakeBus* bus, int id, uint64_t traj_writer, uint64_t ack_writer)
       : bus_(bus), id_(id), traj_writer_(traj_writer), ack_writer_(ack_writer) {}
 
-  void writeTrajectory(const dds::TrajectoryMsg& m) override;
-  void writeAck(const dds::AckMsg& m) override;
-  void writeState(const dds::StateMsg& m, agent::Status status) override;
+  void writeTrajectory(const TrajectorySample& m) override;
+  void writeAck(const AckSample& m) override;
+  void writeState(const StateSample& m, agent::Status status) override;
   void writeStats(const agent::IterationStats& s) override;
   void writeRecoverRequest(int id, uint64_t nonce) override;
-  void writeRecoverReply(const dds::TrajectoryMsg& m) override;
+  void writeRecoverReply(const TrajectorySample& m) override;
   void wait(double wall_s) override;
   void takeTrajectories(const OnTrajectory& f) override { drain(traj_in_, f); }
   void takeAcks(const OnAck& f) override { drain(ack_in_, f); }
@@ -52,15 +52,15 @@ class FakeTransport : public agent::Transport {
   uint64_t trajectoryWriter() const { return traj_writer_; }
   uint64_t ackWriter() const { return ack_writer_; }
   // What this endpoint wrote (for the tests' assertions).
-  std::vector<dds::TrajectoryMsg> writtenTrajectories() const;
-  std::vector<dds::TrajectoryMsg> writtenRecoverReplies() const;
-  std::vector<dds::AckMsg> writtenAcks() const;
+  std::vector<TrajectorySample> writtenTrajectories() const;
+  std::vector<TrajectorySample> writtenRecoverReplies() const;
+  std::vector<AckSample> writtenAcks() const;
   std::vector<agent::IterationStats> writtenStats() const;
-  std::vector<std::pair<dds::StateMsg, agent::Status>> writtenStates() const;
+  std::vector<std::pair<StateSample, agent::Status>> writtenStates() const;
   // Puts a sample in this endpoint's inbound queue as if it came from `writer`.
-  void inject(const agent::Received<dds::TrajectoryMsg>& r);
-  void inject(const agent::Received<dds::AckMsg>& r);
-  void inject(const agent::Received<dds::GoalMsg>& r);
+  void inject(const agent::Received<TrajectorySample>& r);
+  void inject(const agent::Received<AckSample>& r);
+  void inject(const agent::Received<GoalSample>& r);
 
  private:
   friend class FakeBus;
@@ -71,17 +71,17 @@ class FakeTransport : public agent::Transport {
   bool left_ = false;  // the endpoint left the bus (its process is gone)
   int id_;
   uint64_t traj_writer_, ack_writer_;
-  std::deque<agent::Received<dds::TrajectoryMsg>> traj_in_;
-  std::deque<agent::Received<dds::AckMsg>> ack_in_;
-  std::deque<agent::Received<dds::GoalMsg>> goal_in_;
+  std::deque<agent::Received<TrajectorySample>> traj_in_;
+  std::deque<agent::Received<AckSample>> ack_in_;
+  std::deque<agent::Received<GoalSample>> goal_in_;
   std::deque<int> recover_in_;
-  std::deque<agent::Received<dds::TrajectoryMsg>> reply_in_;
-  std::vector<dds::TrajectoryMsg> reply_out_;
+  std::deque<agent::Received<TrajectorySample>> reply_in_;
+  std::vector<TrajectorySample> reply_out_;
   std::deque<std::vector<uint8_t>> map_in_;
-  std::vector<dds::TrajectoryMsg> traj_out_;
-  std::vector<dds::AckMsg> ack_out_;
+  std::vector<TrajectorySample> traj_out_;
+  std::vector<AckSample> ack_out_;
   std::vector<agent::IterationStats> stats_out_;
-  std::vector<std::pair<dds::StateMsg, agent::Status>> state_out_;
+  std::vector<std::pair<StateSample, agent::Status>> state_out_;
 };
 
 class FakeBus {
@@ -123,7 +123,7 @@ class FakeBus {
     return next_handle_++;
   }
   // Every committed trajectory an agent wrote of itself, in order (copies included).
-  std::vector<dds::TrajectoryMsg> committedHistory() const {
+  std::vector<TrajectorySample> committedHistory() const {
     std::lock_guard<std::mutex> lock(mu_);
     return committed_;
   }
@@ -146,8 +146,8 @@ class FakeBus {
   std::set<const FakeTransport*> gone_;
   std::set<uint64_t> alive_;
   uint64_t next_handle_ = 100;
-  std::map<std::tuple<int, int, bool>, agent::Received<dds::TrajectoryMsg>> durable_;
-  std::vector<dds::TrajectoryMsg> committed_;
+  std::map<std::tuple<int, int, bool>, agent::Received<TrajectorySample>> durable_;
+  std::vector<TrajectorySample> committed_;
   Filter filter_;
 };
 
@@ -156,29 +156,29 @@ inline bool FakeTransport::left() const {
   return left_;
 }
 
-inline void FakeTransport::writeTrajectory(const dds::TrajectoryMsg& m) {
+inline void FakeTransport::writeTrajectory(const TrajectorySample& m) {
   if (left()) return;
   std::lock_guard<std::mutex> lock(bus_->mu_);
   traj_out_.push_back(m);
-  agent::Received<dds::TrajectoryMsg> r;
+  agent::Received<TrajectorySample> r;
   r.msg = m;
   r.writer = traj_writer_;
   bus_->durable_[{m.id, static_cast<int>(m.kind), m.committed}] = r;
-  if (m.committed && m.kind == dds::Kind::kAgent && m.id == id_) bus_->committed_.push_back(m);
+  if (m.committed && m.kind == TrajectoryKind::kAgent && m.id == id_) bus_->committed_.push_back(m);
   bus_->broadcast(FakeBus::Topic::kTrajectory, this, [&](FakeTransport& e) { e.traj_in_.push_back(r); });
 }
 
-inline void FakeTransport::writeAck(const dds::AckMsg& m) {
+inline void FakeTransport::writeAck(const AckSample& m) {
   if (left()) return;
   std::lock_guard<std::mutex> lock(bus_->mu_);
   ack_out_.push_back(m);
-  agent::Received<dds::AckMsg> r;
+  agent::Received<AckSample> r;
   r.msg = m;
   r.writer = ack_writer_;
   bus_->broadcast(FakeBus::Topic::kAck, this, [&](FakeTransport& e) { e.ack_in_.push_back(r); });
 }
 
-inline void FakeTransport::writeState(const dds::StateMsg& m, agent::Status status) {
+inline void FakeTransport::writeState(const StateSample& m, agent::Status status) {
   if (left()) return;
   std::lock_guard<std::mutex> lock(bus_->mu_);
   state_out_.emplace_back(m, status);
@@ -196,11 +196,11 @@ inline void FakeTransport::writeRecoverRequest(int id, uint64_t) {
   bus_->broadcast(FakeBus::Topic::kRecover, this, [&](FakeTransport& e) { e.recover_in_.push_back(id); });
 }
 
-inline void FakeTransport::writeRecoverReply(const dds::TrajectoryMsg& m) {
+inline void FakeTransport::writeRecoverReply(const TrajectorySample& m) {
   if (left()) return;
   std::lock_guard<std::mutex> lock(bus_->mu_);
   reply_out_.push_back(m);
-  agent::Received<dds::TrajectoryMsg> r;
+  agent::Received<TrajectorySample> r;
   r.msg = m;
   r.writer = traj_writer_;
   bus_->broadcast(FakeBus::Topic::kRecoverReply, this, [&](FakeTransport& e) { e.reply_in_.push_back(r); });
@@ -235,15 +235,15 @@ inline bool FakeTransport::trajectoryWriterAlive(uint64_t w) {
   return bus_->alive_.count(w) != 0;
 }
 
-inline std::vector<dds::TrajectoryMsg> FakeTransport::writtenTrajectories() const {
+inline std::vector<TrajectorySample> FakeTransport::writtenTrajectories() const {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   return traj_out_;
 }
-inline std::vector<dds::TrajectoryMsg> FakeTransport::writtenRecoverReplies() const {
+inline std::vector<TrajectorySample> FakeTransport::writtenRecoverReplies() const {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   return reply_out_;
 }
-inline std::vector<dds::AckMsg> FakeTransport::writtenAcks() const {
+inline std::vector<AckSample> FakeTransport::writtenAcks() const {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   return ack_out_;
 }
@@ -251,21 +251,21 @@ inline std::vector<agent::IterationStats> FakeTransport::writtenStats() const {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   return stats_out_;
 }
-inline std::vector<std::pair<dds::StateMsg, agent::Status>> FakeTransport::writtenStates() const {
+inline std::vector<std::pair<StateSample, agent::Status>> FakeTransport::writtenStates() const {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   return state_out_;
 }
-inline void FakeTransport::inject(const agent::Received<dds::TrajectoryMsg>& r) {
+inline void FakeTransport::inject(const agent::Received<TrajectorySample>& r) {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   traj_in_.push_back(r);
   bus_->cv_.notify_all();
 }
-inline void FakeTransport::inject(const agent::Received<dds::AckMsg>& r) {
+inline void FakeTransport::inject(const agent::Received<AckSample>& r) {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   ack_in_.push_back(r);
   bus_->cv_.notify_all();
 }
-inline void FakeTransport::inject(const agent::Received<dds::GoalMsg>& r) {
+inline void FakeTransport::inject(const agent::Received<GoalSample>& r) {
   std::lock_guard<std::mutex> lock(bus_->mu_);
   goal_in_.push_back(r);
   bus_->cv_.notify_all();

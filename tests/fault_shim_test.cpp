@@ -7,7 +7,8 @@
 // the central limit theorem for means), so that a failure means a bug, not bad luck.
 // MADER_TEST_SEED and MADER_TEST_COUNT (messages per statistical test, at least 2000) change
 // them.
-#include "mader_dds/fault_shim.hpp"
+#include "mader_sim/fault_shim.hpp"
+#include "mader_sim/id_list.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,7 +22,7 @@
 
 #include "test_util.hpp"
 
-namespace mader::dds {
+namespace mader::sim {
 namespace {
 
 constexpr double kSigmas = 5.0;
@@ -624,4 +625,4 @@ TEST(FaultShim, WithDelayQueueDeliversInReleaseOrder) {
 }
 
 }  // namespace
-}  // namespace mader::dds
+}  // namespace mader::sim

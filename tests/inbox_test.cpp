@@ -39,7 +39,7 @@ TEST_F(InboxFixture, StoresAnAdmittedTrajectoryAndCountsTheArrival) {
 TEST_F(InboxFixture, MalformedSamplesAreCountedAndNotStored) {
   auto in = make();
   auto r = agentMessage(1, 1, true, far, t1->trajectoryWriter());
-  r.reject = dds::Reject::kNonFinite;
+  r.reject = Reject::kNonFinite;
   t0->inject(r);
   in->pump(0.5);
   EXPECT_EQ(held(*in, 1, true), nullptr);
@@ -80,7 +80,7 @@ TEST_F(InboxFixture, ACandidateIsAcknowledgedWhenStoredAndAgainForEachCopy) {
   t0->inject(agentMessage(1, 1, true, far, t1->trajectoryWriter()));
   t0->inject(agentMessage(1, 2, false, far, t1->trajectoryWriter()));
   in->pump(0.1);
-  std::vector<dds::AckMsg> acks = t0->writtenAcks();
+  std::vector<AckSample> acks = t0->writtenAcks();
   ASSERT_EQ(acks.size(), 1u);
   EXPECT_EQ(acks[0].from, 0);
   EXPECT_EQ(acks[0].to, 1);
@@ -110,8 +110,8 @@ TEST_F(InboxFixture, TheOwnIdFromAnotherWriterWithANewerSeqIsForged) {
 }
 
 TEST_F(InboxFixture, APartitionCutsMessagesWhileItLasts) {
-  dds::Partition p;
-  ASSERT_EQ(dds::parsePartition("1@1-2", &p), "");
+  sim::Partition p;
+  ASSERT_EQ(sim::parsePartition("1@1-2", &p), "");
   c.partitions = {p};
   auto in = make();
   t0->inject(agentMessage(1, 1, true, far, t1->trajectoryWriter()));
@@ -125,7 +125,7 @@ TEST_F(InboxFixture, APartitionCutsMessagesWhileItLasts) {
 }
 
 TEST_F(InboxFixture, DelayedDeliveriesAreReleasedOnTimeAndCountedLate) {
-  ASSERT_EQ(dds::parseFaultSpec("delay=100ms", &c.fault_in), "");
+  ASSERT_EQ(sim::parseFaultSpec("delay=100ms", &c.fault_in), "");
   auto in = make();
   PiecewisePolynomial t = lineTrajectory(Vec3(0, 10, 1), 1.0, Vec3(1, 10, 1), 2.0);
   t0->inject(agentMessage(1, 1, true, t, t1->trajectoryWriter()));
@@ -146,7 +146,7 @@ TEST_F(InboxFixture, ARecoverRequestIsAnsweredWithWhatIsHeldOnTheReplyTopic) {
   t0->inject(agentMessage(1, 5, true, far, t1->trajectoryWriter()));
   in->pump(0.1);
   in->onRecoverRequest(1);
-  std::vector<dds::TrajectoryMsg> out = t0->writtenRecoverReplies();
+  std::vector<TrajectorySample> out = t0->writtenRecoverReplies();
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].id, 1);
   EXPECT_EQ(out[0].seq, 5u);
@@ -206,8 +206,8 @@ TEST_F(InboxFixture, AnAcknowledgementCountsOnceTheAcknowledgersCommittedTraject
       in->lock().outbox().publish(holdTrajectory(c.start, 0.0), false, 0.1, 0.1);
   // Agent 1 is not a member yet (it has acknowledged nothing to anyone): nobody to wait for.
   EXPECT_TRUE(in->lock().acknowledged(cand));
-  agent::Received<dds::AckMsg> a;
-  a.msg = dds::AckMsg{1, 0, cand, 4};  // agent 1 holds it; its own last committed is seq 4
+  agent::Received<AckSample> a;
+  a.msg = AckSample{1, 0, cand, 4};  // agent 1 holds it; its own last committed is seq 4
   a.writer = t1->ackWriter();
   t0->inject(a);
   in->pump(0.2);
@@ -228,8 +228,8 @@ TEST_F(InboxFixture, AnAcknowledgementCountsOnceTheAcknowledgersCommittedTraject
 
 TEST_F(InboxFixture, AcknowledgementsOfUnpublishedSeqsOrFromForgersAreRejected) {
   auto in = make();
-  agent::Received<dds::AckMsg> a;
-  a.msg = dds::AckMsg{1, 0, 3, 0};  // agent 0 has published nothing
+  agent::Received<AckSample> a;
+  a.msg = AckSample{1, 0, 3, 0};  // agent 0 has published nothing
   a.writer = t1->ackWriter();
   t0->inject(a);
   in->pump(0.1);
@@ -241,8 +241,8 @@ TEST_F(InboxFixture, AcknowledgementsOfUnpublishedSeqsOrFromForgersAreRejected) 
   t0->inject(a);  // a second live writer for agent 1
   in->pump(0.2);
   EXPECT_EQ(in->lock().counters().acks_rejected, 2u);
-  agent::Received<dds::AckMsg> bad;
-  bad.reject = dds::Reject::kBadId;
+  agent::Received<AckSample> bad;
+  bad.reject = Reject::kBadId;
   t0->inject(bad);
   in->pump(0.3);
   EXPECT_EQ(in->lock().counters().acks_rejected, 3u);
@@ -251,7 +251,7 @@ TEST_F(InboxFixture, AcknowledgementsOfUnpublishedSeqsOrFromForgersAreRejected) 
 TEST_F(InboxFixture, AGoalForThisAgentReplacesTheGoalAndResumesFlying) {
   auto in = make();
   in->setStatus(agent::Status::kGoal);
-  agent::Received<dds::GoalMsg> g;
+  agent::Received<GoalSample> g;
   g.msg.id = 3;  // someone else's
   g.msg.goal = Vec3(9, 9, 1);
   t0->inject(g);
@@ -276,7 +276,7 @@ TEST_F(InboxFixture, TheStateFollowsTheCommittedTrajectory) {
   auto in = make();
   in->lock().setCommitted(lineTrajectory(Vec3(0, 0, 1), 0.0, Vec3(2, 0, 1), 2.0));
   agent::Status st;
-  const dds::StateMsg s = in->stateAt(1.0, &st);
+  const StateSample s = in->stateAt(1.0, &st);
   EXPECT_TRUE(s.p.isApprox(Vec3(1, 0, 1)));
   EXPECT_TRUE(s.v.isApprox(Vec3(1, 0, 0)));
   EXPECT_EQ(s.goal, c.goal);

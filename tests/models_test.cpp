@@ -1,6 +1,6 @@
 // Obstacle motion models: formulas, analytic derivatives against finite differences, bounds,
 // validation. Randomized cases take MADER_TEST_SEED and MADER_TEST_COUNT from the environment.
-#include "mader_obstacles/models.hpp"
+#include "mader_sim/models.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-namespace mader::obstacles {
+namespace mader::sim {
 namespace {
 
 constexpr double kPi = 3.141592653589793238462643383280;
@@ -234,4 +234,4 @@ TEST(Models, ValidateAcceptsGoodAndRejectsBad) {
 }
 
 }  // namespace
-}  // namespace mader::obstacles
+}  // namespace mader::sim

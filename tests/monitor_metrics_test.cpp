@@ -87,12 +87,12 @@ void expectVecEq(const Vec3& a, const Vec3& b) {
 scenario::ObstacleSpec randomTrefoil(std::mt19937& rng, int id) {
   scenario::ObstacleSpec o;
   o.id = id;
-  obstacles::Trefoil tf;
+  sim::Trefoil tf;
   tf.scale = uniform(rng, 0.5, 1.5);
   tf.slower = uniform(rng, 0.5, 2.0);
   tf.phi = uniform(rng, 0.0, 6.0);
   tf.offset = test::randomVec3(rng, -2.0, 2.0);
-  o.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+  o.model = sim::Model{tf, Vec3::Constant(0.4)};
   return o;
 }
 
@@ -302,13 +302,13 @@ TEST(Metrics, OverlapWithAStaticBoxIsOneEventWithItsInterval) {
               spec(1, Vec3(0, 20, 0), Vec3(0, 20, 0), Vec3::Constant(0.2))};
   scenario::ObstacleSpec box;
   box.id = 7;
-  box.model = obstacles::Model{obstacles::Static{Vec3(1.0003, 0.1, -0.1)}, Vec3::Constant(0.3)};
+  box.model = sim::Model{sim::Static{Vec3(1.0003, 0.1, -0.1)}, Vec3::Constant(0.3)};
   s.static_obstacles = {box};
   scenario::ObstacleSpec knot;
   knot.id = 3;
-  obstacles::Trefoil tf;
+  sim::Trefoil tf;
   tf.offset = Vec3(0, -30, 0);
-  knot.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+  knot.model = sim::Model{tf, Vec3::Constant(0.4)};
   s.dynamic_obstacles = {knot};
   const std::vector<FlownPath> flown = {
       pathOf(Vec3(-5, 0, 0), {msg(0, 0.0, line(0.0, 10.0, Vec3(-5, 0, 0), Vec3(1, 0, 0)))}),
@@ -447,7 +447,7 @@ TEST(Metrics, PruningGivesTheSameResultAsTheOracle) {
       refs.push_back({ObjectKind::kAgent, s.agents[i].id});
     }
     for (const scenario::ObstacleSpec& o : s.dynamic_obstacles) {
-      const obstacles::Model* m = &o.model;
+      const sim::Model* m = &o.model;
       objects.push_back({[m](double t) { return m->position(t); }, m->half_extent});
       refs.push_back({ObjectKind::kDynamicObstacle, o.id});
     }
@@ -1162,7 +1162,7 @@ SeriesWorld randomSeriesWorld(std::mt19937& rng) {
   for (int k = 0; k < 2; ++k) {
     scenario::ObstacleSpec o;
     o.id = 10 + k;
-    o.model = obstacles::Model{obstacles::Static{test::randomVec3(rng, -2.0, 2.0)},
+    o.model = sim::Model{sim::Static{test::randomVec3(rng, -2.0, 2.0)},
                                Vec3(0.2, 0.2, 2.0)};
     w.s.static_obstacles.push_back(o);
   }

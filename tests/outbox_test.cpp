@@ -55,14 +55,14 @@ TEST(Outbox, TheOutgoingShimDelaysOrDropsTheOwnMessages) {
   FakeTransport* t = bus.join(0);
   agent::AgentConfig c = agentConfig(0, Vec3(0, 0, 1), Vec3(5, 0, 1));
   c.republish = 0;
-  ASSERT_EQ(dds::parseFaultSpec("delay=200ms", &c.fault_out), "");
+  ASSERT_EQ(sim::parseFaultSpec("delay=200ms", &c.fault_out), "");
   agent::Outbox out(c, t);
   out.publish(holdTrajectory(c.start, 1.0), true, 1.0, 1.0);
   out.release(1.1);
   EXPECT_TRUE(t->writtenTrajectories().empty());
   out.release(1.2);
   EXPECT_EQ(t->writtenTrajectories().size(), 1u);
-  ASSERT_EQ(dds::parseFaultSpec("loss=1", &c.fault_out), "");
+  ASSERT_EQ(sim::parseFaultSpec("loss=1", &c.fault_out), "");
   agent::Outbox lossy(c, t);
   lossy.publish(holdTrajectory(c.start, 1.0), true, 1.0, 1.0);
   lossy.release(100.0);
@@ -75,7 +75,7 @@ TEST(Outbox, ResumingGoesOnAfterTheRecoveredSeq) {
   FakeTransport* t = bus.join(0);
   const agent::AgentConfig c = agentConfig(0, Vec3(0, 0, 1), Vec3(5, 0, 1));
   agent::Outbox out(c, t);
-  dds::TrajectoryMsg last;
+  TrajectorySample last;
   last.id = 0;
   last.seq = 41;
   last.traj = holdTrajectory(c.start, 0.0);

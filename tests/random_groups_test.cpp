@@ -23,10 +23,10 @@ namespace mader::scenario {
 namespace {
 
 namespace fs = std::filesystem;
-using obstacles::Model;
-using obstacles::Static;
-using obstacles::Trefoil;
-using obstacles::UpDown;
+using sim::Model;
+using sim::Static;
+using sim::Trefoil;
+using sim::UpDown;
 
 constexpr double kPi = 3.141592653589793238462643383280;
 

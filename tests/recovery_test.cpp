@@ -18,7 +18,7 @@ using agent::Inbox;
 
 TEST(Recovery, KeepsTheNewestCommittedTrajectoryOffered) {
   agent::Recovery r(true);
-  dds::TrajectoryMsg m;
+  TrajectorySample m;
   m.committed = true;
   m.seq = 5;
   EXPECT_TRUE(r.offer(m));
@@ -132,7 +132,7 @@ struct RestartFixture : ::testing::Test {
     return in[at]->lock().store().find(OtherTrajectory::Kind::kAgent, of, committed);
   }
   // Agent 2's process dies; a new one starts with --recover and recovers.
-  std::optional<dds::TrajectoryMsg> restart2(const agent::VehicleMemory* memory = nullptr) {
+  std::optional<TrajectorySample> restart2(const agent::VehicleMemory* memory = nullptr) {
     bus.leave(t[2]);
     in[2].reset();
     c[2].recover = true;
@@ -158,7 +158,7 @@ TEST_F(RestartFixture, RelaysDoNotClaimTheIdAndTheRestartedAgentIsAcknowledgedBy
   EXPECT_EQ(held(0, 2, true)->seq, 3u);
   EXPECT_EQ(in[0]->lock().counters().rejected, 0u);
   for (int i : {0, 1})
-    for (const dds::TrajectoryMsg& m : t[i]->writtenTrajectories()) EXPECT_EQ(m.id, i);  // no relay
+    for (const TrajectorySample& m : t[i]->writtenTrajectories()) EXPECT_EQ(m.id, i);  // no relay
   // The restarted agent's next candidate and commit are stored and acknowledged by both.
   uint64_t cand = 0;
   {
@@ -173,7 +173,7 @@ TEST_F(RestartFixture, RelaysDoNotClaimTheIdAndTheRestartedAgentIsAcknowledgedBy
     ASSERT_NE(k, nullptr) << "peer " << peer;
     EXPECT_EQ(k->seq, cand);
     bool acked = false;
-    for (const dds::AckMsg& a : t[peer]->writtenAcks()) acked |= a.to == 2 && a.seq == cand;
+    for (const AckSample& a : t[peer]->writtenAcks()) acked |= a.to == 2 && a.seq == cand;
     EXPECT_TRUE(acked) << "peer " << peer;
   }
   EXPECT_TRUE(in[2]->lock().acknowledged(cand));
@@ -280,7 +280,7 @@ TEST_F(RestartFixture, AnAnswerDoesNotOverrideTheVehicleMemory) {
   agent::VehicleMemory m;
   m.committed = agentMessage(2, 3, true, last_plan, 0).msg;
   m.last_seq = 4;
-  agent::Received<dds::TrajectoryMsg> forged =
+  agent::Received<TrajectorySample> forged =
       agentMessage(2, 90, true, lineTrajectory(Vec3(9, 9, 1), 0.0, Vec3(9, 9, 1), 9.0), bus.foreignWriter());
   bus.leave(t[2]);
   in[2].reset();
@@ -302,9 +302,9 @@ TEST(Recovery, MalformedRelaysAreRejectedAndCounted) {
   c.recover = true;
   FakeTransport* t = bus.join(0);
   Inbox in(c, t, 0.0);
-  agent::Received<dds::TrajectoryMsg> r =
+  agent::Received<TrajectorySample> r =
       agentMessage(0, 7, true, lineTrajectory(Vec3(0, 0, 1), 0.0, Vec3(1, 0, 1), 1.0), 5);
-  r.reject = dds::Reject::kNonFinite;
+  r.reject = Reject::kNonFinite;
   in.onRecoverReply(r, 0.0);
   EXPECT_EQ(in.lock().counters().rejected, 1u);
   EXPECT_FALSE(in.lock().recovery().found());
@@ -313,7 +313,7 @@ TEST(Recovery, MalformedRelaysAreRejectedAndCounted) {
   r.msg.id = 4;
   in.onRecoverReply(r, 0.0);
   EXPECT_EQ(in.lock().counters().rejected, 2u);
-  r.reject = dds::Reject::kNone;
+  r.reject = Reject::kNone;
   in.onRecoverReply(r, 0.0);
   EXPECT_FALSE(in.lock().recovery().found());
   EXPECT_EQ(in.lock().counters().relays_stored, 1u);

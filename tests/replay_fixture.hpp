@@ -58,13 +58,13 @@ inline PiecewisePolynomial replayFixtureCurve(int i) {
   return pp;
 }
 
-inline obstacles::Model replayFixtureTrefoil() {
-  obstacles::Trefoil tf;
+inline sim::Model replayFixtureTrefoil() {
+  sim::Trefoil tf;
   tf.scale = 0.3;
   tf.slower = 2.0;
   tf.phi = 0.5;
   tf.offset = Vec3(-3, -3, 4);
-  return obstacles::Model{tf, Vec3::Constant(0.4)};
+  return sim::Model{tf, Vec3::Constant(0.4)};
 }
 
 inline scenario::Scenario replayFixtureScenario() {
@@ -84,7 +84,7 @@ inline scenario::Scenario replayFixtureScenario() {
   tre.model = replayFixtureTrefoil();
   scenario::ObstacleSpec pillar;
   pillar.id = 1000;
-  pillar.model = obstacles::Model{obstacles::Static{Vec3(3, -3, 2)}, Vec3(0.2, 0.2, 2.0)};
+  pillar.model = sim::Model{sim::Static{Vec3(3, -3, 2)}, Vec3(0.2, 0.2, 2.0)};
   s.dynamic_obstacles = {tre};
   s.static_obstacles = {pillar};
   s.workspace.min = Vec3(-6, -6, 0);

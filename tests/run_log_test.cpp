@@ -44,18 +44,18 @@ scenario::Scenario sampleScenario() {
   }
   scenario::ObstacleSpec tre;
   tre.id = 0;
-  obstacles::Trefoil tf;
+  sim::Trefoil tf;
   tf.scale = 0.7;
   tf.slower = -1.3;
   tf.phi = 0.1;
   tf.offset = Vec3(1.0 / 7.0, 2, 1);
-  tre.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+  tre.model = sim::Model{tf, Vec3::Constant(0.4)};
   scenario::ObstacleSpec ud;
   ud.id = 1;
-  ud.model = obstacles::Model{obstacles::UpDown{Vec3(3, 0, 1), 0.5, 4.0, 0.3}, Vec3(0.2, 0.2, 2)};
+  ud.model = sim::Model{sim::UpDown{Vec3(3, 0, 1), 0.5, 4.0, 0.3}, Vec3(0.2, 0.2, 2)};
   scenario::ObstacleSpec pillar;
   pillar.id = 2;
-  pillar.model = obstacles::Model{obstacles::Static{Vec3(-1, -1, 2)}, Vec3(0.2, 0.2, 2.0)};
+  pillar.model = sim::Model{sim::Static{Vec3(-1, -1, 2)}, Vec3(0.2, 0.2, 2.0)};
   s.dynamic_obstacles = {tre, ud};
   s.static_obstacles = {pillar};
   s.octomap_file = "map.bt";

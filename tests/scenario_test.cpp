@@ -22,10 +22,10 @@ namespace mader::scenario {
 namespace {
 
 namespace fs = std::filesystem;
-using obstacles::Model;
-using obstacles::Static;
-using obstacles::Trefoil;
-using obstacles::UpDown;
+using sim::Model;
+using sim::Static;
+using sim::Trefoil;
+using sim::UpDown;
 
 constexpr double kPi = 3.141592653589793238462643383280;
 constexpr double kGeomTol = 1e-12;

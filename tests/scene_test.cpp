@@ -37,13 +37,13 @@ World world() {
   w.s.agents = {a, b};
   scenario::ObstacleSpec knot;
   knot.id = 4;
-  obstacles::Trefoil tf;
+  sim::Trefoil tf;
   tf.offset = Vec3(0, -5, 1);
-  knot.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+  knot.model = sim::Model{tf, Vec3::Constant(0.4)};
   w.s.dynamic_obstacles = {knot};
   scenario::ObstacleSpec box;
   box.id = 9;
-  box.model = obstacles::Model{obstacles::Static{Vec3(1, -1, 0.5)}, Vec3(0.3, 0.2, 0.5)};
+  box.model = sim::Model{sim::Static{Vec3(1, -1, 0.5)}, Vec3(0.3, 0.2, 0.5)};
   w.s.static_obstacles = {box};
   FlownPath p0(a.start);
   EXPECT_EQ(p0.add({0, 0.0, test::line(0.0, 4.0, a.start, Vec3(1, 0, 0))}), "");

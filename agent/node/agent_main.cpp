@@ -10,7 +10,7 @@
 #include "mader/planner.hpp"
 #include "mader_agent/agent_config.hpp"
 #include "mader_agent/agent_node.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 
 namespace {
 std::atomic<bool> g_running{true};
@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     std::cerr << "mader-agent: " << p.text << "\nrun 'mader-agent --help' for the flags\n";
     return 2;
   }
-  if (c.epoch == 0.0) c.epoch = dds::SimClock::realtimeNow();
+  if (c.epoch == 0.0) c.epoch = sim::SimClock::realtimeNow();
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
   try {

@@ -61,22 +61,22 @@ DdsTransport::DdsTransport(uint32_t domain, const dds::Security& security)
     ws_.attachReader(r);
 }
 
-void DdsTransport::writeTrajectory(const dds::TrajectoryMsg& m) {
+void DdsTransport::writeTrajectory(const TrajectorySample& m) {
   std::lock_guard<std::mutex> lock(enc_mu_);
   traj_w_.write(enc_.encode(m));
 }
 
-void DdsTransport::writeAck(const dds::AckMsg& m) { ack_w_.write(dds::encode(m)); }
+void DdsTransport::writeAck(const AckSample& m) { ack_w_.write(dds::encode(m)); }
 
-void DdsTransport::writeState(const dds::StateMsg& m, Status status) {
-  dds::StateMsg s = m;
+void DdsTransport::writeState(const StateSample& m, Status status) {
+  StateSample s = m;
   s.status = toWire(status);
   state_w_.write(dds::encode(s));
 }
 
 void DdsTransport::writeStats(const IterationStats& s) {
   dds::StatsMsg m;
-  static_cast<dds::IterationFigures&>(m) = s;
+  static_cast<IterationFigures&>(m) = s;
   m.outcome = toWire(s.outcome);
   m.mode = s.robust ? 1 : 0;
   stats_w_.write(dds::encode(m));
@@ -89,7 +89,7 @@ void DdsTransport::writeRecoverRequest(int id, uint64_t nonce) {
   recover_w_.write(q);
 }
 
-void DdsTransport::writeRecoverReply(const dds::TrajectoryMsg& m) {
+void DdsTransport::writeRecoverReply(const TrajectorySample& m) {
   std::lock_guard<std::mutex> lock(enc_mu_);
   reply_w_.write(enc_.encode(m));
 }
@@ -99,10 +99,10 @@ void DdsTransport::wait(double wall_s) { ws_.wait(wall_s); }
 void DdsTransport::takeTrajectories(const OnTrajectory& f) {
   traj_r_.take([&](const mader_msgs_Trajectory& w, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
-    Received<dds::TrajectoryMsg> r;
+    Received<TrajectorySample> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
-    if (pp_.secure() && r.reject == dds::Reject::kNone)
+    if (pp_.secure() && r.reject == Reject::kNone)
       r.reject = dds::checkOrigin(traj_r_.partitionOf(info.publication_handle), r.msg.kind, r.msg.id);
     f(r);
   });
@@ -111,13 +111,13 @@ void DdsTransport::takeTrajectories(const OnTrajectory& f) {
 void DdsTransport::takeRecoverReplies(const OnTrajectory& f) {
   reply_r_.take([&](const mader_msgs_Trajectory& w, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
-    Received<dds::TrajectoryMsg> r;
+    Received<TrajectorySample> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
     // An answer relays another agent's trajectory: any authenticated agent may give one.
-    if (pp_.secure() && r.reject == dds::Reject::kNone &&
+    if (pp_.secure() && r.reject == Reject::kNone &&
         dds::agentOfPartition(reply_r_.partitionOf(info.publication_handle)) < 0)
-      r.reject = dds::Reject::kForged;
+      r.reject = Reject::kForged;
     f(r);
   });
 }
@@ -125,12 +125,12 @@ void DdsTransport::takeRecoverReplies(const OnTrajectory& f) {
 void DdsTransport::takeAcks(const OnAck& f) {
   ack_r_.take([&](const mader_msgs_Ack& w, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
-    Received<dds::AckMsg> r;
+    Received<AckSample> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
-    if (pp_.secure() && r.reject == dds::Reject::kNone) {
+    if (pp_.secure() && r.reject == Reject::kNone) {
       const auto& part = ack_r_.partitionOf(info.publication_handle);
-      r.reject = dds::checkOrigin(part, dds::Kind::kAgent, r.msg.from);
+      r.reject = dds::checkOrigin(part, TrajectoryKind::kAgent, r.msg.from);
     }
     f(r);
   });
@@ -139,11 +139,11 @@ void DdsTransport::takeAcks(const OnAck& f) {
 void DdsTransport::takeGoals(const OnGoal& f) {
   goal_r_.take([&](const mader_msgs_Goal& w, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
-    Received<dds::GoalMsg> r;
+    Received<GoalSample> r;
     r.reject = dds::decode(w, &r.msg);
     r.writer = info.publication_handle;
     // Secure mode: goals come from the goal tool's identity only.
-    if (pp_.secure() && r.reject == dds::Reject::kNone)
+    if (pp_.secure() && r.reject == Reject::kNone)
       r.reject = dds::checkFrom(goal_r_.partitionOf(info.publication_handle), dds::kGoalIdentity);
     f(r);
   });
@@ -151,7 +151,7 @@ void DdsTransport::takeGoals(const OnGoal& f) {
 
 void DdsTransport::takeRecoverRequests(const std::function<void(int)>& f) {
   recover_r_.take([&](const mader_msgs_Recover& w, const dds_sample_info_t& info) {
-    if (!info.valid_data || w.id < 0 || w.id >= dds::kMaxId) return;
+    if (!info.valid_data || w.id < 0 || w.id >= kMaxId) return;
     // Secure mode: agent k asks for its own trajectory only.
     if (pp_.secure() && dds::agentOfPartition(recover_r_.partitionOf(info.publication_handle)) != w.id)
       return;
@@ -165,7 +165,7 @@ void DdsTransport::takeMaps(const std::function<void(const std::vector<uint8_t>&
     // Secure mode: the static map comes from the obstacle process only.
     if (pp_.secure() &&
         dds::checkFrom(map_r_.partitionOf(info.publication_handle), dds::kObstaclesIdentity) !=
-            dds::Reject::kNone)
+            Reject::kNone)
       return;
     f(std::vector<uint8_t>(w.data._buffer, w.data._buffer + w.data._length));
   });

@@ -21,12 +21,12 @@ class DdsTransport : public Transport {
   // forged); answers to a recover request are taken from any agent's partition.
   explicit DdsTransport(uint32_t domain, const dds::Security& security = {});
 
-  void writeTrajectory(const dds::TrajectoryMsg& m) override;
-  void writeAck(const dds::AckMsg& m) override;
-  void writeState(const dds::StateMsg& m, Status status) override;
+  void writeTrajectory(const TrajectorySample& m) override;
+  void writeAck(const AckSample& m) override;
+  void writeState(const StateSample& m, Status status) override;
   void writeStats(const IterationStats& s) override;
   void writeRecoverRequest(int id, uint64_t nonce) override;
-  void writeRecoverReply(const dds::TrajectoryMsg& m) override;
+  void writeRecoverReply(const TrajectorySample& m) override;
   void wait(double wall_s) override;
   void takeTrajectories(const OnTrajectory& f) override;
   void takeAcks(const OnAck& f) override;

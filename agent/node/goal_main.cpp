@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
                  "is identity 'goal'")
       ->type_name("DIR");
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (id < 0 || id >= mader::dds::kMaxId)
+  if (id < 0 || id >= mader::kMaxId)
     return mader::cli::usageError(app, "--id must be in [0, 1e6)");
   if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
   try {
@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     // Give discovery a moment, then publish a few times (the agent keeps the newest).
-    mader::dds::GoalMsg g;
+    mader::GoalSample g;
     g.id = id;
     g.goal = goal;
     for (int k = 0; k < 5; ++k) {

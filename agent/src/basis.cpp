@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <map>
-#include <mutex>
 #include <stdexcept>
 #include <utility>
 
@@ -123,10 +122,10 @@ struct ClampedCache {
   std::vector<Mat3> vel_conv[3];
 };
 
+// One cache per thread (the planning thread and the threat watch each fill their own), so
+// that the planner needs no lock; node-based: references stay valid.
 const ClampedCache& clampedCache(int num_pol) {
-  static std::mutex mutex;
-  static std::map<int, ClampedCache> cache;  // node-based: references stay valid
-  std::lock_guard<std::mutex> lock(mutex);
+  thread_local std::map<int, ClampedCache> cache;
   auto it = cache.find(num_pol);
   if (it != cache.end()) return it->second;
   if (num_pol < 1 || num_pol > 10000) {

@@ -161,41 +161,16 @@ bool delayCheckTail(const PiecewisePolynomial& plan, const Vec3& own_half_extent
   return true;
 }
 
-CommitDecision delayCheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
-                          double gamma, SeparatorLP* lp, double t_end, double t_deadline,
-                          const std::function<bool()>& ready,
-                          const std::function<double()>& now,
-                          const std::function<void(double)>& wait,
-                          const std::function<long()>& arrivals,
-                          const std::function<std::vector<StoredTrajectory>(long)>& storedSince,
-                          long* c_last) {
-  long c = c0;
-  while (true) {
-    const double t = now();
-    const long c_now = arrivals();
-    if (c_now != c) {
-      std::vector<StoredTrajectory> arrived = storedSince(c);
-      // Only what was stored up to c_now: anything later is the next round's.
-      arrived.erase(std::remove_if(arrived.begin(), arrived.end(),
-                                   [&](const StoredTrajectory& s) { return s.arrival > c_now; }),
-                    arrived.end());
-      if (!delayCheckTail(plan, own_half_extent, gamma, lp, arrived)) {
-        *c_last = c_now;
-        return CommitDecision::kDelayCheckFailed;
-      }
-      c = c_now;
-    }
-    const bool all_in = ready();  // asked every round: the caller may note when it turns true
-    if (t >= t_end && all_in) break;
-    if (t >= t_deadline) {
-      *c_last = c;
-      return CommitDecision::kAckMissing;
-    }
-    const double next = t < t_end ? t_end : t_deadline;
-    wait(std::max(0.0, std::min(next - t, 0.005)));
-  }
-  *c_last = c;
-  return CommitDecision::kCommit;
+std::optional<CommitDecision> delayCheckVerdict(double t, double t_end, double t_deadline,
+                                                bool all_in) {
+  if (t >= t_end && all_in) return CommitDecision::kCommit;
+  if (t >= t_deadline) return CommitDecision::kAckMissing;
+  return std::nullopt;
+}
+
+double delayCheckPause(double t, double t_end, double t_deadline) {
+  const double next = t < t_end ? t_end : t_deadline;
+  return std::max(0.0, std::min(next - t, 0.005));
 }
 
 PiecewisePolynomial joinAt(const PiecewisePolynomial& current, double t_pub,

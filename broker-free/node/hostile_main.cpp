@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "mader_cli/cli.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
     return mader::cli::usageError(app, "--flood-hz must be in (0, 5000]");
   }
   if (kinds.empty()) return mader::cli::usageError(app, "--kinds: none given");
-  if (const std::string e = mader::dds::resolveClock(&epoch, rate); !e.empty()) {
+  if (const std::string e = mader::sim::resolveClock(&epoch, rate); !e.empty()) {
     return mader::cli::usageError(app, e);
   }
   signal(SIGINT, onSignal);
@@ -141,7 +141,8 @@ int main(int argc, char** argv) {
   std::map<std::string, long> sent;
   try {
     namespace dds = mader::dds;
-    const dds::SimClock clock(epoch, rate);
+    namespace sim = mader::sim;
+    const sim::SimClock clock(epoch, rate);
     dds::Participant pp(domain, security);
     dds::Qos durable;
     dds::setDurableQos(&durable);

@@ -24,8 +24,8 @@
 #include <vector>
 
 #include "mader_cli/cli.hpp"
-#include "mader_dds/clock.hpp"
-#include "mader_dds/fault_shim.hpp"
+#include "mader_sim/clock.hpp"
+#include "mader_sim/fault_shim.hpp"
 
 namespace {
 
@@ -33,10 +33,10 @@ std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
 struct Context {
-  mader::dds::FaultShim* shim = nullptr;
-  mader::dds::DelayQueue<uint32_t>* held = nullptr;
-  const mader::dds::SimClock* clock = nullptr;
-  std::vector<mader::dds::Partition> partitions;
+  mader::sim::FaultShim* shim = nullptr;
+  mader::sim::DelayQueue<uint32_t>* held = nullptr;
+  const mader::sim::SimClock* clock = nullptr;
+  std::vector<mader::sim::Partition> partitions;
   int own_id = -1;
   uint32_t subnet = 0;  // A.B.C as the top 24 bits
   long accepted_now = 0, delayed = 0, dropped = 0, cut = 0, other = 0;
@@ -85,9 +85,9 @@ int onPacket(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  namespace dds = mader::dds;
+  namespace sim = mader::sim;
   int queue = -1;
-  dds::FaultSpec spec;
+  sim::FaultSpec spec;
   uint64_t seed = 1;
   double epoch = 0.0, rate = 1.0;
   Context ctx;
@@ -117,12 +117,12 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (const std::string e = dds::parseFaultSpec(fault, &spec); !e.empty()) {
+  if (const std::string e = sim::parseFaultSpec(fault, &spec); !e.empty()) {
     return mader::cli::usageError(app, "--fault: " + e);
   }
   for (const std::string& text : partitions) {
-    dds::Partition p;
-    if (const std::string e = dds::parsePartition(text, &p); !e.empty()) {
+    sim::Partition p;
+    if (const std::string e = sim::parsePartition(text, &p); !e.empty()) {
       return mader::cli::usageError(app, "--partition: " + e);
     }
     ctx.partitions.push_back(p);
@@ -134,14 +134,14 @@ int main(int argc, char** argv) {
     return mader::cli::usageError(app, "--subnet: expected A.B.C, got '" + subnet + "'");
   }
   ctx.subnet = ntohl(a.s_addr) >> 8;
-  if (const std::string e = dds::resolveClock(&epoch, rate); !e.empty()) {
+  if (const std::string e = sim::resolveClock(&epoch, rate); !e.empty()) {
     return mader::cli::usageError(app, e);
   }
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
-  const dds::SimClock clock(epoch, rate);
-  dds::FaultShim shim(spec, dds::deriveSeed(seed, static_cast<uint64_t>(ctx.own_id + 1), 7));
-  dds::DelayQueue<uint32_t> held;
+  const sim::SimClock clock(epoch, rate);
+  sim::FaultShim shim(spec, sim::deriveSeed(seed, static_cast<uint64_t>(ctx.own_id + 1), 7));
+  sim::DelayQueue<uint32_t> held;
   ctx.shim = &shim;
   ctx.held = &held;
   ctx.clock = &clock;

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "mader_cli/cli.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 
@@ -43,6 +43,7 @@ constexpr const char* kPongTopic = "mader/rtt_pong";
 
 int main(int argc, char** argv) {
   namespace dds = mader::dds;
+  namespace sim = mader::sim;
   std::string role;
   uint32_t domain = 0;
   int count = 2000, segments = 10;
@@ -66,7 +67,7 @@ int main(int argc, char** argv) {
   if (domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
   if (count < 10 || count > 1000000)
     return mader::cli::usageError(app, "--count must be in [10, 1000000]");
-  if (segments < 1 || segments > dds::kMaxSegments)
+  if (segments < 1 || segments > mader::kMaxSampleSegments)
     return mader::cli::usageError(app, "--segments must be in [1, 2000]");
   if (!(hz > 0 && hz <= 10000)) return mader::cli::usageError(app, "--hz must be in (0, 10000]");
   if (!(match_timeout > 0 && match_timeout <= 600))
@@ -85,7 +86,7 @@ int main(int argc, char** argv) {
                                          ping ? kPongTopic : kPingTopic, q);
     dds::WaitSet ws(pp);
     ws.attachReader(r.get());
-    dds::TrajectoryMsg m;
+    mader::TrajectorySample m;
     m.id = ping ? 0 : 1;
     for (int i = 0; i <= segments; ++i) m.traj.times.push_back(i * 0.1);
     m.traj.coeffs.assign(segments, mader::Mat34::Constant(0.5));
@@ -104,7 +105,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     // Wait for the pong to match both ways.
-    const double give_up = dds::SimClock::realtimeNow() + match_timeout;
+    const double give_up = sim::SimClock::realtimeNow() + match_timeout;
     for (;;) {
       dds_publication_matched_status_t pm{};
       dds_subscription_matched_status_t sm{};
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
       dds_get_subscription_matched_status(r.get(), &sm);
       if (pm.current_count > 0 && sm.current_count > 0) break;
       if (!g_running) return 1;
-      if (dds::SimClock::realtimeNow() > give_up) {
+      if (sim::SimClock::realtimeNow() > give_up) {
         std::cerr << "mader-rtt ping: no pong matched within " << match_timeout << " s\n";
         return 3;
       }
@@ -123,17 +124,17 @@ int main(int argc, char** argv) {
     const double period = 1.0 / hz;
     const double cpu0 = cpuSeconds();
     for (int i = 1; g_running && i <= count; ++i) {
-      const double t0 = dds::SimClock::realtimeNow();
+      const double t0 = sim::SimClock::realtimeNow();
       m.seq = static_cast<uint64_t>(i);
       w.write(enc.encode(m));
       bool back = false;
-      while (g_running && !back && dds::SimClock::realtimeNow() - t0 < 1.0) {
+      while (g_running && !back && sim::SimClock::realtimeNow() - t0 < 1.0) {
         ws.wait(0.05);
         r.take([&](const mader_msgs_Trajectory& in, const dds_sample_info_t& info) {
           if (info.valid_data && in.seq == m.seq) back = true;
         });
       }
-      const double t1 = dds::SimClock::realtimeNow();
+      const double t1 = sim::SimClock::realtimeNow();
       if (back) rtt_us.push_back(1e6 * (t1 - t0));
       const double rest = period - (t1 - t0);
       if (rest > 0) std::this_thread::sleep_for(std::chrono::duration<double>(rest));

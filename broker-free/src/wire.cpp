@@ -1,50 +1,12 @@
 #include "mader_dds/wire.hpp"
 
 #include <cmath>
-#include <sstream>
 
 namespace mader::dds {
 
-const char* toString(Reject r) {
-  switch (r) {
-    case Reject::kNone: return "none";
-    case Reject::kNonFinite: return "non_finite";
-    case Reject::kBadTimes: return "bad_times";
-    case Reject::kBadSizes: return "bad_sizes";
-    case Reject::kTooLarge: return "too_large";
-    case Reject::kBadKind: return "bad_kind";
-    case Reject::kBadId: return "bad_id";
-    case Reject::kBadHalfExtent: return "bad_half_extent";
-    case Reject::kOutOfTime: return "out_of_time";
-    case Reject::kForged: return "forged";
-    case Reject::kCount: break;
-  }
-  return "unknown";
-}
-
-uint64_t RejectCounters::total() const {
-  uint64_t t = 0;
-  for (uint64_t c : counts) t += c;
-  return t;
-}
-
-std::string RejectCounters::summary() const {
-  std::ostringstream os;
-  for (int i = 1; i < static_cast<int>(Reject::kCount); ++i) {
-    if (counts[i] == 0) continue;
-    if (os.tellp() > 0) os << " ";
-    os << toString(static_cast<Reject>(i)) << "=" << counts[i];
-  }
-  return os.str();
-}
-
-const mader_msgs_Trajectory& TrajectoryEncoder::encode(const TrajectoryMsg& m) {
-  const int n = m.traj.numSegments();
+const mader_msgs_Trajectory& TrajectoryEncoder::encode(const TrajectorySample& m) {
   times_ = m.traj.times;
-  coeffs_.resize(12 * static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 4; ++c) coeffs_[12 * i + 4 * k + c] = m.traj.coeffs[i](k, c);
+  coeffs_ = flatCoeffs(m.traj);
   wire_.id = m.id;
   wire_.kind = static_cast<uint8_t>(m.kind);
   wire_.committed = m.committed;
@@ -64,49 +26,25 @@ namespace {
 bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 }  // namespace
 
-Reject decode(const mader_msgs_Trajectory& w, TrajectoryMsg* out) {
-  if (w.kind != static_cast<uint8_t>(Kind::kAgent) &&
-      w.kind != static_cast<uint8_t>(Kind::kDynamicObstacle)) {
+Reject decode(const mader_msgs_Trajectory& w, TrajectorySample* out) {
+  if (w.kind != static_cast<uint8_t>(TrajectoryKind::kAgent) &&
+      w.kind != static_cast<uint8_t>(TrajectoryKind::kDynamicObstacle)) {
     return Reject::kBadKind;
   }
-  if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
-  if (!std::isfinite(w.stamp) || !finite3(w.half_extent)) return Reject::kNonFinite;
-  if (std::abs(w.stamp) > kMaxAbsTime || w.seq > kMaxSeq) return Reject::kTooLarge;
-  for (int k = 0; k < 3; ++k) {
-    if (w.half_extent[k] < 0.0 || w.half_extent[k] > kMaxHalfExtent) return Reject::kBadHalfExtent;
-  }
-  const uint32_t nt = w.times._length;
-  if (nt < 2) return Reject::kBadSizes;
-  if (nt - 1 > static_cast<uint32_t>(kMaxSegments)) return Reject::kTooLarge;
-  const uint32_t segments = nt - 1;
-  if (w.coeffs._length != 12u * segments) return Reject::kBadSizes;
-  if (w.times._buffer == nullptr || w.coeffs._buffer == nullptr) return Reject::kBadSizes;
-  for (uint32_t i = 0; i < nt; ++i) {
-    const double t = w.times._buffer[i];
-    if (!std::isfinite(t)) return Reject::kNonFinite;
-    if (std::abs(t) > kMaxAbsTime) return Reject::kTooLarge;
-    if (i > 0 && !(t > w.times._buffer[i - 1])) return Reject::kBadTimes;
-  }
-  for (uint32_t i = 0; i < w.coeffs._length; ++i) {
-    const double c = w.coeffs._buffer[i];
-    if (!std::isfinite(c)) return Reject::kNonFinite;
-    if (std::abs(c) > kMaxAbsCoeff) return Reject::kTooLarge;
-  }
+  const Reject r = checkTrajectory(w.id, w.seq, w.stamp, w.half_extent, w.times._buffer,
+                                   w.times._length, w.coeffs._buffer, w.coeffs._length);
+  if (r != Reject::kNone) return r;
   out->id = w.id;
-  out->kind = static_cast<Kind>(w.kind);
+  out->kind = static_cast<TrajectoryKind>(w.kind);
   out->committed = w.committed;
   out->seq = w.seq;
   out->stamp = w.stamp;
   out->half_extent = Vec3(w.half_extent[0], w.half_extent[1], w.half_extent[2]);
-  out->traj.times.assign(w.times._buffer, w.times._buffer + nt);
-  out->traj.coeffs.resize(segments);
-  for (uint32_t i = 0; i < segments; ++i)
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 4; ++c) out->traj.coeffs[i](k, c) = w.coeffs._buffer[12 * i + 4 * k + c];
+  setFromFlat(w.times._buffer, w.times._length, w.coeffs._buffer, &out->traj);
   return Reject::kNone;
 }
 
-mader_msgs_AgentState encode(const StateMsg& m) {
+mader_msgs_AgentState encode(const StateSample& m) {
   mader_msgs_AgentState w{};
   w.id = m.id;
   w.t = m.t;
@@ -120,7 +58,7 @@ mader_msgs_AgentState encode(const StateMsg& m) {
   return w;
 }
 
-Reject decode(const mader_msgs_AgentState& w, StateMsg* out) {
+Reject decode(const mader_msgs_AgentState& w, StateSample* out) {
   if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
   if (!std::isfinite(w.t) || !finite3(w.p) || !finite3(w.v) || !finite3(w.a) || !finite3(w.target)) {
     return Reject::kNonFinite;
@@ -135,7 +73,7 @@ Reject decode(const mader_msgs_AgentState& w, StateMsg* out) {
   return Reject::kNone;
 }
 
-mader_msgs_Goal encode(const GoalMsg& m) {
+mader_msgs_Goal encode(const GoalSample& m) {
   mader_msgs_Goal w{};
   w.id = m.id;
   w.seq = m.seq;
@@ -143,7 +81,7 @@ mader_msgs_Goal encode(const GoalMsg& m) {
   return w;
 }
 
-Reject decode(const mader_msgs_Goal& w, GoalMsg* out) {
+Reject decode(const mader_msgs_Goal& w, GoalSample* out) {
   if (w.id < 0 || w.id >= kMaxId) return Reject::kBadId;
   if (!finite3(w.target)) return Reject::kNonFinite;
   out->id = w.id;
@@ -152,7 +90,7 @@ Reject decode(const mader_msgs_Goal& w, GoalMsg* out) {
   return Reject::kNone;
 }
 
-mader_msgs_Ack encode(const AckMsg& m) {
+mader_msgs_Ack encode(const AckSample& m) {
   mader_msgs_Ack w{};
   w.from = m.from;
   w.to = m.to;
@@ -161,7 +99,7 @@ mader_msgs_Ack encode(const AckMsg& m) {
   return w;
 }
 
-Reject decode(const mader_msgs_Ack& w, AckMsg* out) {
+Reject decode(const mader_msgs_Ack& w, AckSample* out) {
   if (w.from < 0 || w.from >= kMaxId || w.to < 0 || w.to >= kMaxId || w.from == w.to || w.seq == 0)
     return Reject::kBadId;
   if (w.seq > kMaxSeq || w.committed_seq > kMaxSeq) return Reject::kTooLarge;
@@ -172,18 +110,10 @@ Reject decode(const mader_msgs_Ack& w, AckMsg* out) {
   return Reject::kNone;
 }
 
-Reject checkTiming(const TrajectoryMsg& m, double now) {
-  if (!(m.stamp <= now + kMaxStampLead)) return Reject::kOutOfTime;
-  if (m.kind == Kind::kAgent && !m.traj.times.empty() &&
-      std::fabs(m.traj.times.front() - m.stamp) > kMaxStartSkew)
-    return Reject::kOutOfTime;
-  return Reject::kNone;
-}
-
 std::string agentIdentity(int id) { return "agent" + std::to_string(id); }
 
-std::string originPartition(Kind kind, int id) {
-  return kind == Kind::kAgent ? agentIdentity(id) : std::string(kObstaclesIdentity);
+std::string originPartition(TrajectoryKind kind, int id) {
+  return kind == TrajectoryKind::kAgent ? agentIdentity(id) : std::string(kObstaclesIdentity);
 }
 
 int agentOfPartition(const std::optional<std::string>& partition) {
@@ -205,7 +135,7 @@ Reject checkFrom(const std::optional<std::string>& partition, const char* identi
   return partition && *partition == identity ? Reject::kNone : Reject::kForged;
 }
 
-Reject checkOrigin(const std::optional<std::string>& partition, Kind kind, int id) {
+Reject checkOrigin(const std::optional<std::string>& partition, TrajectoryKind kind, int id) {
   return partition && *partition == originPartition(kind, id) ? Reject::kNone : Reject::kForged;
 }
 

@@ -1,6 +1,7 @@
 #include "mader_cli/cli.hpp"
 
-#include "mader_dds/fault_shim.hpp"
+#include "mader/parse.hpp"
+#include "mader_sim/id_list.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -42,18 +43,12 @@ CLI::Option* addParsed(CLI::App& app, const std::string& name,
 }  // namespace
 
 std::string parseNumber(const std::string& text, double* out) {
-  double x = 0.0;
-  const char* end = text.data() + text.size();
-  const auto r = std::from_chars(text.data(), end, x);
-  if (text.empty() || r.ptr != end ||
-      (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
-    return "expected a number, got " + quoted(text);
+  switch (mader::parseNumber(text, out)) {
+    case NumberStatus::kOk: return {};
+    case NumberStatus::kNotANumber: return "expected a number, got " + quoted(text);
+    case NumberStatus::kNotFinite: return "expected a finite number, got " + quoted(text);
   }
-  if (r.ec == std::errc::result_out_of_range || !std::isfinite(x)) {
-    return "expected a finite number, got " + quoted(text);
-  }
-  *out = x;
-  return {};
+  return "expected a number, got " + quoted(text);
 }
 
 std::string parseInteger(const std::string& text, long long lo, long long hi, long long* out) {
@@ -158,14 +153,14 @@ std::string formatWorkspace(const Workspace& w) {
 }
 
 std::string parseIdList(const std::string& text, std::vector<int>* out) {
-  // The one id-list grammar of the project (dds::parseIdList: ids in [0, 1000000), each once);
+  // The one id-list grammar of the project (sim::parseIdList: ids in [0, 1000000), each once);
   // here the empty text is the empty list.
   if (splitList(text).empty()) {
     out->clear();
     return {};
   }
   std::vector<int> ids;
-  const std::string e = dds::parseIdList(text, &ids);
+  const std::string e = sim::parseIdList(text, &ids);
   if (!e.empty()) return e;
   *out = std::move(ids);
   return {};

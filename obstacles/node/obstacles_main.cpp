@@ -12,7 +12,7 @@
 
 #include "mader_cli/cli.hpp"
 #include "mader_scenario/static_map.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 #include "mader_obstacles/fit.hpp"
@@ -57,13 +57,13 @@ int main(int argc, char** argv) {
     std::cerr << "mader-obstacles: " << path << ": " << e << "\n";
     return 2;
   }
-  if (const std::string e = dds::resolveClock(&epoch, rate); !e.empty()) {
+  if (const std::string e = sim::resolveClock(&epoch, rate); !e.empty()) {
     return mader::cli::usageError(app, e);
   }
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
   try {
-    const dds::SimClock clock(epoch, rate);
+    const sim::SimClock clock(epoch, rate);
     if (security.enabled()) security.identity = dds::kObstaclesIdentity;
     dds::Participant pp(domain, security);
     dds::Qos durable;
@@ -103,9 +103,9 @@ int main(int argc, char** argv) {
           std::cerr << "mader-obstacles: obstacle " << o.id << ": " << fit.error << "\n";
           continue;
         }
-        dds::TrajectoryMsg m;
+        TrajectorySample m;
         m.id = o.id;
-        m.kind = dds::Kind::kDynamicObstacle;
+        m.kind = TrajectoryKind::kDynamicObstacle;
         m.committed = true;
         m.seq = seq;
         m.stamp = now;

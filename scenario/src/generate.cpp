@@ -66,8 +66,8 @@ std::vector<Box> startAndGoalBoxes(const Scenario& s) {
 // `clearance` (less kOrbitSampleTolerance) for all t. The orbit is 2 pi |slower|-periodic; it is
 // sampled so finely that every point of it lies within kOrbitSampleTolerance per axis of a
 // sample (|dx/dtau|, |dy/dtau| <= 5 s and |dz/dtau| <= 3 s).
-bool trefoilClear(const obstacles::Model& m, const std::vector<Box>& boxes, double clearance) {
-  const auto& tr = std::get<obstacles::Trefoil>(m.motion);
+bool trefoilClear(const sim::Model& m, const std::vector<Box>& boxes, double clearance) {
+  const auto& tr = std::get<sim::Trefoil>(m.motion);
   const Vec3 reach(3.0 * tr.scale, 3.0 * tr.scale, tr.scale);  // |p - offset| per axis
   const Vec3 margin = Vec3::Constant(clearance);
   std::vector<const Box*> near;
@@ -90,8 +90,8 @@ bool trefoilClear(const obstacles::Model& m, const std::vector<Box>& boxes, doub
 }
 // True when the box swept by an up-down obstacle (its box stretched by the amplitude along z,
 // exactly the union of its boxes over all t) keeps `clearance` from every box in `boxes`.
-bool upDownClear(const obstacles::Model& m, const std::vector<Box>& boxes, double clearance) {
-  const auto& ud = std::get<obstacles::UpDown>(m.motion);
+bool upDownClear(const sim::Model& m, const std::vector<Box>& boxes, double clearance) {
+  const auto& ud = std::get<sim::UpDown>(m.motion);
   const Vec3 swept = m.half_extent + Vec3(0.0, 0.0, ud.amplitude);
   const Vec3 margin = Vec3::Constant(clearance);
   return std::none_of(boxes.begin(), boxes.end(), [&](const Box& b) {
@@ -108,34 +108,34 @@ bool staticClear(const Vec3& c, const Vec3& half, const std::vector<Box>& boxes,
 }
 
 // One candidate of group g: the centre (x, y, z), then the phase of the moving kinds.
-obstacles::Model drawCandidate(const RandomGroup& g, std::mt19937_64& rng) {
+sim::Model drawCandidate(const RandomGroup& g, std::mt19937_64& rng) {
   Vec3 c;
   for (int k = 0; k < 3; ++k) c[k] = uniform(rng, g.region_min[k], g.region_max[k]);
   switch (g.kind) {
     case RandomKind::kTrefoil: {
-      obstacles::Trefoil tr;
+      sim::Trefoil tr;
       tr.scale = g.scale;
       tr.slower = g.slower;
       tr.phi = uniform(rng, -2.0 * kPi, 2.0 * kPi);
       tr.offset = c;
-      return obstacles::Model{tr, g.half_extent};
+      return sim::Model{tr, g.half_extent};
     }
     case RandomKind::kUpDown: {
       // z = -A sin(t / k + phi) + z0 = z0 + A sin(2 pi t / T + phi + pi) with T = 2 pi k.
-      obstacles::UpDown ud;
+      sim::UpDown ud;
       ud.center = c;
       ud.amplitude = g.amplitude;
       ud.period = 2.0 * kPi * g.slower;
       ud.phase = uniform(rng, -2.0 * kPi, 2.0 * kPi) + kPi;
-      return obstacles::Model{ud, g.half_extent};
+      return sim::Model{ud, g.half_extent};
     }
     case RandomKind::kPillar:
       break;
   }
-  return obstacles::Model{obstacles::Static{c}, g.half_extent};
+  return sim::Model{sim::Static{c}, g.half_extent};
 }
 
-bool candidateClear(const RandomGroup& g, const obstacles::Model& m,
+bool candidateClear(const RandomGroup& g, const sim::Model& m,
                     const std::vector<Box>& boxes) {
   switch (g.kind) {
     case RandomKind::kTrefoil:
@@ -145,7 +145,7 @@ bool candidateClear(const RandomGroup& g, const obstacles::Model& m,
     case RandomKind::kPillar:
       break;
   }
-  return staticClear(std::get<obstacles::Static>(m.motion).center, m.half_extent, boxes,
+  return staticClear(std::get<sim::Static>(m.motion).center, m.half_extent, boxes,
                      g.clearance);
 }
 }  // namespace
@@ -196,7 +196,7 @@ std::vector<int> addRandomGroups(const std::vector<RandomGroup>& groups, unsigne
     for (int i = 0; i < g.count; ++i) {
       bool ok = false;
       for (int draw = 0; draw < kMaxDraws && !ok; ++draw) {
-        const obstacles::Model m = drawCandidate(g, rng);
+        const sim::Model m = drawCandidate(g, rng);
         if (!candidateClear(g, m, keep_clear)) continue;
         const int id = firstUnusedId(used, is_static ? kFirstStaticId : 0);
         used.insert(id);
@@ -280,14 +280,14 @@ void addRandomObstacles(int dynamic, int pillars, double radius, unsigned seed, 
   for (int i = 0; i < dynamic; ++i) {
     bool placed = false;
     for (int draw = 0; draw < kMaxDraws && !placed; ++draw) {
-      obstacles::Trefoil tr;
+      sim::Trefoil tr;
       tr.scale = uniform(rng, 0.5, 1.2);
       const double slower = uniform(rng, 1.5, 3.0);
       tr.slower = uniform01(rng) < 0.5 ? -slower : slower;
       tr.phi = uniform(rng, 0.0, 2.0 * kPi);
       uniformDisc(rng, disc, &tr.offset.x(), &tr.offset.y());
       tr.offset.z() = uniform(rng, zm - 0.5, zm + 0.5);
-      const obstacles::Model m{tr, Vec3::Constant(kTrefoilHalfExtent)};
+      const sim::Model m{tr, Vec3::Constant(kTrefoilHalfExtent)};
       if (trefoilClear(m, keep_clear, kTrefoilClearance)) {
         const int id = firstUnusedId(used, 0);
         used.insert(id);
@@ -312,7 +312,7 @@ void addRandomObstacles(int dynamic, int pillars, double radius, unsigned seed, 
         const int id = firstUnusedId(used, kFirstStaticId);
         used.insert(id);
         s->static_obstacles.push_back(
-            ObstacleSpec{id, obstacles::Model{obstacles::Static{c}, pillar_half}});
+            ObstacleSpec{id, sim::Model{sim::Static{c}, pillar_half}});
         placed = true;
       }
     }

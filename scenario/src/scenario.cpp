@@ -23,10 +23,10 @@ namespace mader::scenario {
 namespace {
 
 using namespace schema;
-using obstacles::Model;
-using obstacles::Static;
-using obstacles::Trefoil;
-using obstacles::UpDown;
+using sim::Model;
+using sim::Static;
+using sim::Trefoil;
+using sim::UpDown;
 
 // ---------------------------------------------------------------------------------------------
 // The schema

@@ -11,4 +11,4 @@ find_package(mader_dds 0.1 CONFIG REQUIRED)
 
 add_executable(mader-consumer main.cpp)
 target_compile_options(mader-consumer PRIVATE -Wall -Wextra)
-target_link_libraries(mader-consumer PRIVATE mader::planner mader::dds)
+target_link_libraries(mader-consumer PRIVATE mader::planner mader::dds mader::sim)

@@ -19,7 +19,7 @@ endfunction()
 
 run("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
 foreach(f mader_ddsConfig.cmake mader_ddsConfigVersion.cmake mader_ddsTargets.cmake planner.hpp
-          types.hpp piecewise.hpp statistics.hpp wire.hpp mader_msgs.h)
+          types.hpp piecewise.hpp statistics.hpp samples.hpp wire.hpp fault_shim.hpp mader_msgs.h)
   file(GLOB_RECURSE found ${prefix}/*/${f})
   if(NOT found)
     message(FATAL_ERROR "not installed: ${f}")

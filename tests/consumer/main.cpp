@@ -1,11 +1,12 @@
 // Uses the installed library: options with their validation, one plan in free space, the plan
-// encoded as a wire trajectory and decoded again. Exits 0 when all of it works.
+// encoded as a wire trajectory and decoded again, a fault spec read and written back. Exits 0 when all of it works.
 #include <cmath>
 #include <cstdio>
 
 #include "mader/planner.hpp"
 #include "mader/statistics.hpp"
 #include "mader_dds/wire.hpp"
+#include "mader_sim/fault_shim.hpp"
 
 int main() {
   mader::PlannerOptions opt;
@@ -37,7 +38,7 @@ int main() {
     return 1;
   }
 
-  mader::dds::TrajectoryMsg m;
+  mader::TrajectorySample m;
   m.id = 7;
   m.seq = 1;
   m.stamp = 0.0;
@@ -45,14 +46,20 @@ int main() {
   m.traj = res.trajectory;
   mader::dds::TrajectoryEncoder encoder;
   const mader_msgs_Trajectory& wire = encoder.encode(m);
-  mader::dds::TrajectoryMsg back;
-  if (const mader::dds::Reject r = mader::dds::decode(wire, &back);
-      r != mader::dds::Reject::kNone) {
-    std::fprintf(stderr, "decode: %s\n", mader::dds::toString(r));
+  mader::TrajectorySample back;
+  if (const mader::Reject r = mader::dds::decode(wire, &back);
+      r != mader::Reject::kNone) {
+    std::fprintf(stderr, "decode: %s\n", mader::toString(r));
     return 1;
   }
   if (back.id != 7 || back.traj.times != m.traj.times) {
     std::fprintf(stderr, "the trajectory did not come back\n");
+    return 1;
+  }
+  mader::sim::FaultSpec spec;
+  if (const std::string e = mader::sim::parseFaultSpec("delay=100ms,loss=0.1", &spec);
+      !e.empty() || mader::sim::formatFaultSpec(spec) != "delay=100ms,loss=0.1") {
+    std::fprintf(stderr, "fault spec: %s\n", e.c_str());
     return 1;
   }
   const double median = mader::quantile(m.traj.times, 0.5);

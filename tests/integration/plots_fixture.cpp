@@ -38,13 +38,13 @@ int main(int argc, char** argv) {
   }
   scenario::ObstacleSpec knot;
   knot.id = 0;
-  obstacles::Trefoil tf;
+  sim::Trefoil tf;
   tf.offset = Vec3(0, 4, 1);
-  knot.model = obstacles::Model{tf, Vec3::Constant(0.4)};
+  knot.model = sim::Model{tf, Vec3::Constant(0.4)};
   s.dynamic_obstacles = {knot};
   scenario::ObstacleSpec box;
   box.id = 1;
-  box.model = obstacles::Model{obstacles::Static{Vec3(0, -3, 1)}, Vec3(0.3, 0.3, 1.0)};
+  box.model = sim::Model{sim::Static{Vec3(0, -3, 1)}, Vec3(0.3, 0.3, 1.0)};
   s.static_obstacles = {box};
 
   std::ofstream f(out / "run.jsonl");

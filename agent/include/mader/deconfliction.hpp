@@ -6,23 +6,19 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <tuple>
 #include <vector>
 
 #include "mader/planner.hpp"
+#include "mader/samples.hpp"
 #include "mader/separator.hpp"
 
 namespace mader {
 
-struct StoredTrajectory {
-  int id = 0;
-  OtherTrajectory::Kind kind = OtherTrajectory::Kind::kAgent;
-  bool committed = true;
-  uint64_t seq = 0;
-  double stamp = 0.0;  // publication time (simulation)
-  double recv = 0.0;   // reception time (simulation)
-  Vec3 half_extent = Vec3::Zero();
-  PiecewisePolynomial traj;
+// A received trajectory sample as the store keeps it.
+struct StoredTrajectory : TrajectorySample {
+  double recv = 0.0;  // reception time (simulation)
   // What the planner and the threat tests take of it.
   OtherTrajectory other() const { return OtherTrajectory{id, kind, traj, half_extent}; }
   long arrival = 0;    // value of the arrival counter when it was stored
@@ -101,22 +97,17 @@ CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const V
                                const std::function<std::vector<StoredTrajectory>(long)>& storedSince);
 
 // Robust mode's delay check (docs/faults-design.md, after RMADER), with the acknowledged
-// commit. The candidate `plan` was published at t_pub; from then on everything stored after
-// counter `c0` is checked against it as it arrives. `now()` is the clock; `wait(s)` blocks for
-// at most s seconds of that clock (returning early when something arrives is allowed).
-// Returns kDelayCheckFailed at the first conflict; kCommit once now() >= t_end (= t_pub +
-// delta_DC) and `ready()` (every acknowledgement is in; always true without them); and
-// kAckMissing when t_deadline passes before that. *c_last is the counter up to which arrivals
-// were checked: the caller, under its lock, checks whatever was stored after it
-// (delayCheckTail) and commits only if that passes too.
-CommitDecision delayCheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
-                          double gamma, SeparatorLP* lp, double t_end, double t_deadline,
-                          const std::function<bool()>& ready,
-                          const std::function<double()>& now,
-                          const std::function<void(double)>& wait,
-                          const std::function<long()>& arrivals,
-                          const std::function<std::vector<StoredTrajectory>(long)>& storedSince,
-                          long* c_last);
+// commit: the candidate published at t_pub is checked against everything stored from then on
+// (delayCheckTail) as it arrives, until t_end = t_pub + delta_DC. The waiting is the runtime's
+// (agent::delayCheck, mader_agent/delay_check.hpp); these are its decisions at time t, once
+// what arrived so far has passed. The verdict: kCommit when t >= t_end and every
+// acknowledgement is in (`all_in`; always true without them), else kAckMissing when t >=
+// t_deadline, else none (wait on).
+std::optional<CommitDecision> delayCheckVerdict(double t, double t_end, double t_deadline,
+                                                bool all_in);
+// How long the wait before the next round at time t may be (s): up to the next of t_end and
+// t_deadline, at most 5 ms.
+double delayCheckPause(double t, double t_end, double t_deadline);
 
 // Whether `traj` (holding its last point after its end) stays clear of every dynamic obstacle
 // among `others` over [t0, t1]: checked as checkSeparated does, in windows of at most

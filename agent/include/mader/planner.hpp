@@ -12,6 +12,7 @@
 #include "mader/octopus.hpp"
 #include "mader/optimizer.hpp"
 #include "mader/piecewise.hpp"
+#include "mader/samples.hpp"  // TrajectoryKind
 #include "mader/types.hpp"
 
 namespace mader {
@@ -53,7 +54,7 @@ struct PlannerOptions {
 
 // Another object whose trajectory the plan must avoid.
 struct OtherTrajectory {
-  enum class Kind { kAgent, kDynamicObstacle };
+  using Kind = TrajectoryKind;
   int id = 0;
   Kind kind = Kind::kAgent;
   PiecewisePolynomial trajectory;  // holds its last point after the last breakpoint

@@ -12,8 +12,7 @@
 
 #include "mader/optimizer.hpp"
 #include "mader_cli/cli.hpp"
-#include "mader_dds/clock.hpp"
-#include "mader_dds/wire.hpp"
+#include "mader_sim/clock.hpp"
 
 namespace mader::agent {
 
@@ -24,7 +23,7 @@ PlannerOptions runtimePlannerOptions() {
 }
 
 std::string AgentConfig::validate() const {
-  if (id < 0 || id >= dds::kMaxId) return "--id must be in [0, 1000000)";
+  if (id < 0 || id >= kMaxId) return "--id must be in [0, 1000000)";
   if (!has_start || !has_goal) return "--start and --goal are required";
   if (!start.allFinite() || !goal.allFinite()) return "--start and --goal must be finite";
   if (const std::string e = workspace.validate(); !e.empty()) return "--workspace: " + e;
@@ -36,8 +35,8 @@ std::string AgentConfig::validate() const {
   if (!(goal_tolerance > 0) || !std::isfinite(goal_tolerance)) return "goal_tolerance must be > 0";
   if (!(state_hz > 0) || state_hz > 1000) return "state rate must be in (0, 1000] Hz";
   if (max_map_boxes == 0) return "max_map_boxes must be > 0";
-  if (!(delta_dc >= 0.0) || delta_dc > dds::kMaxFaultDelay) return "--delta-dc-ms must be in [0, 60000]";
-  for (const dds::FaultSpec* f : {&fault_in, &fault_obstacles, &fault_out}) {
+  if (!(delta_dc >= 0.0) || delta_dc > sim::kMaxFaultDelay) return "--delta-dc-ms must be in [0, 60000]";
+  for (const sim::FaultSpec* f : {&fault_in, &fault_obstacles, &fault_out}) {
     const std::string fe = f->validate();
     if (!fe.empty()) return "fault: " + fe;
   }
@@ -48,7 +47,7 @@ std::string AgentConfig::validate() const {
   const std::string e = planner.validate();
   if (!e.empty()) return "planner: " + e;
   if (const std::string ge = guide_options.validate(); !ge.empty()) return ge;
-  return dds::SimClock(epoch, rate, clock_offset).validate();
+  return sim::SimClock(epoch, rate, clock_offset).validate();
 }
 
 namespace {
@@ -106,9 +105,9 @@ Setting integer(std::string key, std::function<I&(AgentConfig*)> ref, std::strin
   s.type = "INT";
   return s;
 }
-Setting fault(std::string key, std::function<dds::FaultSpec&(AgentConfig*)> ref, std::string help) {
+Setting fault(std::string key, std::function<sim::FaultSpec&(AgentConfig*)> ref, std::string help) {
   return {std::move(key), std::move(help), [ref](const std::string& t, AgentConfig* a) {
-            return dds::parseFaultSpec(t, &ref(a));
+            return sim::parseFaultSpec(t, &ref(a));
           }};
 }
 Setting boolean(std::string key, std::function<bool&(AgentConfig*)> ref, std::string help,
@@ -197,18 +196,18 @@ const std::vector<Setting>& settings() {
                 "robust mode: the delay check alone, no acknowledged commit", false),
         {"peers", "the swarm's other agent ids, e.g. 0,1,2",
          [](const std::string& x, A* a) { return cli::parseIdList(x, &a->peers); }},
-        fault("fault", [](A* a) -> dds::FaultSpec& { return a->fault_in; },
+        fault("fault", [](A* a) -> sim::FaultSpec& { return a->fault_in; },
               "faults on received agent messages, e.g. delay=100ms,jitter=uniform:20ms,loss=0.1,"
               "dup=0.05,reorder=0.1:30ms"),
-        fault("fault_obstacles", [](A* a) -> dds::FaultSpec& { return a->fault_obstacles; },
+        fault("fault_obstacles", [](A* a) -> sim::FaultSpec& { return a->fault_obstacles; },
               "faults on received obstacle predictions"),
-        fault("fault_out", [](A* a) -> dds::FaultSpec& { return a->fault_out; },
+        fault("fault_out", [](A* a) -> sim::FaultSpec& { return a->fault_out; },
               "faults on the own messages, before they are written"),
         integer<uint64_t>("fault_seed", [](A* a) -> uint64_t& { return a->fault_seed; }, "seed of the fault shims"),
         {"partition", "IDS@T0-T1: no messages across this group (repeatable)",
          [](const std::string& x, A* a) {
-           dds::Partition p;
-           const std::string e = dds::parsePartition(x, &p);
+           sim::Partition p;
+           const std::string e = sim::parsePartition(x, &p);
            if (e.empty()) a->partitions.push_back(p);
            return e;
          },

@@ -9,7 +9,7 @@
 #include "mader/statistics.hpp"
 #include "mader_agent/recovery.hpp"
 #include "mader_agent/vehicle_memory.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 
 namespace mader::agent {
 
@@ -93,7 +93,7 @@ void AgentNode::publishLoop(const std::atomic<bool>& running) {
   const double period = 1.0 / c_.state_hz;
   while (running) {
     Status status;
-    const dds::StateMsg s = inbox_.stateAt(clock_->now(), &status);
+    const StateSample s = inbox_.stateAt(clock_->now(), &status);
     transport_->writeState(s, status);
     clock_->sleepForWall(period);
   }
@@ -157,7 +157,7 @@ int AgentNode::run(std::ostream& log) {
   receiver.join();
   publisher.join();
   Status status;
-  dds::StateMsg s = inbox_.stateAt(clock_->now(), &status);
+  StateSample s = inbox_.stateAt(clock_->now(), &status);
   s.v = s.a = Vec3::Zero();
   transport_->writeState(s, Status::kStopped);
   report(log);

@@ -7,7 +7,8 @@
 #include "mader/deconfliction.hpp"
 #include "mader/escape.hpp"
 #include "mader/statistics.hpp"
-#include "mader_dds/fault_shim.hpp"
+#include "mader_agent/delay_check.hpp"
+#include "mader_sim/fault_shim.hpp"
 
 namespace mader::agent {
 
@@ -32,7 +33,7 @@ CommitController::CommitController(const AgentConfig& c, Inbox* inbox, Clock* cl
       last_iteration_(c.delta_t_min / c.alpha),
       horizon_(c.delta_dc),
       guide_(c.guide_options),
-      backoff_rng_(dds::deriveSeed(c.fault_seed, c.id, 4)) {}
+      backoff_rng_(sim::deriveSeed(c.fault_seed, c.id, 4)) {}
 
 namespace {
 
@@ -251,10 +252,9 @@ double CommitController::commit(const PiecewisePolynomial& plan, long c0, bool t
     // The commit must come before t_A, where the candidate leaves the committed path (a
     // commit later than that is over budget, below).
     const double t_deadline = std::max(t_a - 0.01, t_pub + c_.delta_dc);
-    const CommitDecision dd = delayCheck(
-        c_seen, plan, he, gamma, &check_lp_, t_pub + c_.delta_dc, t_deadline, ready,
-        [&] { return clock_->now(); }, [&](double s) { clock_->sleepFor(s); }, arrivals,
-        storedSince, &c_last);
+    const CommitDecision dd = delayCheck(clock_, c_seen, plan, he, gamma, &check_lp_,
+                                         t_pub + c_.delta_dc, t_deadline, ready, arrivals,
+                                         storedSince, &c_last);
     const bool better = dd != CommitDecision::kCommit && dd != CommitDecision::kAckMissing
                             ? true
                             : stillBetter();
@@ -535,7 +535,7 @@ Iteration CommitController::step() {
   if (st.outcome == Outcome::kDelayCheckFailed) {
     ++conflicts_in_a_row_;
     it.next = std::max(it.next, clock_->now() + conflictBackoff(conflicts_in_a_row_, horizon_.value(),
-                                                                dds::uniform01(backoff_rng_)));
+                                                                sim::uniform01(backoff_rng_)));
   } else if (agent::committed(st.outcome)) {
     conflicts_in_a_row_ = 0;
   }

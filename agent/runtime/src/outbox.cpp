@@ -10,11 +10,11 @@ Outbox::Outbox(const AgentConfig& c, Transport* transport)
       half_extent_(c.planner.half_extent),
       republish_(c.republish),
       transport_(transport),
-      shim_(c.fault_out, dds::deriveSeed(c.fault_seed, c.id, 2)) {
+      shim_(c.fault_out, sim::deriveSeed(c.fault_seed, c.id, 2)) {
   if (!c.vehicle_file.empty()) memory_.emplace(c.vehicle_file, /*fresh=*/!c.recover);
 }
 
-void Outbox::send(const dds::TrajectoryMsg& m, double now) {
+void Outbox::send(const TrajectorySample& m, double now) {
   if (shim_.spec().none()) {
     transport_->writeTrajectory(m);
     return;
@@ -24,9 +24,9 @@ void Outbox::send(const dds::TrajectoryMsg& m, double now) {
 
 uint64_t Outbox::publish(const PiecewisePolynomial& traj, bool committed, double stamp,
                          double now) {
-  dds::TrajectoryMsg m;
+  TrajectorySample m;
   m.id = id_;
-  m.kind = dds::Kind::kAgent;
+  m.kind = TrajectoryKind::kAgent;
   m.committed = committed;
   m.seq = ++seq_;
   m.stamp = stamp;
@@ -35,7 +35,7 @@ uint64_t Outbox::publish(const PiecewisePolynomial& traj, bool committed, double
   // The vehicle's memory first, then the message: a process killed in between leaves a memory
   // that is ahead of what was sent (the restarted agent republishes it), never behind, so its
   // last seq covers every seq that went out.
-  const std::optional<dds::TrajectoryMsg>& flies = committed ? std::optional<dds::TrajectoryMsg>(m)
+  const std::optional<TrajectorySample>& flies = committed ? std::optional<TrajectorySample>(m)
                                                              : last_committed_;
   if (memory_ && flies) {
     const std::string e = memory_->write(VehicleMemory{*flies, seq_});
@@ -52,7 +52,7 @@ uint64_t Outbox::publish(const PiecewisePolynomial& traj, bool committed, double
 }
 
 void Outbox::release(double now) {
-  queue_.popReady(now, [&](dds::TrajectoryMsg m) { transport_->writeTrajectory(m); });
+  queue_.popReady(now, [&](TrajectorySample m) { transport_->writeTrajectory(m); });
   if (republish_ <= 0) return;
   if (next_republish_ < 0) next_republish_ = now + republish_;
   if (now < next_republish_) return;
@@ -67,7 +67,7 @@ double Outbox::nextRelease() const {
   return t;
 }
 
-void Outbox::resume(const dds::TrajectoryMsg& own_last, uint64_t seen_seq) {
+void Outbox::resume(const TrajectorySample& own_last, uint64_t seen_seq) {
   seq_ = std::max({seq_, own_last.seq, seen_seq});
   last_committed_ = own_last;
   pending_candidate_.reset();

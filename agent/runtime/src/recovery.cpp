@@ -7,7 +7,7 @@
 
 namespace mader::agent {
 
-bool Recovery::offer(const dds::TrajectoryMsg& m) {
+bool Recovery::offer(const TrajectorySample& m) {
   if (!active_) return false;
   // With the vehicle's memory the answers add nothing: it is written before every message
   // goes out, so its last seq covers every seq sent (a higher one in an answer is forged).
@@ -26,14 +26,14 @@ void Recovery::offerMemory(const VehicleMemory& m) {
   max_seq_ = std::max({max_seq_, m.committed.seq, m.last_seq});
 }
 
-std::optional<dds::TrajectoryMsg> Recovery::finish() {
+std::optional<TrajectorySample> Recovery::finish() {
   active_ = false;
-  std::optional<dds::TrajectoryMsg> r = std::move(found_);
+  std::optional<TrajectorySample> r = std::move(found_);
   found_.reset();
   return r;
 }
 
-std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, Inbox* inbox,
+std::optional<TrajectorySample> recover(int id, const RecoveryTiming& timing, Inbox* inbox,
                                           Transport* transport, Clock* clock,
                                           const std::atomic<bool>& running,
                                           const VehicleMemory* memory) {
@@ -53,7 +53,7 @@ std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, 
   }
   // Replies may still be on their way: give them a moment, the newest wins.
   if (got) clock->sleepForWall(timing.linger);
-  std::optional<dds::TrajectoryMsg> own_last;
+  std::optional<TrajectorySample> own_last;
   {
     Inbox::Guard g = inbox->lock();
     const uint64_t seen = g.recovery().maxSeq();

@@ -20,8 +20,7 @@ constexpr int kVersion = 1;
 
 namespace {
 std::string recordOf(const VehicleMemory& m) {
-  dds::TrajectoryEncoder enc;
-  const mader_msgs_Trajectory& w = enc.encode(m.committed);
+  const TrajectorySample& c = m.committed;
   nlohmann::json j;
   j["schema"] = kSchema;
   j["version"] = kVersion;
@@ -29,9 +28,9 @@ std::string recordOf(const VehicleMemory& m) {
   j["last_seq"] = m.last_seq;
   j["seq"] = m.committed.seq;
   j["stamp"] = m.committed.stamp;
-  j["half_extent"] = {w.half_extent[0], w.half_extent[1], w.half_extent[2]};
-  j["times"] = std::vector<double>(w.times._buffer, w.times._buffer + w.times._length);
-  j["coeffs"] = std::vector<double>(w.coeffs._buffer, w.coeffs._buffer + w.coeffs._length);
+  j["half_extent"] = {c.half_extent[0], c.half_extent[1], c.half_extent[2]};
+  j["times"] = c.traj.times;
+  j["coeffs"] = flatCoeffs(c.traj);
   return j.dump();
 }
 }  // namespace
@@ -97,19 +96,20 @@ std::optional<VehicleMemory> readSlot(const std::string& path, int id, std::stri
   }
   VehicleMemory m;
   std::vector<double> times, coeffs;
-  mader_msgs_Trajectory w{};
+  TrajectorySample& w = m.committed;
+  double half_extent[3] = {0.0, 0.0, 0.0};
   try {
     if (j.at("schema").get<std::string>() != kSchema) return fail("not a vehicle memory");
     if (j.at("version").get<int>() != kVersion)
       return fail("version " + j.at("version").dump() + ", expected " + std::to_string(kVersion));
     w.id = j.at("id").get<int>();
-    w.kind = mader_msgs_KIND_AGENT;
+    w.kind = TrajectoryKind::kAgent;
     w.committed = true;
     w.seq = j.at("seq").get<uint64_t>();
     w.stamp = j.at("stamp").get<double>();
     const auto h = j.at("half_extent").get<std::vector<double>>();
     if (h.size() != 3) return fail("half_extent must have 3 values");
-    for (int k = 0; k < 3; ++k) w.half_extent[k] = h[k];
+    for (int k = 0; k < 3; ++k) half_extent[k] = h[k];
     times = j.at("times").get<std::vector<double>>();
     coeffs = j.at("coeffs").get<std::vector<double>>();
     m.last_seq = j.at("last_seq").get<uint64_t>();
@@ -117,13 +117,13 @@ std::optional<VehicleMemory> readSlot(const std::string& path, int id, std::stri
     return fail(std::string("malformed: ") + e.what());
   }
   if (w.id != id) return fail("it is agent " + std::to_string(w.id) + "'s, not " + std::to_string(id) + "'s");
-  w.times._buffer = times.data();
-  w.times._length = w.times._maximum = static_cast<uint32_t>(times.size());
-  w.coeffs._buffer = coeffs.data();
-  w.coeffs._length = w.coeffs._maximum = static_cast<uint32_t>(coeffs.size());
   // The same checks as for a received trajectory.
-  const dds::Reject r = dds::decode(w, &m.committed);
-  if (r != dds::Reject::kNone) return fail(std::string("invalid trajectory: ") + dds::toString(r));
+  const Reject r = checkTrajectory(w.id, w.seq, w.stamp, half_extent, times.data(),
+                                   static_cast<uint32_t>(times.size()), coeffs.data(),
+                                   static_cast<uint32_t>(coeffs.size()));
+  if (r != Reject::kNone) return fail(std::string("invalid trajectory: ") + toString(r));
+  w.half_extent = Vec3(half_extent[0], half_extent[1], half_extent[2]);
+  setFromFlat(times.data(), static_cast<uint32_t>(times.size()), coeffs.data(), &w.traj);
   if (m.last_seq < m.committed.seq) return fail("last_seq is below the committed trajectory's seq");
   return m;
 }

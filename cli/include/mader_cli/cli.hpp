@@ -33,7 +33,7 @@ std::string parseVec3(const std::string& text, Vec3* out);  // "x,y,z", 3 finite
 std::string parseWorkspace(const std::string& text, Workspace* out);
 // The text parseWorkspace reads back to the same box (numbers in their shortest exact form).
 std::string formatWorkspace(const Workspace& w);
-std::string parseIdList(const std::string& text, std::vector<int>* out);  // "0,1,5" (dds::parseIdList); "" = none
+std::string parseIdList(const std::string& text, std::vector<int>* out);  // "0,1,5" (sim::parseIdList); "" = none
 // "a,b,c" split at commas; an empty text is an empty list, an empty item is kept.
 std::vector<std::string> splitList(const std::string& text);
 

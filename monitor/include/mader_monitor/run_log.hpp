@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "mader/piecewise.hpp"
+#include "mader/samples.hpp"
 #include "mader/types.hpp"
 #include "mader_monitor/flown.hpp"
 #include "mader_monitor/metrics.hpp"
@@ -38,7 +39,7 @@ class RunLogError : public std::runtime_error {
 
 // --- enums: one spelling each, in the log and in the scenario files ----------------------------
 
-enum class TrajectoryKind { kAgent, kDynamicObstacle };  // "agent", "dynamic_obstacle"
+using mader::TrajectoryKind;  // the core enum (mader/samples.hpp): "agent", "dynamic_obstacle"
 enum class AgentStatus {
   kWaiting,
   kFlying,

@@ -7,7 +7,7 @@
 
 #include "mader/piecewise.hpp"
 #include "mader/types.hpp"
-#include "mader_obstacles/models.hpp"
+#include "mader_sim/models.hpp"
 
 namespace mader::obstacles {
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "mader/types.hpp"
-#include "mader_obstacles/models.hpp"
+#include "mader_sim/models.hpp"
 
 namespace mader::scenario {
 
@@ -25,7 +25,7 @@ struct AgentSpec {
 
 struct ObstacleSpec {
   int id = 0;              // unique among obstacles (agents have their own id space)
-  obstacles::Model model;  // motion + half-extent (Static for pillars)
+  sim::Model model;  // motion + half-extent (Static for pillars)
 };
 
 struct Scenario {

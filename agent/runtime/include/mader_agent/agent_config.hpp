@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "mader/planner.hpp"
-#include "mader_dds/fault_shim.hpp"
+#include "mader_sim/fault_shim.hpp"
 
 namespace mader::agent {
 
@@ -57,11 +57,11 @@ struct AgentConfig {
   bool acks = true;         // robust mode: commit only once every live peer acknowledged
   std::vector<int> peers;   // the swarm's other agents, waited for from the first commit on
   // Fault injection on this agent's trajectory traffic (docs/faults-design.md).
-  dds::FaultSpec fault_in;         // received agent trajectories (and acknowledgements)
-  dds::FaultSpec fault_obstacles;  // received obstacle predictions
-  dds::FaultSpec fault_out;        // own trajectories, before they are written
+  sim::FaultSpec fault_in;         // received agent trajectories (and acknowledgements)
+  sim::FaultSpec fault_obstacles;  // received obstacle predictions
+  sim::FaultSpec fault_out;        // own trajectories, before they are written
   uint64_t fault_seed = 1;
-  std::vector<dds::Partition> partitions;
+  std::vector<sim::Partition> partitions;
   double republish = 0.1;         // s (simulation): period of republishing the own messages; 0 = off
   bool recover = false;           // restarted: resume from the own last committed trajectory
   std::string vehicle_file;       // the vehicle's memory (vehicle_memory.hpp); empty: none

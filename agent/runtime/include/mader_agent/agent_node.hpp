@@ -16,11 +16,11 @@
 #include "mader_agent/failure_dumps.hpp"
 #include "mader_agent/inbox.hpp"
 #include "mader_agent/transport.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 
 namespace mader::agent {
 
-// The simulation clock of the run (dds::SimClock), the process's steady clock and the calling
+// The simulation clock of the run (sim::SimClock), the process's steady clock and the calling
 // thread's CPU clock (CLOCK_THREAD_CPUTIME_ID).
 class SimulationClock : public Clock {
  public:
@@ -33,7 +33,7 @@ class SimulationClock : public Clock {
   double cpuNow() const override;
 
  private:
-  dds::SimClock clock_;
+  sim::SimClock clock_;
 };
 
 class AgentNode {

@@ -52,17 +52,17 @@ class Inbox {
   void pump(double now);
   // The next time something held is due (+infinity when nothing is).
   double nextRelease() const;
-  void onTrajectory(const Received<dds::TrajectoryMsg>& r, double now);
-  void onAck(const Received<dds::AckMsg>& r, double now);
+  void onTrajectory(const Received<TrajectorySample>& r, double now);
+  void onAck(const Received<AckSample>& r, double now);
   void onRecoverRequest(int id);
-  void onRecoverReply(const Received<dds::TrajectoryMsg>& r, double now);
-  void onGoal(const Received<dds::GoalMsg>& r);
+  void onRecoverReply(const Received<TrajectorySample>& r, double now);
+  void onGoal(const Received<GoalSample>& r);
   void onMap(const std::vector<uint8_t>& bytes);
   void release(double now);
 
   // --- the state publisher ------------------------------------------------------------------
   // The state at simulation time t, from the committed trajectory (perfect tracking).
-  dds::StateMsg stateAt(double t, Status* status) const;
+  StateSample stateAt(double t, Status* status) const;
   void setStatus(Status s);
 
   // --- the replanning thread ----------------------------------------------------------------
@@ -95,7 +95,7 @@ class Inbox {
     Recovery& recovery() { return in_->recovery_; }
     // Installs the recovered trajectory: committed, and the outbox goes on after its seq and
     // after `seen_seq`.
-    void resume(const dds::TrajectoryMsg& own_last, uint64_t seen_seq = 0);
+    void resume(const TrajectorySample& own_last, uint64_t seen_seq = 0);
 
    private:
     friend class Inbox;
@@ -115,12 +115,12 @@ class Inbox {
   Transport* transport_;
   mutable std::mutex mu_;
   TrajectoryStore store_;
-  dds::RejectCounters rejects_;
-  dds::SenderBinding binding_;      // which writer owns which id (trajectories)
-  dds::SenderBinding ack_binding_;  // ... on the acknowledgement topic
-  dds::FaultShim shim_in_, shim_obst_, shim_ack_;
-  dds::DelayQueue<StoredTrajectory> in_queue_;
-  dds::DelayQueue<dds::AckMsg> ack_queue_;
+  RejectCounters rejects_;
+  SenderBinding binding_;      // which writer owns which id (trajectories)
+  SenderBinding ack_binding_;  // ... on the acknowledgement topic
+  sim::FaultShim shim_in_, shim_obst_, shim_ack_;
+  sim::DelayQueue<StoredTrajectory> in_queue_;
+  sim::DelayQueue<AckSample> ack_queue_;
   AckTracker acks_;
   uint64_t late_ = 0, cut_ = 0, acks_sent_ = 0, acks_rejected_ = 0;
   uint64_t relays_stored_ = 0;  // other agents' trajectories relayed while recovering

@@ -9,7 +9,7 @@
 #include "mader_agent/agent_config.hpp"
 #include "mader_agent/transport.hpp"
 #include "mader_agent/vehicle_memory.hpp"
-#include "mader_dds/fault_shim.hpp"
+#include "mader_sim/fault_shim.hpp"
 
 namespace mader::agent {
 
@@ -31,18 +31,18 @@ class Outbox {
   uint64_t seq() const { return seq_; }
   // The seq of the last committed trajectory (0 before the first).
   uint64_t lastCommittedSeq() const { return last_committed_ ? last_committed_->seq : 0; }
-  const std::optional<dds::TrajectoryMsg>& lastCommitted() const { return last_committed_; }
-  const std::optional<dds::TrajectoryMsg>& pendingCandidate() const { return pending_candidate_; }
+  const std::optional<TrajectorySample>& lastCommitted() const { return last_committed_; }
+  const std::optional<TrajectorySample>& pendingCandidate() const { return pending_candidate_; }
   // After a restart: go on from the own last committed trajectory; what comes next is newer
   // than it and than `seen_seq`, the highest seq of the own messages seen anywhere.
-  void resume(const dds::TrajectoryMsg& own_last, uint64_t seen_seq = 0);
-  const dds::FaultShim& shim() const { return shim_; }
+  void resume(const TrajectorySample& own_last, uint64_t seen_seq = 0);
+  const sim::FaultShim& shim() const { return shim_; }
   // The first failure to write the vehicle's memory (empty: none), and how many there were.
   const std::string& memoryError() const { return memory_error_; }
   long memoryErrors() const { return memory_errors_; }
 
  private:
-  void send(const dds::TrajectoryMsg& m, double now);
+  void send(const TrajectorySample& m, double now);
 
   int id_;
   std::optional<VehicleMemoryWriter> memory_;
@@ -51,10 +51,10 @@ class Outbox {
   Vec3 half_extent_;
   double republish_;
   Transport* transport_;
-  dds::FaultShim shim_;
-  dds::DelayQueue<dds::TrajectoryMsg> queue_;
+  sim::FaultShim shim_;
+  sim::DelayQueue<TrajectorySample> queue_;
   uint64_t seq_ = 0;
-  std::optional<dds::TrajectoryMsg> last_committed_, pending_candidate_;
+  std::optional<TrajectorySample> last_committed_, pending_candidate_;
   double next_republish_ = -1.0;  // set on the first release()
 };
 

@@ -6,7 +6,7 @@
 #include <atomic>
 #include <optional>
 
-#include "mader_dds/wire.hpp"
+#include "mader/samples.hpp"
 
 namespace mader::agent {
 
@@ -32,7 +32,7 @@ class Recovery {
   // One of the own trajectories, relayed. Returns true when it was taken as where the vehicle
   // is (recovering, committed and newer than what was found so far); any seq offered while
   // recovering counts for maxSeq().
-  bool offer(const dds::TrajectoryMsg& m);
+  bool offer(const TrajectorySample& m);
   bool found() const { return found_.has_value(); }
   // The highest seq offered, candidates included (0: none).
   uint64_t maxSeq() const { return max_seq_; }
@@ -40,12 +40,12 @@ class Recovery {
   // (they are ignored from then on: a higher seq in an answer would be forged).
   void offerMemory(const VehicleMemory& m);
   // Ends the recovery; the newest committed trajectory found, if any.
-  std::optional<dds::TrajectoryMsg> finish();
+  std::optional<TrajectorySample> finish();
 
  private:
   bool active_;
   bool relays_open_;
-  std::optional<dds::TrajectoryMsg> found_;
+  std::optional<TrajectorySample> found_;
   bool from_memory_ = false;
   uint64_t max_seq_ = 0;
 };
@@ -68,7 +68,7 @@ struct RecoveryTiming {
 // carry the other agents' trajectories too (Inbox::onRecoverRequest), among them those of
 // agents that are down, whose vehicles nobody else speaks for. Returns the recovered
 // trajectory, or nothing when none came (or `running` turned false).
-std::optional<dds::TrajectoryMsg> recover(int id, const RecoveryTiming& timing, Inbox* inbox,
+std::optional<TrajectorySample> recover(int id, const RecoveryTiming& timing, Inbox* inbox,
                                           Transport* transport, Clock* clock,
                                           const std::atomic<bool>& running,
                                           const VehicleMemory* memory = nullptr);

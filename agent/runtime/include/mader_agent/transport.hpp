@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "mader/types.hpp"
-#include "mader_dds/wire.hpp"
+#include "mader/samples.hpp"
 
 namespace mader::agent {
 
@@ -44,7 +44,7 @@ enum class Status { kWaiting, kFlying, kGoal, kStopped };
 
 // The statistics of one replanning iteration: the figures (wall times in ms, delta t in s of
 // simulation, counters) with the outcome and the mode.
-struct IterationStats : dds::IterationFigures {
+struct IterationStats : IterationFigures {
   Outcome outcome = Outcome::kInvalid;
   bool robust = false;
 };
@@ -53,7 +53,7 @@ struct IterationStats : dds::IterationFigures {
 // not to be used) and the writer (DDS publication handle) it came from.
 template <typename T>
 struct Received {
-  dds::Reject reject = dds::Reject::kNone;
+  Reject reject = Reject::kNone;
   T msg;
   uint64_t writer = 0;
 };
@@ -64,20 +64,20 @@ class Transport {
  public:
   virtual ~Transport() = default;
 
-  virtual void writeTrajectory(const dds::TrajectoryMsg& m) = 0;
-  virtual void writeAck(const dds::AckMsg& m) = 0;
-  virtual void writeState(const dds::StateMsg& m, Status status) = 0;
+  virtual void writeTrajectory(const TrajectorySample& m) = 0;
+  virtual void writeAck(const AckSample& m) = 0;
+  virtual void writeState(const StateSample& m, Status status) = 0;
   virtual void writeStats(const IterationStats& s) = 0;
   // A restarted agent asks the others for its own last committed trajectory.
   virtual void writeRecoverRequest(int id, uint64_t nonce) = 0;
   // The answer to a recover request: a trajectory of the restarted agent as this one holds it.
-  virtual void writeRecoverReply(const dds::TrajectoryMsg& m) = 0;
+  virtual void writeRecoverReply(const TrajectorySample& m) = 0;
 
   // Blocks for at most wall_s seconds of wall time, or until something arrives.
   virtual void wait(double wall_s) = 0;
-  using OnTrajectory = std::function<void(const Received<dds::TrajectoryMsg>&)>;
-  using OnAck = std::function<void(const Received<dds::AckMsg>&)>;
-  using OnGoal = std::function<void(const Received<dds::GoalMsg>&)>;
+  using OnTrajectory = std::function<void(const Received<TrajectorySample>&)>;
+  using OnAck = std::function<void(const Received<AckSample>&)>;
+  using OnGoal = std::function<void(const Received<GoalSample>&)>;
   virtual void takeTrajectories(const OnTrajectory& f) = 0;
   virtual void takeAcks(const OnAck& f) = 0;
   virtual void takeGoals(const OnGoal& f) = 0;

@@ -10,12 +10,12 @@
 #include <optional>
 #include <string>
 
-#include "mader_dds/wire.hpp"
+#include "mader/samples.hpp"
 
 namespace mader::agent {
 
 struct VehicleMemory {
-  dds::TrajectoryMsg committed;  // the last committed trajectory (what the vehicle flies)
+  TrajectorySample committed;  // the last committed trajectory (what the vehicle flies)
   uint64_t last_seq = 0;         // the last seq published (candidates included)
 };
 

@@ -7,7 +7,7 @@
 
 #include "mader/types.hpp"
 
-namespace mader::obstacles {
+namespace mader::sim {
 
 // Trefoil knot (docs/scenarios.md): tau = t / slower + phi,
 //   x = s (sin tau + 2 sin 2 tau) + x0,
@@ -59,4 +59,13 @@ struct Model {
   static Model fromBox(const Box& box);
 };
 
+}  // namespace mader::sim
+
+// The older spelling (sim::Model), kept while the monitor still uses it.
+namespace mader::obstacles {
+using sim::Model;
+using sim::Motion;
+using sim::Static;
+using sim::Trefoil;
+using sim::UpDown;
 }  // namespace mader::obstacles

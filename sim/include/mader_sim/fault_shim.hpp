@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-namespace mader::dds {
+namespace mader::sim {
 
 // Largest delay, jitter parameter and hold-back accepted by FaultSpec::validate() (s).
 inline constexpr double kMaxFaultDelay = 60.0;
@@ -150,13 +150,9 @@ struct Partition {
 };
 
 // Parses "0,1,2,3@2-4" (ids, '@', the window in simulation seconds T0-T1 with T0 < T1) into
-// *out. Ids are integers in [0, 1000000), at least one, each at most once. Returns empty on
+// *out. Ids as parseIdList (mader_sim/id_list.hpp) reads them. Returns empty on
 // success, else what is wrong, and *out is untouched.
 std::string parsePartition(const std::string& text, Partition* out);
-
-// "0,1,2": agent ids, integers in [0, 1000000), at least one, each at most once; sorted into
-// *out. Returns empty on success, else what is wrong (naming `text`), and *out is untouched.
-std::string parseIdList(const std::string& text, std::vector<int>* out);
 
 // Items held until their release time: a min-heap by release time, first in first out among
 // equal release times.
@@ -213,4 +209,4 @@ class DelayQueue {
   uint64_t next_seq_ = 0;
 };
 
-}  // namespace mader::dds
+}  // namespace mader::sim

@@ -1,9 +1,12 @@
-#include "mader_dds/fault_shim.hpp"
+#include "mader_sim/fault_shim.hpp"
 
 #include <charconv>
 #include <cstdio>
 
-namespace mader::dds {
+#include "mader/parse.hpp"
+#include "mader_sim/id_list.hpp"
+
+namespace mader::sim {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
@@ -24,24 +27,14 @@ std::string duration(double s) {
   return ms / 1000.0 == s ? shortestNumber(ms) + "ms" : shortestNumber(s) + "s";
 }
 
-std::string trim(const std::string& s) {
-  const size_t b = s.find_first_not_of(" \t\n\r");
-  if (b == std::string::npos) return {};
-  const size_t e = s.find_last_not_of(" \t\n\r");
-  return s.substr(b, e - b + 1);
-}
-
-// A plain number taking the whole of `text`.
+// A plain number taking the whole of `text` (mader/parse.hpp), finite.
 bool parseNumber(const std::string& text, double* out, std::string* err) {
-  double v = 0.0;
-  const char* end = text.data() + text.size();
-  const auto r = std::from_chars(text.data(), end, v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end) {
-    *err = "expected a number, got '" + text + "'";
-    return false;
+  switch (mader::parseNumber(text, out)) {
+    case NumberStatus::kOk: return true;
+    case NumberStatus::kNotANumber: *err = "expected a number, got '" + text + "'"; return false;
+    case NumberStatus::kNotFinite: *err = "expected a finite number, got '" + text + "'"; return false;
   }
-  *out = v;
-  return true;
+  return false;
 }
 
 // A number followed by "ms" or "s" (a bare 0 needs no unit).
@@ -86,9 +79,9 @@ bool parseJitterKind(const std::string& s, JitterKind* k) {
 bool parseItem(const std::string& key, const std::string& value, FaultSpec* spec,
                std::string* err) {
   const size_t colon = value.find(':');
-  const std::string head = trim(value.substr(0, colon));
+  const std::string head = trimmed(value.substr(0, colon));
   const std::string tail =
-      colon == std::string::npos ? std::string() : trim(value.substr(colon + 1));
+      colon == std::string::npos ? std::string() : trimmed(value.substr(colon + 1));
   if (key == "delay") return parseDuration(value, &spec->delay_s, err);
   if (key == "loss") return parseNumber(value, &spec->loss, err);
   if (key == "dup") return parseNumber(value, &spec->dup, err);
@@ -182,18 +175,18 @@ bool FaultSpec::none() const {
 std::string parseFaultSpec(const std::string& text, FaultSpec* out) {
   FaultSpec spec;
   std::vector<std::string> seen;
-  if (!trim(text).empty()) {
+  if (!trimmed(text).empty()) {
     size_t begin = 0;
     while (true) {
       const size_t comma = text.find(',', begin);
       const std::string item =
-          trim(text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
+          trimmed(text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
       const std::string where = "fault spec item '" + item + "': ";
       if (item.empty()) return "fault spec '" + text + "': empty item (stray comma?)";
       const size_t eq = item.find('=');
       if (eq == std::string::npos) return where + "expected key=value";
-      const std::string key = trim(item.substr(0, eq));
-      const std::string value = trim(item.substr(eq + 1));
+      const std::string key = trimmed(item.substr(0, eq));
+      const std::string value = trimmed(item.substr(eq + 1));
       if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
         return where + "key '" + key + "' given twice";
       }
@@ -259,7 +252,7 @@ FaultShim::FaultShim(const FaultSpec& spec, uint64_t seed)
   spec_.reorder_s = clampOr0(spec_.reorder_s, kMaxFaultDelay);
 }
 
-double FaultShim::uniform01() { return dds::uniform01(rng_); }
+double FaultShim::uniform01() { return sim::uniform01(rng_); }
 
 double FaultShim::copyDelay(double u1, double u2, double u_reorder, bool* held) const {
   double d = spec_.delay_s;
@@ -312,28 +305,8 @@ std::vector<double> FaultShim::schedule(double now) {
   return release;
 }
 
-std::string parseIdList(const std::string& text, std::vector<int>* out) {
-  std::vector<int> ids;
-  std::string err;
-  size_t b = 0;
-  while (b <= text.size()) {
-    const size_t e = std::min(text.find(',', b), text.size());
-    const std::string item = trim(text.substr(b, e - b));
-    double v = 0.0;
-    if (!parseNumber(item, &v, &err) || v != std::floor(v) || v < 0 || v >= 1e6)
-      return "'" + text + "': bad agent id '" + item + "'";
-    ids.push_back(static_cast<int>(v));
-    b = e + 1;
-  }
-  std::sort(ids.begin(), ids.end());
-  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end())
-    return "'" + text + "': an agent id is given twice";
-  *out = std::move(ids);
-  return {};
-}
-
 std::string parsePartition(const std::string& text, Partition* out) {
-  const std::string t = trim(text);
+  const std::string t = trimmed(text);
   const size_t at = t.find('@');
   if (at == std::string::npos) return "partition '" + text + "': expected IDS@T0-T1, e.g. 0,1,2@2-4";
   Partition p;
@@ -343,8 +316,8 @@ std::string parsePartition(const std::string& text, Partition* out) {
   if (!ie.empty()) return "partition " + ie;
   const size_t dash = window.find('-', 1);
   if (dash == std::string::npos) return "partition '" + text + "': expected the window T0-T1 after '@'";
-  if (!parseNumber(trim(window.substr(0, dash)), &p.t0, &err) ||
-      !parseNumber(trim(window.substr(dash + 1)), &p.t1, &err))
+  if (!parseNumber(trimmed(window.substr(0, dash)), &p.t0, &err) ||
+      !parseNumber(trimmed(window.substr(dash + 1)), &p.t1, &err))
     return "partition '" + text + "': " + err;
   if (!std::isfinite(p.t0) || !std::isfinite(p.t1) || !(p.t0 < p.t1) || std::fabs(p.t0) > 1e6 ||
       std::fabs(p.t1) > 1e6)
@@ -353,4 +326,4 @@ std::string parsePartition(const std::string& text, Partition* out) {
   return {};
 }
 
-}  // namespace mader::dds
+}  // namespace mader::sim

@@ -1,8 +1,8 @@
-#include "mader_obstacles/models.hpp"
+#include "mader_sim/models.hpp"
 
 #include <cmath>
 
-namespace mader::obstacles {
+namespace mader::sim {
 namespace {
 
 constexpr double kPi = 3.141592653589793238462643383280;
@@ -110,4 +110,4 @@ std::string Model::validate() const {
 
 Model Model::fromBox(const Box& box) { return Model{Static{box.center}, box.half_extent}; }
 
-}  // namespace mader::obstacles
+}  // namespace mader::sim

@@ -1,0 +1,31 @@
+// Robust mode's delay check as the agent runs it (docs/faults-design.md, after RMADER): rounds
+// of the planner's check of what arrived (delayCheckTail) and of its verdict
+// (delayCheckVerdict), with waits on the injected clock between them.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "mader/deconfliction.hpp"
+#include "mader_agent/transport.hpp"
+
+namespace mader::agent {
+
+// The candidate `plan` was published at t_pub; from then on everything stored after counter
+// `c0` is checked against it as it arrives. `ready()` says whether every acknowledgement is in
+// (asked every round, so the caller may note when it turns true); `arrivals()` returns the
+// store's arrival counter and `storedSince(c)` the trajectories stored after c (the caller
+// takes its lock inside them); between rounds it sleeps on `clock` (delayCheckPause, at most
+// 5 ms of simulation time). Returns kDelayCheckFailed at the first conflict, otherwise
+// delayCheckVerdict's kCommit (t >= t_end = t_pub + delta_DC and ready()) or kAckMissing
+// (t_deadline passed first). *c_last is the counter up to which arrivals were checked: the
+// caller, under its lock, checks whatever was stored after it (delayCheckTail) and commits
+// only if that passes too.
+CommitDecision delayCheck(Clock* clock, long c0, const PiecewisePolynomial& plan,
+                          const Vec3& own_half_extent, double gamma, SeparatorLP* lp, double t_end,
+                          double t_deadline, const std::function<bool()>& ready,
+                          const std::function<long()>& arrivals,
+                          const std::function<std::vector<StoredTrajectory>(long)>& storedSince,
+                          long* c_last);
+
+}  // namespace mader::agent
