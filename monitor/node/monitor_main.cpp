@@ -221,14 +221,8 @@ int main(int argc, char** argv) {
         }
         ++trajectories;
         monitor::TrajectoryRecord rec;
-        rec.id = m.id;
-        rec.kind = monitor::TrajectoryKind::kAgent;
-        rec.seq = m.seq;
-        rec.stamp = m.stamp;
+        static_cast<mader::TrajectorySample&>(rec) = m;
         rec.recv = now;
-        rec.committed = m.committed;
-        rec.half_extent = m.half_extent;
-        rec.traj = m.traj;
         log.writeTrajectory(rec);
         if (m.committed) {
           if (m.stamp > latest_stamp[it->second]) {

@@ -79,15 +79,10 @@ struct ScenarioRecord {
   std::string yaml;
 };
 
-struct TrajectoryRecord {
-  int id = 0;
-  TrajectoryKind kind = TrajectoryKind::kAgent;
-  std::uint64_t seq = 0;            // per-sender sequence number
-  double stamp = 0.0;               // publication time (simulation s)
-  double recv = 0.0;                // reception time at the writer (simulation s)
-  bool committed = true;            // false: a candidate (robust mode)
-  Vec3 half_extent = Vec3::Zero();  // m
-  PiecewisePolynomial traj;
+// A trajectory sample (mader/samples.hpp: id, kind, committed, seq, stamp, half_extent, traj)
+// as the monitor received it.
+struct TrajectoryRecord : TrajectorySample {
+  double recv = 0.0;  // reception time at the writer (simulation s)
 };
 
 struct StateRecord {
