@@ -62,4 +62,4 @@ target_link_libraries(mader-goal PRIVATE mader_dds mader_cli)
 
 # What the agents of a scenario get of its static map (box counts, overhang, free width).
 add_executable(mader-map-audit node/map_audit_main.cpp)
-target_link_libraries(mader-map-audit PRIVATE mader_agent_runtime mader_planner mader_scenario mader_cli ${OCTOMAP_LIBRARIES})
+target_link_libraries(mader-map-audit PRIVATE mader_agent_runtime mader_core mader_scenario mader_cli ${OCTOMAP_LIBRARIES})

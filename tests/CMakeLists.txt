@@ -39,6 +39,7 @@ set(MADER_TEST_LINKS
   "recovery_test:mader_agent_runtime"
   "replay_test:mader_monitor_core"
   "run_log_test:mader_monitor_core mader_dds"
+  "samples_test:mader_core"
   "scenario_test:mader_scenario"
   "scene_test:mader_monitor_core"
   "schema_test:mader_scenario yaml-cpp"

@@ -10,7 +10,7 @@ namespace mader::test {
 inline StoredTrajectory agentAt(int id, const Vec3& p, double t0, uint64_t seq = 1, bool committed = true) {
   StoredTrajectory s;
   s.id = id;
-  s.kind = OtherTrajectory::Kind::kAgent;
+  s.kind = TrajectoryKind::kAgent;
   s.committed = committed;
   s.seq = seq;
   s.stamp = t0;

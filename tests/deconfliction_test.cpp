@@ -110,9 +110,9 @@ TEST(TrajectoryStore, KeepsNewestPerKeyAndNeverDropsSilentSenders) {
   // The candidate delayed in transit and arriving after its committed successor is stale.
   EXPECT_EQ(store.insert(agentAt(1, Vec3(3, 0, 0), 0.0, 6, false)), TrajectoryStore::Insert::kStale);
   EXPECT_EQ(store.size(), 1u);
-  ASSERT_NE(store.find(OtherTrajectory::Kind::kAgent, 1, true), nullptr);
-  EXPECT_EQ(store.find(OtherTrajectory::Kind::kAgent, 1, true)->seq, 7u);
-  EXPECT_EQ(store.find(OtherTrajectory::Kind::kAgent, 1, false), nullptr);
+  ASSERT_NE(store.find(TrajectoryKind::kAgent, 1, true), nullptr);
+  EXPECT_EQ(store.find(TrajectoryKind::kAgent, 1, true)->seq, 7u);
+  EXPECT_EQ(store.find(TrajectoryKind::kAgent, 1, false), nullptr);
   // A sender that went silent long ago stays: its trajectory holds its last point.
   const std::vector<OtherTrajectory> snap = store.snapshot();
   ASSERT_EQ(snap.size(), 1u);
@@ -125,13 +125,13 @@ TEST(TrajectoryStore, KeepsNewestPerKeyAndNeverDropsSilentSenders) {
   // Obstacles and agents have separate id spaces.
   TrajectoryStore s2(5);
   StoredTrajectory ob = agentAt(5, Vec3::Zero(), 0.0);
-  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  ob.kind = TrajectoryKind::kDynamicObstacle;
   EXPECT_EQ(s2.insert(ob), TrajectoryStore::Insert::kStored);
 }
 
 TEST(TrajectoryStore, KeepsACandidateWhoseCommitMayHaveBeenLost) {
   TrajectoryStore store(0);
-  const auto K = OtherTrajectory::Kind::kAgent;
+  const auto K = TrajectoryKind::kAgent;
   auto positions = [&] {
     std::vector<double> xs;
     for (const OtherTrajectory& o : store.snapshot()) xs.push_back(o.trajectory.position(0.0).x());
@@ -180,7 +180,7 @@ TEST(TrajectoryStore, OfKindGivesEveryStoredTrajectoryOfThatKind) {
   TrajectoryStore store(0);
   auto obstacle = [](int id, double x) {
     StoredTrajectory s = agentAt(id, Vec3(x, 0, 0), 0.0);
-    s.kind = OtherTrajectory::Kind::kDynamicObstacle;
+    s.kind = TrajectoryKind::kDynamicObstacle;
     return s;
   };
   ASSERT_EQ(store.insert(obstacle(1, 10)), TrajectoryStore::Insert::kStored);
@@ -197,21 +197,21 @@ TEST(TrajectoryStore, OfKindGivesEveryStoredTrajectoryOfThatKind) {
     std::sort(out.begin(), out.end());
     return out;
   };
-  for (auto kind : {OtherTrajectory::Kind::kAgent, OtherTrajectory::Kind::kDynamicObstacle}) {
+  for (auto kind : {TrajectoryKind::kAgent, TrajectoryKind::kDynamicObstacle}) {
     std::vector<StoredTrajectory> expected;
     for (StoredTrajectory& s : store.arrivedSince(0))
       if (s.kind == kind) expected.push_back(std::move(s));
     EXPECT_EQ(xs(store.ofKind(kind)), xs(expected));
   }
-  EXPECT_EQ(xs(store.ofKind(OtherTrajectory::Kind::kAgent)), (std::vector<double>{1, 2, 3, 4, 5}));
-  EXPECT_EQ(xs(store.ofKind(OtherTrajectory::Kind::kDynamicObstacle)), (std::vector<double>{10, 20}));
+  EXPECT_EQ(xs(store.ofKind(TrajectoryKind::kAgent)), (std::vector<double>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(xs(store.ofKind(TrajectoryKind::kDynamicObstacle)), (std::vector<double>{10, 20}));
 }
 
 // Relays (another agent's trajectory as a third one holds it, for an agent that restarts):
 // kept beside the sender's own messages, never hiding them, and dropped by the sender's own
 // commit of that seq or a later one.
 TEST(TrajectoryStore, RelaysAddConstraintsAndNeverHideTheSendersOwn) {
-  const auto K = OtherTrajectory::Kind::kAgent;
+  const auto K = TrajectoryKind::kAgent;
   auto positions = [](const TrajectoryStore& st) {
     std::vector<double> xs;
     for (const OtherTrajectory& o : st.snapshot()) xs.push_back(o.trajectory.position(0.0).x());
@@ -250,7 +250,7 @@ TEST(TrajectoryStore, RelaysAddConstraintsAndNeverHideTheSendersOwn) {
   EXPECT_EQ(positions(two), (std::vector<double>{4}));
   // Obstacles are not relayed.
   StoredTrajectory ob = agentAt(3, Vec3::Zero(), 0.0);
-  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  ob.kind = TrajectoryKind::kDynamicObstacle;
   EXPECT_EQ(two.insertRelayed(ob), TrajectoryStore::Insert::kOwn);
 }
 
@@ -316,7 +316,7 @@ TEST(ClearOfObstacles, AgreesWithDenseSampling) {
   for (int i = 0; i < test::testCount(60); ++i) {
     StoredTrajectory ob;
     ob.id = 3;
-    ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+    ob.kind = TrajectoryKind::kDynamicObstacle;
     ob.half_extent = Vec3::Constant(0.4);
     const Vec3 p0(test::uniform(rng, -2, 8), test::uniform(rng, -4, 4), 1.0);
     const Vec3 v(test::uniform(rng, -2, 2), test::uniform(rng, -2, 2), 0.0);

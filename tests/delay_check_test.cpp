@@ -69,7 +69,7 @@ struct DelayHarness {
         &clock, c0, plan, Vec3::Constant(0.15), 0.1, &lp, 10.1, deadline,
         [&] {
           const AckTracker::Holds held = [&](int peer, uint64_t cs) {
-            const StoredTrajectory* s = store.find(OtherTrajectory::Kind::kAgent, peer, true);
+            const StoredTrajectory* s = store.find(TrajectoryKind::kAgent, peer, true);
             return cs == 0 || (s != nullptr && s->seq >= cs);
           };
           return cand_seq == 0 ||
@@ -115,7 +115,7 @@ TEST(DelayCheck, DynamicObstacleConflictAlsoBlocks) {
   ASSERT_EQ(plan.status, PlanStatus::kSuccess);
   const Vec3 on_path = plan.trajectory.position(plan.trajectory.startTime() + 0.3);
   StoredTrajectory ob = agentAt(4, on_path, 4.0);
-  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  ob.kind = TrajectoryKind::kDynamicObstacle;
   ob.traj = holdTrajectory(on_path, 4.0, 10.0);
   DelayHarness h;
   h.script.push_back({10.09, ob});

@@ -22,7 +22,7 @@ struct InboxFixture : ::testing::Test {
   std::unique_ptr<Inbox> make() { return std::make_unique<Inbox>(c, t0, 0.0); }
   long arrivals(Inbox& in) { return in.lock().store().arrivals(); }
   const StoredTrajectory* held(Inbox& in, int id, bool committed) {
-    return in.lock().store().find(OtherTrajectory::Kind::kAgent, id, committed);
+    return in.lock().store().find(TrajectoryKind::kAgent, id, committed);
   }
 };
 

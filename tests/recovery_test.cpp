@@ -51,7 +51,7 @@ TEST(Recovery, ARestartedAgentResumesFromWhatItsPeersHold) {
   in0->lock().outbox().publish(holdTrajectory(c0.start, 0.0), true, 0.0, 0.0);
   in0->lock().outbox().publish(flown, true, 1.0, 1.0);
   in1.pump(1.0);
-  ASSERT_EQ(in1.lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 2u);
+  ASSERT_EQ(in1.lock().store().find(TrajectoryKind::kAgent, 0, true)->seq, 2u);
   // Agent 0's process dies; a new one starts with --recover.
   bus.leave(t0);
   in0.reset();
@@ -79,7 +79,7 @@ TEST(Recovery, ARestartedAgentResumesFromWhatItsPeersHold) {
     g.outbox().publish(holdTrajectory(g.committed().position(t), t), true, t, t);
   }
   in1.pump(clock.now());
-  EXPECT_EQ(in1.lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 3u);
+  EXPECT_EQ(in1.lock().store().find(TrajectoryKind::kAgent, 0, true)->seq, 3u);
   // It waited for the settle time after recovering.
   EXPECT_GE(clock.now(), 3.0 + timing.period + timing.linger + timing.settle - 1e-9);
 }
@@ -129,7 +129,7 @@ struct RestartFixture : ::testing::Test {
         if (i) i->pump(now);
   }
   const StoredTrajectory* held(int at, int of, bool committed) {
-    return in[at]->lock().store().find(OtherTrajectory::Kind::kAgent, of, committed);
+    return in[at]->lock().store().find(TrajectoryKind::kAgent, of, committed);
   }
   // Agent 2's process dies; a new one starts with --recover and recovers.
   std::optional<TrajectorySample> restart2(const agent::VehicleMemory* memory = nullptr) {
@@ -245,7 +245,7 @@ struct DownFixture : RestartFixture {
     EXPECT_TRUE(restart2(memory).has_value());
     std::vector<StoredTrajectory> of0;
     for (const StoredTrajectory& s : in[2]->lock().store().arrivedSince(0))
-      if (s.kind == OtherTrajectory::Kind::kAgent && s.id == 0) of0.push_back(s);
+      if (s.kind == TrajectoryKind::kAgent && s.id == 0) of0.push_back(s);
     return of0;
   }
   const PiecewisePolynomial plan0 = lineTrajectory(Vec3(0, 5, 1), 2.6, Vec3(2, 3, 1), 4.0);

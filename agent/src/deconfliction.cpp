@@ -9,7 +9,7 @@
 namespace mader {
 
 TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
-  if (t.kind == OtherTrajectory::Kind::kAgent && t.id == own_id_) return Insert::kOwn;
+  if (t.kind == TrajectoryKind::kAgent && t.id == own_id_) return Insert::kOwn;
   const int kind = static_cast<int>(t.kind);
   const Key key{kind, t.id, t.committed, 0};
   auto it = items_.find(key);
@@ -20,7 +20,7 @@ TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
   }
   // A held candidate that a gap in the seqs may have seen committed is kept (see the header).
   const bool keep_older = !t.committed && it != items_.end() &&
-                          t.kind == OtherTrajectory::Kind::kAgent && t.seq > it->second.seq + 1;
+                          t.kind == TrajectoryKind::kAgent && t.seq > it->second.seq + 1;
   if ((it == items_.end() || keep_older) && items_.size() >= capacity_) return Insert::kFull;
   if (t.committed) {
     // Every candidate of the sender up to this seq (relayed ones included): committed (this or
@@ -43,7 +43,7 @@ TrajectoryStore::Insert TrajectoryStore::insert(StoredTrajectory t) {
 }
 
 TrajectoryStore::Insert TrajectoryStore::insertRelayed(StoredTrajectory t) {
-  if (t.kind != OtherTrajectory::Kind::kAgent || t.id == own_id_) return Insert::kOwn;
+  if (t.kind != TrajectoryKind::kAgent || t.id == own_id_) return Insert::kOwn;
   const int kind = static_cast<int>(t.kind);
   const auto direct = [&](bool committed) { return find(t.kind, t.id, committed); };
   const StoredTrajectory* own_commit = direct(true);
@@ -61,7 +61,7 @@ TrajectoryStore::Insert TrajectoryStore::insertRelayed(StoredTrajectory t) {
   return Insert::kStored;
 }
 
-const StoredTrajectory* TrajectoryStore::find(OtherTrajectory::Kind kind, int id,
+const StoredTrajectory* TrajectoryStore::find(TrajectoryKind kind, int id,
                                               bool committed) const {
   auto it = items_.find(Key{static_cast<int>(kind), id, committed, 0});
   return it == items_.end() ? nullptr : &it->second;
@@ -81,7 +81,7 @@ std::vector<StoredTrajectory> TrajectoryStore::arrivedSince(long count) const {
   return out;
 }
 
-std::vector<StoredTrajectory> TrajectoryStore::ofKind(OtherTrajectory::Kind kind) const {
+std::vector<StoredTrajectory> TrajectoryStore::ofKind(TrajectoryKind kind) const {
   // Keys sort by kind first.
   const int k = static_cast<int>(kind);
   std::vector<StoredTrajectory> out;
@@ -96,7 +96,7 @@ bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent
   const Vec3 inflate = own_half_extent + other.half_extent;
   for (int i = 0; i < plan.numSegments(); ++i) {
     const double ta = plan.times[i], tb = plan.times[i + 1];
-    const Points3 C = other.kind == OtherTrajectory::Kind::kAgent
+    const Points3 C = other.kind == TrajectoryKind::kAgent
                           ? minvoEnclosure(other.traj, inflate, ta, tb)
                           : sampledEnclosure(other.traj, inflate, ta, tb, gamma);
     const Points3 V = cubicControlPoints(plan.coeffs[i], Basis::kMinvo);
@@ -105,7 +105,7 @@ bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent
   // After its plan the agent rests at the end point until a later plan is committed: for
   // another agent, that rest must be clear of the rest of the other's trajectory too (both
   // are at rest once both have ended, so that is all time).
-  if (other.kind == OtherTrajectory::Kind::kAgent) {
+  if (other.kind == TrajectoryKind::kAgent) {
     const double tf = plan.endTime();
     const Points3 C = restEnclosure(other.traj, inflate, tf);
     Points3 V(3, 1);
@@ -147,7 +147,7 @@ bool clearOfObstacles(const PiecewisePolynomial& traj, const Vec3& own_half_exte
     const double tb = std::min(t1, ta + window_s);
     const PiecewisePolynomial w = traj.restricted(ta, tb);
     for (const StoredTrajectory& o : others) {
-      if (o.kind != OtherTrajectory::Kind::kDynamicObstacle) continue;
+      if (o.kind != TrajectoryKind::kDynamicObstacle) continue;
       if (!checkSeparated(w, own_half_extent, o, gamma, lp)) return false;
     }
   }

@@ -55,7 +55,7 @@ class TrajectoryStore {
   Insert insertRelayed(StoredTrajectory t);
 
   // The stored trajectory of (kind, id, committed), or nullptr (for candidates: the newest).
-  const StoredTrajectory* find(OtherTrajectory::Kind kind, int id, bool committed) const;
+  const StoredTrajectory* find(TrajectoryKind kind, int id, bool committed) const;
 
   // Incremented on every stored trajectory: the receiving side's "something arrived" flag.
   long arrivals() const { return arrivals_; }
@@ -64,7 +64,7 @@ class TrajectoryStore {
   // Trajectories stored after the counter had value `count`.
   std::vector<StoredTrajectory> arrivedSince(long count) const;
   // Every stored trajectory of one kind (relayed ones and kept older candidates included).
-  std::vector<StoredTrajectory> ofKind(OtherTrajectory::Kind kind) const;
+  std::vector<StoredTrajectory> ofKind(TrajectoryKind kind) const;
   size_t size() const { return items_.size(); }
 
  private:
