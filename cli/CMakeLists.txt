@@ -5,4 +5,4 @@
 add_library(mader_cli src/cli.cpp src/schema.cpp)
 add_library(mader::cli ALIAS mader_cli)
 target_include_directories(mader_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mader_cli PUBLIC CLI11::CLI11 mader_planner yaml-cpp PRIVATE mader_dds)
+target_link_libraries(mader_cli PUBLIC CLI11::CLI11 mader_core yaml-cpp PRIVATE mader_sim)

@@ -9,35 +9,14 @@
 #include "mader/commit_ack.hpp"
 #include "mader/deconfliction.hpp"
 #include "mader/planner.hpp"
+#include "deconfliction_fixtures.hpp"
 #include "test_util.hpp"
 
 namespace mader {
 namespace {
 
-StoredTrajectory agentAt(int id, const Vec3& p, double t0, uint64_t seq = 1, bool committed = true) {
-  StoredTrajectory s;
-  s.id = id;
-  s.kind = OtherTrajectory::Kind::kAgent;
-  s.committed = committed;
-  s.seq = seq;
-  s.stamp = t0;
-  s.half_extent = Vec3::Constant(0.15);
-  s.traj = holdTrajectory(p, t0, 1.0);
-  return s;
-}
-
-// A plan from (0, 0, 1) towards (6, 0, 1) made from an empty snapshot.
-PlanResult makePlan() {
-  PlannerOptions o;
-  Planner planner(o);
-  PlanRequest r;
-  r.t_in = 5.0;
-  r.p = Vec3(0, 0, 1);
-  r.terminal_goal = Vec3(6, 0, 1);
-  r.search_budget_s = 0.5;
-  r.optimizer_budget_s = 0.5;
-  return planner.plan(r);
-}
+using test::agentAt;
+using test::makePlan;
 
 struct Harness {
   TrajectoryStore store{0};
@@ -131,9 +110,9 @@ TEST(TrajectoryStore, KeepsNewestPerKeyAndNeverDropsSilentSenders) {
   // The candidate delayed in transit and arriving after its committed successor is stale.
   EXPECT_EQ(store.insert(agentAt(1, Vec3(3, 0, 0), 0.0, 6, false)), TrajectoryStore::Insert::kStale);
   EXPECT_EQ(store.size(), 1u);
-  ASSERT_NE(store.find(OtherTrajectory::Kind::kAgent, 1, true), nullptr);
-  EXPECT_EQ(store.find(OtherTrajectory::Kind::kAgent, 1, true)->seq, 7u);
-  EXPECT_EQ(store.find(OtherTrajectory::Kind::kAgent, 1, false), nullptr);
+  ASSERT_NE(store.find(TrajectoryKind::kAgent, 1, true), nullptr);
+  EXPECT_EQ(store.find(TrajectoryKind::kAgent, 1, true)->seq, 7u);
+  EXPECT_EQ(store.find(TrajectoryKind::kAgent, 1, false), nullptr);
   // A sender that went silent long ago stays: its trajectory holds its last point.
   const std::vector<OtherTrajectory> snap = store.snapshot();
   ASSERT_EQ(snap.size(), 1u);
@@ -146,13 +125,13 @@ TEST(TrajectoryStore, KeepsNewestPerKeyAndNeverDropsSilentSenders) {
   // Obstacles and agents have separate id spaces.
   TrajectoryStore s2(5);
   StoredTrajectory ob = agentAt(5, Vec3::Zero(), 0.0);
-  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  ob.kind = TrajectoryKind::kDynamicObstacle;
   EXPECT_EQ(s2.insert(ob), TrajectoryStore::Insert::kStored);
 }
 
 TEST(TrajectoryStore, KeepsACandidateWhoseCommitMayHaveBeenLost) {
   TrajectoryStore store(0);
-  const auto K = OtherTrajectory::Kind::kAgent;
+  const auto K = TrajectoryKind::kAgent;
   auto positions = [&] {
     std::vector<double> xs;
     for (const OtherTrajectory& o : store.snapshot()) xs.push_back(o.trajectory.position(0.0).x());
@@ -201,7 +180,7 @@ TEST(TrajectoryStore, OfKindGivesEveryStoredTrajectoryOfThatKind) {
   TrajectoryStore store(0);
   auto obstacle = [](int id, double x) {
     StoredTrajectory s = agentAt(id, Vec3(x, 0, 0), 0.0);
-    s.kind = OtherTrajectory::Kind::kDynamicObstacle;
+    s.kind = TrajectoryKind::kDynamicObstacle;
     return s;
   };
   ASSERT_EQ(store.insert(obstacle(1, 10)), TrajectoryStore::Insert::kStored);
@@ -218,21 +197,21 @@ TEST(TrajectoryStore, OfKindGivesEveryStoredTrajectoryOfThatKind) {
     std::sort(out.begin(), out.end());
     return out;
   };
-  for (auto kind : {OtherTrajectory::Kind::kAgent, OtherTrajectory::Kind::kDynamicObstacle}) {
+  for (auto kind : {TrajectoryKind::kAgent, TrajectoryKind::kDynamicObstacle}) {
     std::vector<StoredTrajectory> expected;
     for (StoredTrajectory& s : store.arrivedSince(0))
       if (s.kind == kind) expected.push_back(std::move(s));
     EXPECT_EQ(xs(store.ofKind(kind)), xs(expected));
   }
-  EXPECT_EQ(xs(store.ofKind(OtherTrajectory::Kind::kAgent)), (std::vector<double>{1, 2, 3, 4, 5}));
-  EXPECT_EQ(xs(store.ofKind(OtherTrajectory::Kind::kDynamicObstacle)), (std::vector<double>{10, 20}));
+  EXPECT_EQ(xs(store.ofKind(TrajectoryKind::kAgent)), (std::vector<double>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(xs(store.ofKind(TrajectoryKind::kDynamicObstacle)), (std::vector<double>{10, 20}));
 }
 
 // Relays (another agent's trajectory as a third one holds it, for an agent that restarts):
 // kept beside the sender's own messages, never hiding them, and dropped by the sender's own
 // commit of that seq or a later one.
 TEST(TrajectoryStore, RelaysAddConstraintsAndNeverHideTheSendersOwn) {
-  const auto K = OtherTrajectory::Kind::kAgent;
+  const auto K = TrajectoryKind::kAgent;
   auto positions = [](const TrajectoryStore& st) {
     std::vector<double> xs;
     for (const OtherTrajectory& o : st.snapshot()) xs.push_back(o.trajectory.position(0.0).x());
@@ -271,7 +250,7 @@ TEST(TrajectoryStore, RelaysAddConstraintsAndNeverHideTheSendersOwn) {
   EXPECT_EQ(positions(two), (std::vector<double>{4}));
   // Obstacles are not relayed.
   StoredTrajectory ob = agentAt(3, Vec3::Zero(), 0.0);
-  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+  ob.kind = TrajectoryKind::kDynamicObstacle;
   EXPECT_EQ(two.insertRelayed(ob), TrajectoryStore::Insert::kOwn);
 }
 
@@ -307,196 +286,6 @@ TEST(JoinAt, ReproducesTheOldTrajectoryThenThePlanExactly) {
   EXPECT_LT((current.position(t_a) - next.trajectory.position(t_a)).norm(), 1e-12);
 }
 
-// Robust mode's delay check on a scripted timeline: the candidate is published at t = 10 with
-// delta_DC = 0.1 s; `script` holds (arrival time, trajectory) pairs delivered as the fake clock
-// passes them.
-struct DelayHarness {
-  TrajectoryStore store{0};
-  SeparatorLP lp;
-  double t = 10.0;
-  std::vector<std::pair<double, StoredTrajectory>> script;
-  int waits = 0;
-  // Acknowledgements: (arrival time, peer) pairs, recorded in `acks` as the clock passes them.
-  std::vector<std::pair<double, int>> ack_script;
-  AckTracker acks;
-  uint64_t cand_seq = 0;  // 0: no acknowledgements are waited for
-  double deadline = 10.1;
-  // The committed seq each peer's acknowledgements name (0 by default), and whether an
-  // acknowledgement counts only once that committed trajectory is in the store.
-  std::map<int, uint64_t> ack_committed;
-  bool require_held = true;
-  void deliver() {
-    for (auto it = script.begin(); it != script.end();) {
-      if (it->first <= t) {
-        store.insert(it->second);
-        it = script.erase(it);
-      } else {
-        ++it;
-      }
-    }
-    for (auto it = ack_script.begin(); it != ack_script.end();) {
-      if (it->first <= t) {
-        acks.ack(it->second, cand_seq, ack_committed[it->second]);
-        it = ack_script.erase(it);
-      } else {
-        ++it;
-      }
-    }
-  }
-  CommitDecision run(const PiecewisePolynomial& plan, long* c_last) {
-    const long c0 = store.arrivals();
-    CommitDecision d = delayCheck(
-        c0, plan, Vec3::Constant(0.15), 0.1, &lp, 10.1, deadline,
-        [&] {
-          const AckTracker::Holds held = [&](int peer, uint64_t cs) {
-            const StoredTrajectory* s = store.find(OtherTrajectory::Kind::kAgent, peer, true);
-            return cs == 0 || (s != nullptr && s->seq >= cs);
-          };
-          return cand_seq == 0 ||
-                 acks.complete(cand_seq, [](int) { return true; }, require_held ? held : nullptr);
-        },
-        [&] { return t; },
-        [&](double s) {
-          ++waits;
-          t += s;
-          deliver();
-        },
-        [&] { return store.arrivals(); }, [&](long c) { return store.arrivedSince(c); }, c_last);
-    return d;
-  }
-};
-
-TEST(DelayCheck, ConflictArrivingWithinDeltaDcBlocksTheCommit) {
-  const PlanResult plan = makePlan();
-  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
-  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
-  DelayHarness h;
-  h.script.push_back({10.05, agentAt(1, on_path, 4.99, 7, false)});  // another's candidate
-  long c_last = -1;
-  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
-  EXPECT_LE(h.t, 10.06);  // failed as soon as it arrived, not at the end of the window
-}
-
-TEST(DelayCheck, ConflictArrivingAfterDeltaDcDoesNotBlock) {
-  const PlanResult plan = makePlan();
-  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
-  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
-  DelayHarness h;
-  h.script.push_back({10.15, agentAt(1, on_path, 4.99)});
-  h.script.push_back({10.04, agentAt(2, Vec3(0, 6, 1), 5.0)});  // arrives in time, no conflict
-  long c_last = -1;
-  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
-  EXPECT_GE(h.t, 10.1);  // the whole window was waited out
-  EXPECT_EQ(c_last, h.store.arrivals());
-  EXPECT_GT(h.waits, 1);
-  // Stored between the last round and the commit: the tail check under the lock catches it.
-  h.t = 10.2;
-  h.deliver();
-  EXPECT_FALSE(delayCheckTail(plan.trajectory, Vec3::Constant(0.15), 0.1, &h.lp,
-                              h.store.arrivedSince(c_last)));
-}
-
-TEST(DelayCheck, DynamicObstacleConflictAlsoBlocks) {
-  const PlanResult plan = makePlan();
-  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
-  const Vec3 on_path = plan.trajectory.position(plan.trajectory.startTime() + 0.3);
-  StoredTrajectory ob = agentAt(4, on_path, 4.0);
-  ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
-  ob.traj = holdTrajectory(on_path, 4.0, 10.0);
-  DelayHarness h;
-  h.script.push_back({10.09, ob});
-  long c_last = -1;
-  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
-}
-
-// The acknowledged commit: peers 1 and 2 are members (they acknowledged an earlier candidate,
-// seq 3); the candidate is seq 5.
-void waitForPeers12(DelayHarness* h, double deadline) {
-  h->acks.ack(1, 3);
-  h->acks.ack(2, 3);
-  h->cand_seq = 5;
-  h->deadline = deadline;
-}
-
-TEST(DelayCheck, CommitWaitsForEveryAcknowledgement) {
-  const PlanResult plan = makePlan();
-  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
-  DelayHarness h;
-  waitForPeers12(&h, 10.5);
-  h.ack_script = {{10.02, 1}, {10.31, 2}};  // the second arrives long after delta_DC
-  long c_last = -1;
-  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
-  EXPECT_GE(h.t, 10.31);
-  EXPECT_LT(h.t, 10.32);  // committed as soon as the last one was in
-}
-
-TEST(DelayCheck, MissingAcknowledgementBlocksTheCommitUntilTheDeadline) {
-  const PlanResult plan = makePlan();
-  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
-  DelayHarness h;
-  waitForPeers12(&h, 10.4);
-  h.ack_script = {{10.02, 1}};  // peer 2 is cut off
-  long c_last = -1;
-  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kAckMissing);
-  EXPECT_GE(h.t, 10.4);
-}
-
-TEST(DelayCheck, ConflictArrivingWhileWaitingForAcknowledgementsBlocks) {
-  // Arrivals are checked for the whole wait, not only for delta_DC.
-  const PlanResult plan = makePlan();
-  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
-  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
-  DelayHarness h;
-  h.acks.ack(1, 3);
-  h.cand_seq = 5;
-  h.deadline = 10.5;
-  h.ack_script = {{10.3, 1}};
-  h.script.push_back({10.2, agentAt(1, on_path, 4.99, 7, false)});
-  long c_last = -1;
-  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
-  EXPECT_LT(h.t, 10.21);
-}
-
-// Peer 1 acknowledges the candidate at once, naming its committed trajectory seq 7, which
-// conflicts with the candidate and reaches this agent only after delta_DC (it was committed
-// without this agent's acknowledgement, an emergency commit). The acknowledgement counts only
-// once seq 7 is held, so the conflict is seen and the candidate abandoned; counting it at once
-// would have committed the conflict.
-TEST(DelayCheck, AcknowledgementCountsOnlyOnceTheCommitItNamesIsHeld) {
-  const PlanResult plan = makePlan();
-  ASSERT_EQ(plan.status, PlanStatus::kSuccess);
-  const Vec3 on_path = plan.trajectory.position(0.5 * (plan.trajectory.startTime() + plan.trajectory.endTime()));
-  for (bool require_held : {true, false}) {
-    DelayHarness h;
-    h.acks.ack(1, 3);
-    h.cand_seq = 5;
-    h.deadline = 10.5;
-    h.require_held = require_held;
-    h.ack_committed[1] = 7;
-    h.ack_script = {{10.02, 1}};
-    h.script.push_back({10.2, agentAt(1, on_path, 4.99, 7, true)});
-    long c_last = -1;
-    if (require_held) {
-      EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kDelayCheckFailed);
-      EXPECT_GE(h.t, 10.2);
-    } else {
-      EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
-      EXPECT_LT(h.t, 10.2);
-    }
-  }
-  // An acknowledgement naming a commit that is already held counts at once.
-  DelayHarness h;
-  h.acks.ack(1, 3);
-  h.cand_seq = 5;
-  h.deadline = 10.5;
-  h.ack_committed[1] = 7;
-  h.store.insert(agentAt(1, Vec3(-20, 0, 1), 4.0, 7, true));
-  h.ack_script = {{10.02, 1}};
-  long c_last = -1;
-  EXPECT_EQ(h.run(plan.trajectory, &c_last), CommitDecision::kCommit);
-  EXPECT_LT(h.t, 10.11);
-}
-
 TEST(AckTracker, KeepsTheLowestCommittedSeqOfACandidatesAcknowledgements) {
   AckTracker a;
   const auto all = [](int) { return true; };
@@ -527,7 +316,7 @@ TEST(ClearOfObstacles, AgreesWithDenseSampling) {
   for (int i = 0; i < test::testCount(60); ++i) {
     StoredTrajectory ob;
     ob.id = 3;
-    ob.kind = OtherTrajectory::Kind::kDynamicObstacle;
+    ob.kind = TrajectoryKind::kDynamicObstacle;
     ob.half_extent = Vec3::Constant(0.4);
     const Vec3 p0(test::uniform(rng, -2, 8), test::uniform(rng, -4, 4), 1.0);
     const Vec3 v(test::uniform(rng, -2, 2), test::uniform(rng, -2, 2), 0.0);

@@ -23,9 +23,9 @@
 namespace mader::scenario {
 namespace {
 
-using obstacles::Static;
-using obstacles::Trefoil;
-using obstacles::UpDown;
+using sim::Static;
+using sim::Trefoil;
+using sim::UpDown;
 using test::boxesOverlap;
 using test::expectAddedIdsSkipTheTakenOnes;
 using test::expectError;

@@ -18,7 +18,7 @@ using agent::Inbox;
 
 TEST(Recovery, KeepsTheNewestCommittedTrajectoryOffered) {
   agent::Recovery r(true);
-  dds::TrajectoryMsg m;
+  TrajectorySample m;
   m.committed = true;
   m.seq = 5;
   EXPECT_TRUE(r.offer(m));
@@ -51,7 +51,7 @@ TEST(Recovery, ARestartedAgentResumesFromWhatItsPeersHold) {
   in0->lock().outbox().publish(holdTrajectory(c0.start, 0.0), true, 0.0, 0.0);
   in0->lock().outbox().publish(flown, true, 1.0, 1.0);
   in1.pump(1.0);
-  ASSERT_EQ(in1.lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 2u);
+  ASSERT_EQ(in1.lock().store().find(TrajectoryKind::kAgent, 0, true)->seq, 2u);
   // Agent 0's process dies; a new one starts with --recover.
   bus.leave(t0);
   in0.reset();
@@ -79,7 +79,7 @@ TEST(Recovery, ARestartedAgentResumesFromWhatItsPeersHold) {
     g.outbox().publish(holdTrajectory(g.committed().position(t), t), true, t, t);
   }
   in1.pump(clock.now());
-  EXPECT_EQ(in1.lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 3u);
+  EXPECT_EQ(in1.lock().store().find(TrajectoryKind::kAgent, 0, true)->seq, 3u);
   // It waited for the settle time after recovering.
   EXPECT_GE(clock.now(), 3.0 + timing.period + timing.linger + timing.settle - 1e-9);
 }
@@ -129,10 +129,10 @@ struct RestartFixture : ::testing::Test {
         if (i) i->pump(now);
   }
   const StoredTrajectory* held(int at, int of, bool committed) {
-    return in[at]->lock().store().find(OtherTrajectory::Kind::kAgent, of, committed);
+    return in[at]->lock().store().find(TrajectoryKind::kAgent, of, committed);
   }
   // Agent 2's process dies; a new one starts with --recover and recovers.
-  std::optional<dds::TrajectoryMsg> restart2(const agent::VehicleMemory* memory = nullptr) {
+  std::optional<TrajectorySample> restart2(const agent::VehicleMemory* memory = nullptr) {
     bus.leave(t[2]);
     in[2].reset();
     c[2].recover = true;
@@ -158,7 +158,7 @@ TEST_F(RestartFixture, RelaysDoNotClaimTheIdAndTheRestartedAgentIsAcknowledgedBy
   EXPECT_EQ(held(0, 2, true)->seq, 3u);
   EXPECT_EQ(in[0]->lock().counters().rejected, 0u);
   for (int i : {0, 1})
-    for (const dds::TrajectoryMsg& m : t[i]->writtenTrajectories()) EXPECT_EQ(m.id, i);  // no relay
+    for (const TrajectorySample& m : t[i]->writtenTrajectories()) EXPECT_EQ(m.id, i);  // no relay
   // The restarted agent's next candidate and commit are stored and acknowledged by both.
   uint64_t cand = 0;
   {
@@ -173,7 +173,7 @@ TEST_F(RestartFixture, RelaysDoNotClaimTheIdAndTheRestartedAgentIsAcknowledgedBy
     ASSERT_NE(k, nullptr) << "peer " << peer;
     EXPECT_EQ(k->seq, cand);
     bool acked = false;
-    for (const dds::AckMsg& a : t[peer]->writtenAcks()) acked |= a.to == 2 && a.seq == cand;
+    for (const AckSample& a : t[peer]->writtenAcks()) acked |= a.to == 2 && a.seq == cand;
     EXPECT_TRUE(acked) << "peer " << peer;
   }
   EXPECT_TRUE(in[2]->lock().acknowledged(cand));
@@ -245,7 +245,7 @@ struct DownFixture : RestartFixture {
     EXPECT_TRUE(restart2(memory).has_value());
     std::vector<StoredTrajectory> of0;
     for (const StoredTrajectory& s : in[2]->lock().store().arrivedSince(0))
-      if (s.kind == OtherTrajectory::Kind::kAgent && s.id == 0) of0.push_back(s);
+      if (s.kind == TrajectoryKind::kAgent && s.id == 0) of0.push_back(s);
     return of0;
   }
   const PiecewisePolynomial plan0 = lineTrajectory(Vec3(0, 5, 1), 2.6, Vec3(2, 3, 1), 4.0);
@@ -280,7 +280,7 @@ TEST_F(RestartFixture, AnAnswerDoesNotOverrideTheVehicleMemory) {
   agent::VehicleMemory m;
   m.committed = agentMessage(2, 3, true, last_plan, 0).msg;
   m.last_seq = 4;
-  agent::Received<dds::TrajectoryMsg> forged =
+  agent::Received<TrajectorySample> forged =
       agentMessage(2, 90, true, lineTrajectory(Vec3(9, 9, 1), 0.0, Vec3(9, 9, 1), 9.0), bus.foreignWriter());
   bus.leave(t[2]);
   in[2].reset();
@@ -302,9 +302,9 @@ TEST(Recovery, MalformedRelaysAreRejectedAndCounted) {
   c.recover = true;
   FakeTransport* t = bus.join(0);
   Inbox in(c, t, 0.0);
-  agent::Received<dds::TrajectoryMsg> r =
+  agent::Received<TrajectorySample> r =
       agentMessage(0, 7, true, lineTrajectory(Vec3(0, 0, 1), 0.0, Vec3(1, 0, 1), 1.0), 5);
-  r.reject = dds::Reject::kNonFinite;
+  r.reject = Reject::kNonFinite;
   in.onRecoverReply(r, 0.0);
   EXPECT_EQ(in.lock().counters().rejected, 1u);
   EXPECT_FALSE(in.lock().recovery().found());
@@ -313,7 +313,7 @@ TEST(Recovery, MalformedRelaysAreRejectedAndCounted) {
   r.msg.id = 4;
   in.onRecoverReply(r, 0.0);
   EXPECT_EQ(in.lock().counters().rejected, 2u);
-  r.reject = dds::Reject::kNone;
+  r.reject = Reject::kNone;
   in.onRecoverReply(r, 0.0);
   EXPECT_FALSE(in.lock().recovery().found());
   EXPECT_EQ(in.lock().counters().relays_stored, 1u);

@@ -42,9 +42,9 @@ inline void expectError(const std::string& text, std::initializer_list<const cha
 // x = 20.
 inline void takeObstacleIds1And1000(scenario::Scenario* s) {
   s->dynamic_obstacles.push_back(scenario::ObstacleSpec{
-      1, obstacles::Model{obstacles::UpDown{Vec3(20, 0, 1), 1, 4, 0}, Vec3::Constant(0.2)}});
+      1, sim::Model{sim::UpDown{Vec3(20, 0, 1), 1, 4, 0}, Vec3::Constant(0.2)}});
   s->static_obstacles.push_back(scenario::ObstacleSpec{
-      1000, obstacles::Model{obstacles::Static{Vec3(20, 5, 2)}, Vec3::Constant(0.2)}});
+      1000, sim::Model{sim::Static{Vec3(20, 5, 2)}, Vec3::Constant(0.2)}});
 }
 
 // After two dynamic and two static obstacles were added to the scenario of

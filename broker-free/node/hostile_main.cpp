@@ -35,11 +35,12 @@
 #include <vector>
 
 #include "mader_cli/cli.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 
 namespace {
+namespace sim = mader::sim;
 
 std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
@@ -140,7 +141,7 @@ int parseOptions(int argc, char** argv, Options* o) {
     return mader::cli::usageError(app, "--flood-hz must be in (0, 5000]");
   }
   if (o->kinds.empty()) return mader::cli::usageError(app, "--kinds: none given");
-  if (const std::string e = mader::dds::resolveClock(&o->epoch, o->rate); !e.empty()) {
+  if (const std::string e = mader::sim::resolveClock(&o->epoch, o->rate); !e.empty()) {
     return mader::cli::usageError(app, e);
   }
   return -1;
@@ -266,7 +267,7 @@ class Hostile {
 // Rounds every period, and the flood between them, until stopped or the duration is over.
 std::map<std::string, long> run(const Options& o) {
   namespace dds = mader::dds;
-  const dds::SimClock clock(o.epoch, o.rate);
+  const sim::SimClock clock(o.epoch, o.rate);
   dds::Participant pp(o.domain, o.security);
   Hostile h(o, pp);
   while (g_running && clock.now() < 0.0) clock.sleepFor(std::min(0.05, -clock.now()));

@@ -24,19 +24,20 @@
 #include <vector>
 
 #include "mader_cli/cli.hpp"
-#include "mader_dds/clock.hpp"
-#include "mader_dds/fault_shim.hpp"
+#include "mader_sim/clock.hpp"
+#include "mader_sim/fault_shim.hpp"
 
 namespace {
+namespace sim = mader::sim;
 
 std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
 struct Context {
-  mader::dds::FaultShim* shim = nullptr;
-  mader::dds::DelayQueue<uint32_t>* held = nullptr;
-  const mader::dds::SimClock* clock = nullptr;
-  std::vector<mader::dds::Partition> partitions;
+  mader::sim::FaultShim* shim = nullptr;
+  mader::sim::DelayQueue<uint32_t>* held = nullptr;
+  const mader::sim::SimClock* clock = nullptr;
+  std::vector<mader::sim::Partition> partitions;
   int own_id = -1;
   uint32_t subnet = 0;  // A.B.C as the top 24 bits
   long accepted_now = 0, delayed = 0, dropped = 0, cut = 0, other = 0;
@@ -82,15 +83,14 @@ int onPacket(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   return 0;
 }
 
-namespace dds = mader::dds;
 
 struct Options {
   int queue = -1;
-  dds::FaultSpec spec;
+  sim::FaultSpec spec;
   uint64_t seed = 1;
   double epoch = 0.0, rate = 1.0;
   int own_id = -1;
-  std::vector<dds::Partition> partitions;
+  std::vector<sim::Partition> partitions;
   uint32_t subnet = 0;  // A.B.C as the top 24 bits
 };
 
@@ -122,12 +122,12 @@ int parseOptions(int argc, char** argv, Options* o) {
       ->capture_default_str()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
-  if (const std::string e = dds::parseFaultSpec(fault, &o->spec); !e.empty()) {
+  if (const std::string e = sim::parseFaultSpec(fault, &o->spec); !e.empty()) {
     return mader::cli::usageError(app, "--fault: " + e);
   }
   for (const std::string& text : partitions) {
-    dds::Partition p;
-    if (const std::string e = dds::parsePartition(text, &p); !e.empty()) {
+    sim::Partition p;
+    if (const std::string e = sim::parsePartition(text, &p); !e.empty()) {
       return mader::cli::usageError(app, "--partition: " + e);
     }
     o->partitions.push_back(p);
@@ -139,7 +139,7 @@ int parseOptions(int argc, char** argv, Options* o) {
     return mader::cli::usageError(app, "--subnet: expected A.B.C, got '" + subnet + "'");
   }
   o->subnet = ntohl(a.s_addr) >> 8;
-  if (const std::string e = dds::resolveClock(&o->epoch, o->rate); !e.empty()) {
+  if (const std::string e = sim::resolveClock(&o->epoch, o->rate); !e.empty()) {
     return mader::cli::usageError(app, e);
   }
   return -1;
@@ -147,8 +147,8 @@ int parseOptions(int argc, char** argv, Options* o) {
 
 // The verdicts until stopped: held packets released when due, new ones handed to onPacket;
 // returns the count of kernel overruns. Whatever is still held at the end goes through.
-long serve(nfq_handle* h, nfq_q_handle* qh, const dds::SimClock& clock, double rate,
-           dds::DelayQueue<uint32_t>* held) {
+long serve(nfq_handle* h, nfq_q_handle* qh, const sim::SimClock& clock, double rate,
+           sim::DelayQueue<uint32_t>* held) {
   const int fd = nfq_fd(h);
   int rcvbuf = 8 << 20;
   setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof(rcvbuf));
@@ -181,9 +181,9 @@ int main(int argc, char** argv) {
   if (const int rc = parseOptions(argc, argv, &o); rc >= 0) return rc;
   signal(SIGINT, onSignal);
   signal(SIGTERM, onSignal);
-  const dds::SimClock clock(o.epoch, o.rate);
-  dds::FaultShim shim(o.spec, dds::deriveSeed(o.seed, static_cast<uint64_t>(o.own_id + 1), 7));
-  dds::DelayQueue<uint32_t> held;
+  const sim::SimClock clock(o.epoch, o.rate);
+  sim::FaultShim shim(o.spec, sim::deriveSeed(o.seed, static_cast<uint64_t>(o.own_id + 1), 7));
+  sim::DelayQueue<uint32_t> held;
   Context ctx;
   ctx.shim = &shim;
   ctx.held = &held;

@@ -22,11 +22,12 @@
 #include <vector>
 
 #include "mader_cli/cli.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 
 namespace {
+namespace sim = mader::sim;
 std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
@@ -70,7 +71,7 @@ int parseOptions(int argc, char** argv, Options* o) {
   if (o->domain > 230) return mader::cli::usageError(app, "--domain must be in [0, 230]");
   if (o->count < 10 || o->count > 1000000)
     return mader::cli::usageError(app, "--count must be in [10, 1000000]");
-  if (o->segments < 1 || o->segments > dds::kMaxSegments)
+  if (o->segments < 1 || o->segments > mader::kMaxSampleSegments)
     return mader::cli::usageError(app, "--segments must be in [1, 2000]");
   if (!(o->hz > 0 && o->hz <= 10000)) return mader::cli::usageError(app, "--hz must be in (0, 10000]");
   if (!(o->match_timeout > 0 && o->match_timeout <= 600))
@@ -102,7 +103,7 @@ struct Endpoints {
   dds::Writer<mader_msgs_Trajectory> w;
   dds::Reader<mader_msgs_Trajectory> r;
   dds::WaitSet ws;
-  dds::TrajectoryMsg m;
+  mader::TrajectorySample m;
   dds::TrajectoryEncoder enc;
 };
 
@@ -124,7 +125,7 @@ int pong(Endpoints& e) {
 // Waits for the pong to match both ways: -1 once it did, else the exit status (1 when
 // stopped, 3 after the timeout).
 int awaitPong(Endpoints& e, double match_timeout) {
-  const double give_up = dds::SimClock::realtimeNow() + match_timeout;
+  const double give_up = sim::SimClock::realtimeNow() + match_timeout;
   for (;;) {
     dds_publication_matched_status_t pm{};
     dds_subscription_matched_status_t sm{};
@@ -132,7 +133,7 @@ int awaitPong(Endpoints& e, double match_timeout) {
     dds_get_subscription_matched_status(e.r.get(), &sm);
     if (pm.current_count > 0 && sm.current_count > 0) return -1;
     if (!g_running) return 1;
-    if (dds::SimClock::realtimeNow() > give_up) {
+    if (sim::SimClock::realtimeNow() > give_up) {
       std::cerr << "mader-rtt ping: no pong matched within " << match_timeout << " s\n";
       return 3;
     }
@@ -146,17 +147,17 @@ std::vector<double> roundTrips(Endpoints& e, const Options& o, double* cpu) {
   const double period = 1.0 / o.hz;
   const double cpu0 = cpuSeconds();
   for (int i = 1; g_running && i <= o.count; ++i) {
-    const double t0 = dds::SimClock::realtimeNow();
+    const double t0 = sim::SimClock::realtimeNow();
     e.m.seq = static_cast<uint64_t>(i);
     e.send();
     bool back = false;
-    while (g_running && !back && dds::SimClock::realtimeNow() - t0 < 1.0) {
+    while (g_running && !back && sim::SimClock::realtimeNow() - t0 < 1.0) {
       e.ws.wait(0.05);
       e.r.take([&](const mader_msgs_Trajectory& in, const dds_sample_info_t& info) {
         if (info.valid_data && in.seq == e.m.seq) back = true;
       });
     }
-    const double t1 = dds::SimClock::realtimeNow();
+    const double t1 = sim::SimClock::realtimeNow();
     if (back) rtt_us.push_back(1e6 * (t1 - t0));
     const double rest = period - (t1 - t0);
     if (rest > 0) std::this_thread::sleep_for(std::chrono::duration<double>(rest));

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "mader_cli/cli.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 #include "mader_monitor/flown.hpp"
@@ -29,6 +29,7 @@ using namespace mader;
 using nlohmann::json;
 
 namespace {
+namespace sim = mader::sim;
 std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
@@ -122,7 +123,7 @@ int prepare(CLI::App& app, Options* o, Setup* s) {
   }
   if (o->timeout <= 0.0) o->timeout = s->sc.timeout;
   if (!std::isfinite(o->timeout) || o->timeout > 1e5) return cli::usageError(app, "bad --timeout");
-  if (const std::string ce = dds::resolveClock(&o->epoch, o->rate); !ce.empty()) {
+  if (const std::string ce = sim::resolveClock(&o->epoch, o->rate); !ce.empty()) {
     return cli::usageError(app, ce);
   }
   return -1;
@@ -130,18 +131,11 @@ int prepare(CLI::App& app, Options* o, Setup* s) {
 
 // --- wire samples as run log records ---------------------------------------------------------
 
-// An admitted agent trajectory, received at `recv`, as the log's record: the wire sample field
-// by field.
-monitor::TrajectoryRecord trajectoryRecordOf(const dds::TrajectoryMsg& m, double recv) {
+// An admitted agent trajectory, received at `recv`, as the log's record: the sample whole.
+monitor::TrajectoryRecord trajectoryRecordOf(const mader::TrajectorySample& m, double recv) {
   monitor::TrajectoryRecord rec;
-  rec.id = m.id;
-  rec.kind = monitor::TrajectoryKind::kAgent;
-  rec.seq = m.seq;
-  rec.stamp = m.stamp;
+  static_cast<mader::TrajectorySample&>(rec) = m;
   rec.recv = recv;
-  rec.committed = m.committed;
-  rec.half_extent = m.half_extent;
-  rec.traj = m.traj;
   return rec;
 }
 
@@ -340,7 +334,7 @@ class RunState {
 
   void takeTrajectory(const mader_msgs_Trajectory& w, const dds_sample_info_t& info,
                       dds::Reader<mader_msgs_Trajectory>& reader, bool secure, double now) {
-    dds::TrajectoryMsg m;
+    mader::TrajectorySample m;
     const dds::Reject r = dds::decode(w, &m);
     if (r != dds::Reject::kNone) {
       rejects_.add(r);
@@ -356,7 +350,7 @@ class RunState {
         return;
       }
     }
-    if (m.kind != dds::Kind::kAgent) {
+    if (m.kind != mader::TrajectoryKind::kAgent) {
       ++obstacle_msgs_;
       return;
     }
@@ -376,7 +370,7 @@ class RunState {
   // agent's recovered commit from its new writer before the old one's lease is out) is not a
   // new owner; anything else is admitted as new. False when it is rejected.
   template <class Alive>
-  bool admitNew(const dds::TrajectoryMsg& m, double now, uint64_t writer, Alive&& alive) {
+  bool admitNew(const mader::TrajectorySample& m, double now, uint64_t writer, Alive&& alive) {
     auto& [top, top_stamp] = max_seq_[{m.id, m.committed}];
     if (m.seq == top && m.stamp == top_stamp) return true;
     const dds::Reject ra = dds::admit(m, now, writer, &binding_, alive);
@@ -391,7 +385,7 @@ class RunState {
     return true;
   }
 
-  void keepCommitted(size_t i, dds::TrajectoryMsg&& m) {
+  void keepCommitted(size_t i, mader::TrajectorySample&& m) {
     if (m.stamp > latest_stamp_[i]) {
       latest_stamp_[i] = m.stamp;
       latest_[i] = m.traj;
@@ -492,7 +486,7 @@ monitor::HeaderRecord headerOf(const Options& o) {
 }
 
 // Observes until every agent is at its goal, the timeout, or a signal; why it ended.
-monitor::EndReason observe(const Options& o, const dds::SimClock& clock, double t_start,
+monitor::EndReason observe(const Options& o, const sim::SimClock& clock, double t_start,
                            Subscriptions& subs, bool secure, RunState* run) {
   double next_progress = 0.0;
   while (g_running) {
@@ -561,7 +555,7 @@ int main(int argc, char** argv) {
     std::cerr << "mader-monitor: cannot write " << o.out_dir << "/run.jsonl\n";
     return 2;
   }
-  const dds::SimClock clock(o.epoch, o.rate);
+  const sim::SimClock clock(o.epoch, o.rate);
   monitor::RunLogWriter log(log_file, headerOf(o));
   writeLogStart(s, &log);
   try {

@@ -12,7 +12,7 @@
 
 #include "mader_cli/cli.hpp"
 #include "mader_scenario/static_map.hpp"
-#include "mader_dds/clock.hpp"
+#include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
 #include "mader_obstacles/fit.hpp"
@@ -21,6 +21,7 @@
 using namespace mader;
 
 namespace {
+namespace sim = mader::sim;
 std::atomic<bool> g_running{true};
 void onSignal(int) { g_running = false; }
 
@@ -61,7 +62,7 @@ int parseOptions(int argc, char** argv, Options* o) {
     std::cerr << "mader-obstacles: " << o->path << ": " << e << "\n";
     return 2;
   }
-  if (const std::string e = dds::resolveClock(&o->epoch, o->rate); !e.empty()) {
+  if (const std::string e = sim::resolveClock(&o->epoch, o->rate); !e.empty()) {
     return mader::cli::usageError(app, e);
   }
   return -1;
@@ -97,9 +98,9 @@ void publishPredictions(const Options& o, double now, uint64_t seq, int segments
       std::cerr << "mader-obstacles: obstacle " << ob.id << ": " << fit.error << "\n";
       continue;
     }
-    dds::TrajectoryMsg m;
+    mader::TrajectorySample m;
     m.id = ob.id;
-    m.kind = dds::Kind::kDynamicObstacle;
+    m.kind = mader::TrajectoryKind::kDynamicObstacle;
     m.committed = true;
     m.seq = seq;
     m.stamp = now;
@@ -110,7 +111,7 @@ void publishPredictions(const Options& o, double now, uint64_t seq, int segments
 }
 
 void run(Options& o) {
-  const dds::SimClock clock(o.epoch, o.rate);
+  const sim::SimClock clock(o.epoch, o.rate);
   if (o.security.enabled()) o.security.identity = dds::kObstaclesIdentity;
   dds::Participant pp(o.domain, o.security);
   dds::Qos durable;

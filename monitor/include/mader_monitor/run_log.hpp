@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "mader/piecewise.hpp"
+#include "mader/samples.hpp"
 #include "mader/types.hpp"
 #include "mader_monitor/flown.hpp"
 #include "mader_monitor/metrics.hpp"
@@ -38,7 +39,7 @@ class RunLogError : public std::runtime_error {
 
 // --- enums: one spelling each, in the log and in the scenario files ----------------------------
 
-enum class TrajectoryKind { kAgent, kDynamicObstacle };  // "agent", "dynamic_obstacle"
+using mader::TrajectoryKind;  // the core enum (mader/samples.hpp): "agent", "dynamic_obstacle"
 enum class AgentStatus {
   kWaiting,
   kFlying,
@@ -78,15 +79,10 @@ struct ScenarioRecord {
   std::string yaml;
 };
 
-struct TrajectoryRecord {
-  int id = 0;
-  TrajectoryKind kind = TrajectoryKind::kAgent;
-  std::uint64_t seq = 0;            // per-sender sequence number
-  double stamp = 0.0;               // publication time (simulation s)
-  double recv = 0.0;                // reception time at the writer (simulation s)
-  bool committed = true;            // false: a candidate (robust mode)
-  Vec3 half_extent = Vec3::Zero();  // m
-  PiecewisePolynomial traj;
+// A trajectory sample (mader/samples.hpp: id, kind, committed, seq, stamp, half_extent, traj)
+// as the monitor received it.
+struct TrajectoryRecord : TrajectorySample {
+  double recv = 0.0;  // reception time at the writer (simulation s)
 };
 
 struct StateRecord {
