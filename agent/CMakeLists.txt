@@ -1,5 +1,6 @@
 # The planner library (pure: no DDS, no clock, no threads, no printing).
 add_library(mader_planner
+  src/auglag.cpp
   src/basis.cpp
   src/bspline.cpp
   src/cheap_separation.cpp
@@ -12,6 +13,10 @@ add_library(mader_planner
   src/max_margin.cpp
   src/octopus.cpp
   src/optimizer.cpp
+  src/optimizer_alternating.cpp
+  src/optimizer_joint.cpp
+  src/optimizer_problem.cpp
+  src/optimizer_step.cpp
   src/planner.cpp
   src/separator.cpp
   src/spline_maps.cpp

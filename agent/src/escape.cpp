@@ -175,10 +175,12 @@ std::string EscapeOptions::validate() const {
   return {};
 }
 
-EscapeResult planEscape(const EscapeRequest& r, const EscapeOptions& o) {
-  using Clock = std::chrono::steady_clock;
-  const auto w0 = Clock::now();
-  EscapeResult res;
+namespace {
+
+using Candidates = std::vector<std::pair<Vec3, PiecewisePolynomial>>;  // (target, trajectory)
+
+// The first problem of the request and options, or "".
+std::string invalidRequest(const EscapeRequest& r, const EscapeOptions& o) {
   std::string err = o.validate();
   if (err.empty() && (!std::isfinite(r.t_in) || !r.p.allFinite() || !r.v.allFinite() ||
                       !r.a.allFinite() || !r.goal.allFinite())) {
@@ -196,46 +198,71 @@ EscapeResult planEscape(const EscapeRequest& r, const EscapeOptions& o) {
     }
     if (!err.empty()) err = "escape: others[" + std::to_string(i) + "]: " + err;
   }
-  if (!err.empty()) {
-    res.message = err;
-    return res;
+  return err;
+}
+
+// Candidates: a clamped spline whose first three control points give the start state and
+// whose others all sit on the target (so it ends at rest there), for the smallest knot
+// spacing on a ladder that meets the limits. Targets: where it stops soonest, and points at
+// the given distances from there in 26 directions and towards the goal.
+class CandidateMaker {
+ public:
+  CandidateMaker(const EscapeRequest& r, const EscapeOptions& o) : r_(r), o_(o) {
+    const double dt_max = o.lookahead / o.num_pol;
+    for (double dt = 0.05; dt <= dt_max + 1e-9; dt *= 1.2) ladder_.push_back(dt);
+    if (ladder_.empty()) ladder_.push_back(dt_max);
+  }
+  // The stop (its target is q2 of the spacing used: the spline then brakes over its first
+  // intervals and rests) into *cands when some spacing meets the limits; returns its target
+  // (the start when none does).
+  Vec3 addStop(Candidates* cands) const {
+    for (double dt : ladder_) {
+      Vec3 q0, q1, q2;
+      initialControlPoints(r_.p, r_.v, r_.a, dt, &q0, &q1, &q2);
+      PiecewisePolynomial t = make(q2, dt);
+      if (feasible(t)) {
+        cands->emplace_back(q2, std::move(t));
+        return q2;
+      }
+    }
+    return r_.p;
+  }
+  // The candidate to target into *cands; false when no spacing meets the limits.
+  bool add(const Vec3& target, Candidates* cands) const {
+    for (double dt : ladder_) {
+      PiecewisePolynomial t = make(target, dt);
+      if (feasible(t)) {
+        cands->emplace_back(target, std::move(t));
+        return true;
+      }
+    }
+    return false;
   }
 
-  // Candidates: a clamped spline whose first three control points give the start state and
-  // whose others all sit on the target (so it ends at rest there), for the smallest knot
-  // spacing on a ladder that meets the limits. Targets: where it stops soonest, and points at
-  // the given distances from there in 26 directions and towards the goal.
-  const int M = o.num_pol;
-  const double dt_max = o.lookahead / M;
-  std::vector<double> ladder;
-  for (double dt = 0.05; dt <= dt_max + 1e-9; dt *= 1.2) ladder.push_back(dt);
-  if (ladder.empty()) ladder.push_back(dt_max);
-  auto make = [&](const Vec3& target, double dt) {
+ private:
+  PiecewisePolynomial make(const Vec3& target, double dt) const {
+    const int M = o_.num_pol;
     std::vector<Vec3> q(M + 3);
-    initialControlPoints(r.p, r.v, r.a, dt, &q[0], &q[1], &q[2]);
+    initialControlPoints(r_.p, r_.v, r_.a, dt, &q[0], &q[1], &q[2]);
     for (int i = 3; i < M + 3; ++i) q[i] = target;
-    return ClampedBSpline(r.t_in, dt, std::move(q)).toPiecewise();
-  };
-  auto feasible = [&](const PiecewisePolynomial& t) {
+    return ClampedBSpline(r_.t_in, dt, std::move(q)).toPiecewise();
+  }
+  bool feasible(const PiecewisePolynomial& t) const {
     const Vec3 v = maxAxisSpeed(t, t.startTime(), t.endTime());
     const Vec3 a = maxAxisAcceleration(t);
-    return (v.array() <= o.v_max.array() * (1 + 1e-9)).all() &&
-           (a.array() <= o.a_max.array() * (1 + 1e-9)).all();
-  };
-  // The stop: its target is q2 of the spacing used (the spline then brakes over its first
-  // intervals and rests).
-  std::vector<std::pair<Vec3, PiecewisePolynomial>> cands;
-  Vec3 stop = r.p;
-  for (double dt : ladder) {
-    Vec3 q0, q1, q2;
-    initialControlPoints(r.p, r.v, r.a, dt, &q0, &q1, &q2);
-    PiecewisePolynomial t = make(q2, dt);
-    if (feasible(t)) {
-      stop = q2;
-      cands.emplace_back(q2, std::move(t));
-      break;
-    }
+    return (v.array() <= o_.v_max.array() * (1 + 1e-9)).all() &&
+           (a.array() <= o_.a_max.array() * (1 + 1e-9)).all();
   }
+
+  const EscapeRequest& r_;
+  const EscapeOptions& o_;
+  std::vector<double> ladder_;
+};
+
+Candidates makeCandidates(const EscapeRequest& r, const EscapeOptions& o, EscapeResult* res) {
+  const CandidateMaker maker(r, o);
+  Candidates cands;
+  const Vec3 stop = maker.addStop(&cands);
   std::vector<Vec3> dirs;
   for (int x = -1; x <= 1; ++x)
     for (int y = -1; y <= 1; ++y)
@@ -246,28 +273,20 @@ EscapeResult planEscape(const EscapeRequest& r, const EscapeOptions& o) {
     for (double dist : o.distances) {
       Vec3 target = stop + dist * u;
       if (!r.workspace.containsBox(target, o.half_extent)) continue;
-      ++res.candidates;
-      bool ok = false;
-      for (double dt : ladder) {
-        PiecewisePolynomial t = make(target, dt);
-        if (feasible(t)) {
-          cands.emplace_back(target, std::move(t));
-          ok = true;
-          break;
-        }
-      }
-      if (!ok) ++res.infeasible;
+      ++res->candidates;
+      if (!maker.add(target, &cands)) ++res->infeasible;
     }
   }
-  res.candidates += 1;  // the stop
-  if (cands.empty()) {
-    res.message = "escape: no candidate meets the limits";
-    res.ms = std::chrono::duration<double, std::milli>(Clock::now() - w0).count();
-    return res;
-  }
+  res->candidates += 1;  // the stop
+  return cands;
+}
 
-  // One sampled world for all candidates, long enough that every agent and every candidate
-  // has come to rest by its end (both hold still from there on).
+// The best candidate (-1: none) against one sampled world for all of them, long enough that
+// every agent and every candidate has come to rest by its end (both hold still from there
+// on): clear of agents, boxes and the workspace bounds, then clear of the dynamic obstacles
+// the longest (to a bucket), then nearest the goal. Its clear time into *best_clear.
+int chooseCandidate(const EscapeRequest& r, const EscapeOptions& o, const Candidates& cands,
+                    EscapeResult* res, double* best_clear) {
   double t_end = r.t_in + o.lookahead;
   for (const auto& c : cands) t_end = std::max(t_end, c.second.endTime());
   for (const OtherTrajectory& ot : r.others) {
@@ -276,34 +295,54 @@ EscapeResult planEscape(const EscapeRequest& r, const EscapeOptions& o) {
     }
   }
   const SampledWorld world(r.others, r.static_boxes, r.t_in, t_end + o.step, o.step);
-  res.horizon = std::min(r.t_in + o.lookahead, world.predictionEnd());
+  res->horizon = std::min(r.t_in + o.lookahead, world.predictionEnd());
   const double bucket = 0.25;  // clear times this close are equally good
-  double best_clear = -kInf, best_dist = kInf;
+  double best_dist = kInf;
+  *best_clear = -kInf;
   int best = -1;
   for (size_t i = 0; i < cands.size(); ++i) {
     const SampledWorld::Hit h = world.firstHit(cands[i].second, o.half_extent, r.workspace);
     if (h.agent < kInf) {
-      ++res.agent_rejected;
+      ++res->agent_rejected;
       continue;
     }
     if (h.box < kInf) {
-      ++res.box_rejected;
+      ++res->box_rejected;
       continue;
     }
     if (h.workspace < kInf) {
-      ++res.workspace_rejected;
+      ++res->workspace_rejected;
       continue;
     }
-    const double clear = std::min(h.obstacle, res.horizon);
+    const double clear = std::min(h.obstacle, res->horizon);
     const double dist = (cands[i].first - r.goal).norm();
     const double cb = std::floor((clear - r.t_in) / bucket);
-    const double bb = std::floor((best_clear - r.t_in) / bucket);
+    const double bb = std::floor((*best_clear - r.t_in) / bucket);
     if (best < 0 || cb > bb || (cb == bb && dist < best_dist)) {
       best = static_cast<int>(i);
-      best_clear = clear;
+      *best_clear = clear;
       best_dist = dist;
     }
   }
+  return best;
+}
+
+}  // namespace
+
+EscapeResult planEscape(const EscapeRequest& r, const EscapeOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto w0 = Clock::now();
+  EscapeResult res;
+  res.message = invalidRequest(r, o);
+  if (!res.message.empty()) return res;
+  Candidates cands = makeCandidates(r, o, &res);
+  if (cands.empty()) {
+    res.message = "escape: no candidate meets the limits";
+    res.ms = std::chrono::duration<double, std::milli>(Clock::now() - w0).count();
+    return res;
+  }
+  double best_clear = 0.0;
+  const int best = chooseCandidate(r, o, cands, &res, &best_clear);
   res.ms = std::chrono::duration<double, std::milli>(Clock::now() - w0).count();
   if (best < 0) {
     res.message = "escape: every candidate meets an agent, a static box or the workspace bounds";

@@ -146,40 +146,28 @@ bool segmentClearOfBox(const Vec3& a, const Vec3& b, const Box& box, const Vec3&
 
 namespace {
 
-GuidePath planOnGrid(const std::vector<Box>& boxes, const Workspace& workspace,
-                     const Vec3& half_extent, const Vec3& start, const Vec3& goal,
-                     const GuideOptions& o) {
-  GuidePath out;
-  if (std::string e = o.validate(); !e.empty()) {
-    out.message = e;
-    return out;
-  }
+// The first problem of the inputs (options, start, goal, half-extent, boxes, workspace), or "".
+std::string invalidInputs(const std::vector<Box>& boxes, const Workspace& workspace,
+                          const Vec3& half_extent, const Vec3& start, const Vec3& goal,
+                          const GuideOptions& o) {
+  if (std::string e = o.validate(); !e.empty()) return e;
   if (!start.allFinite() || !goal.allFinite() || !half_extent.allFinite() ||
       (half_extent.array() < 0.0).any()) {
-    out.message = "start, goal and half-extent must be finite (half-extent >= 0)";
-    return out;
+    return "start, goal and half-extent must be finite (half-extent >= 0)";
   }
   for (size_t b = 0; b < boxes.size(); ++b) {
     if (!boxes[b].center.allFinite() || !boxes[b].half_extent.allFinite() ||
         (boxes[b].half_extent.array() < 0.0).any()) {
-      out.message = "boxes[" + std::to_string(b) + "] is not finite or has a negative size";
-      return out;
+      return "boxes[" + std::to_string(b) + "] is not finite or has a negative size";
     }
   }
-  if (std::string e = workspace.validate(); !e.empty()) {
-    out.message = "workspace: " + e;
-    return out;
-  }
-  // The box the centre stays in: the workspace shrunk by the half-extent and the clearance
-  // (by the half-extent alone when that leaves nothing).
-  Workspace cw = workspace.shrunk(half_extent + Vec3::Constant(o.clearance));
-  if (!cw.validate().empty()) cw = workspace.shrunk(half_extent);
-  if (!cw.validate().empty()) {
-    out.message = "the workspace is narrower than the agent's box";
-    return out;
-  }
-  const Vec3 inflate = half_extent + Vec3::Constant(o.clearance);
+  if (std::string e = workspace.validate(); !e.empty()) return "workspace: " + e;
+  return {};
+}
 
+// The grid over the box around start and goal (grown by the margin, cut to the centre's box
+// cw), its spacing coarsened until it has at most max_cells points; nothing blocked yet.
+Grid sizeGrid(const Vec3& start, const Vec3& goal, const Workspace& cw, const GuideOptions& o) {
   Grid g;
   Vec3 lo = start.cwiseMin(goal).array() - o.margin;
   Vec3 hi = start.cwiseMax(goal).array() + o.margin;
@@ -201,8 +189,13 @@ GuidePath planOnGrid(const std::vector<Box>& boxes, const Workspace& workspace,
     if (static_cast<size_t>(total) <= o.max_cells) break;
     res *= 1.25;
   }
-  out.spacing = g.s.maxCoeff();
-  out.cells = g.size();
+  return g;
+}
+
+// Marks blocked the grid points inside some box grown by `inflate`.
+void blockBoxes(const std::vector<Box>& boxes, const Vec3& inflate, Grid* grid) {
+  Grid& g = *grid;
+  const Vec3& lo = g.lo;
   g.blocked.assign(g.size(), 0);
   for (const Box& b : boxes) {
     std::array<long, 3> from{}, to{};
@@ -224,38 +217,28 @@ GuidePath planOnGrid(const std::vector<Box>& boxes, const Workspace& workspace,
       for (long j = from[1]; j <= to[1]; ++j)
         for (long i = from[0]; i <= to[0]; ++i) g.blocked[g.index(i, j, k)] = 1;
   }
+}
 
-  const long s0 = g.nearest(start), t0 = g.nearest(goal);
-  out.start_blocked = g.blocked[s0] != 0;
-  out.goal_blocked = g.blocked[t0] != 0;
-  const long s = nearestFree(g, s0), t = nearestFree(g, t0);
-  if (s < 0 || t < 0) {
-    out.status = GuidePath::Status::kNoPath;
-    out.message = "no free cell in the grid";
-    return out;
-  }
-
-  // A* with the Euclidean distance (admissible and consistent on this grid).
+// A* from cell s to cell t with the Euclidean distance (admissible and consistent on this
+// grid); true when t was reached, the path then in *parent. Counts expansions into *expansions.
+bool aStar(const Grid& g, long s, long t, const GuideOptions& o, std::vector<int32_t>* parent,
+           long* expansions) {
   const std::vector<Move> moves = makeMoves(g.s);
   const Vec3 target = g.point(t);
   std::vector<double> cost(g.size(), kInf);
-  std::vector<int32_t> parent(g.size(), -1);
+  parent->assign(g.size(), -1);
   std::vector<uint8_t> closed(g.size(), 0);
   using Entry = std::pair<double, long>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   cost[s] = 0.0;
   open.push({(g.point(s) - target).norm(), s});
-  bool found = false;
   while (!open.empty()) {
     const long c = open.top().second;
     open.pop();
     if (closed[c]) continue;
     closed[c] = 1;
-    if (c == t) {
-      found = true;
-      break;
-    }
-    if (static_cast<size_t>(++out.expansions) >= o.max_expansions) break;
+    if (c == t) return true;
+    if (static_cast<size_t>(++*expansions) >= o.max_expansions) return false;
     long i, j, k;
     g.coords(c, &i, &j, &k);
     for (const Move& m : moves) {
@@ -274,34 +257,24 @@ GuidePath planOnGrid(const std::vector<Box>& boxes, const Workspace& workspace,
       const double nc = cost[c] + m.length;
       if (nc < cost[nb]) {
         cost[nb] = nc;
-        parent[nb] = static_cast<int32_t>(c);
+        (*parent)[nb] = static_cast<int32_t>(c);
         open.push({nc + (g.point(nb) - target).norm(), nb});
       }
     }
   }
-  if (!found) {
-    out.status = GuidePath::Status::kNoPath;
-    out.message = static_cast<size_t>(out.expansions) >= o.max_expansions
-                      ? "the search hit its expansion cap"
-                      : "the goal cannot be reached through the static map";
-    return out;
-  }
+  return false;
+}
 
-  std::vector<Vec3> raw;
-  for (long c = t; c >= 0; c = parent[c]) raw.push_back(g.point(c));
-  std::reverse(raw.begin(), raw.end());
-  if ((raw.front() - start).norm() > 1e-9) raw.insert(raw.begin(), start);
-  if ((raw.back() - goal).norm() > 1e-9) raw.push_back(goal);
-
-  // Shortened by line of sight: from each kept point, the farthest later point the segment to
-  // which misses every inflated box (a few failures past the last success end the look).
+// Shortened by line of sight: from each kept point, the farthest later point the segment to
+// which misses every inflated box (a few failures past the last success end the look).
+void shortcut(const std::vector<Vec3>& raw, const std::vector<Box>& boxes, const Vec3& inflate,
+              std::vector<Vec3>* pts) {
   auto clear = [&](const Vec3& a, const Vec3& b) {
     for (const Box& bx : boxes)
       if (!segmentClearOfBox(a, b, bx, inflate)) return false;
     return true;
   };
-  std::vector<Vec3>& pts = out.points;
-  pts.push_back(raw.front());
+  pts->push_back(raw.front());
   size_t i = 0;
   while (i + 1 < raw.size()) {
     size_t best = i + 1;
@@ -314,10 +287,55 @@ GuidePath planOnGrid(const std::vector<Box>& boxes, const Workspace& workspace,
         ++misses;
       }
     }
-    pts.push_back(raw[best]);
+    pts->push_back(raw[best]);
     i = best;
   }
-  for (size_t k = 1; k < pts.size(); ++k) out.length += (pts[k] - pts[k - 1]).norm();
+}
+
+GuidePath planOnGrid(const std::vector<Box>& boxes, const Workspace& workspace,
+                     const Vec3& half_extent, const Vec3& start, const Vec3& goal,
+                     const GuideOptions& o) {
+  GuidePath out;
+  out.message = invalidInputs(boxes, workspace, half_extent, start, goal, o);
+  if (!out.message.empty()) return out;
+  // The box the centre stays in: the workspace shrunk by the half-extent and the clearance
+  // (by the half-extent alone when that leaves nothing).
+  Workspace cw = workspace.shrunk(half_extent + Vec3::Constant(o.clearance));
+  if (!cw.validate().empty()) cw = workspace.shrunk(half_extent);
+  if (!cw.validate().empty()) {
+    out.message = "the workspace is narrower than the agent's box";
+    return out;
+  }
+  const Vec3 inflate = half_extent + Vec3::Constant(o.clearance);
+  Grid g = sizeGrid(start, goal, cw, o);
+  out.spacing = g.s.maxCoeff();
+  out.cells = g.size();
+  blockBoxes(boxes, inflate, &g);
+
+  const long s0 = g.nearest(start), t0 = g.nearest(goal);
+  out.start_blocked = g.blocked[s0] != 0;
+  out.goal_blocked = g.blocked[t0] != 0;
+  const long s = nearestFree(g, s0), t = nearestFree(g, t0);
+  if (s < 0 || t < 0) {
+    out.status = GuidePath::Status::kNoPath;
+    out.message = "no free cell in the grid";
+    return out;
+  }
+  std::vector<int32_t> parent;
+  if (!aStar(g, s, t, o, &parent, &out.expansions)) {
+    out.status = GuidePath::Status::kNoPath;
+    out.message = static_cast<size_t>(out.expansions) >= o.max_expansions
+                      ? "the search hit its expansion cap"
+                      : "the goal cannot be reached through the static map";
+    return out;
+  }
+  std::vector<Vec3> raw;
+  for (long c = t; c >= 0; c = parent[c]) raw.push_back(g.point(c));
+  std::reverse(raw.begin(), raw.end());
+  if ((raw.front() - start).norm() > 1e-9) raw.insert(raw.begin(), start);
+  if ((raw.back() - goal).norm() > 1e-9) raw.push_back(goal);
+  shortcut(raw, boxes, inflate, &out.points);
+  for (size_t k = 1; k < out.points.size(); ++k) out.length += (out.points[k] - out.points[k - 1]).norm();
   out.status = GuidePath::Status::kFound;
   return out;
 }

@@ -170,34 +170,39 @@ PlanResult Planner::plan(const PlanRequest& req) {
   return res2;
 }
 
-PlanResult Planner::planAt(const PlanRequest& req, double radius) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  auto msSince = [](Clock::time_point a) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
-  };
-  PlanResult res;
-  const PlannerOptions& o = options_;
-  // --- validation ---
-  std::string err = o.validate();
-  if (err.empty()) {
-    if (!std::isfinite(req.t_in) || !req.p.allFinite() || !req.v.allFinite() ||
-        !req.a.allFinite() || !req.terminal_goal.allFinite()) {
-      err = "initial state, start time and goal must be finite";
-    } else if (!(req.search_budget_s > 0.0) || !(req.optimizer_budget_s > 0.0) ||
-               !std::isfinite(req.search_budget_s) || !std::isfinite(req.optimizer_budget_s)) {
-      err = "search and optimizer budgets must be positive and finite";
-    } else if (req.others.size() > 10000 || req.static_boxes.size() > 100000) {
-      err = "too many obstacles in the request";
-    } else if (!std::isfinite(req.terminal_hold_s) || req.terminal_hold_s > 60.0) {
-      err = "request terminal_hold_s must be finite and at most 60 s";
-    } else if (req.guide.size() > 100000) {
-      err = "guide has more than 100000 points";
-    }
-    for (size_t i = 0; err.empty() && i < req.guide.size(); ++i) {
-      if (!req.guide[i].allFinite()) err = "guide[" + std::to_string(i) + "] is not finite";
-    }
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point a) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+}
+
+// The first problem of the request's numbers (state, budgets, sizes, guide, others, boxes,
+// initial limits), or "".
+std::string requestError(const PlanRequest& req) {
+  std::string err;
+  if (!std::isfinite(req.t_in) || !req.p.allFinite() || !req.v.allFinite() ||
+      !req.a.allFinite() || !req.terminal_goal.allFinite()) {
+    err = "initial state, start time and goal must be finite";
+  } else if (!(req.search_budget_s > 0.0) || !(req.optimizer_budget_s > 0.0) ||
+             !std::isfinite(req.search_budget_s) || !std::isfinite(req.optimizer_budget_s)) {
+    err = "search and optimizer budgets must be positive and finite";
+  } else if (req.others.size() > 10000 || req.static_boxes.size() > 100000) {
+    err = "too many obstacles in the request";
+  } else if (!std::isfinite(req.terminal_hold_s) || req.terminal_hold_s > 60.0) {
+    err = "request terminal_hold_s must be finite and at most 60 s";
+  } else if (req.guide.size() > 100000) {
+    err = "guide has more than 100000 points";
   }
+  for (size_t i = 0; err.empty() && i < req.guide.size(); ++i) {
+    if (!req.guide[i].allFinite()) err = "guide[" + std::to_string(i) + "] is not finite";
+  }
+  return err;
+}
+
+std::string objectsError(const PlanRequest& req, const PlannerOptions& o) {
+  std::string err;
   for (size_t i = 0; err.empty() && i < req.others.size(); ++i) {
     err = validateTrajectory(req.others[i], i);
   }
@@ -211,59 +216,98 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
                       (req.a.cwiseAbs().array() > o.a_max.array() * (1.0 + 1e-9)).any())) {
     err = "initial velocity or acceleration exceeds the limits";
   }
-  // The workspace: the nominal box of the agent's centre, and the box the plan is held to.
-  const Workspace nominal_ws = req.workspace.shrunk(o.half_extent);
-  const Workspace plan_ws = nominal_ws.shrunk(Vec3::Constant(o.workspace_margin));
-  if (err.empty()) {
-    if (std::string e = req.workspace.validate(); !e.empty()) {
-      err = e;
-    } else if (std::string e2 = nominal_ws.validate(); !e2.empty()) {
-      err = "workspace shrunk by the half-extent: " + e2;
-    } else if (!plan_ws.validate().empty()) {
-      err = "workspace is narrower than the agent's box plus twice workspace_margin";
-    } else if (const double depth = nominal_ws.depthOutside(req.p, Vec3::Zero());
-               depth > o.workspace_start_tolerance) {
-      std::ostringstream os;
-      os << "start lies " << depth << " m outside the workspace (tolerance "
-         << o.workspace_start_tolerance << " m)";
-      err = os.str();
-    }
-  }
-  if (!err.empty()) {
-    res.status = PlanStatus::kInvalidRequest;
-    res.message = err;
-    return res;
-  }
+  return err;
+}
 
-  // --- local goal and time allocation (steps 2, 3) ---
+// The workspace: the nominal box of the agent's centre (nominal_ws) and the box the plan is
+// held to (plan_ws); the first problem with them, or "".
+std::string workspaceError(const PlanRequest& req, const PlannerOptions& o,
+                           const Workspace& nominal_ws, const Workspace& plan_ws) {
+  if (std::string e = req.workspace.validate(); !e.empty()) return e;
+  if (std::string e2 = nominal_ws.validate(); !e2.empty()) {
+    return "workspace shrunk by the half-extent: " + e2;
+  }
+  if (!plan_ws.validate().empty()) {
+    return "workspace is narrower than the agent's box plus twice workspace_margin";
+  }
+  if (const double depth = nominal_ws.depthOutside(req.p, Vec3::Zero());
+      depth > o.workspace_start_tolerance) {
+    std::ostringstream os;
+    os << "start lies " << depth << " m outside the workspace (tolerance "
+       << o.workspace_start_tolerance << " m)";
+    return os.str();
+  }
+  return {};
+}
+
+std::string invalidRequest(const PlanRequest& req, const PlannerOptions& o,
+                           const Workspace& nominal_ws, const Workspace& plan_ws) {
+  std::string err = o.validate();
+  if (err.empty()) err = requestError(req);
+  if (err.empty()) err = objectsError(req, o);
+  if (err.empty()) err = workspaceError(req, o, nominal_ws, plan_ws);
+  return err;
+}
+
+// The local goal g (step 2): along the guide when there is one (where it leaves S), else the
+// straight projection; moved onto the rest point's box (plan_ws) when outside the workspace.
+Vec3 localGoal(const PlanRequest& req, const PlannerOptions& o, double radius,
+               const Workspace& plan_ws, bool* is_terminal) {
   const Vec3 d = req.p;
   const Vec3 to_goal = req.terminal_goal - d;
   const double dist = to_goal.norm();
-  // Along the guide when there is one (where it leaves S), else the straight projection. A
-  // local goal outside the workspace is moved onto the rest point's box (plan_ws).
   Vec3 g_raw;
   if (req.guide.size() >= 2) {
     g_raw = guideExit(req.guide, d, radius, req.static_boxes, o.half_extent);
-    res.goal_is_terminal = (g_raw - req.terminal_goal).norm() <= 1e-9;
+    *is_terminal = (g_raw - req.terminal_goal).norm() <= 1e-9;
   } else {
-    res.goal_is_terminal = dist <= radius;
-    g_raw = res.goal_is_terminal ? req.terminal_goal : Vec3(d + to_goal * (radius / dist));
+    *is_terminal = dist <= radius;
+    g_raw = *is_terminal ? req.terminal_goal : Vec3(d + to_goal * (radius / dist));
   }
-  const Vec3 g = g_raw.cwiseMax(plan_ws.min).cwiseMin(plan_ws.max);
-  res.local_goal = g;
+  return g_raw.cwiseMax(plan_ws.min).cwiseMin(plan_ws.max);
+}
+
+// The box of the intervals: plan_ws, widened on each face the start lies beyond just enough to
+// contain the start and the basis points of the first interval with the free points held at
+// q_2 (what the initial state alone implies; MINVO points reach a little beyond the control
+// points); the rest point is held to plan_ws itself: a start in the margin or slightly
+// outside can be planned from, and the plan comes back in. The intervals get half the margin
+// more room than the rest point: an agent at rest on the rest point's box can lift off (the
+// basis points of a first interval that starts at rest reach a little below the start).
+Workspace intervalWorkspace(const OptimizerProblem& op, const PlannerOptions& o,
+                            const Workspace& nominal_ws) {
+  const Vec3& d = op.center;
+  Workspace interval_ws = nominal_ws.shrunk(Vec3::Constant(0.5 * o.workspace_margin));
+  Mat34 Q;
+  Q << op.q0, op.q1, op.q2, op.q2;
+  const Mat34 P = Q * SplineMaps(op.num_pol, op.dt, o.basis).pos[0];
+  for (int k = 0; k < 3; ++k) {  // only on the faces the start itself is beyond
+    const double room = 0.5 * o.workspace_margin;  // as on the box: lift-off from rest
+    if (d[k] < interval_ws.min[k]) {
+      interval_ws.min[k] = std::min(d[k], P.row(k).minCoeff()) - room;
+    }
+    if (d[k] > interval_ws.max[k]) {
+      interval_ws.max[k] = std::max(d[k], P.row(k).maxCoeff()) + room;
+    }
+  }
+  return interval_ws;
+}
+
+// The optimization problem (step 3: time allocation; without its pairs) to the local goal g.
+OptimizerProblem optimizerProblem(const PlanRequest& req, const PlannerOptions& o, double radius,
+                                  const Vec3& g, const Workspace& nominal_ws,
+                                  const Workspace& plan_ws) {
+  const Vec3 d = req.p;
   double tmin = 0.0;
   for (int k = 0; k < 3; ++k) {
     tmin = std::max(tmin, minimumTime1D(d[k], req.v[k], g[k], o.v_max[k], o.a_max[k]));
   }
   const double duration = std::max(o.min_duration, o.alloc_factor * tmin);
   const int M = o.num_pol;
-  const double dt = duration / M;
-  const double hold = req.terminal_hold_s >= 0.0 ? req.terminal_hold_s : o.terminal_hold_s;
-
   OptimizerProblem op;
   op.num_pol = M;
-  op.dt = dt;
-  initialControlPoints(req.p, req.v, req.a, dt, &op.q0, &op.q1, &op.q2);
+  op.dt = duration / M;
+  initialControlPoints(req.p, req.v, req.a, op.dt, &op.q0, &op.q1, &op.q2);
   op.goal = g;
   op.center = d;
   op.radius = radius;
@@ -271,144 +315,236 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
   op.a_max = o.a_max;
   op.basis = o.basis;
   op.omega = o.omega;
-  // The intervals are held to plan_ws, widened on each face the start lies beyond just enough
-  // to contain the start and the basis points of the first interval with the free points held
-  // at q_2 (what the initial state alone implies; MINVO points reach a little beyond the
-  // control points); the rest point to plan_ws itself: a start in the margin or slightly outside can be planned from, and the
-  // plan comes back in.
-  // The intervals get half the margin more room than the rest point: an agent at rest on the
-  // rest point's box can lift off (the basis points of a first interval that starts at rest
-  // reach a little below the start).
-  Workspace interval_ws = nominal_ws.shrunk(Vec3::Constant(0.5 * o.workspace_margin));
-  {
-    Mat34 Q;
-    Q << op.q0, op.q1, op.q2, op.q2;
-    const Mat34 P = Q * SplineMaps(M, dt, o.basis).pos[0];
-    for (int k = 0; k < 3; ++k) {  // only on the faces the start itself is beyond
-      const double room = 0.5 * o.workspace_margin;  // as on the box: lift-off from rest
-      if (d[k] < interval_ws.min[k]) {
-        interval_ws.min[k] = std::min(d[k], P.row(k).minCoeff()) - room;
-      }
-      if (d[k] > interval_ws.max[k]) {
-        interval_ws.max[k] = std::max(d[k], P.row(k).maxCoeff()) + room;
-      }
-    }
-  }
-  op.workspace = interval_ws;
+  op.workspace = intervalWorkspace(op, o, nominal_ws);
   op.rest_workspace = plan_ws;
+  return op;
+}
 
-  // --- enclosures of the other objects per interval (step 4) ---
+// The enclosures of the other objects per interval (step 4): hulls[hull_of_pair[k]] is the set
+// of object pairs[k].second over interval pairs[k].first (num_pol: the rest point). Static
+// boxes share one hull across intervals.
+struct Enclosures {
   std::vector<Points3> hulls;
-  hulls.reserve((req.others.size() + req.static_boxes.size()) * M);
-  // An object is dropped for an interval when its set cannot reach the cube around S (with 1%
-  // slack, as the sphere constraint is accepted to 1e-2 in squared-radius units).
-  const Vec3 lo = d.array() - 1.01 * radius, hi = d.array() + 1.01 * radius;
-  auto reachesS = [&](const Points3& C) {
-    const Vec3 cmin = C.rowwise().minCoeff(), cmax = C.rowwise().maxCoeff();
-    return (cmax.array() >= lo.array()).all() && (cmin.array() <= hi.array()).all();
-  };
   std::vector<std::pair<int, int>> pairs;  // (interval, object)
-  for (size_t i = 0; i < req.others.size(); ++i) {
-    const OtherTrajectory& ot = req.others[i];
-    const Vec3 inflate = ot.half_extent + o.half_extent;
-    // A dynamic obstacle whose motion over the whole window, inflated as its sampled sets are
-    // (half-extents and the largest chord bound), misses the cube has no set that reaches it:
-    // drop it before sampling anything. (Agents' MINVO points can lie outside that box.)
-    if (ot.kind == OtherTrajectory::Kind::kDynamicObstacle) {
-      const double ta = req.t_in, tb = req.t_in + M * dt + hold;
-      Vec3 blo, bhi, acc;
-      trajectoryBounds(ot.trajectory, ta, tb, &blo, &bhi, &acc);
-      const double h = std::max(o.gamma, (tb - ta) / 1000.0);
-      const Vec3 grow = inflate + acc * (h * h / 8.0) + Vec3::Constant(1e-9);
-      if (((bhi + grow).array() < lo.array()).any() || ((blo - grow).array() > hi.array()).any()) {
-        res.dropped_pairs += M + (hold > 0.0 ? 1 : 0);
-        continue;
-      }
+  std::vector<int> hull_of_pair;
+  int dropped = 0;  // (object, interval) pairs that cannot reach S
+};
+
+class EnclosureBuilder {
+ public:
+  EnclosureBuilder(const PlanRequest& req, const PlannerOptions& o, const OptimizerProblem& op,
+                   double hold)
+      : req_(req), o_(o), M_(op.num_pol), dt_(op.dt), hold_(hold) {
+    // An object is dropped for an interval when its set cannot reach the cube around S (with
+    // 1% slack, as the sphere constraint is accepted to 1e-2 in squared-radius units).
+    lo_ = op.center.array() - 1.01 * op.radius;
+    hi_ = op.center.array() + 1.01 * op.radius;
+  }
+  Enclosures build() {
+    out_.hulls.reserve((req_.others.size() + req_.static_boxes.size()) * M_);
+    for (size_t i = 0; i < req_.others.size(); ++i) addOther(i);
+    for (size_t b = 0; b < req_.static_boxes.size(); ++b) addBox(b);
+    out_.hull_of_pair.resize(out_.pairs.size());
+    int h = 0;
+    for (size_t k = 0; k < out_.pairs.size(); ++k) {
+      const bool is_static = out_.pairs[k].second >= static_cast<int>(req_.others.size());
+      if (!is_static || out_.pairs[k].first == 0) out_.hull_of_pair[k] = h++;
+      else out_.hull_of_pair[k] = out_.hull_of_pair[k - 1];
     }
-    for (int j = 0; j < M; ++j) {
-      const double ta = req.t_in + j * dt, tb = req.t_in + (j + 1) * dt;
-      Points3 C = ot.kind == OtherTrajectory::Kind::kAgent
-                      ? minvoEnclosure(ot.trajectory, inflate, ta, tb)
-                      : sampledEnclosure(ot.trajectory, inflate, ta, tb, o.gamma);
-      if (!reachesS(C)) {
-        ++res.dropped_pairs;
-        continue;
-      }
-      hulls.push_back(std::move(C));
-      pairs.emplace_back(j, static_cast<int>(i));
+    return std::move(out_);
+  }
+
+ private:
+  bool reachesS(const Points3& C) const {
+    const Vec3 cmin = C.rowwise().minCoeff(), cmax = C.rowwise().maxCoeff();
+    return (cmax.array() >= lo_.array()).all() && (cmin.array() <= hi_.array()).all();
+  }
+  // C as the set of object `obj` over interval j, when it reaches S.
+  void add(Points3 C, int j, size_t obj) {
+    if (!reachesS(C)) {
+      ++out_.dropped;
+      return;
+    }
+    out_.hulls.push_back(std::move(C));
+    out_.pairs.emplace_back(j, static_cast<int>(obj));
+  }
+  // A dynamic obstacle whose motion over the whole window, inflated as its sampled sets are
+  // (half-extents and the largest chord bound), misses the cube has no set that reaches it:
+  // it is dropped before anything is sampled. (Agents' MINVO points can lie outside that box.)
+  bool missesS(const OtherTrajectory& ot, const Vec3& inflate) const {
+    if (ot.kind != OtherTrajectory::Kind::kDynamicObstacle) return false;
+    const double ta = req_.t_in, tb = req_.t_in + M_ * dt_ + hold_;
+    Vec3 blo, bhi, acc;
+    trajectoryBounds(ot.trajectory, ta, tb, &blo, &bhi, &acc);
+    const double h = std::max(o_.gamma, (tb - ta) / 1000.0);
+    const Vec3 grow = inflate + acc * (h * h / 8.0) + Vec3::Constant(1e-9);
+    return ((bhi + grow).array() < lo_.array()).any() || ((blo - grow).array() > hi_.array()).any();
+  }
+  void addOther(size_t i) {
+    const OtherTrajectory& ot = req_.others[i];
+    const Vec3 inflate = ot.half_extent + o_.half_extent;
+    if (missesS(ot, inflate)) {
+      out_.dropped += M_ + (hold_ > 0.0 ? 1 : 0);
+      return;
+    }
+    for (int j = 0; j < M_; ++j) {
+      const double ta = req_.t_in + j * dt_, tb = req_.t_in + (j + 1) * dt_;
+      add(ot.kind == OtherTrajectory::Kind::kAgent
+              ? minvoEnclosure(ot.trajectory, inflate, ta, tb)
+              : sampledEnclosure(ot.trajectory, inflate, ta, tb, o_.gamma),
+          j, i);
     }
     // The rest point where the plan ends: the agent holds there until a later plan is
     // committed. It must stay clear of the rest of every other agent's trajectory (the
     // deconfliction check tests the same, checkSeparated), and of a dynamic obstacle for
     // terminal_hold_s.
-    const double tf = req.t_in + M * dt;
+    const double tf = req_.t_in + M_ * dt_;
     if (ot.kind == OtherTrajectory::Kind::kAgent) {
-      Points3 C = restEnclosure(ot.trajectory, inflate, tf);
-      if (reachesS(C)) {
-        hulls.push_back(std::move(C));
-        pairs.emplace_back(M, static_cast<int>(i));
-      } else {
-        ++res.dropped_pairs;
-      }
-    } else if (hold > 0.0) {
-      Points3 C = sampledEnclosure(ot.trajectory, inflate, tf, tf + hold, o.gamma);
-      if (reachesS(C)) {
-        hulls.push_back(std::move(C));
-        pairs.emplace_back(M, static_cast<int>(i));
-      } else {
-        ++res.dropped_pairs;
-      }
+      add(restEnclosure(ot.trajectory, inflate, tf), M_, i);
+    } else if (hold_ > 0.0) {
+      add(sampledEnclosure(ot.trajectory, inflate, tf, tf + hold_, o_.gamma), M_, i);
     }
   }
-  for (size_t b = 0; b < req.static_boxes.size(); ++b) {
-    Points3 C = boxEnclosure(req.static_boxes[b], o.half_extent);
+  void addBox(size_t b) {
+    Points3 C = boxEnclosure(req_.static_boxes[b], o_.half_extent);
     if (!reachesS(C)) {
-      res.dropped_pairs += M;
-      continue;
+      out_.dropped += M_;
+      return;
     }
-    hulls.push_back(std::move(C));
-    for (int j = 0; j < M; ++j) pairs.emplace_back(j, static_cast<int>(req.others.size() + b));
+    out_.hulls.push_back(std::move(C));
+    for (int j = 0; j < M_; ++j) out_.pairs.emplace_back(j, static_cast<int>(req_.others.size() + b));
   }
-  // Static boxes share one hull across intervals: map pairs to hull indices.
-  std::vector<int> hull_of_pair(pairs.size());
-  {
-    int h = 0;
-    for (size_t k = 0; k < pairs.size(); ++k) {
-      const bool is_static = pairs[k].second >= static_cast<int>(req.others.size());
-      if (!is_static || pairs[k].first == 0) hull_of_pair[k] = h++;
-      else hull_of_pair[k] = hull_of_pair[k - 1];
-    }
-  }
+
+  const PlanRequest& req_;
+  const PlannerOptions& o_;
+  const int M_;
+  const double dt_, hold_;
+  Vec3 lo_, hi_;
+  Enclosures out_;
+};
+
+// The search's problem over the same enclosures; the pairs into op (step 5's input).
+// slot_of_pair[k]: the index of pair k's set within sp.hulls[j].
+SearchProblem searchProblem(const PlanRequest& req, const Enclosures& en, OptimizerProblem* op,
+                            std::vector<int>* slot_of_pair) {
+  const int M = op->num_pol;
   SearchProblem sp;
   sp.num_pol = M;
-  sp.dt = dt;
-  sp.q0 = op.q0;
-  sp.q1 = op.q1;
-  sp.q2 = op.q2;
-  sp.goal = g;
-  sp.center = d;
-  sp.radius = radius;
-  sp.v_max = o.v_max;
-  sp.a_max = o.a_max;
-  sp.basis = o.basis;
-  sp.workspace = interval_ws;
-  sp.rest_workspace = plan_ws;
+  sp.dt = op->dt;
+  sp.q0 = op->q0;
+  sp.q1 = op->q1;
+  sp.q2 = op->q2;
+  sp.goal = op->goal;
+  sp.center = op->center;
+  sp.radius = op->radius;
+  sp.v_max = op->v_max;
+  sp.a_max = op->a_max;
+  sp.basis = op->basis;
+  sp.workspace = op->workspace;
+  sp.rest_workspace = op->rest_workspace;
   sp.hulls.assign(M + 1, {});
   sp.kinds.assign(M + 1, {});
-  std::vector<int> slot_of_pair(pairs.size());  // index within sp.hulls[j]
-  for (size_t k = 0; k < pairs.size(); ++k) {
-    const int j = pairs[k].first;
-    slot_of_pair[k] = static_cast<int>(sp.hulls[j].size());
-    sp.hulls[j].push_back(&hulls[hull_of_pair[k]]);
-    const size_t obj = static_cast<size_t>(pairs[k].second);
+  slot_of_pair->resize(en.pairs.size());
+  for (size_t k = 0; k < en.pairs.size(); ++k) {
+    const int j = en.pairs[k].first;
+    (*slot_of_pair)[k] = static_cast<int>(sp.hulls[j].size());
+    const Points3* hull = &en.hulls[en.hull_of_pair[k]];
+    sp.hulls[j].push_back(hull);
+    const size_t obj = static_cast<size_t>(en.pairs[k].second);
     sp.kinds[j].push_back(obj >= req.others.size() ? SearchProblem::HullKind::kStatic
                           : req.others[obj].kind == OtherTrajectory::Kind::kAgent
                               ? SearchProblem::HullKind::kAgent
                               : SearchProblem::HullKind::kDynamicObstacle);
-    op.pairs.push_back({j, &hulls[hull_of_pair[k]]});
+    op->pairs.push_back({j, hull});
   }
-  res.pairs.reserve(pairs.size());
-  for (const auto& pr : pairs) res.pairs.emplace_back(pr.first, pr.second);
+  return sp;
+}
+
+// Initial planes: from the search where separable, else a plane between the centroids.
+std::vector<Plane> initialPlanes(const OptimizerProblem& op, const Enclosures& en,
+                                 const std::vector<int>& slot_of_pair, const SearchResult& search) {
+  const int M = op.num_pol;
+  std::vector<Plane> planes0(en.pairs.size());
+  const SplineMaps maps(M, op.dt, op.basis);
+  for (size_t k = 0; k < en.pairs.size(); ++k) {
+    const int j = en.pairs[k].first;
+    if (search.separable[j][slot_of_pair[k]]) {
+      planes0[k] = search.planes[j][slot_of_pair[k]];
+      continue;
+    }
+    Mat34 Q = Mat34::Zero();
+    for (int m = 0; m < 4 && j + m <= M + 2; ++m) Q.col(m) = search.q[j + m];
+    const Vec3 a = (Q * maps.pos[j]).rowwise().mean();
+    const Vec3 b = en.hulls[en.hull_of_pair[k]].rowwise().mean();
+    Vec3 nrm = b - a;
+    const double len = std::max(1e-3, nrm.norm());
+    nrm /= len;
+    const double scale = 4.0 / len;  // margin of 1 at a quarter of the distance
+    planes0[k].n = nrm * scale;
+    planes0[k].d = -nrm.dot(0.5 * (a + b)) * scale;
+  }
+  return planes0;
+}
+
+// The optimization (step 6) from the search's path, its result verified (else the search's
+// path, when complete and verified) into res; false when neither holds (res says why).
+bool optimize(const PlanRequest& req, const PlannerOptions& o, const OptimizerProblem& op,
+              const std::vector<Plane>& planes0, PlanResult* res) {
+  const auto to = Clock::now();
+  OptimizerResult opt = optimizeTrajectory(op, res->search.q, planes0, o.optimizer,
+                                           req.optimizer_budget_s);
+  res->opt_ms = msSince(to);
+  res->opt_evaluations = opt.evaluations;
+  res->optimizer = opt;
+  std::vector<Vec3> q_final;
+  std::string why = opt.feasible ? verifyCandidate(op, opt.q, opt.planes, o.verify_tol)
+                                 : "optimizer found no feasible iterate";
+  if (why.empty()) {
+    q_final = opt.q;
+    res->planes = opt.planes;
+    res->cost = opt.cost;
+  } else if (res->search.complete &&
+             verifyCandidate(op, res->search.q, planes0, o.verify_tol).empty()) {
+    q_final = res->search.q;
+    res->planes = planes0;
+    res->used_search_guess = true;
+    OptimizerOptions oo;
+    res->cost = TrajectoryNlp(op, oo).objective(TrajectoryNlp(op, oo).pack(q_final, planes0).data(),
+                                                nullptr);
+  } else {
+    res->status = opt.timed_out ? PlanStatus::kDeadline : PlanStatus::kOptimizerInfeasible;
+    res->message = "optimizer: " + why + " (" + opt.message + ")";
+    return false;
+  }
+  res->spline = ClampedBSpline(req.t_in, op.dt, q_final);
+  res->trajectory = res->spline.toPiecewise();
+  return true;
+}
+
+}  // namespace
+
+PlanResult Planner::planAt(const PlanRequest& req, double radius) {
+  const auto t0 = Clock::now();
+  PlanResult res;
+  const PlannerOptions& o = options_;
+  const Workspace nominal_ws = req.workspace.shrunk(o.half_extent);
+  const Workspace plan_ws = nominal_ws.shrunk(Vec3::Constant(o.workspace_margin));
+  if (std::string err = invalidRequest(req, o, nominal_ws, plan_ws); !err.empty()) {
+    res.status = PlanStatus::kInvalidRequest;
+    res.message = err;
+    return res;
+  }
+  // Local goal, time allocation and the enclosures (steps 2-4).
+  const Vec3 g = localGoal(req, o, radius, plan_ws, &res.goal_is_terminal);
+  res.local_goal = g;
+  OptimizerProblem op = optimizerProblem(req, o, radius, g, nominal_ws, plan_ws);
+  const double hold = req.terminal_hold_s >= 0.0 ? req.terminal_hold_s : o.terminal_hold_s;
+  const Enclosures en = EnclosureBuilder(req, o, op, hold).build();
+  res.dropped_pairs = en.dropped;
+  std::vector<int> slot_of_pair;
+  const SearchProblem sp = searchProblem(req, en, &op, &slot_of_pair);
+  res.pairs.reserve(en.pairs.size());
+  for (const auto& pr : en.pairs) res.pairs.emplace_back(pr.first, pr.second);
   res.setup_ms = msSince(t0);
 
   // --- Octopus Search (step 5) ---
@@ -425,61 +561,11 @@ PlanResult Planner::planAt(const PlanRequest& req, double radius) {
     res.total_ms = msSince(t0);
     return res;
   }
-
-  // Initial planes: from the search where separable, else a plane between the centroids.
-  std::vector<Plane> planes0(pairs.size());
-  const SplineMaps maps(M, dt, o.basis);
-  for (size_t k = 0; k < pairs.size(); ++k) {
-    const int j = pairs[k].first;
-    if (res.search.separable[j][slot_of_pair[k]]) {
-      planes0[k] = res.search.planes[j][slot_of_pair[k]];
-      continue;
-    }
-    Mat34 Q = Mat34::Zero();
-    for (int m = 0; m < 4 && j + m <= M + 2; ++m) Q.col(m) = res.search.q[j + m];
-    const Vec3 a = (Q * maps.pos[j]).rowwise().mean();
-    const Vec3 b = hulls[hull_of_pair[k]].rowwise().mean();
-    Vec3 nrm = b - a;
-    const double len = std::max(1e-3, nrm.norm());
-    nrm /= len;
-    const double scale = 4.0 / len;  // margin of 1 at a quarter of the distance
-    planes0[k].n = nrm * scale;
-    planes0[k].d = -nrm.dot(0.5 * (a + b)) * scale;
-  }
-
-  // --- optimization (step 6) ---
-  const auto to = Clock::now();
-  OptimizerResult opt = optimizeTrajectory(op, res.search.q, planes0, o.optimizer,
-                                           req.optimizer_budget_s);
-  res.opt_ms = msSince(to);
-  res.opt_evaluations = opt.evaluations;
-  res.optimizer = opt;
-
-  std::vector<Vec3> q_final;
-  std::vector<Plane> planes_final;
-  std::string why = opt.feasible ? verifyCandidate(op, opt.q, opt.planes, o.verify_tol)
-                                 : "optimizer found no feasible iterate";
-  if (why.empty()) {
-    q_final = opt.q;
-    planes_final = opt.planes;
-    res.cost = opt.cost;
-  } else if (res.search.complete &&
-             verifyCandidate(op, res.search.q, planes0, o.verify_tol).empty()) {
-    q_final = res.search.q;
-    planes_final = planes0;
-    res.used_search_guess = true;
-    OptimizerOptions oo;
-    res.cost = TrajectoryNlp(op, oo).objective(TrajectoryNlp(op, oo).pack(q_final, planes0).data(),
-                                               nullptr);
-  } else {
-    res.status = opt.timed_out ? PlanStatus::kDeadline : PlanStatus::kOptimizerInfeasible;
-    res.message = "optimizer: " + why + " (" + opt.message + ")";
+  const std::vector<Plane> planes0 = initialPlanes(op, en, slot_of_pair, res.search);
+  if (!optimize(req, o, op, planes0, &res)) {
     res.total_ms = msSince(t0);
     return res;
   }
-  res.spline = ClampedBSpline(req.t_in, dt, q_final);
-  res.trajectory = res.spline.toPiecewise();
-  res.planes = planes_final;
   res.status = PlanStatus::kSuccess;
   res.message = res.used_search_guess ? "search path (optimizer result infeasible)" : "optimized";
   res.total_ms = msSince(t0);

@@ -115,7 +115,8 @@ struct OptimizerResult {
 };
 
 // The nonlinear program, exposed so its gradients can be tested. Internally positions are
-// relative to the sphere centre d, which keeps plane offsets and variables well scaled.
+// relative to the sphere centre d, which keeps plane offsets and variables well scaled. The
+// evaluations use scratch of the object's own: call one object from one thread at a time.
 class TrajectoryNlp {
  public:
   // Throws std::invalid_argument when p.num_pol < 3 (no free control point); the planner
@@ -167,9 +168,17 @@ class TrajectoryNlp {
   void bounds(const std::vector<double>& x0, std::vector<double>* lb, std::vector<double>* ub) const;
 
  private:
+  struct Rows;  // a cursor over the constraint rows and the Jacobian (optimizer_problem.cpp)
   int var(int i) const;  // variable block of control point i, -1 when fixed
   void evalConstraints(const double* x, double* c, double* jac, bool q_only) const;
-  void controlPoints(const double* x, std::vector<Vec3>* q) const;
+  // The control points (centred) into q_, the position points of every interval into P_.
+  void controlPoints(const double* x) const;
+  void positionPoints() const;
+  // One family of rows each, from q_ and P_, at the cursor (which they advance).
+  void separationRows(const double* x, bool q_only, Rows* r) const;
+  void velocityRows(Rows* r) const;
+  void accelerationRows(Rows* r) const;
+  void workspaceRows(Rows* r) const;
   // The sphere rows from the position points P (intervals first), into c and, when jac is not
   // null, added into jac (row-major, ncols columns, the control points' columns first).
   void sphereBlock(const std::vector<Mat34>& P, double* c, double* jac, int ncols) const;
@@ -181,6 +190,10 @@ class TrajectoryNlp {
   std::vector<Eigen::Vector4d> jerk_w_;  // u^3 column of A_bs(j)
   Vec3 goal_c_;
   int n_ = 0, nfree_ = 0, nv_ = 0, nc_ = 0, sep_end_ = 0;
+  // Scratch of the evaluations, sized by the constructor: one TrajectoryNlp serves one thread.
+  mutable std::vector<Vec3> q_;    // control points, centred (n + 1)
+  mutable std::vector<Mat34> P_;   // position points per interval, then the rest point
+  mutable std::vector<double> c_;  // constraint values (maxViolation)
 };
 
 // Runs the chosen NLopt configuration from the initial guess, with a time budget, and
