@@ -69,6 +69,9 @@ class Alternation {
   Eigen::MatrixXd w_, lt_;      // AUGLAG + MMA: w = L^-T, lt = L^T
   QStep st_;
   std::optional<AlStep> al_;
+  // A round's first point and bounds (control points; all variables), its best iterate.
+  std::vector<double> xq_, lb_, ub_, full_lb_, full_ub_, full_;
+  std::vector<Plane> unused_planes_;
 };
 
 bool Alternation::refresh(const std::vector<Vec3>& qq, std::vector<Plane>* pl, bool timed) {
@@ -154,26 +157,23 @@ bool Alternation::round(int round) {
   const bool all_planes = round == 0 ? true : refresh(q_, &planes_, true);
   if (res_.timed_out) return false;
   st_.start(nlp_.pack(q_, planes_));
-  std::vector<double> xq(st_.full.begin(), st_.full.begin() + nq_);
-  std::vector<double> lb(nq_), ub(nq_);
-  {
-    std::vector<double> flb, fub;
-    nlp_.bounds(st_.full, &flb, &fub);
-    for (int i = 0; i < nq_; ++i) {
-      lb[i] = flb[i];
-      ub[i] = fub[i];
-      xq[i] = std::clamp(xq[i], lb[i], ub[i]);
-    }
+  xq_.assign(st_.full.begin(), st_.full.begin() + nq_);
+  lb_.resize(nq_);
+  ub_.resize(nq_);
+  nlp_.bounds(st_.full, &full_lb_, &full_ub_);
+  for (int i = 0; i < nq_; ++i) {
+    lb_[i] = full_lb_[i];
+    ub_[i] = full_ub_[i];
+    xq_[i] = std::clamp(xq_[i], lb_[i], ub_[i]);
   }
-  step(round, xq, lb, ub);
+  step(round, xq_, lb_, ub_);
   evals_ += st_.evals;
   if (st_.best_xq.empty() || !all_planes) return false;
   // Accept the best feasible iterate of the round if its planes still separate it.
-  std::vector<double> full = st_.full;
-  std::copy(st_.best_xq.begin(), st_.best_xq.end(), full.begin());
+  full_ = st_.full;
+  std::copy(st_.best_xq.begin(), st_.best_xq.end(), full_.begin());
   std::vector<Vec3> q_new;
-  std::vector<Plane> unused;
-  nlp_.unpack(full.data(), &q_new, &unused);
+  nlp_.unpack(full_.data(), &q_new, &unused_planes_);
   const double f_new = st_.best_f;
   const bool improved = f_new < best_f_ * (1.0 - 1e-4) || best_q_.empty();
   if (f_new < best_f_) {
