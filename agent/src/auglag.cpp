@@ -250,7 +250,10 @@ double AlStep::updateMultipliers(double* icm, bool* feasible) {
   return nl > 0 ? mu_.maxCoeff() : 0.0;
 }
 
-void AlStep::toQ(const double* z) {
+// The helpers of an evaluation of the Lagrangian (toQ, edge, candidates, affineRows, sphereRows,
+// costAt, penalty) are inline: they run on every evaluation, and out of line their calls cost 2%
+// of the step's instructions (callgrind, mixed suite).
+inline void AlStep::toQ(const double* z) {
   xq_.assign(st_->nq, 0.0);
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < nf_; ++b) {
@@ -270,7 +273,7 @@ void AlStep::whitenRow(const double* gq, double* gz) const {
     }
 }
 
-double AlStep::edge(int b) const { return std::ldexp(d_, b - kTop); }
+inline double AlStep::edge(int b) const { return std::ldexp(d_, b - kTop); }
 
 void AlStep::reference(const double* z) {
   zref_.assign(z, z + st_->nq);
@@ -295,7 +298,7 @@ void AlStep::reference(const double* z) {
   order_.resize(na_);
   for (int i = 0; i < na_; ++i) order_[next[bucket_[i]]++] = i;
 }
-int AlStep::candidates(const double* z) const {
+inline int AlStep::candidates(const double* z) const {
   double d2 = 0.0;
   for (size_t i = 0; i < zref_.size(); ++i) d2 += (z[i] - zref_[i]) * (z[i] - zref_[i]);
   const double reach = std::sqrt(d2) * (1.0 + 1e-9) + 1e-12;  // rounding of the bound
@@ -324,7 +327,7 @@ double AlStep::rows(const double* z, bool gradient, double cost, bool all) {
   return worst;
 }
 
-double AlStep::affineRows(const double* z, bool all) {
+inline double AlStep::affineRows(const double* z, bool all) {
   const int n = st_->nq;
   ordered_ = false;
   bool moved = false;
@@ -354,7 +357,7 @@ double AlStep::affineRows(const double* z, bool all) {
   return worst;
 }
 
-double AlStep::sphereRows(const double* z, bool gradient, double worst) {
+inline double AlStep::sphereRows(const double* z, bool gradient, double worst) {
   const int n = st_->nq;
   for (int k = 0; k < sphere_count_; ++k) {
     const int r = sphere_begin_ + k;
@@ -372,7 +375,7 @@ double AlStep::sphereRows(const double* z, bool gradient, double worst) {
   return worst;
 }
 
-double AlStep::costAt(const double* z) const {
+inline double AlStep::costAt(const double* z) const {
   double f = f0_;
   for (size_t i = 0; i < z0_.size(); ++i) {
     const double d = z[i] - z0_[i];
@@ -402,7 +405,7 @@ double AlStep::lagrangian(unsigned un, const double* z, double* grad, void* data
 // The sum of the squared positive parts of cl + mu / rho over the rows in the penalty: the
 // affine rows rows() evaluated (the others are outside it), then the sphere's; with grad, rho
 // times each part times its row's gradient added into grad.
-double AlStep::penalty(int n, double* grad) const {
+inline double AlStep::penalty(int n, double* grad) const {
   const double rho = rho_;
   double pen = 0.0;
   const double* mr = mr_.data();

@@ -41,7 +41,12 @@ struct Lp {
   // false when it cannot be inverted (cannot happen: the matrix is regular).
   bool start(const Points3& C, const Points3& Q, const MaxMarginBasis* basis);
   // Lowest of C's points and highest of Q's points along n (centred coordinates).
-  void gapOf(const Vec3& n, double* lo, double* hi) const;
+  void gapOf(const Vec3& n, double* lo, double* hi) const {
+    *lo = HUGE_VAL;
+    *hi = -HUGE_VAL;
+    for (int i = 0; i < nc; ++i) *lo = std::min(*lo, -A.col(i).head<3>().dot(n));
+    for (int i = 0; i < nq; ++i) *hi = std::max(*hi, A.col(nc + i).head<3>().dot(n));
+  }
   // The primal row to enter at x (most violated, scaled; the first with `bland`), -1 if none.
   int entering(const Vec5& x, double tol, bool bland) const;
   // The basis row to leave for `enter` (ratio test) into *leave, its ratio returned.
@@ -106,13 +111,6 @@ bool Lp::start(const Points3& C, const Points3& Q, const MaxMarginBasis* basis) 
   in_basis.assign(N, 0);
   for (int r = 0; r < 5; ++r) in_basis[beta[r]] = 1;
   return true;
-}
-
-void Lp::gapOf(const Vec3& n, double* lo, double* hi) const {
-  *lo = HUGE_VAL;
-  *hi = -HUGE_VAL;
-  for (int i = 0; i < nc; ++i) *lo = std::min(*lo, -A.col(i).head<3>().dot(n));
-  for (int i = 0; i < nq; ++i) *hi = std::max(*hi, A.col(nc + i).head<3>().dot(n));
 }
 
 int Lp::entering(const Vec5& x, double tol, bool bland) const {

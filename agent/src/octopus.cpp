@@ -91,7 +91,11 @@ class Octopus {
   void expand(int idx, const Node& node);
   // The box of velocity samples for v_l (false when it is empty, condition 6).
   bool sampleBox(const Node& node, Vec3* lo, Vec3* hi) const;
-  void push(int parent, const Node& node, const Vec3& q, const Vec3& v);
+  void push(int parent, const Node& node, const Vec3& q, const Vec3& v) {
+    const double g = node.g + (q - node.q).norm();
+    nodes_.push_back({q, v, node.level + 1, parent, g});
+    open_.push({g + o_.bias * (q - p_.goal).norm(), static_cast<int>(nodes_.size()) - 1});
+  }
   // The returned path (the best complete one, else the best any) and its planes.
   void finish();
   // Control points q_{l-3}..q_l of the path ending at node `idx` (levels <= 2 are fixed).
@@ -327,12 +331,6 @@ bool Octopus::sampleBox(const Node& node, Vec3* lo, Vec3* hi) const {
     if ((*lo)[k] > (*hi)[k]) empty = true;
   }
   return !empty;
-}
-
-void Octopus::push(int parent, const Node& node, const Vec3& q, const Vec3& v) {
-  const double g = node.g + (q - node.q).norm();
-  nodes_.push_back({q, v, node.level + 1, parent, g});
-  open_.push({g + o_.bias * (q - p_.goal).norm(), static_cast<int>(nodes_.size()) - 1});
 }
 
 void Octopus::expand(int idx, const Node& node) {

@@ -162,7 +162,9 @@ void TrajectoryNlp::evalConstraints(const double* x, double* c, double* jac, boo
 
 // Plane separation: 1 - n.h - d <= 0 on the hull's vertices (skipped in q-only mode), then
 // n.p + d + 1 <= 0 on the interval's basis points.
-void TrajectoryNlp::separationRows(const double* x, bool q_only, Rows* r) const {
+void TrajectoryNlp::separationRows(const double* x, bool q_only, Rows* rows) const {
+  Rows rr = *rows;  // a local cursor: the compiler keeps it in registers
+  Rows* r = &rr;
   double* c = r->c;
   const bool jac = r->jac != nullptr;
   int& row = r->row;
@@ -192,10 +194,13 @@ void TrajectoryNlp::separationRows(const double* x, bool q_only, Rows* r) const 
       }
     }
   }
+  rows->row = rr.row;
 }
 
 // Velocity: (+-v_a - vmax_a) / vmax_a <= 0 on the basis velocity points.
-void TrajectoryNlp::velocityRows(Rows* r) const {
+void TrajectoryNlp::velocityRows(Rows* rows) const {
+  Rows rr = *rows;  // a local cursor
+  Rows* r = &rr;
   const Vec3 vmax = p_.v_max * (1.0 - o_.limit_margin);
   int& row = r->row;
   for (int j = 0; j < p_.num_pol; ++j) {
@@ -215,10 +220,13 @@ void TrajectoryNlp::velocityRows(Rows* r) const {
       }
     }
   }
+  rows->row = rr.row;
 }
 
 // Acceleration on the B-spline points a_1 .. a_{n-2} (a_0 is fixed by the start state).
-void TrajectoryNlp::accelerationRows(Rows* r) const {
+void TrajectoryNlp::accelerationRows(Rows* rows) const {
+  Rows rr = *rows;  // a local cursor
+  Rows* r = &rr;
   const Vec3 amax = p_.a_max * (1.0 - o_.limit_margin);
   int& row = r->row;
   for (int k = 1; k <= n_ - 2; ++k) {
@@ -236,11 +244,14 @@ void TrajectoryNlp::accelerationRows(Rows* r) const {
       }
     }
   }
+  rows->row = rr.row;
 }
 
 // Workspace, in metres: lo_a - x_a <= 0 and x_a - hi_a <= 0 (centred coordinates) on the basis
 // position points of every interval, then on the rest point q_{n-2}.
-void TrajectoryNlp::workspaceRows(Rows* r) const {
+void TrajectoryNlp::workspaceRows(Rows* rows) const {
+  Rows rr = *rows;  // a local cursor
+  Rows* r = &rr;
   auto faceRows = [&](const Workspace& w, const Vec3& x_c, int f, auto&& dx) {
     const int a = f / 2;
     const double s = f % 2 == 0 ? -1.0 : 1.0;
@@ -267,6 +278,7 @@ void TrajectoryNlp::workspaceRows(Rows* r) const {
     faceRows(p_.rest_workspace, q_[n_ - 2], f,
              [&](int row, int a, double s) { r->J(row, 3 * var(n_ - 2) + a) += s; });
   }
+  rows->row = rr.row;
 }
 
 void TrajectoryNlp::sphereBlock(const std::vector<Mat34>& P, double* c, double* jac,
