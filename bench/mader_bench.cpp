@@ -502,7 +502,7 @@ void addRunOptions(CLI::App& app, BenchOptions* b) {
   cli::addNameList(
       app, "--optimizers",
       optimizerList(&b->optimizers),
-      "alt-slsqp,alt-auglag-mma", "the optimizers: " + optimizerNames());
+      "alt-slsqp,auglag-mma", "the optimizers: " + optimizerNames());
   cli::addInteger(app, "--problems", &b->problems, "problems per suite, in [1, 100000]");
   cli::addInteger(app, "--seed", &b->seed, "the problems' seed");
   cli::addNumber(app, "--search-budget-ms", &b->search_ms, "the search's budget per problem, > 0");
