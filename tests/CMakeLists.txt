@@ -264,3 +264,8 @@ add_test(NAME launcher_unit
          COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${PROJECT_SOURCE_DIR}/launcher/tests
                  -t ${PROJECT_SOURCE_DIR}/launcher -v)
 set_tests_properties(launcher_unit PROPERTIES ENVIRONMENT "MADER_BUILD_DIR=${CMAKE_BINARY_DIR}")
+
+# No function outside the tests over 80 lines (universal-ctags; prints the longest either way).
+add_test(NAME function_lengths
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/style/function_lengths.py
+                 --root ${PROJECT_SOURCE_DIR})
