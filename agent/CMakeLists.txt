@@ -62,7 +62,7 @@ target_link_libraries(mader_agent_runtime PUBLIC mader_planner mader_sim Threads
 # The agent process: the DDS transport and main().
 add_executable(mader-agent node/agent_main.cpp node/dds_transport.cpp)
 target_include_directories(mader-agent PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/node)
-target_link_libraries(mader-agent PRIVATE mader_agent_runtime mader_planner mader_sim mader_dds)
+target_link_libraries(mader-agent PRIVATE mader_agent_runtime mader_planner mader_sim mader_dds mader_cli)
 add_executable(mader-goal node/goal_main.cpp)
 target_link_libraries(mader-goal PRIVATE mader_dds mader_cli)
 

@@ -11,10 +11,10 @@
 #include "mader_agent/agent_config.hpp"
 #include "mader_agent/agent_node.hpp"
 #include "mader_sim/clock.hpp"
+#include "mader_cli/stop.hpp"
 
 namespace {
-std::atomic<bool> g_running{true};
-void onSignal(int) { g_running = false; }
+std::atomic<bool>& g_running = mader::cli::stopFlag();
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -30,8 +30,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (c.epoch == 0.0) c.epoch = sim::SimClock::realtimeNow();
-  signal(SIGINT, onSignal);
-  signal(SIGTERM, onSignal);
+  mader::cli::stopOnSignals();
   try {
     agent::SimulationClock clock(c.epoch, c.rate, c.clock_offset);
     dds::Security security;

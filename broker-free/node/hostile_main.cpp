@@ -38,12 +38,12 @@
 #include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
+#include "mader_cli/stop.hpp"
 
 namespace {
 namespace sim = mader::sim;
 
-std::atomic<bool> g_running{true};
-void onSignal(int) { g_running = false; }
+std::atomic<bool>& g_running = mader::cli::stopFlag();
 
 const std::vector<std::string> kAllKinds = {"nan",    "inf",  "times", "sizes",  "huge",  "kind", "id",
                                             "extent", "future", "skew", "past", "flood", "forged", "ack"};
@@ -292,8 +292,7 @@ std::map<std::string, long> run(const Options& o) {
 int main(int argc, char** argv) {
   Options o;
   if (const int rc = parseOptions(argc, argv, &o); rc >= 0) return rc;
-  signal(SIGINT, onSignal);
-  signal(SIGTERM, onSignal);
+  mader::cli::stopOnSignals();
   std::map<std::string, long> sent;
   try {
     sent = run(o);

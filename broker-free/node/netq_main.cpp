@@ -26,12 +26,12 @@
 #include "mader_cli/cli.hpp"
 #include "mader_sim/clock.hpp"
 #include "mader_sim/fault_shim.hpp"
+#include "mader_cli/stop.hpp"
 
 namespace {
 namespace sim = mader::sim;
 
-std::atomic<bool> g_running{true};
-void onSignal(int) { g_running = false; }
+std::atomic<bool>& g_running = mader::cli::stopFlag();
 
 struct Context {
   mader::sim::FaultShim* shim = nullptr;
@@ -179,8 +179,7 @@ long serve(nfq_handle* h, nfq_q_handle* qh, const sim::SimClock& clock, double r
 int main(int argc, char** argv) {
   Options o;
   if (const int rc = parseOptions(argc, argv, &o); rc >= 0) return rc;
-  signal(SIGINT, onSignal);
-  signal(SIGTERM, onSignal);
+  mader::cli::stopOnSignals();
   const sim::SimClock clock(o.epoch, o.rate);
   sim::FaultShim shim(o.spec, sim::deriveSeed(o.seed, static_cast<uint64_t>(o.own_id + 1), 7));
   sim::DelayQueue<uint32_t> held;

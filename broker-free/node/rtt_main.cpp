@@ -25,11 +25,11 @@
 #include "mader_sim/clock.hpp"
 #include "mader_dds/dds.hpp"
 #include "mader_dds/wire.hpp"
+#include "mader_cli/stop.hpp"
 
 namespace {
 namespace sim = mader::sim;
-std::atomic<bool> g_running{true};
-void onSignal(int) { g_running = false; }
+std::atomic<bool>& g_running = mader::cli::stopFlag();
 
 double cpuSeconds() {
   rusage u{};
@@ -200,8 +200,7 @@ int ping(Endpoints& e, const Options& o) {
 int main(int argc, char** argv) {
   Options o;
   if (const int rc = parseOptions(argc, argv, &o); rc >= 0) return rc;
-  signal(SIGINT, onSignal);
-  signal(SIGTERM, onSignal);
+  mader::cli::stopOnSignals();
   const bool is_ping = o.role == "ping";
   if (o.security.enabled()) o.security.identity = dds::agentIdentity(is_ping ? 0 : 1);
   try {

@@ -24,14 +24,14 @@
 #include "mader_monitor/metrics.hpp"
 #include "mader_monitor/run_log.hpp"
 #include "mader_scenario/scenario.hpp"
+#include "mader_cli/stop.hpp"
 
 using namespace mader;
 using nlohmann::json;
 
 namespace {
 namespace sim = mader::sim;
-std::atomic<bool> g_running{true};
-void onSignal(int) { g_running = false; }
+std::atomic<bool>& g_running = mader::cli::stopFlag();
 
 // The run log's spelling of a wire status; false for a value the wire does not define.
 bool statusOf(uint8_t wire, monitor::AgentStatus* out) {
@@ -547,8 +547,7 @@ int main(int argc, char** argv) {
   if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
   if (const int rc = prepare(app, &o, &s); rc >= 0) return rc;
   mkdir(o.out_dir.c_str(), 0755);
-  signal(SIGINT, onSignal);
-  signal(SIGTERM, onSignal);
+  mader::cli::stopOnSignals();
 
   std::ofstream log_file(o.out_dir + "/run.jsonl");
   if (!log_file) {

@@ -17,13 +17,13 @@
 #include "mader_dds/wire.hpp"
 #include "mader_obstacles/fit.hpp"
 #include "mader_scenario/scenario.hpp"
+#include "mader_cli/stop.hpp"
 
 using namespace mader;
 
 namespace {
 namespace sim = mader::sim;
-std::atomic<bool> g_running{true};
-void onSignal(int) { g_running = false; }
+std::atomic<bool>& g_running = mader::cli::stopFlag();
 
 struct Options {
   std::string path;
@@ -135,8 +135,7 @@ void run(Options& o) {
 int main(int argc, char** argv) {
   Options o;
   if (const int rc = parseOptions(argc, argv, &o); rc >= 0) return rc;
-  signal(SIGINT, onSignal);
-  signal(SIGTERM, onSignal);
+  mader::cli::stopOnSignals();
   try {
     run(o);
   } catch (const std::exception& ex) {
