@@ -10,7 +10,7 @@ set(MADER_TEST_LINKS
   "cli_test:mader_cli"
   "commit_controller_test:mader_agent_runtime"
   "dds_test:mader_dds"
-  "deconfliction_test:mader_planner"
+  "deconfliction_test:mader_agent_runtime"
   "delay_check_test:mader_agent_runtime"
   "enclosure_test:mader_planner"
   "escape_test:mader_agent_runtime"

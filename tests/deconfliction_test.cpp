@@ -9,6 +9,7 @@
 #include "mader/commit_ack.hpp"
 #include "mader/deconfliction.hpp"
 #include "mader/planner.hpp"
+#include "mader_agent/delay_check.hpp"
 #include "deconfliction_fixtures.hpp"
 #include "test_util.hpp"
 
@@ -23,7 +24,7 @@ struct Harness {
   SeparatorLP lp;
   std::function<void()> during_check = [] {};
   CommitDecision run(long c0, const PiecewisePolynomial& plan) {
-    return checkAndRecheck(
+    return agent::checkAndRecheck(
         c0, plan, Vec3::Constant(0.15), 0.1, &lp, [&] { return store.arrivals(); },
         [&](long c) {
           auto v = store.arrivedSince(c);

@@ -126,16 +126,13 @@ const char* toString(CommitDecision d) {
   return "unknown";
 }
 
-CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
-                               double gamma, SeparatorLP* lp, const std::function<long()>& arrivals,
-                               const std::function<std::vector<StoredTrajectory>(long)>& storedSince) {
-  const long c_check = arrivals();
-  const std::vector<StoredTrajectory> newer = storedSince(c0);
+CommitDecision checkPlan(const PiecewisePolynomial& plan, const Vec3& own_half_extent,
+                         double gamma, SeparatorLP* lp, long c_check,
+                         const std::vector<StoredTrajectory>& newer) {
   for (const StoredTrajectory& s : newer) {
     if (s.arrival > c_check) continue;  // arrived during the check: the recheck's business
     if (!checkSeparated(plan, own_half_extent, s, gamma, lp)) return CommitDecision::kCheckFailed;
   }
-  if (arrivals() != c_check) return CommitDecision::kRecheckFailed;
   return CommitDecision::kCommit;
 }
 

@@ -81,14 +81,14 @@ SampledWorld::SampledWorld(const std::vector<OtherTrajectory>& others,
         ob.speed.col(s) = maxAxisSpeed(o.trajectory, t - 0.5 * step_, t + 0.5 * step_);
       }
     }
-    if (o.kind == OtherTrajectory::Kind::kDynamicObstacle) {
+    if (o.kind == TrajectoryKind::kDynamicObstacle) {
       prediction_end_ = std::min(prediction_end_, o.trajectory.endTime());
     }
     objects_.push_back(std::move(ob));
   }
   for (const Box& b : boxes) {
     Object ob;
-    ob.kind = OtherTrajectory::Kind::kDynamicObstacle;  // unused for boxes
+    ob.kind = TrajectoryKind::kDynamicObstacle;  // unused for boxes
     ob.is_box = true;
     ob.half_extent = b.half_extent;
     ob.speed = Points3::Zero(3, 1);
@@ -134,7 +134,7 @@ SampledWorld::Hit SampledWorld::firstHit(const PiecewisePolynomial& traj, const 
   }
   for (const Object& ob : objects_) {
     double* first = ob.is_box ? &hit.box
-                    : ob.kind == OtherTrajectory::Kind::kAgent ? &hit.agent
+                    : ob.kind == TrajectoryKind::kAgent ? &hit.agent
                                                                : &hit.obstacle;
     const Vec3 size = he + ob.half_extent;
     const bool fixed = ob.at.cols() == 1;
@@ -290,7 +290,7 @@ int chooseCandidate(const EscapeRequest& r, const EscapeOptions& o, const Candid
   double t_end = r.t_in + o.lookahead;
   for (const auto& c : cands) t_end = std::max(t_end, c.second.endTime());
   for (const OtherTrajectory& ot : r.others) {
-    if (ot.kind == OtherTrajectory::Kind::kAgent) {
+    if (ot.kind == TrajectoryKind::kAgent) {
       t_end = std::max(t_end, std::min(ot.trajectory.endTime(), r.t_in + 60.0));
     }
   }

@@ -372,7 +372,7 @@ class EnclosureBuilder {
   // (half-extents and the largest chord bound), misses the cube has no set that reaches it:
   // it is dropped before anything is sampled. (Agents' MINVO points can lie outside that box.)
   bool missesS(const OtherTrajectory& ot, const Vec3& inflate) const {
-    if (ot.kind != OtherTrajectory::Kind::kDynamicObstacle) return false;
+    if (ot.kind != TrajectoryKind::kDynamicObstacle) return false;
     const double ta = req_.t_in, tb = req_.t_in + M_ * dt_ + hold_;
     Vec3 blo, bhi, acc;
     trajectoryBounds(ot.trajectory, ta, tb, &blo, &bhi, &acc);
@@ -389,7 +389,7 @@ class EnclosureBuilder {
     }
     for (int j = 0; j < M_; ++j) {
       const double ta = req_.t_in + j * dt_, tb = req_.t_in + (j + 1) * dt_;
-      add(ot.kind == OtherTrajectory::Kind::kAgent
+      add(ot.kind == TrajectoryKind::kAgent
               ? minvoEnclosure(ot.trajectory, inflate, ta, tb)
               : sampledEnclosure(ot.trajectory, inflate, ta, tb, o_.gamma),
           j, i);
@@ -399,7 +399,7 @@ class EnclosureBuilder {
     // deconfliction check tests the same, checkSeparated), and of a dynamic obstacle for
     // terminal_hold_s.
     const double tf = req_.t_in + M_ * dt_;
-    if (ot.kind == OtherTrajectory::Kind::kAgent) {
+    if (ot.kind == TrajectoryKind::kAgent) {
       add(restEnclosure(ot.trajectory, inflate, tf), M_, i);
     } else if (hold_ > 0.0) {
       add(sampledEnclosure(ot.trajectory, inflate, tf, tf + hold_, o_.gamma), M_, i);
@@ -452,7 +452,7 @@ SearchProblem searchProblem(const PlanRequest& req, const Enclosures& en, Optimi
     sp.hulls[j].push_back(hull);
     const size_t obj = static_cast<size_t>(en.pairs[k].second);
     sp.kinds[j].push_back(obj >= req.others.size() ? SearchProblem::HullKind::kStatic
-                          : req.others[obj].kind == OtherTrajectory::Kind::kAgent
+                          : req.others[obj].kind == TrajectoryKind::kAgent
                               ? SearchProblem::HullKind::kAgent
                               : SearchProblem::HullKind::kDynamicObstacle);
     op->pairs.push_back({j, hull});

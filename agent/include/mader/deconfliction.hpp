@@ -87,14 +87,20 @@ bool checkSeparated(const PiecewisePolynomial& plan, const Vec3& own_half_extent
 enum class CommitDecision { kCommit, kCheckFailed, kRecheckFailed, kDelayCheckFailed, kAckMissing };
 const char* toString(CommitDecision d);
 
-// Check and recheck of a new plan (paper section VI). `c0` is the store's arrival counter at
-// the snapshot the plan was made from. `arrivals()` returns the counter now and
-// `storedSince(c)` the trajectories stored after c; the caller takes its lock inside them.
-// The check tests everything stored since the snapshot against the plan; the recheck then
-// fails if anything arrived while the check ran (the receiving side's flag).
-CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan, const Vec3& own_half_extent,
-                               double gamma, SeparatorLP* lp, const std::function<long()>& arrivals,
-                               const std::function<std::vector<StoredTrajectory>(long)>& storedSince);
+// The check of a new plan (paper section VI): every trajectory of `newer` (those stored since
+// the snapshot the plan was made from) that had arrived by `c_check`, the store's arrival
+// counter when the check began, must be separated from the plan; what arrived later is the
+// recheck's business. kCommit or kCheckFailed. The agent runs check and recheck
+// (agent::checkAndRecheck, agent/runtime).
+CommitDecision checkPlan(const PiecewisePolynomial& plan, const Vec3& own_half_extent,
+                         double gamma, SeparatorLP* lp, long c_check,
+                         const std::vector<StoredTrajectory>& newer);
+
+// The recheck: fails if anything arrived since the check began (the receiving side's flag:
+// the arrival counter moved from `c_check` to `c_now`).
+inline CommitDecision recheck(long c_check, long c_now) {
+  return c_now == c_check ? CommitDecision::kCommit : CommitDecision::kRecheckFailed;
+}
 
 // Robust mode's delay check (docs/faults-design.md, after RMADER), with the acknowledged
 // commit: the candidate published at t_pub is checked against everything stored from then on

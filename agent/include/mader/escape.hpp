@@ -63,7 +63,7 @@ class SampledWorld {
 
  private:
   struct Object {
-    OtherTrajectory::Kind kind;
+    TrajectoryKind kind;
     bool is_box = false;
     Vec3 half_extent;
     Points3 speed;  // per-axis speed bounds over each sample's span (one column when still)

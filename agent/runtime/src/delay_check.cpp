@@ -4,6 +4,16 @@
 
 namespace mader::agent {
 
+CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan,
+                               const Vec3& own_half_extent, double gamma, SeparatorLP* lp,
+                               const std::function<long()>& arrivals,
+                               const std::function<std::vector<StoredTrajectory>(long)>& storedSince) {
+  const long c_check = arrivals();
+  const CommitDecision d = checkPlan(plan, own_half_extent, gamma, lp, c_check, storedSince(c0));
+  if (d != CommitDecision::kCommit) return d;
+  return recheck(c_check, arrivals());
+}
+
 CommitDecision delayCheck(Clock* clock, long c0, const PiecewisePolynomial& plan,
                           const Vec3& own_half_extent, double gamma, SeparatorLP* lp, double t_end,
                           double t_deadline, const std::function<bool()>& ready,

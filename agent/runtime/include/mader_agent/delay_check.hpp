@@ -1,4 +1,5 @@
-// Robust mode's delay check as the agent runs it (docs/faults-design.md, after RMADER): rounds
+// The deconfliction's checks as the agent runs them: check and recheck, and robust mode's
+// delay check (docs/faults-design.md, after RMADER): rounds
 // of the planner's check of what arrived (delayCheckTail) and of its verdict
 // (delayCheckVerdict), with waits on the injected clock between them.
 #pragma once
@@ -10,6 +11,16 @@
 #include "mader_agent/transport.hpp"
 
 namespace mader::agent {
+
+// Check and recheck of a new plan (paper section VI) as the agent runs them. `c0` is the
+// store's arrival counter at the snapshot the plan was made from. `arrivals()` returns the
+// counter now and `storedSince(c)` the trajectories stored after c; the caller takes its lock
+// inside them. The check (checkPlan) tests everything stored since the snapshot against the
+// plan; the recheck (recheck) then fails if anything arrived while the check ran.
+CommitDecision checkAndRecheck(long c0, const PiecewisePolynomial& plan,
+                               const Vec3& own_half_extent, double gamma, SeparatorLP* lp,
+                               const std::function<long()>& arrivals,
+                               const std::function<std::vector<StoredTrajectory>(long)>& storedSince);
 
 // The candidate `plan` was published at t_pub; from then on everything stored after counter
 // `c0` is checked against it as it arrives. `ready()` says whether every acknowledgement is in
