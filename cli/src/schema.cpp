@@ -6,6 +6,7 @@
 #include <cmath>
 #include <system_error>
 
+#include "mader/parse.hpp"
 #include "mader_cli/cli.hpp"
 
 namespace mader::cli::schema {
@@ -166,16 +167,16 @@ bool readNumber(Reader& r, const Value& v, double* out) {
     return r.fail(v.path, v.line, "must be a finite number, got '" + v.node.Scalar() + "'");
   }
   double x = 0.0;
-  const auto res = std::from_chars(s.data(), s.data() + s.size(), x);
-  if (s.empty() || res.ptr != s.data() + s.size() ||
-      (res.ec != std::errc() && res.ec != std::errc::result_out_of_range)) {
-    return r.fail(v.path, v.line, "expected a number, got " + describe(v.node));
+  switch (mader::parseNumber(s, &x)) {
+    case NumberStatus::kOk:
+      *out = x;
+      return true;
+    case NumberStatus::kNotANumber:
+      return r.fail(v.path, v.line, "expected a number, got " + describe(v.node));
+    case NumberStatus::kNotFinite:
+      return r.fail(v.path, v.line, "must be a finite number, got '" + v.node.Scalar() + "'");
   }
-  if (res.ec == std::errc::result_out_of_range || !std::isfinite(x)) {
-    return r.fail(v.path, v.line, "must be a finite number, got '" + v.node.Scalar() + "'");
-  }
-  *out = x;
-  return true;
+  return false;
 }
 
 template <class I>

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "mader/kinematics.hpp"
+#include "mader/parse.hpp"
 #include "mader/piecewise.hpp"
 #include "mader/polynomial.hpp"
 #include "mader/statistics.hpp"
@@ -648,8 +649,8 @@ std::string parseLifeEvent(const std::string& text, LifeEvent* out) {
       frac.find_first_not_of("0123456789") != std::string::npos) {
     return bad;
   }
-  const double v = std::strtod(t.c_str(), nullptr);
-  if (!std::isfinite(v)) return bad;
+  double v = 0.0;
+  if (parseNumber(t, &v) != NumberStatus::kOk) return bad;
   out->agent_id = std::stoi(id);
   out->t = v;
   return {};
