@@ -1,6 +1,5 @@
 # The DDS layer: wire types generated from idl/, RAII wrappers, QoS, conversion between wire and
-# core types (src/wire.cpp) and validation. It needs the core types only, not the planner (and
-# mader_sim only for include/mader_dds/clock.hpp, the clock's older name).
+# core types (src/wire.cpp) and validation. It needs the core types only, not the planner.
 idlc_generate(TARGET mader_msgs FILES ${PROJECT_SOURCE_DIR}/idl/mader_msgs.idl)
 # idlc_generate makes an interface target that hands its generated C source to every consumer;
 # the source is compiled once, here, instead, and its header installed with the others.
@@ -12,7 +11,7 @@ set_target_properties(mader_dds PROPERTIES EXPORT_NAME dds)
 target_include_directories(mader_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mader_dds PUBLIC CycloneDDS::ddsc mader_core mader_sim)
+target_link_libraries(mader_dds PUBLIC CycloneDDS::ddsc mader_core)
 # Cyclone's DDS Security plugins (docs/security.md): Debian installs them beside the library in a
 # folder the dynamic linker does not search, so secure participants name them by full path.
 find_path(MADER_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so

@@ -25,29 +25,29 @@ int testCount(int fallback) {
   return s ? std::atoi(s) : fallback;
 }
 
-Model randomTrefoil(std::mt19937& rng) {
+sim::Model randomTrefoil(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  Trefoil tr;
+  sim::Trefoil tr;
   tr.scale = 0.2 + 2.8 * u(rng);
   tr.slower = 0.5 + 2.5 * u(rng);
   tr.phi = 2.0 * kPi * u(rng);
   tr.offset = Vec3(75.0 * u(rng), -3.0 + 6.0 * u(rng), 1.0 + u(rng));
-  return Model{tr, Vec3::Constant(0.4)};
+  return sim::Model{tr, Vec3::Constant(0.4)};
 }
 
-Model randomUpDown(std::mt19937& rng) {
+sim::Model randomUpDown(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  UpDown ud;
+  sim::UpDown ud;
   ud.center = Vec3(75.0 * u(rng), -3.0 + 6.0 * u(rng), 1.5);
   ud.amplitude = 2.0 * u(rng);
   ud.period = 1.0 + 7.0 * u(rng);
   ud.phase = 2.0 * kPi * u(rng);
-  return Model{ud, Vec3(0.2, 0.2, 2.0)};
+  return sim::Model{ud, Vec3(0.2, 0.2, 2.0)};
 }
 
 // Largest |model_k - trajectory_k| on samples 10x denser than the fit's, placed between the
 // fit's own samples, with the trajectory evaluated through its public eval.
-Vec3 denseError(const Model& m, const PiecewisePolynomial& traj, int samples_per_segment) {
+Vec3 denseError(const sim::Model& m, const PiecewisePolynomial& traj, int samples_per_segment) {
   Vec3 e = Vec3::Zero();
   const int sub = 10 * (samples_per_segment - 1);
   for (int i = 0; i < traj.numSegments(); ++i) {
@@ -108,7 +108,7 @@ TEST(Hermite, FitOfACubicReproducesIt) {
 
 TEST(Fit, InterpolatesTheModelAtBreakpoints) {
   std::mt19937 rng(testSeed());
-  const Model m = randomTrefoil(rng);
+  const sim::Model m = randomTrefoil(rng);
   const double t0 = 12.5, horizon = 4.0;
   const int segments = 40;
   const FitResult r = fitPrediction(m, t0, horizon, segments);
@@ -140,7 +140,7 @@ TEST(Fit, InterpolatesTheModelAtBreakpoints) {
 TEST(Fit, BoundDominatesTenTimesDenserSampling) {
   std::mt19937 rng(testSeed());
   for (int c = 0; c < testCount(10); ++c) {
-    for (const Model& m : {randomTrefoil(rng), randomUpDown(rng)}) {
+    for (const sim::Model& m : {randomTrefoil(rng), randomUpDown(rng)}) {
       for (double horizon : {2.0, 4.0, 10.0}) {
         for (int segments : {2, 5, 40, 200}) {
           for (int samples : {kMinSamplesPerSegment, 80}) {
@@ -167,8 +167,8 @@ TEST(Fit, ErrorWithinClassicalHermiteBound) {
   // sup |x''''|, |y''''| <= 33 s w^4 and sup |z''''| <= 81 s w^4.
   std::mt19937 rng(testSeed());
   for (int c = 0; c < testCount(10); ++c) {
-    const Model m = randomTrefoil(rng);
-    const Trefoil& tr = std::get<Trefoil>(m.motion);
+    const sim::Model m = randomTrefoil(rng);
+    const sim::Trefoil& tr = std::get<sim::Trefoil>(m.motion);
     const double w4 = std::pow(1.0 / tr.slower, 4);
     const Vec3 m4 = tr.scale * w4 * Vec3(33.0, 33.0, 81.0);
     for (int segments : {4, 16, 64}) {
@@ -183,10 +183,10 @@ TEST(Fit, ErrorWithinClassicalHermiteBound) {
 }
 
 TEST(Fit, ConvergesAtFourthOrder) {
-  Trefoil tr;
+  sim::Trefoil tr;
   tr.scale = 1.0;
   tr.slower = 1.1;
-  const Model m{tr, Vec3::Constant(0.4)};
+  const sim::Model m{tr, Vec3::Constant(0.4)};
   const FitResult coarse = fitPrediction(m, 0.0, 6.0, 8);
   const FitResult fine = fitPrediction(m, 0.0, 6.0, 16);
   ASSERT_TRUE(coarse.ok() && fine.ok());
@@ -198,7 +198,7 @@ TEST(Fit, ConvergesAtFourthOrder) {
 }
 
 TEST(Fit, StaticObstacleIsExact) {
-  const Model m = Model::fromBox(Box{Vec3(5.0, 1.0, 2.0), Vec3(0.2, 0.2, 2.0)});
+  const sim::Model m = sim::Model::fromBox(Box{Vec3(5.0, 1.0, 2.0), Vec3(0.2, 0.2, 2.0)});
   const FitResult r = fitPrediction(m, 1.0, 3.0, 4);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(r.sampled_error, Vec3::Zero());
@@ -210,7 +210,7 @@ TEST(Fit, StaticObstacleIsExact) {
 TEST(Fit, RejectsBadInputs) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  const Model good{Trefoil{}, Vec3::Constant(0.4)};
+  const sim::Model good{sim::Trefoil{}, Vec3::Constant(0.4)};
   auto rejected = [](const FitResult& r) {
     return !r.ok() && r.trajectory.coeffs.empty() && r.trajectory.times.empty();
   };
@@ -229,10 +229,11 @@ TEST(Fit, RejectsBadInputs) {
   EXPECT_TRUE(rejected(fitPrediction(good, 1e9, 1e-9, 100)));      // breakpoints collapse
   EXPECT_TRUE(rejected(fitPrediction(good, 0.0, 4.0, 10, kMinSamplesPerSegment - 1)));
   EXPECT_TRUE(rejected(fitPrediction(good, 0.0, 4.0, 10, kMaxSamplesPerSegment + 1)));
-  Trefoil zero_slower;
+  sim::Trefoil zero_slower;
   zero_slower.slower = 0.0;
-  EXPECT_TRUE(rejected(fitPrediction(Model{zero_slower, Vec3::Constant(0.4)}, 0.0, 4.0, 10)));
-  EXPECT_TRUE(rejected(fitPrediction(Model{Trefoil{}, Vec3(0.4, 0.0, 0.4)}, 0.0, 4.0, 10)));
+  EXPECT_TRUE(rejected(fitPrediction(sim::Model{zero_slower, Vec3::Constant(0.4)}, 0.0, 4.0, 10)));
+  EXPECT_TRUE(
+      rejected(fitPrediction(sim::Model{sim::Trefoil{}, Vec3(0.4, 0.0, 0.4)}, 0.0, 4.0, 10)));
 
   MotionFunctions f;
   f.position = [](double) { return Vec3::Zero(); };

@@ -322,9 +322,9 @@ class RunState {
     end.agent_trajectories = static_cast<std::uint64_t>(trajectories_);
     end.obstacle_messages = static_cast<std::uint64_t>(obstacle_msgs_);
     end.unknown_agent_ids = static_cast<std::uint64_t>(unknown_ids_);
-    for (int k = 1; k < static_cast<int>(dds::Reject::kCount); ++k) {
+    for (int k = 1; k < static_cast<int>(Reject::kCount); ++k) {
       const uint64_t count = rejects_.counts[k];
-      if (count > 0) end.rejected[dds::toString(static_cast<dds::Reject>(k))] = count;
+      if (count > 0) end.rejected[toString(static_cast<Reject>(k))] = count;
     }
     return end;
   }
@@ -335,15 +335,15 @@ class RunState {
   void takeTrajectory(const mader_msgs_Trajectory& w, const dds_sample_info_t& info,
                       dds::Reader<mader_msgs_Trajectory>& reader, bool secure, double now) {
     mader::TrajectorySample m;
-    const dds::Reject r = dds::decode(w, &m);
-    if (r != dds::Reject::kNone) {
+    const Reject r = dds::decode(w, &m);
+    if (r != Reject::kNone) {
       rejects_.add(r);
       return;
     }
     if (secure) {
-      const dds::Reject origin =
+      const Reject origin =
           dds::checkOrigin(reader.partitionOf(info.publication_handle), m.kind, m.id);
-      if (origin != dds::Reject::kNone) {
+      if (origin != Reject::kNone) {
         // From another identity than the id's (relays for a restarted agent have a topic
         // of their own).
         rejects_.add(origin);
@@ -373,8 +373,8 @@ class RunState {
   bool admitNew(const mader::TrajectorySample& m, double now, uint64_t writer, Alive&& alive) {
     auto& [top, top_stamp] = max_seq_[{m.id, m.committed}];
     if (m.seq == top && m.stamp == top_stamp) return true;
-    const dds::Reject ra = dds::admit(m, now, writer, &binding_, alive);
-    if (ra != dds::Reject::kNone) {
+    const Reject ra = admit(m, now, writer, &binding_, alive);
+    if (ra != Reject::kNone) {
       rejects_.add(ra);
       return false;
     }
@@ -399,18 +399,18 @@ class RunState {
 
   void takeState(const mader_msgs_AgentState& w, const dds_sample_info_t& info,
                  dds::Reader<mader_msgs_AgentState>& reader, bool secure) {
-    dds::StateMsg s;
-    if (dds::decode(w, &s) != dds::Reject::kNone) {
-      rejects_.add(dds::Reject::kNonFinite);
+    StateSample s;
+    if (dds::decode(w, &s) != Reject::kNone) {
+      rejects_.add(Reject::kNonFinite);
       return;
     }
     monitor::StateRecord rec;
     if (!statusOf(s.status, &rec.status)) {
-      rejects_.add(dds::Reject::kBadKind);
+      rejects_.add(Reject::kBadKind);
       return;
     }
     if (secure && dds::agentOfPartition(reader.partitionOf(info.publication_handle)) != s.id) {
-      rejects_.add(dds::Reject::kForged);
+      rejects_.add(Reject::kForged);
       return;
     }
     auto it = index_of_.find(s.id);
@@ -429,9 +429,9 @@ class RunState {
   void takeStats(const mader_msgs_PlannerStats& w, const dds_sample_info_t& info,
                  dds::Reader<mader_msgs_PlannerStats>& reader, bool secure) {
     dds::StatsMsg s;
-    if (dds::decode(w, &s) != dds::Reject::kNone) return;
+    if (dds::decode(w, &s) != Reject::kNone) return;
     if (secure && dds::agentOfPartition(reader.partitionOf(info.publication_handle)) != s.id) {
-      rejects_.add(dds::Reject::kForged);
+      rejects_.add(Reject::kForged);
       return;
     }
     const monitor::StatsRecord rec = statsRecordOf(s);
@@ -446,7 +446,7 @@ class RunState {
   std::map<int, size_t> index_of_;  // agent id -> scenario index
   std::vector<std::vector<monitor::CommittedTrajectory>> committed_;
   std::vector<monitor::IterationStats> iterations_;
-  std::vector<dds::StateMsg> last_state_;
+  std::vector<StateSample> last_state_;
   std::vector<bool> seen_;
   // Each agent's newest committed trajectory (by stamp): where a silent (crashed) agent's
   // vehicle is.
@@ -455,8 +455,8 @@ class RunState {
   std::map<int, dds::StatsMsg> last_stats_;
   // Per (agent, committed): the newest seq taken and its stamp.
   std::map<std::pair<int, bool>, std::pair<uint64_t, double>> max_seq_;
-  dds::SenderBinding binding_;  // per agent: its cumulative counters
-  dds::RejectCounters rejects_;
+  SenderBinding binding_;  // per agent: its cumulative counters
+  RejectCounters rejects_;
   long unknown_ids_ = 0, trajectories_ = 0, obstacle_msgs_ = 0;
   double next_truth_ = 0.0, min_sep_ = INFINITY;
   double drain_until_ = -1.0;  // all at goal: the end of the window (see drained)

@@ -122,7 +122,7 @@ struct Object {
   ObjectRef ref;
   Vec3 half = Vec3::Zero();
   const FlownPath* path = nullptr;          // agents
-  const obstacles::Model* model = nullptr;  // obstacles
+  const sim::Model* model = nullptr;        // obstacles
   Vec3 speed_bound = Vec3::Zero();          // obstacles: per-axis bound on |v_k|
 
   Vec3 position(double t) const { return path != nullptr ? path->position(t) : model->position(t); }

@@ -109,17 +109,17 @@ template <class... Fs>
 Overloaded(Fs...) -> Overloaded<Fs...>;
 
 json obstacleJson(const scenario::ObstacleSpec& o) {
-  json j = std::visit(Overloaded{[](const obstacles::Static& s) -> json {
+  json j = std::visit(Overloaded{[](const sim::Static& s) -> json {
                                    return {{"type", kStatic}, {"center", vec(s.center)}};
                                  },
-                                 [](const obstacles::Trefoil& s) -> json {
+                                 [](const sim::Trefoil& s) -> json {
                                    return {{"type", kTrefoil},
                                            {"scale", s.scale},
                                            {"slower", s.slower},
                                            {"phi", s.phi},
                                            {"offset", vec(s.offset)}};
                                  },
-                                 [](const obstacles::UpDown& s) -> json {
+                                 [](const sim::UpDown& s) -> json {
                                    return {{"type", kUpDown},
                                            {"center", vec(s.center)},
                                            {"amplitude", s.amplitude},
@@ -139,18 +139,18 @@ void readObstacle(const json& v, scenario::ObstacleSpec& out) {
   std::string type;
   field(v, "type", type);
   if (type == kStatic) {
-    obstacles::Static s;
+    sim::Static s;
     field(v, "center", s.center);
     o.model.motion = s;
   } else if (type == kTrefoil) {
-    obstacles::Trefoil s;
+    sim::Trefoil s;
     field(v, "scale", s.scale);
     field(v, "slower", s.slower);
     field(v, "phi", s.phi);
     field(v, "offset", s.offset);
     o.model.motion = s;
   } else if (type == kUpDown) {
-    obstacles::UpDown s;
+    sim::UpDown s;
     field(v, "center", s.center);
     field(v, "amplitude", s.amplitude);
     field(v, "period", s.period);

@@ -117,7 +117,7 @@ FitResult fitHermite(const MotionFunctions& motion, const Vec3& half_extent, dou
   return r;
 }
 
-FitResult fitPrediction(const Model& m, double t0, double horizon, int segments,
+FitResult fitPrediction(const sim::Model& m, double t0, double horizon, int segments,
                         int samples_per_segment) {
   if (std::string e = m.validate(); !e.empty()) return failure(e);
   MotionFunctions f;

@@ -13,25 +13,6 @@
 
 namespace mader::dds {
 
-// The older spellings of the core names (TrajectorySample is the core TrajectorySample, and
-// so on: one type each), kept while the monitor's process still uses them.
-using Kind = TrajectoryKind;
-using TrajectoryMsg = TrajectorySample;
-using StateMsg = StateSample;
-using GoalMsg = GoalSample;
-using AckMsg = AckSample;
-using mader::admit;
-using mader::checkTiming;
-using mader::IterationFigures;
-using mader::kMaxId;
-using mader::kMaxSeq;
-using mader::kMaxStampLead;
-using mader::kMaxStartSkew;
-using mader::Reject;
-using mader::RejectCounters;
-using mader::SenderBinding;
-using mader::toString;
-
 // Encoding keeps its own buffers: the returned wire struct points into them and stays valid
 // until the next call.
 class TrajectoryEncoder {

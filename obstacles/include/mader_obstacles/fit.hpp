@@ -58,7 +58,7 @@ FitResult fitHermite(const MotionFunctions& motion, const Vec3& half_extent, dou
                      double horizon, int segments, int samples_per_segment = kMinSamplesPerSegment);
 
 // fitHermite over a validated model, with the model's own acceleration bound.
-FitResult fitPrediction(const Model& m, double t0, double horizon, int segments,
+FitResult fitPrediction(const sim::Model& m, double t0, double horizon, int segments,
                         int samples_per_segment = kMinSamplesPerSegment);
 
 }  // namespace mader::obstacles

@@ -60,12 +60,3 @@ struct Model {
 };
 
 }  // namespace mader::sim
-
-// The older spelling (sim::Model), kept while the monitor still uses it.
-namespace mader::obstacles {
-using sim::Model;
-using sim::Motion;
-using sim::Static;
-using sim::Trefoil;
-using sim::UpDown;
-}  // namespace mader::obstacles
