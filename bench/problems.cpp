@@ -98,7 +98,7 @@ struct Builder {
       obstacles::FitResult fit = obstacles::fitPrediction(m, t_in - 0.5, 12.0, 120);
       OtherTrajectory ot;
       ot.id = 1000 + added;
-      ot.kind = OtherTrajectory::Kind::kDynamicObstacle;
+      ot.kind = TrajectoryKind::kDynamicObstacle;
       ot.trajectory = fit.trajectory;
       ot.half_extent = fit.inflated_half_extent;
       pb.request.others.push_back(ot);
@@ -174,7 +174,7 @@ struct Builder {
       if (!clear) continue;
       OtherTrajectory ot;
       ot.id = 1 + added;
-      ot.kind = OtherTrajectory::Kind::kAgent;
+      ot.kind = TrajectoryKind::kAgent;
       ot.trajectory = traj;
       ot.half_extent = opt.half_extent;
       pb.request.others.push_back(ot);
@@ -218,7 +218,7 @@ struct Builder {
       if (!clear) continue;
       OtherTrajectory ot;
       ot.id = k;
-      ot.kind = OtherTrajectory::Kind::kAgent;
+      ot.kind = TrajectoryKind::kAgent;
       ot.trajectory = traj;
       ot.half_extent = opt.half_extent;
       pb.request.others.push_back(ot);

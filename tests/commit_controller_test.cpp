@@ -124,7 +124,7 @@ TEST_F(ControllerFixture, MaderModeCommitsAPlanThatNothingContradicts) {
   EXPECT_NEAR(it.next, 0.08, 1e-12);
   // The peer stores it.
   a1.in->pump(clock.now());
-  EXPECT_EQ(a1.in->lock().store().find(OtherTrajectory::Kind::kAgent, 0, true)->seq, 2u);
+  EXPECT_EQ(a1.in->lock().store().find(TrajectoryKind::kAgent, 0, true)->seq, 2u);
 }
 
 TEST_F(ControllerFixture, MaderModeAbandonsAPlanThatATrajectoryArrivedDuringPlanningContradicts) {
@@ -275,7 +275,7 @@ TEST_F(ControllerFixture, RobustModeCountsNoAcknowledgementThatComesAfterTheDead
     clock.set(t);
     pumpAll(t);
   }
-  ASSERT_NE(a0.in->lock().store().find(OtherTrajectory::Kind::kAgent, 1, true), nullptr);
+  ASSERT_NE(a0.in->lock().store().find(TrajectoryKind::kAgent, 1, true), nullptr);
   auto ctl = controller();
   EXPECT_EQ(ctl->step().stats.outcome, Outcome::kAckMissing);
   // The late acknowledgement of that candidate arrives now; it does not count for the next
@@ -339,7 +339,7 @@ TEST_F(ControllerFixture, APeerWhoseProcessIsGoneIsNoLongerWaitedFor) {
   bus.leave(a1.t);
   clock.set(clock.now() + 0.1);
   EXPECT_EQ(ctl->step().stats.outcome, Outcome::kCommitted);
-  EXPECT_NE(a0.in->lock().store().find(OtherTrajectory::Kind::kAgent, 1, true), nullptr);
+  EXPECT_NE(a0.in->lock().store().find(TrajectoryKind::kAgent, 1, true), nullptr);
 }
 
 TEST_F(ControllerFixture, CommitsResumeWhenAPartitionEnds) {

@@ -75,7 +75,7 @@ RandomPair randomPair(std::mt19937_64* rng, int trial) {
   p.own = randomPiecewise(rng, 0.0, 3, 1.0);
   p.other.trajectory = randomPiecewise(rng, 0.0, 3, 1.0);
   p.other.half_extent = Vec3::Constant(0.2 + 0.2 * std::abs(u(*rng)));
-  p.other.kind = trial % 2 ? OtherTrajectory::Kind::kAgent : OtherTrajectory::Kind::kDynamicObstacle;
+  p.other.kind = trial % 2 ? TrajectoryKind::kAgent : TrajectoryKind::kDynamicObstacle;
   return p;
 }
 
@@ -87,7 +87,7 @@ constexpr double kPairSpan = 2.0;
 double sampledFirstHit(const RandomPair& p) {
   const SampledWorld w({p.other}, {}, 0.0, kPairSpan, 0.05);
   const SampledWorld::Hit h = w.firstHit(p.own, p.he, Workspace::unbounded());
-  return p.other.kind == OtherTrajectory::Kind::kAgent ? h.agent : h.obstacle;
+  return p.other.kind == TrajectoryKind::kAgent ? h.agent : h.obstacle;
 }
 
 // The first time the pair's boxes, the own one grown by `grow`, overlap over [0, kPairSpan]
@@ -192,8 +192,7 @@ EscapeRequest requestAboveTheFloor(double t_in, const Vec3& p, const Vec3& goal)
 }
 
 // Another object of `kind`, a cube of half-extent `half`, flying `trajectory`.
-OtherTrajectory otherCube(OtherTrajectory::Kind kind, double half,
-                          const PiecewisePolynomial& trajectory) {
+OtherTrajectory otherCube(TrajectoryKind kind, double half, const PiecewisePolynomial& trajectory) {
   OtherTrajectory o;
   o.kind = kind;
   o.half_extent = Vec3::Constant(half);
@@ -207,7 +206,7 @@ TEST(Escape, GetsOutOfTheWayOfAnObstacleComingThroughTheRestPoint) {
   EscapeOptions o;
   EscapeRequest r = requestAboveTheFloor(10.0, Vec3(0, 0, 1), Vec3(8, 0, 1));
   r.v = Vec3(1, 0, 0);
-  r.others = {otherCube(OtherTrajectory::Kind::kDynamicObstacle, 0.3,
+  r.others = {otherCube(TrajectoryKind::kDynamicObstacle, 0.3,
                         lineTrajectory(Vec3(3.3, 0, 1), 10.0, Vec3(-14.7, 0, 1), 16.0))};
   const EscapeResult res = planEscape(r, o);
   ASSERT_TRUE(res.found) << res.message;
@@ -227,9 +226,8 @@ TEST(Escape, StaysClearOfAgentsAndBoxesAndPrefersTheGoal) {
   EscapeOptions o;
   EscapeRequest r = requestAboveTheFloor(0.0, Vec3(0, 0, 1), Vec3(0, 5, 1));
   // Another agent parked 0.6 m towards the goal, a pillar to the side.
-  const OtherTrajectory agent =
-      otherCube(OtherTrajectory::Kind::kAgent, 0.15,
-                lineTrajectory(Vec3(0, 0.6, 1), 0.0, Vec3(0, 0.6, 1), 1.0));
+  const OtherTrajectory agent = otherCube(
+      TrajectoryKind::kAgent, 0.15, lineTrajectory(Vec3(0, 0.6, 1), 0.0, Vec3(0, 0.6, 1), 1.0));
   r.others = {agent};
   Box pillar;
   pillar.center = Vec3(0.8, 0, 2);
@@ -260,7 +258,7 @@ TEST(Escape, AnAgentAtRestRightNextToAPillarCanLeave) {
   pillar.center = Vec3(0.15 + 0.2 + 0.002, 0, 2);  // 2 mm between the boxes
   r.static_boxes = {pillar};
   // An obstacle on its way to the agent.
-  const OtherTrajectory ob = otherCube(OtherTrajectory::Kind::kDynamicObstacle, 0.3,
+  const OtherTrajectory ob = otherCube(TrajectoryKind::kDynamicObstacle, 0.3,
                                        lineTrajectory(Vec3(0, 4, 1), 0.0, Vec3(0, -8, 1), 6.0));
   r.others = {ob};
   const EscapeResult res = planEscape(r, o);

@@ -83,7 +83,7 @@ TEST(OctopusRejections, NodeCapIsCounted) {
 PlanRequest request() { return restRequest(10.0, Vec3(0, 0, 1), Vec3(8, 0, 1), 10.0); }
 
 // An object at rest as a trajectory of one piece.
-OtherTrajectory atRest(const Vec3& c, const Vec3& half, OtherTrajectory::Kind kind) {
+OtherTrajectory atRest(const Vec3& c, const Vec3& half, TrajectoryKind kind) {
   OtherTrajectory o;
   o.id = 7;
   o.kind = kind;
@@ -127,8 +127,8 @@ TEST(OctopusRejections, AWallIsCountedUnderItsKind) {
     // enough (at least one rejection, under the wall's kind).
     r.search_budget_s = r.optimizer_budget_s = 0.3;
     if (kind == 0) r.static_boxes.push_back({c, half});
-    if (kind == 1) r.others.push_back(atRest(c, half, OtherTrajectory::Kind::kAgent));
-    if (kind == 2) r.others.push_back(atRest(c, half, OtherTrajectory::Kind::kDynamicObstacle));
+    if (kind == 1) r.others.push_back(atRest(c, half, TrajectoryKind::kAgent));
+    if (kind == 2) r.others.push_back(atRest(c, half, TrajectoryKind::kDynamicObstacle));
     const PlanResult res = planner.plan(r);
     ASSERT_NE(res.status, PlanStatus::kInvalidRequest) << res.message;
     const SearchRejections& k = res.search.rejections;

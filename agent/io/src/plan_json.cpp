@@ -162,8 +162,8 @@ struct Fields<PlanDump> {
 
 // --- enums ------------------------------------------------------------------------------------
 
-const char* kindName(OtherTrajectory::Kind k) {
-  return k == OtherTrajectory::Kind::kAgent ? "agent" : "dynamic_obstacle";
+const char* kindName(TrajectoryKind k) {
+  return k == TrajectoryKind::kAgent ? "agent" : "dynamic_obstacle";
 }
 
 // --- writing ----------------------------------------------------------------------------------
@@ -187,7 +187,7 @@ json write(const Mat34& c) {
 }
 json write(Basis b) { return toString(b); }
 json write(OptimizerKind k) { return toString(k); }
-json write(OtherTrajectory::Kind k) { return kindName(k); }
+json write(TrajectoryKind k) { return kindName(k); }
 template <size_t N>
 json write(const int (&a)[N]) {
   json out = json::array();
@@ -266,11 +266,10 @@ struct NameReader {
     } else if constexpr (std::is_same_v<E, OptimizerKind>) {
       strict_json::readName(v, allOptimizers(), [](OptimizerKind k) { return toString(k); }, x);
     } else {
-      strict_json::readName(
-          v,
-          std::initializer_list<OtherTrajectory::Kind>{OtherTrajectory::Kind::kAgent,
-                                                       OtherTrajectory::Kind::kDynamicObstacle},
-          kindName, x);
+      strict_json::readName(v,
+                            std::initializer_list<TrajectoryKind>{TrajectoryKind::kAgent,
+                                                                  TrajectoryKind::kDynamicObstacle},
+                            kindName, x);
     }
   }
 };
@@ -314,7 +313,7 @@ struct Reader<Basis> : io::NameReader<Basis> {};
 template <>
 struct Reader<OptimizerKind> : io::NameReader<OptimizerKind> {};
 template <>
-struct Reader<OtherTrajectory::Kind> : io::NameReader<OtherTrajectory::Kind> {};
+struct Reader<TrajectoryKind> : io::NameReader<TrajectoryKind> {};
 }  // namespace mader::strict_json
 
 namespace mader::io {

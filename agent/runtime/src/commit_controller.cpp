@@ -94,9 +94,9 @@ double CommitController::threatHit(const PiecewisePolynomial& traj, double t0) {
   std::vector<OtherTrajectory> threats;
   const double own_commit = traj.startTime();
   for (const StoredTrajectory& s : inbox_->lock().store().arrivedSince(0)) {
-    const bool racing_agent = s.kind == OtherTrajectory::Kind::kAgent && s.committed &&
-                              s.stamp <= own_commit;
-    if (s.kind != OtherTrajectory::Kind::kDynamicObstacle && !racing_agent) continue;
+    const bool racing_agent =
+        s.kind == TrajectoryKind::kAgent && s.committed && s.stamp <= own_commit;
+    if (s.kind != TrajectoryKind::kDynamicObstacle && !racing_agent) continue;
     threats.push_back(s.other());
   }
   if (threats.empty()) return kInf;
@@ -159,10 +159,9 @@ namespace {
 
 // The trajectories of `v` but the dynamic obstacles'.
 std::vector<StoredTrajectory> withoutObstacles(std::vector<StoredTrajectory> v) {
-  v.erase(std::remove_if(v.begin(), v.end(),
-                         [](const StoredTrajectory& s) {
-                           return s.kind == OtherTrajectory::Kind::kDynamicObstacle;
-                         }),
+  v.erase(std::remove_if(
+              v.begin(), v.end(),
+              [](const StoredTrajectory& s) { return s.kind == TrajectoryKind::kDynamicObstacle; }),
           v.end());
   return v;
 }
