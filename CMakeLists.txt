@@ -16,7 +16,7 @@ include(GNUInstallDirs)
 
 add_compile_options(-Wall -Wextra)
 
-# Sanitizer builds (launch-scripts/tsan.sh): MADER_SANITIZE=thread or address.
+# Sanitizer builds (launcher/mader tsan): MADER_SANITIZE=thread or address.
 set(MADER_SANITIZE "" CACHE STRING "Build with -fsanitize=<value> (thread, address or empty)")
 if(MADER_SANITIZE)
   add_compile_options(-fsanitize=${MADER_SANITIZE} -g -fno-omit-frame-pointer)

@@ -31,7 +31,7 @@ add_executable(mader-monitor node/monitor_main.cpp)
 target_link_libraries(mader-monitor PRIVATE mader_monitor_core mader_dds mader_sim mader_scenario
                       mader_cli Threads::Threads)
 
-# Offline, from a run's folder or a sweep's: the series behind the plots (launch-scripts/plots.py
+# Offline, from a run's folder or a sweep's: the series behind the plots (launcher/mader_launch/draw.py
 # draws them) and the run's scene as run.mcap (docs/plots.md).
 add_executable(mader-plots node/plots_main.cpp)
 target_link_libraries(mader-plots PRIVATE mader_monitor_core mader_scenario mader_cli)

@@ -240,7 +240,7 @@ add_test(NAME replay_browser
                  ${CMAKE_BINARY_DIR}/replay_browser)
 set_tests_properties(replay_browser PROPERTIES TIMEOUT 180)
 # The figures and run.mcap of a synthetic run (tests/integration/plots_fixture.cpp): mader-plots
-# writes the series and run.mcap, plots.py the PNGs, @mcap/core (npm ci into the build folder,
+# writes the series and run.mcap, launcher/mader_launch/draw.py the PNGs, @mcap/core (npm ci into the build folder,
 # from tests/mcap) reads run.mcap back; the sweep figures from synthetic sweep folders. Fails,
 # not skips, without node, npm or python3-matplotlib.
 add_executable(plots_fixture integration/plots_fixture.cpp)

@@ -2,7 +2,7 @@
 // with the real planner and the real simulation clock: three agents swap places through the
 // same point, in MADER mode and in robust mode. Checked by dense sampling of what each agent
 // committed (perfect tracking: an agent flies its latest committed trajectory). This is also
-// the test that runs under ThreadSanitizer (launch-scripts/tsan.sh).
+// the test that runs under ThreadSanitizer (launcher/mader tsan).
 #include "mader_agent/agent_node.hpp"
 
 #include <gtest/gtest.h>

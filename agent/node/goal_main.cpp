@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   mader::cli::addInteger(app, "--domain", &domain, "DDS domain, in [0, 230]");
   mader::dds::Security security;
   app.add_option("--security", security.dir,
-                 "DDS Security: folder of the credentials (launch-scripts/security.sh); the tool "
+                 "DDS Security: folder of the credentials (launcher/mader credentials); the tool "
                  "is identity 'goal'")
       ->type_name("DIR");
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;

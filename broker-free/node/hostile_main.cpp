@@ -117,8 +117,9 @@ void addOptions(CLI::App& app, Options* o) {
       "all", "the kinds to send: all, or a list of them");
   mader::cli::addIdList(app, "--forge-ids", &o->forge_ids, "the agent ids the forged kinds claim");
   o->security.identity = mader::dds::kHostileIdentity;
-  app.add_option("--security", o->security.dir,
-                 "DDS Security: folder of credentials (launch-scripts/security.sh) to authenticate with")
+  app.add_option(
+         "--security", o->security.dir,
+         "DDS Security: folder of credentials (launcher/mader credentials) to authenticate with")
       ->type_name("DIR");
   app.add_option("--identity", o->security.identity, "with --security: the identity to use")
       ->type_name("NAME")

@@ -63,7 +63,7 @@ int parseOptions(int argc, char** argv, Options* o) {
   mader::cli::addNumber(app, "--match-timeout", &o->match_timeout,
                         "s the ping waits for a pong, in (0, 600]; exit 3 when none matched");
   app.add_option("--security", o->security.dir,
-                 "DDS Security: folder of the credentials (launch-scripts/security.sh)")
+                 "DDS Security: folder of the credentials (launcher/mader credentials)")
       ->type_name("DIR");
   if (const int rc = mader::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (o->role != "ping" && o->role != "pong")

@@ -36,7 +36,7 @@ std::string Security::validate() const {
        {dir + "/ca.pem", dir + "/governance.p7s", dir + "/" + identity + "/cert.pem",
         dir + "/" + identity + "/key.pem", dir + "/" + identity + "/permissions.p7s"}) {
     if (!readable(f))
-      return "security: cannot read " + f + " (launch-scripts/security.sh makes the credentials)";
+      return "security: cannot read " + f + " (launcher/mader credentials makes the credentials)";
   }
   for (const char* lib : {"auth", "ac", "crypto"}) {
     const std::string f = plugin_dir + "/libdds_security_" + lib + ".so";

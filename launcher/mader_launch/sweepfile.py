@@ -212,7 +212,7 @@ def parse(path, data):
     if "plots" in data:
         pl = data["plots"]
         if not isinstance(pl, dict) or set(pl) - {"flags", "when"} or "flags" not in pl:
-            _fail(path, "plots", "must be a mapping with flags (launch-scripts/plots.sh's) and "
+            _fail(path, "plots", "must be a mapping with flags (those of launcher/mader plots) and "
                   "when (a pattern of files in OUT)")
         d["plots"] = {"flags": _words(path, "plots.flags", pl["flags"]),
                       "when": _string(path, "plots.when", pl.get("when", "*"))}

@@ -7,7 +7,7 @@ sweep: security-cost
 title: What DDS Security costs
 runs: 1
 about: |
-  Credentials by launch-scripts/security.sh (ENCRYPT: swap.sh's, build/security; SIGN:
+  Credentials by launcher/mader credentials (ENCRYPT: swap.sh's, build/security; SIGN:
   build/security-sign). Round trips on DDS domain 230 (held by a lock; swap.sh's runs take
   10..229). The swap's run CPU is that of every process swap.sh starts (user + system).
 tables:

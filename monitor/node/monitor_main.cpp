@@ -63,9 +63,10 @@ void addOptions(CLI::App& app, Options* o) {
       ->type_name("DIR")
       ->required();
   cli::addInteger(app, "--domain", &o->domain, "DDS domain");
-  app.add_option("--security", o->security.dir,
-                 "DDS Security: folder of the credentials (launch-scripts/security.sh); the monitor "
-                 "is identity 'monitor' and takes agent k's messages only from agent k's partition")
+  app.add_option(
+         "--security", o->security.dir,
+         "DDS Security: folder of the credentials (launcher/mader credentials); the monitor "
+         "is identity 'monitor' and takes agent k's messages only from agent k's partition")
       ->type_name("DIR");
   cli::addNumber(app, "--epoch", &o->epoch, "simulation time 0 (unix s; 0: now)");
   cli::addNumber(app, "--rate", &o->rate, "simulation seconds per second");

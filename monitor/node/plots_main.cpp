@@ -1,5 +1,6 @@
 // mader-plots: the numbers behind the figures of a run or a sweep (docs/plots.md), as JSON for
-// launch-scripts/plots.py, which only draws them; and a run's scene as an MCAP file for Foxglove.
+// launcher/mader_launch/draw.py, which only draws them; and a run's scene as an MCAP file for
+// Foxglove.
 //   mader-plots OUT [--step S] [--scene-rate HZ] [--no-mcap]
 //       OUT/run.jsonl -> OUT/plots/series.json (computeSeries, and the collision events of
 //       computeMetrics) and OUT/run.mcap (writeSceneMcap)
@@ -270,15 +271,15 @@ int main(int argc, char** argv) {
   double step = 0.02, scene_rate = 20.0;
   bool no_mcap = false;
   CLI::App app{
-      "The numbers behind a run's or a sweep's figures, as JSON for launch-scripts/plots.py\n"
+      "The numbers behind a run's or a sweep's figures, as JSON for launcher/mader_launch/draw.py\n"
       "(docs/plots.md), and a run's scene as OUT/run.mcap (foxglove.SceneUpdate in JSON).",
       "mader-plots"};
   app.add_option("out", out, "a run's folder, with run.jsonl")->type_name("OUT");
   app.add_option("--faults-sweep", faults,
-                 "a faults.sh output folder: collision-free runs against delay per mode")
+                 "a faults sweep's output folder: collision-free runs against delay per mode")
       ->type_name("DIR");
   app.add_option("--corridor-sweep", corridor,
-                 "a paper.sh output folder: the corridor cells' vx against x and t")
+                 "a paper sweep's output folder: the corridor cells' vx against x and t")
       ->type_name("DIR");
   mader::cli::addNumber(app, "--step", &step, "sampling step of the series (simulation s)");
   mader::cli::addNumber(app, "--scene-rate", &scene_rate, "run.mcap frames per simulation second");

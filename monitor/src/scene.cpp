@@ -41,7 +41,8 @@ json entity(const std::string& id, double t) {
   }
   return e;
 }
-// A colour per agent: the ten of matplotlib's "tab10" in turn (plots.py's colours up to 10 agents).
+// A colour per agent: the ten of matplotlib's "tab10" in turn (launcher/mader_launch/draw.py's
+// colours up to 10 agents).
 json agentColor(int i, double a) {
   static const double kPalette[10][3] = {{0.12, 0.47, 0.71}, {1.00, 0.50, 0.05}, {0.17, 0.63, 0.17},
                                          {0.84, 0.15, 0.16}, {0.58, 0.40, 0.74}, {0.55, 0.34, 0.29},

@@ -45,7 +45,7 @@ int parseOptions(int argc, char** argv, Options* o) {
       ->required();
   mader::cli::addInteger(app, "--domain", &o->domain, "DDS domain, in [0, 230]");
   app.add_option("--security", o->security.dir,
-                 "DDS Security: folder of the credentials (launch-scripts/security.sh); this "
+                 "DDS Security: folder of the credentials (launcher/mader credentials); this "
                  "process is identity 'obstacles'")
       ->type_name("DIR");
   mader::cli::addNumber(app, "--epoch", &o->epoch, "simulation time 0 (unix s; 0: now)");

@@ -1,7 +1,7 @@
 // Writes a small synthetic run folder, OUT/run.jsonl (through RunLogWriter): 2 agents crossing
 // (they overlap near t = 1.5), a trefoil, a static box, stats records, an end record with the
 // window [0, 3] s. The plots test (tests/integration/plots_run.sh) runs mader-plots and
-// plots.py on it and reads its run.mcap back with @mcap/core.
+// launcher/mader_launch/draw.py on it and reads its run.mcap back with @mcap/core.
 //   plots_fixture OUT
 #include <cstdio>
 #include <filesystem>

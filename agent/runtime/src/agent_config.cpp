@@ -132,7 +132,8 @@ std::vector<Setting> processSettings() {
       vec3("goal", [](A* a) -> Vec3& { a->has_goal = true; return a->goal; }, "goal position x,y,z (m)"),
       field("domain", &A::domain, "", "DDS domain, in [0, 230]"),
       nonEmptyText("security",
-                   "DDS Security: folder of the credentials (launch-scripts/security.sh); the agent is identity agent<id>",
+                   "DDS Security: folder of the credentials (launcher/mader credentials); the "
+                   "agent is identity agent<id>",
                    &A::security_dir, "a folder"),
       field("epoch", &A::epoch, "", "wall time (s since 1970) of simulation time 0; 0 = now"),
       field("rate", &A::rate, "", "simulation seconds per wall second, in (0, 100]"),

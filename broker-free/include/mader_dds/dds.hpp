@@ -84,7 +84,7 @@ void setStateQos(Qos* q);
 // Goals and statistics: reliable, volatile, keep last `depth`.
 void setReliableQos(Qos* q, int depth);
 
-// DDS Security (docs/security.md): where the credentials of launch-scripts/security.sh are and
+// DDS Security (docs/security.md): where the credentials of launcher/mader credentials are and
 // whose this process's are. Empty `dir`: a plain participant (no security, default partition).
 struct Security {
   std::string dir;       // ca.pem, governance.p7s and one folder per identity

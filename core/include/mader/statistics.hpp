@@ -1,5 +1,6 @@
 // Order statistics of samples (timings, figures of runs): the one quantile definition of the
-// project, used by the monitor's report, the benchmark, mader-summary and the agent's log.
+// project, used by the monitor's report, the benchmark and the agent's log (the launcher's results
+// tables, launcher/mader_launch/results.py, compute it the same way in Python).
 #pragma once
 
 #include <limits>

@@ -26,8 +26,8 @@ struct AgentConfig {
   Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
   bool has_start = false, has_goal = false;
   uint32_t domain = 0;
-  // DDS Security (docs/security.md): the folder of launch-scripts/security.sh's credentials; the
-  // agent then runs as identity "agent<id>". Empty: plain DDS.
+  // DDS Security (docs/security.md): the folder of the credentials of launcher/mader credentials;
+  // the agent then runs as identity "agent<id>". Empty: plain DDS.
   std::string security_dir;
   double epoch = 0.0, rate = 1.0, clock_offset = 0.0;  // the simulation clock (docs/runtime.md)
   double alpha = 1.5;            // delta t = alpha (t4 - t1) of the last iteration
