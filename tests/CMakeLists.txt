@@ -167,7 +167,7 @@ set_tests_properties(interrupt_integration interrupt_netns_integration PROPERTIE
 # run.jsonl run_log_check reads with readRunLog and checks against report.json
 # (docs/run-log.md).
 add_executable(run_log_check integration/run_log_check.cpp)
-target_link_libraries(run_log_check PRIVATE mader_monitor_core mader_obstacle_models mader_scenario)
+target_link_libraries(run_log_check PRIVATE mader_monitor_core mader_scenario)
 add_test(NAME run_log_integration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_log_run.sh $<TARGET_FILE:run_log_check>)
 set_tests_properties(run_log_integration PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
@@ -240,9 +240,9 @@ add_test(NAME replay_browser
                  ${CMAKE_BINARY_DIR}/replay_browser)
 set_tests_properties(replay_browser PROPERTIES TIMEOUT 180)
 # The figures and run.mcap of a synthetic run (tests/integration/plots_fixture.cpp): mader-plots
-# writes the series and run.mcap, launcher/mader_launch/draw.py the PNGs, @mcap/core (npm ci into the build folder,
-# from tests/mcap) reads run.mcap back; the sweep figures from synthetic sweep folders. Fails,
-# not skips, without node, npm or python3-matplotlib.
+# writes the series and run.mcap, launcher/mader_launch/draw.py the PNGs, @mcap/core (npm ci
+# into the build folder, from tests/mcap) reads run.mcap back; the sweep figures from synthetic
+# sweep folders. Fails, not skips, without node, npm or python3-matplotlib.
 add_executable(plots_fixture integration/plots_fixture.cpp)
 target_include_directories(plots_fixture PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(plots_fixture PRIVATE mader_monitor_core mader_scenario)

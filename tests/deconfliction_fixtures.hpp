@@ -4,6 +4,7 @@
 
 #include "mader/deconfliction.hpp"
 #include "mader/planner.hpp"
+#include "plan_util.hpp"
 
 namespace mader::test {
 
@@ -23,13 +24,7 @@ inline StoredTrajectory agentAt(int id, const Vec3& p, double t0, uint64_t seq =
 inline PlanResult makePlan() {
   PlannerOptions o;
   Planner planner(o);
-  PlanRequest r;
-  r.t_in = 5.0;
-  r.p = Vec3(0, 0, 1);
-  r.terminal_goal = Vec3(6, 0, 1);
-  r.search_budget_s = 0.5;
-  r.optimizer_budget_s = 0.5;
-  return planner.plan(r);
+  return planner.plan(restRequest(5.0, Vec3(0, 0, 1), Vec3(6, 0, 1), 0.5));
 }
 
 }  // namespace mader::test

@@ -3,6 +3,7 @@
 // t), and the scenario files shipped in launch-scripts/scenarios. Randomized cases take
 // MADER_TEST_SEED and MADER_TEST_COUNT from the environment.
 #include "mader_scenario/scenario.hpp"
+#include "scenario_util.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -27,15 +28,11 @@ using sim::Static;
 using sim::Trefoil;
 using sim::UpDown;
 
-constexpr double kPi = 3.141592653589793238462643383280;
 constexpr double kGeomTol = 1e-12;
 
-using test::testCount;
-using test::testSeed;
-
-bool boxesOverlap(const Vec3& ca, const Vec3& ha, const Vec3& cb, const Vec3& hb) {
-  return ((ca - cb).cwiseAbs().array() < (ha + hb).array()).all();
-}
+// kPi, boxesOverlap, expectError, scenarioFolder and the taken ids (scenario_util.hpp);
+// testCount and testSeed (test_util.hpp).
+using namespace test;
 
 // Bit-for-bit comparison of the motion models.
 void expectSameModel(const Model& a, const Model& b, const std::string& what) {
@@ -308,17 +305,6 @@ TEST(ScenarioFormation, ErrorsNameTheField) {
 // ------------------------------------------------------------------------------------------
 // Errors
 
-// Parses `text` and expects an error that contains every one of `needles`.
-void expectError(const std::string& text, std::initializer_list<const char*> needles) {
-  Scenario s;
-  std::string e;
-  EXPECT_NO_THROW(e = parseScenario(text, &s));
-  ASSERT_FALSE(e.empty()) << "accepted:\n" << text;
-  for (const char* n : needles) {
-    EXPECT_NE(e.find(n), std::string::npos) << "message: " << e << "\nexpected to contain: " << n;
-  }
-}
-
 const char* kFormation = "formation: {type: circle, agents: 4, radius: 3}\n";
 
 TEST(ScenarioErrors, UnknownKeysWithLine) {
@@ -398,9 +384,7 @@ TEST(ScenarioWorkspace, StartsAndGoalsOutsideAreErrors) {
 // Every shipped scenario still validates with its default workspace (starts on the floor or
 // above it, below the ceiling).
 TEST(ScenarioWorkspace, ShippedScenariosValidate) {
-  const std::filesystem::path dir =
-      std::filesystem::path(std::string(__FILE__)).parent_path().parent_path() / "launch-scripts" /
-      "scenarios";
+  const std::filesystem::path dir = scenarioFolder();
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".yaml") continue;
@@ -866,17 +850,9 @@ TEST(ScenarioRandom, ClearOfStartsAndGoalsForAllTime) {
 TEST(ScenarioRandom, IdsSkipTakenOnesAndBadArgumentsAddNothing) {
   Scenario s;
   ASSERT_EQ(makeFormation("circle", 4, 6.0, 1.0, AgentSpec{}, &s.agents), "");
-  s.dynamic_obstacles.push_back(
-      ObstacleSpec{1, Model{UpDown{Vec3(20, 0, 1), 1, 4, 0}, Vec3::Constant(0.2)}});
-  s.static_obstacles.push_back(
-      ObstacleSpec{1000, Model{Static{Vec3(20, 5, 2)}, Vec3::Constant(0.2)}});
+  takeObstacleIds1And1000(&s);
   addRandomObstacles(2, 2, 6.0, 5, &s);
-  ASSERT_EQ(s.dynamic_obstacles.size(), 3u);
-  EXPECT_EQ(s.dynamic_obstacles[1].id, 0);
-  EXPECT_EQ(s.dynamic_obstacles[2].id, 2);
-  ASSERT_EQ(s.static_obstacles.size(), 3u);
-  EXPECT_EQ(s.static_obstacles[1].id, 1001);
-  EXPECT_EQ(s.static_obstacles[2].id, 1002);
+  ASSERT_NO_FATAL_FAILURE(expectAddedIdsSkipTheTakenOnes(s));
   EXPECT_EQ(validateScenario(s), "");
 
   const std::string before = toYaml(s);
@@ -908,11 +884,6 @@ TEST(ScenarioRandom, ParsedRandomSectionUsesTheSeed) {
 
 // ------------------------------------------------------------------------------------------
 // Files
-
-fs::path scenarioFolder() {
-  return fs::path(std::string(__FILE__)).parent_path().parent_path() / "launch-scripts" /
-         "scenarios";
-}
 
 TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
   const fs::path dir = scenarioFolder();

@@ -7,6 +7,7 @@
 #include "mader/deconfliction.hpp"
 #include "mader/planner.hpp"
 #include "mader_dds/wire.hpp"
+#include "plan_util.hpp"
 #include "test_util.hpp"
 
 namespace mader {
@@ -15,12 +16,7 @@ namespace {
 PiecewisePolynomial flownTrajectory() {
   // A plan, then a second plan starting mid-interval of the first, joined as the agent does.
   Planner planner{PlannerOptions()};
-  PlanRequest r;
-  r.t_in = 12.0;
-  r.p = Vec3(1, 2, 1);
-  r.terminal_goal = Vec3(8, 2, 1.5);
-  r.search_budget_s = 0.5;
-  r.optimizer_budget_s = 0.5;
+  PlanRequest r = test::restRequest(12.0, Vec3(1, 2, 1), Vec3(8, 2, 1.5), 0.5);
   const PlanResult a = planner.plan(r);
   EXPECT_EQ(a.status, PlanStatus::kSuccess);
   const double t_a = a.trajectory.times[2] + 0.41 * (a.trajectory.times[3] - a.trajectory.times[2]);
