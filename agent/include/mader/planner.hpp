@@ -54,9 +54,8 @@ struct PlannerOptions {
 
 // Another object whose trajectory the plan must avoid.
 struct OtherTrajectory {
-  using Kind = TrajectoryKind;
   int id = 0;
-  Kind kind = Kind::kAgent;
+  TrajectoryKind kind = TrajectoryKind::kAgent;
   PiecewisePolynomial trajectory;  // holds its last point after the last breakpoint
   Vec3 half_extent = Vec3::Zero();
 };
