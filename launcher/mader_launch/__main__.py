@@ -11,10 +11,21 @@ import sys
 COMMANDS = ("run", "sweep", "credentials", "plots", "bench", "tsan")
 
 
+class CommandParser(argparse.ArgumentParser):
+    """Every command's parser: its description and epilog printed as written, and no
+    abbreviated flags (a flag is its whole name, as in the C++ programs)."""
+
+    def __init__(self, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(**kwargs)
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="mader", description="Runs mader-dds experiments: one swap, or sweeps of cells.")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
+                                parser_class=CommandParser)
     for name in COMMANDS:
         importlib.import_module(f"mader_launch.{name}").register(sub)
     return parser

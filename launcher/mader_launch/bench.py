@@ -1,7 +1,6 @@
 """`mader bench ARGS...`: builds the project and runs the planning benchmark, mader-bench, with
 ARGS (every one is mader-bench's: `mader bench --help` prints mader-bench's flags;
 docs/bench.md)."""
-import argparse
 import os
 import subprocess
 
@@ -14,7 +13,6 @@ def register(sub):
         "bench",
         help="the planning benchmark (mader-bench)",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
         prefix_chars="+",
         add_help=False,
     )

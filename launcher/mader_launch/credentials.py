@@ -87,7 +87,6 @@ def register(sub):
         "credentials",
         help="the credentials of secure runs (openssl)",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("dir", metavar="DIR")
     p.add_argument("--agents", required=True, type=_count, metavar="N")

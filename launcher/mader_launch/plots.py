@@ -9,7 +9,6 @@ as JSON (and a run's run.mcap); draw.py draws them with Debian's python3-matplot
 
 Exits 0 when every figure was written, 1 when something could not be, 2 on a bad command line.
 $MADER_PLOTS names another mader-plots."""
-import argparse
 import os
 import subprocess
 import sys
@@ -31,7 +30,6 @@ def register(sub):
         "plots",
         help="the figures of a run or a sweep",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("out", nargs="?", metavar="OUT", help="a run's folder")

@@ -3,7 +3,6 @@ its own process, talking over Cyclone DDS), prints the report and exits 0 only i
 reached its goal with no collision (the monitor's exit code otherwise; 2 on bad usage, 77 for
 --netns without root, 130 when interrupted). Leaves no process and no network namespace behind,
 also when interrupted (docs/launcher.md)."""
-import argparse
 import atexit
 import os
 import re
@@ -46,8 +45,6 @@ def register(sub):
         help="one swap (launch-scripts/swap.sh)",
         description=__doc__,
         epilog=EPILOG,
-        allow_abbrev=False,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     _scenario_flags(p.add_argument_group("the scenario"))
     _rate_flags(p.add_argument_group("rate and domain"))

@@ -2,7 +2,6 @@
 -fsanitize=thread into build-tsan/ and runs them (agent_node_test runs whole agents, their
 receiving, state and replanning threads live, on the in-memory transport), with the gtest
 filter FILTER (default *). Exits non-zero on any report."""
-import argparse
 import os
 import subprocess
 
@@ -16,7 +15,6 @@ def register(sub):
         "tsan",
         help="the agent tests under ThreadSanitizer",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("filter", nargs="?", default="*", metavar="FILTER", help="a gtest filter")
     p.set_defaults(func=main)

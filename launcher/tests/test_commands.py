@@ -1,6 +1,5 @@
 """The small commands: credentials (made once, then left alone), plots and bench (their command
 lines)."""
-import argparse
 import contextlib
 import io
 import os
@@ -10,15 +9,13 @@ import tempfile
 import unittest
 from unittest import mock
 
-from mader_launch import bench, credentials, plots, tsan
+from mader_launch import credentials, plots
+from mader_launch.__main__ import build_parser
 
 
 def mader(*argv):
     """(exit code, parsed args or None, stderr) of `mader ARGV` parsed by these commands."""
-    parser = argparse.ArgumentParser(prog="mader")
-    sub = parser.add_subparsers(dest="command", required=True)
-    for m in (bench, credentials, plots, tsan):
-        m.register(sub)
+    parser = build_parser()
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
         try:

@@ -1,6 +1,5 @@
 """`mader run`'s command line: --help exits 0, bad usage exits 2 with the reason, --print-rate and
 --print-domain (nothing is started, no build needed)."""
-import argparse
 import contextlib
 import io
 import os
@@ -8,13 +7,12 @@ import tempfile
 import unittest
 from unittest import mock
 
-from mader_launch import run
+from mader_launch.__main__ import build_parser
 
 
 def mader_run(*argv):
     """(exit code, stdout, stderr) of `mader run ARGV`."""
-    parser = argparse.ArgumentParser(prog="mader")
-    run.register(parser.add_subparsers(dest="command", required=True))
+    parser = build_parser()  # the launcher's own, with its commands' parser class
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:

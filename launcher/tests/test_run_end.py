@@ -1,6 +1,5 @@
 """What `mader run` prints at the end of a run: the starved warning (from report.json, through
 report.load) and the replay page's failures, which never change the exit status."""
-import argparse
 import contextlib
 import io
 import json
@@ -9,12 +8,11 @@ import tempfile
 import unittest
 
 from mader_launch import run
+from mader_launch.__main__ import build_parser
 
 
 def finished_run(out):
-    parser = argparse.ArgumentParser(prog="mader")
-    run.register(parser.add_subparsers(dest="command", required=True))
-    r = run.Run(parser.parse_args(["run", "--out", out]))
+    r = run.Run(build_parser().parse_args(["run", "--out", out]))
     r.rate = "0.5"
     return r
 

@@ -12,15 +12,12 @@ import unittest
 from unittest import mock
 
 from mader_launch import sweep
+from mader_launch.__main__ import build_parser
 
 
 def sweep_main(argv):
-    """`mader sweep ...` through the sweep command's own parser (the entry point's, without the
-    other commands)."""
-    import argparse
-    parser = argparse.ArgumentParser(prog="mader")
-    sweep.register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
+    """`mader sweep ...` through the launcher's parser."""
+    args = build_parser().parse_args(argv)
     return args.func(args)
 
 
